@@ -1,0 +1,87 @@
+// The exploration-planner seam (STYLE.md rule 5: an interface because there are several
+// implementations): REF (presets ref-paper and ref-code), the baselines (mbplanner,
+// nearest-frontier, rapid-frontier) and the scripted waypoint list used before and beside them.
+// A planner reads the map (with the voxels the last scans changed), the vehicle state and the
+// time, and answers with a goal and the reason for it, or that exploration is finished. It does
+// not fly the vehicle and does not plan paths: the mission loop hands the goal to the D*+ path
+// planner and the controller. Like OMPL's Planner, one core pure-virtual method.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/geometry.h"
+#include "core/options.h"
+#include "vehicle/quadrotor.h"
+
+namespace cb::mapping {
+class OccupancyMap;
+struct ChangeSet;
+}  // namespace cb::mapping
+
+namespace cb::exploration {
+
+/// What a planner sees at a planning call.
+struct PlannerInput {
+  double t_s = 0.0;                       // simulated time (s)
+  vehicle::State state;                   // current vehicle state
+  Vec3 home = Vec3::Zero();               // mission start (m)
+  Aabb bounds;                            // exploration bounds (m)
+  const mapping::OccupancyMap* map = nullptr;  // the current map (null when the mission maps nothing)
+  // Voxels changed by the scans integrated since the previous call, in order (may be empty).
+  std::vector<const mapping::ChangeSet*> changes;
+  double time_left_s = 0.0;               // mission budget left (s)
+  bool goal_reached = false;              // the previous goal was reached since the last call
+};
+
+/// A planner's answer.
+struct Decision {
+  enum class Kind {
+    kGoal,      // fly to `goal`
+    kHome,      // exploration over or budget nearly spent: fly home, then end the mission
+    kFinished,  // nothing left to do (already home, or no goal at all)
+    kKeep,      // keep the current goal (no new decision; costs nothing)
+  };
+  Kind kind = Kind::kKeep;
+  Vec3 goal = Vec3::Zero();
+  double goal_yaw_rad = 0.0;
+  bool has_yaw = false;
+  std::string reason;  // human-readable: why this goal (logged in the planner diagnostics)
+  size_t frontiers = 0;  // size of the frontier set the decision was taken over (timeseries.csv)
+};
+
+class ExplorationPlanner {
+ public:
+  virtual ~ExplorationPlanner() = default;
+  /// Decides the next goal. Called event-driven by the mission loop (goal reached, goal no longer
+  /// useful, path blocked) and at least every planner.replan_period_s. Deterministic for its input.
+  virtual Decision Plan(const PlannerInput& input) = 0;
+  virtual std::string name() const = 0;
+};
+
+/// The `planner:` block of a scenario. Each planner reads the fields it uses; the shared ones here.
+struct PlannerOptions {
+  /// Which planner flies the mission: waypoints (the scripted list below, for tests and before
+  /// exploration planners exist), ref-paper, ref-code, mbplanner, nearest-frontier, rapid-frontier.
+  std::string name = "waypoints";
+  /// Scripted goals for name = waypoints, in world coordinates (m), flown in order.
+  std::vector<Eigen::Vector3d> waypoints;
+  /// A goal counts as reached within this distance (m).
+  double goal_tolerance_m = 1.0;
+  /// Upper bound on the time between two planning calls (s).
+  double replan_period_s = 1.0;
+
+  template <class V>
+  void Visit(V& v) {
+    v("name", name, "exploration planner", Check::OneOf({"waypoints"}));
+    v("waypoints", waypoints, "scripted goals [x, y, z] (m), for name = waypoints");
+    v("goal_tolerance_m", goal_tolerance_m, "goal reached within this distance (m)", Check::Positive());
+    v("replan_period_s", replan_period_s, "longest time between planning calls (s)", Check::Positive());
+  }
+};
+
+/// Builds the planner named in options. Throws InputError for options it cannot use.
+std::unique_ptr<ExplorationPlanner> MakePlanner(const PlannerOptions& options);
+
+}  // namespace cb::exploration

@@ -1,0 +1,43 @@
+#include "exploration/waypoint_planner.h"
+
+#include "core/error.h"
+
+namespace cb::exploration {
+
+WaypointPlanner::WaypointPlanner(std::vector<Vec3> waypoints, double goal_tolerance_m)
+    : waypoints_(std::move(waypoints)), tolerance_m_(goal_tolerance_m) {}
+
+Decision WaypointPlanner::Plan(const PlannerInput& in) {
+  Decision d;
+  const Vec3 p = in.state.p;
+  // Skip every waypoint already within tolerance (the first one may be the start itself).
+  while (next_ < waypoints_.size() && (waypoints_[next_] - p).norm() < tolerance_m_) ++next_;
+  if (next_ < waypoints_.size()) {
+    d.kind = Decision::Kind::kGoal;
+    d.goal = waypoints_[next_];
+    d.reason = "scripted waypoint " + std::to_string(next_ + 1) + " of " +
+               std::to_string(waypoints_.size());
+    return d;
+  }
+  if ((in.home - p).norm() < tolerance_m_ && homing_) {
+    d.kind = Decision::Kind::kFinished;
+    d.reason = "all waypoints flown and back home";
+    return d;
+  }
+  homing_ = true;
+  d.kind = Decision::Kind::kHome;
+  d.goal = in.home;
+  d.reason = "all waypoints flown: returning home";
+  return d;
+}
+
+std::unique_ptr<ExplorationPlanner> MakePlanner(const PlannerOptions& options) {
+  if (options.name == "waypoints") {
+    if (options.waypoints.empty())
+      throw InputError("", "planner.waypoints", "planner 'waypoints' needs at least one waypoint");
+    return std::make_unique<WaypointPlanner>(options.waypoints, options.goal_tolerance_m);
+  }
+  throw InputError("", "planner.name", "unknown planner '" + options.name + "'");
+}
+
+}  // namespace cb::exploration

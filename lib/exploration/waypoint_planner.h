@@ -1,0 +1,23 @@
+// A scripted planner: flies a fixed list of waypoints in order, then goes home. It is the mission
+// loop's first planner (issue 2) and stays as a test and demo tool: it exercises the whole
+// sensing-mapping-control pipeline with a known route. It explores nothing on purpose.
+#pragma once
+
+#include "exploration/planner.h"
+
+namespace cb::exploration {
+
+class WaypointPlanner final : public ExplorationPlanner {
+ public:
+  WaypointPlanner(std::vector<Vec3> waypoints, double goal_tolerance_m);
+  Decision Plan(const PlannerInput& input) override;
+  std::string name() const override { return "waypoints"; }
+
+ private:
+  std::vector<Vec3> waypoints_;
+  double tolerance_m_;
+  size_t next_ = 0;
+  bool homing_ = false;
+};
+
+}  // namespace cb::exploration

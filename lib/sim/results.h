@@ -1,0 +1,51 @@
+// The files a run directory holds (DESIGN.md, Metrics): timeseries.csv (one row per simulated
+// second), trajectory.csv, summary.json. Column and key names are the project's interface: extend,
+// never rename. Every file is written atomically (core/atomic_file.h), so an interrupted run never
+// leaves half a file, and summary.json — written last — marks a finished run.
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "core/geometry.h"
+
+namespace cb::sim {
+
+/// One row of timeseries.csv. NaN fields are written empty (a metric the run does not produce).
+struct TimeseriesRow {
+  double t_s = 0;
+  double explored_volume_m3 = 0, free_volume_m3 = 0, occupied_volume_m3 = 0, coverage = 0;
+  double distance_m = 0, speed_mps = 0, yaw_rate_abs_rps = 0, clearance_m = 0;
+  double frontiers = 0;
+  double sensor_ms = 0, mapping_ms = 0, planner_ms = 0, control_ms = 0, wall_s = 0;
+  // Extensions (after the DESIGN.md columns, in this order).
+  double surface_volume_m3 = 0;
+  double actuation_effort = 0, yaw_effort = 0;
+  double map_memory_mb = 0;
+};
+
+/// Header of timeseries.csv; starts with the DESIGN.md columns.
+const std::vector<std::string>& TimeseriesColumns();
+
+/// One row of trajectory.csv: t_s,x,y,z,roll,pitch,yaw,vx,vy,vz.
+struct TrajectoryRow {
+  double t_s;
+  Vec3 p;
+  double roll, pitch, yaw;
+  Vec3 v;
+};
+
+std::string FormatTimeseriesCsv(const std::vector<TimeseriesRow>& rows);
+std::string FormatTrajectoryCsv(const std::vector<TrajectoryRow>& rows);
+
+/// Parses a timeseries.csv back (for tables, regression and tests). Throws InputError naming the
+/// file on a malformed one.
+std::vector<TimeseriesRow> ReadTimeseriesCsv(const std::filesystem::path& path);
+
+/// Library versions and build facts recorded in every summary.json (OMPL-style self-describing logs).
+nlohmann::json Provenance();
+
+}  // namespace cb::sim
