@@ -1,0 +1,375 @@
+#include "mapping/occupancy_map.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <sstream>
+#include <unordered_set>
+
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "mapping/scan_filter.h"
+
+namespace cb::mapping {
+
+using octomap::OcTreeKey;
+using octomap::OcTreeNode;
+
+const char* ToString(VoxelState s) {
+  switch (s) {
+    case VoxelState::kUnknown: return "unknown";
+    case VoxelState::kFree: return "free";
+    case VoxelState::kOccupied: return "occupied";
+  }
+  return "?";
+}
+
+void ChangeSet::Clear() {
+  newly_known.clear();
+  state_changed.clear();
+  points_in = points_cropped = endpoints = clear_rays = free_updates = occupied_updates = 0;
+}
+
+// ------------------------------------------------------------------------------------------------
+// The tree, with the two things the stock OcTree does not offer publicly: a lazy leaf update
+// without the redundant search octomap's updateNode starts with (we search first ourselves, to
+// learn the state before), and a bottom-up inner-node update (prune or recompute) restricted to
+// the paths of the keys a scan touched. octomap's own updateInnerOccupancy() walks the whole tree,
+// which grows with the map; this costs O(keys * depth) per scan and leaves the tree exactly as
+// eager updates (lazy_eval = false) would: pruned where possible, inner values the max of children.
+class OccupancyMap::Tree : public octomap::OcTree {
+ public:
+  using octomap::OcTree::OcTree;
+
+  OcTreeNode* UpdateLeafLazy(const OcTreeKey& key, float log_odds_update) {
+    bool created_root = false;
+    if (root == nullptr) {
+      root = new OcTreeNode();
+      ++tree_size;
+      created_root = true;
+    }
+    return updateNodeRecurs(root, created_root, key, 0, log_odds_update, /*lazy_eval=*/true);
+  }
+
+  /// `codes` are the Morton codes (see MortonCode) of the updated leaves, sorted ascending.
+  void UpdateInnerAlong(const std::vector<uint64_t>& codes) {
+    if (root == nullptr || codes.empty()) return;
+    UpdateInnerRecurs(root, static_cast<int>(tree_depth) - 1, codes.data(), codes.data() + codes.size());
+  }
+
+  /// Interleaves the key bits so that, level by level from the root, the three bits are the
+  /// child index octomap uses (computeChildIdx): bit 0 from k[0], bit 1 from k[1], bit 2 from k[2].
+  static uint64_t MortonCode(const OcTreeKey& key) {
+    uint64_t code = 0;
+    for (int level = 15; level >= 0; --level) {
+      const uint64_t idx = ((key.k[0] >> level) & 1u) | (((key.k[1] >> level) & 1u) << 1) |
+                           (((key.k[2] >> level) & 1u) << 2);
+      code |= idx << (3 * level);
+    }
+    return code;
+  }
+
+ private:
+  // `level` is the bit level that selects the children of `node` (tree_depth - 1 at the root).
+  void UpdateInnerRecurs(OcTreeNode* node, int level, const uint64_t* begin, const uint64_t* end) {
+    if (level > 0) {
+      const uint64_t* it = begin;
+      while (it != end) {
+        const unsigned idx = static_cast<unsigned>((*it >> (3 * level)) & 7u);
+        const uint64_t* run_end = it;
+        while (run_end != end && ((*run_end >> (3 * level)) & 7u) == idx) ++run_end;
+        if (nodeChildExists(node, idx)) {
+          OcTreeNode* child = getNodeChild(node, idx);
+          if (nodeHasChildren(child)) UpdateInnerRecurs(child, level - 1, it, run_end);
+        }
+        it = run_end;
+      }
+    }
+    if (nodeHasChildren(node) && !pruneNode(node)) node->updateOccupancyChildren();
+  }
+};
+
+// ------------------------------------------------------------------------------------------------
+
+struct OccupancyMap::Scratch {
+  FilteredScan filtered;
+  octomap::KeyRay ray;
+  octomap::KeySet free_keys, occupied_keys;
+  std::vector<uint64_t> codes;
+};
+
+OccupancyMap::OccupancyMap(const MapOptions& options) : options_(options) {
+  options_.Validate();
+  tree_ = std::make_unique<Tree>(options_.resolution_m);
+  tree_->setProbHit(options_.prob_hit);
+  tree_->setProbMiss(options_.prob_miss);
+  tree_->setClampingThresMin(options_.clamp_min);
+  tree_->setClampingThresMax(options_.clamp_max);
+  tree_->setOccupancyThres(options_.occupancy_threshold);
+  scratch_ = std::make_unique<Scratch>();
+  tracked_bounds_ = Aabb{Vec3::Constant(-std::numeric_limits<double>::infinity()),
+                         Vec3::Constant(std::numeric_limits<double>::infinity())};
+}
+
+OccupancyMap::~OccupancyMap() = default;
+
+const octomap::OcTree& OccupancyMap::tree() const { return *tree_; }
+
+const ChangeSet& OccupancyMap::Integrate(const PointScan& scan) {
+  changes_.Clear();
+  ++num_scans_;
+  Scratch& s = *scratch_;
+  Tree& tree = *tree_;
+  FilterScan(scan, options_, &s.filtered);
+  changes_.points_in = scan.size();
+  changes_.points_cropped = s.filtered.cropped;
+  changes_.endpoints = s.filtered.endpoints.size();
+  changes_.clear_rays = s.filtered.clear_ends.size();
+
+  // Key sets for the whole scan: every voxel once, occupied preferred over free (as OctoMap's
+  // computeUpdate does).
+  s.free_keys.clear();
+  s.occupied_keys.clear();
+  const octomap::point3d origin(static_cast<float>(s.filtered.origin.x()),
+                                static_cast<float>(s.filtered.origin.y()),
+                                static_cast<float>(s.filtered.origin.z()));
+  OcTreeKey key;
+  for (const Vec3f& p : s.filtered.endpoints) {
+    const octomap::point3d end(p.x(), p.y(), p.z());
+    if (tree.computeRayKeys(origin, end, s.ray)) s.free_keys.insert(s.ray.begin(), s.ray.end());
+    if (tree.coordToKeyChecked(end, key)) s.occupied_keys.insert(key);
+  }
+  for (const Vec3f& p : s.filtered.clear_ends) {
+    if (tree.computeRayKeys(origin, octomap::point3d(p.x(), p.y(), p.z()), s.ray))
+      s.free_keys.insert(s.ray.begin(), s.ray.end());
+  }
+
+  // Lazy leaf updates, recording the state before and after.
+  s.codes.clear();
+  s.codes.reserve(s.free_keys.size() + s.occupied_keys.size());
+  const float hit = tree.getProbHitLog(), miss = tree.getProbMissLog();
+  const float clamp_lo = tree.getClampingThresMinLog(), clamp_hi = tree.getClampingThresMaxLog();
+  auto state_of = [&](const OcTreeNode* n) {
+    return n == nullptr ? VoxelState::kUnknown
+                        : (tree.isNodeOccupied(n) ? VoxelState::kOccupied : VoxelState::kFree);
+  };
+  auto update = [&](const OcTreeKey& k, float log_odds) {
+    const OcTreeNode* before_node = tree.search(k);
+    const VoxelState before = state_of(before_node);
+    // OctoMap's early abort: a voxel already clamped in the direction of the update is left
+    // alone (and a pruned node is not expanded for it).
+    if (before_node != nullptr && ((log_odds >= 0 && before_node->getLogOdds() >= clamp_hi) ||
+                                   (log_odds <= 0 && before_node->getLogOdds() <= clamp_lo)))
+      return;
+    const OcTreeNode* leaf = tree.UpdateLeafLazy(k, log_odds);
+    s.codes.push_back(Tree::MortonCode(k));
+    const VoxelState after = state_of(leaf);
+    if (before != after) ApplyChange(k, before, after);
+  };
+  for (const OcTreeKey& k : s.free_keys) {
+    if (s.occupied_keys.count(k)) continue;
+    ++changes_.free_updates;
+    update(k, miss);
+  }
+  for (const OcTreeKey& k : s.occupied_keys) {
+    ++changes_.occupied_updates;
+    update(k, hit);
+  }
+  std::sort(s.codes.begin(), s.codes.end());
+  tree.UpdateInnerAlong(s.codes);
+  return changes_;
+}
+
+void OccupancyMap::ApplyChange(const OcTreeKey& key, VoxelState before, VoxelState after) {
+  if (before == VoxelState::kUnknown)
+    changes_.newly_known.push_back(key);
+  else
+    changes_.state_changed.push_back(key);
+  // Incremental volumes, in the tracked bounds.
+  const double res = options_.resolution_m;
+  const Vec3 c = Center(key);
+  const bool full = tracked_everything_ ||
+                    ((c.array() - 0.5 * res >= tracked_bounds_.min.array()).all() &&
+                     (c.array() + 0.5 * res <= tracked_bounds_.max.array()).all());
+  auto add = [&](VoxelState st, int sign) {
+    if (st == VoxelState::kUnknown) return;
+    if (full) {
+      (st == VoxelState::kFree ? full_free_ : full_occupied_) += sign;
+    } else {
+      (st == VoxelState::kFree ? partial_free_m3_ : partial_occupied_m3_) += sign * ClippedLeafVolume(key);
+    }
+  };
+  add(before, -1);
+  add(after, +1);
+}
+
+namespace {
+// Volume of the box [c - h, c + h] inside `b`.
+double ClippedBoxVolume(const Vec3& c, double h, const Aabb& b) {
+  double v = 1.0;
+  for (int i = 0; i < 3; ++i) {
+    const double lo = std::max(c[i] - h, b.min[i]);
+    const double hi = std::min(c[i] + h, b.max[i]);
+    if (hi <= lo) return 0.0;
+    v *= hi - lo;
+  }
+  return v;
+}
+
+// Centre of a leaf at any depth, in double precision (the iterators' getCoordinate() is float).
+Vec3 LeafCenter(const octomap::OcTree& tree, const OcTreeKey& key, unsigned depth) {
+  return {tree.keyToCoord(key[0], depth), tree.keyToCoord(key[1], depth), tree.keyToCoord(key[2], depth)};
+}
+}  // namespace
+
+double OccupancyMap::ClippedLeafVolume(const OcTreeKey& key) const {
+  return ClippedBoxVolume(Center(key), 0.5 * options_.resolution_m, tracked_bounds_);
+}
+
+VoxelState OccupancyMap::State(const OcTreeKey& key) const {
+  const OcTreeNode* n = tree_->search(key);
+  if (n == nullptr) return VoxelState::kUnknown;
+  return tree_->isNodeOccupied(n) ? VoxelState::kOccupied : VoxelState::kFree;
+}
+
+VoxelState OccupancyMap::State(const Vec3& p) const {
+  OcTreeKey key;
+  if (!Key(p, &key)) return VoxelState::kUnknown;
+  return State(key);
+}
+
+bool OccupancyMap::Key(const Vec3& p, OcTreeKey* key) const {
+  return tree_->coordToKeyChecked(p.x(), p.y(), p.z(), *key);
+}
+
+Vec3 OccupancyMap::Center(const OcTreeKey& key) const {
+  return {tree_->keyToCoord(key[0]), tree_->keyToCoord(key[1]), tree_->keyToCoord(key[2])};
+}
+
+void OccupancyMap::SetTrackedBounds(const Aabb& bounds) {
+  tracked_bounds_ = bounds;
+  tracked_everything_ = false;
+  // Recount by one walk over the leaves, in fine-voxel units.
+  full_free_ = full_occupied_ = 0;
+  partial_free_m3_ = partial_occupied_m3_ = 0.0;
+  const double res = options_.resolution_m;
+  for (auto it = tree_->begin_leafs(), end = tree_->end_leafs(); it != end; ++it) {
+    const Vec3 c = LeafCenter(*tree_, it.getKey(), it.getDepth());
+    const double h = 0.5 * it.getSize();
+    const bool occ = tree_->isNodeOccupied(*it);
+    if ((c.array() - h >= bounds.min.array()).all() && (c.array() + h <= bounds.max.array()).all()) {
+      const long long n = std::llround(std::pow(it.getSize() / res, 3));
+      (occ ? full_occupied_ : full_free_) += n;
+    } else {
+      (occ ? partial_occupied_m3_ : partial_free_m3_) += ClippedBoxVolume(c, h, bounds);
+    }
+  }
+}
+
+VolumeStats OccupancyMap::TrackedVolumes() const {
+  const double res = options_.resolution_m;
+  const double fine = res * res * res;
+  VolumeStats v;
+  v.free_volume_m3 = static_cast<double>(full_free_) * fine + partial_free_m3_;
+  v.occupied_volume_m3 = static_cast<double>(full_occupied_) * fine + partial_occupied_m3_;
+  v.explored_volume_m3 = v.free_volume_m3 + v.occupied_volume_m3;
+  return v;
+}
+
+VolumeStats OccupancyMap::Volumes(const Aabb& bounds) const {
+  const bool same = tracked_everything_
+                        ? (bounds.min.array() == -std::numeric_limits<double>::infinity()).all() &&
+                              (bounds.max.array() == std::numeric_limits<double>::infinity()).all()
+                        : bounds.min == tracked_bounds_.min && bounds.max == tracked_bounds_.max;
+  return same ? TrackedVolumes() : VolumesByTreeWalk(bounds);
+}
+
+VolumeStats OccupancyMap::VolumesByTreeWalk(const Aabb& bounds) const {
+  VolumeStats v;
+  for (auto it = tree_->begin_leafs(), end = tree_->end_leafs(); it != end; ++it) {
+    const double vol = ClippedBoxVolume(LeafCenter(*tree_, it.getKey(), it.getDepth()), 0.5 * it.getSize(), bounds);
+    (tree_->isNodeOccupied(*it) ? v.occupied_volume_m3 : v.free_volume_m3) += vol;
+  }
+  v.explored_volume_m3 = v.free_volume_m3 + v.occupied_volume_m3;
+  return v;
+}
+
+double OccupancyMap::DistanceToObstacle(const Vec3& p, double radius_m) const {
+  if (!(radius_m > 0.0) || tree_->getRoot() == nullptr) return std::max(radius_m, 0.0);
+  const double res = options_.resolution_m;
+  const octomap::point3d lo(static_cast<float>(p.x() - radius_m), static_cast<float>(p.y() - radius_m),
+                            static_cast<float>(p.z() - radius_m));
+  const octomap::point3d hi(static_cast<float>(p.x() + radius_m), static_cast<float>(p.y() + radius_m),
+                            static_cast<float>(p.z() + radius_m));
+  OcTreeKey klo, khi;
+  if (!tree_->coordToKeyChecked(lo, klo) || !tree_->coordToKeyChecked(hi, khi)) return radius_m;
+  double best_sq = radius_m * radius_m;
+  for (auto it = tree_->begin_leafs_bbx(klo, khi), end = tree_->end_leafs_bbx(); it != end; ++it) {
+    if (!tree_->isNodeOccupied(*it)) continue;
+    const Vec3 c = LeafCenter(*tree_, it.getKey(), it.getDepth());
+    Vec3 q = c;
+    const double size = it.getSize();
+    if (size > 1.5 * res) {
+      // A pruned leaf: its nearest fine-voxel centre to p.
+      const double half = 0.5 * (size - res);
+      for (int i = 0; i < 3; ++i) {
+        const double first = c[i] - half;
+        const double steps = std::clamp(std::round((p[i] - first) / res), 0.0, std::round(2 * half / res));
+        q[i] = first + steps * res;
+      }
+    }
+    best_sq = std::min(best_sq, (q - p).squaredNorm());
+  }
+  return std::sqrt(best_sq);
+}
+
+void OccupancyMap::Save(const std::string& path) const {
+  const std::string ext = std::filesystem::path(path).extension().string();
+  std::ostringstream os(std::ios::out | std::ios::binary);
+  bool ok = false;
+  if (ext == ".bt") {
+    ok = tree_->writeBinaryConst(os);
+  } else if (ext == ".ot") {
+    ok = tree_->write(os);
+  } else {
+    throw InputError("", path, "map file must end in .bt (binary) or .ot (full probabilities)");
+  }
+  if (!ok) throw InputError("", path, "OctoMap failed to serialise the map");
+  WriteFileAtomic(path, os.str());
+}
+
+size_t OccupancyMap::MemoryBytes() const { return tree_->memoryUsage(); }
+
+// ------------------------------------------------------------------------------------------------
+
+struct SurfaceVolume::Set {
+  std::unordered_set<uint64_t> keys;
+};
+
+SurfaceVolume::SurfaceVolume(double voxel_m) : voxel_m_(voxel_m), set_(std::make_unique<Set>()) {
+  if (!(voxel_m > 0.0)) throw InputError("", "surface_voxel_m", "expected a number > 0");
+}
+
+SurfaceVolume::~SurfaceVolume() = default;
+
+void SurfaceVolume::Add(const PointScan& scan, double max_range_m) {
+  const Vec3 o = scan.origin_world();
+  const size_t n = std::min(scan.points_world.size(), scan.hit.size());
+  for (size_t i = 0; i < n; ++i) {
+    if (!scan.hit[i]) continue;
+    const Vec3 p = scan.points_world[i].cast<double>();
+    if (!p.allFinite()) continue;
+    if (max_range_m > 0.0 && (p - o).norm() > max_range_m) continue;
+    // 21 bits per axis around an offset: +-2^20 voxels (+-524 km at 0.5 m).
+    uint64_t code = 0;
+    for (int a = 0; a < 3; ++a) {
+      const int64_t idx = static_cast<int64_t>(std::floor(p[a] / voxel_m_)) + (int64_t{1} << 20);
+      code |= (static_cast<uint64_t>(idx) & ((uint64_t{1} << 21) - 1)) << (21 * a);
+    }
+    set_->keys.insert(code);
+  }
+}
+
+size_t SurfaceVolume::num_voxels() const { return set_->keys.size(); }
+
+}  // namespace cb::mapping

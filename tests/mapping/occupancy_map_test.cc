@@ -1,0 +1,501 @@
+// Tests of the occupancy map against independent oracles: analytic geometry (box room, single
+// rays of known length), brute force (the tree expanded into fine voxels and diffed, distances
+// over every occupied voxel), and OctoMap itself (whole-tree inner update, reading saved files).
+#include <gtest/gtest.h>
+#include <octomap/AbstractOcTree.h>
+#include <octomap/OcTree.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <random>
+#include <set>
+
+#include "core/options.h"
+#include "mapping/analytic_scan.h"
+#include "mapping/occupancy_map.h"
+
+namespace cb::mapping {
+namespace {
+
+using octomap::OcTreeKey;
+
+uint64_t Pack(const OcTreeKey& k) {
+  return (uint64_t{k[0]} << 32) | (uint64_t{k[1]} << 16) | uint64_t{k[2]};
+}
+
+// Every known fine voxel of a tree with its state; pruned leaves expanded into their fine voxels.
+std::map<uint64_t, VoxelState> ExpandLeaves(const octomap::OcTree& tree) {
+  std::map<uint64_t, VoxelState> out;
+  const double res = tree.getResolution();
+  for (auto it = tree.begin_leafs(), end = tree.end_leafs(); it != end; ++it) {
+    const VoxelState st = tree.isNodeOccupied(*it) ? VoxelState::kOccupied : VoxelState::kFree;
+    const double size = it.getSize();
+    const int n = static_cast<int>(std::lround(size / res));
+    const octomap::point3d c = it.getCoordinate();
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j)
+        for (int k = 0; k < n; ++k) {
+          const double x = c.x() - 0.5 * size + (i + 0.5) * res;
+          const double y = c.y() - 0.5 * size + (j + 0.5) * res;
+          const double z = c.z() - 0.5 * size + (k + 0.5) * res;
+          out[Pack(tree.coordToKey(x, y, z))] = st;
+        }
+  }
+  return out;
+}
+
+// A dense full-sphere pattern, so a room is seen everywhere from one pose.
+analytic::LidarPattern Sphere() {
+  analytic::LidarPattern p;
+  p.channels = 120;
+  p.min_elevation_deg = -89.0;
+  p.max_elevation_deg = 89.0;
+  p.azimuth_steps = 480;
+  p.max_range_m = 30.0;
+  return p;
+}
+
+Iso3 At(double x, double y, double z, double yaw = 0.0) {
+  Pose pose;
+  pose.x = x;
+  pose.y = y;
+  pose.z = z;
+  pose.yaw = yaw;
+  return pose.ToIsometry();
+}
+
+// ------------------------------------------------------------------------------------------------
+
+TEST(MapOptions, DefaultsAreValid) {
+  MapOptions o;
+  EXPECT_NO_THROW(o.Validate());
+  EXPECT_DOUBLE_EQ(o.voxel_leaf_m(), o.resolution_m);
+  o.voxel_filter_leaf_m = 0.2;
+  EXPECT_DOUBLE_EQ(o.voxel_leaf_m(), 0.2);
+}
+
+TEST(MapOptions, BadValuesRejected) {
+  auto rejects = [](auto mutate) {
+    MapOptions o;
+    mutate(o);
+    EXPECT_THROW(o.Validate(), InputError);
+    EXPECT_THROW(OccupancyMap{o}, InputError);
+  };
+  rejects([](MapOptions& o) { o.resolution_m = 0.0; });
+  rejects([](MapOptions& o) { o.resolution_m = -0.5; });
+  rejects([](MapOptions& o) { o.insert_range_m = 0.0; });
+  rejects([](MapOptions& o) { o.prob_hit = 0.4; });
+  rejects([](MapOptions& o) { o.prob_miss = 0.6; });
+  rejects([](MapOptions& o) { o.clamp_min = 0.0; });
+  rejects([](MapOptions& o) { o.clamp_max = 1.0; });
+  rejects([](MapOptions& o) { o.voxel_filter_leaf_m = -0.1; });
+  rejects([](MapOptions& o) { o.crop_min_range_m = 20.0; });  // above insert_range_m
+  rejects([](MapOptions& o) { o.occupancy_threshold = 1.0; });
+}
+
+TEST(MapOptions, ReadFromYamlWithKeysInErrors) {
+  MapOptions o;
+  YamlReader::ReadInto(YAML::Load("{resolution_m: 0.3, insert_range_m: 8, prob_hit: 0.8}"), "s.yaml", "map", o);
+  EXPECT_DOUBLE_EQ(o.resolution_m, 0.3);
+  EXPECT_DOUBLE_EQ(o.insert_range_m, 8.0);
+  EXPECT_DOUBLE_EQ(o.prob_hit, 0.8);
+  try {
+    MapOptions bad;
+    YamlReader::ReadInto(YAML::Load("{resolution_m: 0}"), "s.yaml", "map", bad);
+    FAIL() << "resolution 0 accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key(), "map.resolution_m");
+    EXPECT_EQ(e.file(), "s.yaml");
+  }
+  MapOptions unknown;
+  EXPECT_THROW(YamlReader::ReadInto(YAML::Load("{resolution: 0.5}"), "s.yaml", "map", unknown), InputError);
+}
+
+// ------------------------------------------------------------------------------------------------
+// Hand-computed volumes: one ray along +x from a voxel centre.
+
+PointScan OneRay(const Vec3& origin, const Vec3& end, bool hit) {
+  PointScan s;
+  s.T_world_sensor = Iso3::Identity();
+  s.T_world_sensor.translation() = origin;
+  s.max_range_m = 30.0f;
+  s.points_world.push_back(end.cast<float>());
+  s.points_sensor.push_back((end - origin).cast<float>());
+  s.hit.push_back(hit ? 1 : 0);
+  return s;
+}
+
+TEST(Volumes, MissClearsUpToInsertRange) {
+  MapOptions o;  // 0.5 m, insert range 10 m
+  OccupancyMap map(o);
+  // From the centre of voxel x-index 0, a miss at 30 m: cleared to 10 m, the voxel holding the
+  // 10 m point (x = 10.25, index 20) excluded: indices 0..19, 20 voxels of 0.125 m^3.
+  const ChangeSet& c = map.Integrate(OneRay({0.25, 0.25, 0.25}, {30.25, 0.25, 0.25}, false));
+  EXPECT_EQ(c.newly_known.size(), 20u);
+  EXPECT_TRUE(c.state_changed.empty());
+  const VolumeStats v = map.TrackedVolumes();
+  EXPECT_NEAR(v.free_volume_m3, 2.5, 1e-9);
+  EXPECT_NEAR(v.occupied_volume_m3, 0.0, 1e-12);
+  EXPECT_NEAR(v.explored_volume_m3, 2.5, 1e-9);
+  EXPECT_EQ(map.State(Vec3(9.9, 0.25, 0.25)), VoxelState::kFree);
+  EXPECT_EQ(map.State(Vec3(10.1, 0.25, 0.25)), VoxelState::kUnknown);
+  EXPECT_EQ(map.State(Vec3(0.25, 0.8, 0.25)), VoxelState::kUnknown);
+}
+
+TEST(Volumes, HitMarksItsVoxelAndClearsBefore) {
+  OccupancyMap map(MapOptions{});
+  // A return at x = 4.25: voxels 0..7 free (1.0 m^3), voxel 8 occupied (0.125 m^3).
+  map.Integrate(OneRay({0.25, 0.25, 0.25}, {4.25, 0.25, 0.25}, true));
+  VolumeStats v = map.TrackedVolumes();
+  EXPECT_NEAR(v.free_volume_m3, 1.0, 1e-9);
+  EXPECT_NEAR(v.occupied_volume_m3, 0.125, 1e-9);
+  EXPECT_EQ(map.State(Vec3(4.25, 0.25, 0.25)), VoxelState::kOccupied);
+  // Clipped to x in [0, 1.2]: voxels [0, 0.5] and [0.5, 1.0] whole, [1.0, 1.5] cut to 0.2 m.
+  const Aabb clip{{0.0, -100.0, -100.0}, {1.2, 100.0, 100.0}};
+  v = map.Volumes(clip);  // tree walk
+  EXPECT_NEAR(v.free_volume_m3, 2 * 0.125 + 0.2 * 0.25, 1e-9);
+  EXPECT_NEAR(v.occupied_volume_m3, 0.0, 1e-12);
+  map.SetTrackedBounds(clip);
+  v = map.TrackedVolumes();
+  EXPECT_NEAR(v.free_volume_m3, 0.3, 1e-9);
+  // A second ray, now counted incrementally in the clipped bounds: along +y through x in
+  // [0.5, 1.0] (whole in x), from y index 0 (already free) to the 10 m cut: 19 new voxels, all
+  // whole inside the clip box.
+  map.Integrate(OneRay({0.75, 0.25, 0.25}, {0.75, 30.25, 0.25}, false));
+  EXPECT_NEAR(map.TrackedVolumes().free_volume_m3, 0.3 + 19 * 0.125, 1e-9);
+  EXPECT_NEAR(map.VolumesByTreeWalk(clip).free_volume_m3, 0.3 + 19 * 0.125, 1e-9);
+}
+
+TEST(Volumes, RepeatedHitsFlipAFreeVoxel) {
+  OccupancyMap map(MapOptions{});
+  map.Integrate(OneRay({0.25, 0.25, 0.25}, {4.25, 0.25, 0.25}, true));
+  ASSERT_EQ(map.State(Vec3(2.25, 0.25, 0.25)), VoxelState::kFree);
+  // One hit (log-odds +0.85) on a voxel with one miss (-0.41) makes it occupied: a state change.
+  const ChangeSet& c = map.Integrate(OneRay({0.25, 0.25, 0.25}, {2.25, 0.25, 0.25}, true));
+  ASSERT_EQ(c.state_changed.size(), 1u);
+  EXPECT_EQ(map.Center(c.state_changed[0]).x(), 2.25);
+  EXPECT_TRUE(c.newly_known.empty());
+  EXPECT_NEAR(map.TrackedVolumes().occupied_volume_m3, 0.25, 1e-9);
+  EXPECT_NEAR(map.TrackedVolumes().free_volume_m3, 1.0 - 0.125, 1e-9);
+}
+
+// ------------------------------------------------------------------------------------------------
+// A box room scanned from inside, at every paper resolution.
+
+// Signed distance from p to the boundary of the box (negative inside).
+double SignedDistance(const Vec3& p, const Aabb& b) {
+  const Vec3 c = 0.5 * (b.min + b.max), h = 0.5 * b.Size();
+  const Vec3 q = (p - c).cwiseAbs() - h;
+  return q.cwiseMax(0.0).norm() + std::min(q.maxCoeff(), 0.0);
+}
+
+class BoxRoom : public ::testing::TestWithParam<double> {};
+
+TEST_P(BoxRoom, FreeInsideOccupiedWallsUnknownBeyond) {
+  const double res = GetParam();
+  // Walls deliberately off the voxel grid.
+  const Aabb room{{-4.13, -3.27, -1.36}, {4.31, 3.71, 2.18}};
+  MapOptions o;
+  o.resolution_m = res;
+  o.insert_range_m = 20.0;  // the whole room is within range: every ray ends on a wall
+  OccupancyMap map(o);
+  const auto dirs = analytic::RayDirections(Sphere());
+  const std::vector<Iso3> poses = {At(0.1, 0.2, 0.3), At(-2.5, -1.6, 0.9, 0.4), At(2.7, 2.1, -0.4, -1.0)};
+  std::set<uint64_t> hit_voxels;  // oracle: voxels holding an analytic return
+  for (const Iso3& T : poses) {
+    const PointScan s = analytic::ScanBox(room, T, dirs, 30.0);
+    for (size_t i = 0; i < s.size(); ++i) {
+      ASSERT_TRUE(s.hit[i]);
+      const Vec3f& p = s.points_world[i];
+      hit_voxels.insert(Pack(map.tree().coordToKey(p.x(), p.y(), p.z())));
+    }
+    map.Integrate(s);
+  }
+  // Every fine voxel of the room grown by 2 m, classified by the signed distance of its centre.
+  // Within one voxel of the boundary (|d| <= res) either state is allowed; this band holds the
+  // walls, rays that graze a wall voxel, and the voxel-filter centroids.
+  Aabb region = room;
+  region.min -= Vec3::Constant(2.0);
+  region.max += Vec3::Constant(2.0);
+  const OcTreeKey lo = map.tree().coordToKey(region.min.x(), region.min.y(), region.min.z());
+  const OcTreeKey hi = map.tree().coordToKey(region.max.x(), region.max.y(), region.max.z());
+  size_t inside = 0, inside_free = 0, beyond = 0, beyond_unknown = 0;
+  for (unsigned x = lo[0]; x <= hi[0]; ++x)
+    for (unsigned y = lo[1]; y <= hi[1]; ++y)
+      for (unsigned z = lo[2]; z <= hi[2]; ++z) {
+        const OcTreeKey k(x, y, z);
+        const double d = SignedDistance(map.Center(k), room);
+        const VoxelState st = map.State(k);
+        if (d < -res) {
+          ++inside;
+          inside_free += st == VoxelState::kFree;
+        } else if (d > res) {
+          ++beyond;
+          beyond_unknown += st == VoxelState::kUnknown;
+        }
+      }
+  EXPECT_GT(inside, 50u);
+  EXPECT_EQ(inside_free, inside) << "voxels more than one voxel inside the walls must be free";
+  EXPECT_EQ(beyond_unknown, beyond) << "voxels more than one voxel beyond the walls must be unknown";
+  // Walls: voxels holding a return are occupied. A few corner voxels, hit from one pose and
+  // crossed by grazing rays from another, may end free: allow 1 %.
+  size_t occupied = 0;
+  for (uint64_t packed : hit_voxels) {
+    const OcTreeKey k(static_cast<uint16_t>(packed >> 32), static_cast<uint16_t>(packed >> 16),
+                      static_cast<uint16_t>(packed));
+    occupied += map.State(k) == VoxelState::kOccupied;
+  }
+  EXPECT_GE(static_cast<double>(occupied), 0.99 * static_cast<double>(hit_voxels.size()))
+      << occupied << " of " << hit_voxels.size() << " wall voxels occupied";
+  // Free volume: at least the interior minus a boundary layer of one voxel, at most the interior
+  // grown by one voxel.
+  const VolumeStats v = map.TrackedVolumes();
+  const Vec3 sz = room.Size();
+  const double shrunk = (sz.array() - 2 * res).prod(), grown = (sz.array() + 2 * res).prod();
+  EXPECT_GE(v.free_volume_m3, shrunk);
+  EXPECT_LE(v.explored_volume_m3, grown);
+  EXPECT_NEAR(v.explored_volume_m3, map.VolumesByTreeWalk(map.tracked_bounds()).explored_volume_m3, 1e-6);
+}
+
+INSTANTIATE_TEST_SUITE_P(PaperResolutions, BoxRoom, ::testing::Values(0.3, 0.5, 0.7, 0.9));
+
+// ------------------------------------------------------------------------------------------------
+// Change sets and incremental volumes against brute force, over a sequence of scans.
+
+struct ScanCase {
+  double res;
+  bool voxel_filter;
+};
+
+class ChangeSetOracle : public ::testing::TestWithParam<ScanCase> {};
+
+TEST_P(ChangeSetOracle, EqualsDiffOfTreesAndVolumesEqualWalk) {
+  MapOptions o;
+  o.resolution_m = GetParam().res;
+  o.voxel_filter = GetParam().voxel_filter;
+  o.insert_range_m = 6.0;  // so misses and far returns clear to the insertion range
+  OccupancyMap map(o);
+  const Aabb bounds{{-3.0, -2.2, -1.1}, {14.3, 2.6, 1.7}};  // cuts voxels on every side
+  map.SetTrackedBounds(bounds);
+  analytic::LidarPattern vlp;  // VLP-16
+  vlp.azimuth_steps = 600;
+  vlp.max_range_m = 12.0;
+  const auto dirs = analytic::RayDirections(vlp);
+  // A tunnel of radius 2.5 m along x; the sensor moves along it, rolls, and at the end looks
+  // back, so later scans both discover and revisit (including a box obstacle appearing).
+  for (int i = 0; i < 8; ++i) {
+    Pose pose;
+    pose.x = 1.3 * i;
+    pose.y = 0.3 * std::sin(i);
+    pose.z = 0.2 * std::cos(i);
+    pose.roll = 0.3 * i;
+    pose.yaw = i == 7 ? kPi : 0.1 * i;
+    const Aabb obstacle{{7.0, -0.5, -0.5}, {7.6, 0.5, 0.5}};
+    const PointScan s = analytic::MakeScan(pose.ToIsometry(), dirs, vlp.max_range_m, [&](const Vec3& p, const Vec3& d) {
+      double t = analytic::RayTunnelInside(p, d, 0.0, 0.0, 2.5);
+      if (i >= 4) {  // the obstacle appears half-way: free voxels turn occupied
+        // slab test for the box
+        double t0 = 0, t1 = 1e9;
+        for (int a = 0; a < 3; ++a) {
+          if (std::abs(d[a]) < 1e-12) {
+            if (p[a] < obstacle.min[a] || p[a] > obstacle.max[a]) t0 = 1e10;
+            continue;
+          }
+          double ta = (obstacle.min[a] - p[a]) / d[a], tb = (obstacle.max[a] - p[a]) / d[a];
+          if (ta > tb) std::swap(ta, tb);
+          t0 = std::max(t0, ta);
+          t1 = std::min(t1, tb);
+        }
+        if (t0 <= t1 && t0 > 0) t = std::min(t, t0);
+      }
+      return t;
+    });
+    const octomap::OcTree before_tree(map.tree());
+    const auto before = ExpandLeaves(before_tree);
+    const ChangeSet& c = map.Integrate(s);
+    const auto after = ExpandLeaves(map.tree());
+
+    std::set<uint64_t> want_new, want_changed;
+    for (const auto& [k, st] : after) {
+      auto b = before.find(k);
+      if (b == before.end())
+        want_new.insert(k);
+      else if (b->second != st)
+        want_changed.insert(k);
+    }
+    for (const auto& [k, st] : before) ASSERT_TRUE(after.count(k)) << "a known voxel became unknown";
+    std::set<uint64_t> got_new, got_changed;
+    for (const auto& k : c.newly_known) EXPECT_TRUE(got_new.insert(Pack(k)).second) << "duplicate key";
+    for (const auto& k : c.state_changed) EXPECT_TRUE(got_changed.insert(Pack(k)).second) << "duplicate key";
+    EXPECT_EQ(got_new, want_new) << "scan " << i;
+    EXPECT_EQ(got_changed, want_changed) << "scan " << i;
+    EXPECT_GT(want_new.size() + want_changed.size(), 0u) << "scan " << i;
+    if (i == 4) {
+      EXPECT_GT(want_changed.size(), 0u) << "the obstacle should turn free voxels occupied";
+    }
+
+    const VolumeStats inc = map.TrackedVolumes();
+    const VolumeStats walk = map.VolumesByTreeWalk(bounds);
+    EXPECT_NEAR(inc.free_volume_m3, walk.free_volume_m3, 1e-6);
+    EXPECT_NEAR(inc.occupied_volume_m3, walk.occupied_volume_m3, 1e-6);
+    EXPECT_NEAR(inc.explored_volume_m3, walk.explored_volume_m3, 1e-6);
+    const VolumeStats all = map.VolumesByTreeWalk(Aabb{Vec3::Constant(-1e9), Vec3::Constant(1e9)});
+    const double fine = std::pow(o.resolution_m, 3);
+    size_t n_free = 0, n_occ = 0;
+    for (const auto& [k, st] : after) (st == VoxelState::kFree ? n_free : n_occ)++;
+    EXPECT_NEAR(all.free_volume_m3, n_free * fine, 1e-6);
+    EXPECT_NEAR(all.occupied_volume_m3, n_occ * fine, 1e-6);
+
+    // The restricted inner-node update leaves the tree as OctoMap's whole-tree update and prune
+    // would: same node count, same inner values.
+    octomap::OcTree reference(map.tree());
+    reference.updateInnerOccupancy();
+    reference.prune();
+    EXPECT_EQ(reference.size(), map.tree().size()) << "scan " << i;
+    auto it_ref = reference.begin_tree();
+    for (auto it = map.tree().begin_tree(), end = map.tree().end_tree(); it != end; ++it, ++it_ref) {
+      ASSERT_EQ(it.getKey(), it_ref.getKey());
+      ASSERT_EQ(it.getDepth(), it_ref.getDepth());
+      ASSERT_FLOAT_EQ(it->getLogOdds(), it_ref->getLogOdds());
+    }
+  }
+  EXPECT_EQ(map.num_scans(), 8u);
+}
+
+INSTANTIATE_TEST_SUITE_P(Resolutions, ChangeSetOracle,
+                         ::testing::Values(ScanCase{0.3, true}, ScanCase{0.5, true}, ScanCase{0.5, false},
+                                           ScanCase{0.7, true}, ScanCase{0.9, true}));
+
+// A map that saturates (clamped, pruned into large leaves) still counts right.
+TEST(ChangeSetOracle, PrunedLeavesCountedByVolumeAndDistance) {
+  MapOptions o;
+  o.resolution_m = 0.5;
+  o.insert_range_m = 20.0;
+  OccupancyMap map(o);
+  const Aabb room{{-4.0, -4.0, -2.0}, {4.0, 4.0, 2.0}};  // on the grid: big aligned free blocks
+  const auto dirs = analytic::RayDirections(Sphere());
+  for (int i = 0; i < 6; ++i) map.Integrate(analytic::ScanBox(room, At(0.25, 0.25, 0.25), dirs, 30.0));
+  double largest = 0;
+  for (auto it = map.tree().begin_leafs(), end = map.tree().end_leafs(); it != end; ++it)
+    largest = std::max(largest, it.getSize());
+  EXPECT_GE(largest, 2.0) << "expected pruned free blocks";
+  const Aabb clip{{-1.1, -0.7, -0.3}, {2.9, 1.3, 0.9}};
+  const auto fine = ExpandLeaves(map.tree());
+  double want = 0;
+  for (const auto& [k, st] : fine) {
+    const OcTreeKey key(static_cast<uint16_t>(k >> 32), static_cast<uint16_t>(k >> 16), static_cast<uint16_t>(k));
+    const Vec3 c = map.Center(key);
+    double v = 1;
+    for (int a = 0; a < 3; ++a)
+      v *= std::max(0.0, std::min(c[a] + 0.25, clip.max[a]) - std::max(c[a] - 0.25, clip.min[a]));
+    want += v;
+  }
+  EXPECT_NEAR(map.VolumesByTreeWalk(clip).explored_volume_m3, want, 1e-6);
+  map.SetTrackedBounds(clip);
+  EXPECT_NEAR(map.TrackedVolumes().explored_volume_m3, want, 1e-6);
+}
+
+// ------------------------------------------------------------------------------------------------
+
+TEST(DistanceToObstacle, MatchesBruteForce) {
+  MapOptions o;
+  o.resolution_m = 0.5;
+  o.insert_range_m = 20.0;
+  OccupancyMap map(o);
+  const Aabb room{{-4.0, -4.0, -2.0}, {4.0, 4.0, 2.0}};
+  const auto dirs = analytic::RayDirections(Sphere());
+  for (int i = 0; i < 6; ++i) map.Integrate(analytic::ScanBox(room, At(0.25, 0.25, 0.25), dirs, 30.0));
+  std::vector<Vec3> occupied;
+  for (const auto& [k, st] : ExpandLeaves(map.tree()))
+    if (st == VoxelState::kOccupied)
+      occupied.push_back(map.Center(OcTreeKey(static_cast<uint16_t>(k >> 32), static_cast<uint16_t>(k >> 16),
+                                              static_cast<uint16_t>(k))));
+  ASSERT_GT(occupied.size(), 100u);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-5.0, 5.0);
+  for (int q = 0; q < 300; ++q) {
+    const Vec3 p(u(rng), u(rng), 0.5 * u(rng));
+    const double radius = q % 2 ? 1.5 : 3.0;
+    double want = radius;
+    for (const Vec3& c : occupied) want = std::min(want, (c - p).norm());
+    EXPECT_NEAR(map.DistanceToObstacle(p, radius), want, 1e-4) << p.transpose();
+  }
+  EXPECT_DOUBLE_EQ(map.DistanceToObstacle(Vec3(100, 100, 100), 2.0), 2.0);
+}
+
+// ------------------------------------------------------------------------------------------------
+
+TEST(Save, BinaryAndFullFilesReadBackByOctoMap) {
+  MapOptions o;
+  o.resolution_m = 0.3;
+  OccupancyMap map(o);
+  analytic::LidarPattern vlp;
+  map.Integrate(analytic::ScanTunnel(0.0, 0.0, 3.0, At(0.0, 0.2, 0.1, 0.3), analytic::RayDirections(vlp), 100.0));
+  const std::filesystem::path dir = std::filesystem::path(CAVEBENCH_BINARY_DIR) / "mapping_test_save";
+  std::filesystem::create_directories(dir);
+
+  const std::string bt = (dir / "map.bt").string();
+  map.Save(bt);
+  octomap::OcTree read_bt(0.1);
+  ASSERT_TRUE(read_bt.readBinary(bt));
+  EXPECT_DOUBLE_EQ(read_bt.getResolution(), 0.3);
+  EXPECT_EQ(ExpandLeaves(read_bt), ExpandLeaves(map.tree()));
+
+  const std::string ot = (dir / "map.ot").string();
+  map.Save(ot);
+  std::unique_ptr<octomap::AbstractOcTree> abstract(octomap::AbstractOcTree::read(ot));
+  ASSERT_NE(abstract, nullptr);
+  auto* read_ot = dynamic_cast<octomap::OcTree*>(abstract.get());
+  ASSERT_NE(read_ot, nullptr);
+  ASSERT_EQ(read_ot->getNumLeafNodes(), map.tree().getNumLeafNodes());
+  for (auto it = map.tree().begin_leafs(), end = map.tree().end_leafs(); it != end; ++it) {
+    const octomap::OcTreeNode* n = read_ot->search(it.getKey(), it.getDepth());
+    ASSERT_NE(n, nullptr);
+    EXPECT_FLOAT_EQ(n->getLogOdds(), it->getLogOdds());
+  }
+  EXPECT_THROW(map.Save((dir / "map.txt").string()), InputError);
+  for (const auto& e : std::filesystem::directory_iterator(dir))
+    EXPECT_TRUE(e.path().extension() == ".bt" || e.path().extension() == ".ot") << "left behind: " << e.path();
+}
+
+// ------------------------------------------------------------------------------------------------
+
+TEST(SurfaceVolume, HandCount) {
+  SurfaceVolume sv(0.5);
+  PointScan s;
+  auto add = [&](double x, double y, double z, bool hit) {
+    s.points_world.emplace_back(static_cast<float>(x), static_cast<float>(y), static_cast<float>(z));
+    s.points_sensor.push_back(s.points_world.back());
+    s.hit.push_back(hit ? 1 : 0);
+  };
+  add(0.1, 0.1, 0.1, true);    // voxel (0, 0, 0)
+  add(0.2, 0.4, 0.3, true);    // same voxel
+  add(0.6, 0.0, 0.0, true);    // (1, 0, 0)
+  add(-0.1, 0.0, 0.0, true);   // (-1, 0, 0): floor, not truncation
+  add(-0.1, -0.4, 0.49, true); // (-1, -1, 0)
+  add(5.0, 5.0, 5.0, false);   // a miss: not a surface
+  sv.Add(s);
+  EXPECT_EQ(sv.num_voxels(), 4u);
+  EXPECT_DOUBLE_EQ(sv.volume_m3(), 4 * 0.125);
+  sv.Add(s);  // the same returns again: no new voxels
+  EXPECT_EQ(sv.num_voxels(), 4u);
+  EXPECT_THROW(SurfaceVolume(0.0), InputError);
+}
+
+TEST(SurfaceVolume, BoxRoomWallArea) {
+  // Every return of a dense scan of a box room lies on its walls: the voxel count is between the
+  // wall area over the voxel face (a lower bound for a plane through a grid) and 3x that.
+  const Aabb room{{-3.1, -2.2, -1.3}, {3.3, 2.4, 1.9}};
+  SurfaceVolume sv(0.5);
+  sv.Add(analytic::ScanBox(room, At(0.1, 0.1, 0.1), analytic::RayDirections(Sphere()), 30.0));
+  const Vec3 s = room.Size();
+  const double area = 2 * (s.x() * s.y() + s.y() * s.z() + s.x() * s.z());
+  const double faces = area / 0.25;
+  EXPECT_GE(sv.num_voxels(), 0.95 * faces);
+  EXPECT_LE(sv.num_voxels(), 1.5 * faces);
+}
+
+}  // namespace
+}  // namespace cb::mapping
