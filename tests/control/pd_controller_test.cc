@@ -63,8 +63,12 @@ TEST(PdController, FollowsAnLShapedPathAndTurnsTowardTravel) {
                               std::hypot(st.p.x() - 6, st.p.z() - 1) + std::max(0.0, -st.p.y()));
     ASSERT_LT(d, 0.5) << st.p.transpose();
   }
-  // Heading ends near the last leg's direction (+y), within the yaw rate limit all along.
-  EXPECT_NEAR(WrapAngle(f.states[f.states.size() * 3 / 4].yaw - kPi / 2), 0.0, 0.1);
+  // On the second leg (past y = 4) the heading points along it (+y); it is then frozen near the
+  // goal (no direction of travel), so it stays there. Yaw rate within the limit all along.
+  for (const auto& st : f.states)
+    if (st.p.y() > 4.0) {
+      ASSERT_NEAR(WrapAngle(st.yaw - kPi / 2), 0.0, 0.2) << st.p.transpose();
+    }
   for (const auto& cmd : f.commands) ASSERT_LE(std::abs(cmd.yaw_rate_ref_rad_s), vo.max_yaw_rate_rad_s);
 }
 
