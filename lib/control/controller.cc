@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "control/nmpc.h"
 #include "control/pd_controller.h"
 #include "control/polyline.h"
 #include "core/error.h"
@@ -73,8 +74,7 @@ std::unique_ptr<Controller> MakeController(const ControllerOptions& options,
   if (vehicle.min_thrust_mps2 >= kGravity || vehicle.max_thrust_mps2 <= kGravity)
     throw InputError("", "vehicle.min_thrust_mps2", "the thrust range must contain g = 9.81 (hover)");
   if (options.name == "pd") return std::make_unique<PdController>(options, vehicle);
-  if (options.name == "nmpc")
-    throw InputError("", "controller.name", "nmpc is not in this build yet; use pd");
+  if (options.name == "nmpc") return std::make_unique<NmpcController>(options, vehicle);
   throw InputError("", "controller.name", "expected one of nmpc, pd (got '" + options.name + "')");
 }
 
