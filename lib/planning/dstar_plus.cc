@@ -1,0 +1,852 @@
+#include "planning/dstar_plus.h"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <stdexcept>
+
+namespace cb::planning {
+namespace {
+
+constexpr float kInfF = std::numeric_limits<float>::infinity();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr int kKeyCenter = 32768;  // octomap's tree_max_val at depth 16
+constexpr int kKeyMax = 65535;
+
+enum : uint8_t {
+  kKnown = 1,
+  kOccupied = 2,
+  kBorder = 4,
+  kDirty = 8,   // in dirty_ (cost changed since the last Plan)
+  kMark = 16,   // scratch: in a local work list
+  kRisk = 32,   // scratch: d2 needs recomputing
+};
+constexpr uint8_t kNoRisk = 255;
+
+}  // namespace
+
+const char* ToString(PlanResult::Status s) {
+  switch (s) {
+    case PlanResult::kFound: return "found";
+    case PlanResult::kUnreachable: return "unreachable";
+    case PlanResult::kStartBlocked: return "start_blocked";
+    case PlanResult::kGoalBlocked: return "goal_blocked";
+    case PlanResult::kExpansionLimit: return "expansion_limit";
+  }
+  return "?";
+}
+
+DStarPlus::DStarPlus(const DStarPlusOptions& options) : opt_(options) {
+  if (opt_.risk_voxels < 0 || opt_.risk_voxels > 8)
+    throw std::invalid_argument("DStarPlusOptions.risk_voxels must be in [0, 8]");
+  // The lowest cost a cell can have scales the (metric, octile) heuristic so it stays admissible.
+  h_scale_ = 1.0;
+  if (opt_.risk_voxels > 0)
+    h_scale_ = std::min(h_scale_, opt_.risk_cost / (3.0 * opt_.risk_voxels * opt_.risk_voxels + 2.0));
+  if (opt_.unknown_passable) h_scale_ = std::min(h_scale_, opt_.unknown_cost);
+  h_scale_ = std::max(h_scale_, 0.0);
+}
+
+// ------------------------------------------------------------------------------------------------
+// Window geometry
+
+Vec3i DStarPlus::CoordsOf(uint32_t c) const {
+  const int64_t z = c / stride_z_;
+  const int64_t rem = c - z * stride_z_;
+  const int64_t y = rem / stride_y_;
+  return {static_cast<int>(rem - y * stride_y_), static_cast<int>(y), static_cast<int>(z)};
+}
+
+uint32_t DStarPlus::IndexOf(const Vec3i& q) const {
+  return static_cast<uint32_t>(q.x() + stride_y_ * q.y() + stride_z_ * q.z());
+}
+
+Vec3 DStarPlus::CenterOf(uint32_t c) const {
+  const Vec3i q = CoordsOf(c) + lo_;
+  return ((q.cast<double>().array() - kKeyCenter + 0.5) * res_).matrix();
+}
+
+bool DStarPlus::KeyInInterior(const Vec3i& k) const {
+  for (int i = 0; i < 3; ++i) {
+    const int c = k[i] - lo_[i];
+    if (c < border_ || c >= dims_[i] - border_) return false;
+  }
+  return true;
+}
+
+bool DStarPlus::CellOf(const Vec3& p, uint32_t* cell) const {
+  if (num_cells_ == 0) return false;
+  Vec3i q;
+  for (int i = 0; i < 3; ++i) {
+    const double k = std::floor(p[i] / res_) + kKeyCenter;
+    if (!(k >= 0 && k <= kKeyMax)) return false;
+    q[i] = static_cast<int>(k);
+  }
+  if (!KeyInInterior(q)) return false;
+  *cell = IndexOf(q - lo_);
+  return true;
+}
+
+Aabb DStarPlus::window_m() const {
+  if (num_cells_ == 0) return Aabb::Empty();
+  Aabb box;
+  for (int i = 0; i < 3; ++i) {
+    box.min[i] = (lo_[i] + border_ - kKeyCenter) * res_;
+    box.max[i] = (lo_[i] + dims_[i] - border_ - kKeyCenter) * res_;
+  }
+  return box;
+}
+
+double DStarPlus::CellCostAt(const Vec3& p) const {
+  uint32_t c;
+  if (!CellOf(p, &c)) return kInf;
+  return cost_[c];
+}
+
+// ------------------------------------------------------------------------------------------------
+// Cost model
+
+float DStarPlus::ComputeCost(uint32_t c) const {
+  const uint8_t s = state_[c];
+  if (s & (kBorder | kOccupied)) return kInfF;
+  if (body_[c] > 0) return kInfF;
+  const bool known = s & kKnown;
+  if (!known && !opt_.unknown_passable) return kInfF;
+  const bool risky = d2_[c] != kNoRisk;
+  const double risk = risky ? opt_.risk_cost / (static_cast<double>(d2_[c]) + 2.0) : 0.0;
+  if (known) return static_cast<float>(risky ? risk : 1.0);
+  return static_cast<float>(opt_.unknown_cost + risk);
+}
+
+void DStarPlus::SetCost(uint32_t c, float cost) {
+  if (cost == cost_[c]) return;
+  cost_[c] = cost;
+  if (searching_ && !(state_[c] & kDirty)) {
+    state_[c] |= kDirty;
+    dirty_.push_back(c);
+  }
+}
+
+void DStarPlus::RecomputeRisk(uint32_t c) {
+  // Bounds-checked: c may lie near the array edge (within the border).
+  const Vec3i q = CoordsOf(c);
+  const int r = opt_.risk_voxels;
+  int best = kNoRisk;
+  for (int dz = -r; dz <= r; ++dz)
+    for (int dy = -r; dy <= r; ++dy)
+      for (int dx = -r; dx <= r; ++dx) {
+        const int d2 = dx * dx + dy * dy + dz * dz;
+        if (d2 == 0 || d2 >= best) continue;
+        const Vec3i n = q + Vec3i(dx, dy, dz);
+        if ((n.array() < 0).any() || (n.array() >= dims_.array()).any()) continue;
+        if (state_[IndexOf(n)] & kOccupied) best = d2;
+      }
+  d2_[c] = static_cast<uint8_t>(best);
+}
+
+void DStarPlus::UpdateMap(const octomap::OcTree& tree, const std::vector<octomap::OcTreeKey>& changed) {
+  if (num_cells_ > 0 && tree.getResolution() != res_)
+    throw std::invalid_argument("DStarPlus::UpdateMap: the tree's resolution changed");
+  if (num_cells_ == 0) {
+    // First call: the window covers every known leaf, the changed keys and the optional box.
+    res_ = tree.getResolution();
+    Vec3i lo = Vec3i::Constant(kKeyMax), hi = Vec3i::Constant(0);
+    bool any = false;
+    for (auto it = tree.begin_leafs(), end = tree.end_leafs(); it != end; ++it) {
+      const octomap::OcTreeKey k = it.getKey();
+      const int size = 1 << (tree.getTreeDepth() - it.getDepth());
+      const int half = size / 2;
+      for (int i = 0; i < 3; ++i) {
+        lo[i] = std::min(lo[i], size == 1 ? int(k[i]) : int(k[i]) - half);
+        hi[i] = std::max(hi[i], size == 1 ? int(k[i]) : int(k[i]) + half - 1);
+      }
+      any = true;
+    }
+    for (const auto& k : changed) {
+      for (int i = 0; i < 3; ++i) {
+        lo[i] = std::min(lo[i], int(k[i]));
+        hi[i] = std::max(hi[i], int(k[i]));
+      }
+      any = true;
+    }
+    if ((opt_.initial_window_min_m.array() < opt_.initial_window_max_m.array()).all()) {
+      const octomap::OcTreeKey a = tree.coordToKey(octomap::point3d(
+          opt_.initial_window_min_m.x(), opt_.initial_window_min_m.y(), opt_.initial_window_min_m.z()));
+      const octomap::OcTreeKey b = tree.coordToKey(octomap::point3d(
+          opt_.initial_window_max_m.x(), opt_.initial_window_max_m.y(), opt_.initial_window_max_m.z()));
+      for (int i = 0; i < 3; ++i) {
+        lo[i] = std::min(lo[i], int(a[i]));
+        hi[i] = std::max(hi[i], int(b[i]));
+      }
+      any = true;
+    }
+    if (!any) return;
+    Rebuild(tree, lo, hi);
+    return;
+  }
+  // Grow when a changed key falls outside the interior.
+  Vec3i lo = lo_ + Vec3i::Constant(border_);
+  Vec3i hi = lo_ + dims_ - Vec3i::Constant(border_ + 1);
+  bool grow = false;
+  for (const auto& k : changed) {
+    const Vec3i q(k[0], k[1], k[2]);
+    if (KeyInInterior(q)) continue;
+    grow = true;
+    lo = lo.cwiseMin(q);
+    hi = hi.cwiseMax(q);
+  }
+  if (grow) {
+    Rebuild(tree, lo, hi);  // re-reads the tree over the whole window
+    return;
+  }
+  ApplyChanges(tree, changed);
+}
+
+void DStarPlus::ApplyChanges(const octomap::OcTree& tree, const std::vector<octomap::OcTreeKey>& changed) {
+  std::vector<uint32_t> added, removed, touched;
+  for (const auto& k : changed) {
+    const uint32_t c = IndexOf(Vec3i(k[0], k[1], k[2]) - lo_);
+    const octomap::OcTreeNode* node = tree.search(k);
+    uint8_t s = state_[c] & ~(kKnown | kOccupied);
+    if (node) s |= kKnown | (tree.isNodeOccupied(node) ? kOccupied : 0);
+    const bool was_occ = state_[c] & kOccupied, is_occ = s & kOccupied;
+    if (s == state_[c]) continue;
+    state_[c] = s;
+    if (was_occ && !is_occ) removed.push_back(c);
+    if (!was_occ && is_occ) added.push_back(c);
+    if (!(state_[c] & kMark)) {
+      state_[c] |= kMark;
+      touched.push_back(c);
+    }
+  }
+  auto touch = [&](uint32_t n) {
+    if (!(state_[n] & kMark)) {
+      state_[n] |= kMark;
+      touched.push_back(n);
+    }
+  };
+  std::vector<uint32_t> recompute;
+  for (uint32_t c : removed) {
+    for (const Offset& o : offsets_) {
+      const uint32_t n = static_cast<uint32_t>(c + o.delta);
+      if (o.in_body) --body_[n];
+      if (o.in_risk && d2_[n] == o.d2 && !(state_[n] & kRisk)) {
+        state_[n] |= kRisk;
+        recompute.push_back(n);
+      }
+      touch(n);
+    }
+  }
+  for (uint32_t c : added) {
+    for (const Offset& o : offsets_) {
+      const uint32_t n = static_cast<uint32_t>(c + o.delta);
+      if (o.in_body) ++body_[n];
+      if (o.in_risk && o.d2 < d2_[n]) d2_[n] = static_cast<uint8_t>(o.d2);
+      touch(n);
+    }
+  }
+  for (uint32_t n : recompute) {
+    state_[n] &= ~kRisk;
+    RecomputeRisk(n);
+  }
+  for (uint32_t n : touched) {
+    state_[n] &= ~kMark;
+    SetCost(n, ComputeCost(n));
+  }
+}
+
+void DStarPlus::Rebuild(const octomap::OcTree& tree, const Vec3i& need_lo, const Vec3i& need_hi) {
+  // Neighbourhood: risk cube and clearance ball (centre distance < radius + res/2).
+  const int r = opt_.risk_voxels;
+  const double body_vox = (opt_.vehicle_radius_m + 0.5 * res_) / res_;
+  const int rb = std::max(0, static_cast<int>(std::ceil(body_vox)) - 1);
+  const int reach = std::max(r, rb);
+  border_ = reach + 1;
+
+  const int margin = static_cast<int>(std::ceil(opt_.window_margin_m / res_));
+  Vec3i lo, hi;
+  for (int i = 0; i < 3; ++i) {
+    lo[i] = std::max(0, need_lo[i] - margin - border_);
+    hi[i] = std::min(kKeyMax, need_hi[i] + margin + border_);
+  }
+  const Vec3i dims = hi - lo + Vec3i::Ones();
+  const size_t n = static_cast<size_t>(dims.x()) * dims.y() * dims.z();
+  if (n >= std::numeric_limits<uint32_t>::max())
+    throw std::invalid_argument("DStarPlus: planning window too large (" + std::to_string(n) + " cells)");
+
+  // Keep the old arrays for remapping the search.
+  const Vec3i old_lo = lo_, old_dims = dims_;
+  const int64_t old_sy = stride_y_, old_sz = stride_z_;
+  std::vector<float> old_cost = std::move(cost_), old_g = std::move(g_), old_rhs = std::move(rhs_);
+  std::vector<uint8_t> old_state = std::move(state_);
+  const bool had_search = searching_ && !old_cost.empty();
+
+  lo_ = lo;
+  dims_ = dims;
+  num_cells_ = n;
+  stride_y_ = dims.x();
+  stride_z_ = static_cast<int64_t>(dims.x()) * dims.y();
+  ++reallocations_;
+  cost_.assign(n, kInfF);
+  g_.assign(n, kInfF);
+  rhs_.assign(n, kInfF);
+  heap_pos_.assign(n, -1);
+  state_.assign(n, 0);
+  d2_.assign(n, kNoRisk);
+  body_.assign(n, 0);
+
+  // Offsets.
+  offsets_.clear();
+  for (int dz = -reach; dz <= reach; ++dz)
+    for (int dy = -reach; dy <= reach; ++dy)
+      for (int dx = -reach; dx <= reach; ++dx) {
+        const int d2 = dx * dx + dy * dy + dz * dz;
+        if (d2 == 0) continue;
+        Offset o;
+        o.delta = dx + stride_y_ * dy + stride_z_ * dz;
+        o.d2 = static_cast<uint8_t>(std::min(d2, 254));
+        o.in_risk = std::abs(dx) <= r && std::abs(dy) <= r && std::abs(dz) <= r;
+        o.in_body = d2 < body_vox * body_vox;
+        if (o.in_risk || o.in_body) offsets_.push_back(o);
+      }
+  int k = 0;
+  for (int dz = -1; dz <= 1; ++dz)
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) {
+        if (!dx && !dy && !dz) continue;
+        nbr_[k] = dx + stride_y_ * dy + stride_z_ * dz;
+        nbr_step_[k] = Vec3i(dx, dy, dz);
+        half_len_[k] = static_cast<float>(0.5 * res_ * std::sqrt(double(dx * dx + dy * dy + dz * dz)));
+        ++k;
+      }
+
+  // Border sentinels.
+  for (int z = 0; z < dims.z(); ++z)
+    for (int y = 0; y < dims.y(); ++y)
+      for (int x = 0; x < dims.x(); ++x) {
+        if (x < border_ || y < border_ || z < border_ || x >= dims.x() - border_ ||
+            y >= dims.y() - border_ || z >= dims.z() - border_)
+          state_[IndexOf({x, y, z})] |= kBorder;
+      }
+
+  // Cell states from the tree's leaves over the window.
+  const octomap::OcTreeKey kmin(lo.x(), lo.y(), lo.z()), kmax(hi.x(), hi.y(), hi.z());
+  for (auto it = tree.begin_leafs_bbx(kmin, kmax), end = tree.end_leafs_bbx(); it != end; ++it) {
+    const octomap::OcTreeKey key = it.getKey();
+    const int size = 1 << (tree.getTreeDepth() - it.getDepth());
+    const int half = size / 2;
+    Vec3i a, b;
+    for (int i = 0; i < 3; ++i) {
+      a[i] = std::max(lo[i], size == 1 ? int(key[i]) : int(key[i]) - half) - lo[i];
+      b[i] = std::min(hi[i], size == 1 ? int(key[i]) : int(key[i]) + half - 1) - lo[i];
+    }
+    const uint8_t s = kKnown | (tree.isNodeOccupied(*it) ? kOccupied : 0);
+    for (int z = a.z(); z <= b.z(); ++z)
+      for (int y = a.y(); y <= b.y(); ++y)
+        for (int x = a.x(); x <= b.x(); ++x) state_[IndexOf({x, y, z})] |= s;
+  }
+
+  // Risk and clearance from every occupied cell (bounds-checked near the array edge).
+  for (int z = 0; z < dims.z(); ++z)
+    for (int y = 0; y < dims.y(); ++y)
+      for (int x = 0; x < dims.x(); ++x) {
+        const uint32_t c = IndexOf({x, y, z});
+        if (!(state_[c] & kOccupied)) continue;
+        const bool inner = x >= reach && y >= reach && z >= reach && x < dims.x() - reach &&
+                           y < dims.y() - reach && z < dims.z() - reach;
+        if (inner) {
+          for (const Offset& o : offsets_) {
+            const uint32_t m = static_cast<uint32_t>(c + o.delta);
+            if (o.in_body) ++body_[m];
+            if (o.in_risk && o.d2 < d2_[m]) d2_[m] = o.d2;
+          }
+          continue;
+        }
+        for (int dz = -reach; dz <= reach; ++dz)
+          for (int dy = -reach; dy <= reach; ++dy)
+            for (int dx = -reach; dx <= reach; ++dx) {
+              const int d2 = dx * dx + dy * dy + dz * dz;
+              if (d2 == 0) continue;
+              const Vec3i q(x + dx, y + dy, z + dz);
+              if ((q.array() < 0).any() || (q.array() >= dims.array()).any()) continue;
+              const uint32_t m = IndexOf(q);
+              if (d2 < body_vox * body_vox) ++body_[m];
+              if (std::abs(dx) <= r && std::abs(dy) <= r && std::abs(dz) <= r && d2 < d2_[m])
+                d2_[m] = static_cast<uint8_t>(d2);
+            }
+      }
+  for (uint32_t c = 0; c < n; ++c) cost_[c] = ComputeCost(c);
+
+  if (!had_search) {
+    heap_.clear();
+    dirty_.clear();
+    searching_ = false;
+    return;
+  }
+
+  // Carry the search over: g, rhs and the open list remapped; cells whose cost differs from the
+  // old window's (new cells: +inf before) become dirty, so the next Plan repairs around them.
+  auto remap = [&](uint32_t old_c) -> uint32_t {
+    const int64_t z = old_c / old_sz, y = (old_c - z * old_sz) / old_sy, x = old_c - z * old_sz - y * old_sy;
+    const Vec3i q = Vec3i(int(x), int(y), int(z)) + old_lo - lo_;
+    return IndexOf(q);
+  };
+  for (int z = 0; z < old_dims.z(); ++z)
+    for (int y = 0; y < old_dims.y(); ++y)
+      for (int x = 0; x < old_dims.x(); ++x) {
+        const uint32_t oc = static_cast<uint32_t>(x + old_sy * y + old_sz * z);
+        const uint32_t c = IndexOf(Vec3i(x, y, z) + old_lo - lo_);
+        g_[c] = old_g[oc];
+        rhs_[c] = old_rhs[oc];
+        if (old_cost[oc] != cost_[c] || (old_state[oc] & kDirty)) state_[c] |= kDirty;
+      }
+  dirty_.clear();
+  for (uint32_t c = 0; c < n; ++c) {
+    const bool changed_here = (state_[c] & kDirty) != 0;
+    const Vec3i q = CoordsOf(c) + lo_ - old_lo;
+    const bool was_inside = (q.array() >= 0).all() && (q.array() < old_dims.array()).all();
+    if (changed_here || (!was_inside && cost_[c] != kInfF)) {
+      state_[c] |= kDirty;
+      dirty_.push_back(c);
+    }
+  }
+  for (HeapEntry& e : heap_) e.cell = remap(e.cell);
+  std::sort(heap_.begin(), heap_.end(), Less);  // a sorted array is a valid binary heap
+  for (size_t i = 0; i < heap_.size(); ++i) heap_pos_[heap_[i].cell] = static_cast<int32_t>(i);
+  goal_ = remap(goal_);
+  last_start_ = remap(last_start_);
+}
+
+// ------------------------------------------------------------------------------------------------
+// Indexed binary heap
+
+void DStarPlus::HeapSiftUp(size_t i) {
+  const HeapEntry e = heap_[i];
+  while (i > 0) {
+    const size_t p = (i - 1) / 2;
+    if (!Less(e, heap_[p])) break;
+    HeapSet(i, heap_[p]);
+    i = p;
+  }
+  HeapSet(i, e);
+}
+
+void DStarPlus::HeapSiftDown(size_t i) {
+  const HeapEntry e = heap_[i];
+  const size_t n = heap_.size();
+  for (;;) {
+    size_t c = 2 * i + 1;
+    if (c >= n) break;
+    if (c + 1 < n && Less(heap_[c + 1], heap_[c])) ++c;
+    if (!Less(heap_[c], e)) break;
+    HeapSet(i, heap_[c]);
+    i = c;
+  }
+  HeapSet(i, e);
+}
+
+void DStarPlus::HeapPush(uint32_t cell, double k1, double k2) {
+  heap_.push_back({k1, k2, cell});
+  heap_pos_[cell] = static_cast<int32_t>(heap_.size() - 1);
+  HeapSiftUp(heap_.size() - 1);
+}
+
+void DStarPlus::HeapUpdate(uint32_t cell, double k1, double k2) {
+  const size_t i = static_cast<size_t>(heap_pos_[cell]);
+  const HeapEntry old = heap_[i];
+  heap_[i].k1 = k1;
+  heap_[i].k2 = k2;
+  if (Less(heap_[i], old)) HeapSiftUp(i);
+  else HeapSiftDown(i);
+}
+
+void DStarPlus::HeapRemove(uint32_t cell) {
+  const size_t i = static_cast<size_t>(heap_pos_[cell]);
+  heap_pos_[cell] = -1;
+  const HeapEntry last = heap_.back();
+  heap_.pop_back();
+  if (i == heap_.size()) return;
+  const HeapEntry old = heap_[i];
+  HeapSet(i, last);
+  if (Less(last, old)) HeapSiftUp(i);
+  else HeapSiftDown(i);
+}
+
+// ------------------------------------------------------------------------------------------------
+// D* Lite (optimised, Koenig & Likhachev 2002 Fig. 4). The search runs from the goal; g(s) is the
+// cost from s to the goal; the start moves, km accumulates the heuristic drift.
+
+double DStarPlus::Heuristic(uint32_t a, uint32_t b) const {
+  const Vec3i d = (CoordsOf(a) - CoordsOf(b)).cwiseAbs();
+  int v[3] = {d.x(), d.y(), d.z()};
+  std::sort(v, v + 3);  // v[2] >= v[1] >= v[0]
+  constexpr double kS2 = 1.4142135623730951, kS3 = 1.7320508075688772;
+  const double octile = kS3 * v[0] + kS2 * (v[1] - v[0]) + (v[2] - v[1]);
+  // Slightly shrunk so float rounding of the edge costs can never make it inadmissible.
+  return octile * res_ * h_scale_ * (1.0 - 1e-6);
+}
+
+void DStarPlus::Key(uint32_t u, double* k1, double* k2) const {
+  const double m = std::min(g_[u], rhs_[u]);
+  *k1 = m + Heuristic(last_start_, u) + km_;
+  *k2 = m;
+}
+
+void DStarPlus::UpdateVertex(uint32_t u) {
+  const bool in_heap = heap_pos_[u] >= 0;
+  if (g_[u] != rhs_[u]) {
+    double k1, k2;
+    Key(u, &k1, &k2);
+    if (in_heap) HeapUpdate(u, k1, k2);
+    else HeapPush(u, k1, k2);
+  } else if (in_heap) {
+    HeapRemove(u);
+  }
+}
+
+float DStarPlus::MinSuccessor(uint32_t u) const {
+  float best = kInfF;
+  if (cost_[u] == kInfF) return best;
+  for (int k = 0; k < 26; ++k) {
+    const float c = EdgeCost(u, k);
+    const float v = c + g_[u + nbr_[k]];
+    if (v < best) best = v;
+  }
+  return best;
+}
+
+void DStarPlus::InitSearch(uint32_t start, uint32_t goal) {
+  std::fill(g_.begin(), g_.end(), kInfF);
+  std::fill(rhs_.begin(), rhs_.end(), kInfF);
+  for (const HeapEntry& e : heap_) heap_pos_[e.cell] = -1;
+  heap_.clear();
+  for (uint32_t c : dirty_) state_[c] &= ~kDirty;
+  dirty_.clear();
+  km_ = 0.0;
+  last_start_ = start;
+  goal_ = goal;
+  searching_ = true;
+  rhs_[goal] = 0.0f;
+  HeapPush(goal, Heuristic(start, goal), 0.0);
+}
+
+void DStarPlus::ResetSearch() {
+  if (!searching_) return;
+  for (const HeapEntry& e : heap_) heap_pos_[e.cell] = -1;
+  heap_.clear();
+  for (uint32_t c : dirty_) state_[c] &= ~kDirty;
+  dirty_.clear();
+  searching_ = false;
+}
+
+void DStarPlus::ProcessDirty() {
+  std::vector<uint32_t> work;
+  work.reserve(dirty_.size() * 4);
+  auto add = [&](uint32_t u) {
+    if (state_[u] & (kMark | kBorder)) return;
+    state_[u] |= kMark;
+    work.push_back(u);
+  };
+  for (uint32_t c : dirty_) {
+    state_[c] &= ~kDirty;
+    if (cost_[c] == kInfF) {
+      // Impassable now: every edge at c is +inf, so its own g is never used again.
+      g_[c] = rhs_[c] = kInfF;
+      if (heap_pos_[c] >= 0) HeapRemove(c);
+    } else {
+      add(c);
+    }
+    if (state_[c] & kBorder) continue;
+    for (int k = 0; k < 26; ++k) {
+      const uint32_t n = static_cast<uint32_t>(c + nbr_[k]);
+      if (cost_[n] != kInfF) add(n);
+    }
+  }
+  dirty_.clear();
+  for (uint32_t u : work) {
+    state_[u] &= ~kMark;
+    if (u != goal_) rhs_[u] = MinSuccessor(u);
+    UpdateVertex(u);
+  }
+}
+
+size_t DStarPlus::ComputeShortestPath(size_t max_expansions, bool* capped) {
+  const uint32_t s = last_start_;
+  size_t expansions = 0;
+  *capped = false;
+  while (!heap_.empty()) {
+    const HeapEntry top = heap_[0];
+    double ks1, ks2;
+    Key(s, &ks1, &ks2);
+    const bool top_lower = top.k1 < ks1 || (top.k1 == ks1 && top.k2 < ks2);
+    if (!top_lower && !(rhs_[s] > g_[s])) break;
+    const uint32_t u = top.cell;
+    double kn1, kn2;
+    Key(u, &kn1, &kn2);
+    if (top.k1 < kn1 || (top.k1 == kn1 && top.k2 < kn2)) {
+      HeapUpdate(u, kn1, kn2);
+      continue;
+    }
+    if (expansions >= max_expansions) {
+      *capped = true;
+      break;
+    }
+    ++expansions;
+    if (g_[u] > rhs_[u]) {
+      g_[u] = rhs_[u];
+      HeapRemove(u);
+      const float gu = g_[u];
+      for (int k = 0; k < 26; ++k) {
+        const uint32_t p = static_cast<uint32_t>(u + nbr_[k]);
+        if (cost_[p] == kInfF || p == goal_) continue;
+        const float c = EdgeCost(u, k);  // symmetric: c(p, u) == c(u, p)
+        const float v = c + gu;
+        if (v < rhs_[p]) {
+          rhs_[p] = v;
+          UpdateVertex(p);
+        }
+      }
+    } else {
+      const float g_old = g_[u];
+      g_[u] = kInfF;
+      for (int k = 0; k < 26; ++k) {
+        const uint32_t p = static_cast<uint32_t>(u + nbr_[k]);
+        if (cost_[p] == kInfF || p == goal_) continue;
+        const float c = EdgeCost(u, k);
+        const float v = c + g_old;
+        if (rhs_[p] == v) {
+          rhs_[p] = MinSuccessor(p);
+          UpdateVertex(p);
+        }
+      }
+      UpdateVertex(u);  // rhs(u) does not depend on g(u)
+    }
+  }
+  return expansions;
+}
+
+bool DStarPlus::ExtractPath(std::vector<uint32_t>* cells) const {
+  cells->clear();
+  uint32_t cur = last_start_;
+  cells->push_back(cur);
+  const size_t max_steps = num_cells_;
+  while (cur != goal_) {
+    float best = kInfF;
+    uint32_t next = cur;
+    for (int k = 0; k < 26; ++k) {
+      const uint32_t n = static_cast<uint32_t>(cur + nbr_[k]);
+      const float c = EdgeCost(cur, k);
+      const float v = c + g_[n];
+      if (v < best) {
+        best = v;
+        next = n;
+      }
+    }
+    if (best == kInfF || cells->size() > max_steps) return false;
+    cur = next;
+    cells->push_back(cur);
+  }
+  return true;
+}
+
+// ------------------------------------------------------------------------------------------------
+// Post-processing
+
+double DStarPlus::SegmentCost(const Vec3& a, const Vec3& b) const {
+  if (num_cells_ == 0) return kInf;
+  // Continuous cell coordinates in the window: cell c covers [c, c + 1).
+  Vec3 pa, pb;
+  for (int i = 0; i < 3; ++i) {
+    pa[i] = a[i] / res_ + kKeyCenter - lo_[i];
+    pb[i] = b[i] / res_ + kKeyCenter - lo_[i];
+  }
+  const double length = (b - a).norm();
+  Vec3i cell;
+  for (int i = 0; i < 3; ++i) cell[i] = static_cast<int>(std::floor(pa[i]));
+  auto cost_at = [&](const Vec3i& q) -> double {
+    if ((q.array() < 0).any() || (q.array() >= dims_.array()).any()) return kInf;
+    return cost_[IndexOf(q)];
+  };
+  if (length == 0.0) return cost_at(cell) == kInf ? kInf : 0.0;
+  const Vec3 d = pb - pa;
+  Vec3i step;
+  Vec3 t_max, t_delta;
+  for (int i = 0; i < 3; ++i) {
+    if (d[i] > 0) {
+      step[i] = 1;
+      t_max[i] = (cell[i] + 1 - pa[i]) / d[i];
+      t_delta[i] = 1.0 / d[i];
+    } else if (d[i] < 0) {
+      step[i] = -1;
+      t_max[i] = (cell[i] - pa[i]) / d[i];
+      t_delta[i] = -1.0 / d[i];
+    } else {
+      step[i] = 0;
+      t_max[i] = kInf;
+      t_delta[i] = kInf;
+    }
+  }
+  double t = 0.0, total = 0.0;
+  constexpr double kEpsM = 1e-9;  // slivers through cell corners and edges count as zero length
+  for (int guard = 0; guard < 1 << 24; ++guard) {
+    int axis = 0;
+    if (t_max[1] < t_max[axis]) axis = 1;
+    if (t_max[2] < t_max[axis]) axis = 2;
+    const double t_next = std::min(1.0, t_max[axis]);
+    const double len = (t_next - t) * length;
+    if (len > kEpsM) {
+      const double c = cost_at(cell);
+      if (c == kInf) return kInf;
+      total += len * c;
+    }
+    if (t_next >= 1.0) break;
+    t = t_next;
+    cell[axis] += step[axis];
+    t_max[axis] += t_delta[axis];
+  }
+  return total;
+}
+
+double DStarPlus::PolylineCost(const std::vector<Vec3>& points) const {
+  double total = 0.0;
+  for (size_t i = 1; i < points.size(); ++i) total += SegmentCost(points[i - 1], points[i]);
+  return total;
+}
+
+void DStarPlus::Postprocess(const std::vector<uint32_t>& cells, PlanResult* r) const {
+  const size_t n = cells.size();
+  std::vector<Vec3> pts(n);
+  std::vector<double> prefix(n, 0.0);
+  for (size_t i = 0; i < n; ++i) {
+    pts[i] = CenterOf(cells[i]);
+    if (i > 0) {
+      const Vec3i step = CoordsOf(cells[i]) - CoordsOf(cells[i - 1]);
+      const double len = res_ * step.cast<double>().norm();
+      prefix[i] = prefix[i - 1] + 0.5 * len * (double(cost_[cells[i - 1]]) + double(cost_[cells[i]]));
+    }
+  }
+  r->grid_path = pts;
+  r->grid_cost = prefix[n - 1];
+  if (!opt_.shortcut || n <= 2) {
+    r->path = pts;
+    r->cost = r->grid_cost;
+  } else {
+    // Greedy: from each anchor, extend the straight segment while its cost stays at or below the
+    // cost of the grid sub-path it replaces (1e-9 relative slack for rounding of collinear runs).
+    r->path.clear();
+    r->path.push_back(pts[0]);
+    double cost = 0.0;
+    size_t i = 0;
+    while (i + 1 < n) {
+      size_t j = i + 1;
+      double seg = prefix[j] - prefix[i];
+      while (j + 1 < n) {
+        const double sub = prefix[j + 1] - prefix[i];
+        const double sc = SegmentCost(pts[i], pts[j + 1]);
+        if (!(sc <= sub * (1.0 + 1e-9))) break;
+        ++j;
+        seg = std::min(sc, sub);
+      }
+      r->path.push_back(pts[j]);
+      cost += seg;
+      i = j;
+    }
+    r->cost = cost;
+  }
+  // Waypoints: every corner, and intermediate points no more than waypoint_spacing_m apart.
+  r->waypoints.clear();
+  r->waypoints.push_back(r->path.front());
+  for (size_t k = 1; k < r->path.size(); ++k) {
+    const Vec3 a = r->path[k - 1], b = r->path[k];
+    const double len = (b - a).norm();
+    const int m = std::max(1, static_cast<int>(std::ceil(len / opt_.waypoint_spacing_m - 1e-9)));
+    for (int s = 1; s <= m; ++s) r->waypoints.push_back(a + (b - a) * (double(s) / m));
+  }
+}
+
+// ------------------------------------------------------------------------------------------------
+// Plan
+
+PlanResult DStarPlus::Plan(const Vec3& start, const Vec3& goal) {
+  PlanResult r;
+  if (!has_home_) SetHome(start);
+  if (num_cells_ == 0) {
+    r.status = PlanResult::kUnreachable;
+    r.message = "no map yet (UpdateMap was never given a known voxel)";
+    return r;
+  }
+  uint32_t s, g;
+  if (!CellOf(start, &s)) {
+    r.status = PlanResult::kStartBlocked;
+    r.message = "start lies outside the planning window";
+    return r;
+  }
+  if (!CellOf(goal, &g)) {
+    r.status = PlanResult::kUnreachable;
+    r.message = "goal lies outside the planning window (beyond the known map and its margin)";
+    return r;
+  }
+  if (cost_[s] == kInfF) {
+    r.status = PlanResult::kStartBlocked;
+    r.message = (state_[s] & kOccupied) ? "start cell is occupied"
+                : (state_[s] & kKnown)  ? "start cell is within the vehicle radius of an occupied cell"
+                                        : "start cell is unknown and unknown_passable is false";
+    return r;
+  }
+  if (cost_[g] == kInfF) {
+    r.status = PlanResult::kGoalBlocked;
+    r.message = (state_[g] & kOccupied) ? "goal cell is occupied"
+                : (state_[g] & kKnown)  ? "goal cell is within the vehicle radius of an occupied cell"
+                                        : "goal cell is unknown and unknown_passable is false";
+    return r;
+  }
+  if (searching_ && g == goal_) {
+    km_ += Heuristic(last_start_, s);
+    last_start_ = s;
+    ProcessDirty();
+    r.repaired = true;
+  } else {
+    InitSearch(s, g);
+  }
+  bool capped = false;
+  r.expansions = ComputeShortestPath(static_cast<size_t>(opt_.max_expansions), &capped);
+  if (capped) {
+    r.status = PlanResult::kExpansionLimit;
+    r.message = "expansion limit (" + std::to_string(opt_.max_expansions) +
+                ") reached; the search is kept and continues on the next Plan";
+    return r;
+  }
+  // Optimised D* Lite may stop with the start locally overconsistent: its cost is rhs(start).
+  if (rhs_[s] == kInfF) {
+    r.status = PlanResult::kUnreachable;
+    r.message = "goal not reachable from start: the search from the goal exhausted its component after " +
+                std::to_string(r.expansions) + " expansions";
+    return r;
+  }
+  std::vector<uint32_t> cells;
+  if (!ExtractPath(&cells)) {
+    r.status = PlanResult::kUnreachable;
+    r.message = "internal: path extraction failed";
+    return r;
+  }
+  r.status = PlanResult::kFound;
+  Postprocess(cells, &r);
+  return r;
+}
+
+void DStarPlus::SetHome(const Vec3& home) {
+  home_ = home;
+  has_home_ = true;
+}
+
+PlanResult DStarPlus::PlanHome(const Vec3& from) {
+  if (!has_home_) {
+    PlanResult r;
+    r.status = PlanResult::kUnreachable;
+    r.message = "no home position (SetHome or a first Plan)";
+    return r;
+  }
+  return Plan(from, home_);
+}
+
+}  // namespace cb::planning

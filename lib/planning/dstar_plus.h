@@ -1,0 +1,261 @@
+// D*+: the risk-aware global path planner REF uses to reach the next best frontier and to fly home.
+//
+// What it is: D* Lite (Koenig & Likhachev 2002, the optimised version of their Figure 4) on a
+// 26-connected grid of voxels taken from an octomap::OcTree, with the D*+ cost model of
+// Karlsson et al. 2022 (LTU-RAI/Dsp): a free cell costs 1, an unknown cell is passable at
+// `unknown_cost` (10000), an occupied cell is impassable, and a cell with an occupied cell within
+// `risk_voxels` (a cube of half-width risk, as in Dsp) costs risk_cost / (d² + 2) instead of 1 — d²
+// the squared voxel offset to the nearest such occupied cell — plus unknown_cost if it is also
+// unknown. On top of Dsp, cells whose centre is closer than vehicle_radius_m + resolution/2 to the
+// centre of an occupied cell are impassable (the vehicle's body kept clear).
+//
+// Edge convention (this implementation's choice; the Dijkstra oracle in the tests uses the same):
+// the edge between 26-neighbours u and v costs |u − v| (metres) × (cost(u) + cost(v)) / 2, i.e. the
+// line integral of the cell cost along the segment between the two cell centres (half of it lies in
+// each cell). It is symmetric, so the cost of a path does not depend on the direction flown, and it
+// is the same measure the shortcutting uses (cost of a straight segment = Σ length-in-cell × cost).
+//
+// Incremental: UpdateMap() takes the keys a scan changed, updates the cell states, the risk and
+// clearance neighbourhoods and the costs, and records the affected vertices; the next Plan() with
+// the same goal cell repairs the search (km bookkeeping for the moving start) instead of searching
+// again. A different goal cell restarts the search, since D* Lite is rooted at the goal.
+//
+// Storage is flat arrays over a window (an axis-aligned box of cells in octree-key space) that
+// grows with the known map; the open list is an indexed binary heap with positions in a flat array.
+// There are no hash maps on the hot path.
+//
+// What it is not: not thread safe (one planner per thread); not an any-angle planner (shortcutting
+// is a post-process that never raises the risk-aware cost); it does not smooth for dynamics (the
+// controller does). Not a general octree planner: the window is a dense grid at the finest octree
+// resolution, about 20 bytes per cell (see GridBytes()).
+#pragma once
+
+#include <octomap/OcTree.h>
+#include <octomap/OcTreeKey.h>
+
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "core/geometry.h"
+#include "core/options.h"
+
+namespace cb::planning {
+
+/// The scenario's `path_planner:` block.
+struct DStarPlusOptions {
+  /// Half-width (voxels) of the cube around each occupied cell in which free cells carry the risk
+  /// cost risk_cost / (d² + 2). 0 disables the risk zone. 2 by default (Dsp's default).
+  int risk_voxels = 2;
+  /// Numerator of the risk cost (Dsp uses its unknown cost, 10000).
+  double risk_cost = 10000.0;
+  /// Cost of traversing one unknown cell (per metre of path inside it); 10000 by default. Unknown
+  /// space is passable but dear, so a frontier goal in unknown space can still be reached.
+  double unknown_cost = 10000.0;
+  /// Unknown cells passable at all (false: unknown is treated as occupied, no risk around it).
+  bool unknown_passable = true;
+  /// Vehicle radius (m): a cell whose centre is closer than vehicle_radius_m + resolution/2 to the
+  /// centre of an occupied cell is impassable. 0.4 m by default (DESIGN.md scenario default).
+  double vehicle_radius_m = 0.4;
+  /// Cap on vertex expansions in one Plan() call; hitting it returns kExpansionLimit (the search
+  /// state is kept, so a later Plan() continues it). 4 million by default.
+  int64_t max_expansions = 4'000'000;
+  /// Post-process the grid path by shortcutting (accepted only when the straight segment's cost is
+  /// not higher than that of the sub-path it replaces). true by default.
+  bool shortcut = true;
+  /// Spacing (m) of the waypoints handed to the controller; path corners are always kept.
+  double waypoint_spacing_m = 1.5;
+  /// Margin (m) added around the known map when the window is (re)allocated, so that the window
+  /// does not have to grow after every scan. 6 m by default. Costs memory: see GridBytes().
+  double window_margin_m = 6.0;
+  /// Optional initial window (m): when min < max on every axis, the first window covers at least
+  /// this box (useful when the mission's bounds are known beforehand). Empty by default.
+  Vec3 initial_window_min_m = Vec3::Zero();
+  Vec3 initial_window_max_m = Vec3::Zero();
+
+  template <class V>
+  void Visit(V& v) {
+    v("risk_voxels", risk_voxels, "half-width (voxels) of the risk cube around occupied cells",
+      Check::Range(0, 8));
+    v("risk_cost", risk_cost, "numerator of the risk cost risk_cost/(d^2+2)", Check::NonNegative());
+    v("unknown_cost", unknown_cost, "cost per metre through unknown cells", Check::NonNegative());
+    v("unknown_passable", unknown_passable, "whether unknown cells may be traversed at all");
+    v("vehicle_radius_m", vehicle_radius_m, "vehicle radius kept clear of occupied cells (m)",
+      Check::Range(0.0, 5.0));
+    v("max_expansions", max_expansions, "cap on vertex expansions per plan", Check::AtLeast(1));
+    v("shortcut", shortcut, "shortcut the grid path where that does not raise its cost");
+    v("waypoint_spacing_m", waypoint_spacing_m, "spacing of waypoints for the controller (m)",
+      Check::Positive());
+    v("window_margin_m", window_margin_m, "margin around the known map when the grid grows (m)",
+      Check::NonNegative());
+    v("initial_window_min_m", initial_window_min_m, "initial window lower corner (m), optional");
+    v("initial_window_max_m", initial_window_max_m, "initial window upper corner (m), optional");
+  }
+};
+
+/// What one Plan() call produced.
+struct PlanResult {
+  enum Status { kFound, kUnreachable, kStartBlocked, kGoalBlocked, kExpansionLimit };
+  Status status = kUnreachable;
+  /// The path flown: the grid path after shortcutting (cell centres, start cell first, goal cell
+  /// last). Empty unless kFound.
+  std::vector<Vec3> path;
+  /// Points along `path` no farther apart than waypoint_spacing_m, corners included.
+  std::vector<Vec3> waypoints;
+  /// Risk-aware cost of `path` (line integral of cell cost, see the header); ≤ grid_cost.
+  double cost = std::numeric_limits<double>::infinity();
+  /// The optimal grid path (cell centres) and its cost g(start) under the edge convention.
+  std::vector<Vec3> grid_path;
+  double grid_cost = std::numeric_limits<double>::infinity();
+  /// Vertex expansions in this call (heap pops that changed g).
+  size_t expansions = 0;
+  /// true when the previous search was repaired, false when it was (re)started.
+  bool repaired = false;
+  /// Why, in words, for kUnreachable / blocked / limit ("goal cell is occupied", ...).
+  std::string message;
+
+  bool found() const { return status == kFound; }
+};
+
+const char* ToString(PlanResult::Status s);
+
+class DStarPlus {
+ public:
+  explicit DStarPlus(const DStarPlusOptions& options);
+
+  /// Brings the grid up to date with `tree`. The first call reads the whole tree; later calls read
+  /// only the `changed` keys (every voxel whose state changed: unknown→known or free↔occupied) and
+  /// grow the window (re-reading the tree over it) when a changed key lies outside it.
+  void UpdateMap(const octomap::OcTree& tree, const std::vector<octomap::OcTreeKey>& changed);
+
+  /// A path from `start` to `goal` (world frame, m). Repairs the previous search when the goal cell
+  /// is unchanged, restarts it otherwise. The first start ever planned from becomes the home
+  /// position unless SetHome() was called.
+  PlanResult Plan(const Vec3& start, const Vec3& goal);
+
+  /// Home (mission start) for PlanHome(); set by the first Plan() if not set explicitly.
+  void SetHome(const Vec3& home);
+  bool has_home() const { return has_home_; }
+  const Vec3& home() const { return home_; }
+
+  /// A path from `from` back to the home position, through the known map.
+  PlanResult PlanHome(const Vec3& from);
+
+  /// Forgets the search (the next Plan() restarts); the map is kept.
+  void ResetSearch();
+
+  /// Risk-aware cost of the straight segment a→b: Σ over the cells it crosses (3D DDA) of length
+  /// inside the cell × cell cost; +inf if it crosses an impassable cell or leaves the window.
+  double SegmentCost(const Vec3& a, const Vec3& b) const;
+  /// Σ SegmentCost over consecutive points.
+  double PolylineCost(const std::vector<Vec3>& points) const;
+
+  /// Cost of the cell containing p (+inf if impassable or outside the window).
+  double CellCostAt(const Vec3& p) const;
+
+  // Introspection, for tests and benchmarks.
+  bool has_map() const { return num_cells_ > 0; }
+  double resolution_m() const { return res_; }
+  /// The window's interior, in metres (cells outside it do not exist for the planner).
+  Aabb window_m() const;
+  size_t num_cells() const { return num_cells_; }
+  static constexpr size_t BytesPerCell() {
+    return sizeof(float) * 3 + sizeof(int32_t) + sizeof(uint8_t) * 2 + sizeof(uint16_t);
+  }
+  /// Bytes held by the per-cell arrays.
+  size_t GridBytes() const { return num_cells_ * BytesPerCell(); }
+  int window_reallocations() const { return reallocations_; }
+
+ private:
+  struct HeapEntry {
+    double k1, k2;
+    uint32_t cell;
+  };
+  struct Offset {
+    int64_t delta;  // index offset
+    uint8_t d2;     // squared voxel offset
+    bool in_risk;   // inside the risk cube
+    bool in_body;   // inside the clearance ball
+  };
+
+  // Window and cost model.
+  void Rebuild(const octomap::OcTree& tree, const Vec3i& need_lo, const Vec3i& need_hi);
+  void ApplyChanges(const octomap::OcTree& tree, const std::vector<octomap::OcTreeKey>& changed);
+  void RecomputeRisk(uint32_t c);
+  float ComputeCost(uint32_t c) const;
+  void SetCost(uint32_t c, float cost);
+  bool KeyInInterior(const Vec3i& k) const;
+  bool CellOf(const Vec3& p, uint32_t* cell) const;
+  Vec3 CenterOf(uint32_t c) const;
+  Vec3i CoordsOf(uint32_t c) const;
+  uint32_t IndexOf(const Vec3i& coords) const;
+
+  // D* Lite.
+  double Heuristic(uint32_t a, uint32_t b) const;
+  float EdgeCost(uint32_t u, int k) const { return half_len_[k] * (cost_[u] + cost_[u + nbr_[k]]); }
+  void InitSearch(uint32_t start, uint32_t goal);
+  void ProcessDirty();
+  void Key(uint32_t u, double* k1, double* k2) const;
+  void UpdateVertex(uint32_t u);
+  float MinSuccessor(uint32_t u) const;
+  size_t ComputeShortestPath(size_t max_expansions, bool* capped);
+  bool ExtractPath(std::vector<uint32_t>* cells) const;
+  void Postprocess(const std::vector<uint32_t>& cells, PlanResult* r) const;
+
+  // Indexed binary heap over cells, ordered by (k1, k2, cell).
+  static bool Less(const HeapEntry& a, const HeapEntry& b) {
+    if (a.k1 != b.k1) return a.k1 < b.k1;
+    if (a.k2 != b.k2) return a.k2 < b.k2;
+    return a.cell < b.cell;
+  }
+  void HeapPush(uint32_t cell, double k1, double k2);
+  void HeapUpdate(uint32_t cell, double k1, double k2);
+  void HeapRemove(uint32_t cell);
+  void HeapSiftUp(size_t i);
+  void HeapSiftDown(size_t i);
+  void HeapSet(size_t i, const HeapEntry& e) {
+    heap_[i] = e;
+    heap_pos_[e.cell] = static_cast<int32_t>(i);
+  }
+
+  DStarPlusOptions opt_;
+
+  // Window: cells [0, dims_) per axis; cell coords c map to octree key lo_ + c. The outer
+  // border_ layers are sentinels (impassable, never expanded) so neighbour offsets need no bounds
+  // checks.
+  double res_ = 0.0;
+  Vec3i lo_ = Vec3i::Zero();
+  Vec3i dims_ = Vec3i::Zero();
+  int border_ = 1;
+  size_t num_cells_ = 0;
+  int64_t stride_y_ = 0, stride_z_ = 0;
+  int reallocations_ = 0;
+
+  // Per-cell arrays.
+  std::vector<float> cost_;      // +inf = impassable
+  std::vector<float> g_, rhs_;   // D* Lite
+  std::vector<int32_t> heap_pos_;  // -1: not in the open list
+  std::vector<uint8_t> state_;   // kKnown | kOccupied | kBorder | kDirty | kMark
+  std::vector<uint8_t> d2_;      // min d² to an occupied cell in the risk cube, 255 = none
+  std::vector<uint16_t> body_;   // number of occupied cells in the clearance ball
+
+  std::vector<Offset> offsets_;  // neighbourhood for risk and clearance, d² > 0
+  int64_t nbr_[26] = {};         // 26-neighbour index offsets
+  Vec3i nbr_step_[26];
+  float half_len_[26] = {};      // half the step length (m)
+  double h_scale_ = 1.0;         // lowest cell cost: keeps the heuristic admissible
+
+  // Search state.
+  bool searching_ = false;
+  uint32_t goal_ = 0, last_start_ = 0;
+  double km_ = 0.0;
+  std::vector<HeapEntry> heap_;
+  std::vector<uint32_t> dirty_;  // cells whose cost changed since the last Plan()
+
+  bool has_home_ = false;
+  Vec3 home_ = Vec3::Zero();
+};
+
+}  // namespace cb::planning

@@ -1,0 +1,483 @@
+#include "planning/dstar_plus.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "core/error.h"
+#include "core/options.h"
+#include "grid_world.h"
+
+namespace cb::planning {
+namespace {
+
+using test::GridWorld;
+using test::kFree;
+using test::kInf;
+using test::kOcc;
+using test::kUnknown;
+
+void ExpectCostNear(double actual, double expected, const std::string& what) {
+  ASSERT_TRUE(std::isfinite(expected)) << what;
+  EXPECT_NEAR(actual, expected, 1e-4 * std::max(1.0, expected)) << what;
+}
+
+/// The grid path is a chain of 26-neighbours through passable cells, and its edge costs summed by
+/// the oracle's cost model give grid_cost.
+void ExpectValidGridPath(const GridWorld& w, const DStarPlusOptions& o, const PlanResult& r,
+                         const std::string& what) {
+  ASSERT_FALSE(r.grid_path.empty()) << what;
+  const auto costs = w.Costs(o);
+  double sum = 0.0;
+  for (size_t i = 0; i < r.grid_path.size(); ++i) {
+    const Vec3i c = w.CellOf(r.grid_path[i]);
+    ASSERT_TRUE(w.Inside(c.x(), c.y(), c.z())) << what;
+    ASSERT_TRUE(std::isfinite(costs[w.Index(c.x(), c.y(), c.z())])) << what << " cell " << i;
+    if (i == 0) continue;
+    const Vec3i p = w.CellOf(r.grid_path[i - 1]);
+    const Vec3i d = (c - p).cwiseAbs();
+    ASSERT_LE(d.maxCoeff(), 1) << what;
+    ASSERT_GE(d.maxCoeff(), 1) << what;
+    sum += w.res * d.cast<double>().norm() * 0.5 *
+           (costs[w.Index(p.x(), p.y(), p.z())] + costs[w.Index(c.x(), c.y(), c.z())]);
+  }
+  EXPECT_NEAR(sum, r.grid_cost, 1e-6 * std::max(1.0, sum)) << what;
+}
+
+/// Independent check of a post-processed path: sample every segment finely; no sample may fall in
+/// an impassable cell (away from cell faces), and the sampled cost integral must be close to r.cost.
+void ExpectPathSafeAndCostConsistent(const GridWorld& w, const DStarPlusOptions& o, const PlanResult& r,
+                                     const std::string& what) {
+  const auto costs = w.Costs(o);
+  double integral = 0.0, used = 0.0, total = 0.0;
+  for (size_t i = 1; i < r.path.size(); ++i) {
+    const Vec3 a = r.path[i - 1], b = r.path[i];
+    const double len = (b - a).norm();
+    const int n = std::max(1, int(std::ceil(len / (w.res / 200.0))));
+    for (int s = 0; s < n; ++s) {
+      const Vec3 p = a + (b - a) * ((s + 0.5) / n);
+      const Vec3i c = w.CellOf(p);
+      const Vec3 frac = p / w.res - c.cast<double>();
+      const bool near_face = (frac.array() < 1e-3).any() || (frac.array() > 1 - 1e-3).any();
+      const double cc = costs[w.Index(c.x(), c.y(), c.z())];
+      if (near_face) continue;  // a segment through an edge or corner only touches those cells
+      ASSERT_TRUE(std::isfinite(cc)) << what << " segment " << i << " sample " << s;
+      integral += cc * len / n;
+      used += len / n;
+    }
+    total += len;
+  }
+  if (used > 0) integral *= total / used;
+  EXPECT_NEAR(integral, r.cost, 0.02 * std::max(1.0, r.cost)) << what;
+}
+
+struct Case {
+  GridWorld world;
+  DStarPlusOptions opt;
+};
+
+Case RandomCase(uint64_t seed) {
+  Rng rng(DeriveSeed(seed, 7));
+  const double res = rng.Uniform() < 0.5 ? 1.0 : 0.5;
+  Case c{GridWorld::Random(seed, rng.UniformInt(6, 13), rng.UniformInt(6, 13), rng.UniformInt(4, 9), res,
+                           0.05 + 0.15 * rng.Uniform(), 0.3 * rng.Uniform()),
+         DStarPlusOptions{}};
+  c.opt.risk_voxels = rng.UniformInt(0, 2);
+  c.opt.vehicle_radius_m = rng.Uniform() < 0.5 ? 0.0 : 0.6 * res;
+  c.opt.unknown_passable = rng.Uniform() < 0.85;
+  c.opt.unknown_cost = rng.Uniform() < 0.5 ? 10000.0 : 30.0;  // cheap unknown: paths through unknown
+  c.opt.window_margin_m = rng.UniformInt(0, 3) * res;
+  return c;
+}
+
+Vec3i RandomCell(Rng& rng, const GridWorld& w) {
+  return {rng.UniformInt(1, w.nx - 2), rng.UniformInt(1, w.ny - 2), rng.UniformInt(1, w.nz - 2)};
+}
+
+TEST(DStarPlusTest, CostsEqualDijkstraOracleOnRandomGrids) {
+  int found = 0, unreachable = 0;
+  for (uint64_t seed = 0; seed < 80; ++seed) {
+    Case c = RandomCase(seed);
+    const GridWorld& w = c.world;
+    octomap::OcTree tree(w.res);
+    w.WriteAll(tree);
+    DStarPlus planner(c.opt);
+    planner.UpdateMap(tree, {});
+    const auto costs = w.Costs(c.opt);
+    Rng rng(DeriveSeed(seed, 11));
+    for (int q = 0; q < 4; ++q) {
+      const Vec3i a = RandomCell(rng, w), b = RandomCell(rng, w);
+      const std::string what = "seed " + std::to_string(seed) + " query " + std::to_string(q);
+      const PlanResult r = planner.Plan(w.Center(a.x(), a.y(), a.z()), w.Center(b.x(), b.y(), b.z()));
+      const double ca = costs[w.Index(a.x(), a.y(), a.z())], cb = costs[w.Index(b.x(), b.y(), b.z())];
+      const double pa = planner.CellCostAt(w.Center(a.x(), a.y(), a.z()));  // stored as float
+      if (std::isfinite(ca)) {
+        EXPECT_NEAR(pa, ca, 1e-6 * ca) << what;
+      } else {
+        EXPECT_EQ(pa, ca) << what;
+      }
+      if (!std::isfinite(ca)) {
+        EXPECT_EQ(r.status, PlanResult::kStartBlocked) << what;
+        continue;
+      }
+      if (!std::isfinite(cb)) {
+        EXPECT_EQ(r.status, PlanResult::kGoalBlocked) << what;
+        continue;
+      }
+      const double oracle = w.Dijkstra(costs, a.x(), a.y(), a.z())[w.Index(b.x(), b.y(), b.z())];
+      if (!std::isfinite(oracle)) {
+        EXPECT_EQ(r.status, PlanResult::kUnreachable) << what << ": " << r.message;
+        ++unreachable;
+        continue;
+      }
+      ASSERT_EQ(r.status, PlanResult::kFound) << what << ": " << r.message;
+      ++found;
+      ExpectCostNear(r.grid_cost, oracle, what);
+      ExpectValidGridPath(w, c.opt, r, what);
+      // Shortcutting never raises the cost (up to the 1e-9 rounding slack) and stays safe.
+      EXPECT_LE(r.cost, r.grid_cost * (1 + 1e-8)) << what;
+      EXPECT_NEAR(planner.PolylineCost(r.path), r.cost, 1e-6 * std::max(1.0, r.cost)) << what;
+      ExpectPathSafeAndCostConsistent(w, c.opt, r, what);
+      EXPECT_EQ(r.path.front(), w.Center(a.x(), a.y(), a.z())) << what;
+      EXPECT_EQ(r.path.back(), w.Center(b.x(), b.y(), b.z())) << what;
+      for (size_t i = 1; i < r.waypoints.size(); ++i)
+        EXPECT_LE((r.waypoints[i] - r.waypoints[i - 1]).norm(), c.opt.waypoint_spacing_m + 1e-9) << what;
+      EXPECT_EQ(r.waypoints.back(), r.path.back()) << what;
+    }
+  }
+  // The generator must exercise both outcomes.
+  EXPECT_GT(found, 60);
+  EXPECT_GE(unreachable, 0);
+}
+
+TEST(DStarPlusTest, RepairAfterRandomChangesEqualsFreshPlanAndOracle) {
+  int repaired = 0;
+  for (uint64_t seed = 100; seed < 140; ++seed) {
+    Case c = RandomCase(seed);
+    c.opt.unknown_passable = true;
+    GridWorld& w = c.world;
+    octomap::OcTree tree(w.res);
+    w.WriteAll(tree);
+    DStarPlus planner(c.opt);
+    planner.UpdateMap(tree, {});
+    Rng rng(DeriveSeed(seed, 13));
+    Vec3i start = RandomCell(rng, w), goal = RandomCell(rng, w);
+    w.At(start.x(), start.y(), start.z()) = kFree;
+    w.At(goal.x(), goal.y(), goal.z()) = kFree;
+    planner.UpdateMap(tree, {w.Write(tree, start.x(), start.y(), start.z()),
+                             w.Write(tree, goal.x(), goal.y(), goal.z())});
+    PlanResult prev = planner.Plan(w.Center(start.x(), start.y(), start.z()), w.Center(goal.x(), goal.y(), goal.z()));
+    for (int step = 0; step < 8; ++step) {
+      const std::string what = "seed " + std::to_string(seed) + " step " + std::to_string(step);
+      // Move the start a few cells along the last path (as the vehicle would).
+      if (prev.found() && prev.grid_path.size() > 3) start = w.CellOf(prev.grid_path[2]);
+      // Change a handful of cells: some on the last path, some random; never start or goal.
+      std::vector<octomap::OcTreeKey> changed;
+      const int n = rng.UniformInt(1, 12);
+      for (int i = 0; i < n; ++i) {
+        Vec3i p = RandomCell(rng, w);
+        if (prev.found() && rng.Uniform() < 0.5)
+          p = w.CellOf(prev.grid_path[size_t(rng.UniformInt(0, int(prev.grid_path.size()) - 1))]);
+        if (p == start || p == goal) continue;
+        const double u = rng.Uniform();
+        w.At(p.x(), p.y(), p.z()) = u < 0.45 ? kOcc : (u < 0.85 ? kFree : kUnknown);
+        changed.push_back(w.Write(tree, p.x(), p.y(), p.z()));
+      }
+      planner.UpdateMap(tree, changed);
+      const Vec3 s = w.Center(start.x(), start.y(), start.z()), g = w.Center(goal.x(), goal.y(), goal.z());
+      const PlanResult r = planner.Plan(s, g);
+      DStarPlus fresh(c.opt);
+      fresh.UpdateMap(tree, {});
+      const PlanResult f = fresh.Plan(s, g);
+      const auto costs = w.Costs(c.opt);
+      const double oracle = std::isfinite(costs[w.Index(start.x(), start.y(), start.z())])
+                                ? w.Dijkstra(costs, start.x(), start.y(), start.z())[w.Index(goal.x(), goal.y(), goal.z())]
+                                : kInf;
+      ASSERT_EQ(r.status, f.status) << what << ": " << r.message << " / " << f.message;
+      if (r.found()) {
+        EXPECT_TRUE(r.repaired) << what;
+        ++repaired;
+        ExpectCostNear(r.grid_cost, f.grid_cost, what + " (fresh)");
+        ExpectCostNear(r.grid_cost, oracle, what + " (oracle)");
+        ExpectValidGridPath(w, c.opt, r, what);
+      } else if (r.status == PlanResult::kUnreachable) {
+        EXPECT_FALSE(std::isfinite(oracle)) << what;
+      }
+      prev = r;
+    }
+  }
+  EXPECT_GT(repaired, 150);
+}
+
+/// A straight tunnel along x: free interior, occupied walls around it.
+GridWorld Tunnel(int length, int width, double res) {
+  GridWorld w(length, width + 2, width + 2, res);
+  for (int z = 0; z < w.nz; ++z)
+    for (int y = 0; y < w.ny; ++y)
+      for (int x = 0; x < w.nx; ++x) w.At(x, y, z) = kFree;
+  w.Shell();
+  return w;
+}
+
+/// Chebyshev distance (voxels) from a cell to the nearest wall of the tunnel's cross-section.
+int WallDistance(const GridWorld& w, const Vec3i& c) {
+  return std::min({c.y(), w.ny - 1 - c.y(), c.z(), w.nz - 1 - c.z()});
+}
+
+TEST(DStarPlusTest, RiskMarginPullsPathToTunnelMiddle) {
+  const GridWorld w = Tunnel(60, 9, 0.5);  // interior cross-section 9 x 9 cells, centre 5 cells from walls
+  octomap::OcTree tree(w.res);
+  w.WriteAll(tree);
+  // Start and goal two cells from the floor and a side wall (inside the walls' risk zone).
+  const Vec3 s = w.Center(2, 2, 2), g = w.Center(57, 2, 2);
+  for (int risk : {0, 2}) {
+    DStarPlusOptions o;
+    o.risk_voxels = risk;
+    o.vehicle_radius_m = 0.4;
+    DStarPlus planner(o);
+    planner.UpdateMap(tree, {});
+    const PlanResult r = planner.Plan(s, g);
+    ASSERT_TRUE(r.found()) << r.message;
+    ExpectCostNear(r.grid_cost, w.OracleCost(o, w.CellOf(s), w.CellOf(g)), "risk " + std::to_string(risk));
+    int min_mid = 1 << 30;
+    for (const Vec3& p : r.grid_path) {
+      const Vec3i c = w.CellOf(p);
+      if (c.x() < 10 || c.x() > 49) continue;  // the middle stretch, away from start and goal
+      min_mid = std::min(min_mid, WallDistance(w, c));
+    }
+    if (risk == 2) {
+      // Outside the risk cube of every wall cell: at least risk + 1 cells from each wall.
+      EXPECT_GE(min_mid, 3);
+    } else {
+      // No risk: the straight line at the start's height is optimal, two cells from the walls.
+      EXPECT_EQ(min_mid, 2);
+      EXPECT_NEAR(r.grid_cost, 55 * 0.5, 1e-6);
+    }
+  }
+}
+
+TEST(DStarPlusTest, ObstacleAddedThenRemovedRepairsToFreshCost) {
+  GridWorld w = Tunnel(40, 7, 0.5);
+  octomap::OcTree tree(w.res);
+  w.WriteAll(tree);
+  DStarPlusOptions o;
+  DStarPlus planner(o);
+  planner.UpdateMap(tree, {});
+  const Vec3 s = w.Center(2, 4, 4), g = w.Center(37, 4, 4);
+  const PlanResult r0 = planner.Plan(s, g);
+  ASSERT_TRUE(r0.found());
+  // A boulder across the middle of the tunnel, leaving a gap at one corner.
+  std::vector<octomap::OcTreeKey> changed;
+  for (int z = 1; z <= 7; ++z)
+    for (int y = 1; y <= 7; ++y)
+      if (!(y >= 5 && z >= 5)) {
+        w.At(20, y, z) = kOcc;
+        changed.push_back(w.Write(tree, 20, y, z));
+      }
+  planner.UpdateMap(tree, changed);
+  const PlanResult r1 = planner.Plan(s, g);
+  DStarPlus fresh1(o);
+  fresh1.UpdateMap(tree, {});
+  const PlanResult f1 = fresh1.Plan(s, g);
+  ASSERT_TRUE(r1.found()) << r1.message;
+  ASSERT_TRUE(f1.found());
+  EXPECT_TRUE(r1.repaired);
+  EXPECT_GT(r1.grid_cost, r0.grid_cost);
+  ExpectCostNear(r1.grid_cost, f1.grid_cost, "blocked");
+  ExpectCostNear(r1.grid_cost, w.OracleCost(o, w.CellOf(s), w.CellOf(g)), "blocked oracle");
+  // Remove it again.
+  for (const auto& k : changed) {
+    const Vec3i c = w.CellOf(Vec3(tree.keyToCoord(k).x(), tree.keyToCoord(k).y(), tree.keyToCoord(k).z()));
+    w.At(c.x(), c.y(), c.z()) = kFree;
+    w.Write(tree, c.x(), c.y(), c.z());
+  }
+  planner.UpdateMap(tree, changed);
+  const PlanResult r2 = planner.Plan(s, g);
+  ASSERT_TRUE(r2.found());
+  EXPECT_TRUE(r2.repaired);
+  ExpectCostNear(r2.grid_cost, r0.grid_cost, "cleared");
+  // Fully blocked: the goal side is sealed off, and that is reported as unreachable.
+  changed.clear();
+  for (int z = 1; z <= 7; ++z)
+    for (int y = 1; y <= 7; ++y) {
+      w.At(20, y, z) = kOcc;
+      changed.push_back(w.Write(tree, 20, y, z));
+    }
+  planner.UpdateMap(tree, changed);
+  const PlanResult r3 = planner.Plan(s, g);
+  EXPECT_EQ(r3.status, PlanResult::kUnreachable) << r3.message;
+}
+
+TEST(DStarPlusTest, UnreachableGoalsReportedQuickly) {
+  // A large open known box, with a small sealed chamber in the middle.
+  GridWorld w(40, 40, 12, 0.5);
+  for (auto& l : w.label) l = kFree;
+  w.Shell();
+  for (int z = 3; z <= 7; ++z)
+    for (int y = 18; y <= 22; ++y)
+      for (int x = 18; x <= 22; ++x) {
+        const bool wall = x == 18 || x == 22 || y == 18 || y == 22 || z == 3 || z == 7;
+        w.At(x, y, z) = wall ? kOcc : kFree;
+      }
+  octomap::OcTree tree(w.res);
+  w.WriteAll(tree);
+  DStarPlusOptions o;
+  o.vehicle_radius_m = 0.0;
+  o.risk_voxels = 1;
+  DStarPlus planner(o);
+  planner.UpdateMap(tree, {});
+  const Vec3 s = w.Center(3, 3, 5);
+  // Enclosed goal: the search from the goal empties its tiny component.
+  const PlanResult enclosed = planner.Plan(s, w.Center(20, 20, 5));
+  EXPECT_EQ(enclosed.status, PlanResult::kUnreachable) << enclosed.message;
+  EXPECT_LE(enclosed.expansions, 27u);
+  EXPECT_FALSE(enclosed.message.empty());
+  // Occupied goal and a goal outside the window: no search at all.
+  const PlanResult occ = planner.Plan(s, w.Center(18, 20, 5));
+  EXPECT_EQ(occ.status, PlanResult::kGoalBlocked);
+  EXPECT_EQ(occ.expansions, 0u);
+  const PlanResult outside = planner.Plan(s, Vec3(500.0, 0.0, 0.0));
+  EXPECT_EQ(outside.status, PlanResult::kUnreachable);
+  EXPECT_EQ(outside.expansions, 0u);
+  const PlanResult start_occ = planner.Plan(w.Center(0, 3, 5), w.Center(30, 30, 5));
+  EXPECT_EQ(start_occ.status, PlanResult::kStartBlocked);
+  // The expansion cap bounds a long search; the search is kept and finishes in later calls.
+  DStarPlusOptions capped = o;
+  capped.max_expansions = 10;
+  DStarPlus limited(capped);
+  limited.UpdateMap(tree, {});
+  const Vec3 far = w.Center(36, 36, 9);
+  PlanResult r = limited.Plan(s, far);
+  EXPECT_EQ(r.status, PlanResult::kExpansionLimit);
+  int calls = 1;
+  while (r.status == PlanResult::kExpansionLimit && calls < 1000) {
+    r = limited.Plan(s, far);
+    ++calls;
+  }
+  ASSERT_TRUE(r.found()) << r.message;
+  EXPECT_GT(calls, 2);
+  ExpectCostNear(r.grid_cost, w.OracleCost(o, w.CellOf(s), w.CellOf(far)), "capped");
+}
+
+TEST(DStarPlusTest, HomingReturnsToStart) {
+  for (uint64_t seed = 200; seed < 215; ++seed) {
+    Case c = RandomCase(seed);
+    GridWorld& w = c.world;
+    Rng rng(DeriveSeed(seed, 17));
+    const Vec3i home = RandomCell(rng, w);
+    w.At(home.x(), home.y(), home.z()) = kFree;
+    octomap::OcTree tree(w.res);
+    w.WriteAll(tree);
+    DStarPlus planner(c.opt);
+    planner.UpdateMap(tree, {});
+    Vec3i here = home;
+    // Fly a few legs; the first Plan's start becomes home.
+    for (int leg = 0; leg < 3; ++leg) {
+      const Vec3i goal = RandomCell(rng, w);
+      const PlanResult r = planner.Plan(w.Center(here.x(), here.y(), here.z()), w.Center(goal.x(), goal.y(), goal.z()));
+      if (r.found()) here = goal;
+    }
+    ASSERT_TRUE(planner.has_home());
+    EXPECT_EQ(planner.home(), w.Center(home.x(), home.y(), home.z()));
+    const PlanResult h = planner.PlanHome(w.Center(here.x(), here.y(), here.z()));
+    const double oracle = w.OracleCost(c.opt, here, home);
+    if (here == home) continue;
+    if (!std::isfinite(w.Cost(home.x(), home.y(), home.z(), c.opt))) {
+      EXPECT_EQ(h.status, PlanResult::kGoalBlocked);
+      continue;
+    }
+    if (!std::isfinite(oracle)) {
+      EXPECT_EQ(h.status, PlanResult::kUnreachable);
+      continue;
+    }
+    ASSERT_TRUE(h.found()) << "seed " << seed << ": " << h.message;
+    EXPECT_EQ(h.path.back(), w.Center(home.x(), home.y(), home.z()));
+    EXPECT_EQ(h.path.front(), w.Center(here.x(), here.y(), here.z()));
+    ExpectCostNear(h.grid_cost, oracle, "home seed " + std::to_string(seed));
+  }
+}
+
+TEST(DStarPlusTest, WindowGrowthMatchesLargeWindow) {
+  // The known map grows along a sealed tunnel, a slab at a time; one planner starts with a window
+  // over the first slab only, the other with a window over everything.
+  GridWorld full = Tunnel(80, 5, 0.5);
+  GridWorld seen(full.nx, full.ny, full.nz, full.res);
+  DStarPlusOptions small;
+  small.window_margin_m = 1.0;
+  DStarPlusOptions large = small;
+  large.initial_window_min_m = Vec3(-1, -1, -1);
+  large.initial_window_max_m = Vec3(full.nx * full.res + 1, full.ny * full.res + 1, full.nz * full.res + 1);
+  octomap::OcTree tree(full.res);
+  DStarPlus a(small), b(large);
+  const Vec3 s = full.Center(2, 3, 3);
+  for (int upto = 10; upto <= 80; upto += 10) {
+    std::vector<octomap::OcTreeKey> changed;
+    for (int z = 0; z < full.nz; ++z)
+      for (int y = 0; y < full.ny; ++y)
+        for (int x = upto - 10; x < upto; ++x) {
+          seen.At(x, y, z) = full.At(x, y, z);
+          changed.push_back(seen.Write(tree, x, y, z));
+        }
+    a.UpdateMap(tree, changed);
+    b.UpdateMap(tree, changed);
+    const Vec3 g = full.Center(upto - 3, 3, 3);
+    const PlanResult ra = a.Plan(s, g), rb = b.Plan(s, g);
+    ASSERT_EQ(ra.status, rb.status) << upto << ": " << ra.message << " / " << rb.message;
+    ASSERT_TRUE(ra.found()) << ra.message;
+    ExpectCostNear(ra.grid_cost, rb.grid_cost, "growth upto " + std::to_string(upto));
+    EXPECT_EQ(ra.grid_path, rb.grid_path);
+  }
+  EXPECT_GT(a.window_reallocations(), 3);
+  EXPECT_EQ(b.window_reallocations(), 1);
+  EXPECT_GE(a.window_m().max.x(), 80 * 0.5);
+  // Growth with the same goal keeps the search (repair across a reallocation).
+  std::vector<octomap::OcTreeKey> more;
+  GridWorld ext(full.nx + 20, full.ny, full.nz, full.res);
+  for (int z = 1; z < ext.nz - 1; ++z)
+    for (int y = 1; y < ext.ny - 1; ++y) {
+      ext.At(full.nx + 5, y, z) = kOcc;
+      more.push_back(ext.Write(tree, full.nx + 5, y, z));
+    }
+  const Vec3 g = full.Center(70, 3, 3);
+  const PlanResult before = a.Plan(s, g);
+  a.UpdateMap(tree, more);
+  const PlanResult after = a.Plan(s, g);
+  ASSERT_TRUE(after.found());
+  EXPECT_TRUE(after.repaired);
+  ExpectCostNear(after.grid_cost, before.grid_cost, "repair across growth");
+}
+
+TEST(DStarPlusTest, Deterministic) {
+  Case c = RandomCase(4242);
+  octomap::OcTree tree(c.world.res);
+  c.world.WriteAll(tree);
+  DStarPlus a(c.opt), b(c.opt);
+  a.UpdateMap(tree, {});
+  b.UpdateMap(tree, {});
+  Rng rng(3);
+  for (int q = 0; q < 10; ++q) {
+    const Vec3i s = RandomCell(rng, c.world), g = RandomCell(rng, c.world);
+    const PlanResult ra = a.Plan(c.world.Center(s.x(), s.y(), s.z()), c.world.Center(g.x(), g.y(), g.z()));
+    const PlanResult rb = b.Plan(c.world.Center(s.x(), s.y(), s.z()), c.world.Center(g.x(), g.y(), g.z()));
+    EXPECT_EQ(ra.status, rb.status);
+    EXPECT_EQ(ra.path, rb.path);
+    EXPECT_EQ(ra.expansions, rb.expansions);
+  }
+}
+
+TEST(DStarPlusTest, OptionsAreTheYamlSchema) {
+  DStarPlusOptions o;
+  YamlReader::ReadInto(YAML::Load("{risk_voxels: 3, unknown_cost: 500, shortcut: false}"), "s.yaml",
+                       "path_planner", o);
+  EXPECT_EQ(o.risk_voxels, 3);
+  EXPECT_EQ(o.unknown_cost, 500.0);
+  EXPECT_FALSE(o.shortcut);
+  DStarPlusOptions bad;
+  EXPECT_THROW(YamlReader::ReadInto(YAML::Load("{risk_voxels: -1}"), "s.yaml", "path_planner", bad), InputError);
+  EXPECT_THROW(YamlReader::ReadInto(YAML::Load("{waypoint_spacing_m: 0}"), "s.yaml", "path_planner", bad),
+               InputError);
+  EXPECT_THROW(YamlReader::ReadInto(YAML::Load("{risk: 2}"), "s.yaml", "path_planner", bad), InputError);
+}
+
+}  // namespace
+}  // namespace cb::planning

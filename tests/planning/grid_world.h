@@ -1,0 +1,158 @@
+// Test fixture for the planner: a small labelled voxel grid (unknown / free / occupied) written into
+// an octomap::OcTree, and an independent oracle: the D*+ cell cost model evaluated by brute force
+// over the labels and a plain Dijkstra over the 26-connected grid with the same edge convention
+// (|u − v| × (cost(u) + cost(v)) / 2). Nothing here calls the planner's code.
+#pragma once
+
+#include <octomap/OcTree.h>
+
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <queue>
+#include <vector>
+
+#include "core/geometry.h"
+#include "core/rng.h"
+#include "planning/dstar_plus.h"
+
+namespace cb::planning::test {
+
+enum Label : uint8_t { kUnknown = 0, kFree = 1, kOcc = 2 };
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+struct GridWorld {
+  int nx = 0, ny = 0, nz = 0;
+  double res = 1.0;
+  std::vector<uint8_t> label;
+
+  GridWorld(int x, int y, int z, double r) : nx(x), ny(y), nz(z), res(r), label(size_t(x) * y * z, kUnknown) {}
+
+  size_t Index(int x, int y, int z) const { return size_t(x) + size_t(nx) * (y + size_t(ny) * z); }
+  bool Inside(int x, int y, int z) const { return x >= 0 && y >= 0 && z >= 0 && x < nx && y < ny && z < nz; }
+  uint8_t& At(int x, int y, int z) { return label[Index(x, y, z)]; }
+  uint8_t At(int x, int y, int z) const { return label[Index(x, y, z)]; }
+  Vec3 Center(int x, int y, int z) const { return {(x + 0.5) * res, (y + 0.5) * res, (z + 0.5) * res}; }
+
+  /// Occupied outer shell, so whatever lies beyond the box (unknown to the planner) is unreachable.
+  void Shell() {
+    for (int z = 0; z < nz; ++z)
+      for (int y = 0; y < ny; ++y)
+        for (int x = 0; x < nx; ++x)
+          if (x == 0 || y == 0 || z == 0 || x == nx - 1 || y == ny - 1 || z == nz - 1) At(x, y, z) = kOcc;
+  }
+
+  octomap::OcTreeKey Key(const octomap::OcTree& tree, int x, int y, int z) const {
+    const Vec3 c = Center(x, y, z);
+    return tree.coordToKey(octomap::point3d(float(c.x()), float(c.y()), float(c.z())));
+  }
+
+  /// Writes cell (x, y, z) into the tree (unknown deletes the node); returns the changed key.
+  octomap::OcTreeKey Write(octomap::OcTree& tree, int x, int y, int z) const {
+    const octomap::OcTreeKey k = Key(tree, x, y, z);
+    const uint8_t l = At(x, y, z);
+    if (l == kUnknown) {
+      tree.deleteNode(k);
+    } else {
+      // Set the log-odds outright so that free and occupied are unambiguous after any history.
+      tree.setNodeValue(k, l == kOcc ? 2.0f : -2.0f, /*lazy_eval=*/false);
+    }
+    return k;
+  }
+
+  std::vector<octomap::OcTreeKey> WriteAll(octomap::OcTree& tree) const {
+    std::vector<octomap::OcTreeKey> keys;
+    for (int z = 0; z < nz; ++z)
+      for (int y = 0; y < ny; ++y)
+        for (int x = 0; x < nx; ++x)
+          if (At(x, y, z) != kUnknown) keys.push_back(Write(tree, x, y, z));
+    return keys;
+  }
+
+  /// The D*+ cell cost by brute force.
+  double Cost(int x, int y, int z, const DStarPlusOptions& o) const {
+    const uint8_t l = At(x, y, z);
+    if (l == kOcc) return kInf;
+    const double body = (o.vehicle_radius_m + 0.5 * res) / res;
+    const int reach = int(std::ceil(body)) + o.risk_voxels + 1;
+    int best = 1 << 30;
+    for (int dz = -reach; dz <= reach; ++dz)
+      for (int dy = -reach; dy <= reach; ++dy)
+        for (int dx = -reach; dx <= reach; ++dx) {
+          if (!Inside(x + dx, y + dy, z + dz) || At(x + dx, y + dy, z + dz) != kOcc) continue;
+          const int d2 = dx * dx + dy * dy + dz * dz;
+          if (d2 < body * body) return kInf;
+          const int r = o.risk_voxels;
+          if (std::abs(dx) <= r && std::abs(dy) <= r && std::abs(dz) <= r) best = std::min(best, d2);
+        }
+    if (l == kUnknown && !o.unknown_passable) return kInf;
+    const bool risky = best != (1 << 30);
+    const double risk = risky ? o.risk_cost / (best + 2.0) : 0.0;
+    if (l == kFree) return risky ? risk : 1.0;
+    return o.unknown_cost + risk;
+  }
+
+  std::vector<double> Costs(const DStarPlusOptions& o) const {
+    std::vector<double> c(label.size());
+    for (int z = 0; z < nz; ++z)
+      for (int y = 0; y < ny; ++y)
+        for (int x = 0; x < nx; ++x) c[Index(x, y, z)] = Cost(x, y, z, o);
+    return c;
+  }
+
+  /// Plain Dijkstra from (sx, sy, sz) over the whole box; returns the cost to every cell.
+  std::vector<double> Dijkstra(const std::vector<double>& cost, int sx, int sy, int sz) const {
+    std::vector<double> dist(label.size(), kInf);
+    using Item = std::pair<double, size_t>;
+    std::priority_queue<Item, std::vector<Item>, std::greater<Item>> q;
+    const size_t s = Index(sx, sy, sz);
+    if (cost[s] == kInf) return dist;
+    dist[s] = 0.0;
+    q.push({0.0, s});
+    while (!q.empty()) {
+      const auto [d, u] = q.top();
+      q.pop();
+      if (d > dist[u]) continue;
+      const int x = int(u % nx), y = int((u / nx) % ny), z = int(u / (size_t(nx) * ny));
+      for (int dz = -1; dz <= 1; ++dz)
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dx = -1; dx <= 1; ++dx) {
+            if (!dx && !dy && !dz) continue;
+            if (!Inside(x + dx, y + dy, z + dz)) continue;
+            const size_t v = Index(x + dx, y + dy, z + dz);
+            if (cost[v] == kInf) continue;
+            const double len = res * std::sqrt(double(dx * dx + dy * dy + dz * dz));
+            const double nd = d + len * 0.5 * (cost[u] + cost[v]);
+            if (nd < dist[v]) {
+              dist[v] = nd;
+              q.push({nd, v});
+            }
+          }
+    }
+    return dist;
+  }
+
+  double OracleCost(const DStarPlusOptions& o, const Vec3i& a, const Vec3i& b) const {
+    const auto c = Costs(o);
+    return Dijkstra(c, a.x(), a.y(), a.z())[Index(b.x(), b.y(), b.z())];
+  }
+
+  /// Cell coordinates of a point.
+  Vec3i CellOf(const Vec3& p) const {
+    return {int(std::floor(p.x() / res)), int(std::floor(p.y() / res)), int(std::floor(p.z() / res))};
+  }
+
+  /// Random labels inside a shell.
+  static GridWorld Random(uint64_t seed, int nx, int ny, int nz, double res, double p_occ, double p_unknown) {
+    GridWorld w(nx, ny, nz, res);
+    Rng rng(seed);
+    for (auto& l : w.label) {
+      const double u = rng.Uniform();
+      l = u < p_occ ? kOcc : (u < p_occ + p_unknown ? kUnknown : kFree);
+    }
+    w.Shell();
+    return w;
+  }
+};
+
+}  // namespace cb::planning::test
