@@ -1,0 +1,234 @@
+// LiDAR raycasting benchmarks (issue 2, LiDAR): a whole scan cast as coherent rtcIntersect16
+// packets in parallel, against the plain alternative in the same run (a one-ray-at-a-time
+// rtcIntersect1 loop over the same rays), scan times for vlp16, os1-64 at 1024 and 2048 steps and
+// the depth camera, and scaling from one to two threads.
+//
+// World: worlds/paper_cave.yaml (world::LoadWorld) when it exists, otherwise a cave-like stand-in
+// built here: a meandering tunnel with rough walls, finely tessellated (~200k triangles). The
+// sensor sits at the world's start pose, its yaw cycled over 8 headings across iterations.
+//
+//   build/cavebench_bench --benchmark_filter=Lidar --benchmark_repetitions=5
+//       --benchmark_report_aggregates_only=true
+#include <benchmark/benchmark.h>
+#include <embree3/rtcore.h>
+
+#include <cmath>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "core/geometry.h"
+#include "sensor/sensor.h"
+#include "world/embree_scene.h"
+#include "world/world.h"
+
+namespace cb::sensor {
+namespace {
+
+// A meandering tunnel along x (120 m), radius about 3 m with fractal-ish wall roughness, closed at
+// both ends: 1200 rings x 84 segments x 2 = 201,600 wall triangles plus the caps.
+world::TriangleMesh TunnelMesh() {
+  constexpr int kRings = 1201, kSegs = 84;
+  constexpr double kLength = 120.0, kRadius = 3.0;
+  world::TriangleMesh m;
+  auto centre = [](double x) { return Vec3(x, 4.0 * std::sin(x / 13.0), 1.5 * std::sin(x / 7.0)); };
+  for (int i = 0; i < kRings; ++i) {
+    const double x = kLength * i / (kRings - 1);
+    for (int j = 0; j < kSegs; ++j) {
+      const double a = 2 * kPi * j / kSegs;
+      const double r = kRadius + 0.35 * std::sin(0.9 * x + 3 * a) + 0.2 * std::sin(2.3 * x - 5 * a + 1.0) +
+                       0.08 * std::sin(7.1 * x + 11 * a) + 0.05 * std::cos(13.0 * x - 17 * a);
+      m.vertices.push_back((centre(x) + Vec3(0, r * std::cos(a), 1.2 * r * std::sin(a))).cast<float>());
+    }
+  }
+  for (int i = 0; i + 1 < kRings; ++i)
+    for (int j = 0; j < kSegs; ++j) {
+      const int a = i * kSegs + j, b = i * kSegs + (j + 1) % kSegs, c = a + kSegs, d = b + kSegs;
+      m.triangles.emplace_back(a, c, b);
+      m.triangles.emplace_back(b, c, d);
+    }
+  for (int end = 0; end < 2; ++end) {  // fan caps
+    const int ring = end == 0 ? 0 : kRings - 1;
+    const int cidx = static_cast<int>(m.vertices.size());
+    m.vertices.push_back(centre(end == 0 ? 0.0 : kLength).cast<float>());
+    for (int j = 0; j < kSegs; ++j)
+      m.triangles.emplace_back(cidx, ring * kSegs + j, ring * kSegs + (j + 1) % kSegs);
+  }
+  return m;
+}
+
+struct BenchWorld {
+  std::string name;
+  std::unique_ptr<world::EmbreeScene> scene;
+  Iso3 start = Iso3::Identity();
+};
+
+const BenchWorld& GetWorld() {
+  static const BenchWorld w = [] {
+    BenchWorld out;
+    const std::string paper = std::string(CAVEBENCH_SOURCE_DIR) + "/worlds/paper_cave.yaml";
+    if (std::filesystem::exists(paper)) {
+      const world::World wd = world::LoadWorld(paper);
+      out.name = "paper_cave (" + paper + ")";
+      out.scene = std::make_unique<world::EmbreeScene>(wd.mesh);
+      out.start = wd.start.ToIsometry();
+    } else {
+      out.name = "synthetic rough tunnel (worlds/paper_cave.yaml not found)";
+      out.scene = std::make_unique<world::EmbreeScene>(TunnelMesh());
+      out.start = Pose{60.0, 4.0 * std::sin(60.0 / 13.0), 1.5 * std::sin(60.0 / 7.0), 0, 0, 0}.ToIsometry();
+    }
+    benchmark::AddCustomContext("cavebench_world", out.name);
+    benchmark::AddCustomContext("cavebench_world_triangles",
+                                std::to_string(out.scene->mesh().num_triangles()));
+    benchmark::AddCustomContext("cavebench_note",
+                                "2-core machine shared with other builds: use medians of repetitions");
+    return out;
+  }();
+  return w;
+}
+
+// The i-th benchmark pose: the start pose turned by i * 45 deg about z.
+Iso3 PoseAt(const BenchWorld& w, int64_t i) {
+  Iso3 T = w.start;
+  T.linear() = T.linear() * RotationRPY(0, 0, kPi / 4 * static_cast<double>(i % 8));
+  return T;
+}
+
+SensorOptions Model(const std::string& model, int azimuth_steps = 0) {
+  SensorOptions o;
+  o.model = model;
+  o.azimuth_steps = azimuth_steps;
+  return o;
+}
+
+// Rays per second over the run, and hit fraction of the last scan.
+void SetCounters(benchmark::State& state, size_t rays, double hit_fraction) {
+  state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(rays));
+  state.counters["rays"] = static_cast<double>(rays);
+  state.counters["hit_frac"] = hit_fraction;
+  state.counters["Mrays_per_s"] =
+      benchmark::Counter(static_cast<double>(rays) * state.iterations() * 1e-6, benchmark::Counter::kIsRate);
+}
+
+// A whole scan through the Sensor (packets or single rays, in parallel over `threads`).
+void ScanBench(benchmark::State& state, const SensorOptions& options, CastMode mode, int threads,
+               std::pair<int, int> tile = {0, 0}) {
+  const BenchWorld& w = GetWorld();
+  auto sensor = MakeSensor(options, *w.scene, 1);
+  auto& caster = dynamic_cast<RaycastSensor&>(*sensor).caster();
+  caster.set_mode(mode);
+  if (tile.first > 0) caster.set_tile(tile.first, tile.second);
+  sensor->set_num_threads(threads);
+  PointScan scan;
+  sensor->ScanInto(PoseAt(w, 0), 0.0, 0, &scan);  // size the output once
+  int64_t i = 0;
+  for (auto _ : state) {
+    sensor->ScanInto(PoseAt(w, i), 0.1 * i, static_cast<uint64_t>(i), &scan);
+    benchmark::DoNotOptimize(scan.points_world.data());
+    ++i;
+  }
+  state.counters["threads"] = threads;
+  state.counters["tile_rows"] = caster.tile().first;
+  SetCounters(state, scan.size(), static_cast<double>(scan.num_hits()) / scan.size());
+}
+
+// The plain alternative: the same rays, one rtcIntersect1 call each, one thread, no TBB.
+void PlainLoopBench(benchmark::State& state, const SensorOptions& options) {
+  const BenchWorld& w = GetWorld();
+  const SensorOptions r = options.Resolved();
+  const RayPattern pattern = r.is_lidar() ? MakeLidarPattern(r) : MakeDepthCameraPattern(r);
+  std::vector<float> range(pattern.size());
+  const RTCScene scene = w.scene->handle();
+  int64_t it = 0;
+  size_t hits = 0;
+  for (auto _ : state) {
+    const Iso3 T = PoseAt(w, it++);
+    const Eigen::Matrix3f R = T.linear().cast<float>();
+    const Vec3f o = T.translation().cast<float>();
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    hits = 0;
+    for (size_t i = 0; i < pattern.size(); ++i) {
+      const Vec3f d = R * pattern.directions_sensor[i];
+      RTCRayHit rh;
+      rh.ray.org_x = o.x();
+      rh.ray.org_y = o.y();
+      rh.ray.org_z = o.z();
+      rh.ray.dir_x = d.x();
+      rh.ray.dir_y = d.y();
+      rh.ray.dir_z = d.z();
+      rh.ray.tnear = 0.f;
+      rh.ray.tfar = static_cast<float>(r.max_range_m);
+      rh.ray.time = 0.f;
+      rh.ray.mask = 0xFFFFFFFFu;
+      rh.ray.id = 0;
+      rh.ray.flags = 0;
+      rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+      rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+      rtcIntersect1(scene, &ctx, &rh);
+      const bool hit = rh.hit.geomID != RTC_INVALID_GEOMETRY_ID;
+      hits += hit;
+      range[i] = hit ? rh.ray.tfar : static_cast<float>(r.max_range_m);
+    }
+    benchmark::DoNotOptimize(range.data());
+  }
+  state.counters["threads"] = 1;
+  SetCounters(state, pattern.size(), static_cast<double>(hits) / pattern.size());
+}
+
+void RegisterAll() {
+  struct M {
+    const char* name;
+    SensorOptions options;
+  };
+  const M models[] = {{"vlp16", Model("vlp16")},
+                      {"os1-64_1024", Model("os1-64", 1024)},
+                      {"os1-64_2048", Model("os1-64", 2048)},
+                      {"depth-camera_320x240", Model("depth-camera")}};
+  for (const M& m : models) {
+    const std::string base = std::string("Lidar/") + m.name;
+    for (int threads : {1, 2})
+      benchmark::RegisterBenchmark((base + "/packet16/threads:" + std::to_string(threads)).c_str(),
+                                   [o = m.options, threads](benchmark::State& s) {
+                                     ScanBench(s, o, CastMode::kPacket16, threads);
+                                   })
+          ->UseRealTime()
+          ->Unit(benchmark::kMillisecond);
+    for (int threads : {1, 2})
+      benchmark::RegisterBenchmark((base + "/single_rays/threads:" + std::to_string(threads)).c_str(),
+                                   [o = m.options, threads](benchmark::State& s) {
+                                     ScanBench(s, o, CastMode::kSingle, threads);
+                                   })
+          ->UseRealTime()
+          ->Unit(benchmark::kMillisecond);
+    benchmark::RegisterBenchmark((base + "/plain_rtcIntersect1_loop").c_str(),
+                                 [o = m.options](benchmark::State& s) { PlainLoopBench(s, o); })
+        ->UseRealTime()
+        ->Unit(benchmark::kMillisecond);
+  }
+  // Noise and dropouts cost (keyed draws per ray), vlp16 on two threads.
+  SensorOptions noisy = Model("vlp16");
+  noisy.noise_std_m = 0.02;
+  noisy.dropout_prob = 0.01;
+  benchmark::RegisterBenchmark("Lidar/vlp16_noise_dropout/packet16/threads:2",
+                               [noisy](benchmark::State& s) { ScanBench(s, noisy, CastMode::kPacket16, 2); })
+      ->UseRealTime()
+      ->Unit(benchmark::kMillisecond);
+  // Coherence: the chosen tile (2 x 8 for vlp16) against one channel over 16 azimuths and a full
+  // 16-channel column, two threads.
+  for (const auto& [tr, tc] : {std::pair{1, 16}, std::pair{16, 1}})
+    benchmark::RegisterBenchmark(
+        ("Lidar/vlp16/packet16_tile" + std::to_string(tr) + "x" + std::to_string(tc) + "/threads:2").c_str(),
+        [tr = tr, tc = tc](benchmark::State& s) {
+          ScanBench(s, Model("vlp16"), CastMode::kPacket16, 2, {tr, tc});
+        })
+        ->UseRealTime()
+        ->Unit(benchmark::kMillisecond);
+}
+
+const bool kRegistered = (RegisterAll(), true);
+
+}  // namespace
+}  // namespace cb::sensor
