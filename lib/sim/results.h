@@ -5,6 +5,7 @@
 #pragma once
 
 #include <nlohmann/json.hpp>
+#include <yaml-cpp/yaml.h>
 
 #include <filesystem>
 #include <string>
@@ -44,6 +45,10 @@ std::string FormatTrajectoryCsv(const std::vector<TrajectoryRow>& rows);
 /// Parses a timeseries.csv back (for tables, regression and tests). Throws InputError naming the
 /// file on a malformed one.
 std::vector<TimeseriesRow> ReadTimeseriesCsv(const std::filesystem::path& path);
+
+/// Converts a YAML tree to JSON; scalars become bool, integer, number or string, in that order of
+/// preference (YAML 1.2 core schema spellings).
+nlohmann::json YamlToJson(const YAML::Node& node);
 
 /// Library versions and build facts recorded in every summary.json (OMPL-style self-describing logs).
 nlohmann::json Provenance();

@@ -1,0 +1,418 @@
+#include "sim/mission.h"
+
+#include <embree3/rtcore.h>
+#include <octomap/octomap.h>
+
+#include <Eigen/Core>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+#include "control/controller.h"
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "core/log.h"
+#include "core/rng.h"
+#include "core/timer.h"
+#include "exploration/planner.h"
+#include "mapping/occupancy_map.h"
+#include "sensor/sensor.h"
+#include "sim/results.h"
+#include "vehicle/collision.h"
+#include "vehicle/quadrotor.h"
+#include "world/embree_scene.h"
+#include "world/ground_truth.h"
+#include "world/world.h"
+
+namespace cb::sim {
+
+const char* ToString(EndStatus s) {
+  switch (s) {
+    case EndStatus::kCompleted: return "completed";
+    case EndStatus::kTimeLimit: return "time_limit";
+    case EndStatus::kStuck: return "stuck";
+    case EndStatus::kCollision: return "collision";
+    case EndStatus::kInterrupted: return "interrupted";
+  }
+  return "unknown";
+}
+
+namespace {
+
+// Sub-stream ids for DeriveSeed: each consumer of randomness gets its own stream of the run seed.
+constexpr uint64_t kSensorStream = 1;
+
+// Logged clearance saturates here (m): beyond it the exact value does not matter to anyone.
+constexpr double kClearanceCapM = 10.0;
+
+// Obstacle points handed to the controller: occupied voxel centres in a cube of this half-edge
+// around the vehicle (m). Larger than any APF influence radius plus a control period of travel.
+constexpr double kObstacleHalfEdgeM = 3.0;
+
+int StepsPer(double period_s, double dt_s) {
+  return std::max(1, static_cast<int>(std::lround(period_s / dt_s)));
+}
+
+std::vector<Vec3> NearbyOccupied(const mapping::OccupancyMap& map, const Vec3& p) {
+  std::vector<Vec3> out;
+  const auto& tree = map.tree();
+  const octomap::point3d lo(static_cast<float>(p.x() - kObstacleHalfEdgeM),
+                            static_cast<float>(p.y() - kObstacleHalfEdgeM),
+                            static_cast<float>(p.z() - kObstacleHalfEdgeM));
+  const octomap::point3d hi(static_cast<float>(p.x() + kObstacleHalfEdgeM),
+                            static_cast<float>(p.y() + kObstacleHalfEdgeM),
+                            static_cast<float>(p.z() + kObstacleHalfEdgeM));
+  for (auto it = tree.begin_leafs_bbx(lo, hi), end = tree.end_leafs_bbx(); it != end; ++it)
+    if (tree.isNodeOccupied(*it)) out.emplace_back(it.getX(), it.getY(), it.getZ());
+  return out;
+}
+
+nlohmann::json LibraryVersions() {
+  nlohmann::json j;
+  j["embree"] = RTC_VERSION_STRING;
+  j["eigen"] = std::to_string(EIGEN_WORLD_VERSION) + "." + std::to_string(EIGEN_MAJOR_VERSION) + "." +
+               std::to_string(EIGEN_MINOR_VERSION);
+  j["octomap"] = CAVEBENCH_OCTOMAP_VERSION;
+  j["pcl"] = CAVEBENCH_PCL_VERSION;
+  j["nlopt"] = CAVEBENCH_NLOPT_VERSION;
+  j["assimp"] = CAVEBENCH_ASSIMP_VERSION;
+  return j;
+}
+
+// Per-stage wall-time totals (s).
+struct StageTimes {
+  double setup = 0, ground_truth = 0, sensor = 0, mapping = 0, planner = 0, control = 0,
+         dynamics = 0, logging = 0;
+  nlohmann::json ToJson() const {
+    return {{"setup_s", setup},     {"ground_truth_s", ground_truth}, {"sensor_s", sensor},
+            {"mapping_s", mapping}, {"planner_s", planner},           {"control_s", control},
+            {"dynamics_s", dynamics}, {"logging_s", logging}};
+  }
+};
+
+}  // namespace
+
+RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
+  namespace fs = std::filesystem;
+  const Scenario& sc = loaded.scenario;
+  Stopwatch wall;
+  StageTimes st;
+
+  // ---- Set-up: everything that can fail on bad input fails here, before any file is written.
+  Stopwatch setup_watch;
+  const world::World world = world::LoadWorld(loaded.world_path.string());
+  const world::EmbreeScene scene(world.mesh);
+  auto sensor = sensor::MakeSensor(sc.sensor, scene, DeriveSeed(sc.seed, kSensorStream));
+  mapping::OccupancyMap map(sc.map);
+  map.SetTrackedBounds(world.bounds);
+  mapping::SurfaceVolume surface(0.5);
+  auto controller = control::MakeController(sc.controller, sc.vehicle);
+  auto planner = exploration::MakePlanner(sc.planner);
+  vehicle::State initial;
+  initial.p = world.start.position();
+  initial.yaw = world.start.yaw;
+  vehicle::Quadrotor quad(sc.vehicle, initial);
+  const vehicle::CollisionChecker collision(scene, sc.vehicle.radius_m);
+  st.setup = setup_watch.ElapsedSeconds();
+
+  Stopwatch gt_watch;
+  const world::GroundTruth truth = world::ComputeGroundTruth(world, scene, sc.map.resolution_m);
+  st.ground_truth = gt_watch.ElapsedSeconds();
+
+  fs::create_directories(ro.out_dir);
+
+  // ---- Rates, as whole numbers of dynamics steps so simulated time never drifts.
+  const double dt = sc.vehicle.integration_step_s;
+  const int sensor_every = StepsPer(1.0 / sensor->rate_hz(), dt);
+  const int control_every = StepsPer(1.0 / sc.mission.control_rate_hz, dt);
+  const int log_every = StepsPer(1.0, dt);
+  const int traj_every = StepsPer(1.0 / sc.mission.trajectory_rate_hz, dt);
+  const int64_t total_steps = static_cast<int64_t>(std::llround(sc.mission.duration_s / dt));
+
+  std::vector<TimeseriesRow> series;
+  std::vector<TrajectoryRow> trajectory;
+  nlohmann::json checkpoints = nlohmann::json::array();
+  size_t next_checkpoint = 0;
+
+  PointScan scan;
+  uint64_t scan_index = 0;
+  std::vector<Vec3> obstacles;
+
+  control::Reference reference;
+  vehicle::Command command = vehicle::Command::Hover();
+  bool have_goal = false, going_home = false;
+  Vec3 goal = initial.p;
+  exploration::Decision pending_decision;
+  double decision_ready_s = -1.0;  // when the pending decision takes effect (latency)
+  double next_plan_s = 0.0;
+  bool goal_reached_event = false;
+  double last_progress_s = 0.0;
+  Vec3 last_progress_p = initial.p;
+  size_t frontiers = 0;
+
+  double distance_m = 0.0, min_clearance = kClearanceCapM, last_clearance = kClearanceCapM;
+  int collisions = 0;
+  EndStatus status = EndStatus::kTimeLimit;
+  std::string status_reason = "mission.duration_s reached";
+  bool homed = false;
+  double completion_time_s = std::numeric_limits<double>::quiet_NaN();
+  // Per-second accumulators of stage wall time (ms in the row).
+  double sec_sensor = 0, sec_mapping = 0, sec_planner = 0, sec_control = 0;
+  double yaw_rate_abs_acc = 0.0;
+  int yaw_rate_samples = 0;
+  double prev_yaw = initial.yaw;
+
+  auto log_row = [&](double t) {
+    Stopwatch w;
+    const vehicle::State& s = quad.state();
+    const mapping::VolumeStats vol = map.TrackedVolumes();
+    TimeseriesRow r;
+    r.t_s = t;
+    r.explored_volume_m3 = vol.explored_volume_m3;
+    r.free_volume_m3 = vol.free_volume_m3;
+    r.occupied_volume_m3 = vol.occupied_volume_m3;
+    r.coverage = truth.volume_m3 > 0 ? vol.free_volume_m3 / truth.volume_m3 : 0.0;
+    r.distance_m = distance_m;
+    r.speed_mps = s.v.norm();
+    r.yaw_rate_abs_rps = yaw_rate_samples ? yaw_rate_abs_acc / yaw_rate_samples : 0.0;
+    r.clearance_m = last_clearance;
+    r.frontiers = static_cast<double>(frontiers);
+    r.sensor_ms = sec_sensor * 1e3;
+    r.mapping_ms = sec_mapping * 1e3;
+    r.planner_ms = sec_planner * 1e3;
+    r.control_ms = sec_control * 1e3;
+    r.wall_s = wall.ElapsedSeconds();
+    r.surface_volume_m3 = surface.volume_m3();
+    r.actuation_effort = quad.effort().actuation_effort();
+    r.yaw_effort = quad.effort().yaw_effort;
+    r.map_memory_mb = static_cast<double>(map.MemoryBytes()) / (1024.0 * 1024.0);
+    series.push_back(r);
+    while (next_checkpoint < sc.mission.checkpoints_s.size() &&
+           sc.mission.checkpoints_s[next_checkpoint] <= t + 1e-9) {
+      checkpoints.push_back({{"t_s", sc.mission.checkpoints_s[next_checkpoint]},
+                             {"explored_volume_m3", r.explored_volume_m3},
+                             {"distance_m", r.distance_m},
+                             {"coverage", r.coverage}});
+      ++next_checkpoint;
+    }
+    sec_sensor = sec_mapping = sec_planner = sec_control = 0;
+    yaw_rate_abs_acc = 0;
+    yaw_rate_samples = 0;
+    st.logging += w.ElapsedSeconds();
+  };
+
+  auto record_trajectory = [&](double t) {
+    const vehicle::State& s = quad.state();
+    trajectory.push_back({t, s.p, s.roll, s.pitch, s.yaw, s.v});
+  };
+
+  record_trajectory(0.0);
+  bool ended = false;
+  int64_t k = 0;
+  for (; k < total_steps && !ended; ++k) {
+    const double t = static_cast<double>(k) * dt;
+    if (ro.stop_flag && ro.stop_flag->load(std::memory_order_relaxed)) {
+      status = EndStatus::kInterrupted;
+      status_reason = "interrupted by a signal";
+      break;
+    }
+    const vehicle::State& s = quad.state();
+
+    // Sensing and mapping.
+    if (k % sensor_every == 0) {
+      {
+        ScopedTimer timer(st.sensor);
+        Stopwatch w;
+        Iso3 T_world_sensor = Iso3::Identity();
+        T_world_sensor.linear() = RotationRPY(s.roll, s.pitch, s.yaw);
+        T_world_sensor.translation() = s.p;
+        sensor->ScanInto(T_world_sensor, t, scan_index++, &scan);
+        sec_sensor += w.ElapsedSeconds();
+      }
+      {
+        ScopedTimer timer(st.mapping);
+        Stopwatch w;
+        map.Integrate(scan);
+        surface.Add(scan);
+        obstacles = NearbyOccupied(map, s.p);
+        sec_mapping += w.ElapsedSeconds();
+      }
+    }
+
+    // Exploration planning: event-driven, at least every replan_period_s, answered after the
+    // planning latency. While a decision is pending the vehicle flies its last reference.
+    const bool reached = have_goal && (s.p - goal).norm() < sc.planner.goal_tolerance_m;
+    if (reached && !goal_reached_event) {
+      goal_reached_event = true;
+      if (going_home) {
+        homed = true;
+        status = EndStatus::kCompleted;
+        status_reason = "exploration finished and homed";
+        completion_time_s = t;
+        ended = true;
+        break;
+      }
+    }
+    if (decision_ready_s < 0 && (t >= next_plan_s || goal_reached_event || !have_goal)) {
+      ScopedTimer timer(st.planner);
+      Stopwatch w;
+      exploration::PlannerInput in;
+      in.t_s = t;
+      in.state = s;
+      in.home = initial.p;
+      in.bounds = world.bounds;
+      in.map = &map;
+      in.time_left_s = sc.mission.duration_s - t;
+      in.goal_reached = goal_reached_event;
+      pending_decision = planner->Plan(in);
+      const double call_s = w.ElapsedSeconds();
+      sec_planner += call_s;
+      const double latency = sc.timing.mode == "measured" ? call_s : sc.timing.planner_latency_s;
+      decision_ready_s = t + latency;
+      next_plan_s = t + sc.planner.replan_period_s;
+      goal_reached_event = false;
+    }
+    if (decision_ready_s >= 0 && t + 1e-12 >= decision_ready_s) {
+      decision_ready_s = -1.0;
+      const auto& d = pending_decision;
+      frontiers = d.frontiers;
+      using Kind = exploration::Decision::Kind;
+      if (d.kind == Kind::kGoal || (d.kind == Kind::kHome && sc.mission.return_home)) {
+        // Until the D*+ planner is wired in, the path is the straight segment to the goal.
+        goal = d.kind == Kind::kHome ? initial.p : d.goal;
+        going_home = d.kind == Kind::kHome;
+        have_goal = true;
+        reference.path = {s.p, goal};
+        reference.has_yaw = d.has_yaw;
+        reference.desired_yaw_rad = d.goal_yaw_rad;
+        reference.max_speed_mps = sc.vehicle.max_speed_mps;
+      } else if (d.kind == Kind::kHome || d.kind == Kind::kFinished) {
+        status = EndStatus::kCompleted;
+        status_reason = d.reason.empty() ? "planner finished" : d.reason;
+        completion_time_s = t;
+        homed = (s.p - initial.p).norm() < sc.planner.goal_tolerance_m;
+        ended = true;
+        break;
+      }
+    }
+
+    // Control.
+    if (k % control_every == 0) {
+      ScopedTimer timer(st.control);
+      Stopwatch w;
+      command = controller->Compute(s, reference, obstacles, t);
+      sec_control += w.ElapsedSeconds();
+    }
+
+    // Dynamics.
+    {
+      ScopedTimer timer(st.dynamics);
+      const Vec3 before = quad.state().p;
+      quad.Step(command, dt);
+      const vehicle::State& after = quad.state();
+      distance_m += (after.p - before).norm();
+      yaw_rate_abs_acc += std::abs(WrapAngle(after.yaw - prev_yaw)) / dt;
+      ++yaw_rate_samples;
+      prev_yaw = after.yaw;
+      last_clearance = collision.Clearance(after.p, kClearanceCapM);
+      min_clearance = std::min(min_clearance, last_clearance);
+      if (last_clearance < sc.vehicle.radius_m) {
+        ++collisions;
+        if (sc.mission.stop_on_collision) {
+          status = EndStatus::kCollision;
+          char buf[160];
+          std::snprintf(buf, sizeof buf, "collision at t=%.2f s, (%.2f, %.2f, %.2f), clearance %.3f m",
+                        t + dt, after.p.x(), after.p.y(), after.p.z(), last_clearance);
+          status_reason = buf;
+          ended = true;
+        }
+      }
+      if ((after.p - last_progress_p).norm() > 0.5) {
+        last_progress_p = after.p;
+        last_progress_s = t;
+      } else if (t - last_progress_s > sc.mission.stuck_timeout_s && !ended) {
+        status = EndStatus::kStuck;
+        status_reason = "moved less than 0.5 m in mission.stuck_timeout_s";
+        ended = true;
+      }
+    }
+
+    const int64_t k1 = k + 1;
+    if (k1 % traj_every == 0) record_trajectory(static_cast<double>(k1) * dt);
+    if (k1 % log_every == 0) log_row(static_cast<double>(k1) * dt);
+    if (!ro.quiet && k1 % (60 * log_every) == 0)
+      CB_INFO("t=" << static_cast<int>(k1 * dt) << " s, explored " << map.TrackedVolumes().explored_volume_m3
+                   << " m3, distance " << distance_m << " m");
+  }
+  const double sim_time = static_cast<double>(k) * dt;
+  if (series.empty() || series.back().t_s < sim_time - 1e-9) log_row(sim_time);
+
+  // ---- Outputs: data files first, summary.json last (its presence marks a finished run).
+  WriteFileAtomic(ro.out_dir / "timeseries.csv", FormatTimeseriesCsv(series));
+  WriteFileAtomic(ro.out_dir / "trajectory.csv", FormatTrajectoryCsv(trajectory));
+  if (sc.outputs.save_map) map.Save((ro.out_dir / ("map." + sc.outputs.map_format)).string());
+
+  const double wall_s = wall.ElapsedSeconds();
+  const mapping::VolumeStats vol = map.TrackedVolumes();
+  RunSummary out;
+  out.status = status;
+  out.status_reason = status_reason;
+  out.sim_time_s = sim_time;
+  out.wall_time_s = wall_s;
+  out.explored_volume_m3 = vol.explored_volume_m3;
+  out.distance_m = distance_m;
+  out.coverage = truth.volume_m3 > 0 ? vol.free_volume_m3 / truth.volume_m3 : 0.0;
+  out.collisions = collisions;
+
+  nlohmann::json& j = out.json;
+  j["planner"] = sc.planner.name;
+  j["world"] = world.name;
+  j["world_file"] = loaded.world_path.string();
+  j["scenario_file"] = loaded.file;
+  j["seed"] = sc.seed;
+  j["voxel_res_m"] = sc.map.resolution_m;
+  j["duration_s"] = sim_time;
+  j["mission_duration_s"] = sc.mission.duration_s;
+  j["status"] = ToString(status);
+  j["status_reason"] = status_reason;
+  j["explored_volume_m3"] = vol.explored_volume_m3;
+  j["free_volume_m3"] = vol.free_volume_m3;
+  j["occupied_volume_m3"] = vol.occupied_volume_m3;
+  j["surface_volume_m3"] = surface.volume_m3();
+  j["ground_truth_free_volume_m3"] = truth.volume_m3;
+  j["distance_m"] = distance_m;
+  j["coverage"] = out.coverage;
+  j["collisions"] = collisions;
+  j["min_clearance_m"] = min_clearance;
+  j["completed"] = status == EndStatus::kCompleted;
+  j["completion_time_s"] = std::isnan(completion_time_s) ? nlohmann::json(nullptr) : nlohmann::json(completion_time_s);
+  j["homed"] = homed;
+  j["real_time_factor"] = wall_s > 0 ? sim_time / wall_s : 0.0;
+  j["wall_time_s"] = wall_s;
+  j["checkpoints"] = checkpoints;
+  j["actuation_effort"] = quad.effort().actuation_effort();
+  j["yaw_effort"] = quad.effort().yaw_effort;
+  j["scans"] = scan_index;
+  j["map_memory_mb"] = static_cast<double>(map.MemoryBytes()) / (1024.0 * 1024.0);
+  j["stage_times"] = st.ToJson();
+  j["config"] = YamlToJson(ResolvedConfig(sc));
+  j["overrides"] = loaded.overrides;
+  nlohmann::json prov = Provenance();
+  prov["libraries"] = LibraryVersions();
+  j["provenance"] = prov;
+  WriteFileAtomic(ro.out_dir / "summary.json", j.dump(2) + "\n");
+
+  if (ro.profile) {
+    std::printf("profile: %.1f simulated s in %.2f wall s, real-time factor %.1f\n", sim_time, wall_s,
+                wall_s > 0 ? sim_time / wall_s : 0.0);
+    const std::pair<const char*, double> rows[] = {
+        {"setup", st.setup},     {"ground truth", st.ground_truth}, {"sensor", st.sensor},
+        {"mapping", st.mapping}, {"planning", st.planner},         {"control", st.control},
+        {"dynamics", st.dynamics}, {"logging", st.logging}};
+    for (const auto& [name, secs] : rows)
+      std::printf("  %-14s %9.3f s  %5.1f %%\n", name, secs, wall_s > 0 ? 100.0 * secs / wall_s : 0.0);
+  }
+  return out;
+}
+
+}  // namespace cb::sim

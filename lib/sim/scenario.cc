@@ -1,0 +1,91 @@
+#include "sim/scenario.h"
+
+#include <algorithm>
+
+#include "core/error.h"
+
+namespace cb::sim {
+
+namespace {
+
+std::filesystem::path ResolveWorldPath(const std::string& world, const std::filesystem::path& base_dir,
+                                       const std::string& file) {
+  namespace fs = std::filesystem;
+  const fs::path p(world);
+  std::vector<fs::path> tried;
+  if (p.is_absolute()) {
+    tried.push_back(p);
+  } else {
+    tried.push_back(fs::current_path() / p);
+    if (!base_dir.empty()) {
+      tried.push_back(base_dir / p);
+      tried.push_back(base_dir.parent_path() / p);
+    }
+  }
+  for (const auto& t : tried)
+    if (fs::is_regular_file(t)) return fs::weakly_canonical(t);
+  std::string where;
+  for (const auto& t : tried) where += (where.empty() ? "" : ", ") + t.string();
+  throw InputError(file, "world", "world file '" + world + "' not found (tried " + where + ")");
+}
+
+}  // namespace
+
+void ValidateScenario(const Scenario& s, const std::string& file) {
+  s.sensor.Validate(file, "sensor");
+  s.map.Validate(file, "map");
+  for (double c : s.mission.checkpoints_s)
+    if (c > s.mission.duration_s + 1e-9)
+      throw InputError(file, "mission.checkpoints_s",
+                       "checkpoint " + std::to_string(c) + " s lies beyond mission.duration_s (" +
+                           std::to_string(s.mission.duration_s) + " s)");
+  if (!std::is_sorted(s.mission.checkpoints_s.begin(), s.mission.checkpoints_s.end()))
+    throw InputError(file, "mission.checkpoints_s", "expected checkpoints in increasing order");
+  if (s.vehicle.integration_step_s * s.mission.control_rate_hz > 1.0 + 1e-9)
+    throw InputError(file, "mission.control_rate_hz",
+                     "controller rate must not exceed the dynamics rate 1/vehicle.integration_step_s");
+  if (s.vehicle.integration_step_s * s.sensor.rate_hz > 1.0 + 1e-9)
+    throw InputError(file, "sensor.rate_hz",
+                     "sensor rate must not exceed the dynamics rate 1/vehicle.integration_step_s");
+  if (s.planner.name == "waypoints" && s.planner.waypoints.empty())
+    throw InputError(file, "planner.waypoints", "planner 'waypoints' needs at least one waypoint");
+}
+
+LoadedScenario LoadScenarioFromNode(YAML::Node root, const std::string& origin,
+                                    const std::filesystem::path& base_dir,
+                                    const std::vector<std::string>& overrides) {
+  if (!root.IsDefined() || root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
+  if (!root.IsMap()) throw InputError(origin, "", "expected a scenario: a mapping of blocks");
+  LoadedScenario out;
+  out.file = origin;
+  out.overrides = overrides;
+  for (const auto& o : overrides) ApplyOverride(root, o, origin.empty() ? "--set" : origin + " (--set)");
+  // `sweep:` is not an option of one run; keep it raw for `cavebench sweep` and read the rest.
+  YAML::Node options(YAML::NodeType::Map);
+  for (const auto& kv : root) {
+    const std::string key = kv.first.as<std::string>();
+    if (key == "sweep")
+      out.sweep = YAML::Clone(kv.second);
+    else
+      options[key] = kv.second;
+  }
+  YamlReader::ReadInto(options, origin, "", out.scenario);
+  ValidateScenario(out.scenario, origin);
+  out.world_path = ResolveWorldPath(out.scenario.world, base_dir, origin);
+  return out;
+}
+
+LoadedScenario LoadScenario(const std::string& path, const std::vector<std::string>& overrides) {
+  const YAML::Node root = LoadYamlFile(path);
+  const std::filesystem::path dir = std::filesystem::absolute(path).parent_path();
+  return LoadScenarioFromNode(root, path, dir, overrides);
+}
+
+YAML::Node ResolvedConfig(const Scenario& s, bool only_differences) {
+  const YAML::Node resolved = YamlWriter::Write(s);
+  if (!only_differences) return resolved;
+  const YAML::Node d = DiffNodes(resolved, YamlWriter::Write(Scenario{}));
+  return d.IsNull() ? YAML::Node(YAML::NodeType::Map) : d;
+}
+
+}  // namespace cb::sim

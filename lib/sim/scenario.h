@@ -1,0 +1,142 @@
+// A scenario: everything one mission needs, read from YAML (DESIGN.md, Scenario files). The
+// Scenario struct is the schema: each block is the options struct of the module it configures
+// (sensor: sensor::SensorOptions, map: mapping::MapOptions, ...), so a key is documented once,
+// next to the code that uses it, and an unknown key anywhere is an error naming the file and the
+// dotted key. `--set a.b=value` overrides are applied to the YAML before it is read, so they are
+// checked exactly like keys in the file.
+#pragma once
+
+#include <yaml-cpp/yaml.h>
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "control/controller.h"
+#include "core/options.h"
+#include "exploration/planner.h"
+#include "mapping/map_options.h"
+#include "sensor/sensor_options.h"
+#include "vehicle/quadrotor.h"
+
+namespace cb::sim {
+
+/// The `mission:` block.
+struct MissionOptions {
+  /// Mission time budget (simulated s); 1200 as in the paper's table.
+  double duration_s = 1200.0;
+  /// Times (s) at which explored volume and distance are recorded in summary.json (the paper's
+  /// table columns).
+  std::vector<double> checkpoints_s = {100, 300, 600, 900, 1200};
+  /// Fly home when exploration is over or the budget is nearly spent, and end the mission there.
+  bool return_home = true;
+  /// Controller rate (Hz); 20 by default (DESIGN.md, Timing model).
+  double control_rate_hz = 20.0;
+  /// trajectory.csv rows per simulated second.
+  double trajectory_rate_hz = 10.0;
+  /// End the mission at the first collision (otherwise count collisions and fly on).
+  bool stop_on_collision = true;
+  /// A mission is stuck when the vehicle has had no goal, or moved less than 0.5 m, for this long (s).
+  double stuck_timeout_s = 60.0;
+
+  template <class V>
+  void Visit(V& v) {
+    v("duration_s", duration_s, "mission time budget (simulated s)", Check::Positive());
+    v("checkpoints_s", checkpoints_s, "times recorded in summary.json (s)", Check::NonNegative());
+    v("return_home", return_home, "fly home at the end and finish there");
+    v("control_rate_hz", control_rate_hz, "controller rate (Hz)", Check::Range(1.0, 1000.0));
+    v("trajectory_rate_hz", trajectory_rate_hz, "trajectory.csv rows per second", Check::Range(0.1, 1000.0));
+    v("stop_on_collision", stop_on_collision, "end the mission at the first collision");
+    v("stuck_timeout_s", stuck_timeout_s, "no goal or no progress for this long ends the mission (s)",
+      Check::Positive());
+  }
+};
+
+/// The `timing:` block: how planning latency is charged in simulated time.
+struct TimingOptions {
+  /// fixed: every planner call costs planner_latency_s of simulated time (deterministic);
+  /// measured: it costs its measured wall time. During the latency the vehicle keeps flying its
+  /// previous reference.
+  std::string mode = "fixed";
+  /// Simulated latency of one planning call in fixed mode (s).
+  double planner_latency_s = 0.1;
+
+  template <class V>
+  void Visit(V& v) {
+    v("mode", mode, "planning latency model", Check::OneOf({"fixed", "measured"}));
+    v("planner_latency_s", planner_latency_s, "latency of a planning call in fixed mode (s)",
+      Check::NonNegative());
+  }
+};
+
+/// The `outputs:` block.
+struct OutputOptions {
+  /// Simulated times (s) at which to render snapshots (needs the render module).
+  std::vector<double> snapshots_s;
+  /// Write the final map into the run directory (map.bt, or map.ot with map_format ot).
+  bool save_map = false;
+  std::string map_format = "bt";
+
+  template <class V>
+  void Visit(V& v) {
+    v("snapshots_s", snapshots_s, "snapshot times (s)", Check::NonNegative());
+    v("save_map", save_map, "write the final octree into the run directory");
+    v("map_format", map_format, "format of the saved map", Check::OneOf({"bt", "ot"}));
+  }
+};
+
+struct Scenario {
+  /// World file (worlds/*.yaml). Relative paths are tried against the working directory, then the
+  /// scenario file's directory, then its parent (scenarios/ sits beside worlds/).
+  std::string world = "worlds/paper_cave.yaml";
+  /// The run's one seed (sensor noise, sampling planners). Same scenario and seed, same results.
+  uint64_t seed = 1;
+  MissionOptions mission;
+  vehicle::VehicleOptions vehicle;
+  sensor::SensorOptions sensor;
+  mapping::MapOptions map;
+  exploration::PlannerOptions planner;
+  control::ControllerOptions controller;
+  TimingOptions timing;
+  OutputOptions outputs;
+
+  template <class V>
+  void Visit(V& v) {
+    v("world", world, "world file (worlds/*.yaml)");
+    v("seed", seed, "the run's seed");
+    v("mission", mission, "mission");
+    v("vehicle", vehicle, "vehicle model");
+    v("sensor", sensor, "range sensor");
+    v("map", map, "occupancy map");
+    v("planner", planner, "exploration planner");
+    v("controller", controller, "controller");
+    v("timing", timing, "planning latency model");
+    v("outputs", outputs, "extra outputs");
+  }
+};
+
+/// A scenario as loaded: the struct, where it came from, and the parts that are not options.
+struct LoadedScenario {
+  Scenario scenario;
+  std::string file;                    // the scenario file ("" when built in code)
+  std::filesystem::path world_path;    // `world` resolved to an existing file
+  YAML::Node sweep;                    // the raw `sweep:` block (read by `cavebench sweep`)
+  std::vector<std::string> overrides;  // the --set assignments applied, in order
+};
+
+/// Reads a scenario file, applies the overrides, validates every block (InputError naming the file
+/// and key on any problem) and resolves the world path.
+LoadedScenario LoadScenario(const std::string& path, const std::vector<std::string>& overrides = {});
+
+/// Same from YAML text (tests); `origin` names it in errors, `base_dir` resolves the world path.
+LoadedScenario LoadScenarioFromNode(YAML::Node root, const std::string& origin,
+                                    const std::filesystem::path& base_dir,
+                                    const std::vector<std::string>& overrides = {});
+
+/// Cross-field validation done once at the CLI boundary (module Validate functions included).
+void ValidateScenario(const Scenario& s, const std::string& file);
+
+/// The resolved configuration as YAML (every key), or only what differs from the defaults.
+YAML::Node ResolvedConfig(const Scenario& s, bool only_differences = false);
+
+}  // namespace cb::sim
