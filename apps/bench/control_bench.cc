@@ -1,0 +1,114 @@
+// NMPC solve time over a scripted flight (issue 6): median and p99 per solve, exact adjoint
+// gradients against the same problem with central finite-difference gradients (same NLopt
+// algorithm, same caps) in the same run, plus the other gradient-based NLopt algorithms.
+// The flight: 25 s through an L-shaped tunnel 3 m wide and 3 m high, walls sampled every 0.3 m
+// as obstacle points (those within 4 m of the vehicle are passed each control step, as the
+// mission loop passes nearby occupied voxels), and a pillar in the first leg near the path.
+// Dynamics at 100 Hz, controller at 20 Hz. Counters: median_ms, p99_ms (per solve), evals (mean
+// objective evaluations per solve), fallbacks, min_clear_m (closest approach to any point).
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "control/nmpc.h"
+#include "vehicle/quadrotor.h"
+
+namespace {
+
+using cb::Vec3;
+
+std::vector<Vec3> TunnelPoints() {
+  std::vector<Vec3> pts;
+  const double step = 0.3;
+  // Leg 1 along +x, y in [-1.5, 1.5]; leg 2 along +y from x = 15, x in [13.5, 16.5].
+  for (double x = -2.0; x <= 16.5; x += step)
+    for (double z = 0.0; z <= 3.0; z += step) {
+      pts.emplace_back(x, -1.5, z);
+      if (x < 13.5) pts.emplace_back(x, 1.5, z);
+    }
+  for (double y = -1.5; y <= 15.0; y += step)
+    for (double z = 0.0; z <= 3.0; z += step) {
+      pts.emplace_back(16.5, y, z);
+      if (y > 1.5) pts.emplace_back(13.5, y, z);
+    }
+  for (double z = 0.0; z <= 3.0; z += 0.1) pts.emplace_back(7.0, 0.1, z);  // the pillar
+  return pts;
+}
+
+void FlyScripted(benchmark::State& bench, const std::string& algorithm, const std::string& gradient) {
+  cb::vehicle::VehicleOptions vo;
+  cb::control::ControllerOptions co;
+  co.nmpc.algorithm = algorithm;
+  co.nmpc.gradient = gradient;
+  const std::vector<Vec3> tunnel = TunnelPoints();
+  cb::control::Reference ref;
+  ref.path = {Vec3(0, 0, 1.5), Vec3(15, 0, 1.5), Vec3(15, 12, 1.5)};
+  std::vector<double> times;
+  long long evals = 0, solves = 0, fallbacks = 0;
+  double min_clear = 1e9;
+  for (auto _ : bench) {
+    cb::control::NmpcController c(co, vo);
+    cb::vehicle::State s;
+    s.p = Vec3(0, 0, 1.5);
+    cb::vehicle::Quadrotor q(vo, s);
+    std::vector<Vec3> near;
+    for (int i = 0; i < 500; ++i) {
+      near.clear();
+      for (const auto& p : tunnel)
+        if ((p - q.state().p).squaredNorm() < 16.0) near.push_back(p);
+      const auto cmd = c.Compute(q.state(), ref, near, 0.05 * i);
+      q.Step(cmd, 0.05);
+      for (const auto& p : near) min_clear = std::min(min_clear, (p - q.state().p).norm());
+    }
+    times.insert(times.end(), c.solve_times_ms().begin(), c.solve_times_ms().end());
+    evals += c.total_evaluations();
+    solves += c.computes();
+    fallbacks += c.fallbacks();
+  }
+  std::sort(times.begin(), times.end());
+  bench.counters["median_ms"] = times[times.size() / 2];
+  bench.counters["p99_ms"] = times[std::min(times.size() - 1, times.size() * 99 / 100)];
+  bench.counters["evals"] = static_cast<double>(evals) / static_cast<double>(std::max(1LL, solves));
+  bench.counters["fallbacks"] = static_cast<double>(fallbacks);
+  bench.counters["min_clear_m"] = min_clear;
+}
+
+void BM_NmpcFlight_LbfgsExact(benchmark::State& s) { FlyScripted(s, "lbfgs", "exact"); }
+void BM_NmpcFlight_LbfgsFiniteDiff(benchmark::State& s) { FlyScripted(s, "lbfgs", "finite-difference"); }
+void BM_NmpcFlight_SlsqpExact(benchmark::State& s) { FlyScripted(s, "slsqp", "exact"); }
+void BM_NmpcFlight_MmaExact(benchmark::State& s) { FlyScripted(s, "mma", "exact"); }
+BENCHMARK(BM_NmpcFlight_LbfgsExact)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_NmpcFlight_LbfgsFiniteDiff)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_NmpcFlight_SlsqpExact)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_NmpcFlight_MmaExact)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+// One cost + gradient evaluation with 256 obstacle points: adjoint against central differences.
+void CostEval(benchmark::State& bench, bool exact) {
+  cb::vehicle::VehicleOptions vo;
+  cb::control::ControllerOptions co;
+  cb::control::NmpcProblem problem(vo, co.nmpc, co.apf);
+  cb::control::NmpcProblem::Setup setup;
+  setup.x0 = {0, 0, 1.5, 1.0, 0, 0, 0, 0.02};
+  for (int k = 0; k < problem.horizon(); ++k) {
+    setup.position_ref.emplace_back(0.15 * (k + 1), 0, 1.5);
+    setup.velocity_ref.emplace_back(1.5, 0, 0);
+    setup.yaw.push_back(0.0);
+  }
+  for (int i = 0; i < 256; ++i) setup.obstacles.emplace_back(0.1 * (i % 32), (i / 32 % 2 ? 1.2 : -1.2), 0.4 * (i / 64));
+  problem.Set(setup);
+  std::vector<double> u(problem.num_variables()), g(u.size());
+  for (int k = 0; k < problem.horizon(); ++k) u[3 * k] = cb::kGravity;
+  for (auto _ : bench) {
+    const double J = exact ? problem.Cost(u.data(), g.data()) : problem.CostWithFiniteDifferences(u.data(), g.data());
+    benchmark::DoNotOptimize(J);
+    benchmark::DoNotOptimize(g.data());
+  }
+}
+void BM_NmpcCostGradient_Exact(benchmark::State& s) { CostEval(s, true); }
+void BM_NmpcCostGradient_FiniteDiff(benchmark::State& s) { CostEval(s, false); }
+BENCHMARK(BM_NmpcCostGradient_Exact)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_NmpcCostGradient_FiniteDiff)->Unit(benchmark::kMicrosecond);
+
+}  // namespace
