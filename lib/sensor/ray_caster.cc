@@ -8,16 +8,27 @@
 
 #include <algorithm>
 #include <cassert>
+#include <cmath>
 
 namespace cb::sensor {
 
 namespace {
 // Sub-stream of the run's seed reserved for sensor noise and dropouts ("SENSOR").
 constexpr uint64_t kSensorStream = 0x53454E534F52ull;
-// CounterRng keys per ray: (scan_index, ray index, kNoiseKey) for the Gaussian (which uses the
-// counters 2c and 2c + 1), (scan_index, ray index, kDropoutKey) for the dropout uniform.
-constexpr uint64_t kNoiseKey = 0;     // uses uniforms 0 and 1
+// CounterRng keys per ray: (scan_index, ray index, kNoiseKey) for the Gaussian,
+// (scan_index, ray index, kDropoutKey) for the dropout uniform.
+constexpr uint64_t kNoiseKey = 1;
 constexpr uint64_t kDropoutKey = 2;
+
+// A standard normal from one keyed 64-bit draw: Box-Muller in float over two 24-bit uniforms
+// (u1 in (0, 1], u2 in [0, 1)). Half the hashing and a third of the time of CounterRng::Normal
+// (double log and cos over two draws), which matters at 300k rays per second per scan; the tails
+// are cut at sqrt(2 ln 2^24) = 5.8 sigma (probability 1e-8).
+inline float UnitNormal(uint64_t bits) {
+  const float u1 = static_cast<float>((bits >> 40) + 1) * 0x1.0p-24f;
+  const float u2 = static_cast<float>(bits & 0xFFFFFFull) * 0x1.0p-24f;
+  return std::sqrt(-2.0f * std::log(u1)) * std::cos(6.2831853f * u2);
+}
 }  // namespace
 
 struct RayCaster::Arena {
@@ -163,7 +174,8 @@ void RayCaster::Finish(uint32_t i, bool hit, float t, const Vec3f& dir_world, co
   if (hit) {
     r = t;
     if (options_.noise_std_m > 0.0)
-      r = std::max(0.0f, static_cast<float>(t + options_.noise_std_m * rng_.Normal(scan_index, i, kNoiseKey)));
+      r = std::max(0.0f, t + static_cast<float>(options_.noise_std_m) *
+                                 UnitNormal(rng_.Bits(scan_index, i, kNoiseKey)));
   }
   out->hit[i] = hit ? 1 : 0;
   out->points_sensor[i] = pattern_.directions_sensor[i] * r;

@@ -8,6 +8,8 @@
 // blocks run by tbb::parallel_for, each ray writing its own preallocated output slot. Noise and
 // dropouts are drawn from a cb::CounterRng keyed by (scan_index, ray index), so a scan depends on
 // the seed, pose and scan index only, never on the thread count or schedule.
+// Range noise is Gaussian with standard deviation noise_std_m, added along the ray to returns only
+// (the range is clamped at 0); dropouts and returns inside min_range_m are reported as no return.
 //
 // It is not a physical LiDAR simulation: no beam divergence, no intensity, no motion distortion
 // (a sweep is instantaneous at its pose), and no multiple returns.
