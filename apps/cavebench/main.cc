@@ -12,6 +12,8 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("cavebench 0.1.0"));
 
   cb::cli::RegisterRunCommand(app);
+  cb::cli::RegisterWorldgenCommand(app);
+  cb::cli::RegisterBenchLidarCommand(app);
 
   try {
     app.parse(argc, argv);

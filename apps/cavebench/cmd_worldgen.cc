@@ -1,0 +1,77 @@
+// `cavebench worldgen`: regenerates the committed procedural worlds (worlds/*.ply + *.yaml).
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+
+#include "apps/cavebench/commands.h"
+#include "core/error.h"
+#include "world/cave_generator.h"
+#include "world/mesh_io.h"
+#include "world/world.h"
+
+namespace cb::cli {
+
+namespace {
+
+struct WorldgenArgs {
+  std::string preset = "all";
+  uint64_t seed = 1;
+  std::string out = "worlds";
+};
+
+void GenerateOne(const std::string& preset, const WorldgenArgs& args) {
+  namespace fs = std::filesystem;
+  const auto t0 = std::chrono::steady_clock::now();
+  const world::CaveGeneratorOptions opt = world::CavePreset(preset, args.seed);
+  const world::GeneratedCave cave = world::GenerateCave(opt);
+  const double gen_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  const std::string name = preset + "_cave";
+  fs::create_directories(args.out);
+  const fs::path ply = fs::path(args.out) / (name + ".ply");
+  const fs::path yaml = fs::path(args.out) / (name + ".yaml");
+  world::SaveMeshPly(cave.mesh, ply.string());
+  world::WorldFile wf;
+  wf.name = name;
+  world::MeshInstance inst;
+  inst.file = name + ".ply";
+  wf.meshes.push_back(inst);
+  wf.start = cave.start;
+  wf.bounds = cave.bounds;
+  world::SaveWorldFile(wf, yaml.string());
+
+  const auto& f = cave.features;
+  std::printf(
+      "%s: seed %llu, %zu triangles, %zu vertices, %.1f MB, bounds [%.0f %.0f %.0f], %.2f s\n"
+      "  nodes %d, edges %d, junctions %zu, dead ends %zu, narrow openings %zu, voids %zu, shafts %d,\n"
+      "  max slope %.1f deg, tunnel length %.0f m, SDF free volume %.0f m^3,\n"
+      "  start (%.2f, %.2f, %.2f) yaw %.2f, clearance %.2f m\n",
+      name.c_str(), static_cast<unsigned long long>(args.seed), cave.mesh.num_triangles(),
+      cave.mesh.vertices.size(), fs::file_size(ply) / 1e6, cave.bounds.max.x(), cave.bounds.max.y(),
+      cave.bounds.max.z(), gen_s, f.nodes, f.edges, f.junctions.size(), f.dead_ends.size(),
+      f.narrow_openings.size(), f.voids.size(), f.shafts, f.max_slope_deg, f.tunnel_length_m,
+      f.sdf_free_volume_m3, cave.start.x, cave.start.y, cave.start.z, cave.start.yaw,
+      f.start_clearance_m);
+}
+
+}  // namespace
+
+void RegisterWorldgenCommand(CLI::App& app) {
+  auto args = std::make_shared<WorldgenArgs>();
+  auto* cmd = app.add_subcommand("worldgen", "Regenerate the procedural cave worlds (mesh + world file)");
+  cmd->add_option("--preset", args->preset, "small, paper, multilevel or all")
+      ->check(CLI::IsMember({"small", "paper", "multilevel", "all"}))
+      ->capture_default_str();
+  cmd->add_option("--seed", args->seed, "generator seed")->capture_default_str();
+  cmd->add_option("--out", args->out, "output directory")->capture_default_str();
+  cmd->callback([args] {
+    if (args->preset == "all") {
+      for (const auto& p : world::CavePresetNames()) GenerateOne(p, *args);
+    } else {
+      GenerateOne(args->preset, *args);
+    }
+  });
+}
+
+}  // namespace cb::cli

@@ -1,0 +1,615 @@
+#include "world/cave_generator.h"
+
+#include <openvdb/openvdb.h>
+#include <openvdb/tools/VolumeToMesh.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+
+#include "core/error.h"
+#include "core/rng.h"
+#include "world/embree_scene.h"
+#include "world/mesh_io.h"
+
+namespace cb::world {
+
+CaveGeneratorOptions CavePreset(const std::string& name, uint64_t seed) {
+  CaveGeneratorOptions o;
+  o.seed = seed;
+  if (name == "small") {
+    o.size_m = Vec3(40, 30, 12);
+    o.nodes_per_level = 7;
+    o.min_node_spacing_m = 9.0;
+    o.loop_edges = 1;
+    o.voids = 1;
+    o.void_radius_min_m = 4.5;
+    o.void_radius_max_m = 5.5;
+    o.narrow_openings = 1;
+    o.steep_ramps = 1;
+    o.steep_rise_m = 2.5;
+    o.voxel_size_m = 0.25;
+  } else if (name == "paper") {
+    o.size_m = Vec3(150, 100, 30);
+    o.nodes_per_level = 30;
+    o.min_node_spacing_m = 15.0;
+    o.node_z_jitter_m = 7.0;
+    o.loop_edges = 3;
+    o.tunnel_radius_min_m = 1.5;
+    o.tunnel_radius_max_m = 3.0;
+    o.voids = 3;
+    o.void_radius_min_m = 8.0;
+    o.void_radius_max_m = 12.0;
+    o.narrow_openings = 3;
+    o.steep_ramps = 3;
+    o.steep_rise_m = 5.0;
+    o.wiggle_m = 3.0;
+    o.wall_roughness_m = 0.4;
+    o.roughness_wavelength_m = 2.0;
+    o.voxel_size_m = 0.4;
+  } else if (name == "multilevel") {
+    o.size_m = Vec3(80, 60, 36);
+    o.levels = 3;
+    o.nodes_per_level = 8;
+    o.min_node_spacing_m = 12.0;
+    o.node_z_jitter_m = 1.0;
+    o.loop_edges = 2;
+    o.shafts_per_level_pair = 2;
+    o.tunnel_radius_min_m = 1.4;
+    o.tunnel_radius_max_m = 2.4;
+    o.voids = 2;
+    o.void_radius_min_m = 5.0;
+    o.void_radius_max_m = 7.0;
+    o.narrow_openings = 2;
+    o.steep_ramps = 2;
+    o.steep_rise_m = 2.5;
+    o.wiggle_m = 2.0;
+    o.voxel_size_m = 0.3;
+  } else {
+    throw InputError("", "preset", "unknown cave preset '" + name + "' (expected small, paper or multilevel)");
+  }
+  return o;
+}
+
+std::vector<std::string> CavePresetNames() { return {"small", "paper", "multilevel"}; }
+
+namespace {
+
+struct Node {
+  Vec3 p;
+  int level = 0;
+  double radius_m = 2.0;
+  bool chamber = false;
+  Vec3 chamber_r = Vec3::Zero();
+};
+
+struct Edge {
+  int a = 0, b = 0;
+  bool shaft = false, narrow = false, steep = false;
+};
+
+// A primitive of the free space: a tube segment with linearly varying radius (a "round cone",
+// distance approximated by projecting on the axis) or an ellipsoid.
+struct Prim {
+  bool ellipsoid = false;
+  Vec3 a = Vec3::Zero(), b = Vec3::Zero();  // capsule ends, or ellipsoid centre in a
+  double ra = 0, rb = 0;
+  Vec3 radii = Vec3::Zero();  // ellipsoid semi-axes
+  double rough_r = 0; // local size, sets the noise amplitude
+  Vec3 lo = Vec3::Zero(), hi = Vec3::Zero();  // box of influence
+
+  double Distance(const Vec3& p) const {
+    if (ellipsoid) {
+      // Inigo Quilez's ellipsoid bound: k0 (k0 - 1) / k1.
+      const Vec3 q = (p - a).cwiseQuotient(radii);
+      const double k0 = q.norm();
+      const double k1 = (p - a).cwiseQuotient(radii.cwiseProduct(radii)).norm();
+      if (k1 < 1e-12) return -radii.minCoeff();
+      return k0 * (k0 - 1.0) / k1;
+    }
+    const Vec3 ba = b - a, pa = p - a;
+    const double L2 = ba.squaredNorm();
+    const double h = L2 > 0 ? std::clamp(pa.dot(ba) / L2, 0.0, 1.0) : 0.0;
+    return (pa - h * ba).norm() - (ra + h * (rb - ra));
+  }
+};
+
+double Smooth(double t) {
+  t = std::clamp(t, 0.0, 1.0);
+  return t * t * t * (t * (t * 6 - 15) + 10);
+}
+
+// Fractal value noise in [-1, 1]: lattice values from a counter-based RNG, quintic interpolation.
+class FractalNoise {
+ public:
+  FractalNoise(uint64_t seed, double wavelength_m) : rng_(seed), inv_wavelength_(1.0 / wavelength_m) {}
+
+  double operator()(const Vec3& p) const {
+    // Two scales: a coarse one (3x the wavelength) for lumps, three octaves for the fine roughness.
+    double v = 0.35 * Octave(p * (inv_wavelength_ / 3.0), 7);
+    double amp = 0.65 / 1.75, total = 0.0;
+    for (int o = 0; o < 3; ++o) {
+      total += amp * Octave(p * (inv_wavelength_ * (1 << o)), o);
+      amp *= 0.5;
+    }
+    return v + total;
+  }
+
+ private:
+  double Lattice(int64_t x, int64_t y, int64_t z, int octave) const {
+    return 2.0 * rng_.Uniform(static_cast<uint64_t>(x), static_cast<uint64_t>(y),
+                              static_cast<uint64_t>(z) ^ (static_cast<uint64_t>(octave) << 56)) -
+           1.0;
+  }
+  double Octave(const Vec3& q, int octave) const {
+    const double fx = std::floor(q.x()), fy = std::floor(q.y()), fz = std::floor(q.z());
+    const auto x0 = static_cast<int64_t>(fx), y0 = static_cast<int64_t>(fy), z0 = static_cast<int64_t>(fz);
+    const double tx = Smooth(q.x() - fx), ty = Smooth(q.y() - fy), tz = Smooth(q.z() - fz);
+    double c[2][2][2];
+    for (int i = 0; i < 2; ++i)
+      for (int j = 0; j < 2; ++j)
+        for (int k = 0; k < 2; ++k) c[i][j][k] = Lattice(x0 + i, y0 + j, z0 + k, octave);
+    auto lerp = [](double a, double b, double t) { return a + (b - a) * t; };
+    const double x00 = lerp(c[0][0][0], c[1][0][0], tx), x10 = lerp(c[0][1][0], c[1][1][0], tx);
+    const double x01 = lerp(c[0][0][1], c[1][0][1], tx), x11 = lerp(c[0][1][1], c[1][1][1], tx);
+    return lerp(lerp(x00, x10, ty), lerp(x01, x11, ty), tz);
+  }
+
+  CounterRng rng_;
+  double inv_wavelength_;
+};
+
+void Require(bool ok, const char* key, const std::string& what) {
+  if (!ok) throw InputError("", key, what);
+}
+
+}  // namespace
+
+GeneratedCave GenerateCave(const CaveGeneratorOptions& o) {
+  Require(o.tunnel_radius_min_m <= o.tunnel_radius_max_m, "tunnel_radius_min_m",
+          "expected tunnel_radius_min_m <= tunnel_radius_max_m");
+  Require(o.void_radius_min_m <= o.void_radius_max_m, "void_radius_min_m",
+          "expected void_radius_min_m <= void_radius_max_m");
+  Require((o.size_m.array() > 0).all(), "size_m", "expected a positive size");
+  Require(o.narrow_radius_m < 1.0, "narrow_radius_m", "expected a constriction radius < 1 m (width < 2 m)");
+
+  Rng rng(DeriveSeed(o.seed, 0xCA7E));
+  const Vec3 size = o.size_m;
+  const double amp = o.wall_roughness_m;
+  // Tubes keep their axes this far from the box faces, so walls (with noise) stay inside it.
+  const double margin = o.tunnel_radius_max_m + amp + 2.0 * o.voxel_size_m + 0.3;
+  Require((size.array() > 2.0 * margin).all(), "size_m", "the box is too small for the tunnel radius");
+
+  // ---- 1. Nodes: Poisson-disc per level; upper levels are seeded with shaft tops. -------------
+  std::vector<double> level_z(o.levels);
+  for (int l = 0; l < o.levels; ++l)
+    level_z[l] = o.levels == 1 ? size.z() / 2
+                               : margin + 0.5 + l * (size.z() - 2 * margin - 1.0) / (o.levels - 1);
+  const double zjit = o.levels == 1 ? o.node_z_jitter_m
+                                    : std::min(o.node_z_jitter_m, 0.15 * (level_z[1] - level_z[0]));
+  std::vector<Node> nodes;
+  std::vector<Edge> edges;
+  std::vector<std::vector<int>> level_nodes(o.levels);
+  std::vector<std::pair<int, int>> shaft_pairs;
+  auto far_enough = [&](const Vec3& p, int level) {
+    for (int i : level_nodes[level])
+      if ((nodes[i].p - p).head<2>().norm() < o.min_node_spacing_m) return false;
+    return true;
+  };
+  for (int l = 0; l < o.levels; ++l) {
+    if (l > 0) {
+      // Shaft tops: above nodes of the level below, chosen far apart from each other.
+      std::vector<int> below = level_nodes[l - 1];
+      int made = 0;
+      for (int tries = 0; tries < 200 && made < o.shafts_per_level_pair; ++tries) {
+        const int lower = below[rng.UniformInt(0, static_cast<int>(below.size()) - 1)];
+        Vec3 p = nodes[lower].p;
+        p.z() = level_z[l];
+        if (!far_enough(p, l)) continue;
+        bool used = false;
+        for (auto& sp : shaft_pairs) used |= sp.first == lower;
+        if (used) continue;
+        Node n;
+        n.p = p;
+        n.level = l;
+        nodes.push_back(n);
+        level_nodes[l].push_back(static_cast<int>(nodes.size()) - 1);
+        shaft_pairs.emplace_back(lower, static_cast<int>(nodes.size()) - 1);
+        ++made;
+      }
+    }
+    for (int tries = 0; tries < 5000 && static_cast<int>(level_nodes[l].size()) < o.nodes_per_level; ++tries) {
+      Vec3 p(rng.Uniform(margin, size.x() - margin), rng.Uniform(margin, size.y() - margin),
+             std::clamp(level_z[l] + rng.Uniform(-zjit, zjit), margin, size.z() - margin));
+      if (!far_enough(p, l)) continue;
+      Node n;
+      n.p = p;
+      n.level = l;
+      nodes.push_back(n);
+      level_nodes[l].push_back(static_cast<int>(nodes.size()) - 1);
+    }
+    Require(level_nodes[l].size() >= 2, "min_node_spacing_m", "fewer than two nodes fit in a level");
+  }
+  for (auto& n : nodes) n.radius_m = rng.Uniform(o.tunnel_radius_min_m, o.tunnel_radius_max_m);
+
+  // ---- 2. Edges: Euclidean MST per level (Prim), loops, a spur if there is no junction. ------
+  auto connected = [&](int a, int b) {
+    for (const auto& e : edges)
+      if ((e.a == a && e.b == b) || (e.a == b && e.b == a)) return true;
+    return false;
+  };
+  std::vector<int> degree;
+  auto recount = [&] {
+    degree.assign(nodes.size(), 0);
+    for (const auto& e : edges) ++degree[e.a], ++degree[e.b];
+  };
+  for (int l = 0; l < o.levels; ++l) {
+    const auto& ids = level_nodes[l];
+    const size_t n = ids.size();
+    std::vector<bool> in(n, false);
+    std::vector<double> best(n, std::numeric_limits<double>::infinity());
+    std::vector<int> parent(n, -1);
+    best[0] = 0;
+    for (size_t it = 0; it < n; ++it) {
+      size_t u = n;
+      for (size_t i = 0; i < n; ++i)
+        if (!in[i] && (u == n || best[i] < best[u])) u = i;
+      in[u] = true;
+      if (parent[u] >= 0) edges.push_back({ids[parent[u]], ids[u]});
+      for (size_t i = 0; i < n; ++i) {
+        const double d = (nodes[ids[i]].p - nodes[ids[u]].p).norm();
+        if (!in[i] && d < best[i]) best[i] = d, parent[i] = static_cast<int>(u);
+      }
+    }
+  }
+  recount();
+  {
+    // Loops between interior nodes (so dead ends stay dead ends), shortest candidates first.
+    std::vector<std::tuple<double, int, int>> cand;
+    for (size_t i = 0; i < nodes.size(); ++i)
+      for (size_t j = i + 1; j < nodes.size(); ++j) {
+        if (nodes[i].level != nodes[j].level || degree[i] < 2 || degree[j] < 2) continue;
+        if (connected(static_cast<int>(i), static_cast<int>(j))) continue;
+        const double d = (nodes[i].p - nodes[j].p).norm();
+        if (d < 2.5 * o.min_node_spacing_m) cand.emplace_back(d, static_cast<int>(i), static_cast<int>(j));
+      }
+    std::sort(cand.begin(), cand.end());
+    for (int k = 0; k < o.loop_edges && !cand.empty(); ++k) {
+      const int pick = rng.UniformInt(0, std::min<int>(2, static_cast<int>(cand.size()) - 1));
+      edges.push_back({std::get<1>(cand[pick]), std::get<2>(cand[pick])});
+      cand.erase(cand.begin() + pick);
+    }
+  }
+  recount();
+  for (int l = 0; l < o.levels; ++l) {
+    bool has_junction = false;
+    for (int i : level_nodes[l]) has_junction |= degree[i] >= 3;
+    if (has_junction) continue;
+    // Grow a spur from the first degree-2 node toward the freest direction inside the box.
+    for (int i : level_nodes[l]) {
+      if (degree[i] != 2) continue;
+      Vec3 best_p;
+      double best_clear = -1;
+      for (int k = 0; k < 16; ++k) {
+        const double az = 2 * kPi * k / 16;
+        const Vec3 p = nodes[i].p + 0.8 * o.min_node_spacing_m * Vec3(std::cos(az), std::sin(az), 0);
+        if ((p.head<2>().array() < margin).any() || p.x() > size.x() - margin || p.y() > size.y() - margin)
+          continue;
+        double clear = std::numeric_limits<double>::infinity();
+        for (const auto& n : nodes) clear = std::min(clear, (n.p - p).norm());
+        if (clear > best_clear) best_clear = clear, best_p = p;
+      }
+      if (best_clear < 0) continue;
+      Node n;
+      n.p = best_p;
+      n.level = l;
+      n.radius_m = rng.Uniform(o.tunnel_radius_min_m, o.tunnel_radius_max_m);
+      nodes.push_back(n);
+      level_nodes[l].push_back(static_cast<int>(nodes.size()) - 1);
+      edges.push_back({i, static_cast<int>(nodes.size()) - 1});
+      break;
+    }
+    recount();
+  }
+  for (const auto& sp : shaft_pairs) {
+    Edge e{sp.first, sp.second};
+    e.shaft = true;
+    edges.push_back(e);
+  }
+  recount();
+
+  // ---- 3. Start: the level-0 dead end nearest the box's min corner. ---------------------------
+  int start_node = -1;
+  for (int i : level_nodes[0])
+    if (degree[i] == 1 && (start_node < 0 || nodes[i].p.x() + nodes[i].p.y() <
+                                                 nodes[start_node].p.x() + nodes[start_node].p.y()))
+      start_node = i;
+  if (start_node < 0) start_node = level_nodes[0][0];
+  nodes[start_node].radius_m = std::max(o.tunnel_radius_max_m, 2.0 + amp);
+  auto is_shaft_end = [&](int i) {
+    for (const auto& sp : shaft_pairs)
+      if (sp.first == i || sp.second == i) return true;
+    return false;
+  };
+
+  // ---- 4. Chambers at interior nodes with room around them. ----------------------------------
+  {
+    std::vector<int> cand;
+    for (size_t i = 0; i < nodes.size(); ++i)
+      if (degree[i] >= 2 && static_cast<int>(i) != start_node && !is_shaft_end(static_cast<int>(i)))
+        cand.push_back(static_cast<int>(i));
+    std::shuffle(cand.begin(), cand.end(), rng.engine());
+    int made = 0;
+    for (int i : cand) {
+      if (made >= o.voids) break;
+      Node& n = nodes[i];
+      const double room_xy = std::min({n.p.x(), n.p.y(), size.x() - n.p.x(), size.y() - n.p.y()}) - amp - 0.5;
+      const double room_z = std::min(n.p.z(), size.z() - n.p.z()) - amp - 0.5;
+      const double rxy = std::min(rng.Uniform(o.void_radius_min_m, o.void_radius_max_m), room_xy);
+      const double rz = std::min(0.55 * rxy, room_z);
+      if (rxy < 0.75 * o.void_radius_min_m || rz < 2.0) continue;
+      bool near_other = false;
+      for (const auto& m : nodes)
+        if (m.chamber && (m.p - n.p).norm() < m.chamber_r.x() + rxy + 2.0) near_other = true;
+      if (near_other) continue;
+      n.chamber = true;
+      n.chamber_r = Vec3(rxy, rxy * rng.Uniform(0.7, 1.0), rz);
+      ++made;
+    }
+  }
+
+  // ---- 5. Narrow openings and steep ramps on tunnel edges away from the start. ---------------
+  {
+    std::vector<int> cand;
+    for (size_t k = 0; k < edges.size(); ++k) {
+      const Edge& e = edges[k];
+      if (e.shaft || e.a == start_node || e.b == start_node) continue;
+      cand.push_back(static_cast<int>(k));
+    }
+    std::shuffle(cand.begin(), cand.end(), rng.engine());
+    int narrow = 0, steep = 0;
+    const double run = o.steep_rise_m / std::tan(DegToRad(o.steep_slope_deg));
+    for (int k : cand) {
+      Edge& e = edges[k];
+      const double len = (nodes[e.a].p - nodes[e.b].p).head<2>().norm();
+      const double chamber_len = (nodes[e.a].chamber ? nodes[e.a].chamber_r.x() : 0) +
+                                 (nodes[e.b].chamber ? nodes[e.b].chamber_r.x() : 0);
+      if (narrow < o.narrow_openings && len - chamber_len > 8.0) {
+        e.narrow = true;
+        ++narrow;
+      } else if (steep < o.steep_ramps && len - chamber_len > 2 * run + 6.0) {
+        e.steep = true;
+        ++steep;
+      }
+    }
+  }
+
+  // ---- 6. Tube axes (polylines) and primitives. ------------------------------------------------
+  GeneratedCave out;
+  CaveFeatures& f = out.features;
+  std::vector<Prim> prims;
+  Vec3 start_p = nodes[start_node].p, start_dir = Vec3::UnitX();
+  const Vec3 lo_clamp = Vec3::Constant(margin), hi_clamp = size - Vec3::Constant(margin);
+  for (const Edge& e : edges) {
+    const Node& A = nodes[e.a];
+    const Node& B = nodes[e.b];
+    const Vec3 d = B.p - A.p;
+    const double len = d.norm();
+    const double len_xy = d.head<2>().norm();
+    const int n_samples = std::max(2, static_cast<int>(std::ceil(len / 0.75)));
+    Vec3 side = Vec3(-d.y(), d.x(), 0);
+    side = side.norm() > 1e-9 ? side.normalized() : Vec3::UnitX();
+    const double ph1 = rng.Uniform(0, 2 * kPi), ph2 = rng.Uniform(0, 2 * kPi), ph3 = rng.Uniform(0, 2 * kPi);
+    const double k1 = std::max(1.0, std::round(len / 25.0)), k2 = 2.0 * k1 + 1.0;
+    // Steep ramp: a trapezoidal bump in z along the edge, up when there is room, else down.
+    double rise = 0, run = 0, s1 = 0;
+    if (e.steep) {
+      rise = o.steep_rise_m;
+      run = rise / std::tan(DegToRad(o.steep_slope_deg));
+      s1 = 3.0 + (A.chamber ? A.chamber_r.x() : 0);
+      const double zmax = std::max(A.p.z(), B.p.z()), zmin = std::min(A.p.z(), B.p.z());
+      if (zmax + rise > hi_clamp.z()) rise = zmin - rise >= lo_clamp.z() ? -rise : hi_clamp.z() - zmax;
+    }
+    const double s_end = len_xy - 3.0 - (B.chamber ? B.chamber_r.x() : 0);
+    auto bump = [&](double s) {
+      if (rise == 0) return 0.0;
+      if (s < s1) return 0.0;
+      if (s < s1 + run) return rise * (s - s1) / run;
+      if (s < s_end - run) return rise;
+      if (s < s_end) return rise * (s_end - s) / run;
+      return 0.0;
+    };
+    const double narrow_s = 0.5 * len;
+    std::vector<Vec3> pts(n_samples + 1);
+    std::vector<double> rad(n_samples + 1);
+    for (int i = 0; i <= n_samples; ++i) {
+      const double t = static_cast<double>(i) / n_samples;
+      Vec3 p = A.p + t * d;
+      double r = A.radius_m + t * (B.radius_m - A.radius_m);
+      if (!e.shaft) {
+        const double w = o.wiggle_m * std::sin(kPi * t) *
+                         (0.7 * std::sin(2 * kPi * k1 * t + ph1) + 0.3 * std::sin(2 * kPi * k2 * t + ph2));
+        p += w * side;
+        p.z() += bump(t * len_xy);
+        r *= 1.0 + 0.15 * std::sin(kPi * t) * std::sin(2 * kPi * (k1 + 1) * t + ph3);
+      }
+      if (e.narrow) {
+        const double ds = std::abs(t * len - narrow_s);
+        r = o.narrow_radius_m + (r - o.narrow_radius_m) * Smooth((ds - 0.6) / 2.5);
+      }
+      pts[i] = p.cwiseMax(lo_clamp).cwiseMin(hi_clamp);
+      if (i == 0 || i == n_samples) pts[i] = (i == 0 ? A.p : B.p);
+      rad[i] = r;
+    }
+    for (int i = 0; i < n_samples; ++i) {
+      Prim pr;
+      pr.a = pts[i];
+      pr.b = pts[i + 1];
+      pr.ra = rad[i];
+      pr.rb = rad[i + 1];
+      pr.rough_r = std::min(rad[i], rad[i + 1]);
+      prims.push_back(pr);
+      const Vec3 seg = pts[i + 1] - pts[i];
+      f.tunnel_length_m += seg.norm();
+      const double hz = seg.head<2>().norm();
+      f.max_slope_deg = std::max(f.max_slope_deg, RadToDeg(std::atan2(std::abs(seg.z()), hz)));
+    }
+    if (e.narrow) f.narrow_openings.push_back(pts[n_samples / 2]), f.narrow_widths_m.push_back(2 * o.narrow_radius_m);
+    if (e.shaft) ++f.shafts;
+    if (e.a == start_node || e.b == start_node) {
+      // 2.5 m along the tube from the dead end, on its axis.
+      const bool fwd = e.a == start_node;
+      const int idx = std::min(n_samples, static_cast<int>(std::ceil(2.5 / (len / n_samples))));
+      start_p = fwd ? pts[idx] : pts[n_samples - idx];
+      const Vec3 next = fwd ? pts[std::min(n_samples, idx + 1)] : pts[n_samples - std::min(n_samples, idx + 1)];
+      if ((next - start_p).head<2>().norm() > 1e-6) start_dir = (next - start_p).normalized();
+    }
+  }
+  for (const Node& n : nodes) {
+    if (!n.chamber) continue;
+    Prim main;
+    main.ellipsoid = true;
+    main.a = n.p;
+    main.radii = n.chamber_r;
+    main.rough_r = 10.0;
+    prims.push_back(main);
+    // Lumps: smaller ellipsoids inside the main one's extent, so the void is irregular.
+    for (int k = 0; k < 3; ++k) {
+      Prim blob = main;
+      const Vec3 off(rng.Uniform(-0.4, 0.4) * n.chamber_r.x(), rng.Uniform(-0.4, 0.4) * n.chamber_r.y(),
+                     rng.Uniform(-0.2, 0.2) * n.chamber_r.z());
+      blob.a = n.p + off;
+      blob.radii = n.chamber_r.cwiseProduct(Vec3(0.6, 0.6, 0.8));
+      prims.push_back(blob);
+    }
+    f.voids.push_back(n.p);
+    f.void_radii_m.push_back(n.chamber_r);
+  }
+  for (size_t i = 0; i < nodes.size(); ++i) {
+    if (degree[i] >= 3) f.junctions.push_back(nodes[i].p);
+    if (degree[i] == 1 && !nodes[i].chamber && !is_shaft_end(static_cast<int>(i))) f.dead_ends.push_back(nodes[i].p);
+  }
+  f.nodes = static_cast<int>(nodes.size());
+  f.edges = static_cast<int>(edges.size());
+
+  // ---- 7. Sample the SDF on a dense grid (parallel over z slabs, disjoint writes). ------------
+  const double vs = o.voxel_size_m;
+  const double band = 3.0 * vs;
+  const double pad = band + 2.0 * vs;
+  const Vec3 origin = Vec3::Constant(-pad);
+  const Eigen::Vector3i dims = ((size + 2.0 * Vec3::Constant(pad)) / vs).array().ceil().cast<int>() + 1;
+  const size_t ncell = static_cast<size_t>(dims.x()) * dims.y() * dims.z();
+  std::vector<float> phi(ncell, static_cast<float>(band));
+  std::vector<float> rough(ncell, 0.0f);
+  const double reach = band + amp;
+  for (auto& p : prims) {
+    Vec3 ext = p.ellipsoid ? p.radii : Vec3::Constant(std::max(p.ra, p.rb));
+    p.lo = (p.ellipsoid ? p.a : p.a.cwiseMin(p.b)) - ext - Vec3::Constant(reach);
+    p.hi = (p.ellipsoid ? p.a : p.a.cwiseMax(p.b)) + ext + Vec3::Constant(reach);
+  }
+  auto cell = [&](int i, int j, int k) { return (static_cast<size_t>(k) * dims.y() + j) * dims.x() + i; };
+  tbb::parallel_for(tbb::blocked_range<int>(0, dims.z()), [&](const tbb::blocked_range<int>& r) {
+    for (int k = r.begin(); k < r.end(); ++k) {
+      const double z = origin.z() + k * vs;
+      for (const Prim& p : prims) {
+        if (z < p.lo.z() || z > p.hi.z()) continue;
+        const int i0 = std::max(0, static_cast<int>(std::floor((p.lo.x() - origin.x()) / vs)));
+        const int i1 = std::min(dims.x() - 1, static_cast<int>(std::ceil((p.hi.x() - origin.x()) / vs)));
+        const int j0 = std::max(0, static_cast<int>(std::floor((p.lo.y() - origin.y()) / vs)));
+        const int j1 = std::min(dims.y() - 1, static_cast<int>(std::ceil((p.hi.y() - origin.y()) / vs)));
+        for (int j = j0; j <= j1; ++j)
+          for (int i = i0; i <= i1; ++i) {
+            const Vec3 x(origin.x() + i * vs, origin.y() + j * vs, z);
+            const double dist = p.Distance(x);
+            const size_t c = cell(i, j, k);
+            if (dist < phi[c]) phi[c] = static_cast<float>(dist), rough[c] = static_cast<float>(p.rough_r);
+          }
+      }
+    }
+  });
+  // Rough walls: displace the field near the surface by noise, less in narrow tubes.
+  const FractalNoise noise(DeriveSeed(o.seed, 0x0015E), o.roughness_wavelength_m);
+  std::vector<int64_t> slab_free(dims.z(), 0);
+  tbb::parallel_for(tbb::blocked_range<int>(0, dims.z()), [&](const tbb::blocked_range<int>& r) {
+    for (int k = r.begin(); k < r.end(); ++k)
+      for (int j = 0; j < dims.y(); ++j)
+        for (int i = 0; i < dims.x(); ++i) {
+          const size_t c = cell(i, j, k);
+          if (amp > 0 && phi[c] < reach && phi[c] > -reach) {
+            const double a = amp * std::clamp(rough[c] / 2.0, 0.25, 1.0);
+            const Vec3 x(origin.x() + i * vs, origin.y() + j * vs, origin.z() + k * vs);
+            phi[c] = static_cast<float>(phi[c] + a * noise(x));
+          }
+          // Keep the faces of the sampled box in rock, so the surface is closed.
+          if (i == 0 || j == 0 || k == 0 || i == dims.x() - 1 || j == dims.y() - 1 || k == dims.z() - 1)
+            phi[c] = static_cast<float>(band);
+          phi[c] = std::clamp(phi[c], static_cast<float>(-band), static_cast<float>(band));
+          if (phi[c] < 0) ++slab_free[k];
+        }
+  });
+  f.sdf_free_volume_m3 = std::accumulate(slab_free.begin(), slab_free.end(), int64_t{0}) * vs * vs * vs;
+
+  // ---- 8. OpenVDB level set and volumeToMesh. -------------------------------------------------
+  openvdb::initialize();
+  auto grid = openvdb::FloatGrid::create(static_cast<float>(band));
+  grid->setGridClass(openvdb::GRID_LEVEL_SET);
+  auto xform = openvdb::math::Transform::createLinearTransform(vs);
+  xform->postTranslate(openvdb::Vec3d(origin.x(), origin.y(), origin.z()));
+  grid->setTransform(xform);
+  {
+    auto acc = grid->getAccessor();
+    for (int k = 0; k < dims.z(); ++k)
+      for (int j = 0; j < dims.y(); ++j)
+        for (int i = 0; i < dims.x(); ++i) {
+          const float v = phi[cell(i, j, k)];
+          if (v < static_cast<float>(band)) acc.setValue(openvdb::Coord(i, j, k), v);
+        }
+  }
+  phi.clear();
+  phi.shrink_to_fit();
+  rough.clear();
+  rough.shrink_to_fit();
+  std::vector<openvdb::Vec3s> points;
+  std::vector<openvdb::Vec3I> tris;
+  std::vector<openvdb::Vec4I> quads;
+  openvdb::tools::volumeToMesh(*grid, points, tris, quads, 0.0, 0.0);
+
+  TriangleMesh& mesh = out.mesh;
+  mesh.vertices.reserve(points.size());
+  for (const auto& p : points) mesh.vertices.emplace_back(p.x(), p.y(), p.z());
+  mesh.triangles.reserve(tris.size() + 2 * quads.size());
+  for (const auto& t : tris)
+    mesh.triangles.emplace_back(static_cast<int>(t[0]), static_cast<int>(t[1]), static_cast<int>(t[2]));
+  for (const auto& q : quads) {
+    // Split along the shorter diagonal (better-shaped triangles), keeping the quad's winding.
+    const int v0 = static_cast<int>(q[0]), v1 = static_cast<int>(q[1]), v2 = static_cast<int>(q[2]),
+              v3 = static_cast<int>(q[3]);
+    const auto& V = mesh.vertices;
+    if ((V[v0] - V[v2]).squaredNorm() <= (V[v1] - V[v3]).squaredNorm()) {
+      mesh.triangles.emplace_back(v0, v1, v2);
+      mesh.triangles.emplace_back(v0, v2, v3);
+    } else {
+      mesh.triangles.emplace_back(v0, v1, v3);
+      mesh.triangles.emplace_back(v1, v2, v3);
+    }
+  }
+  if (mesh.empty()) throw InputError("", "", "cave generator produced an empty mesh (check the options)");
+  // Normals must face the free space: the enclosed (free) region then has negative signed volume.
+  if (SignedVolume(mesh) > 0)
+    for (auto& t : mesh.triangles) std::swap(t[1], t[2]);
+
+  // ---- 9. Start pose and its clearance. ---------------------------------------------------------
+  out.bounds = Aabb{Vec3::Zero(), size};
+  out.start.x = start_p.x();
+  out.start.y = start_p.y();
+  out.start.z = start_p.z();
+  out.start.yaw = std::atan2(start_dir.y(), start_dir.x());
+  const EmbreeScene scene(mesh);
+  f.start_clearance_m = scene.ClosestDistance(start_p, 50.0);
+  return out;
+}
+
+}  // namespace cb::world

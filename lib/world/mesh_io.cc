@@ -1,0 +1,266 @@
+#include "world/mesh_io.h"
+
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+
+#include <assimp/Importer.hpp>
+#include <array>
+#include <bit>
+#include <unordered_map>
+#include <cctype>
+#include <cstring>
+#include <sstream>
+#include <vector>
+#include <filesystem>
+
+#include "core/atomic_file.h"
+#include "core/error.h"
+
+namespace cb::world {
+
+namespace {
+
+// Assimp 5.2 reads past the end of a truncated binary PLY (a segfault, not an error) and lets face
+// indices beyond the vertex count through, so PLY files are walked here first: the header's
+// elements and properties, then every record, checking that the data is all there and that face
+// indices name existing vertices. Throws InputError naming the file.
+void ValidatePly(const std::string& path) {
+  std::string data;
+  try {
+    data = ReadFile(path);
+  } catch (const InputError&) {
+    throw InputError(path, "", "cannot read mesh file");
+  }
+  if (data.compare(0, 3, "ply") != 0) return;  // not a PLY: assimp reports it
+  const size_t end = data.find("end_header");
+  if (end == std::string::npos) throw InputError(path, "", "PLY header has no end_header");
+  std::istringstream header(data.substr(0, end));
+  const size_t body = data.find('\n', end);
+  if (body == std::string::npos) throw InputError(path, "", "PLY file ends after its header");
+  struct Prop {
+    int size = 0, count_size = 0;  // count_size > 0: a list
+  };
+  struct Element {
+    std::string name;
+    uint64_t count = 0;
+    std::vector<Prop> props;
+  };
+  auto type_size = [&](const std::string& t) {
+    if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
+    if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") return 2;
+    if (t == "int" || t == "uint" || t == "float" || t == "int32" || t == "uint32" || t == "float32") return 4;
+    if (t == "double" || t == "float64") return 8;
+    throw InputError(path, "", "PLY header: unknown property type '" + t + "'");
+  };
+  std::vector<Element> elements;
+  bool binary = false, big_endian = false;
+  std::string line;
+  while (std::getline(header, line)) {
+    std::istringstream ls(line);
+    std::string word;
+    ls >> word;
+    if (word == "format") {
+      std::string f;
+      ls >> f;
+      binary = f != "ascii";
+      big_endian = f == "binary_big_endian";
+    } else if (word == "element") {
+      Element e;
+      ls >> e.name >> e.count;
+      if (!ls) throw InputError(path, "", "PLY header: malformed line '" + line + "'");
+      elements.push_back(e);
+    } else if (word == "property") {
+      if (elements.empty()) throw InputError(path, "", "PLY header: property before any element");
+      std::string t;
+      ls >> t;
+      Prop p;
+      if (t == "list") {
+        std::string ct, it;
+        ls >> ct >> it;
+        p.count_size = type_size(ct);
+        p.size = type_size(it);
+      } else {
+        p.size = type_size(t);
+      }
+      elements.back().props.push_back(p);
+    }
+  }
+  uint64_t num_vertices = 0;
+  for (const Element& e : elements)
+    if (e.name == "vertex") num_vertices = e.count;
+  auto check_index = [&](int64_t idx, uint64_t record) {
+    if (idx < 0 || static_cast<uint64_t>(idx) >= num_vertices)
+      throw InputError(path, "", "PLY face " + std::to_string(record) + " references vertex " +
+                                     std::to_string(idx) + " of " + std::to_string(num_vertices));
+  };
+  if (!binary) {
+    std::istringstream in(data.substr(body + 1));
+    for (const Element& e : elements)
+      for (uint64_t r = 0; r < e.count; ++r)
+        for (const Prop& p : e.props) {
+          double v = 0;
+          if (!(in >> v)) throw InputError(path, "", "PLY data truncated in element '" + e.name + "'");
+          if (p.count_size == 0) continue;
+          for (int64_t i = 0; i < static_cast<int64_t>(v); ++i) {
+            double idx = 0;
+            if (!(in >> idx)) throw InputError(path, "", "PLY data truncated in element '" + e.name + "'");
+            if (e.name == "face") check_index(static_cast<int64_t>(idx), r);
+          }
+        }
+    return;
+  }
+  size_t pos = body + 1;
+  const size_t n = data.size();
+  auto read_count = [&](int bytes) -> uint64_t {
+    uint64_t v = 0;
+    for (int b = 0; b < bytes; ++b) {
+      const auto byte = static_cast<unsigned char>(data[pos + (big_endian ? b : bytes - 1 - b)]);
+      v = (v << 8) | byte;
+    }
+    return v;
+  };
+  for (const Element& e : elements) {
+    for (uint64_t r = 0; r < e.count; ++r)
+      for (const Prop& p : e.props) {
+        if (p.count_size > 0) {
+          if (pos + p.count_size > n) throw InputError(path, "", "PLY data truncated in element '" + e.name + "'");
+          const uint64_t items = read_count(p.count_size);
+          pos += p.count_size;
+          if (items > (n - pos) / p.size) throw InputError(path, "", "PLY data truncated in element '" + e.name + "'");
+          for (uint64_t i = 0; i < items; ++i, pos += p.size) {
+            if (e.name != "face") continue;
+            const uint64_t raw = read_count(p.size);
+            // Sign-extend: index types are int or uint; a negative int is out of range either way.
+            const int64_t idx = p.size == 4 ? static_cast<int64_t>(static_cast<int32_t>(raw))
+                                            : static_cast<int64_t>(raw);
+            check_index(idx, r);
+          }
+        } else {
+          if (pos + p.size > n) throw InputError(path, "", "PLY data truncated in element '" + e.name + "'");
+          pos += p.size;
+        }
+      }
+  }
+}
+
+// Joins vertices at bit-identical positions (assimp's JoinIdenticalVertices keeps vertices whose
+// normals differ apart, so an STL's per-facet corners would stay split). First occurrence wins,
+// so the order is deterministic.
+void Weld(TriangleMesh* m) {
+  struct Hash {
+    size_t operator()(const std::array<uint32_t, 3>& k) const {
+      return std::hash<uint64_t>()((uint64_t{k[0]} * 0x9E3779B97F4A7C15ull) ^ (uint64_t{k[1]} << 21) ^ k[2]);
+    }
+  };
+  std::unordered_map<std::array<uint32_t, 3>, int, Hash> index;
+  std::vector<int> remap(m->vertices.size());
+  std::vector<Vec3f> kept;
+  for (size_t i = 0; i < m->vertices.size(); ++i) {
+    const Vec3f& v = m->vertices[i];
+    // +0.0f turns -0 into +0 so the two zeros weld.
+    const std::array<uint32_t, 3> key = {std::bit_cast<uint32_t>(v.x() + 0.0f), std::bit_cast<uint32_t>(v.y() + 0.0f),
+                                         std::bit_cast<uint32_t>(v.z() + 0.0f)};
+    auto [it, fresh] = index.emplace(key, static_cast<int>(kept.size()));
+    if (fresh) kept.push_back(v);
+    remap[i] = it->second;
+  }
+  for (auto& t : m->triangles)
+    for (int k = 0; k < 3; ++k) t[k] = remap[t[k]];
+  m->vertices = std::move(kept);
+}
+
+}  // namespace
+
+TriangleMesh LoadMesh(const std::string& path, const MeshLoadOptions& options) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw InputError(path, "", "mesh file not found");
+  if (!(options.scale > 0.0))
+    throw InputError(path, "scale", "expected a number > 0 (got " + std::to_string(options.scale) + ")");
+  if (options.up_axis != "z" && options.up_axis != "y")
+    throw InputError(path, "up_axis", "expected one of z, y (got '" + options.up_axis + "')");
+
+  {
+    std::string ext = std::filesystem::path(path).extension().string();
+    for (auto& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    if (ext == ".ply") ValidatePly(path);
+  }
+  Assimp::Importer importer;
+  // Take the DAE's coordinates as written: MeshLoadOptions::up_axis is the one source of truth.
+  importer.SetPropertyBool(AI_CONFIG_IMPORT_COLLADA_IGNORE_UP_DIRECTION, true);
+  // Drop points and lines after triangulation (SortByPType with this mask removes them).
+  importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
+  const unsigned flags = aiProcess_Triangulate | aiProcess_JoinIdenticalVertices |
+                         aiProcess_SortByPType | aiProcess_PreTransformVertices;
+  const aiScene* scene = importer.ReadFile(path, flags);
+  if (!scene || !scene->mRootNode || (scene->mFlags & AI_SCENE_FLAGS_INCOMPLETE))
+    throw InputError(path, "", std::string("cannot read mesh: ") + importer.GetErrorString());
+
+  const float s = static_cast<float>(options.scale);
+  const bool y_up = options.up_axis == "y";
+  TriangleMesh out;
+  for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
+    const aiMesh* mesh = scene->mMeshes[m];
+    if (!(mesh->mPrimitiveTypes & aiPrimitiveType_TRIANGLE)) continue;
+    const int base = static_cast<int>(out.vertices.size());
+    for (unsigned i = 0; i < mesh->mNumVertices; ++i) {
+      const aiVector3D& v = mesh->mVertices[i];
+      if (y_up)
+        out.vertices.emplace_back(s * v.x, -s * v.z, s * v.y);
+      else
+        out.vertices.emplace_back(s * v.x, s * v.y, s * v.z);
+    }
+    for (unsigned f = 0; f < mesh->mNumFaces; ++f) {
+      const aiFace& face = mesh->mFaces[f];
+      if (face.mNumIndices != 3) continue;
+      for (int k = 0; k < 3; ++k)
+        if (face.mIndices[k] >= mesh->mNumVertices)
+          throw InputError(path, "", "face " + std::to_string(f) + " references vertex " +
+                                         std::to_string(face.mIndices[k]) + " of " +
+                                         std::to_string(mesh->mNumVertices));
+      out.triangles.emplace_back(base + static_cast<int>(face.mIndices[0]),
+                                 base + static_cast<int>(face.mIndices[1]),
+                                 base + static_cast<int>(face.mIndices[2]));
+    }
+  }
+  if (out.triangles.empty()) throw InputError(path, "", "mesh file contains no triangles");
+  Weld(&out);
+  for (const auto& v : out.vertices)
+    if (!v.allFinite()) throw InputError(path, "", "mesh has a non-finite vertex coordinate");
+  return out;
+}
+
+void SaveMeshPly(const TriangleMesh& mesh, const std::string& path) {
+  std::string header = "ply\nformat binary_little_endian 1.0\ncomment cavebench world mesh (m, Z up)\n";
+  header += "element vertex " + std::to_string(mesh.vertices.size()) + "\n";
+  header += "property float x\nproperty float y\nproperty float z\n";
+  header += "element face " + std::to_string(mesh.triangles.size()) + "\n";
+  header += "property list uchar int vertex_indices\nend_header\n";
+  std::string data = header;
+  data.reserve(header.size() + mesh.vertices.size() * 12 + mesh.triangles.size() * 13);
+  static_assert(std::endian::native == std::endian::little, "PLY writer assumes a little-endian host");
+  auto put = [&data](const void* p, size_t n) { data.append(static_cast<const char*>(p), n); };
+  for (const auto& v : mesh.vertices) {
+    const float xyz[3] = {v.x(), v.y(), v.z()};
+    put(xyz, sizeof xyz);
+  }
+  for (const auto& t : mesh.triangles) {
+    const unsigned char n = 3;
+    const int32_t idx[3] = {t[0], t[1], t[2]};
+    put(&n, 1);
+    put(idx, sizeof idx);
+  }
+  WriteFileAtomic(path, data);
+}
+
+double SignedVolume(const TriangleMesh& mesh) {
+  double six_v = 0.0;
+  for (const auto& t : mesh.triangles) {
+    const Vec3 a = mesh.vertices[t[0]].cast<double>(), b = mesh.vertices[t[1]].cast<double>(),
+               c = mesh.vertices[t[2]].cast<double>();
+    six_v += a.dot(b.cross(c));
+  }
+  return six_v / 6.0;
+}
+
+}  // namespace cb::world

@@ -1,0 +1,93 @@
+#include "world/world.h"
+
+#include <filesystem>
+
+#include "core/atomic_file.h"
+#include "core/error.h"
+
+namespace cb::world {
+
+namespace fs = std::filesystem;
+
+World LoadWorld(const std::string& world_yaml_path) {
+  const YAML::Node root = LoadYamlFile(world_yaml_path);
+  if (!root.IsMap()) throw InputError(world_yaml_path, "", "expected a mapping with keys name, meshes, start, bounds");
+  WorldFile wf;
+  YamlReader::ReadInto(root, world_yaml_path, "", wf);
+  if (!root["meshes"].IsDefined() || wf.meshes.empty())
+    throw InputError(world_yaml_path, "meshes", "expected a list of at least one mesh instance");
+
+  World w;
+  w.file = world_yaml_path;
+  w.name = wf.name.empty() ? fs::path(world_yaml_path).stem().string() : wf.name;
+  w.start = wf.start;
+  const fs::path dir = fs::path(world_yaml_path).parent_path();
+  for (size_t i = 0; i < wf.meshes.size(); ++i) {
+    const MeshInstance& inst = wf.meshes[i];
+    const std::string key = "meshes[" + std::to_string(i) + "]";
+    if (inst.file.empty()) throw InputError(world_yaml_path, key + ".file", "expected a mesh file name");
+    const fs::path p = fs::path(inst.file).is_absolute() ? fs::path(inst.file) : dir / inst.file;
+    TriangleMesh m;
+    try {
+      m = LoadMesh(p.string(), inst.load);
+    } catch (const InputError& e) {
+      // Name both: the world file and key that referenced the mesh, and the mesh's own message.
+      throw InputError(world_yaml_path, key + ".file", e.what());
+    }
+    w.mesh.Append(m, inst.pose.ToIsometry());
+  }
+
+  if (root["bounds"].IsDefined() && !root["bounds"].IsNull()) {
+    if (!root["bounds"]["min"].IsDefined() || !root["bounds"]["max"].IsDefined())
+      throw InputError(world_yaml_path, "bounds", "expected both min and max");
+    if ((wf.bounds.max.array() <= wf.bounds.min.array()).any())
+      throw InputError(world_yaml_path, "bounds", "expected max > min on every axis");
+    w.bounds = wf.bounds;
+  } else {
+    w.bounds = w.mesh.Bounds();
+    if ((w.bounds.max.array() <= w.bounds.min.array()).any())
+      throw InputError(world_yaml_path, "meshes", "the meshes are flat: their bounding box has no volume");
+  }
+  if (!w.bounds.Contains(w.start.position()))
+    throw InputError(world_yaml_path, "start",
+                     "the start position is outside the bounds [" + std::to_string(w.bounds.min.x()) +
+                         ", " + std::to_string(w.bounds.min.y()) + ", " + std::to_string(w.bounds.min.z()) +
+                         "] - [" + std::to_string(w.bounds.max.x()) + ", " +
+                         std::to_string(w.bounds.max.y()) + ", " + std::to_string(w.bounds.max.z()) + "]");
+  return w;
+}
+
+void SaveWorldFile(const WorldFile& world, const std::string& path) {
+  YAML::Emitter out;
+  out << YAML::BeginMap;
+  out << YAML::Key << "name" << YAML::Value << world.name;
+  out << YAML::Key << "meshes" << YAML::Value << YAML::BeginSeq;
+  for (const auto& m : world.meshes) {
+    out << YAML::Flow << YAML::BeginMap;
+    out << YAML::Key << "file" << YAML::Value << m.file;
+    out << YAML::Key << "scale" << YAML::Value << m.load.scale;
+    out << YAML::Key << "up_axis" << YAML::Value << m.load.up_axis;
+    out << YAML::Key << "pose" << YAML::Value << YAML::Flow << YAML::BeginMap;
+    out << YAML::Key << "x" << YAML::Value << m.pose.x << YAML::Key << "y" << YAML::Value << m.pose.y
+        << YAML::Key << "z" << YAML::Value << m.pose.z << YAML::Key << "roll" << YAML::Value << m.pose.roll
+        << YAML::Key << "pitch" << YAML::Value << m.pose.pitch << YAML::Key << "yaw" << YAML::Value
+        << m.pose.yaw;
+    out << YAML::EndMap << YAML::EndMap;
+  }
+  out << YAML::EndSeq;
+  out << YAML::Key << "start" << YAML::Value << YAML::Flow << YAML::BeginMap;
+  out << YAML::Key << "x" << YAML::Value << world.start.x << YAML::Key << "y" << YAML::Value
+      << world.start.y << YAML::Key << "z" << YAML::Value << world.start.z << YAML::Key << "yaw"
+      << YAML::Value << world.start.yaw;
+  out << YAML::EndMap;
+  out << YAML::Key << "bounds" << YAML::Value << YAML::Flow << YAML::BeginMap;
+  out << YAML::Key << "min" << YAML::Value << YAML::Flow << YAML::BeginSeq << world.bounds.min.x()
+      << world.bounds.min.y() << world.bounds.min.z() << YAML::EndSeq;
+  out << YAML::Key << "max" << YAML::Value << YAML::Flow << YAML::BeginSeq << world.bounds.max.x()
+      << world.bounds.max.y() << world.bounds.max.z() << YAML::EndSeq;
+  out << YAML::EndMap;
+  out << YAML::EndMap;
+  WriteFileAtomic(path, std::string(out.c_str()) + "\n");
+}
+
+}  // namespace cb::world

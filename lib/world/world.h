@@ -1,0 +1,72 @@
+// World files (DESIGN.md, world module; scenario key `world:`): a YAML file composing one or more
+// mesh instances with poses into one cave, as Gazebo tile worlds (the SubT tiles) do, plus the start
+// pose of the vehicle and the exploration bounds:
+//
+//   name: paper_cave
+//   meshes:
+//     - {file: paper_cave.ply, scale: 1.0, up_axis: z, pose: {x: 0, y: 0, z: 0, roll: 0, pitch: 0, yaw: 0}}
+//   start: {x: 5, y: 10, z: 4, yaw: 0}
+//   bounds: {min: [0, 0, 0], max: [150, 100, 30]}   # optional: the meshes' bounding box if absent
+//
+// Mesh paths are relative to the world file's directory. This is not a simulator description: no
+// lights, physics or models; only geometry, start and bounds.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "core/geometry.h"
+#include "core/options.h"
+#include "world/mesh.h"
+#include "world/mesh_io.h"
+
+namespace cb::world {
+
+/// One entry of `meshes:`: a mesh file placed in the world by a pose (T_world_mesh).
+struct MeshInstance {
+  std::string file;          // relative to the world file's directory (or absolute)
+  MeshLoadOptions load;      // scale, up_axis (flattened into the entry, see Visit)
+  Pose pose;                 // T_world_mesh, applied after scale and up-axis conversion
+
+  template <class V>
+  void Visit(V& v) {
+    v("file", file, "mesh file (OBJ, PLY, STL, DAE), relative to the world file");
+    load.Visit(v);
+    v("pose", pose, "T_world_mesh: x, y, z (m), roll, pitch, yaw (rad)");
+  }
+};
+
+/// The world file as written (its schema).
+struct WorldFile {
+  std::string name;                  // defaults to the file's stem when empty
+  std::vector<MeshInstance> meshes;  // at least one
+  Pose start;                        // vehicle start, world frame
+  Aabb bounds;                       // exploration bounds; derived from the meshes when absent
+
+  template <class V>
+  void Visit(V& v) {
+    v("name", name, "world name (the file stem by default)");
+    v("meshes", meshes, "mesh instances composing the world", Check::NonEmpty());
+    v("start", start, "vehicle start pose: x, y, z (m), roll, pitch, yaw (rad)");
+    v("bounds", bounds, "exploration bounds {min: [x,y,z], max: [x,y,z]} (m); meshes' box if absent");
+  }
+};
+
+/// A loaded world: every mesh instance transformed and merged into one mesh (world frame, m, Z up).
+struct World {
+  std::string name;
+  std::string file;   // the world YAML it was loaded from
+  TriangleMesh mesh;
+  Pose start;
+  Aabb bounds;
+};
+
+/// Loads and validates a world file. Throws InputError naming the file and the dotted key on an
+/// unknown key, a wrong type, an empty `meshes`, a missing or malformed mesh file, empty or inverted
+/// bounds, or a start outside the bounds.
+World LoadWorld(const std::string& world_yaml_path);
+
+/// Writes a world file (used by `cavebench worldgen`), atomically.
+void SaveWorldFile(const WorldFile& world, const std::string& path);
+
+}  // namespace cb::world
