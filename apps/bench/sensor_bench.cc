@@ -4,13 +4,12 @@
 // the depth camera, and scaling from one to two threads.
 //
 // World: worlds/paper_cave.yaml (world::LoadWorld) when it exists, otherwise a cave-like stand-in
-// built here: a meandering tunnel with rough walls, finely tessellated (~200k triangles). The
-// sensor sits at the world's start pose, its yaw cycled over 8 headings across iterations.
+// (sensor/scan_benchmark.h): a meandering tunnel with rough walls, finely tessellated (~200k
+// triangles). The sensor sits at the world's start pose, its yaw cycled over 8 headings.
 //
 //   build/cavebench_bench --benchmark_filter=Lidar --benchmark_repetitions=5
 //       --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
-#include <embree3/rtcore.h>
 
 #include <cmath>
 #include <filesystem>
@@ -20,44 +19,13 @@
 #include <vector>
 
 #include "core/geometry.h"
+#include "sensor/scan_benchmark.h"
 #include "sensor/sensor.h"
 #include "world/embree_scene.h"
 #include "world/world.h"
 
 namespace cb::sensor {
 namespace {
-
-// A meandering tunnel along x (120 m), radius about 3 m with fractal-ish wall roughness, closed at
-// both ends: 1200 rings x 84 segments x 2 = 201,600 wall triangles plus the caps.
-world::TriangleMesh TunnelMesh() {
-  constexpr int kRings = 1201, kSegs = 84;
-  constexpr double kLength = 120.0, kRadius = 3.0;
-  world::TriangleMesh m;
-  auto centre = [](double x) { return Vec3(x, 4.0 * std::sin(x / 13.0), 1.5 * std::sin(x / 7.0)); };
-  for (int i = 0; i < kRings; ++i) {
-    const double x = kLength * i / (kRings - 1);
-    for (int j = 0; j < kSegs; ++j) {
-      const double a = 2 * kPi * j / kSegs;
-      const double r = kRadius + 0.35 * std::sin(0.9 * x + 3 * a) + 0.2 * std::sin(2.3 * x - 5 * a + 1.0) +
-                       0.08 * std::sin(7.1 * x + 11 * a) + 0.05 * std::cos(13.0 * x - 17 * a);
-      m.vertices.push_back((centre(x) + Vec3(0, r * std::cos(a), 1.2 * r * std::sin(a))).cast<float>());
-    }
-  }
-  for (int i = 0; i + 1 < kRings; ++i)
-    for (int j = 0; j < kSegs; ++j) {
-      const int a = i * kSegs + j, b = i * kSegs + (j + 1) % kSegs, c = a + kSegs, d = b + kSegs;
-      m.triangles.emplace_back(a, c, b);
-      m.triangles.emplace_back(b, c, d);
-    }
-  for (int end = 0; end < 2; ++end) {  // fan caps
-    const int ring = end == 0 ? 0 : kRings - 1;
-    const int cidx = static_cast<int>(m.vertices.size());
-    m.vertices.push_back(centre(end == 0 ? 0.0 : kLength).cast<float>());
-    for (int j = 0; j < kSegs; ++j)
-      m.triangles.emplace_back(cidx, ring * kSegs + j, ring * kSegs + (j + 1) % kSegs);
-  }
-  return m;
-}
 
 struct BenchWorld {
   std::string name;
@@ -76,8 +44,9 @@ const BenchWorld& GetWorld() {
       out.start = wd.start.ToIsometry();
     } else {
       out.name = "synthetic rough tunnel (worlds/paper_cave.yaml not found)";
-      out.scene = std::make_unique<world::EmbreeScene>(TunnelMesh());
-      out.start = Pose{60.0, 4.0 * std::sin(60.0 / 13.0), 1.5 * std::sin(60.0 / 7.0), 0, 0, 0}.ToIsometry();
+      out.scene = std::make_unique<world::EmbreeScene>(SyntheticTunnelMesh());
+      out.start = Iso3::Identity();
+      out.start.translation() = SyntheticTunnelCentre(60.0);
     }
     benchmark::AddCustomContext("cavebench_world", out.name);
     benchmark::AddCustomContext("cavebench_world_triangles",
@@ -139,39 +108,11 @@ void PlainLoopBench(benchmark::State& state, const SensorOptions& options) {
   const BenchWorld& w = GetWorld();
   const SensorOptions r = options.Resolved();
   const RayPattern pattern = r.is_lidar() ? MakeLidarPattern(r) : MakeDepthCameraPattern(r);
-  std::vector<float> range(pattern.size());
-  const RTCScene scene = w.scene->handle();
+  std::vector<float> range;
   int64_t it = 0;
   size_t hits = 0;
   for (auto _ : state) {
-    const Iso3 T = PoseAt(w, it++);
-    const Eigen::Matrix3f R = T.linear().cast<float>();
-    const Vec3f o = T.translation().cast<float>();
-    RTCIntersectContext ctx;
-    rtcInitIntersectContext(&ctx);
-    hits = 0;
-    for (size_t i = 0; i < pattern.size(); ++i) {
-      const Vec3f d = R * pattern.directions_sensor[i];
-      RTCRayHit rh;
-      rh.ray.org_x = o.x();
-      rh.ray.org_y = o.y();
-      rh.ray.org_z = o.z();
-      rh.ray.dir_x = d.x();
-      rh.ray.dir_y = d.y();
-      rh.ray.dir_z = d.z();
-      rh.ray.tnear = 0.f;
-      rh.ray.tfar = static_cast<float>(r.max_range_m);
-      rh.ray.time = 0.f;
-      rh.ray.mask = 0xFFFFFFFFu;
-      rh.ray.id = 0;
-      rh.ray.flags = 0;
-      rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-      rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-      rtcIntersect1(scene, &ctx, &rh);
-      const bool hit = rh.hit.geomID != RTC_INVALID_GEOMETRY_ID;
-      hits += hit;
-      range[i] = hit ? rh.ray.tfar : static_cast<float>(r.max_range_m);
-    }
+    hits = CastOneRayAtATime(*w.scene, pattern, PoseAt(w, it++), static_cast<float>(r.max_range_m), &range);
     benchmark::DoNotOptimize(range.data());
   }
   state.counters["threads"] = 1;

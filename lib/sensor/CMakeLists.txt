@@ -6,5 +6,6 @@ cavebench_module(sensor
     ${CMAKE_CURRENT_SOURCE_DIR}/ray_pattern.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/ray_caster.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/sensor.cc
+    ${CMAKE_CURRENT_SOURCE_DIR}/scan_benchmark.cc
   PUBLIC_DEPS cavebench::core cavebench::world embree
   PRIVATE_DEPS TBB::tbb)
