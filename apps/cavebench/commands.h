@@ -9,5 +9,6 @@ namespace cb::cli {
 
 void RegisterRunCommand(CLI::App& app);
 void RegisterWorldgenCommand(CLI::App& app);
+void RegisterBenchLidarCommand(CLI::App& app);
 
 }  // namespace cb::cli

@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
 
   cb::cli::RegisterRunCommand(app);
   cb::cli::RegisterWorldgenCommand(app);
+  cb::cli::RegisterBenchLidarCommand(app);
 
   try {
     app.parse(argc, argv);
