@@ -168,6 +168,19 @@ TEST(Volumes, HitMarksItsVoxelAndClearsBefore) {
   EXPECT_NEAR(map.VolumesByTreeWalk(clip).free_volume_m3, 0.3 + 19 * 0.125, 1e-9);
 }
 
+TEST(Volumes, FarReturnClearsToInsertRangeAndCropDrops) {
+  OccupancyMap map(MapOptions{});  // insert range 10 m, crop below 0.3 m
+  // A return at 15 m is beyond the insertion range: it clears 20 voxels like a miss, marks none.
+  ChangeSet c = map.Integrate(OneRay({0.25, 0.25, 0.25}, {15.25, 0.25, 0.25}, true));
+  EXPECT_EQ(c.newly_known.size(), 20u);
+  EXPECT_NEAR(map.TrackedVolumes().occupied_volume_m3, 0.0, 1e-12);
+  EXPECT_EQ(map.State(Vec3(15.25, 0.25, 0.25)), VoxelState::kUnknown);
+  // A return 0.2 m from the sensor is cropped: nothing changes.
+  c = map.Integrate(OneRay({0.25, 5.25, 0.25}, {0.25, 5.45, 0.25}, true));
+  EXPECT_TRUE(c.empty());
+  EXPECT_EQ(c.points_cropped, 1u);
+}
+
 TEST(Volumes, RepeatedHitsFlipAFreeVoxel) {
   OccupancyMap map(MapOptions{});
   map.Integrate(OneRay({0.25, 0.25, 0.25}, {4.25, 0.25, 0.25}, true));
