@@ -144,11 +144,11 @@ std::vector<ScanBenchRow> RunScanBenchmark(const world::EmbreeScene& scene, cons
 std::string FormatScanBenchmark(const std::vector<ScanBenchRow>& rows) {
   std::ostringstream out;
   char line[256];
-  std::snprintf(line, sizeof line, "%-36s %8s %7s %10s %10s %10s %8s\n", "scan", "rays", "threads",
+  std::snprintf(line, sizeof line, "%-42s %8s %7s %10s %10s %10s %8s\n", "scan", "rays", "threads",
                 "median_ms", "min_ms", "Mrays/s", "hits");
   out << line;
   for (const auto& r : rows) {
-    std::snprintf(line, sizeof line, "%-36s %8zu %7d %10.3f %10.3f %10.2f %8.3f\n", r.label.c_str(), r.rays,
+    std::snprintf(line, sizeof line, "%-42s %8zu %7d %10.3f %10.3f %10.2f %8.3f\n", r.label.c_str(), r.rays,
                   r.threads, r.median_ms, r.min_ms, r.mrays_per_s(), r.hit_fraction);
     out << line;
   }
@@ -159,7 +159,7 @@ std::string FormatScanBenchmark(const std::vector<ScanBenchRow>& rows) {
     const auto& plain = rows[i + 2];
     const std::string model = p1.label.substr(0, p1.label.find(' '));
     std::snprintf(line, sizeof line,
-                  "%-16s packets vs plain loop (1 thread) %.2fx; 2 threads vs 1 %.2fx; "
+                  "%-22s packets vs plain loop (1 thread) %.2fx; 2 threads vs 1 %.2fx; "
                   "2-thread packets vs plain loop %.2fx\n",
                   model.c_str(), plain.median_ms / p1.median_ms, p1.median_ms / p2.median_ms,
                   plain.median_ms / p2.median_ms);

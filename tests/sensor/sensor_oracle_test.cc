@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "sensor/scan_benchmark.h"
 #include "sensor/sensor.h"
 #include "test_meshes.h"
 
@@ -249,6 +250,36 @@ TEST(SensorDeterminism, SameSeedAndIndexGiveIdenticalScans) {
   PointScan reused = a->Scan(T, 0.0, 9);
   a->ScanInto(T, 0.0, 5, &reused);
   EXPECT_TRUE(same(one, reused));
+}
+
+}  // namespace
+}  // namespace cb::sensor
+
+namespace cb::sensor {
+namespace {
+
+TEST(SensorOracle, PlainLoopReferenceAgreesWithTheSensor) {
+  // The benchmark's plain alternative must cast the same rays: equal ranges within float noise.
+  const world::EmbreeScene scene(BoxMesh(kLo, kHi));
+  const auto sensor = Make(scene, Model("vlp16"));
+  const Iso3 T = kPoses[1];
+  const PointScan scan = sensor->Scan(T, 0.0, 0);
+  std::vector<float> range;
+  EXPECT_EQ(CastOneRayAtATime(scene, sensor->pattern(), T, 30.0f, &range), scan.num_hits());
+  ASSERT_EQ(range.size(), scan.size());
+  for (size_t i = 0; i < range.size(); ++i) ASSERT_NEAR(range[i], scan.points_sensor[i].norm(), 1e-4f);
+}
+
+TEST(SensorOracle, SyntheticTunnelIsClosed) {
+  // The benchmark stand-in world: from its centre line no ray escapes through the wall.
+  const world::TriangleMesh mesh = SyntheticTunnelMesh();
+  EXPECT_GT(mesh.num_triangles(), 200000u);
+  const world::EmbreeScene scene(mesh);
+  SensorOptions o = Model("vlp16", 500.0);
+  const auto sensor = Make(scene, o);
+  Iso3 T = Iso3::Identity();
+  T.translation() = SyntheticTunnelCentre(60.0);
+  EXPECT_EQ(sensor->Scan(T, 0.0, 0).num_hits(), sensor->num_rays());
 }
 
 }  // namespace
