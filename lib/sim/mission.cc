@@ -192,7 +192,8 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
       checkpoints.push_back({{"t_s", sc.mission.checkpoints_s[next_checkpoint]},
                              {"explored_volume_m3", r.explored_volume_m3},
                              {"distance_m", r.distance_m},
-                             {"coverage", r.coverage}});
+                             {"coverage", r.coverage},
+                             {"reached", true}});
       ++next_checkpoint;
     }
     sec_sensor = sec_mapping = sec_planner = sec_control = 0;
@@ -346,6 +347,14 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
   }
   const double sim_time = static_cast<double>(k) * dt;
   if (series.empty() || series.back().t_s < sim_time - 1e-9) log_row(sim_time);
+  // A mission that ended early (completed, collision, stuck) keeps its final values at the later
+  // checkpoints, as the paper's table does for a planner that has finished; marked not reached.
+  for (; next_checkpoint < sc.mission.checkpoints_s.size(); ++next_checkpoint)
+    checkpoints.push_back({{"t_s", sc.mission.checkpoints_s[next_checkpoint]},
+                           {"explored_volume_m3", series.back().explored_volume_m3},
+                           {"distance_m", series.back().distance_m},
+                           {"coverage", series.back().coverage},
+                           {"reached", false}});
 
   // ---- Outputs: data files first, summary.json last (its presence marks a finished run).
   WriteFileAtomic(ro.out_dir / "timeseries.csv", FormatTimeseriesCsv(series));

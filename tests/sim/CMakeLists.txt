@@ -1,0 +1,7 @@
+if(TARGET cavebench_sim)
+  cavebench_test(sim_test
+    SOURCES
+      ${CMAKE_CURRENT_SOURCE_DIR}/scenario_test.cc
+      ${CMAKE_CURRENT_SOURCE_DIR}/mission_test.cc
+    DEPS cavebench::sim)
+endif()

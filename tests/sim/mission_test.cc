@@ -1,0 +1,122 @@
+// End-to-end missions in a closed box room, where the right answers are known: the route the
+// waypoints describe, the room's volume, where the walls are.
+#include "sim/mission.h"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "core/atomic_file.h"
+#include "sim/results.h"
+#include "sim_test_util.h"
+
+namespace cb::sim {
+namespace {
+
+// Room [0,20]x[0,10]x[0,6]; start at (3,5,2).
+struct RoomMission {
+  std::filesystem::path dir;
+  LoadedScenario scenario;
+};
+
+RoomMission MakeRoomMission(const std::string& name, const std::vector<std::string>& sets) {
+  RoomMission m;
+  m.dir = testing::FreshDir(name);
+  const std::string world = testing::WriteRoomWorld(m.dir, Vec3(0, 0, 0), Vec3(20, 10, 6), Vec3(3, 5, 2));
+  std::ofstream(m.dir / "s.yaml") << "world: " << world << "\n"
+                                  << "mission: {duration_s: 60, checkpoints_s: [10, 30]}\n"
+                                  << "planner: {name: waypoints, waypoints: [[15, 5, 2], [15, 7, 3]]}\n";
+  m.scenario = LoadScenario((m.dir / "s.yaml").string(), sets);
+  return m;
+}
+
+RunSummary RunRoom(const RoomMission& m, const std::string& sub = "run") {
+  RunOptions ro;
+  ro.out_dir = m.dir / sub;
+  ro.quiet = true;
+  return RunMission(m.scenario, ro);
+}
+
+class RoomMissionTest : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(RoomMissionTest, FliesTheRouteHomeWithoutCollisionAndWritesItsFiles) {
+  const RoomMission m = MakeRoomMission("route_" + GetParam(), {"controller.name=" + GetParam()});
+  const RunSummary s = RunRoom(m);
+  EXPECT_EQ(s.status, EndStatus::kCompleted) << s.status_reason;
+  EXPECT_EQ(s.collisions, 0);
+  // Oracle: the polyline start -> waypoints -> home. Flying it cannot be shorter, and with the
+  // goal tolerance (1 m) at each of 3 goals it may be at most that much shorter per goal.
+  const double route = (Vec3(15, 5, 2) - Vec3(3, 5, 2)).norm() + (Vec3(15, 7, 3) - Vec3(15, 5, 2)).norm() +
+                       (Vec3(3, 5, 2) - Vec3(15, 7, 3)).norm();
+  EXPECT_GT(s.distance_m, route - 3.0);
+  EXPECT_LT(s.distance_m, route * 1.3);
+  const nlohmann::json j = nlohmann::json::parse(ReadFile(m.dir / "run" / "summary.json"));
+  for (const char* key : {"planner", "world", "seed", "voxel_res_m", "duration_s", "explored_volume_m3",
+                          "distance_m", "coverage", "collisions", "min_clearance_m", "completed",
+                          "completion_time_s", "homed", "real_time_factor", "checkpoints",
+                          "stage_times", "config", "provenance"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_TRUE(j["homed"].get<bool>());
+  // Both checkpoints are reported; a mission that ended before one carries its final values there.
+  ASSERT_EQ(j["checkpoints"].size(), 2u);
+  EXPECT_DOUBLE_EQ(j["checkpoints"][1]["t_s"].get<double>(), 30.0);
+  if (s.sim_time_s < 30.0) {
+    EXPECT_FALSE(j["checkpoints"][1]["reached"].get<bool>());
+    EXPECT_DOUBLE_EQ(j["checkpoints"][1]["explored_volume_m3"].get<double>(), s.explored_volume_m3);
+  }
+  EXPECT_GT(j["min_clearance_m"].get<double>(), m.scenario.scenario.vehicle.radius_m);
+  // The room's free volume bounds the mapped free volume (the map cannot see outside the room;
+  // voxels cut by a wall count whole, so allow one voxel layer around it).
+  const double res = m.scenario.scenario.map.resolution_m;
+  const double shell = (20 + 2 * res) * (10 + 2 * res) * (6 + 2 * res);
+  EXPECT_LT(j["free_volume_m3"].get<double>(), shell);
+  EXPECT_GT(s.coverage, 0.3);  // a 30 m VLP-16 in a 20 m room sees much of it in a minute
+  EXPECT_LE(s.coverage, shell / (20.0 * 10.0 * 6.0));
+
+  const auto rows = ReadTimeseriesCsv(m.dir / "run" / "timeseries.csv");
+  ASSERT_GE(rows.size(), 5u);
+  for (size_t i = 0; i + 1 < rows.size(); ++i) {
+    EXPECT_NEAR(rows[i].t_s, static_cast<double>(i + 1), 1e-9);
+    EXPECT_LE(rows[i].explored_volume_m3, rows[i + 1].explored_volume_m3 + 1e-9);  // never forgets
+    EXPECT_NEAR(rows[i].explored_volume_m3, rows[i].free_volume_m3 + rows[i].occupied_volume_m3, 1e-6);
+    EXPECT_LE(rows[i].speed_mps, m.scenario.scenario.vehicle.max_speed_mps * 1.15);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Controllers, RoomMissionTest, ::testing::Values("pd", "nmpc"));
+
+TEST(RoomMission, WaypointThroughAWallEndsInACollision) {
+  // The PD controller follows the straight segment; the wall at x = 20 is in its way.
+  const RoomMission m = MakeRoomMission("collision", {"controller.name=pd", "planner.waypoints=[[25, 5, 2]]"});
+  const RunSummary s = RunRoom(m);
+  EXPECT_EQ(s.status, EndStatus::kCollision);
+  EXPECT_GE(s.collisions, 1);
+  const nlohmann::json j = nlohmann::json::parse(ReadFile(m.dir / "run" / "summary.json"));
+  EXPECT_EQ(j["status"], "collision");
+  EXPECT_FALSE(j["completed"].get<bool>());
+}
+
+TEST(RoomMission, SameSeedSameResultsDifferentNoiseSeedDifferent) {
+  const std::vector<std::string> sets = {"controller.name=pd", "sensor.noise_std_m=0.03", "mission.duration_s=15",
+                                         "mission.checkpoints_s=[10]"};
+  const RoomMission a = MakeRoomMission("determinism", sets);
+  RunRoom(a, "a");
+  RunRoom(a, "b");
+  auto seeded = sets;
+  seeded.push_back("seed=2");
+  const RoomMission c = MakeRoomMission("determinism_seed2", seeded);
+  RunRoom(c, "c");
+  // Everything simulated must agree; the wall-clock columns are measurements and may not.
+  auto strip = [](const std::filesystem::path& p) {
+    auto rows = ReadTimeseriesCsv(p);
+    for (auto& r : rows) r.sensor_ms = r.mapping_ms = r.planner_ms = r.control_ms = r.wall_s = 0;
+    return FormatTimeseriesCsv(rows);
+  };
+  EXPECT_EQ(strip(a.dir / "a" / "timeseries.csv"), strip(a.dir / "b" / "timeseries.csv"));
+  EXPECT_EQ(ReadFile(a.dir / "a" / "trajectory.csv"), ReadFile(a.dir / "b" / "trajectory.csv"));
+  EXPECT_NE(strip(a.dir / "a" / "timeseries.csv"), strip(c.dir / "c" / "timeseries.csv"));
+}
+
+}  // namespace
+}  // namespace cb::sim
