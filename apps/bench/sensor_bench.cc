@@ -48,11 +48,6 @@ const BenchWorld& GetWorld() {
       out.start = Iso3::Identity();
       out.start.translation() = SyntheticTunnelCentre(60.0);
     }
-    benchmark::AddCustomContext("cavebench_world", out.name);
-    benchmark::AddCustomContext("cavebench_world_triangles",
-                                std::to_string(out.scene->mesh().num_triangles()));
-    benchmark::AddCustomContext("cavebench_note",
-                                "2-core machine shared with other builds: use medians of repetitions");
     return out;
   }();
   return w;
@@ -99,6 +94,7 @@ void ScanBench(benchmark::State& state, const SensorOptions& options, CastMode m
     ++i;
   }
   state.counters["threads"] = threads;
+  state.counters["triangles"] = static_cast<double>(w.scene->mesh().num_triangles());
   state.counters["tile_rows"] = caster.tile().first;
   SetCounters(state, scan.size(), static_cast<double>(scan.num_hits()) / scan.size());
 }
@@ -120,6 +116,14 @@ void PlainLoopBench(benchmark::State& state, const SensorOptions& options) {
 }
 
 void RegisterAll() {
+  // Context printed in the header (the world itself is loaded lazily, by the first LiDAR run).
+  const std::string paper = std::string(CAVEBENCH_SOURCE_DIR) + "/worlds/paper_cave.yaml";
+  benchmark::AddCustomContext("lidar_world", std::filesystem::exists(paper)
+                                                 ? paper
+                                                 : "synthetic rough tunnel (no worlds/paper_cave.yaml)");
+  benchmark::AddCustomContext("lidar_note",
+                              "2-core machine shared with other builds; CPU column = whole-process "
+                              "CPU time, so CPU/Time = cores actually used");
   struct M {
     const char* name;
     SensorOptions options;
@@ -136,6 +140,7 @@ void RegisterAll() {
                                      ScanBench(s, o, CastMode::kPacket16, threads);
                                    })
           ->UseRealTime()
+          ->MeasureProcessCPUTime()
           ->Unit(benchmark::kMillisecond);
     for (int threads : {1, 2})
       benchmark::RegisterBenchmark((base + "/single_rays/threads:" + std::to_string(threads)).c_str(),
@@ -143,10 +148,12 @@ void RegisterAll() {
                                      ScanBench(s, o, CastMode::kSingle, threads);
                                    })
           ->UseRealTime()
+          ->MeasureProcessCPUTime()
           ->Unit(benchmark::kMillisecond);
     benchmark::RegisterBenchmark((base + "/plain_rtcIntersect1_loop").c_str(),
                                  [o = m.options](benchmark::State& s) { PlainLoopBench(s, o); })
         ->UseRealTime()
+        ->MeasureProcessCPUTime()
         ->Unit(benchmark::kMillisecond);
   }
   // Noise and dropouts cost (keyed draws per ray), vlp16 on two threads.
@@ -156,6 +163,7 @@ void RegisterAll() {
   benchmark::RegisterBenchmark("Lidar/vlp16_noise_dropout/packet16/threads:2",
                                [noisy](benchmark::State& s) { ScanBench(s, noisy, CastMode::kPacket16, 2); })
       ->UseRealTime()
+      ->MeasureProcessCPUTime()
       ->Unit(benchmark::kMillisecond);
   // Coherence: the chosen tile (2 x 8 for vlp16) against one channel over 16 azimuths and a full
   // 16-channel column, two threads.
@@ -166,6 +174,7 @@ void RegisterAll() {
           ScanBench(s, Model("vlp16"), CastMode::kPacket16, 2, {tr, tc});
         })
         ->UseRealTime()
+        ->MeasureProcessCPUTime()
         ->Unit(benchmark::kMillisecond);
 }
 
