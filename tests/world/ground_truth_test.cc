@@ -129,3 +129,22 @@ TEST(GroundTruth, BadInput) {
 
 }  // namespace
 }  // namespace cb::world
+
+namespace cb::world {
+namespace {
+
+TEST(GroundTruth, SmallCommittedWorldIsOneConnectedSpace) {
+  const World w = LoadWorld(std::string(CAVEBENCH_SOURCE_DIR) + "/worlds/small_cave.yaml");
+  const EmbreeScene scene(w.mesh);
+  const GroundTruth coarse = ComputeGroundTruth(w, scene, 0.5);
+  const GroundTruth fine = ComputeGroundTruth(w, scene, 0.25);
+  EXPECT_EQ(fine.reachable_voxels, fine.free_voxels);
+  EXPECT_EQ(fine.At(w.start.position()), GroundTruth::kReachable);
+  // The free volume converges with resolution: two resolutions agree within a few percent.
+  EXPECT_NEAR(coarse.volume_m3, fine.volume_m3, 0.05 * fine.volume_m3);
+  // Closed mesh: |signed volume| of the cave mesh is the free volume the voxels estimate.
+  EXPECT_NEAR(-SignedVolume(w.mesh), fine.volume_m3, 0.03 * fine.volume_m3);
+}
+
+}  // namespace
+}  // namespace cb::world
