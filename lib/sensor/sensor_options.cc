@@ -60,6 +60,11 @@ bool SensorOptions::IsValid(std::string* key, std::string* error) const {
     if (width_px != 0 || height_px != 0)
       return Fail(key, error, width_px != 0 ? "width_px" : "height_px",
                   "applies to model depth-camera only (model is " + model + "); remove it");
+    if (model == "os1-64" && azimuth_steps != 0 && azimuth_steps != 512 && azimuth_steps != 1024 &&
+        azimuth_steps != 2048)
+      return Fail(key, error, "azimuth_steps",
+                  "expected 512, 1024 or 2048 for model os1-64 (its lidar modes), or 0 for 1024 (got " +
+                      Num(azimuth_steps) + "); use model custom for other resolutions");
     if (model == "custom") {
       if (channels < 1)
         return Fail(key, error, "channels",

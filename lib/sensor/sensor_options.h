@@ -4,8 +4,8 @@
 //
 // Models (issue 2, LiDAR): `vlp16` (Velodyne VLP-16: 16 channels evenly over +-15 deg, 1800 azimuth
 // steps, 10 Hz), `os1-64` (Ouster OS1-64: 64 channels evenly over 33.2 deg, 1024 azimuth steps, or
-// 2048 with `azimuth_steps: 2048`), `custom` (every geometry key given), and `depth-camera` (a
-// pinhole depth camera, since the paper takes a LiDAR or a depth cloud).
+// 2048 or 512 with `azimuth_steps`, its three lidar modes), `custom` (every geometry key given),
+// and `depth-camera` (a pinhole depth camera, since the paper takes a LiDAR or a depth cloud).
 //
 // Geometry keys left at 0 take the model's value; a non-zero value overrides it. For `custom` the
 // LiDAR geometry keys are required. Keys that do not apply to the model (camera size on a LiDAR,

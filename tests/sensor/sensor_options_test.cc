@@ -105,6 +105,8 @@ TEST(SensorOptions, ValidateRejectsInconsistentOptions) {
             "sensor.vertical_fov_deg");
   EXPECT_EQ(ValidateErrorKey("{model: custom, channels: 1, horizontal_fov_deg: 90, azimuth_steps: 10}"),
             "");  // a single-channel (planar) LiDAR needs no vertical FOV
+  EXPECT_EQ(ValidateErrorKey("{model: os1-64, azimuth_steps: 1000}"), "sensor.azimuth_steps");
+  EXPECT_EQ(ValidateErrorKey("{model: os1-64, azimuth_steps: 512}"), "");
   EXPECT_EQ(ValidateErrorKey("{min_range_m: 40, max_range_m: 30}"), "sensor.min_range_m");
   EXPECT_EQ(ValidateErrorKey("{min_range_m: 30, max_range_m: 30}"), "sensor.min_range_m");
   // Keys that do not apply to the model are errors, not silently ignored.
