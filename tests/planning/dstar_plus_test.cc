@@ -79,9 +79,13 @@ struct Case {
 Case RandomCase(uint64_t seed) {
   Rng rng(DeriveSeed(seed, 7));
   const double res = rng.Uniform() < 0.5 ? 1.0 : 0.5;
-  Case c{GridWorld::Random(seed, rng.UniformInt(6, 13), rng.UniformInt(6, 13), rng.UniformInt(4, 9), res,
-                           0.05 + 0.15 * rng.Uniform(), 0.3 * rng.Uniform()),
-         DStarPlusOptions{}};
+  // Drawn one per statement: argument evaluation order is unspecified.
+  const int nx = rng.UniformInt(6, 13);
+  const int ny = rng.UniformInt(6, 13);
+  const int nz = rng.UniformInt(4, 9);
+  const double p_occ = 0.05 + 0.15 * rng.Uniform();
+  const double p_unknown = 0.3 * rng.Uniform();
+  Case c{GridWorld::Random(seed, nx, ny, nz, res, p_occ, p_unknown), DStarPlusOptions{}};
   c.opt.risk_voxels = rng.UniformInt(0, 2);
   c.opt.vehicle_radius_m = rng.Uniform() < 0.5 ? 0.0 : 0.6 * res;
   c.opt.unknown_passable = rng.Uniform() < 0.85;
