@@ -33,6 +33,10 @@ struct PlannerInput {
   std::vector<const mapping::ChangeSet*> changes;
   double time_left_s = 0.0;               // mission budget left (s)
   bool goal_reached = false;              // the previous goal was reached since the last call
+  // The path planner found no path to the previous goal (unreachable, blocked): the planner should
+  // choose another one. last_goal is that goal.
+  bool goal_unreachable = false;
+  Vec3 last_goal = Vec3::Zero();
 };
 
 /// A planner's answer.

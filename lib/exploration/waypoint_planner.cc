@@ -10,6 +10,11 @@ WaypointPlanner::WaypointPlanner(std::vector<Vec3> waypoints, double goal_tolera
 Decision WaypointPlanner::Plan(const PlannerInput& in) {
   Decision d;
   const Vec3 p = in.state.p;
+  // A waypoint the path planner could not reach is skipped, not retried forever.
+  if (in.goal_unreachable && next_ < waypoints_.size() && (in.last_goal - waypoints_[next_]).norm() < 1e-9) {
+    skipped_.push_back(next_);
+    ++next_;
+  }
   // Skip every waypoint already within tolerance (the first one may be the start itself).
   while (next_ < waypoints_.size() && (waypoints_[next_] - p).norm() < tolerance_m_) ++next_;
   if (next_ < waypoints_.size()) {
@@ -17,6 +22,7 @@ Decision WaypointPlanner::Plan(const PlannerInput& in) {
     d.goal = waypoints_[next_];
     d.reason = "scripted waypoint " + std::to_string(next_ + 1) + " of " +
                std::to_string(waypoints_.size());
+    if (!skipped_.empty()) d.reason += " (" + std::to_string(skipped_.size()) + " skipped: no path)";
     return d;
   }
   if ((in.home - p).norm() < tolerance_m_ && homing_) {

@@ -17,6 +17,7 @@ class WaypointPlanner final : public ExplorationPlanner {
   std::vector<Vec3> waypoints_;
   double tolerance_m_;
   size_t next_ = 0;
+  std::vector<size_t> skipped_;  // waypoints dropped because no path reached them
   bool homing_ = false;
 };
 

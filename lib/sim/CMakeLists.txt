@@ -1,6 +1,6 @@
 # The mission loop sits on every module below it; while one is still missing (during bring-up),
 # skip it rather than break the configure of the rest.
-foreach(dep world sensor vehicle mapping control exploration)
+foreach(dep world sensor vehicle mapping planning control exploration)
   if(NOT TARGET cavebench_${dep})
     message(STATUS "cavebench: sim module skipped, cavebench_${dep} not present")
     return()
@@ -27,7 +27,7 @@ cavebench_module(sim
     ${CMAKE_CURRENT_SOURCE_DIR}/results.cc
     ${CAVEBENCH_PROVENANCE_CC}
   PUBLIC_DEPS cavebench::core cavebench::world cavebench::sensor cavebench::vehicle
-              cavebench::mapping cavebench::control cavebench::exploration nlohmann_json::nlohmann_json
+              cavebench::mapping cavebench::planning cavebench::control cavebench::exploration nlohmann_json::nlohmann_json
   PRIVATE_DEPS ${OCTOMAP_LIBRARIES})
 target_include_directories(cavebench_sim SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
 add_dependencies(cavebench_sim cavebench_provenance)

@@ -16,6 +16,7 @@
 #include "core/timer.h"
 #include "exploration/planner.h"
 #include "mapping/occupancy_map.h"
+#include "planning/dstar_plus.h"
 #include "sensor/sensor.h"
 #include "sim/results.h"
 #include "vehicle/collision.h"
@@ -81,12 +82,14 @@ nlohmann::json LibraryVersions() {
 
 // Per-stage wall-time totals (s).
 struct StageTimes {
-  double setup = 0, ground_truth = 0, sensor = 0, mapping = 0, planner = 0, control = 0,
-         dynamics = 0, logging = 0;
+  double setup = 0, ground_truth = 0, sensor = 0, mapping = 0, path_map = 0, planner = 0,
+         path_planning = 0, control = 0, dynamics = 0, logging = 0;
   nlohmann::json ToJson() const {
-    return {{"setup_s", setup},     {"ground_truth_s", ground_truth}, {"sensor_s", sensor},
-            {"mapping_s", mapping}, {"planner_s", planner},           {"control_s", control},
-            {"dynamics_s", dynamics}, {"logging_s", logging}};
+    return {{"setup_s", setup},           {"ground_truth_s", ground_truth},
+            {"sensor_s", sensor},         {"mapping_s", mapping},
+            {"path_map_s", path_map},     {"planner_s", planner},
+            {"path_planning_s", path_planning}, {"control_s", control},
+            {"dynamics_s", dynamics},     {"logging_s", logging}};
   }
 };
 
@@ -108,6 +111,7 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
   mapping::SurfaceVolume surface(0.5);
   auto controller = control::MakeController(sc.controller, sc.vehicle);
   auto planner = exploration::MakePlanner(sc.planner);
+  planning::DStarPlus path_planner(sc.path_planner);
   vehicle::State initial;
   initial.p = world.start.position();
   initial.yaw = world.start.yaw;
@@ -137,6 +141,10 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
   PointScan scan;
   uint64_t scan_index = 0;
   std::vector<Vec3> obstacles;
+  std::vector<octomap::OcTreeKey> changed_keys;
+  bool replan_path = false;       // re-plan the path to the current goal (blocked, or periodic)
+  bool goal_unreachable = false;  // the last goal had no path (told to the planner)
+  int unreachable_goals = 0;
 
   control::Reference reference;
   vehicle::Command command = vehicle::Command::Hover();
@@ -233,11 +241,23 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
       {
         ScopedTimer timer(st.mapping);
         Stopwatch w;
-        map.Integrate(scan);
+        const mapping::ChangeSet& changes = map.Integrate(scan);
         surface.Add(scan);
         obstacles = NearbyOccupied(map, s.p);
+        changed_keys.clear();
+        changed_keys.insert(changed_keys.end(), changes.newly_known.begin(), changes.newly_known.end());
+        changed_keys.insert(changed_keys.end(), changes.state_changed.begin(), changes.state_changed.end());
         sec_mapping += w.ElapsedSeconds();
       }
+      {
+        // The path planner's grid follows the map scan by scan (D*+ repairs from these cells).
+        ScopedTimer timer(st.path_map);
+        Stopwatch w;
+        path_planner.UpdateMap(map.tree(), changed_keys);
+        sec_planner += w.ElapsedSeconds();
+      }
+      // A path that a scan has made impassable is re-planned now, not at the next planning call.
+      if (have_goal && !std::isfinite(path_planner.PolylineCost(reference.path))) replan_path = true;
     }
 
     // Exploration planning: event-driven, at least every replan_period_s, answered after the
@@ -265,13 +285,17 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
       in.map = &map;
       in.time_left_s = sc.mission.duration_s - t;
       in.goal_reached = goal_reached_event;
+      in.goal_unreachable = goal_unreachable;
+      in.last_goal = goal;
       pending_decision = planner->Plan(in);
       const double call_s = w.ElapsedSeconds();
       sec_planner += call_s;
       const double latency = sc.timing.mode == "measured" ? call_s : sc.timing.planner_latency_s;
       decision_ready_s = t + latency;
       next_plan_s = t + sc.planner.replan_period_s;
+      replan_path = have_goal;
       goal_reached_event = false;
+      goal_unreachable = false;
     }
     if (decision_ready_s >= 0 && t + 1e-12 >= decision_ready_s) {
       decision_ready_s = -1.0;
@@ -279,14 +303,13 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
       frontiers = d.frontiers;
       using Kind = exploration::Decision::Kind;
       if (d.kind == Kind::kGoal || (d.kind == Kind::kHome && sc.mission.return_home)) {
-        // Until the D*+ planner is wired in, the path is the straight segment to the goal.
         goal = d.kind == Kind::kHome ? initial.p : d.goal;
         going_home = d.kind == Kind::kHome;
         have_goal = true;
-        reference.path = {s.p, goal};
         reference.has_yaw = d.has_yaw;
         reference.desired_yaw_rad = d.goal_yaw_rad;
         reference.max_speed_mps = sc.vehicle.max_speed_mps;
+        replan_path = true;
       } else if (d.kind == Kind::kHome || d.kind == Kind::kFinished) {
         status = EndStatus::kCompleted;
         status_reason = d.reason.empty() ? "planner finished" : d.reason;
@@ -295,6 +318,31 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
         ended = true;
         break;
       }
+    }
+
+    // Path planning (D*+): on a new goal, when a scan blocked the path, and at every planning call
+    // (a repair of the same search, cheap). An unreachable goal is dropped and reported to the
+    // exploration planner at its next call, which is brought forward to now.
+    if (have_goal && replan_path) {
+      ScopedTimer timer(st.path_planning);
+      Stopwatch w;
+      replan_path = false;
+      const planning::PlanResult plan =
+          going_home ? path_planner.PlanHome(s.p) : path_planner.Plan(s.p, goal);
+      if (plan.found()) {
+        reference.path = plan.waypoints;
+      } else {
+        ++unreachable_goals;
+        have_goal = false;
+        goal_unreachable = true;
+        reference.path = {s.p};  // hold position until the planner answers
+        next_plan_s = t;
+        CB_DEBUG("t=" << t << " s: no path to goal (" << planning::ToString(plan.status) << ")");
+        if (going_home) {
+          going_home = false;
+        }
+      }
+      sec_planner += w.ElapsedSeconds();
     }
 
     // Control.
@@ -402,6 +450,7 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
   j["actuation_effort"] = quad.effort().actuation_effort();
   j["yaw_effort"] = quad.effort().yaw_effort;
   j["scans"] = scan_index;
+  j["unreachable_goals"] = unreachable_goals;
   j["map_memory_mb"] = static_cast<double>(map.MemoryBytes()) / (1024.0 * 1024.0);
   j["stage_times"] = st.ToJson();
   j["config"] = YamlToJson(ResolvedConfig(sc));
@@ -415,8 +464,9 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
     std::printf("profile: %.1f simulated s in %.2f wall s, real-time factor %.1f\n", sim_time, wall_s,
                 wall_s > 0 ? sim_time / wall_s : 0.0);
     const std::pair<const char*, double> rows[] = {
-        {"setup", st.setup},     {"ground truth", st.ground_truth}, {"sensor", st.sensor},
-        {"mapping", st.mapping}, {"planning", st.planner},         {"control", st.control},
+        {"setup", st.setup},       {"ground truth", st.ground_truth}, {"sensor", st.sensor},
+        {"mapping", st.mapping},   {"path map", st.path_map},         {"planning", st.planner},
+        {"path planning", st.path_planning}, {"control", st.control},
         {"dynamics", st.dynamics}, {"logging", st.logging}};
     for (const auto& [name, secs] : rows)
       std::printf("  %-14s %9.3f s  %5.1f %%\n", name, secs, wall_s > 0 ? 100.0 * secs / wall_s : 0.0);

@@ -16,6 +16,7 @@
 #include "core/options.h"
 #include "exploration/planner.h"
 #include "mapping/map_options.h"
+#include "planning/dstar_plus.h"
 #include "sensor/sensor_options.h"
 #include "vehicle/quadrotor.h"
 
@@ -96,6 +97,7 @@ struct Scenario {
   sensor::SensorOptions sensor;
   mapping::MapOptions map;
   exploration::PlannerOptions planner;
+  planning::DStarPlusOptions path_planner;
   control::ControllerOptions controller;
   TimingOptions timing;
   OutputOptions outputs;
@@ -109,6 +111,7 @@ struct Scenario {
     v("sensor", sensor, "range sensor");
     v("map", map, "occupancy map");
     v("planner", planner, "exploration planner");
+    v("path_planner", path_planner, "D*+ risk-aware path planner");
     v("controller", controller, "controller");
     v("timing", timing, "planning latency model");
     v("outputs", outputs, "extra outputs");

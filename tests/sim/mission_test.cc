@@ -86,15 +86,30 @@ TEST_P(RoomMissionTest, FliesTheRouteHomeWithoutCollisionAndWritesItsFiles) {
 
 INSTANTIATE_TEST_SUITE_P(Controllers, RoomMissionTest, ::testing::Values("pd", "nmpc"));
 
-TEST(RoomMission, WaypointThroughAWallEndsInACollision) {
-  // The PD controller follows the straight segment; the wall at x = 20 is in its way.
-  const RoomMission m = MakeRoomMission("collision", {"controller.name=pd", "planner.waypoints=[[25, 5, 2]]"});
+TEST(RoomMission, UnreachableWaypointIsSkippedAndTheMissionEndsHome) {
+  // (25, 5, 2) lies beyond the wall at x = 20: D*+ finds no path once the wall is mapped.
+  const RoomMission m = MakeRoomMission("unreachable", {"controller.name=pd", "planner.waypoints=[[25, 5, 2], [10, 5, 2]]"});
   const RunSummary s = RunRoom(m);
-  EXPECT_EQ(s.status, EndStatus::kCollision);
+  EXPECT_EQ(s.collisions, 0);
+  const nlohmann::json j = nlohmann::json::parse(ReadFile(m.dir / "run" / "summary.json"));
+  EXPECT_GE(j["unreachable_goals"].get<int>(), 1);
+  EXPECT_EQ(j["status"], "completed") << j["status_reason"];
+}
+
+TEST(RoomMission, BodyWiderThanThePlannerThinksCollides) {
+  // The planner keeps 0.2 m clear, the body has a 1.8 m radius: the start (2 m from the floor) is
+  // clear, a goal 1 m from the wall y = 10 is not.
+  const RoomMission m = MakeRoomMission("collision", {"controller.name=pd", "vehicle.radius_m=1.8",
+                                                       "path_planner.vehicle_radius_m=0.2",
+                                                       "planner.waypoints=[[15, 9, 2]]"});
+  const RunSummary s = RunRoom(m);
+  EXPECT_EQ(s.status, EndStatus::kCollision) << s.status_reason;
   EXPECT_GE(s.collisions, 1);
   const nlohmann::json j = nlohmann::json::parse(ReadFile(m.dir / "run" / "summary.json"));
   EXPECT_EQ(j["status"], "collision");
   EXPECT_FALSE(j["completed"].get<bool>());
+  EXPECT_LT(j["min_clearance_m"].get<double>(), 1.8);
+  EXPECT_GT(s.sim_time_s, 2.0);  // in flight, not at the start
 }
 
 TEST(RoomMission, SameSeedSameResultsDifferentNoiseSeedDifferent) {
