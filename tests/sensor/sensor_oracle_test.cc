@@ -7,10 +7,13 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
+#include <string>
 
 #include "sensor/scan_benchmark.h"
 #include "sensor/sensor.h"
 #include "test_meshes.h"
+#include "world/world.h"
 
 namespace cb::sensor {
 namespace {
@@ -280,6 +283,29 @@ TEST(SensorOracle, SyntheticTunnelIsClosed) {
   Iso3 T = Iso3::Identity();
   T.translation() = SyntheticTunnelCentre(60.0);
   EXPECT_EQ(sensor->Scan(T, 0.0, 0).num_hits(), sensor->num_rays());
+}
+
+}  // namespace
+}  // namespace cb::sensor
+
+namespace cb::sensor {
+namespace {
+
+TEST(SensorOracle, PaperCaveAgainstBruteForce) {
+  // The committed paper-scale cave: from its start pose, every VLP-16 ray of a closed cave
+  // returns, and a sample of rays agrees with brute-force Möller–Trumbore over all triangles.
+  const std::string path = std::string(CAVEBENCH_SOURCE_DIR) + "/worlds/paper_cave.yaml";
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << "no " << path;
+  const world::World w = world::LoadWorld(path);
+  const world::EmbreeScene scene(w.mesh);
+  const auto sensor = Make(scene, Model("vlp16", 200.0));
+  const Iso3 T = w.start.ToIsometry();
+  const PointScan scan = sensor->Scan(T, 0.0, 0);
+  EXPECT_EQ(scan.num_hits(), scan.size());
+  for (size_t i = 0; i < scan.size(); i += 577) {
+    const double expected = testing::BruteForceHit(w.mesh, T.translation(), WorldDir(*sensor, T, i));
+    ASSERT_NEAR(scan.points_sensor[i].cast<double>().norm(), expected, kTolM) << "ray " << i;
+  }
 }
 
 }  // namespace
