@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "apps/cavebench/commands.h"
+#include "core/log.h"
 #include "core/options.h"
 #include "sim/mission.h"
 #include "sim/scenario.h"
@@ -29,6 +30,7 @@ void RegisterRunCommand(CLI::App& app) {
     std::string out;
     bool profile = false;
     bool quiet = false;
+    bool verbose = false;
   };
   auto args = std::make_shared<Args>();
   auto* run = app.add_subcommand("run", "Run one mission of a scenario and write its run directory");
@@ -40,12 +42,14 @@ void RegisterRunCommand(CLI::App& app) {
   run->add_option("--out", args->out, "run directory (default: results/runs/<scenario name>)");
   run->add_flag("--profile", args->profile, "print the time per stage and the real-time factor");
   run->add_flag("--quiet", args->quiet, "no progress lines");
+  run->add_flag("--verbose", args->verbose, "debug lines: every planning decision and path failure");
   run->callback([args] {
     const sim::LoadedScenario loaded = sim::LoadScenario(args->scenario, args->sets);
     sim::RunOptions ro;
     ro.out_dir = args->out.empty() ? DefaultOutDir(args->scenario) : args->out;
     ro.profile = args->profile;
     ro.quiet = args->quiet;
+    if (args->verbose) GlobalLogLevel() = LogLevel::kDebug;
     ro.stop_flag = &g_stop;
     std::signal(SIGINT, HandleStopSignal);
     std::signal(SIGTERM, HandleStopSignal);

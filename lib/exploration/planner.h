@@ -29,8 +29,6 @@ struct PlannerInput {
   Vec3 home = Vec3::Zero();               // mission start (m)
   Aabb bounds;                            // exploration bounds (m)
   const mapping::OccupancyMap* map = nullptr;  // the current map (null when the mission maps nothing)
-  // Voxels changed by the scans integrated since the previous call, in order (may be empty).
-  std::vector<const mapping::ChangeSet*> changes;
   double time_left_s = 0.0;               // mission budget left (s)
   bool goal_reached = false;              // the previous goal was reached since the last call
   // The path planner found no path to the previous goal (unreachable, blocked): the planner should
@@ -62,6 +60,16 @@ class ExplorationPlanner {
   /// useful, path blocked) and at least every planner.replan_period_s. Deterministic for its input.
   virtual Decision Plan(const PlannerInput& input) = 0;
   virtual std::string name() const = 0;
+
+  /// Called after every scan is integrated, with the voxels it changed (valid during the call
+  /// only) and the vehicle state at the scan: incremental structures (the frontier set) update
+  /// here, so Plan never scans the whole map. The mission loop charges its time to the frontier
+  /// stage. Default: nothing.
+  virtual void OnMapUpdate(const mapping::OccupancyMap& map, const mapping::ChangeSet& changes,
+                           const vehicle::State& state) {}
+
+  /// Size of the planner's current frontier set (timeseries.csv `frontiers`); 0 if it has none.
+  virtual size_t num_frontiers() const { return 0; }
 };
 
 /// The `planner:` block of a scenario. Each planner reads the fields it uses; the shared ones here.

@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 #include <cmath>
+#include <algorithm>
 #include <cstdio>
 #include <limits>
 
@@ -82,11 +83,12 @@ nlohmann::json LibraryVersions() {
 
 // Per-stage wall-time totals (s).
 struct StageTimes {
-  double setup = 0, ground_truth = 0, sensor = 0, mapping = 0, path_map = 0, planner = 0,
+  double setup = 0, ground_truth = 0, sensor = 0, mapping = 0, frontiers = 0, path_map = 0, planner = 0,
          path_planning = 0, control = 0, dynamics = 0, logging = 0;
   nlohmann::json ToJson() const {
     return {{"setup_s", setup},           {"ground_truth_s", ground_truth},
             {"sensor_s", sensor},         {"mapping_s", mapping},
+            {"frontiers_s", frontiers},
             {"path_map_s", path_map},     {"planner_s", planner},
             {"path_planning_s", path_planning}, {"control_s", control},
             {"dynamics_s", dynamics},     {"logging_s", logging}};
@@ -250,6 +252,14 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
         sec_mapping += w.ElapsedSeconds();
       }
       {
+        // The exploration planner's incremental structures (frontiers) follow the map scan by scan.
+        ScopedTimer timer(st.frontiers);
+        Stopwatch w;
+        planner->OnMapUpdate(map, map.last_changes(), s);
+        frontiers = planner->num_frontiers();
+        sec_planner += w.ElapsedSeconds();
+      }
+      {
         // The path planner's grid follows the map scan by scan (D*+ repairs from these cells).
         ScopedTimer timer(st.path_map);
         Stopwatch w;
@@ -288,6 +298,7 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
       in.goal_unreachable = goal_unreachable;
       in.last_goal = goal;
       pending_decision = planner->Plan(in);
+      CB_DEBUG("t=" << t << " s: planner " << planner->name() << ": " << pending_decision.reason);
       const double call_s = w.ElapsedSeconds();
       sec_planner += call_s;
       const double latency = sc.timing.mode == "measured" ? call_s : sc.timing.planner_latency_s;
@@ -300,7 +311,7 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
     if (decision_ready_s >= 0 && t + 1e-12 >= decision_ready_s) {
       decision_ready_s = -1.0;
       const auto& d = pending_decision;
-      frontiers = d.frontiers;
+      if (d.frontiers > 0) frontiers = d.frontiers;
       using Kind = exploration::Decision::Kind;
       if (d.kind == Kind::kGoal || (d.kind == Kind::kHome && sc.mission.return_home)) {
         goal = d.kind == Kind::kHome ? initial.p : d.goal;
@@ -337,7 +348,8 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
         goal_unreachable = true;
         reference.path = {s.p};  // hold position until the planner answers
         next_plan_s = t;
-        CB_DEBUG("t=" << t << " s: no path to goal (" << planning::ToString(plan.status) << ")");
+        CB_DEBUG("t=" << t << " s: no path from (" << s.p.transpose() << ") to (" << goal.transpose()
+                       << "): " << planning::ToString(plan.status) << " " << plan.message);
         if (going_home) {
           going_home = false;
         }
@@ -449,6 +461,22 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
   j["checkpoints"] = checkpoints;
   j["actuation_effort"] = quad.effort().actuation_effort();
   j["yaw_effort"] = quad.effort().yaw_effort;
+  {
+    // Controller figures (issue 6): solve time median and 99th percentile, fallbacks.
+    std::vector<double> times = controller->solve_times_ms();
+    nlohmann::json c;
+    c["name"] = controller->name();
+    c["computes"] = controller->computes();
+    c["fallbacks"] = controller->fallbacks();
+    if (!times.empty()) {
+      std::sort(times.begin(), times.end());
+      auto pct = [&](double q) { return times[std::min(times.size() - 1, static_cast<size_t>(q * times.size()))]; };
+      c["solve_ms_median"] = pct(0.5);
+      c["solve_ms_p99"] = pct(0.99);
+      c["solve_ms_max"] = times.back();
+    }
+    j["controller"] = c;
+  }
   j["scans"] = scan_index;
   j["unreachable_goals"] = unreachable_goals;
   j["map_memory_mb"] = static_cast<double>(map.MemoryBytes()) / (1024.0 * 1024.0);
@@ -465,7 +493,7 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
                 wall_s > 0 ? sim_time / wall_s : 0.0);
     const std::pair<const char*, double> rows[] = {
         {"setup", st.setup},       {"ground truth", st.ground_truth}, {"sensor", st.sensor},
-        {"mapping", st.mapping},   {"path map", st.path_map},         {"planning", st.planner},
+        {"mapping", st.mapping},   {"frontiers", st.frontiers},       {"path map", st.path_map},         {"planning", st.planner},
         {"path planning", st.path_planning}, {"control", st.control},
         {"dynamics", st.dynamics}, {"logging", st.logging}};
     for (const auto& [name, secs] : rows)
