@@ -37,13 +37,4 @@ Decision WaypointPlanner::Plan(const PlannerInput& in) {
   return d;
 }
 
-std::unique_ptr<ExplorationPlanner> MakePlanner(const PlannerOptions& options) {
-  if (options.name == "waypoints") {
-    if (options.waypoints.empty())
-      throw InputError("", "planner.waypoints", "planner 'waypoints' needs at least one waypoint");
-    return std::make_unique<WaypointPlanner>(options.waypoints, options.goal_tolerance_m);
-  }
-  throw InputError("", "planner.name", "unknown planner '" + options.name + "'");
-}
-
 }  // namespace cb::exploration

@@ -1,0 +1,18 @@
+// MakePlanner: the one place that maps planner.name to an implementation. Each planner adds one
+// branch here and, if it has options of its own, one sub-block to PlannerOptions (planner.h).
+#include "core/error.h"
+#include "exploration/planner.h"
+#include "exploration/waypoint_planner.h"
+
+namespace cb::exploration {
+
+std::unique_ptr<ExplorationPlanner> MakePlanner(const PlannerOptions& options) {
+  if (options.name == "waypoints") {
+    if (options.waypoints.empty())
+      throw InputError("", "planner.waypoints", "planner 'waypoints' needs at least one waypoint");
+    return std::make_unique<WaypointPlanner>(options.waypoints, options.goal_tolerance_m);
+  }
+  throw InputError("", "planner.name", "unknown planner '" + options.name + "'");
+}
+
+}  // namespace cb::exploration
