@@ -9,6 +9,8 @@ int main(int argc, char** argv) {
       "cavebench: headless benchmark for autonomous MAV exploration planners in caves.\n"
       "Run `cavebench <command> --help` for the options of a command."};
   app.require_subcommand(1);
+  // Every option's default shows in --help (subcommands inherit this).
+  app.option_defaults()->always_capture_default();
   app.set_version_flag("--version", std::string("cavebench 0.1.0"));
 
   cb::cli::RegisterRunCommand(app);
