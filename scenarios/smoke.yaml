@@ -7,5 +7,5 @@ sensor: {model: vlp16, max_range_m: 30, rate_hz: 10, noise_std_m: 0.0}
 map: {resolution_m: 0.5, insert_range_m: 10}
 planner:
   name: waypoints
-  waypoints: [[8.6, 11.3, 5.7], [9.5, 8.5, 5.7]]
+  waypoints: [[6.3, 12.0, 6.5], [9.5, 8.5, 5.7]]
 controller: {name: nmpc}
