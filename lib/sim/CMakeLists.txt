@@ -25,6 +25,8 @@ cavebench_module(sim
     ${CMAKE_CURRENT_SOURCE_DIR}/scenario.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/mission.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/results.cc
+    ${CMAKE_CURRENT_SOURCE_DIR}/sweep.cc
+    ${CMAKE_CURRENT_SOURCE_DIR}/table.cc
     ${CAVEBENCH_PROVENANCE_CC}
   PUBLIC_DEPS cavebench::core cavebench::world cavebench::sensor cavebench::vehicle
               cavebench::mapping cavebench::planning cavebench::control cavebench::exploration nlohmann_json::nlohmann_json

@@ -147,6 +147,7 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
   bool replan_path = false;       // re-plan the path to the current goal (blocked, or periodic)
   bool goal_unreachable = false;  // the last goal had no path (told to the planner)
   int unreachable_goals = 0;
+  int64_t known_reachable = 0;  // ground-truth reachable voxels the map knows (coverage_known)
 
   control::Reference reference;
   vehicle::Command command = vehicle::Command::Hover();
@@ -196,6 +197,9 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
     r.actuation_effort = quad.effort().actuation_effort();
     r.yaw_effort = quad.effort().yaw_effort;
     r.map_memory_mb = static_cast<double>(map.MemoryBytes()) / (1024.0 * 1024.0);
+    r.coverage_known = truth.reachable_voxels > 0
+                           ? static_cast<double>(known_reachable) / static_cast<double>(truth.reachable_voxels)
+                           : 0.0;
     series.push_back(r);
     while (next_checkpoint < sc.mission.checkpoints_s.size() &&
            sc.mission.checkpoints_s[next_checkpoint] <= t + 1e-9) {
@@ -244,6 +248,8 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
         ScopedTimer timer(st.mapping);
         Stopwatch w;
         const mapping::ChangeSet& changes = map.Integrate(scan);
+        for (const auto& key : changes.newly_known)
+          if (truth.At(map.Center(key)) == world::GroundTruth::kReachable) ++known_reachable;
         surface.Add(scan);
         obstacles = NearbyOccupied(map, s.p);
         changed_keys.clear();
@@ -451,6 +457,7 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
   j["ground_truth_free_volume_m3"] = truth.volume_m3;
   j["distance_m"] = distance_m;
   j["coverage"] = out.coverage;
+  j["coverage_known"] = series.back().coverage_known;
   j["collisions"] = collisions;
   j["min_clearance_m"] = min_clearance;
   j["completed"] = status == EndStatus::kCompleted;

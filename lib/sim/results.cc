@@ -46,6 +46,7 @@ const std::vector<Column>& Columns() {
       {"actuation_effort", &TimeseriesRow::actuation_effort},
       {"yaw_effort", &TimeseriesRow::yaw_effort},
       {"map_memory_mb", &TimeseriesRow::map_memory_mb},
+      {"coverage_known", &TimeseriesRow::coverage_known},
   };
   return cols;
 }

@@ -26,6 +26,11 @@ struct TimeseriesRow {
   double surface_volume_m3 = 0;
   double actuation_effort = 0, yaw_effort = 0;
   double map_memory_mb = 0;
+  // Fraction of the ground-truth reachable voxels the map knows (free or occupied). `coverage`
+  // (DESIGN.md) counts only mapped free volume, so it stays below 1 by the layer of voxels that
+  // hold a wall surface (occupied in the map, free in the truth when their centre is inside);
+  // this one does not have that bias.
+  double coverage_known = 0;
 };
 
 /// Header of timeseries.csv; starts with the DESIGN.md columns.

@@ -135,3 +135,40 @@ TEST(RoomMission, SameSeedSameResultsDifferentNoiseSeedDifferent) {
 
 }  // namespace
 }  // namespace cb::sim
+
+namespace cb::sim {
+namespace {
+
+TEST(RoomMission, ClosedRoomSeenFromEverywhereHasCoverageNearOne) {
+  // An 8 x 8 x 4 m room, visited at two heights in all four corners: every interior voxel is crossed
+  // by some ray, so the mapped free volume approaches the ground-truth reachable volume.
+  const auto dir = testing::FreshDir("coverage");
+  const std::string world = testing::WriteRoomWorld(dir, Vec3(0, 0, 0), Vec3(8, 8, 4), Vec3(4, 4, 2));
+  std::ofstream(dir / "s.yaml")
+      << "world: " << world << "\n"
+      << "mission: {duration_s: 120, checkpoints_s: []}\n"
+      << "controller: {name: pd}\n"
+      << "planner: {name: waypoints, goal_tolerance_m: 0.5, waypoints: [[1.5, 1.5, 1], [6.5, 1.5, 1], "
+         "[6.5, 6.5, 1], [1.5, 6.5, 1], [1.5, 6.5, 3], [6.5, 6.5, 3], [6.5, 1.5, 3], [1.5, 1.5, 3]]}\n"
+      << "path_planner: {vehicle_radius_m: 0.3, risk_voxels: 0}\n";
+  const LoadedScenario s = LoadScenario((dir / "s.yaml").string());
+  RunOptions ro;
+  ro.out_dir = dir / "run";
+  ro.quiet = true;
+  const RunSummary r = RunMission(s, ro);
+  EXPECT_EQ(r.collisions, 0);
+  EXPECT_EQ(r.status, EndStatus::kCompleted) << r.status_reason;
+  const nlohmann::json j = nlohmann::json::parse(ReadFile(dir / "run" / "summary.json"));
+  // Every reachable voxel of the truth is known to the map.
+  EXPECT_GT(j["coverage_known"].get<double>(), 0.97);
+  EXPECT_LE(j["coverage_known"].get<double>(), 1.0);
+  // Mapped free volume over true free volume: below 1 by at most the wall layer (the voxels holding
+  // the walls' surface are occupied in the map): the interior shrunk by one voxel per face.
+  const double res = s.scenario.map.resolution_m;
+  const double inner = (8 - 2 * res) * (8 - 2 * res) * (4 - 2 * res) / (8.0 * 8.0 * 4.0);
+  EXPECT_GT(r.coverage, inner * 0.97);
+  EXPECT_LT(r.coverage, 1.0 + 1e-9);
+}
+
+}  // namespace
+}  // namespace cb::sim

@@ -1,0 +1,226 @@
+#include "sim/table.h"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <map>
+#include <set>
+
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "sim/sweep.h"
+
+namespace cb::sim {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+namespace {
+
+std::string Num(double x) {
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, x);
+  return std::string(buf, r.ptr);
+}
+
+std::string Text(const json& v) {
+  if (v.is_null()) return "";
+  if (v.is_string()) return v.get<std::string>();
+  if (v.is_number_float()) return Num(v.get<double>());
+  return v.dump();
+}
+
+json ReadSummary(const fs::path& p) {
+  try {
+    return json::parse(ReadFile(p));
+  } catch (const json::exception& e) {
+    throw InputError(p.string(), "", std::string("not valid JSON: ") + e.what());
+  }
+}
+
+TableStat Stats(const std::vector<double>& x) {
+  TableStat s;
+  s.n = x.size();
+  s.stddev = std::numeric_limits<double>::quiet_NaN();
+  if (x.empty()) {
+    s.mean = std::numeric_limits<double>::quiet_NaN();
+    return s;
+  }
+  double sum = 0;
+  for (double v : x) sum += v;
+  s.mean = sum / static_cast<double>(x.size());
+  if (x.size() >= 2) {
+    double ss = 0;
+    for (double v : x) ss += (v - s.mean) * (v - s.mean);
+    s.stddev = std::sqrt(ss / static_cast<double>(x.size() - 1));
+  }
+  return s;
+}
+
+std::string CsvField(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string out = "\"";
+  for (char c : s) out += (c == '"') ? std::string("\"\"") : std::string(1, c);
+  return out + "\"";
+}
+
+std::string Cell(const TableStat& s) {
+  if (s.n == 0) return "–";
+  char buf[96];
+  if (s.n >= 2)
+    std::snprintf(buf, sizeof buf, "%.1f ± %.1f", s.mean, s.stddev);
+  else
+    std::snprintf(buf, sizeof buf, "%.1f", s.mean);
+  return buf;
+}
+
+}  // namespace
+
+PaperTable BuildPaperTable(const fs::path& dir) {
+  struct Run {
+    std::vector<std::string> values;  // parallel to all_keys
+    std::string seed;
+    json checkpoints;
+  };
+  std::vector<std::string> all_keys;
+  std::vector<Run> runs;
+  PaperTable table;
+
+  if (fs::is_regular_file(dir / "plan.json")) {
+    const SweepPlan plan = ReadPlan(dir / "plan.json");
+    all_keys.push_back("planner");
+    for (const auto& k : plan.keys)
+      if (k != "seed" && k != "planner.name" && k != "planner") all_keys.push_back(k);
+    for (const auto& c : plan.cells) {
+      const fs::path cell_dir = CellDir(dir, c);
+      const CellState state = ReadCellState(cell_dir);
+      if (state != CellState::kFinished) {
+        table.skipped.push_back(c.id + " (" + ToString(state) + ")");
+        continue;
+      }
+      const json s = ReadSummary(cell_dir / "summary.json");
+      Run r;
+      r.values.push_back(s.value("planner", "?"));
+      for (size_t k = 1; k < all_keys.size(); ++k)
+        r.values.push_back(c.overrides.contains(all_keys[k]) ? Text(json::parse(c.overrides[all_keys[k]].dump()))
+                                                             : "");
+      r.seed = Text(s.value("seed", json()));
+      r.checkpoints = s.value("checkpoints", json::array());
+      runs.push_back(std::move(r));
+    }
+  } else {
+    all_keys = {"planner", "world", "voxel_res_m", "mission_duration_s"};
+    std::vector<fs::path> files;
+    if (fs::is_directory(dir))
+      for (const auto& e : fs::recursive_directory_iterator(dir))
+        if (e.is_regular_file() && e.path().filename() == "summary.json") files.push_back(e.path());
+    std::sort(files.begin(), files.end());
+    for (const auto& f : files) {
+      const json s = ReadSummary(f);
+      Run r;
+      for (const auto& k : all_keys) r.values.push_back(Text(s.value(k, json())));
+      r.seed = Text(s.value("seed", json()));
+      r.checkpoints = s.value("checkpoints", json::array());
+      runs.push_back(std::move(r));
+    }
+  }
+  if (runs.empty())
+    throw InputError(dir.string(), "", "no finished runs (summary.json) found to tabulate");
+
+  // Keep the planner and the keys that differ between runs.
+  std::vector<size_t> shown = {0};
+  for (size_t k = 1; k < all_keys.size(); ++k)
+    for (const auto& r : runs)
+      if (r.values[k] != runs.front().values[k]) {
+        shown.push_back(k);
+        break;
+      }
+  for (size_t k : shown) table.group_keys.push_back(all_keys[k]);
+
+  std::set<double> times;
+  for (const auto& r : runs)
+    for (const auto& cp : r.checkpoints) times.insert(cp.value("t_s", 0.0));
+  table.times.assign(times.begin(), times.end());
+
+  std::map<std::vector<std::string>, size_t> index;
+  std::vector<std::vector<const Run*>> members;
+  for (const auto& r : runs) {
+    std::vector<std::string> key;
+    for (size_t k : shown) key.push_back(r.values[k]);
+    const auto [it, fresh] = index.emplace(key, table.groups.size());
+    if (fresh) {
+      PaperTable::Group g;
+      g.key_values = key;
+      g.label = key[0];
+      for (size_t i = 1; i < key.size(); ++i) g.label += " " + table.group_keys[i] + "=" + key[i];
+      table.groups.push_back(std::move(g));
+      members.emplace_back();
+    }
+    table.groups[it->second].seeds.push_back(r.seed);
+    members[it->second].push_back(&r);
+  }
+  for (size_t g = 0; g < table.groups.size(); ++g) {
+    for (double t : table.times) {
+      std::vector<double> vol, dist;
+      for (const Run* r : members[g])
+        for (const auto& cp : r->checkpoints)
+          if (cp.value("t_s", -1.0) == t) {
+            vol.push_back(cp.value("explored_volume_m3", 0.0));
+            dist.push_back(cp.value("distance_m", 0.0));
+          }
+      table.groups[g].volume.push_back(Stats(vol));
+      table.groups[g].distance.push_back(Stats(dist));
+    }
+  }
+  return table;
+}
+
+std::string FormatTableMarkdown(const PaperTable& t) {
+  std::string out;
+  out += "Explored volume (m³) and distance flown (m) at each checkpoint; mean ± sample standard "
+         "deviation over the seeds where a group has several runs.\n\n";
+  for (const auto& g : t.groups) {
+    out += "- " + g.label + ": " + std::to_string(g.seeds.size()) + " run(s), seed(s) ";
+    for (size_t i = 0; i < g.seeds.size(); ++i) out += (i ? ", " : "") + g.seeds[i];
+    out += "\n";
+  }
+  out += "\n| time (s) |";
+  for (const auto& g : t.groups) out += " volume (m³) " + g.label + " |";
+  for (const auto& g : t.groups) out += " distance (m) " + g.label + " |";
+  out += "\n|---:|";
+  for (size_t i = 0; i < 2 * t.groups.size(); ++i) out += "---:|";
+  out += "\n";
+  for (size_t ti = 0; ti < t.times.size(); ++ti) {
+    out += "| " + Num(t.times[ti]) + " |";
+    for (const auto& g : t.groups) out += " " + Cell(g.volume[ti]) + " |";
+    for (const auto& g : t.groups) out += " " + Cell(g.distance[ti]) + " |";
+    out += "\n";
+  }
+  if (!t.skipped.empty()) {
+    out += "\nNot included (no summary.json): ";
+    for (size_t i = 0; i < t.skipped.size(); ++i) out += (i ? ", " : "") + t.skipped[i];
+    out += ".\n";
+  }
+  return out;
+}
+
+std::string FormatTableCsv(const PaperTable& t) {
+  std::string out = "time_s,group";
+  for (const auto& k : t.group_keys) out += "," + CsvField(k);
+  out += ",n,explored_volume_m3_mean,explored_volume_m3_std,distance_m_mean,distance_m_std\n";
+  auto num = [](double x) { return std::isnan(x) ? std::string() : Num(x); };
+  for (size_t ti = 0; ti < t.times.size(); ++ti)
+    for (const auto& g : t.groups) {
+      out += Num(t.times[ti]) + "," + CsvField(g.label);
+      for (const auto& v : g.key_values) out += "," + CsvField(v);
+      out += "," + std::to_string(g.volume[ti].n) + "," + num(g.volume[ti].mean) + "," +
+             num(g.volume[ti].stddev) + "," + num(g.distance[ti].mean) + "," + num(g.distance[ti].stddev) + "\n";
+    }
+  return out;
+}
+
+}  // namespace cb::sim
