@@ -62,6 +62,12 @@ void AppendNumber(std::string& out, double x) {
   out += buf;
 }
 
+std::string LineMessage(int line_no, const std::string& what) {
+  std::ostringstream os;
+  os << "line " << line_no << ": " << what;
+  return os.str();
+}
+
 }  // namespace
 
 const std::vector<std::string>& TimeseriesColumns() {
@@ -76,7 +82,10 @@ const std::vector<std::string>& TimeseriesColumns() {
 std::string FormatTimeseriesCsv(const std::vector<TimeseriesRow>& rows) {
   std::string out;
   const auto& cols = Columns();
-  for (size_t i = 0; i < cols.size(); ++i) out += (i ? "," : "") + std::string(cols[i].name);
+  for (size_t i = 0; i < cols.size(); ++i) {
+    if (i) out += ',';
+    out += cols[i].name;
+  }
   out += "\n";
   for (const auto& r : rows) {
     for (size_t i = 0; i < cols.size(); ++i) {
@@ -128,7 +137,7 @@ std::vector<TimeseriesRow> ReadTimeseriesCsv(const std::filesystem::path& path) 
     size_t i = 0;
     for (; std::getline(ss, cell, ','); ++i) {
       if (i >= header.size())
-        throw InputError(path.string(), "", "line " + std::to_string(line_no) + ": more fields than the header");
+        throw InputError(path.string(), "", LineMessage(line_no, "more fields than the header"));
       if (!map[i]) continue;
       if (cell.empty()) {
         r.*(map[i]->field) = std::nan("");
@@ -137,7 +146,7 @@ std::vector<TimeseriesRow> ReadTimeseriesCsv(const std::filesystem::path& path) 
       char* end = nullptr;
       const double x = std::strtod(cell.c_str(), &end);
       if (end == cell.c_str() || *end != '\0')
-        throw InputError(path.string(), header[i], "line " + std::to_string(line_no) + ": expected a number (got '" + cell + "')");
+        throw InputError(path.string(), header[i], LineMessage(line_no, "expected a number (got '" + cell + "')"));
       r.*(map[i]->field) = x;
     }
     rows.push_back(r);
