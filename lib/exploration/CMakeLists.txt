@@ -2,4 +2,5 @@ cavebench_module(exploration
   SOURCES
     ${CMAKE_CURRENT_SOURCE_DIR}/planner_factory.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/waypoint_planner.cc
-  PUBLIC_DEPS cavebench::core cavebench::vehicle)
+    ${CMAKE_CURRENT_SOURCE_DIR}/mbplanner.cc
+  PUBLIC_DEPS cavebench::core cavebench::vehicle cavebench::mapping)

@@ -7,12 +7,14 @@
 // planner and the controller. Like OMPL's Planner, one core pure-virtual method.
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "core/geometry.h"
 #include "core/options.h"
+#include "exploration/baseline_options.h"
 #include "vehicle/quadrotor.h"
 
 namespace cb::mapping {
@@ -83,13 +85,22 @@ struct PlannerOptions {
   double goal_tolerance_m = 1.0;
   /// Upper bound on the time between two planning calls (s).
   double replan_period_s = 1.0;
+  /// mbplanner's parameters (exploration/baseline_options.h).
+  MbplannerOptions mbplanner;
+  /// nearest-frontier and rapid-frontier parameters (exploration/baseline_options.h).
+  FrontierBaselineOptions frontier;
+  /// Seed of the planner's sampling (mbplanner); not a YAML key: the mission loop fills it from
+  /// the scenario seed.
+  uint64_t seed = 1;
 
   template <class V>
   void Visit(V& v) {
-    v("name", name, "exploration planner", Check::OneOf({"waypoints"}));
+    v("name", name, "exploration planner", Check::OneOf({"waypoints", "mbplanner"}));
     v("waypoints", waypoints, "scripted goals [x, y, z] (m), for name = waypoints");
     v("goal_tolerance_m", goal_tolerance_m, "goal reached within this distance (m)", Check::Positive());
     v("replan_period_s", replan_period_s, "longest time between planning calls (s)", Check::Positive());
+    v("mbplanner", mbplanner, "mbplanner parameters (name = mbplanner)");
+    v("frontier", frontier, "nearest-frontier and rapid-frontier parameters");
   }
 };
 

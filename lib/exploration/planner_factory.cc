@@ -1,6 +1,7 @@
 // MakePlanner: the one place that maps planner.name to an implementation. Each planner adds one
 // branch here and, if it has options of its own, one sub-block to PlannerOptions (planner.h).
 #include "core/error.h"
+#include "exploration/mbplanner.h"
 #include "exploration/planner.h"
 #include "exploration/waypoint_planner.h"
 
@@ -12,6 +13,8 @@ std::unique_ptr<ExplorationPlanner> MakePlanner(const PlannerOptions& options) {
       throw InputError("", "planner.waypoints", "planner 'waypoints' needs at least one waypoint");
     return std::make_unique<WaypointPlanner>(options.waypoints, options.goal_tolerance_m);
   }
+  if (options.name == "mbplanner")
+    return std::make_unique<MbPlanner>(options.mbplanner, options.goal_tolerance_m, options.seed);
   throw InputError("", "planner.name", "unknown planner '" + options.name + "'");
 }
 

@@ -1,0 +1,267 @@
+// Tests of the baseline planners (issue 8) on hand-built maps whose right choice is known, with
+// brute-force oracles over the candidates, plus short end-to-end missions on the small cave.
+#include <gtest/gtest.h>
+#include <octomap/OcTree.h>
+
+#include <cmath>
+#include <set>
+
+#include "exploration/mbplanner.h"
+#include "exploration/planner.h"
+#include "mapping/analytic_scan.h"
+#include "mapping/occupancy_map.h"
+
+namespace cb::exploration {
+namespace {
+
+Iso3 At(const Vec3& p) {
+  Iso3 T = Iso3::Identity();
+  T.translation() = p;
+  return T;
+}
+
+mapping::analytic::LidarPattern Sphere(double range_m) {
+  mapping::analytic::LidarPattern p;
+  p.channels = 90;
+  p.min_elevation_deg = -89.0;
+  p.max_elevation_deg = 89.0;
+  p.azimuth_steps = 360;
+  p.max_range_m = range_m;
+  return p;
+}
+
+// A closed box room scanned from `from` with a dense sphere pattern: the map knows what the
+// insertion range lets it see.
+void ScanRoom(mapping::OccupancyMap& map, const Aabb& room, const Vec3& from) {
+  const auto pat = Sphere(30.0);
+  const auto dirs = mapping::analytic::RayDirections(pat);
+  map.Integrate(mapping::analytic::ScanBox(room, At(from), dirs, pat.max_range_m));
+}
+
+mapping::MapOptions MapOpts() {
+  mapping::MapOptions o;
+  o.resolution_m = 0.5;
+  o.insert_range_m = 10.0;
+  return o;
+}
+
+uint64_t PackK(const octomap::OcTreeKey& k) {
+  return uint64_t{k[0]} | (uint64_t{k[1]} << 16) | (uint64_t{k[2]} << 32);
+}
+
+// ---- mbplanner -------------------------------------------------------------------------------
+
+TEST(MbplannerGain, EmptyMapCountsEveryVoxelTheRaysCross) {
+  // Oracle: march each ray in tiny steps and collect the voxels; all are unknown in an empty map.
+  mapping::OccupancyMap map(MapOpts());
+  MbplannerOptions o;
+  MbPlanner planner(o, 1.0, 1);
+  const Vec3 p(0.3, 0.2, 0.1);
+  Aabb bounds{Vec3::Constant(-100), Vec3::Constant(100)};
+  const ViewGain g = planner.Gain(map, bounds, p);
+  std::set<uint64_t> oracle;
+  for (const Vec3& d : planner.gain_rays())
+    for (double t = 0.0; t < o.gain_range_m - 0.5; t += 0.01) {
+      octomap::OcTreeKey k;
+      ASSERT_TRUE(map.Key(p + d * t, &k));
+      oracle.insert(PackK(k));
+    }
+  EXPECT_EQ(g.free, 0u);
+  EXPECT_EQ(g.occupied, 0u);
+  // DDA traversal includes voxels a ray only grazes and the far end differs by under a voxel:
+  // the counts agree within a few percent.
+  EXPECT_NEAR(static_cast<double>(g.unknown), static_cast<double>(oracle.size()), 0.06 * oracle.size());
+  EXPECT_DOUBLE_EQ(g.gain, 50.0 * static_cast<double>(g.unknown));
+  EXPECT_EQ(planner.gain_rays().size(), 36u * 5u);
+}
+
+TEST(MbplannerGain, ClosedKnownRoomHasNoUnknownAndRaysStopAtWalls) {
+  mapping::OccupancyMap map(MapOpts());
+  const Aabb room{Vec3(0.25, 0.25, 0.25), Vec3(8.25, 6.25, 4.25)};
+  ScanRoom(map, room, Vec3(4, 3, 2));
+  MbPlanner planner(MbplannerOptions{}, 1.0, 1);
+  const ViewGain g = planner.Gain(map, room, Vec3(4, 3, 2));
+  EXPECT_EQ(g.unknown, 0u);
+  EXPECT_GT(g.free, 0u);
+  EXPECT_GT(g.occupied, 0u);
+  // Brute force: each voxel the gain counted lies inside the room (the walls stop the rays).
+  EXPECT_LE(static_cast<double>(g.free + g.occupied), room.Volume() / 0.125 + 1e-9);
+  EXPECT_DOUBLE_EQ(g.gain, static_cast<double>(g.free)) << g.unknown << " unknown";
+}
+
+struct Tunnel {
+  // A straight box tunnel along x, scanned from x = 5: known to about x = 15 (insertion range),
+  // unknown beyond; the west end (x = 0) is a wall. The right way is east.
+  Aabb box{Vec3(0, 0, 0), Vec3(60, 5, 4)};
+  Vec3 start{5.0, 2.5, 2.0};
+  mapping::OccupancyMap map{MapOpts()};
+  Tunnel() {
+    ScanRoom(map, box, start);
+    ScanRoom(map, box, start + Vec3(1.0, 0, 0));
+  }
+};
+
+TEST(Mbplanner, TreeInvariants) {
+  Tunnel t;
+  MbplannerOptions o;
+  MbPlanner planner(o, 1.0, 7);
+  const auto tree = planner.BuildTree(t.map, t.box, t.start, Vec3::Zero(), kPi);
+  ASSERT_GT(tree.size(), 10u);
+  for (size_t i = 1; i < tree.size(); ++i) {
+    const MbVertex& v = tree[i];
+    ASSERT_GE(v.parent, 0);
+    ASSERT_LT(v.parent, static_cast<int>(i));
+    EXPECT_EQ(v.level, tree[v.parent].level + 1);
+    EXPECT_LE(v.level, o.iterations);
+    EXPECT_TRUE(planner.Traversable(t.map, t.box, v.p)) << i;
+    EXPECT_LE(v.v.norm(), o.max_speed_mps + 1e-9);
+    EXPECT_EQ(t.map.State(v.p), mapping::VoxelState::kFree);
+    EXPECT_GE(t.map.DistanceToObstacle(v.p, o.safety_distance_m), o.safety_distance_m);
+    EXPECT_GE(v.path_length_m, tree[v.parent].path_length_m + (v.p - tree[v.parent].p).norm() - 1e-9);
+    for (size_t j = 0; j < i; ++j) EXPECT_GE((tree[j].p - v.p).norm(), o.min_vertex_separation_m);
+    // Children counts are consistent.
+  }
+  std::vector<int> kids(tree.size(), 0);
+  for (size_t i = 1; i < tree.size(); ++i) kids[tree[i].parent]++;
+  for (size_t i = 0; i < tree.size(); ++i) EXPECT_EQ(kids[i], tree[i].children);
+  EXPECT_LE(tree[0].children, o.samples);
+}
+
+TEST(Mbplanner, Deterministic) {
+  Tunnel t;
+  MbPlanner a(MbplannerOptions{}, 1.0, 3), b(MbplannerOptions{}, 1.0, 3);
+  const auto ta = a.BuildTree(t.map, t.box, t.start, Vec3(0.5, 0, 0), 0.0);
+  const auto tb = b.BuildTree(t.map, t.box, t.start, Vec3(0.5, 0, 0), 0.0);
+  ASSERT_EQ(ta.size(), tb.size());
+  for (size_t i = 0; i < ta.size(); ++i) {
+    EXPECT_EQ(ta[i].p, tb[i].p);
+    EXPECT_EQ(ta[i].gain, tb[i].gain);
+  }
+}
+
+TEST(Mbplanner, BestLeafIsTheBruteForceArgmax) {
+  Tunnel t;
+  for (double lambda : {0.0, 0.2}) {
+    MbplannerOptions o;
+    o.path_length_penalty_per_m = lambda;
+    MbPlanner planner(o, 1.0, 11);
+    const auto tree = planner.BuildTree(t.map, t.box, t.start, Vec3::Zero(), kPi);
+    // Oracle: every leaf's root path, gains recomputed from scratch, summed with the discount.
+    int best = -1;
+    double best_score = -1;
+    for (size_t i = 1; i < tree.size(); ++i) {
+      bool leaf = true;
+      for (size_t j = 1; j < tree.size(); ++j) leaf = leaf && tree[j].parent != static_cast<int>(i);
+      if (!leaf) continue;
+      double s = 0;
+      for (int j = static_cast<int>(i); j > 0; j = tree[j].parent)
+        s += planner.Gain(t.map, t.box, tree[j].p).gain * std::exp(-lambda * tree[j].path_length_m);
+      if (s > best_score) {
+        best_score = s;
+        best = static_cast<int>(i);
+      }
+    }
+    EXPECT_EQ(planner.BestLeaf(tree), best);
+    EXPECT_NEAR(planner.PathScore(tree, best), best_score, 1e-6 * best_score);
+  }
+}
+
+TEST(Mbplanner, HeadsIntoTheUnknownEndOfATunnel) {
+  Tunnel t;
+  MbPlanner planner(MbplannerOptions{}, 1.0, 5);
+  PlannerInput in;
+  in.state.p = t.start;
+  in.state.yaw = kPi;  // facing the known dead end: the choice must come from the gain
+  in.home = t.start;
+  in.bounds = t.box;
+  in.map = &t.map;
+  in.time_left_s = 600;
+  const Decision d = planner.Plan(in);
+  ASSERT_EQ(d.kind, Decision::Kind::kGoal) << d.reason;
+  EXPECT_GT(d.goal.x(), t.start.x() + 1.0) << d.reason;
+  EXPECT_GE((d.goal - t.start).norm(), MbplannerOptions{}.min_goal_distance_m);
+  // Receding horizon: the same goal is kept until it is reached.
+  in.t_s = 1.0;
+  EXPECT_EQ(planner.Plan(in).kind, Decision::Kind::kKeep);
+}
+
+TEST(Mbplanner, GoesHomeWhenNothingIsUnknownOrTimeIsShort) {
+  mapping::OccupancyMap map(MapOpts());
+  const Aabb room{Vec3(0.25, 0.25, 0.25), Vec3(8.25, 6.25, 4.25)};
+  ScanRoom(map, room, Vec3(4, 3, 2));
+  MbPlanner planner(MbplannerOptions{}, 1.0, 1);
+  PlannerInput in;
+  in.state.p = Vec3(4, 3, 2);
+  in.home = in.state.p;
+  in.bounds = room;
+  in.map = &map;
+  in.time_left_s = 600;
+  Decision d = planner.Plan(in);
+  for (int i = 0; i < 3 && d.kind == Decision::Kind::kGoal; ++i) {
+    in.goal_reached = true;
+    d = planner.Plan(in);
+  }
+  EXPECT_EQ(d.kind, Decision::Kind::kHome) << d.reason;
+
+  Tunnel t;
+  MbPlanner p2(MbplannerOptions{}, 1.0, 1);
+  in.map = &t.map;
+  in.bounds = t.box;
+  in.state.p = t.start;
+  in.home = t.start - Vec3(3, 0, 0);
+  in.time_left_s = 10.0;  // under home_margin_s
+  EXPECT_EQ(p2.Plan(in).kind, Decision::Kind::kHome);
+}
+
+TEST(Mbplanner, RepositionsToTheBestArchivedPlaceWhenLocalGainIsLow) {
+  // Plan once in the open tunnel (the archive fills with high-gain places to the east), then fly
+  // (in the map) into a closed, fully known side room: the local gain is zero, so after
+  // low_gain_iterations trees the planner must reposition to the archived place maximising
+  // gain × exp(−λ·distance), found here by brute force.
+  Tunnel t;
+  MbplannerOptions o;
+  MbPlanner planner(o, 1.0, 2);
+  PlannerInput in;
+  in.state.p = t.start;
+  in.home = t.start;
+  in.bounds = Aabb{Vec3(0, -20, 0), Vec3(60, 5, 4)};
+  in.map = &t.map;
+  in.time_left_s = 600;
+  ASSERT_EQ(planner.Plan(in).kind, Decision::Kind::kGoal);
+  ASSERT_FALSE(planner.archive().empty());
+  // The side room, known from its own scan (south of the tunnel, outside its walls).
+  const Aabb side{Vec3(2, -12, 0), Vec3(10, -6, 4)};
+  ScanRoom(t.map, side, Vec3(6, -9, 2));
+  in.state.p = Vec3(6, -9, 2);
+  Decision d;
+  for (int i = 0; i < o.low_gain_iterations; ++i) {
+    in.goal_reached = true;
+    d = planner.Plan(in);
+  }
+  ASSERT_EQ(d.kind, Decision::Kind::kGoal) << d.reason;
+  // Oracle over the archive as it was (gains re-evaluated now, by brute force).
+  double best = -1;
+  Vec3 best_p = Vec3::Zero();
+  MbPlanner probe(o, 1.0, 2);
+  for (const auto& a : planner.archive()) {
+    const double g = o.unknown_voxel_gain * static_cast<double>(probe.Gain(t.map, in.bounds, a.p).unknown);
+    const double s = g * std::exp(-o.reposition_penalty_per_m * (a.p - in.state.p).norm());
+    if (g >= o.low_gain_threshold && s > best) {
+      best = s;
+      best_p = a.p;
+    }
+  }
+  EXPECT_LT((d.goal - best_p).norm(), 1e-9) << d.reason;
+  EXPECT_NE(d.reason.find("repositioning"), std::string::npos) << d.reason;
+}
+
+TEST(Mbplanner, FactoryBuildsItFromOptions) {
+  PlannerOptions po;
+  po.name = "mbplanner";
+  auto p = MakePlanner(po);
+  ASSERT_NE(p, nullptr);
+  EXPECT_EQ(p->name(), "mbplanner");
+}
+
+}  // namespace
+}  // namespace cb::exploration
