@@ -14,17 +14,21 @@ struct PointScan {
   Iso3 T_world_sensor = Iso3::Identity();
   float max_range_m = 0.0f;  // range at which a ray without return was cut off (m)
   // One entry per ray, in the sensor's fixed ray order (deterministic, whatever the thread count).
-  // For a return: the measured point (noise included). For a miss or dropout: the point at
-  // max_range_m along the ray, with hit = 0, so mapping can clear free space along it.
+  // For a return: the measured point (noise included). Otherwise the point at max_range_m along
+  // the ray, with hit = kMiss when no surface lies within range (mapping clears free space along
+  // it, as the REF authors' code does with max-range points) or hit = kNoReturn when a surface
+  // was there but gave nothing (a dropout, or closer than the minimum range): such a ray carries
+  // no information and clears nothing.
+  static constexpr uint8_t kMiss = 0, kReturn = 1, kNoReturn = 2;
   std::vector<Vec3f> points_sensor;
   std::vector<Vec3f> points_world;
-  std::vector<uint8_t> hit;  // 1 return, 0 miss or dropout
+  std::vector<uint8_t> hit;  // kReturn, kMiss or kNoReturn
 
   Vec3 origin_world() const { return T_world_sensor.translation(); }
   size_t size() const { return hit.size(); }
   size_t num_hits() const {
     size_t n = 0;
-    for (uint8_t h : hit) n += h;
+    for (uint8_t h : hit) n += h == kReturn;
     return n;
   }
 };

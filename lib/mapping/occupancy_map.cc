@@ -356,7 +356,7 @@ void SurfaceVolume::Add(const PointScan& scan, double max_range_m) {
   const Vec3 o = scan.origin_world();
   const size_t n = std::min(scan.points_world.size(), scan.hit.size());
   for (size_t i = 0; i < n; ++i) {
-    if (!scan.hit[i]) continue;
+    if (scan.hit[i] != PointScan::kReturn) continue;
     const Vec3 p = scan.points_world[i].cast<double>();
     if (!p.allFinite()) continue;
     if (max_range_m > 0.0 && (p - o).norm() > max_range_m) continue;

@@ -45,7 +45,7 @@ struct ChangeSet {
 
   // What the scan was reduced to on its way in (for logs and the benchmark).
   size_t points_in = 0;        // rays in the PointScan
-  size_t points_cropped = 0;   // dropped by the range crop (or not finite)
+  size_t points_cropped = 0;   // dropped by the range crop, not finite, or no return (kNoReturn)
   size_t endpoints = 0;        // occupied endpoints after the voxel filter (rays cast to them)
   size_t clear_rays = 0;       // clearing rays (misses, far returns) after the voxel filter
   size_t free_updates = 0;     // distinct voxels updated as free

@@ -38,6 +38,10 @@ void FilterScan(const PointScan& scan, const MapOptions& options, FilteredScan* 
   const size_t n = std::min(scan.points_world.size(), scan.hit.size());
   out->cropped += scan.size() - n;
   for (size_t i = 0; i < n; ++i) {
+    if (scan.hit[i] == PointScan::kNoReturn) {  // dropout or below min range: no information
+      ++out->cropped;
+      continue;
+    }
     const Vec3f d = scan.points_world[i] - o;
     const double r = d.norm();
     if (!std::isfinite(r) || r < options.crop_min_range_m || r > options.crop_max_range_m ||
@@ -45,7 +49,7 @@ void FilterScan(const PointScan& scan, const MapOptions& options, FilteredScan* 
       ++out->cropped;
       continue;
     }
-    if (scan.hit[i] && r <= insert) {
+    if (scan.hit[i] == PointScan::kReturn && r <= insert) {
       out->endpoints.push_back(scan.points_world[i]);
     } else {
       const double len = std::min(r, insert);

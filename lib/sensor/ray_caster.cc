@@ -164,20 +164,21 @@ void RayCaster::CastBlock(size_t first, size_t last, const Eigen::Matrix3f& R, c
 void RayCaster::Finish(uint32_t i, bool hit, float t, const Vec3f& dir_world, const Vec3f& origin,
                        uint64_t scan_index, PointScan* out) const {
   const float max_range = static_cast<float>(options_.max_range_m);
-  // A return closer than the minimum range is discarded, as the receiver would (reported as no
-  // return, like a dropout); it does not reveal the surface behind it.
-  if (hit && t < options_.min_range_m) hit = false;
-  if (hit && options_.dropout_prob > 0.0 &&
+  // A return closer than the minimum range is discarded, as the receiver would, and so is a
+  // dropout: both are kNoReturn (no information), unlike a miss (no surface within range).
+  uint8_t code = hit ? PointScan::kReturn : PointScan::kMiss;
+  if (hit && t < options_.min_range_m) code = PointScan::kNoReturn;
+  if (code == PointScan::kReturn && options_.dropout_prob > 0.0 &&
       rng_.Uniform(scan_index, i, kDropoutKey) < options_.dropout_prob)
-    hit = false;
+    code = PointScan::kNoReturn;
   float r = max_range;
-  if (hit) {
+  if (code == PointScan::kReturn) {
     r = t;
     if (options_.noise_std_m > 0.0)
       r = std::max(0.0f, t + static_cast<float>(options_.noise_std_m) *
                                  UnitNormal(rng_.Bits(scan_index, i, kNoiseKey)));
   }
-  out->hit[i] = hit ? 1 : 0;
+  out->hit[i] = code;
   out->points_sensor[i] = pattern_.directions_sensor[i] * r;
   out->points_world[i] = origin + dir_world * r;
 }

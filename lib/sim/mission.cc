@@ -69,6 +69,29 @@ std::vector<Vec3> NearbyOccupied(const mapping::OccupancyMap& map, const Vec3& p
   return out;
 }
 
+// D*+ refuses to plan from a cell within the vehicle radius of an occupied cell, which happens
+// after a scan reveals a wall close by. Plan instead from the nearest passable cell centre within
+// `radius_m` (searched on the planner's grid, nearest first, ties in a fixed order), and fly there
+// first. Returns false when there is none.
+bool EscapeStart(const planning::DStarPlus& dsp, const Vec3& p, double radius_m, Vec3* escape) {
+  const double res = dsp.resolution_m();
+  const int n = static_cast<int>(std::ceil(radius_m / res));
+  double best = std::numeric_limits<double>::infinity();
+  for (int dz = -n; dz <= n; ++dz)
+    for (int dy = -n; dy <= n; ++dy)
+      for (int dx = -n; dx <= n; ++dx) {
+        const Vec3 q = p + res * Vec3(dx, dy, dz);
+        const double d = (q - p).norm();
+        if (d > radius_m || d >= best) continue;
+        // Only the target must be passable: the segment starts in an impassable cell by definition.
+        if (std::isfinite(dsp.CellCostAt(q))) {
+          best = d;
+          *escape = q;
+        }
+      }
+  return std::isfinite(best);
+}
+
 nlohmann::json LibraryVersions() {
   nlohmann::json j;
   j["embree"] = RTC_VERSION_STRING;
@@ -147,6 +170,7 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
   bool replan_path = false;       // re-plan the path to the current goal (blocked, or periodic)
   bool goal_unreachable = false;  // the last goal had no path (told to the planner)
   int unreachable_goals = 0;
+  int escapes = 0;  // paths planned from a nearby passable cell (start too close to a wall)
   int64_t known_reachable = 0;  // ground-truth reachable voxels the map knows (coverage_known)
 
   control::Reference reference;
@@ -344,8 +368,15 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
       ScopedTimer timer(st.path_planning);
       Stopwatch w;
       replan_path = false;
-      const planning::PlanResult plan =
+      planning::PlanResult plan =
           going_home ? path_planner.PlanHome(s.p) : path_planner.Plan(s.p, goal);
+      Vec3 escape;
+      if (plan.status == planning::PlanResult::kStartBlocked &&
+          EscapeStart(path_planner, s.p, 2.0, &escape)) {
+        plan = going_home ? path_planner.PlanHome(escape) : path_planner.Plan(escape, goal);
+        if (plan.found()) plan.waypoints.insert(plan.waypoints.begin(), s.p);
+        ++escapes;
+      }
       if (plan.found()) {
         reference.path = plan.waypoints;
       } else {
@@ -486,6 +517,7 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
   }
   j["scans"] = scan_index;
   j["unreachable_goals"] = unreachable_goals;
+  j["start_escapes"] = escapes;
   j["map_memory_mb"] = static_cast<double>(map.MemoryBytes()) / (1024.0 * 1024.0);
   j["stage_times"] = st.ToJson();
   j["config"] = YamlToJson(ResolvedConfig(sc));

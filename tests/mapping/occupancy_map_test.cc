@@ -144,6 +144,19 @@ TEST(Volumes, MissClearsUpToInsertRange) {
   EXPECT_EQ(map.State(Vec3(0.25, 0.8, 0.25)), VoxelState::kUnknown);
 }
 
+TEST(Volumes, NoReturnRayClearsNothing) {
+  // A dropout (or a return below the sensor's minimum range) is kNoReturn: a surface was there,
+  // so clearing along the ray to the insertion range would carve free space through the wall.
+  OccupancyMap map(MapOptions{});
+  PointScan s = OneRay({0.25, 0.25, 0.25}, {30.25, 0.25, 0.25}, false);
+  s.hit[0] = PointScan::kNoReturn;
+  const ChangeSet& c = map.Integrate(s);
+  EXPECT_TRUE(c.empty());
+  EXPECT_EQ(c.points_cropped, 1u);
+  EXPECT_NEAR(map.TrackedVolumes().explored_volume_m3, 0.0, 1e-12);
+  EXPECT_EQ(map.State(Vec3(2.25, 0.25, 0.25)), VoxelState::kUnknown);
+}
+
 TEST(Volumes, HitMarksItsVoxelAndClearsBefore) {
   OccupancyMap map(MapOptions{});
   // A return at x = 4.25: voxels 0..7 free (1.0 m^3), voxel 8 occupied (0.125 m^3).

@@ -57,7 +57,8 @@ TEST(SensorNoise, DropoutFraction) {
     const PointScan scan = sensor->Scan(Iso3::Identity(), 0.0, k);
     for (size_t i = 0; i < scan.size(); ++i) {
       ++n;
-      if (!scan.hit[i]) {
+      if (scan.hit[i] != PointScan::kReturn) {
+        ASSERT_EQ(scan.hit[i], PointScan::kNoReturn);  // a dropout, not a miss: clears nothing
         ++dropped;
         ASSERT_NEAR(scan.points_sensor[i].norm(), 25.0f, 1e-4f);
       }

@@ -192,7 +192,7 @@ TEST(SensorOracle, ReturnsInsideMinRangeAreDiscarded) {
     if (std::abs(expected - 1.5) < 1e-4) continue;
     if (expected < 1.5) {
       ++near;
-      ASSERT_EQ(scan.hit[i], 0);
+      ASSERT_EQ(scan.hit[i], PointScan::kNoReturn);
       ASSERT_NEAR(scan.points_sensor[i].norm(), 30.0f, 1e-4f);
     } else {
       ASSERT_EQ(scan.hit[i], 1);
