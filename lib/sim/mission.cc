@@ -107,14 +107,15 @@ nlohmann::json LibraryVersions() {
 // Per-stage wall-time totals (s).
 struct StageTimes {
   double setup = 0, ground_truth = 0, sensor = 0, mapping = 0, frontiers = 0, path_map = 0, planner = 0,
-         path_planning = 0, control = 0, dynamics = 0, logging = 0;
+         path_planning = 0, control = 0, dynamics = 0, logging = 0, rendering = 0;
   nlohmann::json ToJson() const {
     return {{"setup_s", setup},           {"ground_truth_s", ground_truth},
             {"sensor_s", sensor},         {"mapping_s", mapping},
             {"frontiers_s", frontiers},
             {"path_map_s", path_map},     {"planner_s", planner},
             {"path_planning_s", path_planning}, {"control_s", control},
-            {"dynamics_s", dynamics},     {"logging_s", logging}};
+            {"dynamics_s", dynamics},     {"logging_s", logging},
+            {"rendering_s", rendering}};
   }
 };
 
@@ -243,6 +244,37 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
   auto record_trajectory = [&](double t) {
     const vehicle::State& s = quad.state();
     trajectory.push_back({t, s.p, s.roll, s.pitch, s.yaw, s.v});
+  };
+
+  // Snapshots at outputs.snapshots_s, through the callback the caller installed.
+  std::vector<double> snapshot_times = sc.outputs.snapshots_s;
+  std::sort(snapshot_times.begin(), snapshot_times.end());
+  size_t next_snapshot = 0;
+  nlohmann::json snapshots = nlohmann::json::array();
+  double snapshot_wall_s = 0.0;
+  auto take_snapshot = [&](double t) {
+    Stopwatch w;
+    std::vector<Vec3> positions;
+    std::vector<double> times;
+    positions.reserve(trajectory.size());
+    times.reserve(trajectory.size());
+    for (const auto& row : trajectory) {
+      positions.push_back(row.p);
+      times.push_back(row.t_s);
+    }
+    SnapshotContext ctx;
+    ctx.t_s = t;
+    ctx.world = &world;
+    ctx.map = &map;
+    ctx.trajectory = &positions;
+    ctx.trajectory_t_s = &times;
+    ctx.frontiers = planner->FrontierPositions();
+    char name[64];
+    std::snprintf(name, sizeof name, "snapshot_%06.1fs.png", t);
+    ctx.png_path = ro.out_dir / name;
+    ro.snapshot(ctx);
+    snapshots.push_back({{"t_s", t}, {"file", name}});
+    snapshot_wall_s += w.ElapsedSeconds();
   };
 
   record_trajectory(0.0);
@@ -437,6 +469,10 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
 
     const int64_t k1 = k + 1;
     if (k1 % traj_every == 0) record_trajectory(static_cast<double>(k1) * dt);
+    while (next_snapshot < snapshot_times.size() && snapshot_times[next_snapshot] <= static_cast<double>(k1) * dt + 1e-9) {
+      if (ro.snapshot) take_snapshot(static_cast<double>(k1) * dt);
+      ++next_snapshot;
+    }
     if (k1 % log_every == 0) log_row(static_cast<double>(k1) * dt);
     if (!ro.quiet && k1 % (60 * log_every) == 0)
       CB_INFO("t=" << static_cast<int>(k1 * dt) << " s, explored " << map.TrackedVolumes().explored_volume_m3
@@ -458,6 +494,7 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
   WriteFileAtomic(ro.out_dir / "trajectory.csv", FormatTrajectoryCsv(trajectory));
   if (sc.outputs.save_map) map.Save((ro.out_dir / ("map." + sc.outputs.map_format)).string());
 
+  st.rendering = snapshot_wall_s;
   const double wall_s = wall.ElapsedSeconds();
   const mapping::VolumeStats vol = map.TrackedVolumes();
   RunSummary out;
@@ -518,6 +555,8 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
   j["scans"] = scan_index;
   j["unreachable_goals"] = unreachable_goals;
   j["start_escapes"] = escapes;
+  j["snapshots"] = snapshots;
+  if (!snapshot_times.empty() && !ro.snapshot) j["snapshots_skipped"] = "no renderer installed";
   j["map_memory_mb"] = static_cast<double>(map.MemoryBytes()) / (1024.0 * 1024.0);
   j["stage_times"] = st.ToJson();
   j["config"] = YamlToJson(ResolvedConfig(sc));
@@ -534,7 +573,7 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
         {"setup", st.setup},       {"ground truth", st.ground_truth}, {"sensor", st.sensor},
         {"mapping", st.mapping},   {"frontiers", st.frontiers},       {"path map", st.path_map},         {"planning", st.planner},
         {"path planning", st.path_planning}, {"control", st.control},
-        {"dynamics", st.dynamics}, {"logging", st.logging}};
+        {"dynamics", st.dynamics}, {"logging", st.logging},           {"rendering", st.rendering}};
     for (const auto& [name, secs] : rows)
       std::printf("  %-14s %9.3f s  %5.1f %%\n", name, secs, wall_s > 0 ? 100.0 * secs / wall_s : 0.0);
   }

@@ -13,11 +13,31 @@
 
 #include <atomic>
 #include <filesystem>
+#include <functional>
 #include <string>
+#include <vector>
 
 #include "sim/scenario.h"
 
+namespace cb::world {
+struct World;
+}
+namespace cb::mapping {
+class OccupancyMap;
+}
+
 namespace cb::sim {
+
+/// What a snapshot sees: the loop's state at one of outputs.snapshots_s. Valid during the call only.
+struct SnapshotContext {
+  double t_s = 0.0;
+  const world::World* world = nullptr;
+  const mapping::OccupancyMap* map = nullptr;
+  const std::vector<Vec3>* trajectory = nullptr;  // positions so far, one per trajectory row
+  const std::vector<double>* trajectory_t_s = nullptr;
+  std::vector<Vec3> frontiers;                    // the planner's goal candidates, if it exposes them
+  std::filesystem::path png_path;                 // where the snapshot should go
+};
 
 struct RunOptions {
   std::filesystem::path out_dir;  // created if missing
@@ -26,6 +46,9 @@ struct RunOptions {
   /// Set from a signal handler to stop the run; the partial results are written and the summary
   /// says interrupted. May be null.
   const std::atomic<bool>* stop_flag = nullptr;
+  /// Renders a snapshot (the render module sits above sim, so the CLI installs it); called at each
+  /// outputs.snapshots_s time reached. Null: snapshots are skipped (and said so in the summary).
+  std::function<void(const SnapshotContext&)> snapshot;
 };
 
 /// How a mission ended (summary.json "status").
