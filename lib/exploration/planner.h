@@ -72,6 +72,9 @@ class ExplorationPlanner {
 
   /// Size of the planner's current frontier set (timeseries.csv `frontiers`); 0 if it has none.
   virtual size_t num_frontiers() const { return 0; }
+
+  /// Positions of the current frontier set (world frame, m), for snapshots; empty if none.
+  virtual std::vector<Vec3> FrontierPositions() const { return {}; }
 };
 
 /// The `planner:` block of a scenario. Each planner reads the fields it uses; the shared ones here.
