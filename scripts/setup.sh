@@ -8,7 +8,7 @@ packages=(
   libeigen3-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libtbb-dev
   libassimp-dev libembree-dev libopenvdb-dev
   liboctomap-dev libdynamicedt3d-dev libpcl-dev
-  libnlopt-cxx-dev libosmesa6-dev
+  libnlopt-cxx-dev libosmesa6-dev libpng-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-matplotlib python3-numpy python3-yaml
 )

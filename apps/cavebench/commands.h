@@ -10,5 +10,6 @@ namespace cb::cli {
 void RegisterRunCommand(CLI::App& app);
 void RegisterWorldgenCommand(CLI::App& app);
 void RegisterBenchLidarCommand(CLI::App& app);
+void RegisterRenderCommand(CLI::App& app);
 
 }  // namespace cb::cli
