@@ -69,6 +69,7 @@ void RunRender(const RenderArgs& args) {
   std::string loaded_world;
   world::World world;
   std::vector<render::Image> panels;
+  double draw_s = 0.0;
   for (const auto& r : runs) {
     if (r.world_file.string() != loaded_world) {
       world = world::LoadWorld(r.world_file.string());
@@ -92,7 +93,9 @@ void RunRender(const RenderArgs& args) {
     if (r.trajectory.empty())
       std::cerr << "cavebench render: note: " << r.dir.string() << ": no trajectory rows up to "
                 << args.time_s << " s\n";
+    const auto d0 = std::chrono::steady_clock::now();
     panels.push_back(renderer.RenderViews(scene, options));
+    draw_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - d0).count();
   }
   // Runs side by side; with "both" (a run's two views already side by side), one row per run.
   const render::Image image =
@@ -104,8 +107,8 @@ void RunRender(const RenderArgs& args) {
   }
   render::WritePng(image, out);
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::printf("%s: %dx%d, %zu run(s), %s view, %.2f s\n", out.c_str(), image.width, image.height,
-              runs.size(), options.view.c_str(), s);
+  std::printf("%s: %dx%d, %zu run(s), %s view, %.2f s (drawing %.3f s, the rest loading)\n",
+              out.c_str(), image.width, image.height, runs.size(), options.view.c_str(), s, draw_s);
 }
 
 }  // namespace
