@@ -15,6 +15,7 @@
 #include "core/geometry.h"
 #include "core/options.h"
 #include "exploration/baseline_options.h"
+#include "exploration/ref_options.h"
 #include "vehicle/quadrotor.h"
 
 namespace cb::mapping {
@@ -88,6 +89,8 @@ struct PlannerOptions {
   double goal_tolerance_m = 1.0;
   /// Upper bound on the time between two planning calls (s).
   double replan_period_s = 1.0;
+  /// REF's parameters, for name = ref-paper | ref-code (exploration/ref_options.h).
+  RefOptions ref;
   /// mbplanner's parameters (exploration/baseline_options.h).
   MbplannerOptions mbplanner;
   /// nearest-frontier and rapid-frontier parameters (exploration/baseline_options.h).
@@ -98,10 +101,11 @@ struct PlannerOptions {
 
   template <class V>
   void Visit(V& v) {
-    v("name", name, "exploration planner", Check::OneOf({"waypoints", "mbplanner"}));
+    v("name", name, "exploration planner", Check::OneOf({"waypoints", "ref-paper", "ref-code", "mbplanner"}));
     v("waypoints", waypoints, "scripted goals [x, y, z] (m), for name = waypoints");
     v("goal_tolerance_m", goal_tolerance_m, "goal reached within this distance (m)", Check::Positive());
     v("replan_period_s", replan_period_s, "longest time between planning calls (s)", Check::Positive());
+    v("ref", ref, "REF parameters (ref-paper, ref-code); -1 or empty: the preset's value");
     v("mbplanner", mbplanner, "mbplanner parameters (name = mbplanner)");
     v("frontier", frontier, "nearest-frontier and rapid-frontier parameters");
   }

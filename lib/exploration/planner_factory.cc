@@ -3,6 +3,7 @@
 #include "core/error.h"
 #include "exploration/mbplanner.h"
 #include "exploration/planner.h"
+#include "exploration/ref_planner.h"
 #include "exploration/waypoint_planner.h"
 
 namespace cb::exploration {
@@ -13,6 +14,8 @@ std::unique_ptr<ExplorationPlanner> MakePlanner(const PlannerOptions& options) {
       throw InputError("", "planner.waypoints", "planner 'waypoints' needs at least one waypoint");
     return std::make_unique<WaypointPlanner>(options.waypoints, options.goal_tolerance_m);
   }
+  if (options.name == "ref-paper" || options.name == "ref-code")
+    return std::make_unique<RefPlanner>(options.name, options.ref, options.goal_tolerance_m);
   if (options.name == "mbplanner")
     return std::make_unique<MbPlanner>(options.mbplanner, options.goal_tolerance_m, options.seed);
   throw InputError("", "planner.name", "unknown planner '" + options.name + "'");

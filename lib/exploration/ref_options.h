@@ -1,0 +1,147 @@
+// The `planner.ref:` block: every parameter of REF (the Rapid Exploration Framework, paper in
+// shared/paper/) for its two presets, planner.name = ref-paper (the paper's formulas) and ref-code
+// (the authors' public code LTU-RAI/REF as described in DESIGN.md). Light on purpose (no OctoMap):
+// planner.h includes it so the scenario schema knows the block.
+//
+// How presets and user values combine: fields whose right value differs between the presets
+// default to a sentinel (-1, or "" for strings) meaning "the preset's value"; Resolve() fills the
+// sentinels from the preset, and any value the user wrote wins. Fields shared by both presets carry
+// their real default. The values each preset fills are listed in the field comments as
+// "paper / code".
+//
+// Where the paper gives no number (it gives none for k, m, r, H_theta, V_beta or any weight), the
+// ref-paper preset takes the authors' code value when one exists and otherwise a value chosen here
+// and said so.
+#pragma once
+
+#include <string>
+
+#include "core/options.h"
+
+namespace cb::exploration {
+
+struct RefOptions {
+  // ---- Safe frontiers (Algorithm 1).
+  /// k: minimum unknown voxels among the 26 neighbours (paper / code: 9 / 10. The code's value is
+  /// its launch file's (its code default is 18); the paper gives none, so ref-paper takes 9, the
+  /// smallest count that admits a voxel on a flat known/unknown boundary). -1: preset.
+  int min_unknown_neighbors = -1;
+  /// m: risk margin in voxels, no occupied voxel within it (paper / code: 1 / 1; code: "no occupied
+  /// neighbour"; the paper gives no value; 1 voxel = 0.5 m at 0.5 m already covers the 0.4 m vehicle
+  /// radius, and D*+ keeps its own risk margin; m = 2 rejected nearly every frontier in the small
+  /// cave's passages and sent the vehicle home after 6 s). -1: preset.
+  int risk_margin_voxels = -1;
+  /// r: cleaning radius (m): frontiers within it of the MAV are "seen" (paper / code: 5 / 8; the
+  /// paper only requires r < R, R the map's insertion range (10 m); we take R / 2 so that a shell of
+  /// 5 m, not 2 m, of fresh frontiers remains in narrow caves). -1: preset.
+  double cleaning_radius_m = -1.0;
+  /// Seen frontiers deleted for good. false by default: the paper's Algorithm 1 regenerates F from
+  /// the whole octree at every update, so a deletion lasts only while the frontier is within r;
+  /// true: once within r at any scan, a frontier is never a candidate again.
+  bool forget_seen = false;
+
+  // ---- Classification (Algorithm 2).
+  /// H_theta: full horizontal field of view of the Local set (deg); |alpha| < H_theta / 2 is
+  /// Local (paper / code: 80 / 80, the code's half-FOV 40 deg; the paper gives no value). -1: preset.
+  double horizontal_fov_deg = -1.0;
+  /// V_beta: full vertical field of view of the Local set (deg); our reading of the paper's
+  /// ill-defined gamma = acos(h / (2 (f_z - C_z))) is the frontier's elevation seen from the MAV,
+  /// gamma = atan2(f_z - C_z, horizontal distance), Local when |gamma| < V_beta / 2 (paper / code:
+  /// 30 / 0, the VLP-16's vertical FOV; the code has no vertical test). 0: no test. -1: preset.
+  double vertical_fov_deg = -1.0;
+  /// Local frontiers must be closer than this (m) (paper / code: 0 / 15). 0: no limit. -1: preset.
+  double local_range_m = -1.0;
+
+  // ---- Costs.
+  /// Local choice: "cost" = argmin 1/(W_o d_obs) + W_h |alpha| (paper); "sector" = bin Local into
+  /// sector_deg sectors of alpha, take the fullest sector, then the smallest |alpha| in it (code).
+  /// "": preset.
+  std::string local_choice;
+  /// Sector width for local_choice = sector (deg).
+  double sector_deg = 10.0;
+  /// Global choice: "cost" = argmin W_h |alpha| + W_z |f_z - C_z| + W_d ||f - C|| (paper);
+  /// "distance" = argmin ||f - C|| plus the z-band penalties below (code). "": preset.
+  std::string global_choice;
+  /// W_o: avoidance weight (1/m^-1: the avoidance cost is 1/(W_o d_obs)); 1 by default.
+  double w_obstacle = 1.0;
+  /// W_h: heading weight (per rad); 1 by default (a half turn costs as much as ~3 m of distance).
+  double w_heading = 1.0;
+  /// W_z: height-difference weight (per m). The paper writes W_z (f_z - C_z) signed; signed would
+  /// reward any descent without bound, so we use |f_z - C_z| (climbing and descending both cost).
+  /// 1 by default.
+  double w_height = 1.0;
+  /// W_d: distance weight (per m); 1 by default.
+  double w_distance = 1.0;
+  /// d_obs is searched up to this radius (m) (mapping's bounded DistanceToObstacle); frontiers
+  /// with no obstacle within it count as this far. 3 by default.
+  double obstacle_radius_m = 3.0;
+  /// Code preset, global choice: our reading of the code's z-band is a penalty on the height
+  /// difference to the MAV: +z_band_penalty_m when |f_z - C_z| > z_band_low_m, twice that when
+  /// above z_band_high_m (m). 0.8, 2.0 and 5.0 by default.
+  double z_band_low_m = 0.8;
+  double z_band_high_m = 2.0;
+  double z_band_penalty_m = 5.0;
+
+  // ---- Goals.
+  /// A new goal is chosen only when the MAV is within this distance (m) of the current one, or
+  /// the current one is unreachable (paper / code: 0 / 3). 0: event-driven instead: a goal is kept
+  /// until reached (planner.goal_tolerance_m), no longer a safe frontier, seen (within r), or
+  /// unreachable. -1: preset.
+  double goal_acceptance_m = -1.0;
+  /// Frontiers within this distance (m) of a goal reported unreachable are skipped ...
+  double blacklist_radius_m = 1.5;
+  /// ... for this long (s).
+  double blacklist_duration_s = 60.0;
+
+  // ---- Homing on budget (mission.return_home).
+  /// Go home when the time left is below home_path_factor * |p - home| / home_speed_mps +
+  /// home_reserve_s. Set false when mission.return_home is false (the planner does not see it).
+  bool budget_home = true;
+  double home_speed_mps = 1.0;    // planning speed for the estimate (m/s), below v_max on purpose
+  double home_path_factor = 2.0;  // path length over straight-line distance in a cave
+  double home_reserve_s = 10.0;   // margin (s)
+
+  template <class V>
+  void Visit(V& v) {
+    v("min_unknown_neighbors", min_unknown_neighbors, "k: unknown neighbours of 26 (-1: preset 10/10)",
+      Check::Range(1, 26));
+    v("risk_margin_voxels", risk_margin_voxels, "m: risk margin in voxels (-1: preset 2/1)", Check::Range(0, 16));
+    v("cleaning_radius_m", cleaning_radius_m, "r: cleaning radius (m) (-1: preset 8/8)", Check::NonNegative());
+    v("forget_seen", forget_seen, "frontiers seen within r are deleted for good");
+    v("horizontal_fov_deg", horizontal_fov_deg, "H_theta: Local horizontal FOV (deg) (-1: preset 80/80)",
+      Check::OpenClosed(0.0, 360.0));
+    v("vertical_fov_deg", vertical_fov_deg, "V_beta: Local vertical FOV (deg), 0 = no test (-1: preset 30/0)",
+      Check::Range(0.0, 180.0));
+    v("local_range_m", local_range_m, "Local frontiers closer than this (m), 0 = any (-1: preset 0/15)",
+      Check::NonNegative());
+    v("local_choice", local_choice, "cost (paper) | sector (code); empty: preset",
+      Check::OneOf({"", "cost", "sector"}));
+    v("sector_deg", sector_deg, "sector width for local_choice = sector (deg)", Check::OpenClosed(0.0, 360.0));
+    v("global_choice", global_choice, "cost (paper) | distance (code); empty: preset",
+      Check::OneOf({"", "cost", "distance"}));
+    v("w_obstacle", w_obstacle, "W_o: avoidance weight", Check::Positive());
+    v("w_heading", w_heading, "W_h: heading weight (1/rad)", Check::NonNegative());
+    v("w_height", w_height, "W_z: height-difference weight (1/m), on |f_z - C_z|", Check::NonNegative());
+    v("w_distance", w_distance, "W_d: distance weight (1/m)", Check::NonNegative());
+    v("obstacle_radius_m", obstacle_radius_m, "d_obs search radius (m)", Check::Positive());
+    v("z_band_low_m", z_band_low_m, "code z-band: penalty above this height difference (m)", Check::NonNegative());
+    v("z_band_high_m", z_band_high_m, "code z-band: double penalty above this (m)", Check::NonNegative());
+    v("z_band_penalty_m", z_band_penalty_m, "code z-band penalty (m of distance)", Check::NonNegative());
+    v("goal_acceptance_m", goal_acceptance_m,
+      "new goal only within this of the last (m), 0 = event-driven (-1: preset 0/3)", Check::NonNegative());
+    v("blacklist_radius_m", blacklist_radius_m, "skip frontiers this close to an unreachable goal (m)",
+      Check::NonNegative());
+    v("blacklist_duration_s", blacklist_duration_s, "for this long (s)", Check::NonNegative());
+    v("budget_home", budget_home, "go home when the time left nearly covers the way home");
+    v("home_speed_mps", home_speed_mps, "speed of the homing estimate (m/s)", Check::Positive());
+    v("home_path_factor", home_path_factor, "path length / straight distance of the estimate",
+      Check::AtLeast(1.0));
+    v("home_reserve_s", home_reserve_s, "homing margin (s)", Check::NonNegative());
+  }
+
+  /// The options with every sentinel replaced by the preset's value; preset is "ref-paper" or
+  /// "ref-code". Throws cb::InputError (key planner.name) for another preset name.
+  RefOptions Resolve(const std::string& preset) const;
+};
+
+}  // namespace cb::exploration
