@@ -128,8 +128,11 @@ struct MbplannerOptions {
 struct FrontierBaselineOptions {
   /// k of the frontier set: unknown voxels among the 26 neighbours of a free voxel; 10.
   int min_unknown_neighbors = 10;
-  /// m of the frontier set: no occupied voxel within this many voxels; 2.
-  int risk_margin_voxels = 2;
+  /// m of the frontier set: no occupied voxel within this many voxels. 0 by default (our choice):
+  /// the baselines get their safety from the path search instead (a frontier must be a voxel the
+  /// Dijkstra reaches, i.e. clearance_m from every occupied voxel centre); REF's m = 2 left no
+  /// frontier at all in the small cave's narrow passages after about 10 s.
+  int risk_margin_voxels = 0;
   /// Frontiers closer than this to the vehicle are taken as seen and skipped (m); our choice, 1.5
   /// (above the 1 m goal tolerance, so a goal is never reached the moment it is chosen).
   double min_frontier_distance_m = 1.5;
@@ -145,6 +148,11 @@ struct FrontierBaselineOptions {
   double fov_range_m = 10.0;
   /// rapid-frontier: below this speed the heading (yaw) gives the flight direction (m/s).
   double min_speed_mps = 0.3;
+  /// Go home when time_left < path length home (Dijkstra, or straight line × home_path_factor
+  /// when the Dijkstra bound does not reach home) / speed_mps + home_margin_s.
+  double speed_mps = 1.5;
+  double home_path_factor = 1.5;
+  double home_margin_s = 15.0;
 
   template <class V>
   void Visit(V& v) {
@@ -158,6 +166,10 @@ struct FrontierBaselineOptions {
     v("fov_range_m", fov_range_m, "rapid-frontier: FOV range (m)", Check::Positive());
     v("min_speed_mps", min_speed_mps, "rapid-frontier: below this speed the yaw is the direction (m/s)",
       Check::NonNegative());
+    v("speed_mps", speed_mps, "cruise speed for the time-to-home estimate (m/s)", Check::Positive());
+    v("home_path_factor", home_path_factor, "path home / straight line when the search misses home",
+      Check::AtLeast(1.0));
+    v("home_margin_s", home_margin_s, "time reserve when deciding to go home (s)", Check::NonNegative());
   }
 };
 
