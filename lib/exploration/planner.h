@@ -101,7 +101,7 @@ struct PlannerOptions {
 
   template <class V>
   void Visit(V& v) {
-    v("name", name, "exploration planner", Check::OneOf({"waypoints", "ref-paper", "ref-code", "mbplanner"}));
+    v("name", name, "exploration planner", Check::OneOf({"waypoints", "ref-paper", "ref-code", "mbplanner", "nearest-frontier", "rapid-frontier"}));
     v("waypoints", waypoints, "scripted goals [x, y, z] (m), for name = waypoints");
     v("goal_tolerance_m", goal_tolerance_m, "goal reached within this distance (m)", Check::Positive());
     v("replan_period_s", replan_period_s, "longest time between planning calls (s)", Check::Positive());

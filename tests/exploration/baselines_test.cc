@@ -3,9 +3,12 @@
 #include <gtest/gtest.h>
 #include <octomap/OcTree.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <set>
 
+#include "exploration/frontier_baselines.h"
 #include "exploration/mbplanner.h"
 #include "exploration/planner.h"
 #include "mapping/analytic_scan.h"
@@ -261,6 +264,119 @@ TEST(Mbplanner, FactoryBuildsItFromOptions) {
   auto p = MakePlanner(po);
   ASSERT_NE(p, nullptr);
   EXPECT_EQ(p->name(), "mbplanner");
+}
+
+}  // namespace
+}  // namespace cb::exploration
+
+// ---- nearest-frontier and rapid-frontier -----------------------------------------------------
+
+namespace cb::exploration {
+namespace {
+
+// An L-shaped known map: the tunnel along x scanned from two poses, so safe frontiers exist at
+// its known/unknown boundary to the east; brute force over every safe frontier is the oracle.
+struct WideTunnel {
+  Aabb box{Vec3(0, 0, 0), Vec3(60, 10, 8)};
+  Vec3 start{5.0, 5.0, 4.0};
+  mapping::OccupancyMap map{MapOpts()};
+  WideTunnel() { ScanRoom(map, box, start); }
+};
+
+struct FrontierWorld {
+  WideTunnel t;
+  FrontierBaselineOptions o;
+  PlannerInput in;
+  FrontierWorld() {
+    // The boundary the sphere scan leaves (a sphere of the insertion range) is smooth: a flat
+    // boundary voxel has 9 unknown neighbours, so k = 9 admits it.
+    o.min_unknown_neighbors = 9;
+    in.state.p = t.start;
+    in.home = t.start;
+    in.bounds = t.box;
+    in.map = &t.map;
+    in.time_left_s = 600;
+  }
+};
+
+TEST(NearestFrontier, ChoosesTheFrontierOfLeastPathCost) {
+  FrontierWorld w;
+  NearestFrontierPlanner planner(w.o, 1.0);
+  planner.OnMapUpdate(w.t.map, w.t.map.last_changes(), w.in.state);  // only the last scan...
+  // ... so rebuild the set from the whole map for the test (the sim feeds every scan).
+  const_cast<FrontierSet&>(planner.frontiers()).Rebuild(w.t.map);
+  ASSERT_GT(planner.frontiers().num_safe(), 0u);
+  const Decision d = planner.Plan(w.in);
+  ASSERT_EQ(d.kind, Decision::Kind::kGoal) << d.reason;
+  // Oracle: costs from a full (unstopped) Dijkstra, min over all safe frontiers by brute force.
+  FreeSpaceDijkstra all(w.o.clearance_m, w.o.max_path_length_m);
+  all.RunAll(w.t.map, w.t.box, w.t.start);
+  double best = std::numeric_limits<double>::infinity();
+  for (uint64_t k : planner.frontiers().SafeFrontiers()) {
+    const Vec3 c = w.t.map.Center(UnpackKey(k));
+    if (!w.t.box.Contains(c) || (c - w.t.start).norm() < w.o.min_frontier_distance_m) continue;
+    best = std::min(best, all.Cost(k));
+  }
+  ASSERT_TRUE(std::isfinite(best));
+  octomap::OcTreeKey gk;
+  ASSERT_TRUE(w.t.map.Key(d.goal, &gk));
+  EXPECT_NEAR(all.Cost(PackKey(gk)), best, 1e-4);
+  EXPECT_GT(d.goal.x(), w.t.start.x()) << d.reason;  // the unknown is east
+}
+
+TEST(RapidFrontier, ChoosesTheInViewFrontierOfLeastTurnAndFallsBack) {
+  FrontierWorld w;
+  RapidFrontierPlanner planner(w.o, 1.0);
+  const_cast<FrontierSet&>(planner.frontiers()).Rebuild(w.t.map);
+  // Flying east, slightly to the +y side: frontiers ahead are in view.
+  w.in.state.v = Vec3(1.2, 0.3, 0.0);
+  const Decision d = planner.Plan(w.in);
+  ASSERT_EQ(d.kind, Decision::Kind::kGoal) << d.reason;
+  // Oracle: every safe frontier within range and FOV and reachable; min angle to the velocity.
+  FreeSpaceDijkstra reach(w.o.clearance_m, 2.0 * w.o.fov_range_m);
+  reach.RunAll(w.t.map, w.t.box, w.t.start);
+  const Vec3 dir = w.in.state.v.normalized();
+  double best = 10;
+  for (uint64_t k : planner.frontiers().SafeFrontiers()) {
+    const Vec3 f = w.t.map.Center(UnpackKey(k)) - w.t.start;
+    if (f.norm() > w.o.fov_range_m || f.norm() < w.o.min_frontier_distance_m) continue;
+    const double a = std::acos(std::clamp(f.normalized().dot(dir), -1.0, 1.0));
+    if (a > DegToRad(w.o.fov_half_angle_deg) || !std::isfinite(reach.Cost(k))) continue;
+    best = std::min(best, a);
+  }
+  ASSERT_LT(best, 10.0) << "no frontier in view in the test world";
+  const double chosen = std::acos(std::clamp((d.goal - w.t.start).normalized().dot(dir), -1.0, 1.0));
+  EXPECT_NEAR(chosen, best, 1e-9) << d.reason;
+
+  // Flying west (towards the known dead end): nothing in view, so the nearest frontier.
+  RapidFrontierPlanner back(w.o, 1.0);
+  const_cast<FrontierSet&>(back.frontiers()).Rebuild(w.t.map);
+  w.in.state.v = Vec3(-1.2, 0.0, 0.0);
+  EXPECT_EQ(back.InViewFrontier(w.in), std::numeric_limits<uint64_t>::max());
+  NearestFrontierPlanner nearest(w.o, 1.0);
+  const_cast<FrontierSet&>(nearest.frontiers()).Rebuild(w.t.map);
+  const Decision db = back.Plan(w.in), dn = nearest.Plan(w.in);
+  ASSERT_EQ(db.kind, Decision::Kind::kGoal) << db.reason;
+  EXPECT_EQ(db.goal, dn.goal);
+  EXPECT_NE(db.reason.find("nothing in view"), std::string::npos) << db.reason;
+}
+
+TEST(FrontierBaselines, HomeWhenNoFrontierIsLeft) {
+  mapping::OccupancyMap map(MapOpts());
+  const Aabb room{Vec3(0.25, 0.25, 0.25), Vec3(8.25, 6.25, 4.25)};
+  ScanRoom(map, room, Vec3(4, 3, 2));
+  FrontierBaselineOptions o;
+  NearestFrontierPlanner planner(o, 1.0);
+  const_cast<FrontierSet&>(planner.frontiers()).Rebuild(map);
+  PlannerInput in;
+  in.state.p = Vec3(4, 3, 2);
+  in.home = in.state.p;
+  in.bounds = room;
+  in.map = &map;
+  in.time_left_s = 600;
+  // Every safe frontier of a closed room lies outside the bounds or none exist: go home.
+  const Decision d = planner.Plan(in);
+  EXPECT_EQ(d.kind, Decision::Kind::kHome) << d.reason;
 }
 
 }  // namespace
