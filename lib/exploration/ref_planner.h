@@ -76,6 +76,11 @@ class RefPlanner final : public ExplorationPlanner {
   SelectionStats Select(const mapping::OccupancyMap& map, const vehicle::State& state, const Aabb& bounds,
                         double t_s) const;
 
+  /// Recomputes the frontier set from a map built without this planner's OnMapUpdate (tests).
+  void RebuildFrontiers(const mapping::OccupancyMap& map) {
+    map_ = &map;
+    frontiers_.Rebuild(map);
+  }
   const FrontierSet& frontiers() const { return frontiers_; }
   const RefOptions& options() const { return options_; }
 

@@ -1,0 +1,290 @@
+// REF tests: the incremental frontier set against its whole-map oracle over a recorded run in the
+// small cave; safety and selection against brute force on hand-built maps (fans of rays whose
+// geometry fixes the answer); end-to-end missions of both presets.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "exploration/frontiers.h"
+#include "exploration/ref_planner.h"
+#include "mapping/occupancy_map.h"
+#include "sensor/sensor.h"
+#include "sim/mission.h"
+#include "sim/scenario.h"
+#include "world/embree_scene.h"
+#include "world/world.h"
+
+namespace cb::exploration {
+namespace {
+
+using mapping::OccupancyMap;
+using mapping::VoxelState;
+
+// A scan of rays in a cone around `axis` (half-angle deg), all misses (they clear free space up to
+// the insertion range), plus optional returns at given points.
+PointScan Fan(const Vec3& origin, const Vec3& axis, double half_deg, const std::vector<Vec3>& returns = {}) {
+  PointScan s;
+  s.T_world_sensor.translation() = origin;
+  s.max_range_m = 30.0f;
+  const Vec3 a = axis.normalized();
+  const Vec3 u = a.unitOrthogonal(), w = a.cross(u);
+  for (double p = -half_deg; p <= half_deg + 1e-9; p += 1.0)
+    for (double q = -half_deg; q <= half_deg + 1e-9; q += 1.0) {
+      const Vec3 d = (a + std::tan(DegToRad(p)) * u + std::tan(DegToRad(q)) * w).normalized();
+      s.points_world.push_back((origin + 30.0 * d).cast<float>());
+      s.points_sensor.push_back((30.0 * d).cast<float>());
+      s.hit.push_back(PointScan::kMiss);
+    }
+  for (const Vec3& r : returns) {
+    s.points_world.push_back(r.cast<float>());
+    s.points_sensor.push_back((r - origin).cast<float>());
+    s.hit.push_back(PointScan::kReturn);
+  }
+  return s;
+}
+
+mapping::MapOptions SmallMapOptions() {
+  mapping::MapOptions o;
+  o.resolution_m = 0.5;
+  o.insert_range_m = 6.0;
+  return o;
+}
+
+std::vector<Vec3> Occupied(const OccupancyMap& map) {
+  std::vector<Vec3> out;
+  const auto& t = map.tree();
+  for (auto it = t.begin_leafs(), e = t.end_leafs(); it != e; ++it)
+    if (t.isNodeOccupied(*it)) out.emplace_back(it.getX(), it.getY(), it.getZ());
+  return out;
+}
+
+TEST(FrontierSet, IncrementalEqualsWholeMapOverARecordedCaveRun) {
+  const world::World w = world::LoadWorld(std::string(CAVEBENCH_SOURCE_DIR) + "/worlds/small_cave.yaml");
+  const world::EmbreeScene scene(w.mesh);
+  sensor::SensorOptions so;
+  so.noise_std_m = 0.05;  // noise flips voxels free <-> occupied: exercises state_changed
+  auto sensor = sensor::MakeSensor(so, scene, 7);
+  mapping::MapOptions mo;
+  OccupancyMap map(mo);
+  for (int m : {0, 1, 2}) {
+    FrontierOptions fo;
+    fo.risk_margin_voxels = m;
+    fo.min_unknown_neighbors = 9;
+    FrontierSet set(fo);
+    OccupancyMap local(mo);
+    size_t flips = 0;
+    for (int i = 0; i < 12; ++i) {
+      Iso3 T = Iso3::Identity();
+      const double yaw = w.start.yaw + 0.5 * i;
+      T.linear() = RotationRPY(0, 0, yaw);
+      T.translation() = w.start.position() + Vec3(0.15 * i * std::cos(yaw), 0.15 * i * std::sin(yaw), 0.05 * (i % 3));
+      const PointScan scan = sensor->Scan(T, 0.1 * i, i);
+      const mapping::ChangeSet& ch = local.Integrate(scan);
+      flips += ch.state_changed.size();
+      set.Update(local, ch);
+      const auto all = FrontierSet::WholeMap(local, fo, false);
+      const auto safe = FrontierSet::WholeMap(local, fo, true);
+      ASSERT_EQ(set.AllFrontiers(), all) << "scan " << i << " m " << m;
+      ASSERT_EQ(set.SafeFrontiers(), safe) << "scan " << i << " m " << m;
+      EXPECT_EQ(set.num_frontiers(), all.size());
+      EXPECT_EQ(set.num_safe(), safe.size());
+    }
+    EXPECT_GT(set.num_safe(), 20u);
+    EXPECT_GT(flips, 0u) << "the run should exercise free <-> occupied changes";
+    FrontierSet rebuilt(fo);
+    rebuilt.Rebuild(local);
+    EXPECT_EQ(rebuilt.SafeFrontiers(), set.SafeFrontiers());
+  }
+}
+
+TEST(FrontierSet, RiskMarginRejectsExactlyTheFrontiersNearOccupiedVoxels) {
+  OccupancyMap map(SmallMapOptions());
+  // A fan along +x, with a wall point near its tip.
+  map.Integrate(Fan(Vec3(0.1, 0.1, 0.1), Vec3(1, 0, 0), 12.0, {Vec3(5.2, 0.3, 0.1), Vec3(5.2, -0.3, 0.1)}));
+  FrontierOptions fo;
+  fo.min_unknown_neighbors = 9;
+  fo.risk_margin_voxels = 2;
+  FrontierSet set(fo);
+  set.Rebuild(map);
+  const std::vector<Vec3> occ = Occupied(map);
+  ASSERT_FALSE(occ.empty());
+  size_t unsafe = 0;
+  for (uint64_t k : set.AllFrontiers()) {
+    const Vec3 p = map.Center(UnpackKey(k));
+    double cheb = std::numeric_limits<double>::infinity();  // Chebyshev distance in voxels, brute force
+    for (const Vec3& o : occ) cheb = std::min(cheb, ((o - p).cwiseAbs() / 0.5).maxCoeff());
+    const bool expect_safe = cheb > 2.0 + 1e-6;
+    EXPECT_EQ(set.IsSafe(UnpackKey(k)), expect_safe) << p.transpose();
+    if (!expect_safe) ++unsafe;
+  }
+  EXPECT_GT(unsafe, 0u) << "the wall should make some frontiers unsafe";
+  EXPECT_GT(set.num_safe(), 0u);
+}
+
+// Two fans: one along +x (ahead at yaw 0), one along -x (behind).
+struct TwoFans {
+  OccupancyMap map{SmallMapOptions()};
+  TwoFans() {
+    map.Integrate(Fan(Vec3(0.1, 0.1, 0.1), Vec3(1, 0, 0), 10.0));
+    map.Integrate(Fan(Vec3(0.1, 0.1, 0.1), Vec3(-1, 0, 0), 10.0));
+  }
+};
+
+RefOptions Base() {
+  RefOptions o;
+  o.cleaning_radius_m = 1.0;
+  o.min_unknown_neighbors = 9;
+  o.risk_margin_voxels = 1;
+  o.budget_home = false;
+  return o;
+}
+
+RefPlanner Feed(const OccupancyMap& map, const RefOptions& o, const std::string& preset = "ref-paper") {
+  RefPlanner p(preset, o, 1.0);
+  p.RebuildFrontiers(map);
+  return p;
+}
+
+TEST(RefPlanner, FrontierAheadPreferredToOneBehind) {
+  TwoFans f;
+  for (const std::string preset : {"ref-paper", "ref-code"}) {
+    RefPlanner p = Feed(f.map, Base(), preset);
+    vehicle::State s;
+    s.p = Vec3(0.1, 0.1, 0.1);
+    s.yaw = 0.0;
+    SelectionStats st = p.Select(f.map, s, Aabb{}, 0.0);
+    ASSERT_TRUE(st.found);
+    EXPECT_TRUE(st.chosen.local);
+    EXPECT_GT(st.chosen.position.x(), 1.0) << preset;
+    s.yaw = kPi;
+    st = p.Select(f.map, s, Aabb{}, 0.0);
+    ASSERT_TRUE(st.found);
+    EXPECT_LT(st.chosen.position.x(), -1.0) << preset;
+    EXPECT_GT(st.local, 0u);
+    EXPECT_GT(st.global, 0u);
+  }
+}
+
+TEST(RefPlanner, LocalCostIsTheBruteForceArgminAndAvoidsWalls) {
+  OccupancyMap map(SmallMapOptions());
+  // Two fans ahead at +-20 deg; the left one has wall returns beside its tip.
+  const Vec3 o(0.1, 0.1, 0.1);
+  map.Integrate(Fan(o, Vec3(std::cos(0.35), std::sin(0.35), 0), 6.0,
+                    {o + 4.5 * Vec3(std::cos(0.55), std::sin(0.55), 0), o + 5.5 * Vec3(std::cos(0.55), std::sin(0.55), 0.1)}));
+  map.Integrate(Fan(o, Vec3(std::cos(-0.35), std::sin(-0.35), 0), 6.0));
+  RefOptions opt = Base();
+  opt.w_heading = 0.0;  // the avoidance term alone
+  RefPlanner p = Feed(map, opt);
+  vehicle::State s;
+  s.p = o;
+  const SelectionStats st = p.Select(map, s, Aabb{}, 0.0);
+  ASSERT_TRUE(st.found);
+  EXPECT_LT(st.chosen.position.y(), 0.0) << "the frontier in the open, not by the wall";
+  // Brute force over the safe frontiers with a brute-force obstacle distance.
+  const auto occ = Occupied(map);
+  for (double wh : {0.0, 0.3, 3.0}) {
+    RefOptions o2 = Base();
+    o2.w_heading = wh;
+    RefPlanner q = Feed(map, o2);
+    const SelectionStats got = q.Select(map, s, Aabb{}, 0.0);
+    double best = std::numeric_limits<double>::infinity();
+    Vec3 best_p;
+    for (uint64_t k : q.frontiers().SafeFrontiers()) {
+      const Vec3 f = map.Center(UnpackKey(k));
+      if ((f - o).norm() < o2.cleaning_radius_m) continue;
+      const double alpha = WrapAngle(std::atan2(f.y() - o.y(), f.x() - o.x()));
+      const double gamma = std::atan2(f.z() - o.z(), std::hypot(f.x() - o.x(), f.y() - o.y()));
+      if (!(std::abs(alpha) < DegToRad(40) && std::abs(gamma) < DegToRad(15))) continue;
+      double d = o2.obstacle_radius_m;
+      for (const Vec3& b : occ) d = std::min(d, (b - f).norm());
+      const double cost = 1.0 / (o2.w_obstacle * d) + wh * std::abs(alpha);
+      if (cost < best - 1e-12) best = cost, best_p = f;
+    }
+    ASSERT_TRUE(got.found);
+    EXPECT_NEAR(got.chosen.cost, best, 1e-9) << "w_heading " << wh;
+  }
+}
+
+TEST(RefPlanner, GlobalCostDistanceAndHeightTerms) {
+  // Nothing ahead (the fans point behind, outside H_theta): the global cost decides.
+  OccupancyMap map(SmallMapOptions());
+  const Vec3 o(0.1, 0.1, 0.1);
+  map.Integrate(Fan(o, Vec3(-1, 0.0, 0.0), 5.0));             // level, behind
+  map.Integrate(Fan(o + Vec3(0, 0, 0), Vec3(-1, 0, 1), 5.0));  // 45 deg up, behind: same distance
+  vehicle::State s;
+  s.p = o;
+  RefOptions opt = Base();
+  opt.w_heading = 0.0;
+  opt.w_distance = 0.0;
+  opt.w_height = 1.0;
+  SelectionStats st = Feed(map, opt).Select(map, s, Aabb{}, 0.0);
+  ASSERT_TRUE(st.found);
+  EXPECT_EQ(st.local, 0u);
+  EXPECT_LT(std::abs(st.chosen.position.z() - o.z()), 0.6) << "height term: the level frontier";
+  // Distance: the nearest frontier of all.
+  opt.w_height = 0.0;
+  opt.w_distance = 1.0;
+  st = Feed(map, opt).Select(map, s, Aabb{}, 0.0);
+  RefPlanner q = Feed(map, opt);
+  double nearest = std::numeric_limits<double>::infinity();
+  for (uint64_t k : q.frontiers().SafeFrontiers()) {
+    const double d = (map.Center(UnpackKey(k)) - o).norm();
+    if (d >= opt.cleaning_radius_m) nearest = std::min(nearest, d);
+  }
+  EXPECT_NEAR(st.chosen.distance_m, nearest, 1e-9);
+}
+
+TEST(RefPlanner, CleaningRadiusExcludesSeenFrontiersAndEmptyMeansHome) {
+  TwoFans f;
+  RefOptions opt = Base();
+  opt.cleaning_radius_m = 100.0;  // everything is "seen"
+  RefPlanner p = Feed(f.map, opt);
+  vehicle::State s;
+  s.p = Vec3(0.1, 0.1, 0.1);
+  const SelectionStats st = p.Select(f.map, s, Aabb{}, 0.0);
+  EXPECT_FALSE(st.found);
+  EXPECT_EQ(st.seen, p.frontiers().num_safe());
+  PlannerInput in;
+  in.state = s;
+  in.map = &f.map;
+  in.time_left_s = 100;
+  const Decision d = p.Plan(in);
+  EXPECT_EQ(d.kind, Decision::Kind::kHome);
+  EXPECT_NE(d.reason.find("L and G empty"), std::string::npos) << d.reason;
+}
+
+TEST(RefPlanner, UnreachableGoalIsBlacklisted) {
+  TwoFans f;
+  RefPlanner p = Feed(f.map, Base());
+  PlannerInput in;
+  in.state.p = Vec3(0.1, 0.1, 0.1);
+  in.map = &f.map;
+  in.time_left_s = 100;
+  const Decision a = p.Plan(in);
+  ASSERT_EQ(a.kind, Decision::Kind::kGoal);
+  EXPECT_EQ(p.Plan(in).kind, Decision::Kind::kKeep);  // hysteresis: still a valid frontier
+  in.goal_unreachable = true;
+  in.last_goal = a.goal;
+  const Decision b = p.Plan(in);
+  ASSERT_EQ(b.kind, Decision::Kind::kGoal);
+  EXPECT_GE((b.goal - a.goal).norm(), Base().blacklist_radius_m);
+}
+
+TEST(RefMission, BothPresetsExploreTheSmallCaveWithoutCollision) {
+  for (const std::string preset : {"ref-paper", "ref-code"}) {
+    const sim::LoadedScenario sc = sim::LoadScenario(std::string(CAVEBENCH_SOURCE_DIR) + "/scenarios/smoke_ref.yaml",
+                                                     {"planner.name=" + preset});
+    sim::RunOptions ro;
+    ro.out_dir = std::filesystem::path(CAVEBENCH_BINARY_DIR) / "test_tmp" / "exploration" / preset;
+    ro.quiet = true;
+    const sim::RunSummary r = sim::RunMission(sc, ro);
+    EXPECT_EQ(r.collisions, 0) << preset;
+    // What the start sees: the volume after the first seconds, from the timeseries.
+    EXPECT_GT(r.explored_volume_m3, 800.0) << preset << ": " << r.status_reason;
+    EXPECT_GT(r.distance_m, 30.0) << preset;
+  }
+}
+
+}  // namespace
+}  // namespace cb::exploration
