@@ -77,10 +77,19 @@ struct OutputOptions {
   /// Write the final map into the run directory (map.bt, or map.ot with map_format ot).
   bool save_map = false;
   std::string map_format = "bt";
+  /// Snapshot image: size of one view (px) and the view (top: from above with the ceiling cut
+  /// away; perspective: three-quarter; both: side by side). The rest of the look is render's
+  /// defaults (`cavebench render --help`).
+  int snapshot_width_px = 800;
+  int snapshot_height_px = 600;
+  std::string snapshot_view = "both";
 
   template <class V>
   void Visit(V& v) {
     v("snapshots_s", snapshots_s, "snapshot times (s)", Check::NonNegative());
+    v("snapshot_width_px", snapshot_width_px, "snapshot view width (px)", Check::Range(16, 8192));
+    v("snapshot_height_px", snapshot_height_px, "snapshot view height (px)", Check::Range(16, 8192));
+    v("snapshot_view", snapshot_view, "snapshot view", Check::OneOf({"top", "perspective", "both"}));
     v("save_map", save_map, "write the final octree into the run directory");
     v("map_format", map_format, "format of the saved map", Check::OneOf({"bt", "ot"}));
   }
