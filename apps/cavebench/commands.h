@@ -10,6 +10,7 @@ namespace cb::cli {
 void RegisterRunCommand(CLI::App& app);
 void RegisterWorldgenCommand(CLI::App& app);
 void RegisterBenchLidarCommand(CLI::App& app);
+void RegisterSweepCommand(CLI::App& app);  // sweep, run-cell, collect, table
 void RegisterRenderCommand(CLI::App& app);
 
 }  // namespace cb::cli

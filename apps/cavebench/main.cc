@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   cb::cli::RegisterRunCommand(app);
   cb::cli::RegisterWorldgenCommand(app);
   cb::cli::RegisterBenchLidarCommand(app);
+  cb::cli::RegisterSweepCommand(app);
   cb::cli::RegisterRenderCommand(app);
 
   try {

@@ -98,7 +98,8 @@ std::string CellPrefix(const ojson& overrides) {
   for (const auto& [key, value] : overrides.items()) {
     std::string v = ValueText(value);
     if (key == "world") v = fs::path(v).stem().string();
-    out += (out.empty() ? "" : "-") + Sanitize(ShortKey(key) + v);
+    if (!out.empty()) out += '-';
+    out += Sanitize(ShortKey(key) + v);
   }
   if (out.empty()) out = "base";
   if (out.size() > 80) out.resize(80);
@@ -556,7 +557,7 @@ CollectCounts CollectSweep(const fs::path& sweep_dir) {
     mc["id"] = c.id;
     mc["origin"] = c.origin;
     mc["overrides"] = c.overrides;
-    mc["dir"] = fs::path("cells") / c.id;
+    mc["dir"] = (fs::path("cells") / c.id).string();
     mc["state"] = ToString(r.state);
     mc["status"] = status;
     mc["status_reason"] = reason;

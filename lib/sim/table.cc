@@ -21,6 +21,12 @@ using json = nlohmann::json;
 
 namespace {
 
+/// out += a + b + ...; without temporaries (GCC 12 warns falsely on "literal" + std::string&&).
+template <class... A>
+void Append(std::string& out, const A&... a) {
+  (out.append(a), ...);
+}
+
 std::string Num(double x) {
   char buf[64];
   const auto r = std::to_chars(buf, buf + sizeof buf, x);
@@ -184,25 +190,25 @@ std::string FormatTableMarkdown(const PaperTable& t) {
   out += "Explored volume (m³) and distance flown (m) at each checkpoint; mean ± sample standard "
          "deviation over the seeds where a group has several runs.\n\n";
   for (const auto& g : t.groups) {
-    out += "- " + g.label + ": " + std::to_string(g.seeds.size()) + " run(s), seed(s) ";
-    for (size_t i = 0; i < g.seeds.size(); ++i) out += (i ? ", " : "") + g.seeds[i];
+    Append(out, "- ", g.label, ": ", std::to_string(g.seeds.size()), " run(s), seed(s) ");
+    for (size_t i = 0; i < g.seeds.size(); ++i) Append(out, i ? ", " : "", g.seeds[i]);
     out += "\n";
   }
   out += "\n| time (s) |";
-  for (const auto& g : t.groups) out += " volume (m³) " + g.label + " |";
-  for (const auto& g : t.groups) out += " distance (m) " + g.label + " |";
+  for (const auto& g : t.groups) Append(out, " volume (m³) ", g.label, " |");
+  for (const auto& g : t.groups) Append(out, " distance (m) ", g.label, " |");
   out += "\n|---:|";
   for (size_t i = 0; i < 2 * t.groups.size(); ++i) out += "---:|";
   out += "\n";
   for (size_t ti = 0; ti < t.times.size(); ++ti) {
-    out += "| " + Num(t.times[ti]) + " |";
-    for (const auto& g : t.groups) out += " " + Cell(g.volume[ti]) + " |";
-    for (const auto& g : t.groups) out += " " + Cell(g.distance[ti]) + " |";
+    Append(out, "| ", Num(t.times[ti]), " |");
+    for (const auto& g : t.groups) Append(out, " ", Cell(g.volume[ti]), " |");
+    for (const auto& g : t.groups) Append(out, " ", Cell(g.distance[ti]), " |");
     out += "\n";
   }
   if (!t.skipped.empty()) {
     out += "\nNot included (no summary.json): ";
-    for (size_t i = 0; i < t.skipped.size(); ++i) out += (i ? ", " : "") + t.skipped[i];
+    for (size_t i = 0; i < t.skipped.size(); ++i) Append(out, i ? ", " : "", t.skipped[i]);
     out += ".\n";
   }
   return out;
@@ -210,15 +216,15 @@ std::string FormatTableMarkdown(const PaperTable& t) {
 
 std::string FormatTableCsv(const PaperTable& t) {
   std::string out = "time_s,group";
-  for (const auto& k : t.group_keys) out += "," + CsvField(k);
+  for (const auto& k : t.group_keys) Append(out, ",", CsvField(k));
   out += ",n,explored_volume_m3_mean,explored_volume_m3_std,distance_m_mean,distance_m_std\n";
   auto num = [](double x) { return std::isnan(x) ? std::string() : Num(x); };
   for (size_t ti = 0; ti < t.times.size(); ++ti)
     for (const auto& g : t.groups) {
-      out += Num(t.times[ti]) + "," + CsvField(g.label);
-      for (const auto& v : g.key_values) out += "," + CsvField(v);
-      out += "," + std::to_string(g.volume[ti].n) + "," + num(g.volume[ti].mean) + "," +
-             num(g.volume[ti].stddev) + "," + num(g.distance[ti].mean) + "," + num(g.distance[ti].stddev) + "\n";
+      Append(out, Num(t.times[ti]), ",", CsvField(g.label));
+      for (const auto& v : g.key_values) Append(out, ",", CsvField(v));
+      Append(out, ",", std::to_string(g.volume[ti].n), ",", num(g.volume[ti].mean), ",", num(g.volume[ti].stddev),
+             ",", num(g.distance[ti].mean), ",", num(g.distance[ti].stddev), "\n");
     }
   return out;
 }

@@ -1,0 +1,16 @@
+# The paper's comparison (REF paper, Table: explored volume and distance at 100, 300, 600, 900 and
+# 1200 s): REF (ref-paper, and the public code's ref-code) against the mbplanner-style baseline and
+# the frontier baselines on the paper-scale cave, 1200 s missions, three seeds each.
+#   cavebench sweep scenarios/paper_table.yaml -j 2 && cavebench table results/sweeps/paper_table
+# The paper ran both planners at similar velocity (1.5 m/s) and voxel resolution.
+world: worlds/paper_cave.yaml
+seed: 1
+mission: {duration_s: 1200, checkpoints_s: [100, 300, 600, 900, 1200], return_home: true}
+vehicle: {max_speed_mps: 1.5, radius_m: 0.4}
+sensor: {model: vlp16, max_range_m: 30, rate_hz: 10, noise_std_m: 0.0}
+map: {resolution_m: 0.5, insert_range_m: 10}
+planner: {name: ref-paper}
+controller: {name: nmpc}
+sweep:
+  planner.name: [ref-paper, mbplanner, ref-code, nearest-frontier, rapid-frontier]
+  seed: [1, 2, 3]

@@ -1,0 +1,120 @@
+// The paper's table against hand-made summaries with known means and standard deviations.
+#include "sim/table.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "sim/sweep.h"
+#include "sweep_test_util.h"
+
+namespace cb::sim {
+namespace {
+
+using testing::FreshDir;
+using testing::ReadCsv;
+using testing::ShortScenario;
+using testing::WriteText;
+
+/// A summary with checkpoints at 100 and 300 s.
+nlohmann::json Summary(const std::string& planner, int seed, double res, double v100, double d100, double v300,
+                       double d300) {
+  return {{"planner", planner},
+          {"world", "paper_cave"},
+          {"seed", seed},
+          {"voxel_res_m", res},
+          {"mission_duration_s", 300.0},
+          {"status", "time_limit"},
+          {"checkpoints",
+           {{{"t_s", 100.0}, {"explored_volume_m3", v100}, {"distance_m", d100}, {"reached", true}},
+            {{"t_s", 300.0}, {"explored_volume_m3", v300}, {"distance_m", d300}, {"reached", true}}}}};
+}
+
+TEST(PaperTable, MeanAndSampleStddevOverSeedsPerPlanner) {
+  const auto dir = FreshDir("table_runs");
+  // ref-paper, three seeds: volume at 100 s 100/200/300 (mean 200, sd 100), distance 10/20/60
+  // (mean 30, sd sqrt(700)); at 300 s volume 1000 each (sd 0), distance 1/2/3 (mean 2, sd 1).
+  WriteText(dir / "r1/summary.json", Summary("ref-paper", 1, 0.5, 100, 10, 1000, 1).dump());
+  WriteText(dir / "r2/summary.json", Summary("ref-paper", 2, 0.5, 200, 20, 1000, 2).dump());
+  WriteText(dir / "r3/summary.json", Summary("ref-paper", 3, 0.5, 300, 60, 1000, 3).dump());
+  // mbplanner, one seed: no standard deviation.
+  WriteText(dir / "m1/summary.json", Summary("mbplanner", 1, 0.5, 50, 5, 500, 7).dump());
+
+  const PaperTable t = BuildPaperTable(dir);
+  EXPECT_EQ(t.group_keys, std::vector<std::string>{"planner"});  // world, res, duration constant
+  EXPECT_EQ(t.times, (std::vector<double>{100, 300}));
+  ASSERT_EQ(t.groups.size(), 2u);
+  // Sorted paths: m1 first.
+  const auto& mb = t.groups[0];
+  const auto& ref = t.groups[1];
+  EXPECT_EQ(mb.label, "mbplanner");
+  EXPECT_EQ(ref.label, "ref-paper");
+  EXPECT_EQ(ref.seeds, (std::vector<std::string>{"1", "2", "3"}));
+  EXPECT_EQ(ref.volume[0].n, 3u);
+  EXPECT_DOUBLE_EQ(ref.volume[0].mean, 200.0);
+  EXPECT_DOUBLE_EQ(ref.volume[0].stddev, 100.0);
+  EXPECT_DOUBLE_EQ(ref.distance[0].mean, 30.0);
+  EXPECT_NEAR(ref.distance[0].stddev, std::sqrt(700.0), 1e-12);
+  EXPECT_DOUBLE_EQ(ref.volume[1].stddev, 0.0);
+  EXPECT_DOUBLE_EQ(ref.distance[1].mean, 2.0);
+  EXPECT_DOUBLE_EQ(ref.distance[1].stddev, 1.0);
+  EXPECT_EQ(mb.volume[1].n, 1u);
+  EXPECT_DOUBLE_EQ(mb.volume[1].mean, 500.0);
+  EXPECT_TRUE(std::isnan(mb.volume[1].stddev));
+
+  const std::string md = FormatTableMarkdown(t);
+  EXPECT_NE(md.find("| time (s) | volume (m³) mbplanner | volume (m³) ref-paper | distance (m) mbplanner | "
+                    "distance (m) ref-paper |"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| 100 | 50.0 | 200.0 ± 100.0 | 5.0 | 30.0 ± 26.5 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| 300 | 500.0 | 1000.0 ± 0.0 | 7.0 | 2.0 ± 1.0 |"), std::string::npos) << md;
+
+  WriteText(dir / "table.csv", FormatTableCsv(t));
+  const auto csv = ReadCsv(dir / "table.csv");
+  EXPECT_EQ(csv.header, (std::vector<std::string>{"time_s", "group", "planner", "n", "explored_volume_m3_mean",
+                                                  "explored_volume_m3_std", "distance_m_mean", "distance_m_std"}));
+  ASSERT_EQ(csv.rows.size(), 4u);
+  EXPECT_EQ(csv.rows[1].at("time_s"), "100");
+  EXPECT_EQ(csv.rows[1].at("planner"), "ref-paper");
+  EXPECT_EQ(csv.rows[1].at("n"), "3");
+  EXPECT_EQ(csv.rows[1].at("explored_volume_m3_mean"), "200");
+  EXPECT_EQ(csv.rows[1].at("explored_volume_m3_std"), "100");
+  EXPECT_NEAR(std::stod(csv.rows[1].at("distance_m_std")), std::sqrt(700.0), 1e-12);
+  EXPECT_EQ(csv.rows[0].at("explored_volume_m3_std"), "");  // one seed
+}
+
+TEST(PaperTable, SweepDirectoryGroupsByEverySweptKeyButTheSeed) {
+  const auto dir = FreshDir("table_sweep");
+  const std::string path =
+      WriteText(dir / "s.yaml", ShortScenario("sweep: {map.resolution_m: [0.5, 0.7], seed: [1, 2]}"));
+  const SweepPlan p = PlanSweep(path);
+  WriteFileAtomic(dir / "plan.json", PlanToJson(p).dump(2));
+  // Cells in order: (0.5, 1), (0.5, 2), (0.7, 1), (0.7, 2); the last one failed.
+  WriteText(CellDir(dir, p.cells[0]) / "summary.json", Summary("waypoints", 1, 0.5, 10, 1, 20, 2).dump());
+  WriteText(CellDir(dir, p.cells[1]) / "summary.json", Summary("waypoints", 2, 0.5, 30, 3, 40, 4).dump());
+  WriteText(CellDir(dir, p.cells[2]) / "summary.json", Summary("waypoints", 1, 0.7, 7, 0.5, 8, 0.25).dump());
+  WriteCellFailure(CellDir(dir, p.cells[3]), p.cells[3], "boom", 1, false);
+  const PaperTable t = BuildPaperTable(dir);
+  EXPECT_EQ(t.group_keys, (std::vector<std::string>{"planner", "map.resolution_m"}));
+  ASSERT_EQ(t.groups.size(), 2u);
+  EXPECT_EQ(t.groups[0].label, "waypoints map.resolution_m=0.5");
+  EXPECT_DOUBLE_EQ(t.groups[0].volume[0].mean, 20.0);
+  EXPECT_NEAR(t.groups[0].volume[0].stddev, std::sqrt(200.0), 1e-12);
+  EXPECT_EQ(t.groups[1].label, "waypoints map.resolution_m=0.7");
+  EXPECT_EQ(t.groups[1].volume[1].n, 1u);
+  EXPECT_DOUBLE_EQ(t.groups[1].distance[1].mean, 0.25);
+  ASSERT_EQ(t.skipped.size(), 1u);
+  EXPECT_EQ(t.skipped[0], p.cells[3].id + " (failed)");
+  EXPECT_NE(FormatTableMarkdown(t).find("Not included (no summary.json): " + p.cells[3].id), std::string::npos);
+}
+
+TEST(PaperTable, NoSummariesIsAnInputError) {
+  const auto dir = FreshDir("table_empty");
+  EXPECT_THROW(BuildPaperTable(dir), InputError);
+}
+
+}  // namespace
+}  // namespace cb::sim
