@@ -29,7 +29,7 @@ rm -rf "$work"
 mkdir -p "$work/cluster/munge" "$work/cluster/state" "$work/cluster/spool"
 work=$(readlink -f "$work")
 cluster=$work/cluster
-chmod 700 "$cluster/munge"
+chmod 711 "$cluster/munge"
 
 # ---- The sweep: two seeds × two noise levels, 5 s missions on the small cave.
 cat >"$work/sweep.yaml" <<EOF
@@ -77,7 +77,7 @@ dd if=/dev/urandom of="$cluster/munge/munge.key" bs=1024 count=1 status=none
 chmod 400 "$cluster/munge/munge.key"
 munged -F --force --key-file="$cluster/munge/munge.key" --socket="$cluster/munge/munge.socket" \
   --pid-file="$cluster/munge/munged.pid" --log-file="$cluster/munged.log" \
-  --seed-file="$cluster/munge/munge.seed" &
+  --seed-file="$cluster/munge/munge.seed" >"$cluster/munged.out" 2>&1 &
 pids+=($!)
 for _ in $(seq 50); do [[ -S $cluster/munge/munge.socket ]] && break; sleep 0.1; done
 [[ -S $cluster/munge/munge.socket ]] || fail "munged did not start"
