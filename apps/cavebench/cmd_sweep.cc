@@ -88,6 +88,7 @@ class Progress {
   void Finished(const sim::SweepCell& cell, bool ok, const std::string& what, double wall_s) {
     ++done_;
     if (!ok) ++failed_;
+    if (running_ > 0) --running_;
     if (quiet_) return;
     if (tty_) {
       std::fprintf(stderr, "\r\033[K%s %s: %s\n", ok ? "done  " : "FAILED", cell.id.c_str(), what.c_str());
