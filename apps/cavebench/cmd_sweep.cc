@@ -258,6 +258,11 @@ void RunSweep(const SweepArgs& a) {
       } else {
         reason = WIFEXITED(wstatus) ? "run-cell exited with code " + std::to_string(code) + " without a summary"
                                     : std::string("run-cell killed by signal ") + strsignal(WTERMSIG(wstatus));
+        // A cell stopped by the sweep's own stop before it could install its handlers (or killed
+        // with it by Ctrl-C) was interrupted, not failed: it stays pending for --resume.
+        const bool stop_signal = WIFSIGNALED(wstatus) && (WTERMSIG(wstatus) == SIGTERM || WTERMSIG(wstatus) == SIGINT);
+        interrupted = stop_signal && g_sweep_stop.load();
+        if (interrupted) reason = "interrupted (" + reason + ")";
       }
       sim::WriteCellFailure(cell_dir, c, reason, code, interrupted, tail);
       progress.Finished(c, false, interrupted ? "interrupted (stays pending)" : reason, wall);
