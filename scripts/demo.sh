@@ -1,18 +1,33 @@
 #!/usr/bin/env bash
-# Installs what is missing, builds in Release, and runs the main job on the bundled default world,
-# leaving the table, curves and run files in a results folder named at the end.
-# Usage: scripts/demo.sh [extra `cavebench run` arguments, e.g. --set mission.duration_s=60]
+# Installs what is missing, builds in Release, and runs the main job on the bundled default: REF
+# against the mbplanner-style baseline on the paper-scale cave (scenarios/demo.yaml), leaving the
+# paper-style table, curves and snapshots in a results folder named at the end.
+# Usage: scripts/demo.sh [extra `cavebench sweep` arguments, e.g. --set mission.duration_s=100]
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 "$root/scripts/setup.sh"
 "$root/scripts/build.sh" "$root/build" >/dev/null
 out="$root/results/demo-$(date -u +%Y%m%dT%H%M%SZ)"
-mkdir -p "$out"
 cd "$root"
-"$root/build/cavebench" run scenarios/demo.yaml --out "$out/run" "$@"
-if command -v python3 >/dev/null && python3 -c "import matplotlib" 2>/dev/null && [[ -f scripts/plot.py ]]; then
-  python3 scripts/plot.py "$out" --out "$out/plots" >/dev/null || echo "demo.sh: plotting failed (results kept)"
+bin="$root/build/cavebench"
+"$bin" sweep scenarios/demo.yaml --out "$out" -j 2 "$@"
+"$bin" table "$out" >/dev/null
+# Side-by-side snapshot of the two planners at the end of their runs (REF left).
+cells=()
+for planner in ref-paper mbplanner; do
+  for d in "$out"/cells/*/; do
+    if grep -q "\"planner\": \"$planner\"" "$d/summary.json" 2>/dev/null; then cells+=("$d"); break; fi
+  done
+done
+if [[ ${#cells[@]} -eq 2 ]]; then
+  "$bin" render "${cells[0]}" --other "${cells[1]}" --view both --out "$out/ref_vs_mbplanner.png" >/dev/null ||
+    echo "demo.sh: rendering failed (results kept)"
 fi
+"$root/scripts/plot.py" "$out" --out "$out/plots" >/dev/null || echo "demo.sh: plotting failed (results kept)"
+echo
+cat "$out/table.md"
 echo
 echo "demo.sh: results in $out"
-ls -1 "$out"/*
+echo "  table:     $out/table.md, $out/table.csv, $out/results.csv"
+echo "  curves:    $out/plots/"
+echo "  snapshots: $out/ref_vs_mbplanner.png and $out/cells/*/snapshot_*.png"

@@ -14,6 +14,11 @@ std::string Num(double x) {
 }  // namespace
 
 std::string Check::Describe() const {
+  if (!std::isnan(sentinel)) {
+    Check plain = *this;
+    plain.sentinel = std::numeric_limits<double>::quiet_NaN();
+    return plain.Describe() + ", or " + Num(sentinel) + " for the preset's value";
+  }
   if (!one_of.empty()) {
     std::string s = "one of ";
     for (size_t i = 0; i < one_of.size(); ++i) s += (i ? ", " : "") + one_of[i];

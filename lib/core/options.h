@@ -40,6 +40,15 @@ struct Check {
   bool max_open = false;
   std::vector<std::string> one_of;
   size_t min_size = 0;  // for lists
+  /// A value accepted besides the interval, meaning "not set: use the preset's value" (NaN: none).
+  double sentinel = std::numeric_limits<double>::quiet_NaN();
+
+  /// This check, also accepting `value` as "not set" (for preset-filled options).
+  Check OrUnset(double value = -1.0) const {
+    Check c = *this;
+    c.sentinel = value;
+    return c;
+  }
 
   static Check Any() { return {}; }
   static Check Positive() { return Interval(0.0, kInf, true, false); }
@@ -70,6 +79,7 @@ struct Check {
 
   bool Accepts(double x) const {
     if (std::isnan(x)) return false;
+    if (x == sentinel) return true;
     if (min_open ? !(x > min) : !(x >= min)) return false;
     if (max_open ? !(x < max) : !(x <= max)) return false;
     return true;

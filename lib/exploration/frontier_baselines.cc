@@ -125,7 +125,7 @@ bool FrontierBaseline::Preamble(const PlannerInput& in, Decision* d) {
   if (in.goal_reached) have_goal_ = false;
   const double home_s =
       (in.state.p - in.home).norm() * opt_.home_path_factor / opt_.speed_mps + opt_.home_margin_s;
-  if (in.time_left_s < home_s) {
+  if (in.return_home && in.time_left_s < home_s) {
     homing_ = true;
     d->kind = Decision::Kind::kHome;
     d->reason = name() + ": time nearly spent (" + std::to_string(in.time_left_s) + " s left, about " +

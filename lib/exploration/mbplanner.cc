@@ -289,7 +289,7 @@ Decision MbPlanner::Plan(const PlannerInput& in) {
     return d;
   }
   const double home_s = (in.state.p - in.home).norm() * opt_.home_path_factor / opt_.max_speed_mps + opt_.home_margin_s;
-  if (in.time_left_s < home_s) {
+  if (in.return_home && in.time_left_s < home_s) {
     homing_ = true;
     d.kind = Decision::Kind::kHome;
     d.reason = "mbplanner: time nearly spent (" + std::to_string(in.time_left_s) + " s left, about " +

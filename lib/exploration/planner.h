@@ -33,6 +33,7 @@ struct PlannerInput {
   Aabb bounds;                            // exploration bounds (m)
   const mapping::OccupancyMap* map = nullptr;  // the current map (null when the mission maps nothing)
   double time_left_s = 0.0;               // mission budget left (s)
+  bool return_home = true;                // mission.return_home: fly home before the budget ends
   bool goal_reached = false;              // the previous goal was reached since the last call
   // The path planner found no path to the previous goal (unreachable, blocked): the planner should
   // choose another one. last_goal is that goal.

@@ -103,17 +103,17 @@ struct RefOptions {
 
   template <class V>
   void Visit(V& v) {
-    v("min_unknown_neighbors", min_unknown_neighbors, "k: unknown neighbours of 26 (-1: preset 10/10)",
-      Check::Range(1, 26));
-    v("risk_margin_voxels", risk_margin_voxels, "m: risk margin in voxels (-1: preset 2/1)", Check::Range(0, 16));
-    v("cleaning_radius_m", cleaning_radius_m, "r: cleaning radius (m) (-1: preset 8/8)", Check::NonNegative());
+    v("min_unknown_neighbors", min_unknown_neighbors, "k: unknown neighbours of 26 (-1: ref-paper 9, ref-code 10)",
+      Check::Range(1, 26).OrUnset());
+    v("risk_margin_voxels", risk_margin_voxels, "m: risk margin in voxels (-1: ref-paper 1, ref-code 1)", Check::Range(0, 16).OrUnset());
+    v("cleaning_radius_m", cleaning_radius_m, "r: cleaning radius (m) (-1: ref-paper 5, ref-code 8)", Check::NonNegative().OrUnset());
     v("forget_seen", forget_seen, "frontiers seen within r are deleted for good");
     v("horizontal_fov_deg", horizontal_fov_deg, "H_theta: Local horizontal FOV (deg) (-1: preset 80/80)",
-      Check::OpenClosed(0.0, 360.0));
+      Check::OpenClosed(0.0, 360.0).OrUnset());
     v("vertical_fov_deg", vertical_fov_deg, "V_beta: Local vertical FOV (deg), 0 = no test (-1: preset 30/0)",
-      Check::Range(0.0, 180.0));
+      Check::Range(0.0, 180.0).OrUnset());
     v("local_range_m", local_range_m, "Local frontiers closer than this (m), 0 = any (-1: preset 0/15)",
-      Check::NonNegative());
+      Check::NonNegative().OrUnset());
     v("local_choice", local_choice, "cost (paper) | sector (code); empty: preset",
       Check::OneOf({"", "cost", "sector"}));
     v("sector_deg", sector_deg, "sector width for local_choice = sector (deg)", Check::OpenClosed(0.0, 360.0));
@@ -128,7 +128,7 @@ struct RefOptions {
     v("z_band_high_m", z_band_high_m, "code z-band: double penalty above this (m)", Check::NonNegative());
     v("z_band_penalty_m", z_band_penalty_m, "code z-band penalty (m of distance)", Check::NonNegative());
     v("goal_acceptance_m", goal_acceptance_m,
-      "new goal only within this of the last (m), 0 = event-driven (-1: preset 0/3)", Check::NonNegative());
+      "new goal only within this of the last (m), 0 = event-driven (-1: preset 0/3)", Check::NonNegative().OrUnset());
     v("blacklist_radius_m", blacklist_radius_m, "skip frontiers this close to an unreachable goal (m)",
       Check::NonNegative());
     v("blacklist_duration_s", blacklist_duration_s, "for this long (s)", Check::NonNegative());

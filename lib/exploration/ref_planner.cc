@@ -237,7 +237,7 @@ Decision RefPlanner::Plan(const PlannerInput& in) {
     d.reason = preset_ + ": homing";
     return d;
   }
-  if (options_.budget_home) {
+  if (options_.budget_home && in.return_home) {
     const double need_s = options_.home_path_factor * (p - in.home).norm() / options_.home_speed_mps +
                           options_.home_reserve_s;
     if (in.time_left_s < need_s) {

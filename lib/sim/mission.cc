@@ -43,6 +43,7 @@ namespace {
 
 // Sub-stream ids for DeriveSeed: each consumer of randomness gets its own stream of the run seed.
 constexpr uint64_t kSensorStream = 1;
+constexpr uint64_t kPlannerStream = 2;
 
 // Logged clearance saturates here (m): beyond it the exact value does not matter to anyone.
 constexpr double kClearanceCapM = 10.0;
@@ -136,7 +137,9 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
   map.SetTrackedBounds(world.bounds);
   mapping::SurfaceVolume surface(0.5);
   auto controller = control::MakeController(sc.controller, sc.vehicle);
-  auto planner = exploration::MakePlanner(sc.planner);
+  exploration::PlannerOptions planner_options = sc.planner;
+  planner_options.seed = DeriveSeed(sc.seed, kPlannerStream);  // sampling planners (mbplanner)
+  auto planner = exploration::MakePlanner(planner_options);
   planning::DStarPlus path_planner(sc.path_planner);
   vehicle::State initial;
   initial.p = world.start.position();
@@ -356,6 +359,7 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
       in.bounds = world.bounds;
       in.map = &map;
       in.time_left_s = sc.mission.duration_s - t;
+      in.return_home = sc.mission.return_home;
       in.goal_reached = goal_reached_event;
       in.goal_unreachable = goal_unreachable;
       in.last_goal = goal;
@@ -402,6 +406,14 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
       replan_path = false;
       planning::PlanResult plan =
           going_home ? path_planner.PlanHome(s.p) : path_planner.Plan(s.p, goal);
+      if (plan.status == planning::PlanResult::kUnreachable && plan.repaired) {
+        // A repaired search that finds no path is checked by a fresh one before the goal is
+        // given up (the repair and a fresh plan must agree; a disagreement is logged).
+        path_planner.ResetSearch();
+        planning::PlanResult fresh = going_home ? path_planner.PlanHome(s.p) : path_planner.Plan(s.p, goal);
+        if (fresh.found()) CB_DEBUG("t=" << t << " s: repaired search failed (" << plan.message << "), fresh plan found a path");
+        plan = std::move(fresh);
+      }
       Vec3 escape;
       if (plan.status == planning::PlanResult::kStartBlocked &&
           EscapeStart(path_planner, s.p, 2.0, &escape)) {
