@@ -20,6 +20,18 @@ runs:
   - name: waypoints-nmpc-noise-s2
     scenario: scenarios/smoke.yaml
     set: [controller.name=nmpc, sensor.noise_std_m=0.03, seed=2]
+  - name: ref-paper-s1
+    scenario: scenarios/smoke_ref.yaml
+    set: [mission.duration_s=30, "mission.checkpoints_s=[10, 30]"]
+  - name: ref-code-s1
+    scenario: scenarios/smoke_ref.yaml
+    set: [planner.name=ref-code, mission.duration_s=30, "mission.checkpoints_s=[10, 30]"]
+  - name: mbplanner-s1
+    scenario: scenarios/smoke_ref.yaml
+    set: [planner.name=mbplanner, mission.duration_s=30, "mission.checkpoints_s=[10, 30]"]
+  - name: nearest-frontier-s1
+    scenario: scenarios/smoke_ref.yaml
+    set: [planner.name=nearest-frontier, mission.duration_s=30, "mission.checkpoints_s=[10, 30]"]
 
 # Per-metric tolerances of summary.json fields: equal (must match exactly), rel (|new - ref| <=
 # rel * |ref|, with an absolute floor `min` for values near zero), abs (|new - ref| <= abs).
