@@ -6,8 +6,7 @@
 #include "apps/cavebench/commands.h"
 #include "core/log.h"
 #include "core/options.h"
-#include "mapping/occupancy_map.h"
-#include "render/renderer.h"
+#include "apps/cavebench/snapshot_hook.h"
 #include "sim/mission.h"
 #include "sim/scenario.h"
 
@@ -53,23 +52,7 @@ void RegisterRunCommand(CLI::App& app) {
     ro.quiet = args->quiet;
     if (args->verbose) GlobalLogLevel() = LogLevel::kDebug;
     ro.stop_flag = &g_stop;
-    // Snapshots: one renderer for the run (the mesh is uploaded once), created at the first one.
-    std::shared_ptr<render::Renderer> renderer;
-    const sim::OutputOptions& outputs = loaded.scenario.outputs;
-    if (!outputs.snapshots_s.empty()) {
-      ro.snapshot = [&renderer, &outputs](const sim::SnapshotContext& ctx) {
-        if (!renderer) {
-          renderer = std::make_shared<render::Renderer>();
-          renderer->SetWorld(*ctx.world);
-        }
-        render::RenderOptions opts;
-        opts.width_px = outputs.snapshot_width_px;
-        opts.height_px = outputs.snapshot_height_px;
-        opts.view = outputs.snapshot_view;
-        renderer->Snapshot(&ctx.map->tree(), *ctx.trajectory, *ctx.trajectory_t_s, ctx.frontiers, opts,
-                           ctx.png_path.string());
-      };
-    }
+    if (!loaded.scenario.outputs.snapshots_s.empty()) ro.snapshot = MakeSnapshotHook();
     std::signal(SIGINT, HandleStopSignal);
     std::signal(SIGTERM, HandleStopSignal);
     const sim::RunSummary s = sim::RunMission(loaded, ro);

@@ -20,6 +20,7 @@
 #include <sstream>
 
 #include "apps/cavebench/commands.h"
+#include "apps/cavebench/snapshot_hook.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "sim/sweep.h"
@@ -316,7 +317,7 @@ void RegisterSweepCommand(CLI::App& app) {
     sim::CheckPlanCurrent(plan, c->plan);
     InstallStopHandlers();
     const sim::CellRunResult r =
-        sim::RunCell(plan, sc, c->plan, plan_file.parent_path(), c->quiet, &g_sweep_stop);
+        sim::RunCell(plan, sc, c->plan, plan_file.parent_path(), c->quiet, &g_sweep_stop, MakeSnapshotHook());
     if (r.ok) {
       std::printf("cell %zu %s: %s (%.1f s wall)\n", sc.index, sc.id.c_str(), r.reason.c_str(), r.wall_time_s);
       return;

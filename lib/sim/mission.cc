@@ -275,6 +275,7 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
     char name[64];
     std::snprintf(name, sizeof name, "snapshot_%06.1fs.png", t);
     ctx.png_path = ro.out_dir / name;
+    ctx.outputs = &sc.outputs;
     ro.snapshot(ctx);
     snapshots.push_back({{"t_s", t}, {"file", name}});
     snapshot_wall_s += w.ElapsedSeconds();
@@ -491,6 +492,9 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
                    << " m3, distance " << distance_m << " m");
   }
   const double sim_time = static_cast<double>(k) * dt;
+  // Snapshots asked for after the mission ended (completed early, collision) become one snapshot
+  // of the final state, at the time it ended.
+  if (next_snapshot < snapshot_times.size() && ro.snapshot) take_snapshot(sim_time);
   if (series.empty() || series.back().t_s < sim_time - 1e-9) log_row(sim_time);
   // A mission that ended early (completed, collision, stuck) keeps its final values at the later
   // checkpoints, as the paper's table does for a planner that has finished; marked not reached.

@@ -37,7 +37,10 @@ struct SnapshotContext {
   const std::vector<double>* trajectory_t_s = nullptr;
   std::vector<Vec3> frontiers;                    // the planner's goal candidates, if it exposes them
   std::filesystem::path png_path;                 // where the snapshot should go
+  const OutputOptions* outputs = nullptr;         // the scenario's outputs block (image size, view)
 };
+
+using SnapshotHook = std::function<void(const SnapshotContext&)>;
 
 struct RunOptions {
   std::filesystem::path out_dir;  // created if missing
@@ -48,7 +51,7 @@ struct RunOptions {
   const std::atomic<bool>* stop_flag = nullptr;
   /// Renders a snapshot (the render module sits above sim, so the CLI installs it); called at each
   /// outputs.snapshots_s time reached. Null: snapshots are skipped (and said so in the summary).
-  std::function<void(const SnapshotContext&)> snapshot;
+  SnapshotHook snapshot;
 };
 
 /// How a mission ended (summary.json "status").

@@ -407,7 +407,8 @@ void WriteCellFailure(const fs::path& cell_dir, const SweepCell& cell, const std
 }
 
 CellRunResult RunCell(const SweepPlan& plan, const SweepCell& cell, const std::string& plan_file,
-                      const fs::path& sweep_dir, bool quiet, const std::atomic<bool>* stop_flag) {
+                      const fs::path& sweep_dir, bool quiet, const std::atomic<bool>* stop_flag,
+                      SnapshotHook snapshot) {
   const fs::path dir = CellDir(sweep_dir, cell);
   CellRunResult r;
   try {
@@ -424,6 +425,7 @@ CellRunResult RunCell(const SweepPlan& plan, const SweepCell& cell, const std::s
     ro.out_dir = dir;
     ro.quiet = quiet;
     ro.stop_flag = stop_flag;
+    ro.snapshot = std::move(snapshot);
     const RunSummary s = RunMission(loaded, ro);
     r.wall_time_s = s.wall_time_s;
     r.reason = std::string(ToString(s.status)) + ": " + s.status_reason;

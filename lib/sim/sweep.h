@@ -31,6 +31,7 @@
 #include <string>
 #include <vector>
 
+#include "sim/mission.h"
 #include "sim/scenario.h"
 
 namespace cb::sim {
@@ -120,9 +121,11 @@ struct CellRunResult {
 /// it, runs the mission. Any error becomes failed.json with its reason (and a false `ok`), never an
 /// exception; an interrupted mission's summary is renamed summary.interrupted.json so that the cell
 /// is not taken for finished.
+/// `snapshot` renders outputs.snapshots_s (the CLI passes the OSMesa renderer; empty: none).
 CellRunResult RunCell(const SweepPlan& plan, const SweepCell& cell, const std::string& plan_file,
                       const std::filesystem::path& sweep_dir, bool quiet,
-                      const std::atomic<bool>* stop_flag);
+                      const std::atomic<bool>* stop_flag,
+                      SnapshotHook snapshot = {});
 
 // ------------------------------------------------------------------------------------------------
 // Collection
