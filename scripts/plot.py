@@ -14,8 +14,6 @@ The band is min-max over seeds by default (with few seeds, an honest envelope), 
 A run that ended early (completed, collided) holds its last value to the group's end time.
 """
 import argparse
-import csv
-import json
 import math
 import os
 import sys
@@ -27,43 +25,13 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-
-class InputError(Exception):
-    pass
+import cavebench_results as results  # noqa: E402
+from cavebench_results import InputError, read_summary  # noqa: E402
 
 
 def read_timeseries(path):
     """Returns {column: np.array} from a timeseries.csv; empty cells are NaN."""
-    try:
-        with open(path, newline="") as f:
-            rows = list(csv.reader(f))
-    except OSError as e:
-        raise InputError(f"{path}: cannot read ({e.strerror})")
-    if not rows or "t_s" not in rows[0]:
-        raise InputError(f"{path}: expected a header starting with t_s")
-    header = rows[0]
-    data = {h: [] for h in header}
-    for n, row in enumerate(rows[1:], start=2):
-        if not row:
-            continue
-        if len(row) != len(header):
-            raise InputError(f"{path}: line {n}: {len(row)} fields, the header has {len(header)}")
-        for h, cell in zip(header, row):
-            try:
-                data[h].append(float(cell) if cell.strip() else math.nan)
-            except ValueError:
-                raise InputError(f"{path}: line {n}: column {h}: expected a number (got {cell!r})")
-    return {h: np.asarray(v, dtype=float) for h, v in data.items()}
-
-
-def read_summary(path):
-    try:
-        with open(path) as f:
-            return json.load(f)
-    except OSError as e:
-        raise InputError(f"{path}: cannot read ({e.strerror})")
-    except json.JSONDecodeError as e:
-        raise InputError(f"{path}: malformed JSON ({e})")
+    return {h: np.asarray(v, dtype=float) for h, v in results.read_timeseries(path).items()}
 
 
 def find_runs(dirs):
