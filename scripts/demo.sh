@@ -28,6 +28,6 @@ echo
 cat "$out/table.md"
 echo
 echo "demo.sh: results in $out"
-echo "  table:     $out/table.md, $out/table.csv, $out/results.csv"
+echo "  table:     $out/table.md, $out/table.csv, $out/table_runs.csv, $out/results.csv"
 echo "  curves:    $out/plots/"
 echo "  snapshots: $out/ref_vs_mbplanner.png and $out/cells/*/snapshot_*.png"

@@ -344,7 +344,7 @@ void RegisterSweepCommand(CLI::App& app) {
   table->add_option("dir", t->dir, "sweep directory, or any directory of run directories")->required();
   table->add_option("--format", t->format, "md or csv (default md; printed, or written to --out)")
       ->check(CLI::IsMember({"md", "csv"}));
-  table->add_option("--out", t->out, "write only this format to FILE (default: DIR/table.md and DIR/table.csv)");
+  table->add_option("--out", t->out, "write only this format to FILE (default: DIR/table.md, DIR/table.csv and DIR/table_runs.csv)");
   table->callback([t] {
     const sim::PaperTable pt = sim::BuildPaperTable(t->dir);
     std::string format = t->format;
@@ -357,6 +357,7 @@ void RegisterSweepCommand(CLI::App& app) {
     }
     WriteFileAtomic(fs::path(t->dir) / "table.md", sim::FormatTableMarkdown(pt));
     WriteFileAtomic(fs::path(t->dir) / "table.csv", sim::FormatTableCsv(pt));
+    WriteFileAtomic(fs::path(t->dir) / "table_runs.csv", sim::FormatRunsCsv(pt));
     std::cout << text;
   });
 }

@@ -8,6 +8,7 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/timer.h"
 #include "mapping/scan_filter.h"
 
 namespace cb::mapping {
@@ -28,6 +29,7 @@ void ChangeSet::Clear() {
   newly_known.clear();
   state_changed.clear();
   points_in = points_cropped = endpoints = clear_rays = free_updates = occupied_updates = 0;
+  filter_s = 0.0;
 }
 
 // ------------------------------------------------------------------------------------------------
@@ -120,7 +122,11 @@ const ChangeSet& OccupancyMap::Integrate(const PointScan& scan) {
   ++num_scans_;
   Scratch& s = *scratch_;
   Tree& tree = *tree_;
-  FilterScan(scan, options_, &s.filtered);
+  {
+    const Stopwatch filter_watch;
+    FilterScan(scan, options_, &s.filtered);
+    changes_.filter_s = filter_watch.ElapsedSeconds();
+  }
   changes_.points_in = scan.size();
   changes_.points_cropped = s.filtered.cropped;
   changes_.endpoints = s.filtered.endpoints.size();

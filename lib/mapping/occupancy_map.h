@@ -50,6 +50,7 @@ struct ChangeSet {
   size_t clear_rays = 0;       // clearing rays (misses, far returns) after the voxel filter
   size_t free_updates = 0;     // distinct voxels updated as free
   size_t occupied_updates = 0; // distinct voxels updated as occupied
+  double filter_s = 0.0;       // wall time of the crop and voxel filter (for --profile; not a result)
 
   size_t size() const { return newly_known.size() + state_changed.size(); }
   bool empty() const { return size() == 0; }

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <limits>
+#include <sys/resource.h>
 
 #include "control/controller.h"
 #include "core/atomic_file.h"
@@ -105,13 +106,22 @@ nlohmann::json LibraryVersions() {
   return j;
 }
 
+/// Peak resident set size of this process so far (MB), from getrusage (ru_maxrss is in KiB on Linux).
+double PeakRssMb() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_maxrss) / 1024.0;
+}
+
 // Per-stage wall-time totals (s).
 struct StageTimes {
-  double setup = 0, ground_truth = 0, sensor = 0, mapping = 0, frontiers = 0, path_map = 0, planner = 0,
-         path_planning = 0, control = 0, dynamics = 0, logging = 0, rendering = 0;
+  // mapping includes filter (the range crop and PCL VoxelGrid inside OccupancyMap::Integrate).
+  double setup = 0, ground_truth = 0, sensor = 0, filter = 0, mapping = 0, frontiers = 0, path_map = 0,
+         planner = 0, path_planning = 0, control = 0, dynamics = 0, logging = 0, rendering = 0;
   nlohmann::json ToJson() const {
     return {{"setup_s", setup},           {"ground_truth_s", ground_truth},
-            {"sensor_s", sensor},         {"mapping_s", mapping},
+            {"sensor_s", sensor},         {"filter_s", filter},
+            {"mapping_s", mapping},
             {"frontiers_s", frontiers},
             {"path_map_s", path_map},     {"planner_s", planner},
             {"path_planning_s", path_planning}, {"control_s", control},
@@ -169,6 +179,13 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
 
   PointScan scan;
   uint64_t scan_index = 0;
+  // --profile: every scan's pose and time, to cast the same scans again with nothing else done
+  // (the raycast-only bound on the real-time factor).
+  struct ScanPose {
+    Iso3 T_world_sensor;
+    double t_s;
+  };
+  std::vector<ScanPose> scan_poses;
   std::vector<Vec3> obstacles;
   std::vector<octomap::OcTreeKey> changed_keys;
   bool replan_path = false;       // re-plan the path to the current goal (blocked, or periodic)
@@ -302,12 +319,14 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
         T_world_sensor.linear() = RotationRPY(s.roll, s.pitch, s.yaw);
         T_world_sensor.translation() = s.p;
         sensor->ScanInto(T_world_sensor, t, scan_index++, &scan);
+        if (ro.profile) scan_poses.push_back({T_world_sensor, t});
         sec_sensor += w.ElapsedSeconds();
       }
       {
         ScopedTimer timer(st.mapping);
         Stopwatch w;
         const mapping::ChangeSet& changes = map.Integrate(scan);
+        st.filter += changes.filter_s;
         for (const auto& key : changes.newly_known)
           if (truth.At(map.Center(key)) == world::GroundTruth::kReachable) ++known_reachable;
         surface.Add(scan);
@@ -549,6 +568,7 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
   j["homed"] = homed;
   j["real_time_factor"] = wall_s > 0 ? sim_time / wall_s : 0.0;
   j["wall_time_s"] = wall_s;
+  j["peak_rss_mb"] = PeakRssMb();
   j["checkpoints"] = checkpoints;
   j["actuation_effort"] = quad.effort().actuation_effort();
   j["yaw_effort"] = quad.effort().yaw_effort;
@@ -583,15 +603,41 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
   WriteFileAtomic(ro.out_dir / "summary.json", j.dump(2) + "\n");
 
   if (ro.profile) {
-    std::printf("profile: %.1f simulated s in %.2f wall s, real-time factor %.1f\n", sim_time, wall_s,
-                wall_s > 0 ? sim_time / wall_s : 0.0);
-    const std::pair<const char*, double> rows[] = {
-        {"setup", st.setup},       {"ground truth", st.ground_truth}, {"sensor", st.sensor},
-        {"mapping", st.mapping},   {"frontiers", st.frontiers},       {"path map", st.path_map},         {"planning", st.planner},
-        {"path planning", st.path_planning}, {"control", st.control},
-        {"dynamics", st.dynamics}, {"logging", st.logging},           {"rendering", st.rendering}};
-    for (const auto& [name, secs] : rows)
+    // The raycast-only bound: the same scans (poses, times, scan indices: the same rays and noise)
+    // cast again with nothing else done, in this run, on this machine.
+    PointScan again;
+    Stopwatch cast_watch;
+    for (size_t i = 0; i < scan_poses.size(); ++i)
+      sensor->ScanInto(scan_poses[i].T_world_sensor, scan_poses[i].t_s, i, &again);
+    const double cast_s = cast_watch.ElapsedSeconds();
+    const double rtf = wall_s > 0 ? sim_time / wall_s : 0.0;
+    const double bound = cast_s > 0 ? sim_time / cast_s : 0.0;
+    std::printf("profile: %.1f simulated s in %.2f wall s, real-time factor %.1f\n", sim_time, wall_s, rtf);
+    std::printf("  raycast-only bound: the same %zu scans cast again in %.2f s, real-time factor %.1f "
+                "(this run reached %.0f %% of it)\n",
+                scan_poses.size(), cast_s, bound, bound > 0 ? 100.0 * rtf / bound : 0.0);
+    std::printf("  peak memory (RSS): %.0f MB; map %.1f MB\n", PeakRssMb(),
+                static_cast<double>(map.MemoryBytes()) / (1024.0 * 1024.0));
+    const std::pair<const char*, double> rows[] = {{"setup", st.setup},
+                                                   {"ground truth", st.ground_truth},
+                                                   {"sensor", st.sensor},
+                                                   {"filter", st.filter},
+                                                   {"map update", st.mapping - st.filter},
+                                                   {"frontiers", st.frontiers},
+                                                   {"path map", st.path_map},
+                                                   {"planning", st.planner},
+                                                   {"path planning", st.path_planning},
+                                                   {"control", st.control},
+                                                   {"dynamics", st.dynamics},
+                                                   {"logging", st.logging},
+                                                   {"rendering", st.rendering}};
+    double listed = 0.0;
+    for (const auto& [name, secs] : rows) {
+      listed += secs;
       std::printf("  %-14s %9.3f s  %5.1f %%\n", name, secs, wall_s > 0 ? 100.0 * secs / wall_s : 0.0);
+    }
+    const double other = wall_s - listed;
+    std::printf("  %-14s %9.3f s  %5.1f %%\n", "other", other, wall_s > 0 ? 100.0 * other / wall_s : 0.0);
   }
   return out;
 }

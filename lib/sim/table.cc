@@ -74,14 +74,22 @@ std::string CsvField(const std::string& s) {
   return out + "\"";
 }
 
-std::string Cell(const TableStat& s) {
+/// A run that ended this way did not finish its mission: values after its end are frozen.
+bool IsFailure(const std::string& status) {
+  return status == "collision" || status == "stuck" || status == "interrupted";
+}
+
+/// "12.5 ± 1.0", with " †" when some run of the group had failed before this checkpoint.
+std::string Cell(const TableStat& s, size_t ended_by_failure) {
   if (s.n == 0) return "–";
   char buf[96];
   if (s.n >= 2)
     std::snprintf(buf, sizeof buf, "%.1f ± %.1f", s.mean, s.stddev);
   else
     std::snprintf(buf, sizeof buf, "%.1f", s.mean);
-  return buf;
+  std::string out = buf;
+  if (ended_by_failure > 0) out += " †";
+  return out;
 }
 
 }  // namespace
@@ -91,6 +99,19 @@ PaperTable BuildPaperTable(const fs::path& dir) {
     std::vector<std::string> values;  // parallel to all_keys
     std::string seed;
     json checkpoints;
+    PaperTable::Group::Outcome outcome;
+  };
+  auto outcome_of = [](const json& s) {
+    PaperTable::Group::Outcome o;
+    o.seed = Text(s.value("seed", json()));
+    o.status = s.value("status", std::string());
+    o.status_reason = s.value("status_reason", std::string());
+    o.duration_s = s.value("duration_s", 0.0);
+    o.explored_volume_m3 = s.value("explored_volume_m3", 0.0);
+    o.distance_m = s.value("distance_m", 0.0);
+    o.collisions = s.value("collisions", 0);
+    o.homed = s.value("homed", false);
+    return o;
   };
   std::vector<std::string> all_keys;
   std::vector<Run> runs;
@@ -116,6 +137,7 @@ PaperTable BuildPaperTable(const fs::path& dir) {
                                                              : "");
       r.seed = Text(s.value("seed", json()));
       r.checkpoints = s.value("checkpoints", json::array());
+      r.outcome = outcome_of(s);
       runs.push_back(std::move(r));
     }
   } else {
@@ -131,6 +153,7 @@ PaperTable BuildPaperTable(const fs::path& dir) {
       for (const auto& k : all_keys) r.values.push_back(Text(s.value(k, json())));
       r.seed = Text(s.value("seed", json()));
       r.checkpoints = s.value("checkpoints", json::array());
+      r.outcome = outcome_of(s);
       runs.push_back(std::move(r));
     }
   }
@@ -167,6 +190,7 @@ PaperTable BuildPaperTable(const fs::path& dir) {
       members.emplace_back();
     }
     table.groups[it->second].seeds.push_back(r.seed);
+    table.groups[it->second].outcomes.push_back(r.outcome);
     members[it->second].push_back(&r);
   }
   for (size_t g = 0; g < table.groups.size(); ++g) {
@@ -180,6 +204,10 @@ PaperTable BuildPaperTable(const fs::path& dir) {
           }
       table.groups[g].volume.push_back(Stats(vol));
       table.groups[g].distance.push_back(Stats(dist));
+      size_t failed = 0;
+      for (const Run* r : members[g])
+        if (IsFailure(r->outcome.status) && r->outcome.duration_s < t) ++failed;
+      table.groups[g].ended_by_failure.push_back(failed);
     }
   }
   return table;
@@ -202,10 +230,25 @@ std::string FormatTableMarkdown(const PaperTable& t) {
   out += "\n";
   for (size_t ti = 0; ti < t.times.size(); ++ti) {
     Append(out, "| ", Num(t.times[ti]), " |");
-    for (const auto& g : t.groups) Append(out, " ", Cell(g.volume[ti]), " |");
-    for (const auto& g : t.groups) Append(out, " ", Cell(g.distance[ti]), " |");
+    for (const auto& g : t.groups) Append(out, " ", Cell(g.volume[ti], g.ended_by_failure[ti]), " |");
+    for (const auto& g : t.groups) Append(out, " ", Cell(g.distance[ti], g.ended_by_failure[ti]), " |");
     out += "\n";
   }
+  bool any_failure = false;
+  for (const auto& g : t.groups)
+    for (const auto& o : g.outcomes) any_failure |= IsFailure(o.status);
+  if (any_failure)
+    out += "\n† includes a run that had already ended by a collision, stuck or interruption: its values "
+           "are frozen at the end of that run.\n";
+  out += "\nHow each run ended:\n\n| run | seed | status | end (s) | volume (m³) | distance (m) | homed | reason |\n"
+         "|---|---:|---|---:|---:|---:|---|---|\n";
+  for (const auto& g : t.groups)
+    for (const auto& o : g.outcomes) {
+      char nums[128];
+      std::snprintf(nums, sizeof nums, "%.1f | %.1f | %.1f", o.duration_s, o.explored_volume_m3, o.distance_m);
+      Append(out, "| ", g.label, " | ", o.seed, " | ", o.status.empty() ? std::string("?") : o.status, " | ", nums,
+             " | ", o.homed ? "yes" : "no", " | ", o.status_reason, " |\n");
+    }
   if (!t.skipped.empty()) {
     out += "\nNot included (no summary.json): ";
     for (size_t i = 0; i < t.skipped.size(); ++i) Append(out, i ? ", " : "", t.skipped[i]);
@@ -217,15 +260,27 @@ std::string FormatTableMarkdown(const PaperTable& t) {
 std::string FormatTableCsv(const PaperTable& t) {
   std::string out = "time_s,group";
   for (const auto& k : t.group_keys) Append(out, ",", CsvField(k));
-  out += ",n,explored_volume_m3_mean,explored_volume_m3_std,distance_m_mean,distance_m_std\n";
+  out += ",n,explored_volume_m3_mean,explored_volume_m3_std,distance_m_mean,distance_m_std,ended_by_failure\n";
   auto num = [](double x) { return std::isnan(x) ? std::string() : Num(x); };
   for (size_t ti = 0; ti < t.times.size(); ++ti)
     for (const auto& g : t.groups) {
       Append(out, Num(t.times[ti]), ",", CsvField(g.label));
       for (const auto& v : g.key_values) Append(out, ",", CsvField(v));
       Append(out, ",", std::to_string(g.volume[ti].n), ",", num(g.volume[ti].mean), ",", num(g.volume[ti].stddev),
-             ",", num(g.distance[ti].mean), ",", num(g.distance[ti].stddev), "\n");
+             ",", num(g.distance[ti].mean), ",", num(g.distance[ti].stddev), ",",
+             std::to_string(g.ended_by_failure[ti]), "\n");
     }
+  return out;
+}
+
+std::string FormatRunsCsv(const PaperTable& t) {
+  std::string out =
+      "group,seed,status,status_reason,duration_s,explored_volume_m3,distance_m,collisions,homed\n";
+  for (const auto& g : t.groups)
+    for (const auto& o : g.outcomes)
+      Append(out, CsvField(g.label), ",", CsvField(o.seed), ",", CsvField(o.status), ",", CsvField(o.status_reason),
+             ",", Num(o.duration_s), ",", Num(o.explored_volume_m3), ",", Num(o.distance_m), ",",
+             std::to_string(o.collisions), ",", o.homed ? "true" : "false", "\n");
   return out;
 }
 

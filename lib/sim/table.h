@@ -7,7 +7,9 @@
 //
 // Runs are grouped by planner and by every other swept key except the seed (from plan.json when
 // there is one; otherwise by planner, world, voxel resolution and mission duration), and only the
-// keys that differ between groups label them. This is not a plotting or regression tool: it only
+// keys that differ between groups label them. Each run's outcome (completed, time limit, stuck,
+// collision, interrupted) is kept beside the averages, and a checkpoint value taken after a run had
+// already failed is marked, so a collision never hides behind a frozen volume. This is not a plotting or regression tool: it only
 // averages what the summaries recorded.
 #pragma once
 
@@ -32,6 +34,21 @@ struct PaperTable {
     std::vector<std::string> seeds;       // of the runs in the group, in order
     /// Per checkpoint time (parallel to PaperTable::times).
     std::vector<TableStat> volume, distance;
+    /// Per checkpoint time: how many of the group's runs had already ended by a failure (collision,
+    /// stuck, interrupted) before that time, so their values there are frozen at the failure.
+    std::vector<size_t> ended_by_failure;
+    /// How each run of the group ended, in the order of `seeds`.
+    struct Outcome {
+      std::string seed;
+      std::string status;         // completed, time_limit, stuck, collision, interrupted ("" if absent)
+      std::string status_reason;  // the summary's explanation
+      double duration_s = 0.0;    // simulated time at the end of the run
+      double explored_volume_m3 = 0.0;
+      double distance_m = 0.0;
+      int collisions = 0;
+      bool homed = false;
+    };
+    std::vector<Outcome> outcomes;
   };
   std::vector<Group> groups;
   std::vector<double> times;         // every checkpoint time found, increasing
@@ -45,7 +62,12 @@ PaperTable BuildPaperTable(const std::filesystem::path& dir);
 std::string FormatTableMarkdown(const PaperTable& table);
 
 /// Columns: time_s, group, each group key, n, explored_volume_m3_mean, explored_volume_m3_std,
-/// distance_m_mean, distance_m_std (std empty when n < 2).
+/// distance_m_mean, distance_m_std (std empty when n < 2), ended_by_failure (runs of the group that
+/// had ended by a collision, stuck or interruption before time_s).
 std::string FormatTableCsv(const PaperTable& table);
+
+/// One row per run: group, seed, status, status_reason, duration_s, explored_volume_m3, distance_m,
+/// collisions, homed. Written beside the table as table_runs.csv.
+std::string FormatRunsCsv(const PaperTable& table);
 
 }  // namespace cb::sim

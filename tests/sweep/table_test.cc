@@ -75,7 +75,8 @@ TEST(PaperTable, MeanAndSampleStddevOverSeedsPerPlanner) {
   WriteText(dir / "table.csv", FormatTableCsv(t));
   const auto csv = ReadCsv(dir / "table.csv");
   EXPECT_EQ(csv.header, (std::vector<std::string>{"time_s", "group", "planner", "n", "explored_volume_m3_mean",
-                                                  "explored_volume_m3_std", "distance_m_mean", "distance_m_std"}));
+                                                  "explored_volume_m3_std", "distance_m_mean", "distance_m_std",
+                                                  "ended_by_failure"}));
   ASSERT_EQ(csv.rows.size(), 4u);
   EXPECT_EQ(csv.rows[1].at("time_s"), "100");
   EXPECT_EQ(csv.rows[1].at("planner"), "ref-paper");
@@ -109,6 +110,66 @@ TEST(PaperTable, SweepDirectoryGroupsByEverySweptKeyButTheSeed) {
   ASSERT_EQ(t.skipped.size(), 1u);
   EXPECT_EQ(t.skipped[0], p.cells[3].id + " (failed)");
   EXPECT_NE(FormatTableMarkdown(t).find("Not included (no summary.json): " + p.cells[3].id), std::string::npos);
+}
+
+TEST(PaperTable, RunOutcomesAreListedAndValuesAfterAFailureAreMarked) {
+  const auto dir = FreshDir("table_outcomes");
+  // mbplanner seed 1 collided at 71.3 s: its 100 s and 300 s values are frozen at the collision.
+  auto crashed = Summary("mbplanner", 1, 0.5, 400, 40, 400, 40);
+  crashed["status"] = "collision";
+  crashed["status_reason"] = "collision at t=71.3 s";
+  crashed["duration_s"] = 71.3;
+  crashed["collisions"] = 1;
+  crashed["explored_volume_m3"] = 400.0;
+  crashed["distance_m"] = 40.0;
+  // mbplanner seed 2 completed at 200 s and homed: its 300 s value is final, not a failure.
+  auto done = Summary("mbplanner", 2, 0.5, 500, 50, 900, 90);
+  done["status"] = "completed";
+  done["status_reason"] = "exploration finished and homed";
+  done["duration_s"] = 200.0;
+  done["homed"] = true;
+  done["explored_volume_m3"] = 900.0;
+  done["distance_m"] = 90.0;
+  // ref-paper ran to the time limit.
+  auto full = Summary("ref-paper", 1, 0.5, 600, 60, 1200, 120);
+  full["duration_s"] = 300.0;
+  WriteText(dir / "a/summary.json", crashed.dump());
+  WriteText(dir / "b/summary.json", done.dump());
+  WriteText(dir / "c/summary.json", full.dump());
+
+  const PaperTable t = BuildPaperTable(dir);
+  ASSERT_EQ(t.groups.size(), 2u);
+  const auto& mb = t.groups[0];
+  ASSERT_EQ(mb.outcomes.size(), 2u);
+  EXPECT_EQ(mb.outcomes[0].status, "collision");
+  EXPECT_EQ(mb.outcomes[0].collisions, 1);
+  EXPECT_DOUBLE_EQ(mb.outcomes[0].duration_s, 71.3);
+  EXPECT_EQ(mb.outcomes[1].status, "completed");
+  EXPECT_TRUE(mb.outcomes[1].homed);
+  // One failed run before both checkpoints; the completed run does not count.
+  EXPECT_EQ(mb.ended_by_failure, (std::vector<size_t>{1, 1}));
+  EXPECT_EQ(t.groups[1].ended_by_failure, (std::vector<size_t>{0, 0}));
+
+  const std::string md = FormatTableMarkdown(t);
+  EXPECT_NE(md.find("| 100 | 450.0 ± 70.7 † | 600.0 | 45.0 ± 7.1 † | 60.0 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| mbplanner | 1 | collision | 71.3 | 400.0 | 40.0 | no | collision at t=71.3 s |"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| mbplanner | 2 | completed | 200.0 | 900.0 | 90.0 | yes | exploration finished and homed |"),
+            std::string::npos)
+      << md;
+
+  WriteText(dir / "runs.csv", FormatRunsCsv(t));
+  const auto runs = ReadCsv(dir / "runs.csv");
+  ASSERT_EQ(runs.rows.size(), 3u);
+  EXPECT_EQ(runs.rows[0].at("status"), "collision");
+  EXPECT_EQ(runs.rows[0].at("collisions"), "1");
+  EXPECT_EQ(runs.rows[2].at("group"), "ref-paper");
+  EXPECT_EQ(runs.rows[2].at("status"), "time_limit");
+  WriteText(dir / "table.csv", FormatTableCsv(t));
+  const auto csv = ReadCsv(dir / "table.csv");
+  EXPECT_EQ(csv.rows[0].at("ended_by_failure"), "1");
+  EXPECT_EQ(csv.rows[1].at("ended_by_failure"), "0");
 }
 
 TEST(PaperTable, NoSummariesIsAnInputError) {

@@ -1,0 +1,12 @@
+# The speed benchmark of issue 10: one 1200 s REF mission (ref-paper) at 0.5 m on the paper-scale
+# cave, as the paper's table runs it, with the per-stage profile and the raycast-only bound:
+#   cavebench run scenarios/profile_ref.yaml --out results/profile --profile
+# Peak memory at 0.3 m: add --set map.resolution_m=0.3.
+world: worlds/paper_cave.yaml
+seed: 1
+mission: {duration_s: 1200, checkpoints_s: [100, 300, 600, 900, 1200], return_home: true}
+vehicle: {max_speed_mps: 1.5, radius_m: 0.4}
+sensor: {model: vlp16, max_range_m: 30, rate_hz: 10, noise_std_m: 0.0}
+map: {resolution_m: 0.5, insert_range_m: 10}
+planner: {name: ref-paper}
+controller: {name: nmpc}

@@ -1,0 +1,103 @@
+// End to end, every exploration planner on the smoke world (scenarios/smoke_ref.yaml: the small
+// generated cave, 90 s, LiDAR, OctoMap, D*+, NMPC): no collision, the body never closer to the mesh
+// than its radius (the clearance is measured against the mesh, not the map), the mission ends
+// in a stated way that is not a failure, and the planner really explored: the known volume grows
+// well beyond what the first scans saw from the start, and the vehicle flew. A mission that says
+// it homed ends where it started (checked on the trajectory, not on the summary's own flag).
+// Issues 4 and 8: "runs end to end on the smoke world without a collision".
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "sim/mission.h"
+#include "sim/scenario.h"
+#include "sim_test_util.h"
+
+namespace cb::sim {
+namespace {
+
+/// Rows of a CSV file with a header, as numbers, keyed by column name.
+struct Csv {
+  std::vector<std::string> header;
+  std::vector<std::vector<double>> rows;
+  size_t Col(const std::string& name) const {
+    for (size_t i = 0; i < header.size(); ++i)
+      if (header[i] == name) return i;
+    ADD_FAILURE() << "no column " << name;
+    return 0;
+  }
+};
+
+Csv ReadCsv(const std::filesystem::path& p) {
+  Csv c;
+  std::ifstream in(p);
+  std::string line;
+  std::getline(in, line);
+  std::stringstream hs(line);
+  for (std::string f; std::getline(hs, f, ',');) c.header.push_back(f);
+  while (std::getline(in, line)) {
+    std::stringstream ls(line);
+    std::vector<double> row;
+    for (std::string f; std::getline(ls, f, ',');) row.push_back(f.empty() ? NAN : std::stod(f));
+    c.rows.push_back(std::move(row));
+  }
+  return c;
+}
+
+class PlannerOnSmokeWorld : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(PlannerOnSmokeWorld, ExploresWithoutCollisionAndEndsCleanly) {
+  const std::string planner = GetParam();
+  const auto dir = testing::FreshDir("smoke_" + planner);
+  const LoadedScenario s =
+      LoadScenario(std::string(CAVEBENCH_SOURCE_DIR) + "/scenarios/smoke_ref.yaml", {"planner.name=" + planner});
+  RunOptions ro;
+  ro.out_dir = dir;
+  ro.quiet = true;
+  const RunSummary r = RunMission(s, ro);
+  const double radius = s.scenario.vehicle.radius_m;
+
+  EXPECT_EQ(r.collisions, 0) << r.status_reason;
+  EXPECT_NE(r.status, EndStatus::kCollision) << r.status_reason;
+  EXPECT_NE(r.status, EndStatus::kStuck) << r.status_reason;
+  EXPECT_GE(r.json.at("min_clearance_m").get<double>(), radius);
+
+  const Csv ts = ReadCsv(dir / "timeseries.csv");
+  ASSERT_GE(ts.rows.size(), 3u);
+  const size_t vol = ts.Col("explored_volume_m3"), clr = ts.Col("clearance_m");
+  // What the first second of scans saw from (near) the start, against the end of the run.
+  const double first = ts.rows.front()[vol];
+  const double last = ts.rows.back()[vol];
+  EXPECT_GT(first, 0.0);
+  EXPECT_GT(last, 1.5 * first) << "the planner did not explore beyond the start's view";
+  EXPECT_NEAR(last, r.explored_volume_m3, 1e-6);
+  for (const auto& row : ts.rows) EXPECT_GE(row[clr], radius) << "t=" << row[0];
+  EXPECT_GT(r.distance_m, 15.0);
+
+  if (r.json.at("homed").get<bool>()) {
+    const Csv tr = ReadCsv(dir / "trajectory.csv");
+    ASSERT_GE(tr.rows.size(), 2u);
+    const size_t x = tr.Col("x");
+    const auto& a = tr.rows.front();
+    const auto& b = tr.rows.back();
+    const double d = std::hypot(a[x] - b[x], a[x + 1] - b[x + 1], a[x + 2] - b[x + 2]);
+    EXPECT_LT(d, 2.0) << "says homed but ended " << d << " m from the start";
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(AllExplorationPlanners, PlannerOnSmokeWorld,
+                         ::testing::Values("ref-paper", "ref-code", "mbplanner", "nearest-frontier",
+                                           "rapid-frontier"),
+                         [](const auto& param_info) {
+                           std::string n = param_info.param;
+                           for (char& c : n)
+                             if (c == '-') c = '_';
+                           return n;
+                         });
+
+}  // namespace
+}  // namespace cb::sim
