@@ -111,4 +111,40 @@ void BM_NmpcCostGradient_FiniteDiff(benchmark::State& s) { CostEval(s, false); }
 BENCHMARK(BM_NmpcCostGradient_Exact)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_NmpcCostGradient_FiniteDiff)->Unit(benchmark::kMicrosecond);
 
+// One cost + gradient evaluation in a tunnel: the nearest 256 occupied voxel centres (0.5 m) of a
+// 2.5 m-radius tunnel wall around a vehicle flying along its axis, as the mission hands them to
+// the controller. Bucketed obstacle grid (arg 1) against every point at every position (arg 0).
+void BM_NmpcCostGradient_TunnelObstacles(benchmark::State& bench) {
+  cb::vehicle::VehicleOptions vo;
+  cb::control::ControllerOptions co;
+  cb::control::NmpcProblem problem(vo, co.nmpc, co.apf);
+  problem.set_bucket_obstacles(bench.range(0) != 0);
+  cb::control::NmpcProblem::Setup setup;
+  setup.x0 = {0, 0, 0, 1.5, 0, 0, 0, 0.02};
+  for (int k = 0; k < problem.horizon(); ++k) {
+    setup.position_ref.emplace_back(0.15 * (k + 1), 0, 0);
+    setup.velocity_ref.emplace_back(1.5, 0, 0);
+    setup.yaw.push_back(0.0);
+  }
+  std::vector<std::pair<double, cb::Vec3>> wall;
+  for (double x = -3.0; x <= 3.0; x += 0.5)
+    for (double y = -3.0; y <= 3.0; y += 0.5)
+      for (double z = -3.0; z <= 3.0; z += 0.5) {
+        const double r = std::hypot(y, z);
+        if (r >= 2.5 && r < 3.0) wall.push_back({x * x + y * y + z * z, cb::Vec3(x, y, z)});
+      }
+  std::sort(wall.begin(), wall.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  for (size_t i = 0; i < wall.size() && i < 256; ++i) setup.obstacles.push_back(wall[i].second);
+  problem.Set(setup);
+  std::vector<double> u(problem.num_variables()), g(u.size());
+  for (int k = 0; k < problem.horizon(); ++k) u[3 * k] = cb::kGravity;
+  for (auto _ : bench) {
+    const double J = problem.Cost(u.data(), g.data());
+    benchmark::DoNotOptimize(J);
+    benchmark::DoNotOptimize(g.data());
+  }
+  bench.counters["points"] = static_cast<double>(setup.obstacles.size());
+}
+BENCHMARK(BM_NmpcCostGradient_TunnelObstacles)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+
 }  // namespace

@@ -100,6 +100,49 @@ std::vector<NmpcProblem::X> NmpcProblem::Rollout(const double* u) const {
   return xs;
 }
 
+void NmpcProblem::Set(Setup setup) {
+  setup_ = std::move(setup);
+  ObstacleGrid& G = grid_;
+  G.points.clear();
+  G.unbucketed.clear();
+  G.cell_start.clear();
+  G.nx = G.ny = G.nz = 0;
+  G.cell_m = vehicle_.radius_m + apf_.influence_m;
+  Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+  for (const Vec3& o : setup_.obstacles) {
+    if (!o.allFinite()) {
+      G.unbucketed.push_back(o);
+      continue;
+    }
+    lo = lo.cwiseMin(o);
+    hi = hi.cwiseMax(o);
+  }
+  if (!(lo.x() <= hi.x()) || !(G.cell_m > 0.0)) return;  // no finite point
+  G.origin = lo;
+  // Wider cells when the points are spread far (a test, a huge influence): at most ~65³ cells.
+  G.cell_m = std::max(G.cell_m, (hi - lo).maxCoeff() / 64.0);
+  if (!bucket_obstacles_) G.cell_m = std::numeric_limits<double>::max();  // one cell
+  const Vec3 extent = (hi - lo) / G.cell_m;
+  G.nx = static_cast<int>(std::floor(extent.x())) + 1;
+  G.ny = static_cast<int>(std::floor(extent.y())) + 1;
+  G.nz = static_cast<int>(std::floor(extent.z())) + 1;
+  auto cell_of = [&](const Vec3& o) {
+    const int ix = std::min(G.nx - 1, static_cast<int>(std::floor((o.x() - lo.x()) / G.cell_m)));
+    const int iy = std::min(G.ny - 1, static_cast<int>(std::floor((o.y() - lo.y()) / G.cell_m)));
+    const int iz = std::min(G.nz - 1, static_cast<int>(std::floor((o.z() - lo.z()) / G.cell_m)));
+    return static_cast<size_t>((iz * G.ny + iy) * G.nx + ix);
+  };
+  const size_t cells = static_cast<size_t>(G.nx) * static_cast<size_t>(G.ny) * static_cast<size_t>(G.nz);
+  G.cell_start.assign(cells + 1, 0);
+  for (const Vec3& o : setup_.obstacles)
+    if (o.allFinite()) ++G.cell_start[cell_of(o) + 1];
+  for (size_t c = 0; c < cells; ++c) G.cell_start[c + 1] += G.cell_start[c];
+  G.points.resize(static_cast<size_t>(G.cell_start[cells]));
+  std::vector<int> fill(G.cell_start.begin(), G.cell_start.end() - 1);
+  for (const Vec3& o : setup_.obstacles)
+    if (o.allFinite()) G.points[static_cast<size_t>(fill[cell_of(o)]++)] = o;
+}
+
 double NmpcProblem::Cost(const double* u, double* grad) const {
   const int N = horizon();
   const double h = options_.step_s;
@@ -126,15 +169,39 @@ double NmpcProblem::Cost(const double* u, double* grad) const {
       gv += options_.speed_limit_weight * 4.0 * excess * v;
     }
     if (w_rep > 0.0) {
-      for (const Vec3& o : setup_.obstacles) {
+      auto repel = [&](const Vec3& o) {
         const Vec3 d = p - o;
         const double dist = d.norm();
         // NaN distances fall through to the barrier so a corrupt point shows in the cost.
-        if (dist - r_hull >= rho) continue;
+        if (dist - r_hull >= rho) return;
         double du = 0.0;
         J += w_rep * Barrier(dist - r_hull, rho, eps, &du);
         if (dist > 1e-12) gp += (w_rep * du / dist) * d;
+      };
+      const ObstacleGrid& G = grid_;
+      if (!p.allFinite()) {
+        for (const Vec3& o : G.points) repel(o);  // a non-finite position: every point, visibly
+      } else if (G.nx > 0) {
+        // Cell range around p, clamped in double before the conversion (p may be far away).
+        int lo[3], hi[3];
+        const int n[3] = {G.nx, G.ny, G.nz};
+        bool inside = true;
+        for (int a = 0; a < 3; ++a) {
+          const double c = std::floor((p[a] - G.origin[a]) / G.cell_m);
+          lo[a] = static_cast<int>(std::clamp(c - 1.0, 0.0, static_cast<double>(n[a])));
+          hi[a] = static_cast<int>(std::clamp(c + 1.0, -1.0, static_cast<double>(n[a] - 1)));
+          inside = inside && lo[a] <= hi[a];
+        }
+        if (inside)
+          for (int z = lo[2]; z <= hi[2]; ++z)
+            for (int y = lo[1]; y <= hi[1]; ++y) {
+              const int row = (z * G.ny + y) * G.nx;
+              const int first = G.cell_start[static_cast<size_t>(row + lo[0])];
+              const int last = G.cell_start[static_cast<size_t>(row + hi[0] + 1)];
+              for (int i = first; i < last; ++i) repel(G.points[static_cast<size_t>(i)]);
+            }
       }
+      for (const Vec3& o : G.unbucketed) repel(o);
     }
     if (k == N && apf_.attraction_weight > 0.0) {
       const Vec3 e = p - setup_.attractor;

@@ -58,7 +58,11 @@ class NmpcProblem {
     std::array<double, 3> previous_input{kGravity, 0.0, 0.0};
     std::vector<Vec3> obstacles;     // already filtered
   };
-  void Set(Setup setup) { setup_ = std::move(setup); }
+  /// Takes the setup and buckets its obstacle points (see ObstacleGrid below).
+  void Set(Setup setup);
+  /// Bucketing on (default) or off (one cell: every point checked at every position, the plain
+  /// alternative, for the benchmark and the oracle test). Takes effect at the next Set().
+  void set_bucket_obstacles(bool on) { bucket_obstacles_ = on; }
   const Setup& setup() const { return setup_; }
 
   int horizon() const { return options_.horizon_steps; }
@@ -82,6 +86,23 @@ class NmpcProblem {
   // m = τ(1 − a)/h (φ̄ = Kφr + (φ − Kφr)·m).
   double a_roll_, a_pitch_, m_roll_, m_pitch_;
   Setup setup_;
+
+  // The obstacle points bucketed in a uniform grid of cells as wide as the repulsion reach
+  // (radius_m + influence_m), so a predicted position visits the points of its own and the 26
+  // neighbouring cells instead of all of them: a point in any other cell is farther than the
+  // reach on some axis and contributes nothing. The sum is the same as over all points, in a
+  // fixed order (cell by cell, each cell in the setup's order). Non-finite points cannot be
+  // bucketed; they are checked at every position (they make the cost non-finite on purpose).
+  struct ObstacleGrid {
+    Vec3 origin = Vec3::Zero();
+    double cell_m = 1.0;
+    int nx = 0, ny = 0, nz = 0;
+    std::vector<int> cell_start;  // nx·ny·nz + 1 offsets into points (counting sort)
+    std::vector<Vec3> points;     // finite points, sorted by cell
+    std::vector<Vec3> unbucketed; // non-finite points
+  };
+  ObstacleGrid grid_;
+  bool bucket_obstacles_ = true;
 };
 
 class NmpcController : public Controller {

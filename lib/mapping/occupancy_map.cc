@@ -361,6 +361,9 @@ SurfaceVolume::~SurfaceVolume() = default;
 void SurfaceVolume::Add(const PointScan& scan, double max_range_m) {
   const Vec3 o = scan.origin_world();
   const size_t n = std::min(scan.points_world.size(), scan.hit.size());
+  // Neighbouring returns of a ring mostly fall into the same 0.5 m voxel: skip the hash set for
+  // a repeat of the last code (the set is the same either way).
+  uint64_t last_code = ~uint64_t{0};
   for (size_t i = 0; i < n; ++i) {
     if (scan.hit[i] != PointScan::kReturn) continue;
     const Vec3 p = scan.points_world[i].cast<double>();
@@ -372,6 +375,8 @@ void SurfaceVolume::Add(const PointScan& scan, double max_range_m) {
       const int64_t idx = static_cast<int64_t>(std::floor(p[a] / voxel_m_)) + (int64_t{1} << 20);
       code |= (static_cast<uint64_t>(idx) & ((uint64_t{1} << 21) - 1)) << (21 * a);
     }
+    if (code == last_code) continue;
+    last_code = code;
     set_->keys.insert(code);
   }
 }

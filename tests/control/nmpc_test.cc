@@ -63,6 +63,63 @@ TEST(NmpcProblem, ExactGradientMatchesFiniteDifferences) {
   }
 }
 
+// The repulsion term (bucketed obstacle grid inside the problem) against a brute-force sum over
+// every obstacle point and every predicted position: cost(w_rep) − cost(0) = w_rep Σ_k Σ_o u(x),
+// with u the barrier written out here, for clouds from tight (one cell) to spread over many cells
+// and a point far outside the horizon.
+TEST(NmpcProblem, RepulsionEqualsBruteForceSumOverAllPoints) {
+  vehicle::VehicleOptions vo;
+  ControllerOptions co = Nmpc();
+  ControllerOptions off = co;
+  off.apf.repulsion_weight = 0.0;
+  NmpcProblem with(vo, co.nmpc, co.apf), without(vo, off.nmpc, off.apf), plain(vo, co.nmpc, co.apf);
+  plain.set_bucket_obstacles(false);
+  const double r = vo.radius_m, rho = co.apf.influence_m, eps = co.apf.epsilon_m, w = co.apf.repulsion_weight;
+  auto barrier = [&](double x) {
+    if (x >= rho) return 0.0;
+    const double xe = std::max(x, eps);
+    const double a = 1.0 / xe - 1.0 / rho;
+    return x >= eps ? a * a : a * a + (-2.0 * a / (xe * xe)) * (x - eps);
+  };
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> uni(-1.0, 1.0);
+  for (double spread : {0.3, 2.0, 6.0, 20.0}) {
+    NmpcProblem::Setup s = RandomSetup(co.nmpc, rng);
+    s.obstacles.clear();
+    for (int i = 0; i < 400; ++i)
+      s.obstacles.emplace_back(1.5 + spread * uni(rng), spread * uni(rng), 1.0 + 0.5 * spread * uni(rng));
+    s.obstacles.emplace_back(500.0, -300.0, 40.0);
+    with.Set(s);
+    without.Set(s);
+    plain.Set(s);
+    std::vector<double> u(with.num_variables());
+    for (int k = 0; k < with.horizon(); ++k) {
+      u[3 * k] = kGravity + 2.0 * uni(rng);
+      u[3 * k + 1] = 0.2 * uni(rng);
+      u[3 * k + 2] = 0.2 * uni(rng);
+    }
+    const auto xs = with.Rollout(u.data());
+    double brute = 0.0;
+    size_t active = 0;
+    for (int k = 1; k <= with.horizon(); ++k)
+      for (const Vec3& o : s.obstacles) {
+        const double x = (Vec3(xs[k][0], xs[k][1], xs[k][2]) - o).norm() - r;
+        brute += barrier(x);
+        active += x < rho;
+      }
+    const double diff = with.Cost(u.data(), nullptr) - without.Cost(u.data(), nullptr);
+    EXPECT_NEAR(diff, w * brute, 1e-9 * std::max(1.0, w * brute)) << "spread " << spread;
+    // And the gradient equals the one over every point in one cell.
+    std::vector<double> g(u.size()), gp(u.size());
+    const double Jb = with.Cost(u.data(), g.data()), Jp = plain.Cost(u.data(), gp.data());
+    EXPECT_NEAR(Jb, Jp, 1e-9 * std::abs(Jp));
+    for (size_t i = 0; i < g.size(); ++i) EXPECT_NEAR(g[i], gp[i], 1e-9 * (1.0 + std::abs(gp[i])));
+    if (spread <= 6.0) {
+      EXPECT_GT(active, 0u) << "spread " << spread;  // the case is not vacuous
+    }
+  }
+}
+
 // The prediction model against the simulator: the NMPC rollout and the vehicle's 100 Hz RK4 agree
 // to a few centimetres over the 2 s horizon under varying inputs at constant yaw.
 TEST(NmpcProblem, RolloutAgreesWithTheVehicleModel) {
