@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "core/error.h"
 #include "core/options.h"
@@ -211,6 +212,118 @@ TEST(DStarPlusTest, RepairAfterRandomChangesEqualsFreshPlanAndOracle) {
     }
   }
   EXPECT_GT(repaired, 150);
+}
+
+// Property test for the repair (issue 5): simulated missions on random worlds. The map starts with
+// the cells around the start and grows by "scans" (the true labels within a few cells of the
+// vehicle), with noise flipping known cells between free and occupied, the goal cell itself
+// sometimes turning occupied, the window growing (margin 0 or 1 cell), the start moving along the
+// last path or jumping, and the goal changing now and then. After every Plan the repaired search
+// must agree with a fresh planner over the same window (the oracle): the same status, and when a
+// path is found the same optimal cost (relative 1e-9: both sum double edge costs, only the order
+// of summation along tied paths may differ).
+TEST(DStarPlusTest, RepairedSearchAgreesWithFreshPlanOverRandomMissions) {
+  int repaired = 0, found = 0, unreachable = 0, grown = 0;
+  for (uint64_t seed = 300; seed < 360; ++seed) {
+    Rng rng(DeriveSeed(seed, 19));
+    const double res = rng.Uniform() < 0.5 ? 1.0 : 0.5;
+    const int nx = rng.UniformInt(12, 22);
+    const int ny = rng.UniformInt(12, 22);
+    const int nz = rng.UniformInt(6, 10);
+    const double p_occ = 0.05 + 0.2 * rng.Uniform();
+    const GridWorld truth = GridWorld::Random(seed, nx, ny, nz, res, p_occ, 0.0);
+    GridWorld seen(nx, ny, nz, res);
+    DStarPlusOptions opt;
+    opt.risk_voxels = rng.UniformInt(0, 2);
+    opt.vehicle_radius_m = rng.Uniform() < 0.5 ? 0.0 : 0.6 * res;
+    opt.unknown_cost = rng.Uniform() < 0.5 ? 10000.0 : 30.0;
+    opt.window_margin_m = rng.UniformInt(0, 1) * res;
+    octomap::OcTree tree(res);
+    DStarPlus planner(opt);
+    const int scan_r = rng.UniformInt(2, 4);
+    auto scan = [&](const Vec3i& at, std::vector<octomap::OcTreeKey>* changed) {
+      for (int z = at.z() - scan_r; z <= at.z() + scan_r; ++z)
+        for (int y = at.y() - scan_r; y <= at.y() + scan_r; ++y)
+          for (int x = at.x() - scan_r; x <= at.x() + scan_r; ++x) {
+            if (!truth.Inside(x, y, z) || seen.At(x, y, z) == truth.At(x, y, z)) continue;
+            seen.At(x, y, z) = truth.At(x, y, z);
+            changed->push_back(seen.Write(tree, x, y, z));
+          }
+    };
+    Vec3i start = RandomCell(rng, truth), goal = RandomCell(rng, truth);
+    std::vector<octomap::OcTreeKey> changed;
+    scan(start, &changed);
+    planner.UpdateMap(tree, changed);
+    PlanResult prev;
+    for (int step = 0; step < 30; ++step) {
+      const std::string what = "seed " + std::to_string(seed) + " step " + std::to_string(step);
+      if (step > 0) {
+        // Move: along the last path (as the vehicle flies), or a jump anywhere.
+        if (rng.Uniform() < 0.1 || !prev.found()) {
+          start = RandomCell(rng, truth);
+        } else {
+          const size_t k = std::min(prev.grid_path.size() - 1, size_t(rng.UniformInt(1, 5)));
+          start = truth.CellOf(prev.grid_path[k]);
+          if (!truth.Inside(start.x(), start.y(), start.z())) start = RandomCell(rng, truth);
+        }
+        if (rng.Uniform() < 0.12) goal = RandomCell(rng, truth);
+        changed.clear();
+        scan(start, &changed);
+        // Noise: known cells flipping between free and occupied, some on the last path.
+        const int flips = rng.UniformInt(0, 6);
+        for (int i = 0; i < flips; ++i) {
+          Vec3i p = RandomCell(rng, truth);
+          if (prev.found() && rng.Uniform() < 0.5)
+            p = truth.CellOf(prev.grid_path[size_t(rng.UniformInt(0, int(prev.grid_path.size()) - 1))]);
+          if (!truth.Inside(p.x(), p.y(), p.z())) continue;
+          uint8_t& l = seen.At(p.x(), p.y(), p.z());
+          l = l == kOcc ? kFree : kOcc;
+          changed.push_back(seen.Write(tree, p.x(), p.y(), p.z()));
+        }
+        // The goal cell itself changes state now and then.
+        if (rng.Uniform() < 0.08) {
+          uint8_t& l = seen.At(goal.x(), goal.y(), goal.z());
+          l = l == kOcc ? kFree : (l == kFree ? kUnknown : kOcc);
+          changed.push_back(seen.Write(tree, goal.x(), goal.y(), goal.z()));
+        }
+        const int before = planner.window_reallocations();
+        planner.UpdateMap(tree, changed);
+        if (planner.window_reallocations() > before) ++grown;
+      }
+      const Vec3 s = seen.Center(start.x(), start.y(), start.z()), g = seen.Center(goal.x(), goal.y(), goal.z());
+      const PlanResult r = planner.Plan(s, g);
+      // The oracle: a fresh planner whose window is exactly the repaired planner's.
+      DStarPlusOptions fo = opt;
+      fo.window_margin_m = 0.0;
+      const Aabb win = planner.window_m();
+      fo.initial_window_min_m = win.min + Vec3::Constant(0.5 * res);
+      fo.initial_window_max_m = win.max - Vec3::Constant(0.5 * res);
+      DStarPlus fresh(fo);
+      fresh.UpdateMap(tree, {});
+      ASSERT_EQ(fresh.window_m().min, win.min) << what;
+      ASSERT_EQ(fresh.window_m().max, win.max) << what;
+      const PlanResult f = fresh.Plan(s, g);
+      ASSERT_EQ(r.status, f.status) << what << (r.repaired ? " (repaired): " : " (fresh): ") << r.message
+                                    << " / " << f.message;
+      if (r.found()) {
+        ++found;
+        if (r.repaired) ++repaired;
+        EXPECT_NEAR(r.grid_cost, f.grid_cost, 1e-9 * std::max(1.0, f.grid_cost)) << what;
+        EXPECT_NEAR(planner.PolylineCost(r.grid_path), r.grid_cost, 1e-9 * std::max(1.0, r.grid_cost)) << what;
+        EXPECT_EQ(r.grid_path.front(), s) << what;
+        EXPECT_EQ(r.grid_path.back(), g) << what;
+      } else if (r.status == PlanResult::kUnreachable) {
+        ++unreachable;
+      }
+      prev = r;
+    }
+  }
+  // The generator must exercise repairs, window growth and unreachable goals.
+  EXPECT_GT(repaired, 600);
+  EXPECT_GT(grown, 40);
+  EXPECT_GT(unreachable, 5);
+  std::printf("missions: %d found (%d repaired), %d unreachable, %d window growths\n", found, repaired,
+              unreachable, grown);
 }
 
 /// A straight tunnel along x: free interior, occupied walls around it.
