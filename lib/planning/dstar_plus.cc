@@ -258,8 +258,15 @@ void DStarPlus::ApplyChanges(const octomap::OcTree& tree, const std::vector<octo
 void DStarPlus::Rebuild(const octomap::OcTree& tree, const Vec3i& need_lo, const Vec3i& need_hi) {
   // Neighbourhood: risk cube and clearance ball (centre distance < radius + res/2).
   const int r = opt_.risk_voxels;
-  const double body_vox = (opt_.vehicle_radius_m + 0.5 * res_) / res_;
-  const int rb = std::max(0, static_cast<int>(std::ceil(body_vox)) - 1);
+  // Clearance (see the header): a cell at voxel offset d from an occupied cell is impassable when
+  // the gap between the two voxel boxes, res * |max(|d_i| - 1, 0)|, is below the radius.
+  const double body_vox = opt_.vehicle_radius_m / res_;
+  const int rb = static_cast<int>(std::ceil(body_vox));
+  auto in_body = [body_vox](int dx, int dy, int dz) {
+    auto gap = [](int d) { return std::max(std::abs(d) - 1, 0); };
+    const int g2 = gap(dx) * gap(dx) + gap(dy) * gap(dy) + gap(dz) * gap(dz);
+    return g2 < body_vox * body_vox;
+  };
   const int reach = std::max(r, rb);
   border_ = reach + 1;
 
@@ -277,7 +284,8 @@ void DStarPlus::Rebuild(const octomap::OcTree& tree, const Vec3i& need_lo, const
   // Keep the old arrays for remapping the search.
   const Vec3i old_lo = lo_, old_dims = dims_;
   const int64_t old_sy = stride_y_, old_sz = stride_z_;
-  std::vector<float> old_cost = std::move(cost_), old_g = std::move(g_), old_rhs = std::move(rhs_);
+  std::vector<float> old_cost = std::move(cost_);
+  std::vector<double> old_g = std::move(g_), old_rhs = std::move(rhs_);
   std::vector<uint8_t> old_state = std::move(state_);
   const bool had_search = searching_ && !old_cost.empty();
 
@@ -288,8 +296,8 @@ void DStarPlus::Rebuild(const octomap::OcTree& tree, const Vec3i& need_lo, const
   stride_z_ = static_cast<int64_t>(dims.x()) * dims.y();
   ++reallocations_;
   cost_.assign(n, kInfF);
-  g_.assign(n, kInfF);
-  rhs_.assign(n, kInfF);
+  g_.assign(n, kInf);
+  rhs_.assign(n, kInf);
   heap_pos_.assign(n, -1);
   state_.assign(n, 0);
   d2_.assign(n, kNoRisk);
@@ -306,7 +314,7 @@ void DStarPlus::Rebuild(const octomap::OcTree& tree, const Vec3i& need_lo, const
         o.delta = dx + stride_y_ * dy + stride_z_ * dz;
         o.d2 = static_cast<uint8_t>(std::min(d2, 254));
         o.in_risk = std::abs(dx) <= r && std::abs(dy) <= r && std::abs(dz) <= r;
-        o.in_body = d2 < body_vox * body_vox;
+        o.in_body = in_body(dx, dy, dz);
         if (o.in_risk || o.in_body) offsets_.push_back(o);
       }
   int k = 0;
@@ -316,7 +324,7 @@ void DStarPlus::Rebuild(const octomap::OcTree& tree, const Vec3i& need_lo, const
         if (!dx && !dy && !dz) continue;
         nbr_[k] = dx + stride_y_ * dy + stride_z_ * dz;
         nbr_step_[k] = Vec3i(dx, dy, dz);
-        half_len_[k] = static_cast<float>(0.5 * res_ * std::sqrt(double(dx * dx + dy * dy + dz * dz)));
+        half_len_[k] = 0.5 * res_ * std::sqrt(double(dx * dx + dy * dy + dz * dz));
         ++k;
       }
 
@@ -370,7 +378,7 @@ void DStarPlus::Rebuild(const octomap::OcTree& tree, const Vec3i& need_lo, const
               const Vec3i q(x + dx, y + dy, z + dz);
               if ((q.array() < 0).any() || (q.array() >= dims.array()).any()) continue;
               const uint32_t m = IndexOf(q);
-              if (d2 < body_vox * body_vox) ++body_[m];
+              if (in_body(dx, dy, dz)) ++body_[m];
               if (std::abs(dx) <= r && std::abs(dy) <= r && std::abs(dz) <= r && d2 < d2_[m])
                 d2_[m] = static_cast<uint8_t>(d2);
             }
@@ -482,7 +490,8 @@ double DStarPlus::Heuristic(uint32_t a, uint32_t b) const {
   std::sort(v, v + 3);  // v[2] >= v[1] >= v[0]
   constexpr double kS2 = 1.4142135623730951, kS3 = 1.7320508075688772;
   const double octile = kS3 * v[0] + kS2 * (v[1] - v[0]) + (v[2] - v[1]);
-  // Slightly shrunk so float rounding of the edge costs can never make it inadmissible.
+  // Slightly shrunk so rounding of the edge costs can never make it inadmissible (g and rhs are
+  // doubles, whose rounding is far below this slack; see the header).
   return octile * res_ * h_scale_ * (1.0 - 1e-6);
 }
 
@@ -504,20 +513,20 @@ void DStarPlus::UpdateVertex(uint32_t u) {
   }
 }
 
-float DStarPlus::MinSuccessor(uint32_t u) const {
-  float best = kInfF;
+double DStarPlus::MinSuccessor(uint32_t u) const {
+  double best = kInf;
   if (cost_[u] == kInfF) return best;
   for (int k = 0; k < 26; ++k) {
-    const float c = EdgeCost(u, k);
-    const float v = c + g_[u + nbr_[k]];
+    const double c = EdgeCost(u, k);
+    const double v = c + g_[u + nbr_[k]];
     if (v < best) best = v;
   }
   return best;
 }
 
 void DStarPlus::InitSearch(uint32_t start, uint32_t goal) {
-  std::fill(g_.begin(), g_.end(), kInfF);
-  std::fill(rhs_.begin(), rhs_.end(), kInfF);
+  std::fill(g_.begin(), g_.end(), kInf);
+  std::fill(rhs_.begin(), rhs_.end(), kInf);
   for (const HeapEntry& e : heap_) heap_pos_[e.cell] = -1;
   heap_.clear();
   for (uint32_t c : dirty_) state_[c] &= ~kDirty;
@@ -526,7 +535,7 @@ void DStarPlus::InitSearch(uint32_t start, uint32_t goal) {
   last_start_ = start;
   goal_ = goal;
   searching_ = true;
-  rhs_[goal] = 0.0f;
+  rhs_[goal] = 0.0;
   HeapPush(goal, Heuristic(start, goal), 0.0);
 }
 
@@ -551,7 +560,7 @@ void DStarPlus::ProcessDirty() {
     state_[c] &= ~kDirty;
     if (cost_[c] == kInfF) {
       // Impassable now: every edge at c is +inf, so its own g is never used again.
-      g_[c] = rhs_[c] = kInfF;
+      g_[c] = rhs_[c] = kInf;
       if (heap_pos_[c] >= 0) HeapRemove(c);
     } else {
       add(c);
@@ -595,25 +604,25 @@ size_t DStarPlus::ComputeShortestPath(size_t max_expansions, bool* capped) {
     if (g_[u] > rhs_[u]) {
       g_[u] = rhs_[u];
       HeapRemove(u);
-      const float gu = g_[u];
+      const double gu = g_[u];
       for (int k = 0; k < 26; ++k) {
         const uint32_t p = static_cast<uint32_t>(u + nbr_[k]);
         if (cost_[p] == kInfF || p == goal_) continue;
-        const float c = EdgeCost(u, k);  // symmetric: c(p, u) == c(u, p)
-        const float v = c + gu;
+        const double c = EdgeCost(u, k);  // symmetric: c(p, u) == c(u, p)
+        const double v = c + gu;
         if (v < rhs_[p]) {
           rhs_[p] = v;
           UpdateVertex(p);
         }
       }
     } else {
-      const float g_old = g_[u];
-      g_[u] = kInfF;
+      const double g_old = g_[u];
+      g_[u] = kInf;
       for (int k = 0; k < 26; ++k) {
         const uint32_t p = static_cast<uint32_t>(u + nbr_[k]);
         if (cost_[p] == kInfF || p == goal_) continue;
-        const float c = EdgeCost(u, k);
-        const float v = c + g_old;
+        const double c = EdgeCost(u, k);
+        const double v = c + g_old;
         if (rhs_[p] == v) {
           rhs_[p] = MinSuccessor(p);
           UpdateVertex(p);
@@ -631,18 +640,18 @@ bool DStarPlus::ExtractPath(std::vector<uint32_t>* cells) const {
   cells->push_back(cur);
   const size_t max_steps = num_cells_;
   while (cur != goal_) {
-    float best = kInfF;
+    double best = kInf;
     uint32_t next = cur;
     for (int k = 0; k < 26; ++k) {
       const uint32_t n = static_cast<uint32_t>(cur + nbr_[k]);
-      const float c = EdgeCost(cur, k);
-      const float v = c + g_[n];
+      const double c = EdgeCost(cur, k);
+      const double v = c + g_[n];
       if (v < best) {
         best = v;
         next = n;
       }
     }
-    if (best == kInfF || cells->size() > max_steps) return false;
+    if (best == kInf || cells->size() > max_steps) return false;
     cur = next;
     cells->push_back(cur);
   }
@@ -817,7 +826,7 @@ PlanResult DStarPlus::Plan(const Vec3& start, const Vec3& goal) {
     return r;
   }
   // Optimised D* Lite may stop with the start locally overconsistent: its cost is rhs(start).
-  if (rhs_[s] == kInfF) {
+  if (rhs_[s] == kInf) {
     r.status = PlanResult::kUnreachable;
     r.message = "goal not reachable from start: the search from the goal exhausted its component after " +
                 std::to_string(r.expansions) + " expansions";

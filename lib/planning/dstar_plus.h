@@ -6,8 +6,20 @@
 // `unknown_cost` (10000), an occupied cell is impassable, and a cell with an occupied cell within
 // `risk_voxels` (a cube of half-width risk, as in Dsp) costs risk_cost / (d² + 2) instead of 1 — d²
 // the squared voxel offset to the nearest such occupied cell — plus unknown_cost if it is also
-// unknown. On top of Dsp, cells whose centre is closer than vehicle_radius_m + resolution/2 to the
-// centre of an occupied cell are impassable (the vehicle's body kept clear).
+// unknown. On top of Dsp, the vehicle's body is kept clear: a cell is impassable when any point of
+// it is closer than vehicle_radius_m to any point of an occupied voxel, i.e. when the gap between
+// the two voxel boxes, res·‖max(|d_i| − 1, 0)‖ for the voxel offset d, is below the radius.
+// Why boxes and not centres: the wall an occupied voxel stands for can lie anywhere inside it (up
+// to res·√3/2 from its centre), and the vehicle flies anywhere inside a passable cell (shortcut
+// segments and controller tracking, not only cell centres). With box-to-box clearance every point
+// of every passable cell has the full radius to the mapped rock, so any path that crosses passable
+// cells only (the grid path and the shortcut segments both do) keeps the body clear of the map.
+// The price is width: at 0.5 m and a 0.4 m radius the 26 neighbours of an occupied voxel are
+// blocked, so an axis-aligned passage needs 3 free voxels between its walls (1.5 m, as with the
+// earlier centre-to-centre rule), a diagonal one a little more; at 0.3 m a passage needs 5 free
+// voxels (1.5 m) instead of 3. (The earlier rule, centre distance below radius + res/2, let a cell
+// edge-adjacent to an occupied voxel be passable at 0.5 m although its centre is 0.35 m from that
+// voxel: thinner than the vehicle.)
 //
 // Edge convention (this implementation's choice; the Dijkstra oracle in the tests uses the same):
 // the edge between 26-neighbours u and v costs |u − v| (metres) × (cost(u) + cost(v)) / 2, i.e. the
@@ -27,7 +39,13 @@
 // What it is not: not thread safe (one planner per thread); not an any-angle planner (shortcutting
 // is a post-process that never raises the risk-aware cost); it does not smooth for dynamics (the
 // controller does). Not a general octree planner: the window is a dense grid at the finest octree
-// resolution, about 20 bytes per cell (see GridBytes()).
+// resolution, about 28 bytes per cell (see GridBytes()).
+//
+// Numerics: g and rhs are doubles. With floats the repair failed now and then ("path extraction
+// failed" where a fresh search found a path): g reaches 1e4..1e6 (risk and unknown costs), where a
+// float's rounding (about 6e-8 × g) exceeds the slack that keeps keys strictly ordered along a
+// shortest path (the heuristic is shrunk by 1e-6 × h, h in metres), so a stale successor could be
+// left unexpanded with a key just above the start's and the path was read through it.
 #pragma once
 
 #include <octomap/OcTree.h>
@@ -56,8 +74,9 @@ struct DStarPlusOptions {
   double unknown_cost = 10000.0;
   /// Unknown cells passable at all (false: unknown is treated as occupied, no risk around it).
   bool unknown_passable = true;
-  /// Vehicle radius (m): a cell whose centre is closer than vehicle_radius_m + resolution/2 to the
-  /// centre of an occupied cell is impassable. 0.4 m by default (DESIGN.md scenario default).
+  /// Vehicle radius (m): a cell any point of which is closer than vehicle_radius_m to any point of
+  /// an occupied voxel is impassable (box-to-box clearance, see the header). 0.4 m by default
+  /// (DESIGN.md scenario default).
   double vehicle_radius_m = 0.4;
   /// Cap on vertex expansions in one Plan() call; hitting it returns kExpansionLimit (the search
   /// state is kept, so a later Plan() continues it). 4 million by default.
@@ -162,7 +181,7 @@ class DStarPlus {
   Aabb window_m() const;
   size_t num_cells() const { return num_cells_; }
   static constexpr size_t BytesPerCell() {
-    return sizeof(float) * 3 + sizeof(int32_t) + sizeof(uint8_t) * 2 + sizeof(uint16_t);
+    return sizeof(float) + sizeof(double) * 2 + sizeof(int32_t) + sizeof(uint8_t) * 2 + sizeof(uint16_t);
   }
   /// Bytes held by the per-cell arrays.
   size_t GridBytes() const { return num_cells_ * BytesPerCell(); }
@@ -194,12 +213,14 @@ class DStarPlus {
 
   // D* Lite.
   double Heuristic(uint32_t a, uint32_t b) const;
-  float EdgeCost(uint32_t u, int k) const { return half_len_[k] * (cost_[u] + cost_[u + nbr_[k]]); }
+  double EdgeCost(uint32_t u, int k) const {
+    return half_len_[k] * (double(cost_[u]) + double(cost_[u + nbr_[k]]));
+  }
   void InitSearch(uint32_t start, uint32_t goal);
   void ProcessDirty();
   void Key(uint32_t u, double* k1, double* k2) const;
   void UpdateVertex(uint32_t u);
-  float MinSuccessor(uint32_t u) const;
+  double MinSuccessor(uint32_t u) const;
   size_t ComputeShortestPath(size_t max_expansions, bool* capped);
   bool ExtractPath(std::vector<uint32_t>* cells) const;
   void Postprocess(const std::vector<uint32_t>& cells, PlanResult* r) const;
@@ -235,7 +256,7 @@ class DStarPlus {
 
   // Per-cell arrays.
   std::vector<float> cost_;      // +inf = impassable
-  std::vector<float> g_, rhs_;   // D* Lite
+  std::vector<double> g_, rhs_;  // D* Lite (double: see the header)
   std::vector<int32_t> heap_pos_;  // -1: not in the open list
   std::vector<uint8_t> state_;   // kKnown | kOccupied | kBorder | kDirty | kMark
   std::vector<uint8_t> d2_;      // min d² to an occupied cell in the risk cube, 255 = none
@@ -244,7 +265,7 @@ class DStarPlus {
   std::vector<Offset> offsets_;  // neighbourhood for risk and clearance, d² > 0
   int64_t nbr_[26] = {};         // 26-neighbour index offsets
   Vec3i nbr_step_[26];
-  float half_len_[26] = {};      // half the step length (m)
+  double half_len_[26] = {};     // half the step length (m)
   double h_scale_ = 1.0;         // lowest cell cost: keeps the heuristic admissible
 
   // Search state.

@@ -280,10 +280,11 @@ TEST(DStarPlusTest, RepairedSearchAgreesWithFreshPlanOverRandomMissions) {
           l = l == kOcc ? kFree : kOcc;
           changed.push_back(seen.Write(tree, p.x(), p.y(), p.z()));
         }
-        // The goal cell itself changes state now and then.
+        // The goal cell itself changes state now and then (known cells never become unknown again,
+        // as in a real map).
         if (rng.Uniform() < 0.08) {
           uint8_t& l = seen.At(goal.x(), goal.y(), goal.z());
-          l = l == kOcc ? kFree : (l == kFree ? kUnknown : kOcc);
+          l = l == kOcc ? kFree : kOcc;
           changed.push_back(seen.Write(tree, goal.x(), goal.y(), goal.z()));
         }
         const int before = planner.window_reallocations();
@@ -319,7 +320,7 @@ TEST(DStarPlusTest, RepairedSearchAgreesWithFreshPlanOverRandomMissions) {
     }
   }
   // The generator must exercise repairs, window growth and unreachable goals.
-  EXPECT_GT(repaired, 600);
+  EXPECT_GT(repaired, 250);
   EXPECT_GT(grown, 40);
   EXPECT_GT(unreachable, 5);
   std::printf("missions: %d found (%d repaired), %d unreachable, %d window growths\n", found, repaired,
@@ -369,6 +370,52 @@ TEST(DStarPlusTest, RiskMarginPullsPathToTunnelMiddle) {
       // No risk: the straight line at the start's height is optimal, two cells from the walls.
       EXPECT_EQ(min_mid, 2);
       EXPECT_NEAR(r.grid_cost, 55 * 0.5, 1e-6);
+    }
+  }
+}
+
+TEST(DStarPlusTest, ClearanceKeepsEveryPointOfAPassableCellARadiusFromOccupiedVoxels) {
+  // One occupied voxel in known free space; the oracle is the smallest distance between sample
+  // points of the two voxel boxes (corners, edge and face midpoints, centre: exact for two
+  // axis-aligned boxes, whose nearest points lie on that lattice).
+  for (double res : {0.5, 0.3}) {
+    for (double radius : {0.4, 0.25, 0.6}) {
+      GridWorld w(15, 15, 15, res);
+      for (auto& l : w.label) l = kFree;
+      w.At(7, 7, 7) = kOcc;
+      octomap::OcTree tree(res);
+      w.WriteAll(tree);
+      DStarPlusOptions o;
+      o.vehicle_radius_m = radius;
+      o.risk_voxels = 0;
+      DStarPlus planner(o);
+      planner.UpdateMap(tree, {});
+      int blocked = 0;
+      for (int z = 3; z <= 11; ++z)
+        for (int y = 3; y <= 11; ++y)
+          for (int x = 3; x <= 11; ++x) {
+            if (x == 7 && y == 7 && z == 7) continue;
+            double best = kInf;
+            for (int a = 0; a < 27; ++a)
+              for (int b = 0; b < 27; ++b) {
+                const Vec3 pa = Vec3(x + 0.5 * (a % 3), y + 0.5 * (a / 3 % 3), z + 0.5 * (a / 9)) * res;
+                const Vec3 pb = Vec3(7 + 0.5 * (b % 3), 7 + 0.5 * (b / 3 % 3), 7 + 0.5 * (b / 9)) * res;
+                best = std::min(best, (pa - pb).norm());
+              }
+            const bool passable = std::isfinite(planner.CellCostAt(w.Center(x, y, z)));
+            EXPECT_EQ(passable, best >= radius - 1e-12)
+                << "res " << res << " radius " << radius << " cell " << x - 7 << "," << y - 7 << "," << z - 7
+                << " gap " << best;
+            blocked += !passable;
+          }
+      // At 0.5 m and 0.4 m exactly the 26 neighbours are blocked; at 0.3 m also the cells two away
+      // along one axis and at most one away along the others (6 x 9 more).
+      if (res == 0.5 && radius == 0.4) {
+        EXPECT_EQ(blocked, 26);
+      }
+      if (res == 0.3 && radius == 0.4) {
+        EXPECT_EQ(blocked, 26 + 54);
+      }
     }
   }
 }

@@ -6,6 +6,7 @@
 
 #include <octomap/OcTree.h>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <limits>
@@ -73,15 +74,21 @@ struct GridWorld {
   double Cost(int x, int y, int z, const DStarPlusOptions& o) const {
     const uint8_t l = At(x, y, z);
     if (l == kOcc) return kInf;
-    const double body = (o.vehicle_radius_m + 0.5 * res) / res;
-    const int reach = int(std::ceil(body)) + o.risk_voxels + 1;
+    const int reach = int(std::ceil(o.vehicle_radius_m / res)) + o.risk_voxels + 1;
     int best = 1 << 30;
     for (int dz = -reach; dz <= reach; ++dz)
       for (int dy = -reach; dy <= reach; ++dy)
         for (int dx = -reach; dx <= reach; ++dx) {
           if (!Inside(x + dx, y + dy, z + dz) || At(x + dx, y + dy, z + dz) != kOcc) continue;
           const int d2 = dx * dx + dy * dy + dz * dz;
-          if (d2 < body * body) return kInf;
+          // Clearance: the gap between this cell's box and the occupied voxel's box, in metres,
+          // from the nearest corners (each axis: the faces' distance, 0 when they overlap).
+          Vec3 gap;
+          for (int i = 0; i < 3; ++i) {
+            const int d = i == 0 ? dx : (i == 1 ? dy : dz);
+            gap[i] = std::max(0.0, (std::abs(d) - 1) * res);
+          }
+          if (gap.norm() < o.vehicle_radius_m) return kInf;
           const int r = o.risk_voxels;
           if (std::abs(dx) <= r && std::abs(dy) <= r && std::abs(dz) <= r) best = std::min(best, d2);
         }
