@@ -17,6 +17,11 @@
 //   BM_RepairFarChange/res_mm    the boulder 6 m before the goal instead (D* Lite's bad case: the search
 //                                is rooted at the goal)
 //   BM_ScratchFarChange/res_mm   that change, then ResetSearch + Plan
+//   BM_RepairFarChange uses the default repair policy (restart_g_fraction 0.25: a change near the
+//   goal restarts); BM_RepairFarChangeAlwaysRepair and BM_RepairAfterChangeAlwaysRepair are the
+//   same changes with the policy off (always repair). Counter policy_restarts: share of plans the
+//   policy restarted.
+//   BM_CaveScanRepair / BM_CaveScanScratch: the real paper cave with real scan change sets, below.
 // (DoNotOptimize is given a pointer: this Google Benchmark's "+m,r" constraint on a double lvalue
 // corrupted the value.)
 // Counters: expansions, path_m, cost, cells, bytes_per_cell, grid_MB, changed (keys per change).
@@ -30,7 +35,12 @@
 #include <string>
 #include <vector>
 
+#include "mapping/occupancy_map.h"
 #include "planning/dstar_plus.h"
+#include "sensor/sensor.h"
+#include "world/embree_scene.h"
+#include "world/ground_truth.h"
+#include "world/world.h"
 
 namespace {
 
@@ -172,7 +182,7 @@ std::vector<octomap::OcTreeKey> BoulderKeys(const Cave& cave, const PlanResult& 
   return keys;
 }
 
-void ChangeLoop(benchmark::State& state, double ahead_m, bool scratch) {
+void ChangeLoop(benchmark::State& state, double ahead_m, bool scratch, double restart_g_fraction = 0.25) {
   const Cave& base = GetCave(int(state.range(0)));
   // Own copy of the tree: the boulder is toggled in it.
   Cave cave;
@@ -180,7 +190,9 @@ void ChangeLoop(benchmark::State& state, double ahead_m, bool scratch) {
   cave.start = base.start;
   cave.goal = base.goal;
   cave.res = base.res;
-  DStarPlus planner(BenchOptions());
+  DStarPlusOptions o = BenchOptions();
+  o.restart_g_fraction = restart_g_fraction;
+  DStarPlus planner(o);
   planner.UpdateMap(*cave.tree, {});
   PlanResult r = planner.Plan(cave.start, cave.goal);
   if (!r.found()) {
@@ -196,7 +208,7 @@ void ChangeLoop(benchmark::State& state, double ahead_m, bool scratch) {
     saved[i] = n ? n->getLogOdds() : 0.0f;
   }
   bool present = false;
-  size_t total_exp = 0, n_iter = 0;
+  size_t total_exp = 0, n_iter = 0, policy_restarts = 0;
   for (auto _ : state) {
     state.PauseTiming();  // the map update is the mapping module's cost, not the planner's
     present = !present;
@@ -211,17 +223,21 @@ void ChangeLoop(benchmark::State& state, double ahead_m, bool scratch) {
     r = planner.Plan(cave.start, cave.goal);
     benchmark::DoNotOptimize(r.path.data());
     total_exp += r.expansions;
+    policy_restarts += r.policy_restart;
     ++n_iter;
   }
   if (!r.found()) state.SkipWithError(r.message.c_str());
   ReportGrid(state, planner, r);
   state.counters["expansions"] = double(total_exp) / double(std::max<size_t>(1, n_iter));
   state.counters["changed"] = double(keys.size());
+  state.counters["policy_restarts"] = double(policy_restarts) / double(std::max<size_t>(1, n_iter));
 }
 
 void BM_RepairAfterChange(benchmark::State& state) { ChangeLoop(state, 4.0, false); }
 void BM_ScratchAfterChange(benchmark::State& state) { ChangeLoop(state, 4.0, true); }
 void BM_RepairFarChange(benchmark::State& state) { ChangeLoop(state, -6.0, false); }
+void BM_RepairFarChangeAlwaysRepair(benchmark::State& state) { ChangeLoop(state, -6.0, false, 0.0); }
+void BM_RepairAfterChangeAlwaysRepair(benchmark::State& state) { ChangeLoop(state, 4.0, false, 0.0); }
 void BM_ScratchFarChange(benchmark::State& state) { ChangeLoop(state, -6.0, true); }
 
 BENCHMARK(BM_PlanFromScratch)->Arg(500)->Arg(300)->Unit(benchmark::kMillisecond);
@@ -229,5 +245,219 @@ BENCHMARK(BM_RepairAfterChange)->Arg(500)->Arg(300)->Unit(benchmark::kMillisecon
 BENCHMARK(BM_ScratchAfterChange)->Arg(500)->Arg(300)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RepairFarChange)->Arg(500)->Arg(300)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ScratchFarChange)->Arg(500)->Arg(300)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RepairFarChangeAlwaysRepair)->Arg(500)->Arg(300)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RepairAfterChangeAlwaysRepair)->Arg(500)->Arg(300)->Unit(benchmark::kMillisecond);
+
+// ------------------------------------------------------------------------------------------------
+// The real paper-scale cave (worlds/paper_cave.yaml) with real scan change sets.
+//
+// Set-up (not timed): the world's ground truth at the map resolution; a route from the world's
+// start through the reachable free space, kept at least 1 m from the rock (a breadth-first search
+// over the eroded free voxels), about 100 m long; a VLP-16 (30 m, the demo's sensor) flies it out
+// at 1.5 m/s and 10 Hz (a scan every 0.15 m) into an OccupancyMap (insert range 10 m), then flies
+// back home along it with 0.03 m range noise, and every return scan's change set (newly known and
+// free<->occupied keys, with the state after the scan) is recorded.
+// Rows (one iteration = one return scan, in order; the same scans in both rows):
+//   BM_CaveScanRepair/res_mm   UpdateMap(that scan's keys) + PlanHome (repairs the search)
+//   BM_CaveScanScratch/res_mm  UpdateMap(the same keys) + ResetSearch + PlanHome
+// Counters: expansions (mean), changed (mean keys per scan), path_m (last), cells, grid_MB, failed
+// (plans that found no path).
+struct ScanStep {
+  Vec3 position;
+  std::vector<std::pair<octomap::OcTreeKey, cb::mapping::VoxelState>> changes;
+};
+
+struct CaveRecording {
+  double res = 0;
+  std::vector<std::pair<octomap::OcTreeKey, cb::mapping::VoxelState>> outbound;  // map after the outbound flight
+  std::vector<ScanStep> back;
+  Vec3 home = Vec3::Zero();
+  double route_m = 0;
+  cb::Aabb box;
+};
+
+CaveRecording RecordCave(double res) {
+  namespace w = cb::world;
+  CaveRecording rec;
+  rec.res = res;
+  const w::World world = w::LoadWorld(std::string(CAVEBENCH_SOURCE_DIR) + "/worlds/paper_cave.yaml");
+  const w::EmbreeScene scene(world.mesh);
+  const w::GroundTruth truth = w::ComputeGroundTruth(world, scene, res);
+  const Eigen::Vector3i dims = truth.dims;
+  auto inside = [&](int i, int j, int k) {
+    return i >= 0 && j >= 0 && k >= 0 && i < dims.x() && j < dims.y() && k < dims.z();
+  };
+  const int er = int(std::ceil(1.0 / res));
+  std::vector<uint8_t> open(truth.cells.size(), 0);
+  for (int k = 0; k < dims.z(); ++k)
+    for (int j = 0; j < dims.y(); ++j)
+      for (int i = 0; i < dims.x(); ++i) {
+        if (truth.cells[truth.Index(i, j, k)] != w::GroundTruth::kReachable) continue;
+        bool ok = true;
+        for (int dk = -er; dk <= er && ok; ++dk)
+          for (int dj = -er; dj <= er && ok; ++dj)
+            for (int di = -er; di <= er && ok; ++di)
+              ok = inside(i + di, j + dj, k + dk) && truth.cells[truth.Index(i + di, j + dj, k + dk)] != w::GroundTruth::kSolid;
+        open[truth.Index(i, j, k)] = ok;
+      }
+  // Nearest open voxel to the start, then a BFS over open voxels (26-connected) from it.
+  Eigen::Vector3i s;
+  truth.VoxelOf(world.start.position(), &s);
+  size_t src = truth.Index(s.x(), s.y(), s.z());
+  double best = 1e300;
+  for (int k = 0; k < dims.z(); ++k)
+    for (int j = 0; j < dims.y(); ++j)
+      for (int i = 0; i < dims.x(); ++i)
+        if (open[truth.Index(i, j, k)]) {
+          const double d = (Eigen::Vector3i(i, j, k) - s).cast<double>().squaredNorm();
+          if (d < best) best = d, src = truth.Index(i, j, k);
+        }
+  std::vector<int64_t> parent(truth.cells.size(), -1);
+  std::vector<double> dist(truth.cells.size(), -1);
+  std::vector<size_t> queue{src};
+  dist[src] = 0;
+  parent[src] = int64_t(src);
+  size_t target = src;
+  const double want_m = 100.0;
+  for (size_t q = 0; q < queue.size(); ++q) {
+    const size_t u = queue[q];
+    const int i = int(u % dims.x()), j = int(u / dims.x() % dims.y()), k = int(u / (size_t(dims.x()) * dims.y()));
+    if (dist[u] * res >= want_m) {
+      target = u;
+      break;
+    }
+    for (int dk = -1; dk <= 1; ++dk)
+      for (int dj = -1; dj <= 1; ++dj)
+        for (int di = -1; di <= 1; ++di) {
+          if (!inside(i + di, j + dj, k + dk)) continue;
+          const size_t v = truth.Index(i + di, j + dj, k + dk);
+          if (!open[v] || dist[v] >= 0) continue;
+          dist[v] = dist[u] + 1;  // hops; a hop is 1 to sqrt(3) voxels
+          parent[v] = int64_t(u);
+          queue.push_back(v);
+        }
+    target = u;
+  }
+  std::vector<Vec3> route;
+  for (size_t u = target;; u = size_t(parent[u])) {
+    const int i = int(u % dims.x()), j = int(u / dims.x() % dims.y()), k = int(u / (size_t(dims.x()) * dims.y()));
+    route.push_back(truth.Centre(i, j, k));
+    if (u == src) break;
+  }
+  std::reverse(route.begin(), route.end());
+  // Poses every 0.15 m along the route.
+  std::vector<Vec3> poses{route.front()};
+  for (size_t i = 1; i < route.size(); ++i) {
+    const Vec3 a = route[i - 1], b = route[i];
+    const int n = std::max(1, int(std::round((b - a).norm() / 0.15)));
+    for (int t = 1; t <= n; ++t) poses.push_back(a + (b - a) * (double(t) / n));
+    rec.route_m += (b - a).norm();
+  }
+  rec.home = poses.front();
+  rec.box.min = rec.box.max = poses.front();
+  for (const Vec3& p : poses) {
+    rec.box.min = rec.box.min.cwiseMin(p);
+    rec.box.max = rec.box.max.cwiseMax(p);
+  }
+  rec.box.min -= Vec3::Constant(12.0);
+  rec.box.max += Vec3::Constant(12.0);
+  cb::mapping::MapOptions mo;
+  mo.resolution_m = res;
+  mo.insert_range_m = 10.0;
+  cb::mapping::OccupancyMap map(mo);
+  cb::sensor::SensorOptions so;
+  so.model = "vlp16";
+  so.max_range_m = 30.0;
+  auto clean = cb::sensor::MakeSensor(so, scene, 1);
+  so.noise_std_m = 0.03;
+  auto noisy = cb::sensor::MakeSensor(so, scene, 2);
+  auto scan_at = [&](const cb::sensor::Sensor& sensor, const Vec3& p, const Vec3& dir, uint64_t index) {
+    cb::Iso3 T = cb::Iso3::Identity();
+    T.linear() = Eigen::AngleAxisd(std::atan2(dir.y(), dir.x()), Vec3::UnitZ()).toRotationMatrix();
+    T.translation() = p;
+    return map.Integrate(sensor.Scan(T, 0.1 * double(index), index));
+  };
+  uint64_t index = 0;
+  for (size_t i = 0; i < poses.size(); ++i)
+    scan_at(*clean, poses[i], poses[std::min(i + 1, poses.size() - 1)] - poses[i == 0 ? 0 : i - 1], index++);
+  for (auto it = map.tree().begin_leafs(), end = map.tree().end_leafs(); it != end; ++it) {
+    // Leaves may be pruned (inner) nodes: expand them to finest keys.
+    const int size = 1 << (map.tree().getTreeDepth() - it.getDepth());
+    const octomap::OcTreeKey k0 = it.getKey();
+    const auto st = map.tree().isNodeOccupied(*it) ? cb::mapping::VoxelState::kOccupied : cb::mapping::VoxelState::kFree;
+    const int lo = size == 1 ? 0 : -size / 2, hi = size == 1 ? 0 : size / 2 - 1;
+    for (int dz = lo; dz <= hi; ++dz)
+      for (int dy = lo; dy <= hi; ++dy)
+        for (int dx = lo; dx <= hi; ++dx)
+          rec.outbound.push_back({octomap::OcTreeKey(k0[0] + dx, k0[1] + dy, k0[2] + dz), st});
+  }
+  for (size_t i = poses.size(); i-- > 0;) {
+    const Vec3 dir = poses[i == 0 ? 0 : i - 1] - poses[std::min(i + 1, poses.size() - 1)];
+    const cb::mapping::ChangeSet& ch = scan_at(*noisy, poses[i], dir, index++);
+    ScanStep step;
+    step.position = poses[i];
+    for (const auto& k : ch.newly_known) step.changes.push_back({k, map.State(k)});
+    for (const auto& k : ch.state_changed) step.changes.push_back({k, map.State(k)});
+    rec.back.push_back(std::move(step));
+  }
+  return rec;
+}
+
+const CaveRecording& GetRecording(int res_mm) {
+  static std::map<int, CaveRecording> recs;
+  auto it = recs.find(res_mm);
+  if (it == recs.end()) it = recs.emplace(res_mm, RecordCave(res_mm / 1000.0)).first;
+  return it->second;
+}
+
+void SetVoxel(octomap::OcTree& tree, const octomap::OcTreeKey& k, cb::mapping::VoxelState s) {
+  if (s == cb::mapping::VoxelState::kUnknown) tree.deleteNode(k);
+  else tree.setNodeValue(k, s == cb::mapping::VoxelState::kOccupied ? 2.0f : -2.0f, true);
+}
+
+constexpr int kReturnScans = 120;  // the first 120 return scans: 18 m flown, paths of 100 to 82 m
+
+void CaveScanLoop(benchmark::State& state, bool scratch) {
+  const CaveRecording& rec = GetRecording(int(state.range(0)));
+  octomap::OcTree tree(rec.res);
+  for (const auto& [k, s] : rec.outbound) SetVoxel(tree, k, s);
+  DStarPlusOptions o = BenchOptions();
+  o.initial_window_min_m = rec.box.min;
+  o.initial_window_max_m = rec.box.max;
+  DStarPlus planner(o);
+  planner.UpdateMap(tree, {});
+  planner.SetHome(rec.home);
+  PlanResult r = planner.PlanHome(rec.back.front().position);
+  size_t k = 0, total_exp = 0, total_changed = 0, failed = 0;
+  std::vector<octomap::OcTreeKey> keys;
+  for (auto _ : state) {
+    state.PauseTiming();
+    const ScanStep& step = rec.back[std::min(k++, rec.back.size() - 1)];
+    keys.clear();
+    for (const auto& [key, s] : step.changes) {
+      SetVoxel(tree, key, s);
+      keys.push_back(key);
+    }
+    state.ResumeTiming();
+    planner.UpdateMap(tree, keys);
+    if (scratch) planner.ResetSearch();
+    r = planner.PlanHome(step.position);
+    benchmark::DoNotOptimize(r.path.data());
+    total_exp += r.expansions;
+    total_changed += keys.size();
+    failed += !r.found();
+  }
+  ReportGrid(state, planner, r);
+  state.counters["expansions"] = double(total_exp) / double(std::max<size_t>(1, k));
+  state.counters["changed"] = double(total_changed) / double(std::max<size_t>(1, k));
+  state.counters["failed"] = double(failed);
+  state.counters["route_m"] = rec.route_m;
+}
+
+void BM_CaveScanRepair(benchmark::State& state) { CaveScanLoop(state, false); }
+void BM_CaveScanScratch(benchmark::State& state) { CaveScanLoop(state, true); }
+
+BENCHMARK(BM_CaveScanRepair)->Arg(500)->Arg(300)->Iterations(kReturnScans)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_CaveScanScratch)->Arg(500)->Arg(300)->Iterations(kReturnScans)->Unit(benchmark::kMillisecond);
 
 }  // namespace

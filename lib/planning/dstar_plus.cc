@@ -579,6 +579,16 @@ void DStarPlus::ProcessDirty() {
   }
 }
 
+bool DStarPlus::ChangeNearGoal(uint32_t start) const {
+  if (opt_.restart_g_fraction <= 0.0 || dirty_.empty()) return false;
+  const double gs = std::min(g_[start], rhs_[start]);
+  if (!std::isfinite(gs)) return false;  // the old search never reached the start: repair
+  const double threshold = opt_.restart_g_fraction * gs;
+  for (uint32_t c : dirty_)
+    if (std::min(g_[c], rhs_[c]) < threshold) return true;
+  return false;
+}
+
 size_t DStarPlus::ComputeShortestPath(size_t max_expansions, bool* capped) {
   const uint32_t s = last_start_;
   size_t expansions = 0;
@@ -809,7 +819,10 @@ PlanResult DStarPlus::Plan(const Vec3& start, const Vec3& goal) {
                                         : "goal cell is unknown and unknown_passable is false";
     return r;
   }
-  if (searching_ && g == goal_) {
+  if (searching_ && g == goal_ && ChangeNearGoal(s)) {
+    InitSearch(s, g);
+    r.policy_restart = true;
+  } else if (searching_ && g == goal_) {
     km_ += Heuristic(last_start_, s);
     last_start_ = s;
     ProcessDirty();

@@ -81,6 +81,13 @@ struct DStarPlusOptions {
   /// Cap on vertex expansions in one Plan() call; hitting it returns kExpansionLimit (the search
   /// state is kept, so a later Plan() continues it). 4 million by default.
   int64_t max_expansions = 4'000'000;
+  /// Repair policy for a change near the goal. D* Lite is rooted at the goal, so a change at a
+  /// cell with a small g (cost to the goal) invalidates most of the search tree, and repairing it
+  /// (raising, then lowering g over that tree) can cost more than a fresh search. When > 0, a Plan
+  /// with the same goal restarts instead of repairing if a changed cell's previous g is below
+  /// restart_g_fraction × g(start). 0 always repairs. 0.25 by default (measured in
+  /// apps/bench/planning_bench.cc: BM_RepairFarChange with and without the policy).
+  double restart_g_fraction = 0.25;
   /// Post-process the grid path by shortcutting (accepted only when the straight segment's cost is
   /// not higher than that of the sub-path it replaces). true by default.
   bool shortcut = true;
@@ -104,6 +111,9 @@ struct DStarPlusOptions {
     v("vehicle_radius_m", vehicle_radius_m, "vehicle radius kept clear of occupied cells (m)",
       Check::Range(0.0, 5.0));
     v("max_expansions", max_expansions, "cap on vertex expansions per plan", Check::AtLeast(1));
+    v("restart_g_fraction", restart_g_fraction,
+      "restart instead of repairing when a changed cell's g is below this fraction of g(start); 0: always repair",
+      Check::Range(0.0, 1.0));
     v("shortcut", shortcut, "shortcut the grid path where that does not raise its cost");
     v("waypoint_spacing_m", waypoint_spacing_m, "spacing of waypoints for the controller (m)",
       Check::Positive());
@@ -132,6 +142,9 @@ struct PlanResult {
   size_t expansions = 0;
   /// true when the previous search was repaired, false when it was (re)started.
   bool repaired = false;
+  /// true when the search was restarted by the repair policy (restart_g_fraction) although the
+  /// goal was unchanged.
+  bool policy_restart = false;
   /// Why, in words, for kUnreachable / blocked / limit ("goal cell is occupied", ...).
   std::string message;
 
@@ -218,6 +231,7 @@ class DStarPlus {
   }
   void InitSearch(uint32_t start, uint32_t goal);
   void ProcessDirty();
+  bool ChangeNearGoal(uint32_t start) const;
   void Key(uint32_t u, double* k1, double* k2) const;
   void UpdateVertex(uint32_t u);
   double MinSuccessor(uint32_t u) const;

@@ -160,6 +160,7 @@ TEST(DStarPlusTest, RepairAfterRandomChangesEqualsFreshPlanAndOracle) {
   for (uint64_t seed = 100; seed < 140; ++seed) {
     Case c = RandomCase(seed);
     c.opt.unknown_passable = true;
+    c.opt.restart_g_fraction = 0.0;  // the repair itself (the policy is exercised below)
     GridWorld& w = c.world;
     octomap::OcTree tree(w.res);
     w.WriteAll(tree);
@@ -223,7 +224,7 @@ TEST(DStarPlusTest, RepairAfterRandomChangesEqualsFreshPlanAndOracle) {
 // path is found the same optimal cost (relative 1e-9: both sum double edge costs, only the order
 // of summation along tied paths may differ).
 TEST(DStarPlusTest, RepairedSearchAgreesWithFreshPlanOverRandomMissions) {
-  int repaired = 0, found = 0, unreachable = 0, grown = 0;
+  int repaired = 0, found = 0, unreachable = 0, grown = 0, policy_restarts = 0;
   for (uint64_t seed = 300; seed < 360; ++seed) {
     Rng rng(DeriveSeed(seed, 19));
     const double res = rng.Uniform() < 0.5 ? 1.0 : 0.5;
@@ -238,6 +239,8 @@ TEST(DStarPlusTest, RepairedSearchAgreesWithFreshPlanOverRandomMissions) {
     opt.vehicle_radius_m = rng.Uniform() < 0.5 ? 0.0 : 0.6 * res;
     opt.unknown_cost = rng.Uniform() < 0.5 ? 10000.0 : 30.0;
     opt.window_margin_m = rng.UniformInt(0, 1) * res;
+    const double fractions[3] = {0.0, 0.25, 0.6};  // the repair policy must not change any result
+    opt.restart_g_fraction = fractions[rng.UniformInt(0, 2)];
     octomap::OcTree tree(res);
     DStarPlus planner(opt);
     const int scan_r = rng.UniformInt(2, 4);
@@ -309,6 +312,7 @@ TEST(DStarPlusTest, RepairedSearchAgreesWithFreshPlanOverRandomMissions) {
       if (r.found()) {
         ++found;
         if (r.repaired) ++repaired;
+        if (r.policy_restart) ++policy_restarts;
         EXPECT_NEAR(r.grid_cost, f.grid_cost, 1e-9 * std::max(1.0, f.grid_cost)) << what;
         EXPECT_NEAR(planner.PolylineCost(r.grid_path), r.grid_cost, 1e-9 * std::max(1.0, r.grid_cost)) << what;
         EXPECT_EQ(r.grid_path.front(), s) << what;
@@ -320,11 +324,12 @@ TEST(DStarPlusTest, RepairedSearchAgreesWithFreshPlanOverRandomMissions) {
     }
   }
   // The generator must exercise repairs, window growth and unreachable goals.
-  EXPECT_GT(repaired, 250);
+  EXPECT_GT(repaired, 180);
   EXPECT_GT(grown, 40);
   EXPECT_GT(unreachable, 5);
-  std::printf("missions: %d found (%d repaired), %d unreachable, %d window growths\n", found, repaired,
-              unreachable, grown);
+  EXPECT_GT(policy_restarts, 5);
+  std::printf("missions: %d found (%d repaired, %d restarted by the policy), %d unreachable, %d window growths\n",
+              found, repaired, policy_restarts, unreachable, grown);
 }
 
 /// A straight tunnel along x: free interior, occupied walls around it.
@@ -425,6 +430,7 @@ TEST(DStarPlusTest, ObstacleAddedThenRemovedRepairsToFreshCost) {
   octomap::OcTree tree(w.res);
   w.WriteAll(tree);
   DStarPlusOptions o;
+  o.restart_g_fraction = 0.0;  // the repair itself
   DStarPlus planner(o);
   planner.UpdateMap(tree, {});
   const Vec3 s = w.Center(2, 4, 4), g = w.Center(37, 4, 4);
