@@ -152,7 +152,8 @@ void BM_PlanFromScratch(benchmark::State& state) {
   ReportGrid(state, planner, r);
 }
 
-/// A boulder (sphere of radius 0.8 m, leaving a way round it in the 2 m tunnel) on the current path, `ahead_m` metres along it from the start
+/// A boulder (sphere of radius 0.5 m, leaving a way round it in the 2 m tunnel wide enough for the
+/// box-to-box clearance at 0.5 m) on the current path, `ahead_m` metres along it from the start
 /// (or from the goal when ahead_m < 0): the keys it covers.
 std::vector<octomap::OcTreeKey> BoulderKeys(const Cave& cave, const PlanResult& r, double ahead_m) {
   std::vector<Vec3> pts = r.grid_path;
@@ -168,7 +169,7 @@ std::vector<octomap::OcTreeKey> BoulderKeys(const Cave& cave, const PlanResult& 
     }
   }
   std::vector<octomap::OcTreeKey> keys;
-  const double rad = 0.8, res = cave.res;
+  const double rad = 0.5, res = cave.res;
   for (double z = -rad; z <= rad; z += res)
     for (double y = -rad; y <= rad; y += res)
       for (double x = -rad; x <= rad; x += res)

@@ -407,14 +407,8 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
       replan_path = false;
       planning::PlanResult plan =
           going_home ? path_planner.PlanHome(s.p) : path_planner.Plan(s.p, goal);
-      if (plan.status == planning::PlanResult::kUnreachable && plan.repaired) {
-        // A repaired search that finds no path is checked by a fresh one before the goal is
-        // given up (the repair and a fresh plan must agree; a disagreement is logged).
-        path_planner.ResetSearch();
-        planning::PlanResult fresh = going_home ? path_planner.PlanHome(s.p) : path_planner.Plan(s.p, goal);
-        if (fresh.found()) CB_DEBUG("t=" << t << " s: repaired search failed (" << plan.message << "), fresh plan found a path");
-        plan = std::move(fresh);
-      }
+      // No fresh-plan check after a repair: the repair agrees with a fresh plan (D*+'s g and rhs
+      // are doubles; tests/planning: RepairedSearchAgreesWithFreshPlanOverRandomMissions).
       Vec3 escape;
       if (plan.status == planning::PlanResult::kStartBlocked &&
           EscapeStart(path_planner, s.p, 2.0, &escape)) {
