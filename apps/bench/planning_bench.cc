@@ -254,7 +254,8 @@ BENCHMARK(BM_RepairAfterChangeAlwaysRepair)->Arg(500)->Arg(300)->Unit(benchmark:
 //
 // Set-up (not timed): the world's ground truth at the map resolution; a route from the world's
 // start through the reachable free space, kept at least 1 m from the rock (a breadth-first search
-// over the eroded free voxels), about 100 m long; a VLP-16 (30 m, the demo's sensor) flies it out
+// over the eroded free voxels), up to 100 m long (at 0.5 m the eroded space connected to the start
+// gives a 61 m route: the counter route_m says what was flown); a VLP-16 (30 m, the demo's sensor) flies it out
 // at 1.5 m/s and 10 Hz (a scan every 0.15 m) into an OccupancyMap (insert range 10 m), then flies
 // back home along it with 0.03 m range noise, and every return scan's change set (newly known and
 // free<->occupied keys, with the state after the scan) is recorded.
