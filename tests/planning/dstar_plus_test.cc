@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "core/error.h"
 #include "core/options.h"
@@ -159,6 +160,7 @@ TEST(DStarPlusTest, RepairAfterRandomChangesEqualsFreshPlanAndOracle) {
   for (uint64_t seed = 100; seed < 140; ++seed) {
     Case c = RandomCase(seed);
     c.opt.unknown_passable = true;
+    c.opt.restart_g_fraction = 0.0;  // the repair itself (the policy is exercised below)
     GridWorld& w = c.world;
     octomap::OcTree tree(w.res);
     w.WriteAll(tree);
@@ -213,6 +215,123 @@ TEST(DStarPlusTest, RepairAfterRandomChangesEqualsFreshPlanAndOracle) {
   EXPECT_GT(repaired, 150);
 }
 
+// Property test for the repair (issue 5): simulated missions on random worlds. The map starts with
+// the cells around the start and grows by "scans" (the true labels within a few cells of the
+// vehicle), with noise flipping known cells between free and occupied, the goal cell itself
+// sometimes turning occupied, the window growing (margin 0 or 1 cell), the start moving along the
+// last path or jumping, and the goal changing now and then. After every Plan the repaired search
+// must agree with a fresh planner over the same window (the oracle): the same status, and when a
+// path is found the same optimal cost (relative 1e-9: both sum double edge costs, only the order
+// of summation along tied paths may differ).
+TEST(DStarPlusTest, RepairedSearchAgreesWithFreshPlanOverRandomMissions) {
+  int repaired = 0, found = 0, unreachable = 0, grown = 0, policy_restarts = 0;
+  for (uint64_t seed = 300; seed < 360; ++seed) {
+    Rng rng(DeriveSeed(seed, 19));
+    const double res = rng.Uniform() < 0.5 ? 1.0 : 0.5;
+    const int nx = rng.UniformInt(12, 22);
+    const int ny = rng.UniformInt(12, 22);
+    const int nz = rng.UniformInt(6, 10);
+    const double p_occ = 0.05 + 0.2 * rng.Uniform();
+    const GridWorld truth = GridWorld::Random(seed, nx, ny, nz, res, p_occ, 0.0);
+    GridWorld seen(nx, ny, nz, res);
+    DStarPlusOptions opt;
+    opt.risk_voxels = rng.UniformInt(0, 2);
+    opt.vehicle_radius_m = rng.Uniform() < 0.5 ? 0.0 : 0.6 * res;
+    opt.unknown_cost = rng.Uniform() < 0.5 ? 10000.0 : 30.0;
+    opt.window_margin_m = rng.UniformInt(0, 1) * res;
+    const double fractions[3] = {0.0, 0.25, 0.6};  // the repair policy must not change any result
+    opt.restart_g_fraction = fractions[rng.UniformInt(0, 2)];
+    octomap::OcTree tree(res);
+    DStarPlus planner(opt);
+    const int scan_r = rng.UniformInt(2, 4);
+    auto scan = [&](const Vec3i& at, std::vector<octomap::OcTreeKey>* changed) {
+      for (int z = at.z() - scan_r; z <= at.z() + scan_r; ++z)
+        for (int y = at.y() - scan_r; y <= at.y() + scan_r; ++y)
+          for (int x = at.x() - scan_r; x <= at.x() + scan_r; ++x) {
+            if (!truth.Inside(x, y, z) || seen.At(x, y, z) == truth.At(x, y, z)) continue;
+            seen.At(x, y, z) = truth.At(x, y, z);
+            changed->push_back(seen.Write(tree, x, y, z));
+          }
+    };
+    Vec3i start = RandomCell(rng, truth), goal = RandomCell(rng, truth);
+    std::vector<octomap::OcTreeKey> changed;
+    scan(start, &changed);
+    planner.UpdateMap(tree, changed);
+    PlanResult prev;
+    for (int step = 0; step < 30; ++step) {
+      const std::string what = "seed " + std::to_string(seed) + " step " + std::to_string(step);
+      if (step > 0) {
+        // Move: along the last path (as the vehicle flies), or a jump anywhere.
+        if (rng.Uniform() < 0.1 || !prev.found()) {
+          start = RandomCell(rng, truth);
+        } else {
+          const size_t k = std::min(prev.grid_path.size() - 1, size_t(rng.UniformInt(1, 5)));
+          start = truth.CellOf(prev.grid_path[k]);
+          if (!truth.Inside(start.x(), start.y(), start.z())) start = RandomCell(rng, truth);
+        }
+        if (rng.Uniform() < 0.12) goal = RandomCell(rng, truth);
+        changed.clear();
+        scan(start, &changed);
+        // Noise: known cells flipping between free and occupied, some on the last path.
+        const int flips = rng.UniformInt(0, 6);
+        for (int i = 0; i < flips; ++i) {
+          Vec3i p = RandomCell(rng, truth);
+          if (prev.found() && rng.Uniform() < 0.5)
+            p = truth.CellOf(prev.grid_path[size_t(rng.UniformInt(0, int(prev.grid_path.size()) - 1))]);
+          if (!truth.Inside(p.x(), p.y(), p.z())) continue;
+          uint8_t& l = seen.At(p.x(), p.y(), p.z());
+          l = l == kOcc ? kFree : kOcc;
+          changed.push_back(seen.Write(tree, p.x(), p.y(), p.z()));
+        }
+        // The goal cell itself changes state now and then (known cells never become unknown again,
+        // as in a real map).
+        if (rng.Uniform() < 0.08) {
+          uint8_t& l = seen.At(goal.x(), goal.y(), goal.z());
+          l = l == kOcc ? kFree : kOcc;
+          changed.push_back(seen.Write(tree, goal.x(), goal.y(), goal.z()));
+        }
+        const int before = planner.window_reallocations();
+        planner.UpdateMap(tree, changed);
+        if (planner.window_reallocations() > before) ++grown;
+      }
+      const Vec3 s = seen.Center(start.x(), start.y(), start.z()), g = seen.Center(goal.x(), goal.y(), goal.z());
+      const PlanResult r = planner.Plan(s, g);
+      // The oracle: a fresh planner whose window is exactly the repaired planner's.
+      DStarPlusOptions fo = opt;
+      fo.window_margin_m = 0.0;
+      const Aabb win = planner.window_m();
+      fo.initial_window_min_m = win.min + Vec3::Constant(0.5 * res);
+      fo.initial_window_max_m = win.max - Vec3::Constant(0.5 * res);
+      DStarPlus fresh(fo);
+      fresh.UpdateMap(tree, {});
+      ASSERT_EQ(fresh.window_m().min, win.min) << what;
+      ASSERT_EQ(fresh.window_m().max, win.max) << what;
+      const PlanResult f = fresh.Plan(s, g);
+      ASSERT_EQ(r.status, f.status) << what << (r.repaired ? " (repaired): " : " (fresh): ") << r.message
+                                    << " / " << f.message;
+      if (r.found()) {
+        ++found;
+        if (r.repaired) ++repaired;
+        if (r.policy_restart) ++policy_restarts;
+        EXPECT_NEAR(r.grid_cost, f.grid_cost, 1e-9 * std::max(1.0, f.grid_cost)) << what;
+        EXPECT_NEAR(planner.PolylineCost(r.grid_path), r.grid_cost, 1e-9 * std::max(1.0, r.grid_cost)) << what;
+        EXPECT_EQ(r.grid_path.front(), s) << what;
+        EXPECT_EQ(r.grid_path.back(), g) << what;
+      } else if (r.status == PlanResult::kUnreachable) {
+        ++unreachable;
+      }
+      prev = r;
+    }
+  }
+  // The generator must exercise repairs, window growth and unreachable goals.
+  EXPECT_GT(repaired, 180);
+  EXPECT_GT(grown, 40);
+  EXPECT_GT(unreachable, 5);
+  EXPECT_GT(policy_restarts, 5);
+  std::printf("missions: %d found (%d repaired, %d restarted by the policy), %d unreachable, %d window growths\n",
+              found, repaired, policy_restarts, unreachable, grown);
+}
+
 /// A straight tunnel along x: free interior, occupied walls around it.
 GridWorld Tunnel(int length, int width, double res) {
   GridWorld w(length, width + 2, width + 2, res);
@@ -260,11 +379,58 @@ TEST(DStarPlusTest, RiskMarginPullsPathToTunnelMiddle) {
   }
 }
 
+TEST(DStarPlusTest, ClearanceKeepsEveryPointOfAPassableCellARadiusFromOccupiedVoxels) {
+  // One occupied voxel in known free space; the oracle is the smallest distance between sample
+  // points of the two voxel boxes (corners, edge and face midpoints, centre: exact for two
+  // axis-aligned boxes, whose nearest points lie on that lattice).
+  for (double res : {0.5, 0.3}) {
+    for (double radius : {0.4, 0.25, 0.6}) {
+      GridWorld w(15, 15, 15, res);
+      for (auto& l : w.label) l = kFree;
+      w.At(7, 7, 7) = kOcc;
+      octomap::OcTree tree(res);
+      w.WriteAll(tree);
+      DStarPlusOptions o;
+      o.vehicle_radius_m = radius;
+      o.risk_voxels = 0;
+      DStarPlus planner(o);
+      planner.UpdateMap(tree, {});
+      int blocked = 0;
+      for (int z = 3; z <= 11; ++z)
+        for (int y = 3; y <= 11; ++y)
+          for (int x = 3; x <= 11; ++x) {
+            if (x == 7 && y == 7 && z == 7) continue;
+            double best = kInf;
+            for (int a = 0; a < 27; ++a)
+              for (int b = 0; b < 27; ++b) {
+                const Vec3 pa = Vec3(x + 0.5 * (a % 3), y + 0.5 * (a / 3 % 3), z + 0.5 * (a / 9)) * res;
+                const Vec3 pb = Vec3(7 + 0.5 * (b % 3), 7 + 0.5 * (b / 3 % 3), 7 + 0.5 * (b / 9)) * res;
+                best = std::min(best, (pa - pb).norm());
+              }
+            const bool passable = std::isfinite(planner.CellCostAt(w.Center(x, y, z)));
+            EXPECT_EQ(passable, best >= radius - 1e-12)
+                << "res " << res << " radius " << radius << " cell " << x - 7 << "," << y - 7 << "," << z - 7
+                << " gap " << best;
+            blocked += !passable;
+          }
+      // At 0.5 m and 0.4 m exactly the 26 neighbours are blocked; at 0.3 m also the cells two away
+      // along one axis and at most one away along the others (6 x 9 more).
+      if (res == 0.5 && radius == 0.4) {
+        EXPECT_EQ(blocked, 26);
+      }
+      if (res == 0.3 && radius == 0.4) {
+        EXPECT_EQ(blocked, 26 + 54);
+      }
+    }
+  }
+}
+
 TEST(DStarPlusTest, ObstacleAddedThenRemovedRepairsToFreshCost) {
   GridWorld w = Tunnel(40, 7, 0.5);
   octomap::OcTree tree(w.res);
   w.WriteAll(tree);
   DStarPlusOptions o;
+  o.restart_g_fraction = 0.0;  // the repair itself
   DStarPlus planner(o);
   planner.UpdateMap(tree, {});
   const Vec3 s = w.Center(2, 4, 4), g = w.Center(37, 4, 4);
