@@ -1,29 +1,49 @@
 // Mapping micro-benchmarks (issue 3), each against its plain alternative in the same run:
-//   - OccupancyMap::Integrate (crop, PCL VoxelGrid, discretised lazy update, path-restricted inner
-//     update, change set, incremental volumes) against OctoMap's stock
+//   - OccupancyMap::Integrate (crop, PCL VoxelGrid, discretised lazy update with the rays' tails,
+//     path-restricted inner update, change set, incremental volumes) against OctoMap's stock
 //     insertPointCloud(cloud, origin, insert_range, lazy_eval = false, discretize = false), and
-//     OctoMap's own discretize = true for reference, on the same recorded scan sequence;
-//     the counters report the agreement of the resulting maps and their memory;
+//     OctoMap's own discretize = true for reference, on the same recorded scan sequence. The
+//     counters give the agreement of each map with the stock one (fraction of the fine voxels known
+//     in either that are in the same state) and the map's memory;
 //   - DistanceToObstacle (bounded local query on the octree) against dynamicEDT3D (update per scan
 //     plus lookups), for the sim's query pattern: a few hundred queries per scan around the vehicle
 //     and along the explored space;
-//   - the map's memory at the end of a 1200 s mission (12000 scans at 10 Hz).
+//   - the map's memory at the end of a 1200 s mission (12000 analytic scans at 10 Hz; the real
+//     missions' figure is map_memory_mb in timeseries.csv).
 //
-// Scans: analytic VLP-16 sweeps (16 channels over +-15 deg, 1800 azimuth steps) of a round tunnel
-// of radius 10 m with a flat floor 2 m below the sensor path, along a straight path at 1.5 m/s
-// (0.15 m per scan at 10 Hz). See mapping/analytic_scan.h.
+// Two scan sequences:
+//   - Cave: recorded VLP-16 scans (lib/sensor, Embree, the scenario's sensor block: 30 m, 10 Hz)
+//     of worlds/paper_cave along the first 20 s of a REF (ref-paper) mission on scenarios/demo.yaml,
+//     seed 1: 200 scans at the poses of its trajectory.csv. The mission runs once and its run
+//     directory is kept under the build directory (bench_cache/); delete it to fly again.
+//   - Tunnel: analytic VLP-16 sweeps (16 channels over +-15 deg, 1800 azimuth steps) of a round
+//     tunnel of radius 10 m with a flat floor 2 m below the sensor path, along a straight path at
+//     1.5 m/s (0.15 m per scan at 10 Hz); see mapping/analytic_scan.h.
+//
+//   build/cavebench_bench --benchmark_filter='Update' --benchmark_repetitions=3
 #include <benchmark/benchmark.h>
 #include <dynamicEDT3D/dynamicEDTOctomap.h>
 #include <octomap/OcTree.h>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <map>
 #include <memory>
 #include <random>
+#include <sstream>
+#include <string>
+#include <unordered_map>
 #include <vector>
 
+#include "core/error.h"
 #include "mapping/analytic_scan.h"
 #include "mapping/occupancy_map.h"
+#include "sensor/sensor.h"
+#include "sim/mission.h"
+#include "sim/scenario.h"
+#include "world/embree_scene.h"
+#include "world/world.h"
 
 namespace {
 
@@ -50,28 +70,108 @@ Iso3 PathPose(int i, double step_m = 0.15) {
   return p.ToIsometry();
 }
 
-const std::vector<PointScan>& RecordedScans() {
-  static const std::vector<PointScan> scans = [] {
+struct Recording {
+  std::string name;
+  std::vector<PointScan> scans;
+};
+
+const Recording& TunnelScans() {
+  static const Recording rec = [] {
+    Recording out;
+    out.name = "tunnel";
     const auto dirs = analytic::RayDirections(analytic::LidarPattern{});
-    std::vector<PointScan> out;
     for (int i = 0; i < 100; ++i) {
-      out.push_back(analytic::MakeScan(PathPose(i), dirs, 100.0, TunnelRange, 0.1 * i));
+      out.scans.push_back(analytic::MakeScan(PathPose(i), dirs, 100.0, TunnelRange, 0.1 * i));
     }
     return out;
   }();
-  return scans;
+  return rec;
 }
 
+// Poses (t, T_world_body) of a trajectory.csv (t_s,x,y,z,roll,pitch,yaw,...).
+std::vector<std::pair<double, Iso3>> ReadTrajectory(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path.string(), "", "cannot read the trajectory");
+  std::string line;
+  std::getline(in, line);
+  if (line.rfind("t_s,x,y,z,roll,pitch,yaw", 0) != 0)
+    throw InputError(path.string(), "header", "expected t_s,x,y,z,roll,pitch,yaw,...");
+  std::vector<std::pair<double, Iso3>> out;
+  while (std::getline(in, line)) {
+    std::istringstream ls(line);
+    std::string cell;
+    double v[7];
+    for (double& x : v) {
+      if (!std::getline(ls, cell, ',')) throw InputError(path.string(), line, "expected 7 or more columns");
+      x = std::stod(cell);
+    }
+    Iso3 T = Iso3::Identity();
+    T.linear() = RotationRPY(v[4], v[5], v[6]);
+    T.translation() = Vec3(v[1], v[2], v[3]);
+    out.emplace_back(v[0], T);
+  }
+  return out;
+}
+
+constexpr double kCaveSeconds = 20.0;
+
+const Recording& CaveScans() {
+  static const Recording rec = [] {
+    const std::string scenario = std::string(CAVEBENCH_SOURCE_DIR) + "/scenarios/demo.yaml";
+    const std::filesystem::path run_dir =
+        std::filesystem::path(CAVEBENCH_BINARY_DIR) / "bench_cache" / "mapping_cave_ref_paper_s1";
+    const std::vector<std::string> overrides = {"planner.name=ref-paper", "seed=1", "mission.duration_s=60", "mission.checkpoints_s=[]",
+                                                "outputs.snapshots_s=[]", "outputs.save_map=false"};
+    const sim::LoadedScenario loaded = sim::LoadScenario(scenario, overrides);
+    if (!std::filesystem::exists(run_dir / "trajectory.csv")) {
+      sim::RunOptions ro;
+      ro.out_dir = run_dir;
+      ro.quiet = true;
+      sim::RunMission(loaded, ro);
+    }
+    const auto trajectory = ReadTrajectory(run_dir / "trajectory.csv");
+    const world::World world = world::LoadWorld(loaded.world_path.string());
+    const world::EmbreeScene scene(world.mesh);
+    const auto sensor = sensor::MakeSensor(loaded.scenario.sensor, scene, loaded.scenario.seed);
+    Recording out;
+    out.name = "cave";
+    uint64_t index = 0;
+    for (const auto& [t, T] : trajectory) {
+      if (t >= kCaveSeconds - 1e-9) break;
+      out.scans.push_back(sensor->Scan(T, t, index++));
+      out.scans.back().points_sensor = {};  // the map reads points_world only; halves the memory
+    }
+    std::ostringstream note;
+    note << out.scans.size() << " VLP-16 scans of " << world.name << " along the first " << kCaveSeconds
+         << " s of " << (run_dir / "trajectory.csv").string();
+    benchmark::AddCustomContext("cave_scans", note.str());
+    return out;
+  }();
+  return rec;
+}
+
+// The points OctoMap's insertPointCloud is given: every ray with a point (returns and misses at
+// the sensor's range; rays with no return carry no point and are left out, as the map does).
 octomap::Pointcloud ToOctomap(const PointScan& s) {
   octomap::Pointcloud cloud;
   cloud.reserve(s.points_world.size());
-  for (const Vec3f& p : s.points_world) cloud.push_back(p.x(), p.y(), p.z());
+  for (size_t i = 0; i < s.points_world.size(); ++i) {
+    if (i < s.hit.size() && s.hit[i] == PointScan::kNoReturn) continue;
+    const Vec3f& p = s.points_world[i];
+    cloud.push_back(p.x(), p.y(), p.z());
+  }
   return cloud;
 }
 
-MapOptions Options(double res) {
+octomap::point3d Origin(const PointScan& s) {
+  const Vec3 o = s.origin_world();
+  return octomap::point3d(static_cast<float>(o.x()), static_cast<float>(o.y()), static_cast<float>(o.z()));
+}
+
+MapOptions Options(double res, double tail_voxels = MapOptions{}.ray_tail_voxels) {
   MapOptions o;
   o.resolution_m = res;
+  o.ray_tail_voxels = tail_voxels;
   return o;
 }
 
@@ -81,77 +181,79 @@ std::unique_ptr<octomap::OcTree> StockTree(const MapOptions& o) {
   t->setProbMiss(o.prob_miss);
   t->setClampingThresMin(o.clamp_min);
   t->setClampingThresMax(o.clamp_max);
+  t->setOccupancyThres(o.occupancy_threshold);
   return t;
 }
 
+std::unique_ptr<octomap::OcTree> StockMap(const Recording& rec, const MapOptions& o, bool discretize) {
+  auto tree = StockTree(o);
+  for (const PointScan& s : rec.scans)
+    tree->insertPointCloud(ToOctomap(s), Origin(s), o.insert_range_m, /*lazy_eval=*/false, discretize);
+  return tree;
+}
+
+// The stock (discretize = false) map of a recording at a resolution, built once per run.
+const octomap::OcTree& StockReference(const Recording& rec, double res) {
+  static std::map<std::pair<std::string, double>, std::unique_ptr<octomap::OcTree>> cache;
+  auto& slot = cache[{rec.name, res}];
+  if (!slot) slot = StockMap(rec, Options(res), false);
+  return *slot;
+}
+
 // How two maps agree over the fine voxels known in either (pruned leaves expanded): the fraction
-// in the same state, and the kinds of disagreement.
-// Disagreement concentrates in the last voxel layer inside the insertion range (where the stock
-// call's 28800 rays fan out and one ray per end voxel does not): `fraction_inside` leaves out the
-// voxels farther than insert_range - resolution from every scan origin.
+// in the same state, and the kinds of disagreement. Every voxel counts; none is left out.
 struct MapAgreement {
-  double fraction = 1.0, fraction_inside = 1.0;
+  double fraction = 1.0;
   size_t union_voxels = 0, only_a = 0, only_b = 0, state_differs = 0;
 };
 
-MapAgreement Agreement(const octomap::OcTree& a, const octomap::OcTree& b, const std::vector<PointScan>& scans,
-                       double insert_range_m) {
-  const double inner = insert_range_m - a.getResolution();
-  auto inside = [&](uint64_t k) {
-    const Vec3 c(a.keyToCoord(static_cast<uint16_t>(k >> 32)), a.keyToCoord(static_cast<uint16_t>(k >> 16)),
-                 a.keyToCoord(static_cast<uint16_t>(k)));
-    for (const PointScan& s : scans)
-      if ((c - s.origin_world()).norm() < inner) return true;
-    return false;
-  };
-  auto expand = [](const octomap::OcTree& t) {
-    std::map<uint64_t, bool> out;
-    const double res = t.getResolution();
-    for (auto it = t.begin_leafs(), end = t.end_leafs(); it != end; ++it) {
-      const int n = static_cast<int>(std::lround(it.getSize() / res));
-      const double size = it.getSize();
-      const octomap::point3d c = it.getCoordinate();
-      const bool occ = t.isNodeOccupied(*it);
-      for (int i = 0; i < n; ++i)
-        for (int j = 0; j < n; ++j)
-          for (int k = 0; k < n; ++k) {
-            const octomap::OcTreeKey key = t.coordToKey(c.x() - 0.5 * size + (i + 0.5) * res,
-                                                        c.y() - 0.5 * size + (j + 0.5) * res,
-                                                        c.z() - 0.5 * size + (k + 0.5) * res);
-            out[(uint64_t{key[0]} << 32) | (uint64_t{key[1]} << 16) | key[2]] = occ;
-          }
-    }
-    return out;
-  };
-  const auto ma = expand(a), mb = expand(b);
+std::unordered_map<uint64_t, bool> ExpandLeaves(const octomap::OcTree& t) {
+  std::unordered_map<uint64_t, bool> out;
+  const double res = t.getResolution();
+  for (auto it = t.begin_leafs(), end = t.end_leafs(); it != end; ++it) {
+    const int n = static_cast<int>(std::lround(it.getSize() / res));
+    const double size = it.getSize();
+    const octomap::point3d c = it.getCoordinate();
+    const bool occ = t.isNodeOccupied(*it);
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j)
+        for (int k = 0; k < n; ++k) {
+          const octomap::OcTreeKey key =
+              t.coordToKey(c.x() - 0.5 * size + (i + 0.5) * res, c.y() - 0.5 * size + (j + 0.5) * res,
+                           c.z() - 0.5 * size + (k + 0.5) * res);
+          out[(uint64_t{key[0]} << 32) | (uint64_t{key[1]} << 16) | key[2]] = occ;
+        }
+  }
+  return out;
+}
+
+MapAgreement Agreement(const octomap::OcTree& a, const octomap::OcTree& b) {
+  const auto ma = ExpandLeaves(a), mb = ExpandLeaves(b);
   MapAgreement r;
-  size_t same = 0, inside_total = 0, inside_differ = 0;
+  size_t same = 0;
   r.union_voxels = ma.size();
   for (const auto& [k, occ] : mb) {
     auto it = ma.find(k);
     if (it == ma.end()) {
       ++r.union_voxels;
       ++r.only_b;
-      inside_differ += inside(k);
     } else if (it->second == occ) {
       ++same;
     } else {
       ++r.state_differs;
-      inside_differ += inside(k);
     }
   }
-  for (const auto& [k, occ] : ma) {
-    if (!mb.count(k)) {
-      ++r.only_a;
-      inside_differ += inside(k);
-    }
-  }
-  // Voxels inside, counted over the union by sampling every voxel once.
-  for (const auto& [k, occ] : ma) inside_total += inside(k);
-  for (const auto& [k, occ] : mb) inside_total += !ma.count(k) && inside(k);
+  for (const auto& [k, occ] : ma) r.only_a += !mb.count(k);
   r.fraction = r.union_voxels ? static_cast<double>(same) / static_cast<double>(r.union_voxels) : 1.0;
-  r.fraction_inside = inside_total ? 1.0 - static_cast<double>(inside_differ) / static_cast<double>(inside_total) : 1.0;
   return r;
+}
+
+void SetAgreementCounters(benchmark::State& state, const MapAgreement& agree) {
+  state.counters["agree_with_stock"] = agree.fraction;
+  state.counters["voxels_union"] = static_cast<double>(agree.union_voxels);
+  state.counters["only_this"] = static_cast<double>(agree.only_a);
+  state.counters["only_stock"] = static_cast<double>(agree.only_b);
+  state.counters["state_differs"] = static_cast<double>(agree.state_differs);
 }
 
 void SetPerScan(benchmark::State& state, size_t scans) {
@@ -161,63 +263,83 @@ void SetPerScan(benchmark::State& state, size_t scans) {
 }
 
 // ------------------------------------------------------------------------------------------------
+// Map updates. Args: resolution (dm), and for ours the tail length (MapOptions::ray_tail_voxels;
+// 0 = the plain discretised update, one ray per VoxelGrid leaf), for the stock call discretize.
 
-void BM_Integrate_Discretised(benchmark::State& state) {
+void OursUpdate(benchmark::State& state, const Recording& rec) {
   const double res = state.range(0) / 10.0;
-  const auto& scans = RecordedScans();
-  size_t mem = 0;
+  const MapOptions o = Options(res, static_cast<double>(state.range(1)));
+  size_t mem = 0, rays = 0;
   MapAgreement agree;
   bool compared = false;
   for (auto _ : state) {
-    OccupancyMap map(Options(res));
-    for (const PointScan& s : scans) benchmark::DoNotOptimize(map.Integrate(s).size());
+    OccupancyMap map(o);
+    rays = 0;
+    for (const PointScan& s : rec.scans) {
+      const ChangeSet& c = map.Integrate(s);
+      rays += c.endpoints + c.clear_rays;
+      benchmark::DoNotOptimize(c.size());
+    }
     state.PauseTiming();
     mem = map.MemoryBytes();
     if (!compared) {
       compared = true;
-      auto stock = StockTree(map.options());
-      for (const PointScan& s : scans)
-        stock->insertPointCloud(ToOctomap(s), octomap::point3d(s.origin_world().x(), s.origin_world().y(),
-                                                               s.origin_world().z()),
-                                map.options().insert_range_m, false, false);
-      agree = Agreement(map.tree(), *stock, scans, map.options().insert_range_m);
+      agree = Agreement(map.tree(), StockReference(rec, res));
     }
     state.ResumeTiming();
   }
-  SetPerScan(state, scans.size());
-  state.counters["agree_with_stock"] = agree.fraction;
-  state.counters["agree_inside"] = agree.fraction_inside;
-  state.counters["voxels_union"] = static_cast<double>(agree.union_voxels);
-  state.counters["only_ours"] = static_cast<double>(agree.only_a);
-  state.counters["only_stock"] = static_cast<double>(agree.only_b);
-  state.counters["state_differs"] = static_cast<double>(agree.state_differs);
+  SetPerScan(state, rec.scans.size());
+  SetAgreementCounters(state, agree);
+  state.counters["filtered_rays"] = static_cast<double>(rays) / static_cast<double>(rec.scans.size());
   state.counters["map_MB"] = mem / 1e6;
 }
-BENCHMARK(BM_Integrate_Discretised)->Arg(3)->Arg(5)->Unit(benchmark::kMillisecond);
 
-void BM_Integrate_StockOctomap(benchmark::State& state) {
+void StockUpdate(benchmark::State& state, const Recording& rec) {
   const double res = state.range(0) / 10.0;
   const bool discretize = state.range(1) != 0;
-  const auto& scans = RecordedScans();
   std::vector<octomap::Pointcloud> clouds;
-  for (const PointScan& s : scans) clouds.push_back(ToOctomap(s));
+  for (const PointScan& s : rec.scans) clouds.push_back(ToOctomap(s));
   const MapOptions o = Options(res);
   size_t mem = 0;
+  MapAgreement agree;
+  bool compared = false;
   for (auto _ : state) {
     auto tree = StockTree(o);
-    for (size_t i = 0; i < scans.size(); ++i) {
-      const Vec3 org = scans[i].origin_world();
-      tree->insertPointCloud(clouds[i], octomap::point3d(org.x(), org.y(), org.z()), o.insert_range_m,
-                             /*lazy_eval=*/false, discretize);
-    }
+    for (size_t i = 0; i < rec.scans.size(); ++i)
+      tree->insertPointCloud(clouds[i], Origin(rec.scans[i]), o.insert_range_m, /*lazy_eval=*/false, discretize);
+    state.PauseTiming();
     mem = tree->memoryUsage();
+    if (!compared) {
+      compared = true;
+      agree = Agreement(*tree, StockReference(rec, res));
+    }
+    state.ResumeTiming();
   }
-  SetPerScan(state, scans.size());
+  SetPerScan(state, rec.scans.size());
+  SetAgreementCounters(state, agree);
   state.counters["map_MB"] = mem / 1e6;
 }
-BENCHMARK(BM_Integrate_StockOctomap)
+
+void BM_CaveUpdate_Ours(benchmark::State& state) { OursUpdate(state, CaveScans()); }
+void BM_CaveUpdate_StockOctomap(benchmark::State& state) { StockUpdate(state, CaveScans()); }
+void BM_TunnelUpdate_Ours(benchmark::State& state) { OursUpdate(state, TunnelScans()); }
+void BM_TunnelUpdate_StockOctomap(benchmark::State& state) { StockUpdate(state, TunnelScans()); }
+
+BENCHMARK(BM_CaveUpdate_StockOctomap)
     ->ArgsProduct({{3, 5}, {0, 1}})
     ->ArgNames({"res_dm", "discretize"})
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_CaveUpdate_Ours)
+    ->ArgsProduct({{3, 5}, {0, 1, 2, 3}})
+    ->ArgNames({"res_dm", "tail_voxels"})
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_TunnelUpdate_StockOctomap)
+    ->ArgsProduct({{3, 5}, {0, 1}})
+    ->ArgNames({"res_dm", "discretize"})
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_TunnelUpdate_Ours)
+    ->ArgsProduct({{3, 5}, {0, 2}})
+    ->ArgNames({"res_dm", "tail_voxels"})
     ->Unit(benchmark::kMillisecond);
 
 // ------------------------------------------------------------------------------------------------
@@ -238,7 +360,7 @@ std::vector<Vec3> QueryPoints(int scan, std::mt19937& rng) {
 
 void BM_Distance_LocalQuery(benchmark::State& state) {
   const double res = state.range(0) / 10.0;
-  const auto& scans = RecordedScans();
+  const auto& scans = TunnelScans().scans;
   size_t queries = 0;
   for (auto _ : state) {
     state.PauseTiming();
@@ -264,7 +386,7 @@ BENCHMARK(BM_Distance_LocalQuery)->Arg(3)->Arg(5)->Unit(benchmark::kMillisecond)
 // every scan from OctoMap's change detection, then the same lookups.
 void BM_Distance_DynamicEDT3D(benchmark::State& state) {
   const double res = state.range(0) / 10.0;
-  const auto& scans = RecordedScans();
+  const auto& scans = TunnelScans().scans;
   const MapOptions o = Options(res);
   std::vector<octomap::Pointcloud> clouds;
   for (const PointScan& s : scans) clouds.push_back(ToOctomap(s));

@@ -31,6 +31,14 @@ struct MapOptions {
   bool voxel_filter = true;
   /// VoxelGrid leaf edge (m); 0 uses resolution_m.
   double voxel_filter_leaf_m = 0.0;
+  /// With the voxel filter on, every ray of the scan (not only one per filter leaf) still clears
+  /// the last ray_tail_voxels * resolution_m of its length before its end (in voxel edges; 0: only
+  /// the filtered rays clear; rays ending in the same half-voxel share one tail). Near their ends
+  /// the rays into one leaf fan out over more voxels than the one ray to the leaf's centroid
+  /// crosses, and the clearing rays cut at the insertion range clear the shell there; casting the
+  /// tails keeps the map within 1 % of OctoMap's stock (unfiltered) update at a fraction of its
+  /// cost (apps/bench/mapping_bench.cc).
+  double ray_tail_voxels = 3.0;
   /// OctoMap's sensor model: probability that a voxel holding a return is occupied.
   double prob_hit = 0.7;
   /// Probability that a voxel a ray passes through is occupied (below 0.5: evidence of free).
@@ -53,6 +61,9 @@ struct MapOptions {
     v("crop_max_range_m", crop_max_range_m, "drop points farther than this (m)", Check::Positive());
     v("voxel_filter", voxel_filter, "PCL VoxelGrid the scan before ray casting (discretised update)");
     v("voxel_filter_leaf_m", voxel_filter_leaf_m, "VoxelGrid leaf edge (m); 0 = resolution_m",
+      Check::NonNegative());
+    v("ray_tail_voxels", ray_tail_voxels,
+      "with the voxel filter, every ray still clears this many voxel edges before its end",
       Check::NonNegative());
     v("prob_hit", prob_hit, "occupancy probability of a voxel holding a return",
       Check::Interval(0.5, 1.0, true, true));

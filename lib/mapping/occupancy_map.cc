@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 #include <sstream>
+#include <unordered_map>
 #include <unordered_set>
 
 #include "core/atomic_file.h"
@@ -91,10 +92,151 @@ class OccupancyMap::Tree : public octomap::OcTree {
 
 // ------------------------------------------------------------------------------------------------
 
+// The voxels one scan touches, each once, with what it saw (free, occupied or both). Every key of a
+// scan lies within the insertion range of its origin, so the marks live in a dense byte grid around
+// the origin's key (no hashing, unlike octomap::KeySet, and cleared through the list of touched
+// keys); keys outside it (or every key, when the grid would be too large) go to a hash map.
+class ScanMarks {
+ public:
+  static constexpr uint8_t kFree = 1, kOccupied = 2;
+
+  void Reset(const OcTreeKey& center, int half_extent) {
+    for (const OcTreeKey& k : touched_) {
+      const ptrdiff_t i = DenseIndex(k);
+      if (i >= 0) dense_[i] = 0;
+    }
+    touched_.clear();
+    sparse_.clear();
+    const size_t side = 2 * static_cast<size_t>(half_extent) + 1;
+    if (side * side * side > (size_t{1} << 25)) {  // over 32 MB: hash everything
+      side_ = 0;
+      return;
+    }
+    if (side != side_) {
+      side_ = side;
+      dense_.assign(side * side * side, 0);
+    }
+    for (int i = 0; i < 3; ++i) lo_[i] = static_cast<int>(center[i]) - half_extent;
+  }
+
+  void Mark(const OcTreeKey& k, uint8_t what) {
+    const ptrdiff_t i = DenseIndex(k);
+    uint8_t& m = i >= 0 ? dense_[i] : sparse_[k];
+    if (m == 0) touched_.push_back(k);
+    m |= what;
+  }
+
+  uint8_t Get(const OcTreeKey& k) const {
+    const ptrdiff_t i = DenseIndex(k);
+    if (i >= 0) return dense_[i];
+    auto it = sparse_.find(k);
+    return it == sparse_.end() ? 0 : it->second;
+  }
+
+  /// Every key marked since Reset, once, in the order first marked.
+  const std::vector<OcTreeKey>& touched() const { return touched_; }
+
+ private:
+  // Index of k in the dense grid, -1 outside it (or without one).
+  ptrdiff_t DenseIndex(const OcTreeKey& k) const {
+    if (side_ == 0) return -1;
+    ptrdiff_t index = 0;
+    for (int i = 2; i >= 0; --i) {
+      const int d = static_cast<int>(k[i]) - lo_[i];
+      if (d < 0 || d >= static_cast<int>(side_)) return -1;
+      index = index * static_cast<ptrdiff_t>(side_) + d;
+    }
+    return index;
+  }
+
+  size_t side_ = 0;
+  int lo_[3] = {0, 0, 0};
+  std::vector<uint8_t> dense_;
+  std::unordered_map<OcTreeKey, uint8_t, OcTreeKey::KeyHash> sparse_;
+  std::vector<OcTreeKey> touched_;
+};
+
+// Marks as free the voxels a segment crosses from a to b: Amanatides and Woo's traversal, as
+// octomap's computeRayKeys walks it (a's voxel included, b's voxel not, and it stops once past b),
+// but marking in place instead of filling a KeyRay. Used for the rays' short tails, where the
+// per-call setup of computeRayKeys would dominate.
+void MarkSegmentFree(const Vec3f& a, const Vec3f& b, double res, ScanMarks* marks) {
+  const double inv = 1.0 / res;
+  constexpr int kMaxVal = 32768;  // octomap's tree_max_val at depth 16
+  int ka[3], kb[3];
+  for (int i = 0; i < 3; ++i) {
+    // floor(inv * x) + kMaxVal, by truncation of a non-negative value (no libm floor call).
+    const double ya = inv * a[i] + kMaxVal, yb = inv * b[i] + kMaxVal;
+    if (!(ya >= 0.0 && ya < 2.0 * kMaxVal && yb >= 0.0 && yb < 2.0 * kMaxVal)) return;
+    ka[i] = static_cast<int>(ya);
+    kb[i] = static_cast<int>(yb);
+  }
+  if (ka[0] == kb[0] && ka[1] == kb[1] && ka[2] == kb[2]) return;
+  const Vec3 d = (b - a).cast<double>();
+  const double length = d.norm();
+  const double inv_length = 1.0 / length;
+  int step[3];
+  double t_max[3], t_delta[3];
+  for (int i = 0; i < 3; ++i) {
+    const double dir = d[i] * inv_length;
+    step[i] = dir > 0.0 ? 1 : (dir < 0.0 ? -1 : 0);
+    if (step[i] != 0) {
+      const double inv_dir = 1.0 / dir;
+      const double border = (static_cast<double>(ka[i] - kMaxVal) + 0.5 + 0.5 * step[i]) * res;
+      t_max[i] = (border - a[i]) * inv_dir;
+      t_delta[i] = res * std::abs(inv_dir);
+    } else {
+      t_max[i] = t_delta[i] = std::numeric_limits<double>::max();
+    }
+  }
+  OcTreeKey key(static_cast<uint16_t>(ka[0]), static_cast<uint16_t>(ka[1]), static_cast<uint16_t>(ka[2]));
+  marks->Mark(key, ScanMarks::kFree);
+  const int max_steps = 3 * (static_cast<int>(length * inv) + 3);
+  for (int n = 0; n < max_steps; ++n) {
+    const int dim = t_max[0] < t_max[1] ? (t_max[0] < t_max[2] ? 0 : 2) : (t_max[1] < t_max[2] ? 1 : 2);
+    key[dim] = static_cast<uint16_t>(key[dim] + step[dim]);
+    t_max[dim] += t_delta[dim];
+    if (key[0] == kb[0] && key[1] == kb[1] && key[2] == kb[2]) return;
+    if (std::min(std::min(t_max[0], t_max[1]), t_max[2]) > length) return;
+    marks->Mark(key, ScanMarks::kFree);
+  }
+}
+
+// Skips rays whose end falls in the same sub-voxel (edge res / kTailSubdivision) as a ray cast
+// just before: a direct-mapped table of recent sub-voxel keys, so no allocation and no full
+// dedupe; their tails differ by less than the sub-voxel edge.
+constexpr int kTailSubdivision = 2;
+
+class TailDedupe {
+ public:
+  void Reset(double res, int subdivision) {
+    inv_ = subdivision / res;
+    table_.assign(kSize, ~uint64_t{0});
+  }
+  bool Seen(const Vec3f& p) {
+    uint64_t code = 0;
+    for (int i = 0; i < 3; ++i) {
+      const int64_t q = static_cast<int64_t>(std::floor(inv_ * p[i])) + (int64_t{1} << 20);
+      code |= (static_cast<uint64_t>(q) & ((uint64_t{1} << 21) - 1)) << (21 * i);
+    }
+    uint64_t& slot = table_[(code * 0x9E3779B97F4A7C15ull) >> (64 - kBits)];
+    if (slot == code) return true;
+    slot = code;
+    return false;
+  }
+
+ private:
+  static constexpr int kBits = 14;
+  static constexpr size_t kSize = size_t{1} << kBits;
+  double inv_ = 1.0;
+  std::vector<uint64_t> table_;
+};
+
 struct OccupancyMap::Scratch {
   FilteredScan filtered;
   octomap::KeyRay ray;
-  octomap::KeySet free_keys, occupied_keys;
+  ScanMarks marks;
+  TailDedupe dedupe;
   std::vector<uint64_t> codes;
 };
 
@@ -126,27 +268,47 @@ const ChangeSet& OccupancyMap::Integrate(const PointScan& scan) {
   changes_.endpoints = s.filtered.endpoints.size();
   changes_.clear_rays = s.filtered.clear_ends.size();
 
-  // Key sets for the whole scan: every voxel once, occupied preferred over free (as OctoMap's
-  // computeUpdate does).
-  s.free_keys.clear();
-  s.occupied_keys.clear();
+  // Key sets for the whole scan, each voxel once, as OctoMap's computeUpdate builds them:
+  // occupied = the voxel of every return within the insertion range (of the raw returns, not of
+  // the filter's centroids, which lie in the same leaves but may round across a leaf border);
+  // free = every voxel a ray crosses before its end voxel, minus the occupied ones.
   const octomap::point3d origin(static_cast<float>(s.filtered.origin.x()),
                                 static_cast<float>(s.filtered.origin.y()),
                                 static_cast<float>(s.filtered.origin.z()));
   OcTreeKey key;
-  for (const Vec3f& p : s.filtered.endpoints) {
-    const octomap::point3d end(p.x(), p.y(), p.z());
-    if (tree.computeRayKeys(origin, end, s.ray)) s.free_keys.insert(s.ray.begin(), s.ray.end());
-    if (tree.coordToKeyChecked(end, key)) s.occupied_keys.insert(key);
+  if (!tree.coordToKeyChecked(origin, key)) return changes_;  // outside the tree: nothing to cast
+  const double res = options_.resolution_m;
+  s.marks.Reset(key, static_cast<int>(std::ceil(options_.insert_range_m / res)) + 2);
+  for (const Vec3f& p : s.filtered.raw_endpoints) {
+    if (tree.coordToKeyChecked(octomap::point3d(p.x(), p.y(), p.z()), key)) s.marks.Mark(key, ScanMarks::kOccupied);
   }
-  for (const Vec3f& p : s.filtered.clear_ends) {
-    if (tree.computeRayKeys(origin, octomap::point3d(p.x(), p.y(), p.z()), s.ray))
-      s.free_keys.insert(s.ray.begin(), s.ray.end());
+  auto cast = [&](const octomap::point3d& from, const octomap::point3d& to) {
+    if (!tree.computeRayKeys(from, to, s.ray)) return;
+    for (const OcTreeKey& k : s.ray) s.marks.Mark(k, ScanMarks::kFree);
+  };
+  // The filtered rays, whole: one per VoxelGrid leaf.
+  for (const Vec3f& p : s.filtered.endpoints) cast(origin, octomap::point3d(p.x(), p.y(), p.z()));
+  for (const Vec3f& p : s.filtered.clear_ends) cast(origin, octomap::point3d(p.x(), p.y(), p.z()));
+  // The tails of every ray, where the rays into one leaf have fanned out.
+  const double tail_m = options_.ray_tail_voxels * res;
+  if (options_.voxel_filter && tail_m > 0.0) {
+    const Vec3f o = s.filtered.origin.cast<float>();
+    s.dedupe.Reset(res, kTailSubdivision);
+    auto cast_tail = [&](const Vec3f& p) {
+      if (s.dedupe.Seen(p)) return;
+      const Vec3f d = p - o;
+      const double r = d.norm();
+      const Vec3f from = r > tail_m ? Vec3f(o + d * static_cast<float>(1.0 - tail_m / r)) : o;
+      MarkSegmentFree(from, p, res, &s.marks);
+    };
+    for (const Vec3f& p : s.filtered.raw_endpoints) cast_tail(p);
+    for (const Vec3f& p : s.filtered.raw_clear_ends) cast_tail(p);
   }
 
-  // Lazy leaf updates, recording the state before and after.
+  // Lazy leaf updates (free first, then occupied, as insertPointCloud), recording the state
+  // before and after.
   s.codes.clear();
-  s.codes.reserve(s.free_keys.size() + s.occupied_keys.size());
+  s.codes.reserve(s.marks.touched().size());
   const float hit = tree.getProbHitLog(), miss = tree.getProbMissLog();
   const float clamp_lo = tree.getClampingThresMinLog(), clamp_hi = tree.getClampingThresMaxLog();
   auto state_of = [&](const OcTreeNode* n) {
@@ -166,12 +328,13 @@ const ChangeSet& OccupancyMap::Integrate(const PointScan& scan) {
     const VoxelState after = state_of(leaf);
     if (before != after) ApplyChange(k, before, after);
   };
-  for (const OcTreeKey& k : s.free_keys) {
-    if (s.occupied_keys.count(k)) continue;
+  for (const OcTreeKey& k : s.marks.touched()) {
+    if (s.marks.Get(k) & ScanMarks::kOccupied) continue;
     ++changes_.free_updates;
     update(k, miss);
   }
-  for (const OcTreeKey& k : s.occupied_keys) {
+  for (const OcTreeKey& k : s.marks.touched()) {
+    if (!(s.marks.Get(k) & ScanMarks::kOccupied)) continue;
     ++changes_.occupied_updates;
     update(k, hit);
   }

@@ -1,9 +1,12 @@
 // The occupancy map every planner reads and the metrics every result reports (DESIGN.md, Metrics;
 // issue 3). It wraps an octomap::OcTree and adds what the stock tree does not keep:
 //   - Integrate(): crop by range, PCL VoxelGrid, then one discretised OctoMap update per scan
-//     (free and occupied key sets computed once for the whole scan, leaves updated lazily, inner
-//     nodes once at the end), with the REF authors' insertion range (misses and far returns clear
-//     free space up to it);
+//     (free and occupied key sets computed once for the whole scan in a dense grid around the
+//     origin, leaves updated lazily, inner nodes once at the end), with the REF authors' insertion
+//     range (misses and far returns clear free space up to it). Occupied: the voxel of every return,
+//     as OctoMap's computeUpdate; free: one whole ray per VoxelGrid leaf plus the last few voxels
+//     of every ray (MapOptions::ray_tail_voxels), which keeps the map within 1 % of OctoMap's stock
+//     insertPointCloud; without the filter the tree is the stock update's, node for node;
 //   - the set of voxels each scan changed (unknown -> known, free <-> occupied), for incremental
 //     frontier search and D*+ repair;
 //   - explored / free / occupied volumes inside the world's bounds, kept incrementally from the

@@ -42,8 +42,11 @@ void FilterScan(const PointScan& scan, const MapOptions& options, FilteredScan* 
       ++out->cropped;
       continue;
     }
+    // Range and clearing end in OctoMap's own arithmetic (computeUpdate: the float vector's norm
+    // in double, the direction normalised in float), so that without the voxel filter the map is
+    // OctoMap's stock update exactly.
     const Vec3f d = scan.points_world[i] - o;
-    const double r = d.norm();
+    const double r = std::sqrt(static_cast<double>(d.x() * d.x() + d.y() * d.y() + d.z() * d.z()));
     if (!std::isfinite(r) || r < options.crop_min_range_m || r > options.crop_max_range_m ||
         r <= 0.0) {
       ++out->cropped;
@@ -51,11 +54,15 @@ void FilterScan(const PointScan& scan, const MapOptions& options, FilteredScan* 
     }
     if (scan.hit[i] == PointScan::kReturn && r <= insert) {
       out->endpoints.push_back(scan.points_world[i]);
+    } else if (r <= insert) {  // a miss within the insertion range clears up to its point
+      out->clear_ends.push_back(scan.points_world[i]);
     } else {
-      const double len = std::min(r, insert);
-      out->clear_ends.push_back(o + d * static_cast<float>(len / r));
+      const Vec3f dir = d / static_cast<float>(r);
+      out->clear_ends.push_back(o + dir * static_cast<float>(insert));
     }
   }
+  out->raw_endpoints = out->endpoints;
+  out->raw_clear_ends = out->clear_ends;
   if (!options.voxel_filter) return;
   const float leaf = static_cast<float>(options.voxel_leaf_m());
   auto in = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();

@@ -11,6 +11,7 @@
 #include <map>
 #include <random>
 #include <set>
+#include <vector>
 
 #include "core/options.h"
 #include "mapping/analytic_scan.h"
@@ -422,6 +423,136 @@ TEST(ChangeSetOracle, PrunedLeavesCountedByVolumeAndDistance) {
   map.SetTrackedBounds(clip);
   EXPECT_NEAR(map.TrackedVolumes().explored_volume_m3, want, 1e-6);
 }
+
+// ------------------------------------------------------------------------------------------------
+// OctoMap's stock update as the oracle: insertPointCloud(cloud, origin, insert_range,
+// lazy_eval = false, discretize = false) over the same scans.
+
+// A tunnel flight with an obstacle, misses (12 m sensor range, 6 m insertion range) and far returns.
+std::vector<PointScan> TunnelFlight(int scans, int azimuth_steps) {
+  analytic::LidarPattern vlp;
+  vlp.azimuth_steps = azimuth_steps;
+  vlp.max_range_m = 12.0;
+  const auto dirs = analytic::RayDirections(vlp);
+  const Aabb obstacle{{5.1, 1.0, -0.5}, {5.9, 2.0, 0.8}};  // beside the path
+  std::vector<PointScan> out;
+  for (int i = 0; i < scans; ++i) {
+    Pose pose;
+    pose.x = 0.9 * i;
+    pose.y = 0.4 * std::sin(0.7 * i);
+    pose.z = 0.3 * std::cos(1.1 * i);
+    pose.roll = 0.2 * std::sin(i);
+    pose.pitch = 0.15 * std::cos(0.5 * i);
+    pose.yaw = i % 5 == 4 ? kPi : 0.2 * i;
+    out.push_back(analytic::MakeScan(pose.ToIsometry(), dirs, vlp.max_range_m, [&](const Vec3& p, const Vec3& d) {
+      double t = analytic::RayTunnelInside(p, d, 0.0, 0.0, 2.7);
+      double t0 = 0, t1 = 1e9;  // slab test for the box
+      for (int a = 0; a < 3; ++a) {
+        if (std::abs(d[a]) < 1e-12) {
+          if (p[a] < obstacle.min[a] || p[a] > obstacle.max[a]) t0 = 1e10;
+          continue;
+        }
+        double ta = (obstacle.min[a] - p[a]) / d[a], tb = (obstacle.max[a] - p[a]) / d[a];
+        if (ta > tb) std::swap(ta, tb);
+        t0 = std::max(t0, ta);
+        t1 = std::min(t1, tb);
+      }
+      if (t0 <= t1 && t0 > 0) t = std::min(t, t0);
+      return t;
+    }));
+  }
+  return out;
+}
+
+octomap::OcTree StockMap(const std::vector<PointScan>& scans, const MapOptions& o) {
+  octomap::OcTree tree(o.resolution_m);
+  tree.setProbHit(o.prob_hit);
+  tree.setProbMiss(o.prob_miss);
+  tree.setClampingThresMin(o.clamp_min);
+  tree.setClampingThresMax(o.clamp_max);
+  for (const PointScan& s : scans) {
+    octomap::Pointcloud cloud;
+    for (const Vec3f& p : s.points_world) cloud.push_back(p.x(), p.y(), p.z());
+    const Vec3 org = s.origin_world();
+    tree.insertPointCloud(cloud, octomap::point3d(org.x(), org.y(), org.z()), o.insert_range_m, false, false);
+  }
+  return tree;
+}
+
+class StockOracle : public ::testing::TestWithParam<double> {};
+
+// Without the voxel filter every ray is cast: the tree must be OctoMap's node for node (same
+// structure after pruning, same log-odds), although the leaves are updated lazily through the
+// dense scan marks and the inner nodes once per scan.
+TEST_P(StockOracle, WithoutFilterTreeEqualsInsertPointCloud) {
+  MapOptions o;
+  o.resolution_m = GetParam();
+  o.insert_range_m = 6.0;
+  o.voxel_filter = false;
+  const auto scans = TunnelFlight(10, 900);
+  OccupancyMap map(o);
+  for (const PointScan& s : scans) map.Integrate(s);
+  const octomap::OcTree stock = StockMap(scans, o);
+  ASSERT_EQ(map.tree().size(), stock.size());
+  auto it_stock = stock.begin_tree();
+  for (auto it = map.tree().begin_tree(), end = map.tree().end_tree(); it != end; ++it, ++it_stock) {
+    ASSERT_EQ(it.getKey(), it_stock.getKey());
+    ASSERT_EQ(it.getDepth(), it_stock.getDepth());
+    ASSERT_FLOAT_EQ(it->getLogOdds(), it_stock->getLogOdds());
+  }
+}
+
+// With the filter (one whole ray per VoxelGrid leaf plus every ray's tail) the map must stay within
+// the 1 % of the stock one, counted over every fine voxel known in either map; the
+// occupied voxels of one scan (every return's voxel) must be exactly OctoMap's.
+TEST_P(StockOracle, FilteredUpdateAgreesWithInsertPointCloud) {
+  MapOptions o;
+  o.resolution_m = GetParam();
+  o.insert_range_m = 6.0;
+  const auto scans = TunnelFlight(10, 1800);
+  {
+    OccupancyMap one(o);
+    one.Integrate(scans[0]);
+    const auto ours = ExpandLeaves(one.tree());
+    const auto stock = ExpandLeaves(StockMap({scans[0]}, o));
+    std::set<uint64_t> occ_ours, occ_stock;
+    for (const auto& [k, st] : ours)
+      if (st == VoxelState::kOccupied) occ_ours.insert(k);
+    for (const auto& [k, st] : stock)
+      if (st == VoxelState::kOccupied) occ_stock.insert(k);
+    EXPECT_EQ(occ_ours, occ_stock);
+  }
+  OccupancyMap map(o);
+  for (const PointScan& s : scans) map.Integrate(s);
+  const auto ours = ExpandLeaves(map.tree());
+  const auto stock = ExpandLeaves(StockMap(scans, o));
+  size_t same = 0, total = ours.size();
+  for (const auto& [k, st] : stock) {
+    auto it = ours.find(k);
+    if (it == ours.end())
+      ++total;
+    else
+      same += it->second == st;
+  }
+  const double agreement = static_cast<double>(same) / static_cast<double>(total);
+  EXPECT_GE(agreement, 0.99) << same << " of " << total << " voxels in the same state";
+  // Without the tails (one ray per leaf) the agreement is lower: the tails are what closes the gap.
+  o.ray_tail_voxels = 0.0;
+  OccupancyMap plain(o);
+  for (const PointScan& s : scans) plain.Integrate(s);
+  const auto plain_map = ExpandLeaves(plain.tree());
+  size_t plain_same = 0, plain_total = plain_map.size();
+  for (const auto& [k, st] : stock) {
+    auto it = plain_map.find(k);
+    if (it == plain_map.end())
+      ++plain_total;
+    else
+      plain_same += it->second == st;
+  }
+  EXPECT_LT(static_cast<double>(plain_same) / static_cast<double>(plain_total), agreement);
+}
+
+INSTANTIATE_TEST_SUITE_P(PaperResolutions, StockOracle, ::testing::Values(0.3, 0.5, 0.7, 0.9));
 
 // ------------------------------------------------------------------------------------------------
 

@@ -4,7 +4,12 @@
 
 #include <gtest/gtest.h>
 
+#include <octomap/AbstractOcTree.h>
+#include <octomap/OcTree.h>
+
+#include <algorithm>
 #include <fstream>
+#include <memory>
 #include <nlohmann/json.hpp>
 
 #include "core/atomic_file.h"
@@ -110,6 +115,39 @@ TEST(RoomMission, BodyWiderThanThePlannerThinksCollides) {
   EXPECT_FALSE(j["completed"].get<bool>());
   EXPECT_LT(j["min_clearance_m"].get<double>(), 1.8);
   EXPECT_GT(s.sim_time_s, 2.0);  // in flight, not at the start
+}
+
+// outputs.save_map: the final map lands in the run directory in the asked format, OctoMap reads it
+// back, and its known leaves clipped to the room hold the summary's final explored volume.
+TEST(RoomMission, SaveMapWritesTheFinalMapInBothFormats) {
+  for (const std::string format : {"bt", "ot"}) {
+    const RoomMission m = MakeRoomMission("save_map_" + format, {"controller.name=pd", "mission.duration_s=8",
+                                                                  "mission.checkpoints_s=[]", "outputs.save_map=true",
+                                                                  "outputs.map_format=" + format});
+    const RunSummary s = RunRoom(m);
+    const std::filesystem::path file = m.dir / "run" / ("map." + format);
+    ASSERT_TRUE(std::filesystem::exists(file)) << file;
+    std::unique_ptr<octomap::OcTree> tree;
+    if (format == "bt") {
+      tree = std::make_unique<octomap::OcTree>(0.1);
+      ASSERT_TRUE(tree->readBinary(file.string()));
+    } else {
+      tree.reset(dynamic_cast<octomap::OcTree*>(octomap::AbstractOcTree::read(file.string())));
+      ASSERT_NE(tree, nullptr);
+    }
+    EXPECT_DOUBLE_EQ(tree->getResolution(), m.scenario.scenario.map.resolution_m);
+    double known = 0;
+    for (auto it = tree->begin_leafs(), end = tree->end_leafs(); it != end; ++it) {
+      const double h = 0.5 * it.getSize();
+      const octomap::point3d c = it.getCoordinate();
+      const double lo[3] = {0, 0, 0}, hi[3] = {20, 10, 6};
+      double v = 1;
+      for (int a = 0; a < 3; ++a) v *= std::max(0.0, std::min<double>(c(a) + h, hi[a]) - std::max<double>(c(a) - h, lo[a]));
+      known += v;
+    }
+    EXPECT_GT(known, 100.0);
+    EXPECT_NEAR(known, s.explored_volume_m3, 1e-5 * s.explored_volume_m3) << format;  // float leaf centres
+  }
 }
 
 TEST(RoomMission, SameSeedSameResultsDifferentNoiseSeedDifferent) {
