@@ -33,11 +33,10 @@ struct MapOptions {
   double voxel_filter_leaf_m = 0.0;
   /// With the voxel filter on, every ray of the scan (not only one per filter leaf) still clears
   /// the last ray_tail_voxels * resolution_m of its length before its end (in voxel edges; 0: only
-  /// the filtered rays clear; rays ending in the same half-voxel share one tail). Near their ends
-  /// the rays into one leaf fan out over more voxels than the one ray to the leaf's centroid
-  /// crosses, and the clearing rays cut at the insertion range clear the shell there; casting the
-  /// tails keeps the map within 1 % of OctoMap's stock (unfiltered) update at a fraction of its
-  /// cost (apps/bench/mapping_bench.cc).
+  /// the filtered rays clear). Near their ends the rays into one leaf fan out over more voxels
+  /// than the one ray to the leaf's centroid crosses, and the clearing rays cut at the insertion
+  /// range clear the shell there; casting the tails keeps the map within 1 % of OctoMap's stock
+  /// (unfiltered) update (apps/bench/mapping_bench.cc, tests/mapping StockOracle).
   double ray_tail_voxels = 3.0;
   /// OctoMap's sensor model: probability that a voxel holding a return is occupied.
   double prob_hit = 0.7;

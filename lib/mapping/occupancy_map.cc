@@ -202,41 +202,10 @@ void MarkSegmentFree(const Vec3f& a, const Vec3f& b, double res, ScanMarks* mark
   }
 }
 
-// Skips rays whose end falls in the same sub-voxel (edge res / kTailSubdivision) as a ray cast
-// just before: a direct-mapped table of recent sub-voxel keys, so no allocation and no full
-// dedupe; their tails differ by less than the sub-voxel edge.
-constexpr int kTailSubdivision = 2;
-
-class TailDedupe {
- public:
-  void Reset(double res, int subdivision) {
-    inv_ = subdivision / res;
-    table_.assign(kSize, ~uint64_t{0});
-  }
-  bool Seen(const Vec3f& p) {
-    uint64_t code = 0;
-    for (int i = 0; i < 3; ++i) {
-      const int64_t q = static_cast<int64_t>(std::floor(inv_ * p[i])) + (int64_t{1} << 20);
-      code |= (static_cast<uint64_t>(q) & ((uint64_t{1} << 21) - 1)) << (21 * i);
-    }
-    uint64_t& slot = table_[(code * 0x9E3779B97F4A7C15ull) >> (64 - kBits)];
-    if (slot == code) return true;
-    slot = code;
-    return false;
-  }
-
- private:
-  static constexpr int kBits = 14;
-  static constexpr size_t kSize = size_t{1} << kBits;
-  double inv_ = 1.0;
-  std::vector<uint64_t> table_;
-};
-
 struct OccupancyMap::Scratch {
   FilteredScan filtered;
   octomap::KeyRay ray;
   ScanMarks marks;
-  TailDedupe dedupe;
   std::vector<uint64_t> codes;
 };
 
@@ -293,9 +262,7 @@ const ChangeSet& OccupancyMap::Integrate(const PointScan& scan) {
   const double tail_m = options_.ray_tail_voxels * res;
   if (options_.voxel_filter && tail_m > 0.0) {
     const Vec3f o = s.filtered.origin.cast<float>();
-    s.dedupe.Reset(res, kTailSubdivision);
     auto cast_tail = [&](const Vec3f& p) {
-      if (s.dedupe.Seen(p)) return;
       const Vec3f d = p - o;
       const double r = d.norm();
       const Vec3f from = r > tail_m ? Vec3f(o + d * static_cast<float>(1.0 - tail_m / r)) : o;
