@@ -107,14 +107,34 @@ double RefPlanner::LocalCost(const FrontierScore& s) const {
 
 SelectionStats RefPlanner::Select(const mapping::OccupancyMap& map, const vehicle::State& state, const Aabb& bounds,
                                   double t_s) const {
-  SelectionStats st;
+  SelectionStats st = SelectImpl(
+      map, [this](auto&& fn) { frontiers_.ForEachSafe(fn); }, state, bounds, t_s);
   st.frontiers = frontiers_.num_frontiers();
   st.safe = frontiers_.num_safe();
+  return st;
+}
+
+SelectionStats RefPlanner::SelectFrom(const mapping::OccupancyMap& map, const std::vector<uint64_t>& safe_keys,
+                                      const vehicle::State& state, const Aabb& bounds, double t_s) const {
+  SelectionStats st = SelectImpl(
+      map,
+      [&safe_keys](auto&& fn) {
+        for (uint64_t k : safe_keys) fn(UnpackKey(k));
+      },
+      state, bounds, t_s);
+  st.frontiers = st.safe = safe_keys.size();
+  return st;
+}
+
+template <class ForEach>
+SelectionStats RefPlanner::SelectImpl(const mapping::OccupancyMap& map, ForEach&& for_each,
+                                      const vehicle::State& state, const Aabb& bounds, double t_s) const {
+  SelectionStats st;
   const Vec3 c = state.p;
   const double half_h = 0.5 * DegToRad(options_.horizontal_fov_deg);
   const double half_v = 0.5 * DegToRad(options_.vertical_fov_deg);
   std::vector<FrontierScore> local, global;
-  frontiers_.ForEachSafe([&](const octomap::OcTreeKey& k) {
+  for_each([&](const octomap::OcTreeKey& k) {
     const uint64_t key = PackKey(k);
     const Vec3 p = map.Center(k);
     if (!IsCandidate(map, key, p, c, bounds, t_s, &st)) return;

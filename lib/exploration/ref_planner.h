@@ -75,6 +75,11 @@ class RefPlanner final : public ExplorationPlanner {
   /// no homing). Exposed for tests and the benchmark.
   SelectionStats Select(const mapping::OccupancyMap& map, const vehicle::State& state, const Aabb& bounds,
                         double t_s) const;
+  /// The same selection over an explicit safe-frontier list (packed keys, e.g. the whole-map pass
+  /// FrontierSet::WholeMap(map, options, true): the paper's regenerate-every-update mode, the
+  /// benchmark's plain alternative). |F| and |SF| in the stats are the list's size.
+  SelectionStats SelectFrom(const mapping::OccupancyMap& map, const std::vector<uint64_t>& safe_keys,
+                            const vehicle::State& state, const Aabb& bounds, double t_s) const;
 
   /// Recomputes the frontier set from a map built without this planner's OnMapUpdate (tests).
   void RebuildFrontiers(const mapping::OccupancyMap& map) {
@@ -88,6 +93,10 @@ class RefPlanner final : public ExplorationPlanner {
   bool IsCandidate(const mapping::OccupancyMap& map, uint64_t key, const Vec3& p, const Vec3& vehicle,
                    const Aabb& bounds, double t_s, SelectionStats* stats) const;
   double LocalCost(const FrontierScore& s) const;
+  // The selection core: `for_each(fn)` calls fn(const octomap::OcTreeKey&) for each safe frontier.
+  template <class ForEach>
+  SelectionStats SelectImpl(const mapping::OccupancyMap& map, ForEach&& for_each, const vehicle::State& state,
+                            const Aabb& bounds, double t_s) const;
 
   struct Blacklisted {
     Vec3 p;

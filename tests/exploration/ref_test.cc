@@ -254,6 +254,80 @@ TEST(RefPlanner, CleaningRadiusExcludesSeenFrontiersAndEmptyMeansHome) {
   EXPECT_NE(d.reason.find("L and G empty"), std::string::npos) << d.reason;
 }
 
+// The cleaning radius at its boundary: for several radii, the frontiers counted as seen are exactly
+// the safe frontiers closer than r to the MAV (brute force over the set), and the chosen NBF lies
+// outside r.
+TEST(RefPlanner, CleaningRadiusExcludesExactlyTheFrontiersWithinR) {
+  TwoFans f;
+  vehicle::State s;
+  s.p = Vec3(0.6, 0.1, 0.1);
+  for (double r : {1.0, 2.5, 3.5, 4.5}) {
+    RefOptions opt = Base();
+    opt.cleaning_radius_m = r;
+    RefPlanner p = Feed(f.map, opt);
+    size_t within = 0, outside = 0;
+    for (uint64_t k : p.frontiers().SafeFrontiers())
+      ((f.map.Center(UnpackKey(k)) - s.p).norm() < r ? within : outside)++;
+    ASSERT_GT(outside, 0u) << "r " << r;
+    const SelectionStats st = p.Select(f.map, s, Aabb{}, 0.0);
+    EXPECT_EQ(st.seen, within) << "r " << r;
+    EXPECT_EQ(st.candidates, outside) << "r " << r;
+    ASSERT_TRUE(st.found);
+    EXPECT_GE((st.chosen.position - s.p).norm(), r) << "r " << r;
+  }
+}
+
+// forget_seen: a frontier once within r of the MAV (at a map update) stays excluded after the MAV
+// has moved away; without it, the same frontier is a candidate again.
+TEST(RefPlanner, ForgetSeenKeepsFrontiersOnceWithinRExcluded) {
+  TwoFans f;
+  for (bool forget : {false, true}) {
+    RefOptions opt = Base();
+    opt.cleaning_radius_m = 3.0;
+    opt.forget_seen = forget;
+    RefPlanner p(std::string("ref-paper"), opt, 1.0);
+    vehicle::State near;
+    near.p = Vec3(4.0, 0.1, 0.1);  // by the +x fan's tip
+    p.RebuildFrontiers(f.map);
+    p.OnMapUpdate(f.map, mapping::ChangeSet{}, near);  // an empty change set: only the cleaning runs
+    size_t near_count = 0;
+    for (uint64_t k : p.frontiers().SafeFrontiers())
+      if ((f.map.Center(UnpackKey(k)) - near.p).norm() < 3.0) ++near_count;
+    ASSERT_GT(near_count, 0u);
+    vehicle::State back;
+    back.p = Vec3(-4.0, 0.1, 0.1);  // far from the +x tip now
+    const SelectionStats st = p.Select(f.map, back, Aabb{}, 0.0);
+    size_t within_back = 0;
+    for (uint64_t k : p.frontiers().SafeFrontiers())
+      if ((f.map.Center(UnpackKey(k)) - back.p).norm() < 3.0) ++within_back;
+    EXPECT_EQ(st.seen, within_back + (forget ? near_count : 0)) << "forget_seen " << forget;
+  }
+}
+
+// The whole-map mode of the selection (the benchmark's plain alternative): SelectFrom over the
+// whole-map pass equals Select over the incremental set, for both presets and several poses.
+TEST(RefPlanner, SelectionOverTheWholeMapPassEqualsTheIncrementalOne) {
+  TwoFans f;
+  for (const std::string preset : {"ref-paper", "ref-code"}) {
+    RefPlanner p = Feed(f.map, Base(), preset);
+    const auto whole = FrontierSet::WholeMap(f.map, p.frontiers().options(), true);
+    ASSERT_EQ(whole, p.frontiers().SafeFrontiers());
+    for (double yaw : {0.0, 1.0, 2.5, -2.0}) {
+      vehicle::State s;
+      s.p = Vec3(0.3, -0.2, 0.1);
+      s.yaw = yaw;
+      const SelectionStats a = p.Select(f.map, s, Aabb{}, 0.0);
+      const SelectionStats b = p.SelectFrom(f.map, whole, s, Aabb{}, 0.0);
+      ASSERT_TRUE(a.found);
+      EXPECT_EQ(a.chosen.key, b.chosen.key) << preset << " yaw " << yaw;
+      EXPECT_EQ(a.chosen.cost, b.chosen.cost);
+      EXPECT_EQ(a.local, b.local);
+      EXPECT_EQ(a.global, b.global);
+      EXPECT_EQ(a.seen, b.seen);
+    }
+  }
+}
+
 TEST(RefPlanner, UnreachableGoalIsBlacklisted) {
   TwoFans f;
   RefPlanner p = Feed(f.map, Base());
