@@ -2,10 +2,12 @@
 # 1200 s): REF (ref-paper, and the public code's ref-code) against the mbplanner-style baseline and
 # the frontier baselines on the paper-scale cave, 1200 s missions, three seeds each.
 #   cavebench sweep scenarios/paper_table.yaml -j 2 && cavebench table results/sweeps/paper_table
-# The paper ran both planners at similar velocity (1.5 m/s) and voxel resolution.
+# The paper ran both planners at similar velocity (1.5 m/s) and voxel resolution, and its table's
+# missions do not return to base (Sec. V: "the MAVs do not return to base in considered cases"):
+# return_home is false here, so no mission stops exploring early to fly home.
 world: worlds/paper_cave.yaml
 seed: 1
-mission: {duration_s: 1200, checkpoints_s: [100, 300, 600, 900, 1200], return_home: true}
+mission: {duration_s: 1200, checkpoints_s: [100, 300, 600, 900, 1200], return_home: false}
 vehicle: {max_speed_mps: 1.5, radius_m: 0.4}
 sensor: {model: vlp16, max_range_m: 30, rate_hz: 10, noise_std_m: 0.0}
 map: {resolution_m: 0.5, insert_range_m: 10}

@@ -35,10 +35,16 @@ struct RefOptions {
   /// paper only requires r < R, R the map's insertion range (10 m); we take R / 2 so that a shell of
   /// 5 m, not 2 m, of fresh frontiers remains in narrow caves). -1: preset.
   double cleaning_radius_m = -1.0;
-  /// Seen frontiers deleted for good. false by default: the paper's Algorithm 1 regenerates F from
-  /// the whole octree at every update, so a deletion lasts only while the frontier is within r;
-  /// true: once within r at any scan, a frontier is never a candidate again.
-  bool forget_seen = false;
+  /// Seen frontiers deleted for good: once within r of the MAV at any scan, a frontier is never a
+  /// candidate again. true by default, for both presets: the paper's text (Sec. III: "if a frontier
+  /// lie inside this sphere, the frontier is marked as seen and such frontier is deleted from F")
+  /// and the authors' code (a persistent frontier list; each scan erases the listed frontiers
+  /// closer than r to the sensor, and only newly known voxels are added back) both delete for good.
+  /// false: a frontier is excluded only while it is within r (a literal reading of Algorithm 1,
+  /// which regenerates F from the whole octree each update); then frontiers the LiDAR cannot
+  /// resolve (outside its vertical FOV, behind a lip) draw the MAV back again and again once it
+  /// has left them (on the paper cave: 4900 m^3 explored by 100 s and nearly nothing after).
+  bool forget_seen = true;
 
   // ---- Classification (Algorithm 2).
   /// H_theta: full horizontal field of view of the Local set (deg); |alpha| < H_theta / 2 is
