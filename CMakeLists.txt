@@ -14,7 +14,8 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 option(CAVEBENCH_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(CAVEBENCH_BUILD_BENCH "Build the Google Benchmark binary" ON)
-option(CAVEBENCH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(CAVEBENCH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer (scripts/sanitize.sh)" OFF)
+option(CAVEBENCH_FUZZ "Build the libFuzzer targets in tests/fuzz (clang only; scripts/fuzz.sh)" OFF)
 
 if(CAVEBENCH_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
@@ -77,4 +78,8 @@ if(CAVEBENCH_BUILD_TESTS)
       add_subdirectory(tests/${m})
     endif()
   endforeach()
+endif()
+
+if(CAVEBENCH_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

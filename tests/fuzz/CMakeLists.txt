@@ -1,0 +1,54 @@
+# libFuzzer targets (clang only; CAVEBENCH_FUZZ=ON): the scenario reader, the world-file reader and
+# the mesh loaders, built with AddressSanitizer and UndefinedBehaviorSanitizer. Each target compiles
+# the readers' own sources (and what they call) rather than linking the module libraries, so a fuzz
+# build does not compile the whole simulator. scripts/fuzz.sh builds and runs them.
+if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "CAVEBENCH_FUZZ needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++ "
+                      "-DCMAKE_C_COMPILER=clang")
+endif()
+find_package(assimp REQUIRED)
+# -Wshadow=local is GCC's spelling; clang has -Wshadow only (noisier), so leave it out here.
+set(CAVEBENCH_FUZZ_WARNINGS ${CAVEBENCH_WARNINGS})
+list(REMOVE_ITEM CAVEBENCH_FUZZ_WARNINGS -Wshadow=local)
+
+# The code under test is instrumented for coverage (fuzzer-no-link) and sanitized; only the
+# fuzzer binaries link libFuzzer's main.
+set(CAVEBENCH_FUZZ_SAN -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
+
+# cavebench_fuzz_objects(NAME SOURCES... DEPS...): reader sources compiled once, shared by the fuzzers.
+function(cavebench_fuzz_objects name)
+  cmake_parse_arguments(O "" "" "SOURCES;DEPS" ${ARGN})
+  add_library(${name} OBJECT ${O_SOURCES})
+  target_include_directories(${name} PUBLIC ${CAVEBENCH_SOURCE_DIR}/lib ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(${name} PUBLIC Eigen3::Eigen yaml-cpp Threads::Threads ${O_DEPS})
+  target_compile_options(${name} PRIVATE -fsanitize=fuzzer-no-link ${CAVEBENCH_FUZZ_SAN} ${CAVEBENCH_FUZZ_WARNINGS})
+endfunction()
+
+cavebench_fuzz_objects(cavebench_fuzz_core SOURCES ${CAVEBENCH_SOURCE_DIR}/lib/core/options.cc
+                       ${CAVEBENCH_SOURCE_DIR}/lib/core/atomic_file.cc ${CAVEBENCH_SOURCE_DIR}/lib/core/log.cc)
+cavebench_fuzz_objects(cavebench_fuzz_world SOURCES ${CAVEBENCH_SOURCE_DIR}/lib/world/mesh_io.cc
+                       ${CAVEBENCH_SOURCE_DIR}/lib/world/world.cc DEPS assimp::assimp)
+cavebench_fuzz_objects(cavebench_fuzz_scenario SOURCES ${CAVEBENCH_SOURCE_DIR}/lib/sim/scenario.cc
+                       ${CAVEBENCH_SOURCE_DIR}/lib/sensor/sensor_options.cc
+                       ${CAVEBENCH_SOURCE_DIR}/lib/mapping/map_options.cc)
+
+set(CAVEBENCH_FUZZERS "")
+function(cavebench_fuzzer name)
+  cmake_parse_arguments(F "" "" "SOURCES;OBJECTS;DEFINES" ${ARGN})
+  add_executable(${name} ${F_SOURCES})
+  target_link_libraries(${name} PRIVATE ${F_OBJECTS})
+  target_compile_options(${name} PRIVATE -fsanitize=fuzzer ${CAVEBENCH_FUZZ_SAN} ${CAVEBENCH_FUZZ_WARNINGS})
+  target_compile_definitions(${name} PRIVATE ${F_DEFINES})
+  target_link_options(${name} PRIVATE -fsanitize=fuzzer ${CAVEBENCH_FUZZ_SAN})
+  set(CAVEBENCH_FUZZERS ${CAVEBENCH_FUZZERS} ${name} PARENT_SCOPE)
+endfunction()
+
+foreach(fmt obj ply stl dae)
+  cavebench_fuzzer(fuzz_mesh_${fmt} SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_mesh.cc
+                   OBJECTS cavebench_fuzz_world cavebench_fuzz_core DEFINES CAVEBENCH_FUZZ_MESH_EXT=".${fmt}")
+endforeach()
+cavebench_fuzzer(fuzz_world SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_world.cc
+                 OBJECTS cavebench_fuzz_world cavebench_fuzz_core)
+cavebench_fuzzer(fuzz_scenario SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_scenario.cc
+                 OBJECTS cavebench_fuzz_scenario cavebench_fuzz_core)
+add_custom_target(cavebench_fuzzers DEPENDS ${CAVEBENCH_FUZZERS})
