@@ -506,7 +506,7 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
                            {"reached", false}});
 
   // ---- Outputs: data files first, summary.json last (its presence marks a finished run).
-  WriteFileAtomic(ro.out_dir / "timeseries.csv", FormatTimeseriesCsv(series));
+  WriteFileAtomic(ro.out_dir / "timeseries.csv", FormatTimeseriesCsv(series, sc.outputs.wall_clock_columns));
   WriteFileAtomic(ro.out_dir / "trajectory.csv", FormatTrajectoryCsv(trajectory));
   if (sc.outputs.save_map) map.Save((ro.out_dir / ("map." + sc.outputs.map_format)).string());
 

@@ -23,6 +23,7 @@ namespace {
 struct Column {
   const char* name;
   double TimeseriesRow::*field;
+  bool wall_clock = false;  // a measured time, not a simulated quantity
 };
 
 const std::vector<Column>& Columns() {
@@ -37,11 +38,11 @@ const std::vector<Column>& Columns() {
       {"yaw_rate_abs_rps", &TimeseriesRow::yaw_rate_abs_rps},
       {"clearance_m", &TimeseriesRow::clearance_m},
       {"frontiers", &TimeseriesRow::frontiers},
-      {"sensor_ms", &TimeseriesRow::sensor_ms},
-      {"mapping_ms", &TimeseriesRow::mapping_ms},
-      {"planner_ms", &TimeseriesRow::planner_ms},
-      {"control_ms", &TimeseriesRow::control_ms},
-      {"wall_s", &TimeseriesRow::wall_s},
+      {"sensor_ms", &TimeseriesRow::sensor_ms, true},
+      {"mapping_ms", &TimeseriesRow::mapping_ms, true},
+      {"planner_ms", &TimeseriesRow::planner_ms, true},
+      {"control_ms", &TimeseriesRow::control_ms, true},
+      {"wall_s", &TimeseriesRow::wall_s, true},
       {"surface_volume_m3", &TimeseriesRow::surface_volume_m3},
       {"actuation_effort", &TimeseriesRow::actuation_effort},
       {"yaw_effort", &TimeseriesRow::yaw_effort},
@@ -79,7 +80,17 @@ const std::vector<std::string>& TimeseriesColumns() {
   return names;
 }
 
-std::string FormatTimeseriesCsv(const std::vector<TimeseriesRow>& rows) {
+const std::vector<std::string>& TimeseriesWallClockColumns() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> n;
+    for (const auto& c : Columns())
+      if (c.wall_clock) n.push_back(c.name);
+    return n;
+  }();
+  return names;
+}
+
+std::string FormatTimeseriesCsv(const std::vector<TimeseriesRow>& rows, bool wall_clock_columns) {
   std::string out;
   const auto& cols = Columns();
   for (size_t i = 0; i < cols.size(); ++i) {
@@ -90,6 +101,7 @@ std::string FormatTimeseriesCsv(const std::vector<TimeseriesRow>& rows) {
   for (const auto& r : rows) {
     for (size_t i = 0; i < cols.size(); ++i) {
       if (i) out += ",";
+      if (cols[i].wall_clock && !wall_clock_columns) continue;  // empty field
       AppendNumber(out, r.*(cols[i].field));
     }
     out += "\n";

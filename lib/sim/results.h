@@ -44,7 +44,13 @@ struct TrajectoryRow {
   Vec3 v;
 };
 
-std::string FormatTimeseriesCsv(const std::vector<TimeseriesRow>& rows);
+/// The wall-clock columns of timeseries.csv (measurements, not simulation): sensor_ms, mapping_ms,
+/// planner_ms, control_ms, wall_s.
+const std::vector<std::string>& TimeseriesWallClockColumns();
+
+/// timeseries.csv text. With wall_clock_columns false the wall-clock columns are written empty
+/// (read back as NaN), so the text depends only on the simulation (outputs.wall_clock_columns).
+std::string FormatTimeseriesCsv(const std::vector<TimeseriesRow>& rows, bool wall_clock_columns = true);
 std::string FormatTrajectoryCsv(const std::vector<TrajectoryRow>& rows);
 
 /// Parses a timeseries.csv back (for tables, regression and tests). Throws InputError naming the

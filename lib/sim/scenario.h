@@ -83,6 +83,11 @@ struct OutputOptions {
   int snapshot_width_px = 800;
   int snapshot_height_px = 600;
   std::string snapshot_view = "both";
+  /// Fill timeseries.csv's wall-clock columns (sensor_ms, mapping_ms, planner_ms, control_ms,
+  /// wall_s) with the measured times; true by default. false writes them empty, so that the file
+  /// holds only simulated quantities and the same scenario and seed give a byte-identical file
+  /// (the columns stay, names and order unchanged). summary.json keeps its wall times either way.
+  bool wall_clock_columns = true;
 
   template <class V>
   void Visit(V& v) {
@@ -92,6 +97,8 @@ struct OutputOptions {
     v("snapshot_view", snapshot_view, "snapshot view", Check::OneOf({"top", "perspective", "both"}));
     v("save_map", save_map, "write the final octree into the run directory");
     v("map_format", map_format, "format of the saved map", Check::OneOf({"bt", "ot"}));
+    v("wall_clock_columns", wall_clock_columns,
+      "write measured times in timeseries.csv's *_ms and wall_s columns (false: empty, file reproducible)");
   }
 };
 

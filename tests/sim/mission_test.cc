@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
@@ -113,8 +114,10 @@ TEST(RoomMission, BodyWiderThanThePlannerThinksCollides) {
 }
 
 TEST(RoomMission, SameSeedSameResultsDifferentNoiseSeedDifferent) {
+  // outputs.wall_clock_columns=false leaves the measured times out of timeseries.csv, so the files
+  // themselves must be byte-identical: nothing is stripped before comparing.
   const std::vector<std::string> sets = {"controller.name=pd", "sensor.noise_std_m=0.03", "mission.duration_s=15",
-                                         "mission.checkpoints_s=[10]"};
+                                         "mission.checkpoints_s=[10]", "outputs.wall_clock_columns=false"};
   const RoomMission a = MakeRoomMission("determinism", sets);
   RunRoom(a, "a");
   RunRoom(a, "b");
@@ -122,15 +125,57 @@ TEST(RoomMission, SameSeedSameResultsDifferentNoiseSeedDifferent) {
   seeded.push_back("seed=2");
   const RoomMission c = MakeRoomMission("determinism_seed2", seeded);
   RunRoom(c, "c");
-  // Everything simulated must agree; the wall-clock columns are measurements and may not.
-  auto strip = [](const std::filesystem::path& p) {
-    auto rows = ReadTimeseriesCsv(p);
-    for (auto& r : rows) r.sensor_ms = r.mapping_ms = r.planner_ms = r.control_ms = r.wall_s = 0;
-    return FormatTimeseriesCsv(rows);
-  };
-  EXPECT_EQ(strip(a.dir / "a" / "timeseries.csv"), strip(a.dir / "b" / "timeseries.csv"));
+  const std::string ts_a = ReadFile(a.dir / "a" / "timeseries.csv");
+  EXPECT_EQ(ts_a, ReadFile(a.dir / "b" / "timeseries.csv"));
   EXPECT_EQ(ReadFile(a.dir / "a" / "trajectory.csv"), ReadFile(a.dir / "b" / "trajectory.csv"));
-  EXPECT_NE(strip(a.dir / "a" / "timeseries.csv"), strip(c.dir / "c" / "timeseries.csv"));
+  // Another noise seed: other scans, another map, so other volumes (the columns compared are all
+  // simulated ones: the wall-clock ones are empty in both).
+  EXPECT_NE(ts_a, ReadFile(c.dir / "c" / "timeseries.csv"));
+  // The files hold rows and the wall-clock columns are there, empty.
+  const auto rows = ReadTimeseriesCsv(a.dir / "a" / "timeseries.csv");
+  ASSERT_GE(rows.size(), 10u);
+  for (const auto& r : rows) {
+    EXPECT_TRUE(std::isnan(r.sensor_ms) && std::isnan(r.mapping_ms) && std::isnan(r.planner_ms) &&
+                std::isnan(r.control_ms) && std::isnan(r.wall_s));
+    EXPECT_FALSE(std::isnan(r.explored_volume_m3));
+  }
+  EXPECT_NE(ts_a.substr(0, ts_a.find('\n')).find("sensor_ms,mapping_ms,planner_ms,control_ms,wall_s"),
+            std::string::npos);
+}
+
+TEST(Timeseries, WithoutWallClockColumnsOnlyThoseFieldsAreEmpty) {
+  TimeseriesRow r;
+  r.t_s = 1;
+  r.explored_volume_m3 = 2.5;
+  r.sensor_ms = 3.25;
+  r.mapping_ms = 4;
+  r.planner_ms = 5;
+  r.control_ms = 6;
+  r.wall_s = 7;
+  r.coverage_known = 0.5;
+  // Oracle: the same row with NaN (written empty) in the five DESIGN.md wall-clock columns.
+  TimeseriesRow blank = r;
+  blank.sensor_ms = blank.mapping_ms = blank.planner_ms = blank.control_ms = blank.wall_s = std::nan("");
+  EXPECT_EQ(FormatTimeseriesCsv({r}, false), FormatTimeseriesCsv({blank}, true));
+  EXPECT_NE(FormatTimeseriesCsv({r}, false), FormatTimeseriesCsv({r}, true));
+  EXPECT_EQ(TimeseriesWallClockColumns(),
+            (std::vector<std::string>{"sensor_ms", "mapping_ms", "planner_ms", "control_ms", "wall_s"}));
+}
+
+TEST(RoomMission, WallClockColumnsAreMeasuredByDefault) {
+  const RoomMission m = MakeRoomMission("wall_clock_default", {"controller.name=pd", "mission.duration_s=5",
+                                                               "mission.checkpoints_s=[]"});
+  RunRoom(m);
+  const auto rows = ReadTimeseriesCsv(m.dir / "run" / "timeseries.csv");
+  ASSERT_GE(rows.size(), 3u);
+  for (size_t i = 0; i < rows.size(); ++i) {
+    EXPECT_GE(rows[i].sensor_ms, 0.0);  // NaN (an empty field) fails these
+    EXPECT_GE(rows[i].mapping_ms, 0.0);
+    EXPECT_GE(rows[i].planner_ms, 0.0);
+    EXPECT_GE(rows[i].control_ms, 0.0);
+    EXPECT_GT(rows[i].wall_s, 0.0);
+    if (i) EXPECT_GE(rows[i].wall_s, rows[i - 1].wall_s);  // elapsed wall time never decreases
+  }
 }
 
 }  // namespace
