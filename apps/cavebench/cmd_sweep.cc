@@ -5,6 +5,7 @@
 // separate cores. The same `run-cell` is what a Slurm array task calls (scripts/slurm/sweep.sbatch).
 #include <fcntl.h>
 #include <signal.h>
+#include <sys/prctl.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -133,7 +134,8 @@ pid_t SpawnCell(const std::string& self, const fs::path& plan_file, const sim::S
   posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   posix_spawn_file_actions_adddup2(&fa, 1, 2);
   posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
-  std::vector<std::string> args = {self, "run-cell", plan_file.string(), std::to_string(cell.index)};
+  std::vector<std::string> args = {self, "run-cell", plan_file.string(), std::to_string(cell.index),
+                                   "--parent-pid", std::to_string(::getpid())};
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
@@ -304,18 +306,27 @@ void RegisterSweepCommand(CLI::App& app) {
     std::string plan;
     long long index = -1;
     bool quiet = false;
+    long long parent_pid = 0;
   };
   auto c = std::make_shared<CellArgs>();
   auto* cell = app.add_subcommand("run-cell", "Run one cell of a sweep plan (a Slurm array task)");
   cell->add_option("plan", c->plan, "plan.json written by `cavebench sweep --plan`")->required();
   cell->add_option("index", c->index, "cell index (the Slurm array task id)")->required();
   cell->add_flag("--quiet", c->quiet, "no progress lines");
+  // Set by `cavebench sweep` for the cells it spawns: a sweep killed outright (SIGKILL, no chance
+  // to forward a stop) must not leave its cells running on, racing a later --resume.
+  cell->add_option("--parent-pid", c->parent_pid, "stop (as on SIGTERM) when process PID, the spawning sweep, dies")
+      ->group("");
   cell->callback([c] {
     const fs::path plan_file = fs::absolute(c->plan);
     const sim::SweepPlan plan = sim::ReadPlan(plan_file);
     const sim::SweepCell& sc = sim::PlanCell(plan, c->index, c->plan);
     sim::CheckPlanCurrent(plan, c->plan);
     InstallStopHandlers();
+    if (c->parent_pid > 0) {
+      ::prctl(PR_SET_PDEATHSIG, SIGTERM);
+      if (::getppid() != static_cast<pid_t>(c->parent_pid)) g_sweep_stop.store(true);  // died before prctl
+    }
     const sim::CellRunResult r =
         sim::RunCell(plan, sc, c->plan, plan_file.parent_path(), c->quiet, &g_sweep_stop, MakeSnapshotHook());
     if (r.ok) {

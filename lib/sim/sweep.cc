@@ -406,6 +406,13 @@ void WriteCellFailure(const fs::path& cell_dir, const SweepCell& cell, const std
   WriteFileAtomic(cell_dir / "failed.json", j.dump(2) + "\n");
 }
 
+void RemoveStaleTemporaries(const fs::path& dir) {
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec))
+    if (e.is_regular_file() && e.path().filename().string().find(".tmp.") != std::string::npos)
+      fs::remove(e.path(), ec);
+}
+
 CellRunResult RunCell(const SweepPlan& plan, const SweepCell& cell, const std::string& plan_file,
                       const fs::path& sweep_dir, bool quiet, const std::atomic<bool>* stop_flag,
                       SnapshotHook snapshot) {
@@ -414,6 +421,7 @@ CellRunResult RunCell(const SweepPlan& plan, const SweepCell& cell, const std::s
   try {
     fs::create_directories(dir);
     for (const char* f : {"summary.json", "failed.json", "summary.interrupted.json"}) fs::remove(dir / f);
+    RemoveStaleTemporaries(dir);
     char host[256] = {0};
     ::gethostname(host, sizeof host - 1);
     WriteFileAtomic(dir / "started.json",

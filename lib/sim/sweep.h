@@ -110,6 +110,11 @@ void WriteCellFailure(const std::filesystem::path& cell_dir, const SweepCell& ce
                       const std::string& reason, int exit_code, bool interrupted,
                       const std::string& log_tail = "");
 
+/// Removes the temporaries of atomic writes (`*.tmp.*`, core/atomic_file.h) left in dir (not
+/// below it) by a process killed mid-write (SIGKILL, a crash). Only for a directory no other
+/// process is writing to.
+void RemoveStaleTemporaries(const std::filesystem::path& dir);
+
 struct CellRunResult {
   bool ok = false;           // summary.json written (whatever the mission's end status)
   bool interrupted = false;  // stopped by stop_flag; the cell stays pending
@@ -117,7 +122,8 @@ struct CellRunResult {
   double wall_time_s = 0.0;
 };
 
-/// Runs one cell of a plan into CellDir(sweep_dir, cell): clears earlier results of the cell, loads
+/// Runs one cell of a plan into CellDir(sweep_dir, cell): clears earlier results of the cell (and
+/// stale temporaries), loads
 /// it, runs the mission. Any error becomes failed.json with its reason (and a false `ok`), never an
 /// exception; an interrupted mission's summary is renamed summary.interrupted.json so that the cell
 /// is not taken for finished.
