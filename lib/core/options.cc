@@ -72,11 +72,34 @@ std::string ToYamlString(const YAML::Node& node) {
   return e.c_str();
 }
 
+namespace {
+
+// The readers look keys up by name: a key that is itself a list or a mapping ("{[a, b]: 1}") names
+// nothing and made yaml-cpp throw a bad-conversion exception past the InputError boundary (found by
+// tests/fuzz/fuzz_world). Refused here, where every file and --set value comes in.
+void RejectNonScalarKeys(const YAML::Node& node, const std::string& file, const std::string& key) {
+  if (node.IsMap()) {
+    for (const auto& kv : node) {
+      if (!kv.first.IsScalar())
+        throw InputError(file, key,
+                         "a list or mapping used as a key at line " + std::to_string(kv.first.Mark().line + 1) +
+                             ", column " + std::to_string(kv.first.Mark().column + 1) + "; expected a key name");
+      RejectNonScalarKeys(kv.second, file, key.empty() ? kv.first.Scalar() : key + "." + kv.first.Scalar());
+    }
+  } else if (node.IsSequence()) {
+    for (size_t i = 0; i < node.size(); ++i) RejectNonScalarKeys(node[i], file, key + "[" + std::to_string(i) + "]");
+  }
+}
+
+}  // namespace
+
 YAML::Node LoadYamlFile(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw InputError(path, "", "cannot open file (missing or unreadable)");
   try {
-    return YAML::Load(in);
+    YAML::Node root = YAML::Load(in);
+    RejectNonScalarKeys(root, path, "");
+    return root;
   } catch (const YAML::ParserException& e) {
     throw InputError(path, "",
                      "malformed YAML at line " + std::to_string(e.mark.line + 1) + ", column " +
@@ -96,6 +119,7 @@ void ApplyOverride(YAML::Node& root, const std::string& assignment, const std::s
   } catch (const YAML::ParserException& e) {
     throw InputError(origin, key, "value is not valid YAML: " + e.msg);
   }
+  RejectNonScalarKeys(value, origin, key);
   std::vector<std::string> parts;
   size_t start = 0;
   while (true) {

@@ -63,7 +63,8 @@ LoadedScenario LoadScenarioFromNode(YAML::Node root, const std::string& origin,
   // `sweep:` is not an option of one run; keep it raw for `cavebench sweep` and read the rest.
   YAML::Node options(YAML::NodeType::Map);
   for (const auto& kv : root) {
-    const std::string key = kv.first.as<std::string>();
+    if (!kv.first.IsScalar()) throw InputError(origin, "", "expected block names as keys (got a list or mapping as a key)");
+    const std::string key = kv.first.Scalar();
     if (key == "sweep")
       out.sweep = YAML::Clone(kv.second);
     else

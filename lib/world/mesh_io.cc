@@ -4,7 +4,9 @@
 #include <assimp/scene.h>
 
 #include <assimp/Importer.hpp>
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <bit>
 #include <unordered_map>
 #include <cctype>
@@ -20,10 +22,33 @@ namespace cb::world {
 
 namespace {
 
+// COLLADA requires a count attribute on every <..._array> element; assimp 5.2 dereferences a null
+// pointer when a <float_array> lacks it (found by tests/fuzz/fuzz_mesh_dae), so DAE text is checked
+// for that first. Throws InputError naming the file.
+void ValidateDae(const std::string& path) {
+  std::string data;
+  try {
+    data = ReadFile(path);
+  } catch (const InputError&) {
+    throw InputError(path, "", "cannot read mesh file");
+  }
+  for (const char* tag : {"<float_array", "<int_array", "<bool_array", "<Name_array", "<IDREF_array"}) {
+    for (size_t at = data.find(tag); at != std::string::npos; at = data.find(tag, at + 1)) {
+      const size_t close = data.find('>', at);
+      const std::string open = data.substr(at, close == std::string::npos ? std::string::npos : close - at);
+      if (open.find(" count=") == std::string::npos && open.find("\tcount=") == std::string::npos &&
+          open.find("\ncount=") == std::string::npos)
+        throw InputError(path, "", std::string("COLLADA ") + (tag + 1) + " element without its count attribute");
+    }
+  }
+}
+
 // Assimp 5.2 reads past the end of a truncated binary PLY (a segfault, not an error) and lets face
 // indices beyond the vertex count through, so PLY files are walked here first: the header's
 // elements and properties, then every record, checking that the data is all there and that face
-// indices name existing vertices. Throws InputError naming the file.
+// indices name existing vertices. A face of fewer than 3 indices is refused too: assimp's
+// triangulation aborts the process on one (an ai_assert, found by tests/fuzz/fuzz_mesh_ply).
+// Throws InputError naming the file.
 void ValidatePly(const std::string& path) {
   std::string data;
   try {
@@ -39,6 +64,7 @@ void ValidatePly(const std::string& path) {
   if (body == std::string::npos) throw InputError(path, "", "PLY file ends after its header");
   struct Prop {
     int size = 0, count_size = 0;  // count_size > 0: a list
+    std::string name;
   };
   struct Element {
     std::string name;
@@ -53,7 +79,7 @@ void ValidatePly(const std::string& path) {
     throw InputError(path, "", "PLY header: unknown property type '" + t + "'");
   };
   std::vector<Element> elements;
-  bool binary = false, big_endian = false;
+  bool binary = false, big_endian = false, have_format = false;
   std::string line;
   while (std::getline(header, line)) {
     std::istringstream ls(line);
@@ -62,6 +88,9 @@ void ValidatePly(const std::string& path) {
     if (word == "format") {
       std::string f;
       ls >> f;
+      if (f != "ascii" && f != "binary_little_endian" && f != "binary_big_endian")
+        throw InputError(path, "", "PLY header: unknown format '" + f + "'");
+      have_format = true;
       binary = f != "ascii";
       big_endian = f == "binary_big_endian";
     } else if (word == "element") {
@@ -82,12 +111,35 @@ void ValidatePly(const std::string& path) {
       } else {
         p.size = type_size(t);
       }
+      ls >> p.name;
       elements.back().props.push_back(p);
     }
   }
+  // What a triangle mesh needs (assimp loops forever on a PLY whose vertices have no properties,
+  // found by tests/fuzz/fuzz_mesh_ply): a format, vertices with x, y, z, and faces with a list.
+  if (!have_format) throw InputError(path, "", "PLY header has no format line");
+  const auto element = [&](const std::string& name) -> const Element* {
+    for (const Element& e : elements)
+      if (e.name == name) return &e;
+    return nullptr;
+  };
+  const Element* vertex = element("vertex");
+  if (!vertex) throw InputError(path, "", "PLY header declares no vertex element");
+  for (const char* axis : {"x", "y", "z"})
+    if (std::none_of(vertex->props.begin(), vertex->props.end(),
+                     [&](const Prop& p) { return p.name == axis && p.count_size == 0; }))
+      throw InputError(path, "", std::string("PLY vertex element has no scalar property '") + axis + "'");
+  const Element* face = element("face");
+  if (!face || std::none_of(face->props.begin(), face->props.end(), [](const Prop& p) { return p.count_size > 0; }))
+    throw InputError(path, "", "mesh file contains no triangles (PLY header declares no face element with a list)");
   uint64_t num_vertices = 0;
   for (const Element& e : elements)
     if (e.name == "vertex") num_vertices = e.count;
+  auto check_face_size = [&](uint64_t items, uint64_t record) {
+    if (items < 3)
+      throw InputError(path, "", "PLY face " + std::to_string(record) + " has " + std::to_string(items) +
+                                     " vertex indices, expected at least 3");
+  };
   auto check_index = [&](int64_t idx, uint64_t record) {
     if (idx < 0 || static_cast<uint64_t>(idx) >= num_vertices)
       throw InputError(path, "", "PLY face " + std::to_string(record) + " references vertex " +
@@ -101,10 +153,20 @@ void ValidatePly(const std::string& path) {
           double v = 0;
           if (!(in >> v)) throw InputError(path, "", "PLY data truncated in element '" + e.name + "'");
           if (p.count_size == 0) continue;
-          for (int64_t i = 0; i < static_cast<int64_t>(v); ++i) {
+          // A list length or an index that is not a whole number in range is refused before any
+          // conversion to an integer (out of range, that conversion is undefined behaviour).
+          if (!(v >= 0 && v <= (1 << 20) && v == std::floor(v)))
+            throw InputError(path, "", "PLY element '" + e.name + "' record " + std::to_string(r) +
+                                           ": list length is not an integer in [0, 1048576]");
+          const auto items = static_cast<int64_t>(v);
+          if (e.name == "face") check_face_size(static_cast<uint64_t>(items), r);
+          for (int64_t i = 0; i < items; ++i) {
             double idx = 0;
             if (!(in >> idx)) throw InputError(path, "", "PLY data truncated in element '" + e.name + "'");
-            if (e.name == "face") check_index(static_cast<int64_t>(idx), r);
+            if (e.name != "face") continue;
+            if (!(idx >= 0 && idx < static_cast<double>(num_vertices) && idx == std::floor(idx)))
+              throw InputError(path, "", "PLY face " + std::to_string(r) + " references vertex " +
+                                             std::to_string(idx) + " of " + std::to_string(num_vertices));
           }
         }
     return;
@@ -126,6 +188,7 @@ void ValidatePly(const std::string& path) {
           if (pos + p.count_size > n) throw InputError(path, "", "PLY data truncated in element '" + e.name + "'");
           const uint64_t items = read_count(p.count_size);
           pos += p.count_size;
+          if (e.name == "face") check_face_size(items, r);
           if (items > (n - pos) / p.size) throw InputError(path, "", "PLY data truncated in element '" + e.name + "'");
           for (uint64_t i = 0; i < items; ++i, pos += p.size) {
             if (e.name != "face") continue;
@@ -184,6 +247,7 @@ TriangleMesh LoadMesh(const std::string& path, const MeshLoadOptions& options) {
     std::string ext = std::filesystem::path(path).extension().string();
     for (auto& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
     if (ext == ".ply") ValidatePly(path);
+    if (ext == ".dae") ValidateDae(path);
   }
   Assimp::Importer importer;
   // Take the DAE's coordinates as written: MeshLoadOptions::up_axis is the one source of truth.
