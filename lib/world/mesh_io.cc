@@ -56,7 +56,10 @@ void ValidatePly(const std::string& path) {
   } catch (const InputError&) {
     throw InputError(path, "", "cannot read mesh file");
   }
-  if (data.compare(0, 3, "ply") != 0) return;  // not a PLY: assimp reports it
+  // The first line of a PLY is "ply". Assimp takes other spellings ("plY") for one and then reads
+  // out of bounds (found by tests/fuzz/fuzz_mesh_ply), so a .ply without it is refused here.
+  if (data.compare(0, 4, "ply\n") != 0 && data.compare(0, 5, "ply\r\n") != 0)
+    throw InputError(path, "", "not a PLY file: the first line is not 'ply'");
   const size_t end = data.find("end_header");
   if (end == std::string::npos) throw InputError(path, "", "PLY header has no end_header");
   std::istringstream header(data.substr(0, end));
