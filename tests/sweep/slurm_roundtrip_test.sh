@@ -127,7 +127,9 @@ if a != b:
             if ra[k] != rb.get(k):
                 print(f"  cell {ra['id']}: {k}: local {ra[k]!r}, slurm {rb.get(k)!r}")
     sys.exit(1)
-if not all(r["status"] == "time_limit" for r in a):
+# Every cell ran its mission to a clean end (the waypoint route flown, or the time limit), with no
+# collision, stuck or failure: a crashed job must not pass as "equal" just because both failed.
+if not all(r["status"] in ("time_limit", "completed") for r in a):
     print("  unexpected statuses:", [r["status"] for r in a]); sys.exit(1)
 print(f"slurm_roundtrip: {len(a)} cells, results.csv equal to the local sweep (wall-clock columns aside)")
 EOF
