@@ -116,6 +116,9 @@ void ValidatePly(const std::string& path) {
       }
       ls >> p.name;
       elements.back().props.push_back(p);
+    } else if (!word.empty() && word != "ply" && word != "comment" && word != "obj_info") {
+      // Only these header lines exist in PLY; assimp hangs on some others (tests/fuzz/open).
+      throw InputError(path, "", "PLY header: unknown line '" + line + "'");
     }
   }
   // What a triangle mesh needs (assimp loops forever on a PLY whose vertices have no properties,
