@@ -122,7 +122,14 @@ bool FrontierBaseline::Preamble(const PlannerInput& in, Decision* d) {
     blacklist_.insert(goal_key_);
     have_goal_ = false;
   }
-  if (in.goal_reached) have_goal_ = false;
+  // A frontier reached but not resolved (the LiDAR's ±15° vertical view cannot see it from there:
+  // straight above or below) would be the nearest one again at once, and the vehicle would hover
+  // between such frontiers for the rest of the mission. Yamauchi (1997) lists a frontier the robot
+  // could not resolve as inaccessible; so is a reached one here (a resolved one is gone anyway).
+  if (in.goal_reached && have_goal_) {
+    blacklist_.insert(goal_key_);
+    have_goal_ = false;
+  }
   const double home_s =
       (in.state.p - in.home).norm() * opt_.home_path_factor / opt_.speed_mps + opt_.home_margin_s;
   if (in.return_home && in.time_left_s < home_s) {

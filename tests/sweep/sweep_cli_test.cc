@@ -146,7 +146,7 @@ std::map<std::string, std::string> FilesUnder(const fs::path& dir) {
 // `_ms` unit, such as controller.solve_ms_max).
 void DropWallClock(nlohmann::json& j) {
   if (!j.is_object()) return;
-  for (const char* k : {"wall_time_s", "real_time_factor", "stage_times"}) j.erase(k);
+  for (const char* k : {"wall_time_s", "real_time_factor", "stage_times", "peak_rss_mb"}) j.erase(k);
   for (auto it = j.begin(); it != j.end();) {
     const std::string& k = it.key();
     const bool ms = k.size() >= 3 && (k.compare(k.size() - 3, 3, "_ms") == 0 || k.find("_ms_") != std::string::npos);
