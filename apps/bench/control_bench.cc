@@ -84,18 +84,24 @@ BENCHMARK(BM_NmpcFlight_LbfgsFiniteDiff)->Unit(benchmark::kMillisecond)->Iterati
 BENCHMARK(BM_NmpcFlight_SlsqpExact)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_NmpcFlight_MmaExact)->Unit(benchmark::kMillisecond)->Iterations(3);
 
+/// A setup flying along +x at 1.5 m/s at height z (no obstacles yet).
+cb::control::NmpcProblem::Setup StraightSetup(const cb::control::NmpcProblem& problem, double z) {
+  cb::control::NmpcProblem::Setup setup;
+  setup.x0 = {0, 0, z, 1.0, 0, 0, 0, 0.02};
+  for (int k = 0; k < problem.horizon(); ++k) {
+    setup.position_ref.emplace_back(0.15 * (k + 1), 0, z);
+    setup.velocity_ref.emplace_back(1.5, 0, 0);
+    setup.yaw.push_back(0.0);
+  }
+  return setup;
+}
+
 // One cost + gradient evaluation with 256 obstacle points: adjoint against central differences.
 void CostEval(benchmark::State& bench, bool exact) {
   cb::vehicle::VehicleOptions vo;
   cb::control::ControllerOptions co;
   cb::control::NmpcProblem problem(vo, co.nmpc, co.apf);
-  cb::control::NmpcProblem::Setup setup;
-  setup.x0 = {0, 0, 1.5, 1.0, 0, 0, 0, 0.02};
-  for (int k = 0; k < problem.horizon(); ++k) {
-    setup.position_ref.emplace_back(0.15 * (k + 1), 0, 1.5);
-    setup.velocity_ref.emplace_back(1.5, 0, 0);
-    setup.yaw.push_back(0.0);
-  }
+  cb::control::NmpcProblem::Setup setup = StraightSetup(problem, 1.5);
   for (int i = 0; i < 256; ++i) setup.obstacles.emplace_back(0.1 * (i % 32), (i / 32 % 2 ? 1.2 : -1.2), 0.4 * (i / 64));
   problem.Set(setup);
   std::vector<double> u(problem.num_variables()), g(u.size());
@@ -119,13 +125,7 @@ void BM_NmpcCostGradient_TunnelObstacles(benchmark::State& bench) {
   cb::control::ControllerOptions co;
   cb::control::NmpcProblem problem(vo, co.nmpc, co.apf);
   problem.set_bucket_obstacles(bench.range(0) != 0);
-  cb::control::NmpcProblem::Setup setup;
-  setup.x0 = {0, 0, 0, 1.5, 0, 0, 0, 0.02};
-  for (int k = 0; k < problem.horizon(); ++k) {
-    setup.position_ref.emplace_back(0.15 * (k + 1), 0, 0);
-    setup.velocity_ref.emplace_back(1.5, 0, 0);
-    setup.yaw.push_back(0.0);
-  }
+  cb::control::NmpcProblem::Setup setup = StraightSetup(problem, 0.0);
   std::vector<std::pair<double, cb::Vec3>> wall;
   for (double x = -3.0; x <= 3.0; x += 0.5)
     for (double y = -3.0; y <= 3.0; y += 0.5)
