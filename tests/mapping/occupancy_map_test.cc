@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <random>
 #include <set>
@@ -19,6 +20,23 @@
 
 namespace cb::mapping {
 namespace {
+
+/// Distance along the ray p + t·d (t > 0) at which it enters the solid box (slab test); infinity
+/// when it misses the box or starts inside it. For obstacles inside the analytic tunnel.
+double RayBoxEntry(const Vec3& p, const Vec3& d, const Aabb& box) {
+  double t0 = 0, t1 = 1e9;
+  for (int a = 0; a < 3; ++a) {
+    if (std::abs(d[a]) < 1e-12) {
+      if (p[a] < box.min[a] || p[a] > box.max[a]) t0 = 1e10;
+      continue;
+    }
+    double ta = (box.min[a] - p[a]) / d[a], tb = (box.max[a] - p[a]) / d[a];
+    if (ta > tb) std::swap(ta, tb);
+    t0 = std::max(t0, ta);
+    t1 = std::min(t1, tb);
+  }
+  return t0 <= t1 && t0 > 0 ? t0 : std::numeric_limits<double>::infinity();
+}
 
 using octomap::OcTreeKey;
 
@@ -323,19 +341,7 @@ TEST_P(ChangeSetOracle, EqualsDiffOfTreesAndVolumesEqualWalk) {
     const PointScan s = analytic::MakeScan(pose.ToIsometry(), dirs, vlp.max_range_m, [&](const Vec3& p, const Vec3& d) {
       double t = analytic::RayTunnelInside(p, d, 0.0, 0.0, 2.5);
       if (i >= 4) {  // the obstacle appears half-way: free voxels turn occupied
-        // slab test for the box
-        double t0 = 0, t1 = 1e9;
-        for (int a = 0; a < 3; ++a) {
-          if (std::abs(d[a]) < 1e-12) {
-            if (p[a] < obstacle.min[a] || p[a] > obstacle.max[a]) t0 = 1e10;
-            continue;
-          }
-          double ta = (obstacle.min[a] - p[a]) / d[a], tb = (obstacle.max[a] - p[a]) / d[a];
-          if (ta > tb) std::swap(ta, tb);
-          t0 = std::max(t0, ta);
-          t1 = std::min(t1, tb);
-        }
-        if (t0 <= t1 && t0 > 0) t = std::min(t, t0);
+        t = std::min(t, RayBoxEntry(p, d, obstacle));
       }
       return t;
     });
@@ -446,18 +452,7 @@ std::vector<PointScan> TunnelFlight(int scans, int azimuth_steps) {
     pose.yaw = i % 5 == 4 ? kPi : 0.2 * i;
     out.push_back(analytic::MakeScan(pose.ToIsometry(), dirs, vlp.max_range_m, [&](const Vec3& p, const Vec3& d) {
       double t = analytic::RayTunnelInside(p, d, 0.0, 0.0, 2.7);
-      double t0 = 0, t1 = 1e9;  // slab test for the box
-      for (int a = 0; a < 3; ++a) {
-        if (std::abs(d[a]) < 1e-12) {
-          if (p[a] < obstacle.min[a] || p[a] > obstacle.max[a]) t0 = 1e10;
-          continue;
-        }
-        double ta = (obstacle.min[a] - p[a]) / d[a], tb = (obstacle.max[a] - p[a]) / d[a];
-        if (ta > tb) std::swap(ta, tb);
-        t0 = std::max(t0, ta);
-        t1 = std::min(t1, tb);
-      }
-      if (t0 <= t1 && t0 > 0) t = std::min(t, t0);
+      t = std::min(t, RayBoxEntry(p, d, obstacle));
       return t;
     }));
   }
