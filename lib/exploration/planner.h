@@ -25,6 +25,16 @@ struct ChangeSet;
 
 namespace cb::exploration {
 
+/// Where a sensor looks: elevations in [min_elevation_rad, max_elevation_rad] above the horizontal
+/// and azimuths within half_azimuth_rad of the vehicle's heading (pi: all round).
+struct SensorFov {
+  double min_elevation_rad = -1.5707963267948966;
+  double max_elevation_rad = 1.5707963267948966;
+  double half_azimuth_rad = 3.141592653589793;
+  /// Whether the direction d (world frame, from the sensor) lies inside, for heading yaw_rad.
+  bool Contains(const Vec3& d, double yaw_rad) const;
+};
+
 /// What a planner sees at a planning call.
 struct PlannerInput {
   double t_s = 0.0;                       // simulated time (s)
@@ -99,6 +109,10 @@ struct PlannerOptions {
   /// Seed of the planner's sampling (mbplanner); not a YAML key: the mission loop fills it from
   /// the scenario seed.
   uint64_t seed = 1;
+  /// The sensor's field of view, in the vehicle's level, yaw-aligned frame; not a YAML key: the
+  /// mission loop fills it from the sensor's ray pattern (SensorFovOf). REF uses it to decide
+  /// which frontiers the sensor can have seen. The default sees everywhere.
+  SensorFov sensor_fov;
 
   template <class V>
   void Visit(V& v) {

@@ -1,5 +1,7 @@
 // MakePlanner: the one place that maps planner.name to an implementation. Each planner adds one
 // branch here and, if it has options of its own, one sub-block to PlannerOptions (planner.h).
+#include <cmath>
+
 #include "core/error.h"
 #include "exploration/frontier_baselines.h"
 #include "exploration/mbplanner.h"
@@ -9,6 +11,14 @@
 
 namespace cb::exploration {
 
+bool SensorFov::Contains(const Vec3& d, double yaw_rad) const {
+  const double horiz = std::hypot(d.x(), d.y());
+  const double elevation = std::atan2(d.z(), horiz);
+  if (elevation < min_elevation_rad || elevation > max_elevation_rad) return false;
+  if (half_azimuth_rad >= kPi || horiz == 0.0) return true;
+  return std::abs(WrapAngle(std::atan2(d.y(), d.x()) - yaw_rad)) <= half_azimuth_rad;
+}
+
 std::unique_ptr<ExplorationPlanner> MakePlanner(const PlannerOptions& options) {
   if (options.name == "waypoints") {
     if (options.waypoints.empty())
@@ -16,7 +26,7 @@ std::unique_ptr<ExplorationPlanner> MakePlanner(const PlannerOptions& options) {
     return std::make_unique<WaypointPlanner>(options.waypoints, options.goal_tolerance_m);
   }
   if (options.name == "ref-paper" || options.name == "ref-code")
-    return std::make_unique<RefPlanner>(options.name, options.ref, options.goal_tolerance_m);
+    return std::make_unique<RefPlanner>(options.name, options.ref, options.goal_tolerance_m, options.sensor_fov);
   if (options.name == "mbplanner")
     return std::make_unique<MbPlanner>(options.mbplanner, options.goal_tolerance_m, options.seed);
   if (options.name == "nearest-frontier")

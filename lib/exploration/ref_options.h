@@ -45,6 +45,18 @@ struct RefOptions {
   /// resolve (outside its vertical FOV, behind a lip) draw the MAV back again and again once it
   /// has left them (on the paper cave: 4900 m^3 explored by 100 s and nearly nothing after).
   bool forget_seen = true;
+  /// Seen means the sensor looked: a frontier within r counts as seen only when it also lies
+  /// inside the sensor's field of view from the MAV (for the VLP-16, within +-15 deg of the
+  /// horizontal). The paper marks every frontier within r seen, which assumes the sensor sees all
+  /// round within r; a VLP-16 does not see steeply below or above it, so the frontiers at the lip
+  /// of a descending ramp or under a chimney were deleted unseen as the MAV passed over them, and
+  /// the branch behind was never explored (paper cave: exploration ended at 121 s with 4878 m^3,
+  /// the vehicle stopped at the top of a 5 m ramp). Those frontiers stay candidates (Global ones,
+  /// outside V_beta) until seen or reached. A goal frontier the MAV reaches is deleted even if it
+  /// still borders unknown space, as Yamauchi (1997) lists frontiers it cannot resolve, so one the
+  /// sensor cannot resolve from anywhere near draws the MAV at most once. true by default (both
+  /// presets); false: the paper's literal rule.
+  bool seen_in_fov = true;
 
   // ---- Classification (Algorithm 2).
   /// H_theta: full horizontal field of view of the Local set (deg); |alpha| < H_theta / 2 is
@@ -114,6 +126,7 @@ struct RefOptions {
     v("risk_margin_voxels", risk_margin_voxels, "m: risk margin in voxels (-1: ref-paper 1, ref-code 1)", Check::Range(0, 16).OrUnset());
     v("cleaning_radius_m", cleaning_radius_m, "r: cleaning radius (m) (-1: ref-paper 5, ref-code 8)", Check::NonNegative().OrUnset());
     v("forget_seen", forget_seen, "frontiers seen within r are deleted for good");
+    v("seen_in_fov", seen_in_fov, "seen = within r and inside the sensor's field of view; reached goals deleted");
     v("horizontal_fov_deg", horizontal_fov_deg, "H_theta: Local horizontal FOV (deg) (-1: preset 80/80)",
       Check::OpenClosed(0.0, 360.0).OrUnset());
     v("vertical_fov_deg", vertical_fov_deg, "V_beta: Local vertical FOV (deg), 0 = no test (-1: preset 30/0)",

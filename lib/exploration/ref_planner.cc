@@ -51,10 +51,12 @@ bool Better(double cost, uint64_t key, double best_cost, uint64_t best_key) {
 }
 }  // namespace
 
-RefPlanner::RefPlanner(const std::string& preset, const RefOptions& options, double goal_tolerance_m)
+RefPlanner::RefPlanner(const std::string& preset, const RefOptions& options, double goal_tolerance_m,
+                       const SensorFov& fov)
     : preset_(preset),
       options_(options.Resolve(preset)),
       goal_tolerance_m_(goal_tolerance_m),
+      fov_(fov),
       frontiers_(ToFrontierOptions(options_)) {}
 
 void RefPlanner::OnMapUpdate(const mapping::OccupancyMap& map, const mapping::ChangeSet& changes,
@@ -74,8 +76,16 @@ void RefPlanner::OnMapUpdate(const mapping::OccupancyMap& map, const mapping::Ch
   if (!map.Key(state.p - Vec3::Constant(r), &lo) || !map.Key(state.p + Vec3::Constant(r), &hi)) return;
   const double r2 = r * r;
   frontiers_.ForEachSafeInBox(lo, hi, [&](const octomap::OcTreeKey& k) {
-    if ((map.Center(k) - state.p).squaredNorm() < r2) seen_.insert(PackKey(k));
+    const Vec3 c = map.Center(k);
+    if ((c - state.p).squaredNorm() < r2 && (!options_.seen_in_fov || fov_.Contains(c - state.p, state.yaw)))
+      seen_.insert(PackKey(k));
   });
+}
+
+bool RefPlanner::Sees(const Vec3& p, const vehicle::State& state) const {
+  const double r = options_.cleaning_radius_m;
+  if (!(r > 0.0) || (p - state.p).squaredNorm() >= r * r) return false;
+  return !options_.seen_in_fov || fov_.Contains(p - state.p, state.yaw);
 }
 
 std::vector<Vec3> RefPlanner::FrontierPositions() const {
@@ -85,11 +95,11 @@ std::vector<Vec3> RefPlanner::FrontierPositions() const {
   return out;
 }
 
-bool RefPlanner::IsCandidate(const mapping::OccupancyMap& map, uint64_t key, const Vec3& p, const Vec3& vehicle,
-                             const Aabb& bounds, double t_s, SelectionStats* stats) const {
+bool RefPlanner::IsCandidate(const mapping::OccupancyMap& map, uint64_t key, const Vec3& p,
+                             const vehicle::State& state, const Aabb& bounds, double t_s,
+                             SelectionStats* stats) const {
   if (bounds.Volume() > 0.0 && !bounds.Contains(p)) return false;
-  const double r = options_.cleaning_radius_m;
-  if ((r > 0.0 && (p - vehicle).squaredNorm() < r * r) || (options_.forget_seen && seen_.count(key))) {
+  if (Sees(p, state) || (options_.forget_seen && seen_.count(key)) || reached_.count(key)) {
     if (stats) ++stats->seen;
     return false;
   }
@@ -137,7 +147,7 @@ SelectionStats RefPlanner::SelectImpl(const mapping::OccupancyMap& map, ForEach&
   for_each([&](const octomap::OcTreeKey& k) {
     const uint64_t key = PackKey(k);
     const Vec3 p = map.Center(k);
-    if (!IsCandidate(map, key, p, c, bounds, t_s, &st)) return;
+    if (!IsCandidate(map, key, p, state, bounds, t_s, &st)) return;
     FrontierScore s;
     s.key = key;
     s.position = p;
@@ -283,11 +293,15 @@ Decision RefPlanner::Plan(const PlannerInput& in) {
     } else {
       const bool reached = in.goal_reached || dist < goal_tolerance_m_;
       const bool safe = frontiers_.IsSafe(gk);
-      const bool valid = safe && IsCandidate(map, goal_key_, goal_, p, in.bounds, in.t_s, nullptr);
+      const bool valid = safe && IsCandidate(map, goal_key_, goal_, in.state, in.bounds, in.t_s, nullptr);
       keep = !reached && valid;
       why = reached ? "goal reached" : !safe ? "goal no longer a safe frontier" : !valid ? "goal seen (within r) or blacklisted" : "";
       if (keep) why = Fmt("goal still a valid frontier, %.1f m away", dist);
     }
+    // A reached (or accepted) goal frontier is deleted: if the sensor could not resolve it from
+    // there, it must not draw the MAV back (seen_in_fov).
+    if (!keep && options_.seen_in_fov && (in.goal_reached || dist < std::max(goal_tolerance_m_, options_.goal_acceptance_m)))
+      reached_.insert(goal_key_);
     if (keep) {
       d.kind = Decision::Kind::kKeep;
       d.reason = preset_ + ": keep: " + why + Fmt(" (SF=%zu)", frontiers_.num_safe());

@@ -4,9 +4,10 @@
 // ref-code (exploration/ref_options.h says what each fills).
 //
 // Per planning call:
-//   C  = safe frontiers SF, minus the "seen" ones (within the cleaning radius r of the MAV now, or,
-//        with forget_seen, at any scan so far), minus those near a goal the path planner could not
-//        reach (blacklist), restricted to the exploration bounds;
+//   C  = safe frontiers SF, minus the "seen" ones (within the cleaning radius r of the MAV and,
+//        with seen_in_fov, inside the sensor's field of view, now or, with forget_seen, at any scan
+//        so far), minus goals reached (seen_in_fov), minus those near a goal the path planner could
+//        not reach (blacklist), restricted to the exploration bounds;
 //   alpha = atan2(f_y - C_y, f_x - C_x) - psi wrapped to [-pi, pi];
 //   gamma = atan2(f_z - C_z, horizontal distance) (our reading, see ref_options.h);
 //   L  = { f in C : |alpha| < H_theta/2, |gamma| < V_beta/2 (if V_beta > 0), ||f - C|| < local
@@ -61,7 +62,9 @@ struct SelectionStats {
 class RefPlanner final : public ExplorationPlanner {
  public:
   /// `preset` is ref-paper or ref-code; `options` are resolved against it (RefOptions::Resolve).
-  RefPlanner(const std::string& preset, const RefOptions& options, double goal_tolerance_m);
+  /// `fov` is the sensor's field of view (RefOptions::seen_in_fov); the default sees everywhere.
+  RefPlanner(const std::string& preset, const RefOptions& options, double goal_tolerance_m,
+             const SensorFov& fov = SensorFov());
 
   Decision Plan(const PlannerInput& input) override;
   std::string name() const override { return preset_; }
@@ -90,8 +93,10 @@ class RefPlanner final : public ExplorationPlanner {
   const RefOptions& options() const { return options_; }
 
  private:
-  bool IsCandidate(const mapping::OccupancyMap& map, uint64_t key, const Vec3& p, const Vec3& vehicle,
+  bool IsCandidate(const mapping::OccupancyMap& map, uint64_t key, const Vec3& p, const vehicle::State& state,
                    const Aabb& bounds, double t_s, SelectionStats* stats) const;
+  // Within the cleaning radius and (seen_in_fov) inside the sensor's field of view.
+  bool Sees(const Vec3& p, const vehicle::State& state) const;
   double LocalCost(const FrontierScore& s) const;
   // The selection core: `for_each(fn)` calls fn(const octomap::OcTreeKey&) for each safe frontier.
   template <class ForEach>
@@ -106,9 +111,11 @@ class RefPlanner final : public ExplorationPlanner {
   std::string preset_;
   RefOptions options_;
   double goal_tolerance_m_;
+  SensorFov fov_;
   FrontierSet frontiers_;
   const mapping::OccupancyMap* map_ = nullptr;  // the map of the last OnMapUpdate
-  std::unordered_set<uint64_t> seen_;  // forget_seen: frontiers once within r
+  std::unordered_set<uint64_t> seen_;     // forget_seen: frontiers once seen (Sees)
+  std::unordered_set<uint64_t> reached_;  // seen_in_fov: goal frontiers the MAV reached
   std::vector<Blacklisted> blacklist_;
   bool have_goal_ = false;
   uint64_t goal_key_ = 0;

@@ -132,6 +132,24 @@ struct StageTimes {
 
 }  // namespace
 
+exploration::SensorFov SensorFovOf(const sensor::RayPattern& pattern) {
+  exploration::SensorFov fov;
+  if (pattern.size() == 0) return fov;
+  fov.min_elevation_rad = kPi;
+  fov.max_elevation_rad = -kPi;
+  fov.half_azimuth_rad = 0.0;
+  for (const Vec3f& d : pattern.directions_sensor) {
+    const double elevation = std::atan2(double(d.z()), std::hypot(double(d.x()), double(d.y())));
+    fov.min_elevation_rad = std::min(fov.min_elevation_rad, elevation);
+    fov.max_elevation_rad = std::max(fov.max_elevation_rad, elevation);
+    fov.half_azimuth_rad = std::max(fov.half_azimuth_rad, std::abs(std::atan2(double(d.y()), double(d.x()))));
+  }
+  // A spinning LiDAR's columns stop half a step short of +-pi: treat it as all round.
+  if (pattern.column_major && pattern.cols > 0 && fov.half_azimuth_rad >= kPi * (1.0 - 2.0 / pattern.cols))
+    fov.half_azimuth_rad = kPi;
+  return fov;
+}
+
 RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
   namespace fs = std::filesystem;
   const Scenario& sc = loaded.scenario;
@@ -149,6 +167,7 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
   auto controller = control::MakeController(sc.controller, sc.vehicle);
   exploration::PlannerOptions planner_options = sc.planner;
   planner_options.seed = DeriveSeed(sc.seed, kPlannerStream);  // sampling planners (mbplanner)
+  planner_options.sensor_fov = SensorFovOf(sensor->pattern());
   auto planner = exploration::MakePlanner(planner_options);
   planning::DStarPlus path_planner(sc.path_planner);
   vehicle::State initial;

@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "sensor/ray_pattern.h"
 #include "sim/scenario.h"
 
 namespace cb::world {
@@ -73,5 +74,10 @@ struct RunSummary {
 /// Runs one mission and writes its run directory. Bad input (world, options) throws InputError
 /// before anything is written; a failing mission (collision, stuck) ends in the summary.
 RunSummary RunMission(const LoadedScenario& scenario, const RunOptions& options);
+
+/// The extent of a sensor's rays in the level, yaw-aligned vehicle frame (the sensor is mounted
+/// level, facing +x; roll and pitch in flight are a few degrees and ignored): what the mission
+/// hands the planners as PlannerOptions::sensor_fov. A spinning LiDAR is all round.
+exploration::SensorFov SensorFovOf(const sensor::RayPattern& pattern);
 
 }  // namespace cb::sim

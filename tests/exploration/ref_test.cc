@@ -304,6 +304,86 @@ TEST(RefPlanner, ForgetSeenKeepsFrontiersOnceWithinRExcluded) {
   }
 }
 
+// seen_in_fov: with a VLP-16-like field of view (+-15 deg), a frontier within r counts as seen
+// only when its elevation from the MAV is inside the band; brute force over the safe set, on a map
+// with one level fan and one fan pointing 45 deg down (its frontiers lie far outside the band).
+// With the field of view all round, every frontier within r is seen, as before.
+TEST(RefPlanner, OnlyFrontiersInsideTheSensorFovAreSeen) {
+  OccupancyMap map(SmallMapOptions());
+  const Vec3 o(0.1, 0.1, 0.1);
+  map.Integrate(Fan(o, Vec3(1, 0, 0), 8.0));
+  map.Integrate(Fan(o, Vec3(-1, 0, -1), 8.0));
+  SensorFov vlp;
+  vlp.min_elevation_rad = DegToRad(-15.0);
+  vlp.max_elevation_rad = DegToRad(15.0);
+  vehicle::State s;
+  s.p = o;
+  for (bool limited : {false, true}) {
+    RefOptions opt = Base();
+    opt.cleaning_radius_m = 20.0;  // every frontier is within r
+    RefPlanner p(std::string("ref-paper"), opt, 1.0, limited ? vlp : SensorFov());
+    p.RebuildFrontiers(map);
+    size_t in_band = 0, below = 0;
+    for (uint64_t k : p.frontiers().SafeFrontiers()) {
+      const Vec3 d = map.Center(UnpackKey(k)) - o;
+      const double e = std::atan2(d.z(), std::hypot(d.x(), d.y()));
+      (std::abs(e) <= DegToRad(15.0) ? in_band : below)++;
+    }
+    ASSERT_GT(in_band, 0u);
+    ASSERT_GT(below, 0u);
+    const SelectionStats st = p.Select(map, s, Aabb{}, 0.0);
+    EXPECT_EQ(st.seen, limited ? in_band : in_band + below) << "limited " << limited;
+    EXPECT_EQ(st.candidates, limited ? below : 0u) << "limited " << limited;
+    if (limited) {
+      ASSERT_TRUE(st.found);
+      EXPECT_GT(std::abs(st.chosen.gamma_rad), DegToRad(15.0)) << "a frontier outside the band";
+      EXPECT_FALSE(st.chosen.local) << "outside V_beta: a Global frontier";
+    }
+    // forget_seen records the same: after an update at o and a move far away, the seen count
+    // stays what the band allowed.
+    p.OnMapUpdate(map, mapping::ChangeSet{}, s);
+    vehicle::State far;
+    far.p = Vec3(100, 100, 100);
+    EXPECT_EQ(p.Select(map, far, Aabb{}, 0.0).seen, limited ? in_band : in_band + below);
+  }
+}
+
+// seen_in_fov: a goal frontier the MAV reaches is deleted even though it still borders unknown
+// space (here it lies below the band, so it is never seen); without seen_in_fov it is chosen again.
+TEST(RefPlanner, AReachedGoalFrontierIsNotChosenAgain) {
+  OccupancyMap map(SmallMapOptions());
+  const Vec3 o(0.1, 0.1, 0.1);
+  map.Integrate(Fan(o, Vec3(-1, 0, -1), 8.0));
+  SensorFov vlp;
+  vlp.min_elevation_rad = DegToRad(-15.0);
+  vlp.max_elevation_rad = DegToRad(15.0);
+  for (bool in_fov : {false, true}) {
+    RefOptions opt = Base();
+    opt.seen_in_fov = in_fov;
+    opt.cleaning_radius_m = 0.5;
+    RefPlanner p(std::string("ref-paper"), opt, 1.0, vlp);
+    p.RebuildFrontiers(map);
+    PlannerInput in;
+    in.state.p = o;
+    in.map = &map;
+    in.time_left_s = 100;
+    const Decision first = p.Plan(in);
+    ASSERT_EQ(first.kind, Decision::Kind::kGoal);
+    // Fly there (the map does not change: the frontier stays a frontier) and come back.
+    in.state.p = first.goal + Vec3(0.3, 0, 0.6);  // within the goal tolerance, above the lip
+    in.goal_reached = true;
+    p.Plan(in);
+    in.goal_reached = false;
+    in.state.p = o;
+    const Decision again = p.Plan(in);
+    ASSERT_EQ(again.kind, Decision::Kind::kGoal) << again.reason;
+    if (in_fov)
+      EXPECT_GT((again.goal - first.goal).norm(), 0.1) << "the reached frontier is deleted";
+    else
+      EXPECT_LT((again.goal - first.goal).norm(), 1e-9) << "without seen_in_fov the same frontier wins";
+  }
+}
+
 // The whole-map mode of the selection (the benchmark's plain alternative): SelectFrom over the
 // whole-map pass equals Select over the incremental set, for both presets and several poses.
 TEST(RefPlanner, SelectionOverTheWholeMapPassEqualsTheIncrementalOne) {

@@ -92,6 +92,38 @@ TEST_P(RoomMissionTest, FliesTheRouteHomeWithoutCollisionAndWritesItsFiles) {
 
 INSTANTIATE_TEST_SUITE_P(Controllers, RoomMissionTest, ::testing::Values("pd", "nmpc"));
 
+// The field of view handed to the planners, against the sensor models' specifications: the VLP-16
+// spins all round with channels from -15 to +15 deg; the pinhole camera sees +-hfov/2 across and,
+// with square pixels, atan(tan(hfov/2) h / w) at its top and bottom edge centres (corners reach
+// a little less elevation per unit of depth but are farther off axis, so the extreme lies between;
+// the bound below is the corner's, exact for a pinhole: atan(tan(v) / hypot(1, tan(h))) <= e <= v).
+TEST(SensorFov, FromTheRayPatternOfEachModel) {
+  sensor::SensorOptions lidar;
+  lidar.model = "vlp16";
+  const exploration::SensorFov v = SensorFovOf(sensor::MakeLidarPattern(lidar.Resolved()));
+  EXPECT_NEAR(v.min_elevation_rad, DegToRad(-15.0), 1e-6);
+  EXPECT_NEAR(v.max_elevation_rad, DegToRad(15.0), 1e-6);
+  EXPECT_EQ(v.half_azimuth_rad, kPi);
+  EXPECT_TRUE(v.Contains(Vec3(-1, 0, -0.2), 0.0));   // behind, 11 deg down
+  EXPECT_FALSE(v.Contains(Vec3(1, 0, -0.3), 0.0));   // ahead, 16.7 deg down
+  EXPECT_FALSE(v.Contains(Vec3(0, 0.5, 0.5), 1.0));  // 45 deg up
+
+  sensor::SensorOptions cam;
+  cam.model = "depth-camera";
+  const sensor::SensorOptions rc = cam.Resolved();
+  const exploration::SensorFov c = SensorFovOf(sensor::MakeDepthCameraPattern(rc));
+  const double th = std::tan(DegToRad(rc.horizontal_fov_deg / 2));
+  const double tv = th * rc.height_px / rc.width_px;
+  EXPECT_LT(c.half_azimuth_rad, DegToRad(rc.horizontal_fov_deg / 2));
+  EXPECT_GT(c.half_azimuth_rad, DegToRad(rc.horizontal_fov_deg / 2) - DegToRad(1.0));
+  EXPECT_LE(c.max_elevation_rad, std::atan(tv) + 1e-6);
+  EXPECT_GE(c.max_elevation_rad, std::atan(tv / std::hypot(1.0, th)) - DegToRad(1.0));
+  EXPECT_NEAR(c.min_elevation_rad, -c.max_elevation_rad, 1e-6);
+  EXPECT_TRUE(c.Contains(Vec3(std::cos(0.5), std::sin(0.5), 0), 0.0));   // 29 deg left
+  EXPECT_FALSE(c.Contains(Vec3(std::cos(0.5), std::sin(0.5), 0), kPi));  // heading the other way
+  EXPECT_FALSE(c.Contains(Vec3(-1, 0, 0), 0.0));
+}
+
 TEST(RoomMission, UnreachableWaypointIsSkippedAndTheMissionEndsHome) {
   // (25, 5, 2) lies beyond the wall at x = 20: D*+ finds no path once the wall is mapped.
   const RoomMission m = MakeRoomMission("unreachable", {"controller.name=pd", "planner.waypoints=[[25, 5, 2], [10, 5, 2]]"});
