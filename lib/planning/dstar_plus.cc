@@ -20,6 +20,7 @@ enum : uint8_t {
   kDirty = 8,   // in dirty_ (cost changed since the last Plan)
   kMark = 16,   // scratch: in a local work list
   kRisk = 32,   // scratch: d2 needs recomputing
+  kProbe = 64,  // scratch: visited by the isolation probe
 };
 constexpr uint8_t kNoRisk = 255;
 
@@ -524,6 +525,31 @@ double DStarPlus::MinSuccessor(uint32_t u) const {
   return best;
 }
 
+size_t DStarPlus::IsolatedComponentSize(uint32_t start, uint32_t goal, size_t cap) {
+  // Breadth-first over passable cells (the border layers are impassable, so no bounds checks).
+  probe_.clear();
+  probe_.push_back(start);
+  state_[start] |= kProbe;
+  bool met = start == goal;
+  size_t head = 0;
+  while (!met && head < probe_.size() && probe_.size() <= cap) {
+    const uint32_t u = probe_[head++];
+    for (int k = 0; k < 26; ++k) {
+      const uint32_t v = static_cast<uint32_t>(u + nbr_[k]);
+      if ((state_[v] & kProbe) || cost_[v] == kInfF) continue;
+      if (v == goal) {
+        met = true;
+        break;
+      }
+      state_[v] |= kProbe;
+      probe_.push_back(v);
+    }
+  }
+  const bool isolated = !met && head == probe_.size();
+  for (uint32_t c : probe_) state_[c] &= ~kProbe;
+  return isolated ? probe_.size() : 0;
+}
+
 void DStarPlus::InitSearch(uint32_t start, uint32_t goal) {
   std::fill(g_.begin(), g_.end(), kInf);
   std::fill(rhs_.begin(), rhs_.end(), kInf);
@@ -818,6 +844,17 @@ PlanResult DStarPlus::Plan(const Vec3& start, const Vec3& goal) {
                 : (state_[g] & kKnown)  ? "goal cell is within the vehicle radius of an occupied cell"
                                         : "goal cell is unknown and unknown_passable is false";
     return r;
+  }
+  if (opt_.isolation_probe_cells > 0) {
+    const size_t n = IsolatedComponentSize(s, g, static_cast<size_t>(opt_.isolation_probe_cells));
+    if (n > 0) {
+      r.status = PlanResult::kUnreachable;
+      r.start_isolated = true;
+      r.start_component_cells = n;
+      r.message = "goal not reachable from start: the start's component has only " + std::to_string(n) +
+                  " passable cells and the goal is not among them";
+      return r;
+    }
   }
   if (searching_ && g == goal_ && ChangeNearGoal(s)) {
     InitSearch(s, g);

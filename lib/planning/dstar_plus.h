@@ -81,6 +81,13 @@ struct DStarPlusOptions {
   /// Cap on vertex expansions in one Plan() call; hitting it returns kExpansionLimit (the search
   /// state is kept, so a later Plan() continues it). 4 million by default.
   int64_t max_expansions = 4'000'000;
+  /// Before searching, a breadth-first walk over passable cells from the start, up to this many
+  /// cells: when it exhausts the start's component without meeting the goal, the goal is reported
+  /// unreachable at once (PlanResult::start_isolated) instead of after the search from the goal
+  /// has exhausted the goal's component, which takes in all passable unknown space of the window
+  /// (1.5 M expansions, seconds, were seen for a vehicle boxed in a pocket). 8192 by default
+  /// (about 0.3 ms); 0 disables the walk.
+  int64_t isolation_probe_cells = 8192;
   /// Repair policy for a change near the goal. D* Lite is rooted at the goal, so a change at a
   /// cell with a small g (cost to the goal) invalidates most of the search tree, and repairing it
   /// (raising, then lowering g over that tree) can cost more than a fresh search. When > 0, a Plan
@@ -111,6 +118,9 @@ struct DStarPlusOptions {
     v("vehicle_radius_m", vehicle_radius_m, "vehicle radius kept clear of occupied cells (m)",
       Check::Range(0.0, 5.0));
     v("max_expansions", max_expansions, "cap on vertex expansions per plan", Check::AtLeast(1));
+    v("isolation_probe_cells", isolation_probe_cells,
+      "cells of the start's component walked before searching (a goal outside a smaller one is unreachable); 0 = off",
+      Check::Range(0, 1e8));
     v("restart_g_fraction", restart_g_fraction,
       "restart instead of repairing when a changed cell's g is below this fraction of g(start); 0: always repair",
       Check::Range(0.0, 1.0));
@@ -145,6 +155,10 @@ struct PlanResult {
   /// true when the search was restarted by the repair policy (restart_g_fraction) although the
   /// goal was unchanged.
   bool policy_restart = false;
+  /// kUnreachable found by the isolation probe: the start's component (start_component_cells
+  /// passable cells, 26-connected) does not hold the goal. The search state is left as it was.
+  bool start_isolated = false;
+  size_t start_component_cells = 0;
   /// Why, in words, for kUnreachable / blocked / limit ("goal cell is occupied", ...).
   std::string message;
 
@@ -230,6 +244,7 @@ class DStarPlus {
     return half_len_[k] * (double(cost_[u]) + double(cost_[u + nbr_[k]]));
   }
   void InitSearch(uint32_t start, uint32_t goal);
+  size_t IsolatedComponentSize(uint32_t start, uint32_t goal, size_t cap);
   void ProcessDirty();
   bool ChangeNearGoal(uint32_t start) const;
   void Key(uint32_t u, double* k1, double* k2) const;
@@ -288,6 +303,7 @@ class DStarPlus {
   double km_ = 0.0;
   std::vector<HeapEntry> heap_;
   std::vector<uint32_t> dirty_;  // cells whose cost changed since the last Plan()
+  std::vector<uint32_t> probe_;  // scratch of the isolation probe
 
   bool has_home_ = false;
   Vec3 home_ = Vec3::Zero();

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <limits>
 #include <sys/resource.h>
+#include <unordered_map>
 
 #include "control/controller.h"
 #include "core/atomic_file.h"
@@ -16,11 +17,13 @@
 #include "core/log.h"
 #include "core/rng.h"
 #include "core/timer.h"
+#include "exploration/frontiers.h"
 #include "exploration/planner.h"
 #include "mapping/occupancy_map.h"
 #include "planning/dstar_plus.h"
 #include "sensor/sensor.h"
 #include "sim/results.h"
+#include "sim/trail.h"
 #include "vehicle/collision.h"
 #include "vehicle/quadrotor.h"
 #include "world/embree_scene.h"
@@ -48,6 +51,8 @@ constexpr uint64_t kPlannerStream = 2;
 
 // Logged clearance saturates here (m): beyond it the exact value does not matter to anyone.
 constexpr double kClearanceCapM = 10.0;
+constexpr int kRetraceTries = 200;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();  // distinct trail cells tried when leaving a pocket
 
 // Obstacle points handed to the controller: occupied voxel centres in a cube of this half-edge
 // around the vehicle (m). Larger than any APF influence radius plus a control period of travel.
@@ -211,6 +216,11 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
   bool goal_unreachable = false;  // the last goal had no path (told to the planner)
   int unreachable_goals = 0;
   int escapes = 0;  // paths planned from a nearby passable cell (start too close to a wall)
+  int retraces = 0;  // paths that first fly back along the trail out of a pocket
+  int blind_stops = 0;  // goals given up at the edge of the known space (known_space_only)
+  Vec3 blind_edge = Vec3::Constant(kNaN);  // where the current path stops at unknown space
+  double blind_arrived_s = -1.0;  // when the vehicle came within 1 m of blind_edge (-1: not yet)
+  Trail trail;
   int64_t known_reachable = 0;  // ground-truth reachable voxels the map knows (coverage_known)
 
   control::Reference reference;
@@ -436,6 +446,27 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
       }
     }
 
+    // known_space_only: a path that keeps stopping at the same edge of the known space, with the
+    // vehicle waiting there, cannot be flown on: report the goal unreachable.
+    if (have_goal && blind_edge.allFinite() && (s.p - blind_edge).norm() < 1.0) {
+      if (blind_arrived_s < 0.0) {
+        blind_arrived_s = t;
+      } else if (t - blind_arrived_s > sc.mission.blind_timeout_s) {
+        CB_DEBUG("t=" << t << " s: the path to (" << goal.transpose() << ") has stopped at unknown space near ("
+                       << blind_edge.transpose() << ") for " << sc.mission.blind_timeout_s
+                       << " s; goal reported unreachable");
+        ++blind_stops;
+        ++unreachable_goals;
+        have_goal = false;
+        going_home = false;
+        goal_unreachable = true;
+        reference.path = {s.p};
+        next_plan_s = t;
+        blind_edge = Vec3::Constant(kNaN);
+        blind_arrived_s = -1.0;
+      }
+    }
+
     // Path planning (D*+): on a new goal, when a scan blocked the path, and at every planning call
     // (a repair of the same search, cheap). An unreachable goal is dropped and reported to the
     // exploration planner at its next call, which is brought forward to now.
@@ -454,8 +485,30 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
         if (plan.found()) plan.waypoints.insert(plan.waypoints.begin(), s.p);
         ++escapes;
       }
+      std::vector<Vec3> retrace;
+      if ((plan.start_isolated || plan.status == planning::PlanResult::kStartBlocked) &&
+          trail.Retrace(
+              map, s.p,
+              [&](const Vec3& b) { return going_home ? path_planner.PlanHome(b) : path_planner.Plan(b, goal); },
+              kRetraceTries, &plan, &retrace)) {
+        CB_DEBUG("t=" << t << " s: the way to (" << goal.transpose() << ") is cut off here; flying back "
+                       << retrace.size() << " breadcrumbs along the trail first");
+        plan.waypoints.insert(plan.waypoints.begin(), retrace.begin(), retrace.end());
+        ++retraces;
+      }
       if (plan.found()) {
         reference.path = plan.waypoints;
+        if (sc.mission.known_space_only) {
+          const Vec3 edge = CutAtUnknown(map, &reference.path);
+          if (edge.allFinite()) {
+            if (!(blind_edge - edge).allFinite() || (blind_edge - edge).norm() > 1.0) {
+              blind_edge = edge;
+              blind_arrived_s = -1.0;
+            }
+          } else {
+            blind_edge = Vec3::Constant(kNaN);
+          }
+        }
       } else {
         ++unreachable_goals;
         have_goal = false;
@@ -486,6 +539,7 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
       quad.Step(command, dt);
       const vehicle::State& after = quad.state();
       distance_m += (after.p - before).norm();
+      trail.Add(after.p);
       yaw_rate_abs_acc += std::abs(WrapAngle(after.yaw - prev_yaw)) / dt;
       ++yaw_rate_samples;
       prev_yaw = after.yaw;
@@ -604,6 +658,8 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
   j["scans"] = scan_index;
   j["unreachable_goals"] = unreachable_goals;
   j["start_escapes"] = escapes;
+  j["trail_retraces"] = retraces;
+  j["blind_stops"] = blind_stops;
   j["snapshots"] = snapshots;
   if (!snapshot_times.empty() && !ro.snapshot) j["snapshots_skipped"] = "no renderer installed";
   j["map_memory_mb"] = static_cast<double>(map.MemoryBytes()) / (1024.0 * 1024.0);

@@ -39,6 +39,18 @@ struct MissionOptions {
   bool stop_on_collision = true;
   /// A mission is stuck when the vehicle has had no goal, or moved less than 0.5 m, for this long (s).
   double stuck_timeout_s = 60.0;
+  /// Fly through mapped free space only: the path handed to the controller stops at the first
+  /// point that lies in an unknown voxel. D*+ plans through unknown space (passable but dear), and
+  /// rock there has not been mapped: the VLP-16 sees +-15 deg, so a path that climbs or drops
+  /// through unknown space flies blind into the ceiling or floor of a shaft (ref-code on the
+  /// smoke world hit a ceiling at 1.5 m/s, 0.4 s after its path entered unknown space). The vehicle
+  /// flies to the edge of the known space; the next scans there extend it, and the next plan flies
+  /// on. true by default.
+  bool known_space_only = true;
+  /// With known_space_only: a goal whose path has stopped at the same edge of the known space
+  /// (within 1 m) for this long (s) while the vehicle waited there is reported unreachable to the
+  /// exploration planner (the sensor cannot see that way from there).
+  double blind_timeout_s = 5.0;
 
   template <class V>
   void Visit(V& v) {
@@ -49,6 +61,9 @@ struct MissionOptions {
     v("trajectory_rate_hz", trajectory_rate_hz, "trajectory.csv rows per second", Check::Range(0.1, 1000.0));
     v("stop_on_collision", stop_on_collision, "end the mission at the first collision");
     v("stuck_timeout_s", stuck_timeout_s, "no goal or no progress for this long ends the mission (s)",
+      Check::Positive());
+    v("known_space_only", known_space_only, "the path flown stops where it enters unknown space");
+    v("blind_timeout_s", blind_timeout_s, "a path stopped at the same edge of known space this long: goal unreachable (s)",
       Check::Positive());
   }
 };

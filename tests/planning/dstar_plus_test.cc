@@ -511,6 +511,36 @@ TEST(DStarPlusTest, UnreachableGoalsReportedQuickly) {
   EXPECT_EQ(outside.expansions, 0u);
   const PlanResult start_occ = planner.Plan(w.Center(0, 3, 5), w.Center(30, 30, 5));
   EXPECT_EQ(start_occ.status, PlanResult::kStartBlocked);
+  // Start sealed in the chamber, goal outside: the isolation probe walks the start's component
+  // (the 3x3x3 interior, brute-force count below) and reports it without searching from the goal,
+  // whose component is the whole box. Without the probe, or with a probe smaller than the pocket,
+  // the same answer comes from the search, after expanding the outside.
+  size_t interior = 0;
+  for (int z = 4; z <= 6; ++z)
+    for (int y = 19; y <= 21; ++y)
+      for (int x = 19; x <= 21; ++x) interior += w.At(x, y, z) == kFree;
+  const Vec3 inside = w.Center(20, 20, 5), outside_goal = w.Center(30, 30, 5);
+  const PlanResult boxed = planner.Plan(inside, outside_goal);
+  EXPECT_EQ(boxed.status, PlanResult::kUnreachable) << boxed.message;
+  EXPECT_TRUE(boxed.start_isolated);
+  EXPECT_EQ(boxed.start_component_cells, interior);
+  EXPECT_EQ(boxed.expansions, 0u);
+  EXPECT_TRUE(std::isinf(w.OracleCost(o, w.CellOf(inside), w.CellOf(outside_goal))));
+  for (int64_t probe : {int64_t{0}, int64_t{10}}) {
+    DStarPlusOptions np = o;
+    np.isolation_probe_cells = probe;
+    DStarPlus plain(np);
+    plain.UpdateMap(tree, {});
+    const PlanResult searched = plain.Plan(inside, outside_goal);
+    EXPECT_EQ(searched.status, PlanResult::kUnreachable) << "probe " << probe;
+    EXPECT_FALSE(searched.start_isolated) << "probe " << probe;
+    EXPECT_GT(searched.expansions, 10 * interior) << "probe " << probe;
+  }
+  // The probe leaves a search it refuses untouched: planning on from outside still works and
+  // matches the oracle.
+  const PlanResult after = planner.Plan(s, outside_goal);
+  ASSERT_TRUE(after.found()) << after.message;
+  ExpectCostNear(after.grid_cost, w.OracleCost(o, w.CellOf(s), w.CellOf(outside_goal)), "after probe");
   // The expansion cap bounds a long search; the search is kept and finishes in later calls.
   DStarPlusOptions capped = o;
   capped.max_expansions = 10;

@@ -1,0 +1,97 @@
+// Two pieces of the mission loop's path handling, kept apart so tests can reach them:
+// the breadcrumb trail that leads the vehicle out of a pocket the planner's margin has closed, and
+// the cut of a path at the edge of the known space (mission.known_space_only).
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <unordered_map>
+#include <vector>
+
+#include "core/geometry.h"
+#include "exploration/frontiers.h"
+#include "mapping/occupancy_map.h"
+#include "planning/dstar_plus.h"
+
+namespace cb::sim {
+
+// The flown trajectory as breadcrumbs, for leaving a pocket. The box-to-box wall margin of D*+ is
+// conservative, so a scan that maps more rock can close, for the planner, the way the vehicle came
+// in by: its cell's component no longer holds the goal (PlanResult::start_isolated) although the
+// vehicle just flew that way. Flying back along its own breadcrumbs is safe (the world is static)
+// and leads out: walk the trail backwards to the most recent breadcrumb from which D*+ finds a
+// path to the goal, and fly the trail back to it, then that path. Loops on the way back are cut
+// (a cell met again truncates the retrace to its first visit; consecutive breadcrumbs are closer
+// than a voxel, so the retrace stays 26-connected). At most `max_tries` distinct cells are tried.
+struct Trail {
+  static constexpr double kSpacingM = 0.25;
+  std::vector<Vec3> points;
+
+  void Add(const Vec3& p) {
+    if (points.empty() || (p - points.back()).norm() >= kSpacingM) points.push_back(p);
+  }
+
+  // On success, *plan holds the path from the breadcrumb and *retrace the points flown back to it
+  // (from the vehicle's position). `plan_from(b)` plans from breadcrumb b to the goal.
+  template <class PlanFrom>
+  bool Retrace(const mapping::OccupancyMap& map, const Vec3& from, PlanFrom&& plan_from, int max_tries,
+               planning::PlanResult* plan, std::vector<Vec3>* retrace) const {
+    std::unordered_map<uint64_t, size_t> first;  // cell -> index in *retrace
+    retrace->assign(1, from);
+    uint64_t last_tried = ~0ull;
+    int tries = 0;
+    for (size_t i = points.size(); i-- > 0 && tries < max_tries;) {
+      octomap::OcTreeKey k;
+      if (!map.Key(points[i], &k)) return false;
+      const uint64_t key = exploration::PackKey(k);
+      // A cell met again: cut the loop back to its first visit (if that visit was not itself cut
+      // away by a later loop; then this is a first visit again).
+      const auto it = first.find(key);
+      octomap::OcTreeKey there;
+      if (it != first.end() && it->second < retrace->size() && map.Key((*retrace)[it->second], &there) &&
+          exploration::PackKey(there) == key)
+        retrace->resize(it->second);
+      else
+        first[key] = retrace->size();
+      retrace->push_back(points[i]);
+      if (key == last_tried) continue;
+      last_tried = key;
+      ++tries;
+      planning::PlanResult r = plan_from(points[i]);
+      if (r.found()) {
+        *plan = std::move(r);
+        return true;
+      }
+      // Anything but "this breadcrumb is in the pocket too" means the goal is out of reach.
+      if (!r.start_isolated && r.status != planning::PlanResult::kStartBlocked) return false;
+    }
+    return false;
+  }
+};
+
+// known_space_only: cuts `path` (a polyline) at the first point, sampled every quarter voxel,
+// that lies in an unknown voxel, keeping the polyline up to the last known sample before it.
+// Returns that last known point, or NaN when the whole path is known (nothing cut).
+inline Vec3 CutAtUnknown(const mapping::OccupancyMap& map, std::vector<Vec3>* path) {
+  const double step = 0.25 * map.resolution_m();
+  Vec3 last = path->empty() ? Vec3::Constant(std::numeric_limits<double>::quiet_NaN()) : path->front();
+  for (size_t i = 1; i < path->size(); ++i) {
+    const Vec3 a = (*path)[i - 1], b = (*path)[i];
+    const double len = (b - a).norm();
+    const int n = std::max(1, static_cast<int>(std::ceil(len / step)));
+    for (int j = 1; j <= n; ++j) {
+      const Vec3 q = a + (b - a) * (double(j) / n);
+      if (map.State(q) == mapping::VoxelState::kUnknown) {
+        path->resize(i);
+        if ((path->back() - last).norm() > 1e-9) path->push_back(last);
+        return last;
+      }
+      last = q;
+    }
+  }
+  return Vec3::Constant(std::numeric_limits<double>::quiet_NaN());
+}
+
+}  // namespace cb::sim
