@@ -51,8 +51,9 @@ constexpr uint64_t kPlannerStream = 2;
 
 // Logged clearance saturates here (m): beyond it the exact value does not matter to anyone.
 constexpr double kClearanceCapM = 10.0;
-constexpr int kRetraceTries = 200;
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();  // distinct trail cells tried when leaving a pocket
+constexpr int kRetraceTries = 200;      // distinct trail cells tried when leaving a pocket
+constexpr double kRetraceDoneM = 0.75;  // a retrace is done this close to its last breadcrumb
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // Obstacle points handed to the controller: occupied voxel centres in a cube of this half-edge
 // around the vehicle (m). Larger than any APF influence radius plus a control period of travel.
@@ -220,6 +221,10 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
   int blind_stops = 0;  // goals given up at the edge of the known space (known_space_only)
   Vec3 blind_edge = Vec3::Constant(kNaN);  // where the current path stops at unknown space
   double blind_arrived_s = -1.0;  // when the vehicle came within 1 m of blind_edge (-1: not yet)
+  // While the vehicle flies back along its trail (a retrace), the path is not re-planned until it
+  // is within kRetraceDoneM of the retrace's last breadcrumb, or the goal changes: the trail is
+  // flown space, which the planner's margin may call impassable (that is why it is flown).
+  Vec3 retrace_end = Vec3::Constant(kNaN);
   Trail trail;
   int64_t known_reachable = 0;  // ground-truth reachable voxels the map knows (coverage_known)
 
@@ -429,7 +434,9 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
       if (d.frontiers > 0) frontiers = d.frontiers;
       using Kind = exploration::Decision::Kind;
       if (d.kind == Kind::kGoal || (d.kind == Kind::kHome && sc.mission.return_home)) {
-        goal = d.kind == Kind::kHome ? initial.p : d.goal;
+        const Vec3 next_goal = d.kind == Kind::kHome ? initial.p : d.goal;
+        if (!have_goal || (next_goal - goal).norm() > 1e-9) retrace_end = Vec3::Constant(kNaN);
+        goal = next_goal;
         going_home = d.kind == Kind::kHome;
         have_goal = true;
         reference.has_yaw = d.has_yaw;
@@ -447,10 +454,36 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
     }
 
     // known_space_only: a path that keeps stopping at the same edge of the known space, with the
-    // vehicle waiting there, cannot be flown on: report the goal unreachable.
+    // vehicle waiting there, cannot be flown on from here. First way out: back along the trail to
+    // the latest breadcrumb from which the planned path stays clear of unknown space all the way;
+    // failing that, the goal is reported unreachable.
+    auto BlindRetrace = [&]() {
+      std::vector<Vec3> back;
+      planning::PlanResult out;
+      auto clear_plan = [&](const Vec3& b) {
+        planning::PlanResult r = going_home ? path_planner.PlanHome(b) : path_planner.Plan(b, goal);
+        std::vector<Vec3> wp = r.waypoints;
+        if (r.found() && CutAtUnknown(map, &wp, sc.vehicle.radius_m).allFinite()) {
+          r.status = planning::PlanResult::kUnreachable;  // blind from there too: walk on back
+          r.start_isolated = true;
+        }
+        return r;
+      };
+      if (!trail.Retrace(map, s.p, clear_plan, kRetraceTries, &out, &back)) return false;
+      CB_DEBUG("t=" << t << " s: the path to (" << goal.transpose() << ") stops at unknown space; flying back "
+                     << back.size() << " breadcrumbs along the trail to a clear path");
+      reference.path = back;
+      reference.path.insert(reference.path.end(), out.waypoints.begin(), out.waypoints.end());
+      retrace_end = back.back();
+      return true;
+    };
     if (have_goal && blind_edge.allFinite() && (s.p - blind_edge).norm() < 1.0) {
       if (blind_arrived_s < 0.0) {
         blind_arrived_s = t;
+      } else if (t - blind_arrived_s > sc.mission.blind_timeout_s && BlindRetrace()) {
+        ++retraces;
+        blind_edge = Vec3::Constant(kNaN);
+        blind_arrived_s = -1.0;
       } else if (t - blind_arrived_s > sc.mission.blind_timeout_s) {
         CB_DEBUG("t=" << t << " s: the path to (" << goal.transpose() << ") has stopped at unknown space near ("
                        << blind_edge.transpose() << ") for " << sc.mission.blind_timeout_s
@@ -470,6 +503,12 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
     // Path planning (D*+): on a new goal, when a scan blocked the path, and at every planning call
     // (a repair of the same search, cheap). An unreachable goal is dropped and reported to the
     // exploration planner at its next call, which is brought forward to now.
+    if (replan_path && retrace_end.allFinite()) {
+      if ((s.p - retrace_end).norm() > kRetraceDoneM)
+        replan_path = false;
+      else
+        retrace_end = Vec3::Constant(kNaN);
+    }
     if (have_goal && replan_path) {
       ScopedTimer timer(st.path_planning);
       Stopwatch w;
@@ -493,13 +532,15 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
               kRetraceTries, &plan, &retrace)) {
         CB_DEBUG("t=" << t << " s: the way to (" << goal.transpose() << ") is cut off here; flying back "
                        << retrace.size() << " breadcrumbs along the trail first");
-        plan.waypoints.insert(plan.waypoints.begin(), retrace.begin(), retrace.end());
         ++retraces;
+      } else {
+        retrace.clear();
       }
       if (plan.found()) {
         reference.path = plan.waypoints;
+        // The cut applies to the planned part only: the retrace is the flown trail, safe as flown.
         if (sc.mission.known_space_only) {
-          const Vec3 edge = CutAtUnknown(map, &reference.path);
+          const Vec3 edge = CutAtUnknown(map, &reference.path, sc.vehicle.radius_m);
           if (edge.allFinite()) {
             if (!(blind_edge - edge).allFinite() || (blind_edge - edge).norm() > 1.0) {
               blind_edge = edge;
@@ -509,6 +550,8 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
             blind_edge = Vec3::Constant(kNaN);
           }
         }
+        reference.path.insert(reference.path.begin(), retrace.begin(), retrace.end());
+        if (!retrace.empty()) retrace_end = retrace.back();
       } else {
         ++unreachable_goals;
         have_goal = false;

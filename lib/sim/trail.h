@@ -72,26 +72,49 @@ struct Trail {
 };
 
 // known_space_only: cuts `path` (a polyline) at the first point, sampled every quarter voxel,
-// that lies in an unknown voxel, keeping the polyline up to the last known sample before it.
-// Returns that last known point, or NaN when the whole path is known (nothing cut).
-inline Vec3 CutAtUnknown(const mapping::OccupancyMap& map, std::vector<Vec3>* path) {
+// where the vehicle's body would reach into unknown space: the point itself, or one of the six
+// points body_radius_m from it along the axes, lies in an unknown voxel. The polyline is kept up
+// to the last clear sample before it. Samples at the start of the path that are not clear (the
+// vehicle is already there, e.g. beside a frontier) do not cut; the cut comes at the first unclear
+// sample after a clear one. Returns the last clear point kept, or NaN when nothing was cut.
+// body_radius_m = 0 checks the centre line only.
+inline Vec3 CutAtUnknown(const mapping::OccupancyMap& map, std::vector<Vec3>* path, double body_radius_m = 0.0) {
   const double step = 0.25 * map.resolution_m();
-  Vec3 last = path->empty() ? Vec3::Constant(std::numeric_limits<double>::quiet_NaN()) : path->front();
+  const double r = body_radius_m;
+  auto clear = [&](const Vec3& q) {
+    if (map.State(q) == mapping::VoxelState::kUnknown) return false;
+    if (r <= 0.0) return true;
+    for (int axis = 0; axis < 3; ++axis)
+      for (double sign : {-1.0, 1.0}) {
+        Vec3 o = q;
+        o[axis] += sign * r;
+        if (map.State(o) == mapping::VoxelState::kUnknown) return false;
+      }
+    return true;
+  };
+  const Vec3 nan = Vec3::Constant(std::numeric_limits<double>::quiet_NaN());
+  if (path->empty()) return nan;
+  bool seen_clear = clear(path->front());
+  Vec3 last = path->front();
   for (size_t i = 1; i < path->size(); ++i) {
     const Vec3 a = (*path)[i - 1], b = (*path)[i];
     const double len = (b - a).norm();
     const int n = std::max(1, static_cast<int>(std::ceil(len / step)));
     for (int j = 1; j <= n; ++j) {
       const Vec3 q = a + (b - a) * (double(j) / n);
-      if (map.State(q) == mapping::VoxelState::kUnknown) {
-        path->resize(i);
-        if ((path->back() - last).norm() > 1e-9) path->push_back(last);
-        return last;
+      if (!clear(q)) {
+        if (seen_clear) {
+          path->resize(i);
+          if ((path->back() - last).norm() > 1e-9) path->push_back(last);
+          return last;
+        }
+      } else {
+        seen_clear = true;
       }
       last = q;
     }
   }
-  return Vec3::Constant(std::numeric_limits<double>::quiet_NaN());
+  return nan;
 }
 
 }  // namespace cb::sim
