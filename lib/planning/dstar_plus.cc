@@ -182,22 +182,25 @@ void DStarPlus::UpdateMap(const octomap::OcTree& tree, const std::vector<octomap
       any = true;
     }
     if (!any) return;
+    need_lo_ = lo;
+    need_hi_ = hi;
     Rebuild(tree, lo, hi);
     return;
   }
-  // Grow when a changed key falls outside the interior.
-  Vec3i lo = lo_ + Vec3i::Constant(border_);
-  Vec3i hi = lo_ + dims_ - Vec3i::Constant(border_ + 1);
+  // Grow when a changed key falls outside the interior. The new window covers the known extent
+  // seen so far (need_lo_, need_hi_) plus the margin, not the old window plus the margin: growing
+  // from the old window added the margin on every side at every growth, so the window swelled by
+  // 12 cells a side per growth at 0.5 m (to 134 M cells, 3.7 GB, after 20 growths on the paper
+  // cave) and every restart's fill of g and rhs grew with it.
   bool grow = false;
   for (const auto& k : changed) {
     const Vec3i q(k[0], k[1], k[2]);
-    if (KeyInInterior(q)) continue;
-    grow = true;
-    lo = lo.cwiseMin(q);
-    hi = hi.cwiseMax(q);
+    need_lo_ = need_lo_.cwiseMin(q);
+    need_hi_ = need_hi_.cwiseMax(q);
+    if (!KeyInInterior(q)) grow = true;
   }
   if (grow) {
-    Rebuild(tree, lo, hi);  // re-reads the tree over the whole window
+    Rebuild(tree, need_lo_, need_hi_);  // re-reads the tree over the whole window
     return;
   }
   ApplyChanges(tree, changed);

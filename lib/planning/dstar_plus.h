@@ -282,6 +282,7 @@ class DStarPlus {
   size_t num_cells_ = 0;
   int64_t stride_y_ = 0, stride_z_ = 0;
   int reallocations_ = 0;
+  Vec3i need_lo_ = Vec3i::Zero(), need_hi_ = Vec3i::Zero();  // known extent so far (keys)
 
   // Per-cell arrays.
   std::vector<float> cost_;      // +inf = impassable

@@ -630,6 +630,14 @@ TEST(DStarPlusTest, WindowGrowthMatchesLargeWindow) {
   EXPECT_GT(a.window_reallocations(), 3);
   EXPECT_EQ(b.window_reallocations(), 1);
   EXPECT_GE(a.window_m().max.x(), 80 * 0.5);
+  // However often it grew, the window covers the known extent plus the margin (and the border
+  // layers), not a margin more per growth: on every side it reaches no farther than
+  // window_margin_m + 2 m (the border is at most 4 cells here) beyond the known box.
+  const Aabb known{Vec3::Zero(), Vec3(full.nx, full.ny, full.nz) * full.res};
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_GE(a.window_m().min[i], known.min[i] - small.window_margin_m - 2.0) << "axis " << i;
+    EXPECT_LE(a.window_m().max[i], known.max[i] + small.window_margin_m + 2.0) << "axis " << i;
+  }
   // Growth with the same goal keeps the search (repair across a reallocation).
   std::vector<octomap::OcTreeKey> more;
   GridWorld ext(full.nx + 20, full.ny, full.nz, full.res);
