@@ -6,5 +6,10 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 build_dir=${1:-"$root/build"}
 shift || true
 jobs=${CAVEBENCH_JOBS:-$(nproc)}
-cmake -S "$root" -B "$build_dir" -DCMAKE_BUILD_TYPE=${CAVEBENCH_BUILD_TYPE:-Release} "$@" >/dev/null
+# ccache when installed (a cold cache costs nothing extra; CCACHE_DISABLE=1 switches it off).
+launcher=()
+if command -v ccache >/dev/null; then
+  launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
+fi
+cmake -S "$root" -B "$build_dir" -DCMAKE_BUILD_TYPE=${CAVEBENCH_BUILD_TYPE:-Release} "${launcher[@]}" "$@" >/dev/null
 cmake --build "$build_dir" -j "$jobs"

@@ -7,16 +7,14 @@
 # Usage: scripts/fuzz.sh [SECONDS_PER_TARGET (default 60)] [target...]
 # Runs are reproducible: libFuzzer's -seed is fixed (FUZZ_SEED, default 1), and with
 # FUZZ_RUNS=N each target runs exactly N inputs instead of a time budget, so CI replays the very
-# inputs a local run checked (.ci/run sets it). fuzz_mesh_dae is left out of the default list:
-# assimp's Collada parser hangs on tests/fuzz/open/fuzz_mesh_dae/malformed_param_hang.dae and
-# nothing on our side guards it yet; run it by name.
+# inputs a local run checked (.ci/run sets it).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 seconds=${1:-60}
 shift || true
 targets=("$@")
 if [[ ${#targets[@]} -eq 0 ]]; then
-  targets=(fuzz_scenario fuzz_world fuzz_mesh_obj fuzz_mesh_ply fuzz_mesh_stl)
+  targets=(fuzz_scenario fuzz_world fuzz_mesh_obj fuzz_mesh_ply fuzz_mesh_stl fuzz_mesh_dae)
 fi
 build_dir=${CAVEBENCH_FUZZ_BUILD_DIR:-"$root/build-fuzz"}
 "$root/scripts/setup.sh"

@@ -41,6 +41,33 @@ void ValidateDae(const std::string& path) {
         throw InputError(path, "", std::string("COLLADA ") + (tag + 1) + " element without its count attribute");
     }
   }
+  // A primitive's <p> holds vertex indices: integers separated by whitespace. Assimp 5.2 reads it
+  // with a loop that stops only at the end of the text and does not advance on any other character,
+  // so one stray letter ("1R0") makes it append indices until memory runs out (a hang, found by
+  // tests/fuzz/fuzz_mesh_dae). The raw text between <p> and </p> must therefore be digits, signs
+  // and XML whitespace only; that also refuses entities, CDATA and comments there, which assimp
+  // would expand or cut short.
+  size_t index_list = 0;
+  for (size_t at = data.find("<p"); at != std::string::npos; at = data.find("<p", at + 2)) {
+    const size_t after = at + 2;
+    if (after >= data.size()) break;
+    const char c = data[after];
+    if (c != '>' && c != ' ' && c != '\t' && c != '\n' && c != '\r' && c != '/') continue;  // <param>, <polylist>...
+    ++index_list;
+    const size_t open_end = data.find('>', after);
+    if (open_end == std::string::npos) break;   // not XML: assimp's parser refuses it
+    if (data[open_end - 1] == '/') continue;   // <p/>: no indices
+    const size_t close = data.find("</p>", open_end + 1);
+    const size_t stop = close == std::string::npos ? data.size() : close;
+    for (size_t i = open_end + 1; i < stop; ++i) {
+      const unsigned char ch = static_cast<unsigned char>(data[i]);
+      if (std::isdigit(ch) || ch == '-' || ch == '+' || ch == ' ' || ch == '\t' || ch == '\n' || ch == '\r') continue;
+      const std::string shown = std::isprint(ch) ? std::string(1, static_cast<char>(ch)) : "byte " + std::to_string(ch);
+      throw InputError(path, "", "COLLADA <p> element " + std::to_string(index_list) +
+                                     ": expected vertex indices (integers separated by whitespace), got '" + shown +
+                                     "' at byte " + std::to_string(i));
+    }
+  }
 }
 
 // Assimp 5.2 reads past the end of a truncated binary PLY (a segfault, not an error) and lets face

@@ -121,6 +121,41 @@ TEST(LoadMeshErrors, MalformedFilesNameThemAndWrapAssimp) {
   }
 }
 
+TEST(LoadMeshErrors, DaeIndexListWithANonIntegerIsRefusedNotParsedForever) {
+  // Assimp 5.2 loops without end on a <p> holding anything but integers and whitespace (fuzz
+  // finding); the loader refuses it first, naming the file, the element and the character.
+  const auto dir = TestDir();
+  std::string dae = testing::ToDae(BoxMesh(kLo, kHi), "Z_UP");
+  const size_t p = dae.find("<p>");
+  ASSERT_NE(p, std::string::npos);
+  dae[dae.find(' ', p)] = 'R';  // "0 1 2" -> "0R1 2"
+  const std::string path = (dir / "stray_letter.dae").string();
+  WriteText(path, dae);
+  try {
+    LoadMesh(path);
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), path);
+    EXPECT_NE(e.message().find("<p>"), std::string::npos) << e.message();
+    EXPECT_NE(e.message().find("'R'"), std::string::npos) << e.message();
+  }
+}
+
+TEST(LoaderTest, DaeIndexListMayUseAnyXmlWhitespaceAndParamsAreNotIndexLists) {
+  // The check above looks at <p> only (not <param>, <polylist>...), and newlines, tabs and CRs
+  // between indices are valid COLLADA: the box still loads whole.
+  const auto dir = TestDir();
+  std::string dae = testing::ToDae(BoxMesh(kLo, kHi), "Z_UP");
+  const size_t p = dae.find("<p>"), end = dae.find("</p>");
+  ASSERT_NE(p, std::string::npos);
+  const char ws[] = {'\n', '\t', '\r'};
+  int k = 0;
+  for (size_t i = p; i < end; ++i)
+    if (dae[i] == ' ') dae[i] = ws[k++ % 3];
+  WriteText(dir / "ws.dae", dae);
+  ExpectBox(LoadMesh((dir / "ws.dae").string()), kLo, kHi, kVolume);
+}
+
 TEST(LoadMeshErrors, BadOptionsAreRejected) {
   const auto dir = TestDir();
   WriteText(dir / "box.obj", testing::ToObj(BoxMesh(kLo, kHi)));
