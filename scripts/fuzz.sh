@@ -6,8 +6,8 @@
 # build-fuzz/artifacts/<target>/ (turn it into a regression test: tests/fuzz/regressions/).
 # Usage: scripts/fuzz.sh [SECONDS_PER_TARGET (default 60)] [target...]
 # Runs are reproducible: libFuzzer's -seed is fixed (FUZZ_SEED, default 1), and with
-# FUZZ_RUNS=N each target runs exactly N inputs instead of a time budget, so CI replays the very
-# inputs a local run checked (.ci/run sets it).
+# FUZZ_RUNS=N each target stops after N inputs, so CI replays the very inputs a local run checked
+# (.ci/run sets it); SECONDS_PER_TARGET stays a cap, so a slow machine stops early, not late.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 seconds=${1:-60}
@@ -54,7 +54,7 @@ for t in "${targets[@]}"; do
   echo "fuzz.sh: $t for ${seconds} s (log: $log)"
   rc=0
   budget=(-max_total_time="$seconds")
-  [[ -n ${FUZZ_RUNS:-} ]] && budget=(-runs="$FUZZ_RUNS")
+  [[ -n ${FUZZ_RUNS:-} ]] && budget+=(-runs="$FUZZ_RUNS")  # whichever ends first
   rm -rf "$corpus" && mkdir -p "$corpus"  # a fresh corpus: the same inputs on every machine
   "$build_dir/tests/fuzz/$t" "${budget[@]}" -seed="${FUZZ_SEED:-1}" -timeout=10 -rss_limit_mb=2048 -max_len=65536 \
     -print_final_stats=1 -artifact_prefix="$artifacts/" "$corpus" "${seed_dirs[@]}" >"$log" 2>&1 || rc=$?

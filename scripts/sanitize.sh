@@ -3,8 +3,9 @@
 # CAVEBENCH_SANITIZE=ON): any ASan, LSan or UBSan report fails the test that triggered it.
 # Third-party false positives are silenced by the narrow suppression files in tests/sanitize/.
 # Left out: tests labelled `slurm` (the cluster round trip: it installs packages and starts daemons;
-# the sweep code it drives is covered by the sweep tests) and `asan_slow` (none so far: label a
-# long end-to-end test so in its CMakeLists, with the reason, when it does not fit CI's time).
+# the sweep code it drives is covered by the sweep tests) and `asan_slow`: the 90 s smoke-world
+# missions whose scenario Regress.ReferenceSetMatches runs under ASan too (its first 30 s); each
+# label and its reason are in tests/exploration/ and tests/sim/CMakeLists.txt.
 # Usage: scripts/sanitize.sh [ctest args...]   (for example -R World to run a subset)
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)

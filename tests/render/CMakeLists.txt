@@ -12,7 +12,13 @@ endif()
 add_test(NAME Regress.ReferenceSetMatches
          COMMAND ${CAVEBENCH_SOURCE_DIR}/scripts/regress.py check --binary $<TARGET_FILE:cavebench>
                  --work ${CMAKE_BINARY_DIR}/test_tmp/regress)
-set_tests_properties(Regress.ReferenceSetMatches PROPERTIES TIMEOUT 600)
+# Eight short missions: about 25 s in Release, many minutes under ASan (scripts/sanitize.sh), where
+# it is also the REF, nearest-frontier and mbplanner end-to-end run (see tests/sim/CMakeLists.txt).
+if(CAVEBENCH_SANITIZE)
+  set_tests_properties(Regress.ReferenceSetMatches PROPERTIES TIMEOUT 2400)
+else()
+  set_tests_properties(Regress.ReferenceSetMatches PROPERTIES TIMEOUT 600)
+endif()
 # The check itself: the reference passes against itself, doctored summaries and curves fail.
 add_test(NAME Regress.DoctoredSummaryFailsReferencePasses
          COMMAND ${CAVEBENCH_SOURCE_DIR}/scripts/regress.py selftest
