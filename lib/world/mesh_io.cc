@@ -32,13 +32,34 @@ void ValidateDae(const std::string& path) {
   } catch (const InputError&) {
     throw InputError(path, "", "cannot read mesh file");
   }
+  // The count must also be what it claims, the number of values in the array: assimp 5.2 takes a
+  // count that is no number ("*2") as 0 and then reads through a null pointer (a segfault, found by
+  // tests/fuzz/fuzz_mesh_dae).
   for (const char* tag : {"<float_array", "<int_array", "<bool_array", "<Name_array", "<IDREF_array"}) {
+    const std::string name = tag + 1;
     for (size_t at = data.find(tag); at != std::string::npos; at = data.find(tag, at + 1)) {
       const size_t close = data.find('>', at);
       const std::string open = data.substr(at, close == std::string::npos ? std::string::npos : close - at);
-      if (open.find(" count=") == std::string::npos && open.find("\tcount=") == std::string::npos &&
-          open.find("\ncount=") == std::string::npos)
-        throw InputError(path, "", std::string("COLLADA ") + (tag + 1) + " element without its count attribute");
+      size_t c = std::string::npos;
+      for (const char* key : {" count=", "\tcount=", "\ncount=", "\rcount="})
+        if (c == std::string::npos) c = open.find(key);
+      if (c == std::string::npos)
+        throw InputError(path, "", "COLLADA " + name + " element without its count attribute");
+      if (close == std::string::npos) break;  // not XML: assimp's parser refuses it
+      const size_t q = c + 7;  // the quote after count=
+      const size_t q_end = q < open.size() ? open.find(open[q], q + 1) : std::string::npos;
+      const std::string value = q_end == std::string::npos ? "" : open.substr(q + 1, q_end - q - 1);
+      const bool digits = !value.empty() && value.size() < 10 &&
+                          std::all_of(value.begin(), value.end(), [](unsigned char ch) { return std::isdigit(ch); });
+      size_t values = 0;
+      if (open.back() != '/') {
+        const size_t end = data.find("</" + name, close);
+        std::istringstream text(data.substr(close + 1, end == std::string::npos ? std::string::npos : end - close - 1));
+        for (std::string v; text >> v;) ++values;
+      }
+      if (!digits || std::stoul(value) != values || values == 0)
+        throw InputError(path, "", "COLLADA " + name + ": expected count to be the number of values (" +
+                                       std::to_string(values) + "), got count=\"" + value + "\"");
     }
   }
   // A primitive's <p> holds vertex indices: integers separated by whitespace. Assimp 5.2 reads it
@@ -162,9 +183,15 @@ void ValidatePly(const std::string& path) {
     if (std::none_of(vertex->props.begin(), vertex->props.end(),
                      [&](const Prop& p) { return p.name == axis && p.count_size == 0; }))
       throw InputError(path, "", std::string("PLY vertex element has no scalar property '") + axis + "'");
+  // The face list must carry one of the names assimp reads indices from: with any other list name
+  // assimp 5.2 builds faces without indices and then reads through a null pointer (a segfault,
+  // found by tests/fuzz/fuzz_mesh_ply).
   const Element* face = element("face");
-  if (!face || std::none_of(face->props.begin(), face->props.end(), [](const Prop& p) { return p.count_size > 0; }))
-    throw InputError(path, "", "mesh file contains no triangles (PLY header declares no face element with a list)");
+  if (!face || std::none_of(face->props.begin(), face->props.end(), [](const Prop& p) {
+        return p.count_size > 0 && (p.name == "vertex_indices" || p.name == "vertex_index");
+      }))
+    throw InputError(path, "", "mesh file contains no triangles (expected a PLY face element with a list "
+                               "property named vertex_indices or vertex_index)");
   uint64_t num_vertices = 0;
   for (const Element& e : elements)
     if (e.name == "vertex") num_vertices = e.count;
