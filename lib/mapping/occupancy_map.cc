@@ -11,6 +11,7 @@
 #include "core/error.h"
 #include "core/timer.h"
 #include "mapping/scan_filter.h"
+#include "mapping/voxel_walk.h"
 
 namespace cb::mapping {
 
@@ -117,6 +118,9 @@ class ScanMarks {
     if (side != side_) {
       side_ = side;
       dense_.assign(side * side * side, 0);
+      stride_[0] = 1;
+      stride_[1] = static_cast<ptrdiff_t>(side);
+      stride_[2] = static_cast<ptrdiff_t>(side * side);
     }
     for (int i = 0; i < 3; ++i) lo_[i] = static_cast<int>(center[i]) - half_extent;
   }
@@ -138,6 +142,36 @@ class ScanMarks {
   /// Every key marked since Reset, once, in the order first marked.
   const std::vector<OcTreeKey>& touched() const { return touched_; }
 
+  /// Marks as free the voxels the segment from a (key ka) to b (key kb) crosses, b's voxel
+  /// excepted (voxel::WalkSegment). Inside the dense grid the walk moves the grid index by a
+  /// stride per step; elsewhere every key goes through Mark.
+  void MarkSegmentFree(const double a[3], const double b[3], const int ka[3], const int kb[3], double res) {
+    OcTreeKey key(static_cast<uint16_t>(ka[0]), static_cast<uint16_t>(ka[1]), static_cast<uint16_t>(ka[2]));
+    const OcTreeKey end(static_cast<uint16_t>(kb[0]), static_cast<uint16_t>(kb[1]), static_cast<uint16_t>(kb[2]));
+    if (key == end) return;
+    ptrdiff_t index = DenseIndex(key);
+    if (index < 0 || DenseIndex(end) < 0) {  // the walk stays in the box of its end keys
+      Mark(key, kFree);
+      voxel::WalkSegment(a, b, ka, kb, res, [&](int axis, int sign) {
+        key[axis] = static_cast<uint16_t>(key[axis] + sign);
+        if (key != end) Mark(key, kFree);
+      });
+      return;
+    }
+    auto mark = [&] {
+      uint8_t& m = dense_[index];
+      if (m == 0) touched_.push_back(key);
+      m |= kFree;
+    };
+    mark();
+    int left = std::abs(kb[0] - ka[0]) + std::abs(kb[1] - ka[1]) + std::abs(kb[2] - ka[2]);
+    voxel::WalkSegment(a, b, ka, kb, res, [&](int axis, int sign) {
+      key[axis] = static_cast<uint16_t>(key[axis] + sign);
+      index += sign * stride_[axis];
+      if (--left > 0) mark();  // the last step enters b's voxel
+    });
+  }
+
  private:
   // Index of k in the dense grid, -1 outside it (or without one).
   ptrdiff_t DenseIndex(const OcTreeKey& k) const {
@@ -152,57 +186,12 @@ class ScanMarks {
   }
 
   size_t side_ = 0;
+  ptrdiff_t stride_[3] = {0, 0, 0};  // of each key axis in the dense index
   int lo_[3] = {0, 0, 0};
   std::vector<uint8_t> dense_;
   std::unordered_map<OcTreeKey, uint8_t, OcTreeKey::KeyHash> sparse_;
   std::vector<OcTreeKey> touched_;
 };
-
-// Marks as free the voxels a segment crosses from a to b: Amanatides and Woo's traversal, as
-// octomap's computeRayKeys walks it (a's voxel included, b's voxel not, and it stops once past b),
-// but marking in place instead of filling a KeyRay. Used for the rays' short tails, where the
-// per-call setup of computeRayKeys would dominate.
-void MarkSegmentFree(const Vec3f& a, const Vec3f& b, double res, ScanMarks* marks) {
-  const double inv = 1.0 / res;
-  constexpr int kMaxVal = 32768;  // octomap's tree_max_val at depth 16
-  int ka[3], kb[3];
-  for (int i = 0; i < 3; ++i) {
-    // floor(inv * x) + kMaxVal, by truncation of a non-negative value (no libm floor call).
-    const double ya = inv * a[i] + kMaxVal, yb = inv * b[i] + kMaxVal;
-    if (!(ya >= 0.0 && ya < 2.0 * kMaxVal && yb >= 0.0 && yb < 2.0 * kMaxVal)) return;
-    ka[i] = static_cast<int>(ya);
-    kb[i] = static_cast<int>(yb);
-  }
-  if (ka[0] == kb[0] && ka[1] == kb[1] && ka[2] == kb[2]) return;
-  const Vec3 d = (b - a).cast<double>();
-  const double length = d.norm();
-  const double inv_length = 1.0 / length;
-  int step[3];
-  double t_max[3], t_delta[3];
-  for (int i = 0; i < 3; ++i) {
-    const double dir = d[i] * inv_length;
-    step[i] = dir > 0.0 ? 1 : (dir < 0.0 ? -1 : 0);
-    if (step[i] != 0) {
-      const double inv_dir = 1.0 / dir;
-      const double border = (static_cast<double>(ka[i] - kMaxVal) + 0.5 + 0.5 * step[i]) * res;
-      t_max[i] = (border - a[i]) * inv_dir;
-      t_delta[i] = res * std::abs(inv_dir);
-    } else {
-      t_max[i] = t_delta[i] = std::numeric_limits<double>::max();
-    }
-  }
-  OcTreeKey key(static_cast<uint16_t>(ka[0]), static_cast<uint16_t>(ka[1]), static_cast<uint16_t>(ka[2]));
-  marks->Mark(key, ScanMarks::kFree);
-  const int max_steps = 3 * (static_cast<int>(length * inv) + 3);
-  for (int n = 0; n < max_steps; ++n) {
-    const int dim = t_max[0] < t_max[1] ? (t_max[0] < t_max[2] ? 0 : 2) : (t_max[1] < t_max[2] ? 1 : 2);
-    key[dim] = static_cast<uint16_t>(key[dim] + step[dim]);
-    t_max[dim] += t_delta[dim];
-    if (key[0] == kb[0] && key[1] == kb[1] && key[2] == kb[2]) return;
-    if (std::min(std::min(t_max[0], t_max[1]), t_max[2]) > length) return;
-    marks->Mark(key, ScanMarks::kFree);
-  }
-}
 
 struct OccupancyMap::Scratch {
   FilteredScan filtered;
@@ -268,11 +257,19 @@ const ChangeSet& OccupancyMap::Integrate(const PointScan& scan) {
   const double tail_m = options_.ray_tail_voxels * res;
   if (options_.voxel_filter && tail_m > 0.0) {
     const Vec3f o = s.filtered.origin.cast<float>();
+    const double inv = 1.0 / res;
     auto cast_tail = [&](const Vec3f& p) {
       const Vec3f d = p - o;
       const double r = d.norm();
       const Vec3f from = r > tail_m ? Vec3f(o + d * static_cast<float>(1.0 - tail_m / r)) : o;
-      MarkSegmentFree(from, p, res, &s.marks);
+      int ka[3], kb[3];
+      double a[3], b[3];
+      for (int i = 0; i < 3; ++i) {
+        if (!voxel::KeyOf(inv, from[i], &ka[i]) || !voxel::KeyOf(inv, p[i], &kb[i])) return;
+        a[i] = from[i];
+        b[i] = p[i];
+      }
+      s.marks.MarkSegmentFree(a, b, ka, kb, res);
     };
     for (const Vec3f& p : s.filtered.raw_endpoints) cast_tail(p);
     for (const Vec3f& p : s.filtered.raw_clear_ends) cast_tail(p);

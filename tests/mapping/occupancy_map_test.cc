@@ -17,6 +17,8 @@
 #include "core/options.h"
 #include "mapping/analytic_scan.h"
 #include "mapping/occupancy_map.h"
+#include "mapping/scan_filter.h"
+#include "mapping/voxel_walk.h"
 
 namespace cb::mapping {
 namespace {
@@ -548,6 +550,170 @@ TEST_P(StockOracle, FilteredUpdateAgreesWithInsertPointCloud) {
 }
 
 INSTANTIATE_TEST_SUITE_P(PaperResolutions, StockOracle, ::testing::Values(0.3, 0.5, 0.7, 0.9));
+
+// ------------------------------------------------------------------------------------------------
+// The tail walk (mapping/voxel_walk.h) against brute force: every voxel of the segment's box
+// clipped against the segment (slab test in double). A voxel the segment crosses over a positive
+// length must be walked; one it only touches (an edge or corner, within 1e-9 of the segment's
+// parameter) may be; no other may.
+
+struct SegmentVoxels {
+  std::set<uint64_t> crossed;   // positive-length overlap
+  std::set<uint64_t> touched;   // crossed, or overlap within the tolerance
+};
+
+SegmentVoxels BruteForceSegment(const double a[3], const double b[3], double res) {
+  SegmentVoxels out;
+  int lo[3], hi[3];
+  for (int i = 0; i < 3; ++i) {
+    lo[i] = static_cast<int>(std::floor(std::min(a[i], b[i]) / res)) - 1;
+    hi[i] = static_cast<int>(std::floor(std::max(a[i], b[i]) / res)) + 1;
+  }
+  for (int x = lo[0]; x <= hi[0]; ++x)
+    for (int y = lo[1]; y <= hi[1]; ++y)
+      for (int z = lo[2]; z <= hi[2]; ++z) {
+        const int c[3] = {x, y, z};
+        double s0 = 0.0, s1 = 1.0;
+        for (int i = 0; i < 3; ++i) {
+          const double d = b[i] - a[i], vlo = c[i] * res, vhi = (c[i] + 1) * res;
+          if (d == 0.0) {
+            if (a[i] < vlo || a[i] > vhi) s0 = 2.0;  // outside the slab
+            continue;
+          }
+          double t0 = (vlo - a[i]) / d, t1 = (vhi - a[i]) / d;
+          if (t0 > t1) std::swap(t0, t1);
+          s0 = std::max(s0, t0);
+          s1 = std::min(s1, t1);
+        }
+        const OcTreeKey key(static_cast<uint16_t>(x + voxel::kMaxVal), static_cast<uint16_t>(y + voxel::kMaxVal),
+                            static_cast<uint16_t>(z + voxel::kMaxVal));
+        if (s1 - s0 > 1e-9) out.crossed.insert(Pack(key));
+        if (s1 - s0 >= -1e-9) out.touched.insert(Pack(key));
+      }
+  return out;
+}
+
+TEST(VoxelWalk, KeyOfIsOctomapsCoordToKeyChecked) {
+  octomap::OcTree tree(0.3);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> u(-50.0f, 50.0f);
+  std::vector<float> xs = {0.0f, -0.0f, 0.3f, -0.3f, 0.6f, -0.6f, 1e-30f, -1e-30f, 9830.0f, -9830.4f, 9830.39f, 1e9f, -1e9f};
+  for (int i = 0; i < 20000; ++i) xs.push_back(u(rng));
+  for (int i = -100; i <= 100; ++i) xs.push_back(static_cast<float>(0.3 * i));  // on voxel borders
+  for (const float x : xs) {
+    octomap::key_type want = 0;
+    int got = -1;
+    const bool ok_want = tree.coordToKeyChecked(static_cast<double>(x), want);
+    const bool ok_got = voxel::KeyOf(1.0 / 0.3, x, &got);
+    ASSERT_EQ(ok_got, ok_want) << x;
+    if (ok_want) {
+      ASSERT_EQ(got, static_cast<int>(want)) << x;
+    }
+  }
+}
+
+TEST(VoxelWalk, SegmentVoxelsAreBruteForceSegmentVoxels) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> pos(-20.0f, 20.0f), len(0.0f, 4.0f), dir(-1.0f, 1.0f);
+  std::uniform_int_distribution<int> flat(0, 5);
+  size_t walked_total = 0, ambiguous = 0;
+  for (const double res : {0.3, 0.5, 0.9}) {
+    for (int n = 0; n < 20000; ++n) {
+      float af[3], bf[3];
+      Vec3f d(dir(rng), dir(rng), dir(rng));
+      if (flat(rng) == 0) d[flat(rng) % 3] = 0.0f;  // some axis-parallel segments
+      d = d.normalized() * len(rng);
+      for (int i = 0; i < 3; ++i) {
+        af[i] = pos(rng);
+        bf[i] = af[i] + d[i];
+      }
+      double a[3], b[3];
+      int ka[3], kb[3];
+      for (int i = 0; i < 3; ++i) {
+        a[i] = af[i];
+        b[i] = bf[i];
+        ASSERT_TRUE(voxel::KeyOf(1.0 / res, af[i], &ka[i]));
+        ASSERT_TRUE(voxel::KeyOf(1.0 / res, bf[i], &kb[i]));
+      }
+      // The walk: ka's voxel, then the voxel after each step but the last (which enters kb's).
+      std::set<uint64_t> walked;
+      int k[3] = {ka[0], ka[1], ka[2]};
+      auto pack = [](const int* v) {
+        return Pack(OcTreeKey(static_cast<uint16_t>(v[0]), static_cast<uint16_t>(v[1]), static_cast<uint16_t>(v[2])));
+      };
+      std::vector<uint64_t> visits = {pack(k)};
+      voxel::WalkSegment(a, b, ka, kb, res, [&](int axis, int sign) {
+        ASSERT_TRUE(sign == 1 || sign == -1);
+        k[axis] += sign;
+        visits.push_back(pack(k));
+      });
+      ASSERT_EQ(visits.back(), pack(kb)) << "the walk ends in b's voxel";
+      ASSERT_EQ(visits.size(), 1u + std::abs(kb[0] - ka[0]) + std::abs(kb[1] - ka[1]) + std::abs(kb[2] - ka[2]));
+      visits.pop_back();
+      walked.insert(visits.begin(), visits.end());
+      ASSERT_EQ(walked.size(), visits.size()) << "no voxel twice";
+      SegmentVoxels want = BruteForceSegment(a, b, res);
+      want.crossed.erase(pack(kb));
+      want.touched.erase(pack(kb));
+      for (const uint64_t c : want.crossed) ASSERT_TRUE(walked.count(c)) << "a crossed voxel is missing, res " << res;
+      for (const uint64_t w : walked) ASSERT_TRUE(want.touched.count(w)) << "a voxel off the segment, res " << res;
+      ambiguous += want.touched.size() != want.crossed.size();
+      walked_total += walked.size();
+    }
+  }
+  EXPECT_GT(walked_total, 100000u);  // the cases are not all trivial
+  EXPECT_LT(ambiguous, 100u);        // and almost none rests on the tolerance
+}
+
+// One filtered scan into an empty map: the free voxels are those of the whole filtered rays
+// (OctoMap's computeRayKeys) and of every raw ray's last ray_tail_voxels voxel edges (brute force
+// as above), minus the occupied ones (every return's voxel, OctoMap's coordToKey).
+TEST_P(StockOracle, OneScanFreeSetIsFilteredRaysPlusBruteForceTails) {
+  MapOptions o;
+  o.resolution_m = GetParam();
+  o.insert_range_m = 6.0;
+  o.ray_tail_voxels = 2.5;
+  const PointScan scan = TunnelFlight(2, 1800)[1];
+  FilteredScan f;
+  FilterScan(scan, o, &f);
+  octomap::OcTree tree(o.resolution_m);
+  const octomap::point3d origin(static_cast<float>(f.origin.x()), static_cast<float>(f.origin.y()),
+                                static_cast<float>(f.origin.z()));
+  std::set<uint64_t> occupied, strict, loose;
+  for (const Vec3f& p : f.raw_endpoints) occupied.insert(Pack(tree.coordToKey(octomap::point3d(p.x(), p.y(), p.z()))));
+  octomap::KeyRay ray;
+  for (const auto* list : {&f.endpoints, &f.clear_ends})
+    for (const Vec3f& p : *list) {
+      ASSERT_TRUE(tree.computeRayKeys(origin, octomap::point3d(p.x(), p.y(), p.z()), ray));
+      for (const OcTreeKey& k : ray) strict.insert(Pack(k)), loose.insert(Pack(k));
+    }
+  const double tail_m = o.ray_tail_voxels * o.resolution_m;
+  const Vec3f of = f.origin.cast<float>();
+  for (const auto* list : {&f.raw_endpoints, &f.raw_clear_ends})
+    for (const Vec3f& p : *list) {
+      const Vec3f d = p - of;
+      const double r = d.norm();
+      const Vec3f from = r > tail_m ? Vec3f(of + d * static_cast<float>(1.0 - tail_m / r)) : of;
+      const double a[3] = {from.x(), from.y(), from.z()}, b[3] = {p.x(), p.y(), p.z()};
+      SegmentVoxels v = BruteForceSegment(a, b, o.resolution_m);
+      const uint64_t end = Pack(tree.coordToKey(octomap::point3d(p.x(), p.y(), p.z())));
+      v.crossed.erase(end);
+      v.touched.erase(end);
+      strict.insert(v.crossed.begin(), v.crossed.end());
+      loose.insert(v.touched.begin(), v.touched.end());
+    }
+  OccupancyMap map(o);
+  map.Integrate(scan);
+  std::set<uint64_t> free_ours, occ_ours;
+  for (const auto& [k, st] : ExpandLeaves(map.tree())) (st == VoxelState::kFree ? free_ours : occ_ours).insert(k);
+  EXPECT_EQ(occ_ours, occupied);
+  size_t missing = 0, extra = 0;
+  for (const uint64_t k : strict) missing += !occupied.count(k) && !free_ours.count(k);
+  for (const uint64_t k : free_ours) extra += !loose.count(k);
+  EXPECT_EQ(missing, 0u) << "of " << strict.size() << " voxels a ray crosses";
+  EXPECT_EQ(extra, 0u) << "of " << free_ours.size() << " free voxels";
+  EXPECT_GT(loose.size(), strict.size() / 2);
+}
 
 // ------------------------------------------------------------------------------------------------
 

@@ -1,0 +1,76 @@
+// Internal to the mapping module: the voxel arithmetic of the scan update's hot loop (the rays'
+// tails, MapOptions::ray_tail_voxels), without OctoMap's per-call setup. Header-only so the test
+// can check it against brute force; not a public API.
+//   - KeyOf: OctoMap's coordToKeyChecked (floor(coordinate / resolution) + 2^15, the same double
+//     arithmetic), without the libm floor call;
+//   - WalkSegment: Amanatides and Woo's traversal of the voxels a segment crosses, bounded by the
+//     integer distance between its end keys, so it always arrives in b's voxel after exactly
+//     |kb - ka|_1 steps (no length test, no overshoot), and reports each step as (axis, +-1) so the
+//     caller can move a dense-grid index instead of recomputing it from a key.
+#pragma once
+
+#include <cmath>
+#include <limits>
+
+namespace cb::mapping::voxel {
+
+constexpr int kMaxVal = 32768;  // octomap's tree_max_val at depth 16
+
+/// floor(x) for |x| < 2^31 (truncation, one down for a negative non-integer): std::floor exactly.
+inline int FloorToInt(double x) {
+  const int i = static_cast<int>(x);
+  return i - (static_cast<double>(i) > x ? 1 : 0);
+}
+
+/// The key of one coordinate as octomap::OcTreeBaseImpl::coordToKeyChecked computes it
+/// (`inv` = 1 / resolution, in double); false outside the tree's range.
+inline bool KeyOf(double inv, float coordinate, int* key) {
+  const double y = inv * static_cast<double>(coordinate);
+  if (!(y >= -static_cast<double>(kMaxVal) && y < static_cast<double>(kMaxVal))) return false;
+  *key = FloorToInt(y) + kMaxVal;
+  return true;
+}
+
+/// Walks the voxels the segment from a (in voxel ka) to b (in voxel kb) crosses, in order: a's
+/// voxel is where the caller starts; `step(axis, sign)` is called once per voxel boundary crossed,
+/// |kb - ka|_1 times, and the last call enters kb. So the voxels the caller is in before each call
+/// are the segment's voxels except b's (none when ka == kb). ka and kb must be the keys of a and b
+/// (KeyOf) at resolution `res`. An axis whose keys agree is never stepped; one whose steps are
+/// used up is not stepped again, so floating-point ties cannot lead off the segment's box.
+template <class Step>
+inline void WalkSegment(const double a[3], const double b[3], const int ka[3], const int kb[3], double res,
+                        Step&& step) {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  int remaining[3], sign[3];
+  double t_max[3], t_delta[3];
+  int n = 0;
+  for (int i = 0; i < 3; ++i) {
+    const int dk = kb[i] - ka[i];
+    if (dk == 0) {
+      remaining[i] = 0;
+      sign[i] = 0;
+      t_max[i] = t_delta[i] = kInf;
+      continue;
+    }
+    // The segment as a + s (b - a), s in [0, 1]; the first border crossed on axis i, and the
+    // parameter distance between borders.
+    const double inv_d = 1.0 / (b[i] - a[i]);
+    sign[i] = dk > 0 ? 1 : -1;
+    remaining[i] = dk > 0 ? dk : -dk;
+    const double border = (static_cast<double>(ka[i] - kMaxVal) + (dk > 0 ? 1.0 : 0.0)) * res;
+    t_max[i] = (border - a[i]) * inv_d;
+    t_delta[i] = res * std::abs(inv_d);
+    n += remaining[i];
+  }
+  for (; n > 0; --n) {
+    // The axis of the nearest border, without branches (its choice is what a branch predictor
+    // cannot learn): ties go to the lower axis but for 0 against 2, as the nested comparison
+    // t0 < t1 ? (t0 < t2 ? 0 : 2) : (t1 < t2 ? 1 : 2) does.
+    const int c01 = t_max[0] < t_max[1], c02 = t_max[0] < t_max[2], c12 = t_max[1] < t_max[2];
+    const int axis = 2 - 2 * (c01 & c02) - ((c01 ^ 1) & c12);
+    step(axis, sign[axis]);
+    t_max[axis] = --remaining[axis] == 0 ? kInf : t_max[axis] + t_delta[axis];
+  }
+}
+
+}  // namespace cb::mapping::voxel
