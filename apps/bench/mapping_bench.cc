@@ -39,6 +39,7 @@
 #include "core/error.h"
 #include "mapping/analytic_scan.h"
 #include "mapping/occupancy_map.h"
+#include "mapping/scan_filter.h"
 #include "sensor/sensor.h"
 #include "sim/mission.h"
 #include "sim/scenario.h"
@@ -341,6 +342,62 @@ BENCHMARK(BM_TunnelUpdate_Ours)
     ->ArgsProduct({{3, 5}, {0, 2}})
     ->ArgNames({"res_dm", "tail_voxels"})
     ->Unit(benchmark::kMillisecond);
+
+// ------------------------------------------------------------------------------------------------
+// The VoxelGrid stage alone, on the cropped returns and clearing ends of each cave scan (the two
+// lists FilterScan filters): pcl::VoxelGrid itself (through a PointCloud copy) against
+// VoxelGridCentroids, its arithmetic replayed without the copies (the same output bit for bit:
+// tests/mapping VoxelGridCentroids.BitForBitPclVoxelGrid). Arg: leaf (dm).
+
+std::vector<std::vector<Vec3f>> CaveFilterInputs(double leaf_m) {
+  MapOptions o = Options(leaf_m);
+  o.voxel_filter = false;
+  std::vector<std::vector<Vec3f>> out;
+  FilteredScan f;
+  for (const PointScan& s : CaveScans().scans) {
+    FilterScan(s, o, &f);
+    out.push_back(f.raw_endpoints);
+    out.push_back(f.raw_clear_ends);
+  }
+  return out;
+}
+
+void BM_CaveFilter_PclVoxelGrid(benchmark::State& state) {
+  const float leaf = static_cast<float>(state.range(0) / 10.0);
+  const auto inputs = CaveFilterInputs(leaf);
+  std::vector<Vec3f> pts;
+  size_t kept = 0;
+  for (auto _ : state) {
+    kept = 0;
+    for (const auto& in : inputs) {
+      pts = in;
+      PclVoxelGrid(&pts, leaf);
+      kept += pts.size();
+    }
+  }
+  SetPerScan(state, CaveScans().scans.size());
+  state.counters["centroids_per_scan"] = static_cast<double>(kept) / CaveScans().scans.size();
+}
+
+void BM_CaveFilter_VoxelGridCentroids(benchmark::State& state) {
+  const float leaf = static_cast<float>(state.range(0) / 10.0);
+  const auto inputs = CaveFilterInputs(leaf);
+  std::vector<Vec3f> pts;
+  VoxelGridScratch scratch;
+  size_t kept = 0;
+  for (auto _ : state) {
+    kept = 0;
+    for (const auto& in : inputs) {
+      pts = in;
+      VoxelGridCentroids(&pts, leaf, &scratch);
+      kept += pts.size();
+    }
+  }
+  SetPerScan(state, CaveScans().scans.size());
+  state.counters["centroids_per_scan"] = static_cast<double>(kept) / CaveScans().scans.size();
+}
+BENCHMARK(BM_CaveFilter_PclVoxelGrid)->Arg(3)->Arg(5)->ArgName("leaf_dm")->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_CaveFilter_VoxelGridCentroids)->Arg(3)->Arg(5)->ArgName("leaf_dm")->Unit(benchmark::kMillisecond);
 
 // ------------------------------------------------------------------------------------------------
 // Distance queries: per scan, 100 points within 2 m of the vehicle and 200 points spread over the

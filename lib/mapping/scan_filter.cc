@@ -4,29 +4,99 @@
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 
+#include <boost/sort/spreadsort/integer_sort.hpp>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 
 namespace cb::mapping {
 
-namespace {
-
-void VoxelFilter(std::vector<Vec3f>* points, float leaf_m, pcl::PointCloud<pcl::PointXYZ>::Ptr in,
-                 pcl::PointCloud<pcl::PointXYZ>* out) {
+void PclVoxelGrid(std::vector<Vec3f>* points, float leaf_m) {
   if (points->size() < 2) return;
-  in->clear();
+  auto in = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
   in->reserve(points->size());
   for (const Vec3f& p : *points) in->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
   pcl::VoxelGrid<pcl::PointXYZ> grid;
   grid.setLeafSize(leaf_m, leaf_m, leaf_m);
   grid.setInputCloud(in);
-  out->clear();
-  grid.filter(*out);
+  pcl::PointCloud<pcl::PointXYZ> out;
+  grid.filter(out);
   points->clear();
-  points->reserve(out->size());
-  for (const auto& q : *out) points->emplace_back(q.x, q.y, q.z);
+  points->reserve(out.size());
+  for (const auto& q : out) points->emplace_back(q.x, q.y, q.z);
+}
+
+namespace {
+
+// floorf(y) as a float, without the libm call for |y| < 2^31 (std::floor exactly).
+inline float FloorF(float y) {
+  if (!(std::abs(y) < 2147483520.0f)) return std::floor(y);
+  const int i = static_cast<int>(y);
+  return static_cast<float>(i - (static_cast<float>(i) > y ? 1 : 0));
 }
 
 }  // namespace
+
+void VoxelGridCentroids(std::vector<Vec3f>* points, float leaf_m, VoxelGridScratch* scratch) {
+  // pcl::VoxelGrid<PointXYZ>::applyFilter (PCL 1.13) with the filter's defaults (no field limits,
+  // downsample_all_data, min_points_per_voxel 0) on a dense cloud, step for step and in the same
+  // float arithmetic: the bounding box, the leaf index of each point, boost's integer_sort of
+  // (index, point), and per leaf the float sum of its points in sorted order divided by their count.
+  const size_t n = points->size();
+  if (n < 2) return;
+  if (n > std::numeric_limits<unsigned int>::max()) return PclVoxelGrid(points, leaf_m);
+  const float inv = 1.0f / leaf_m;  // inverse_leaf_size_ = Ones / leaf_size_
+  float min_p[3], max_p[3];
+  for (int i = 0; i < 3; ++i) {
+    min_p[i] = std::numeric_limits<float>::max();
+    max_p[i] = std::numeric_limits<float>::lowest();
+  }
+  for (const Vec3f& p : *points) {
+    if (!p.allFinite()) return PclVoxelGrid(points, leaf_m);  // PCL's non-dense handling
+    for (int i = 0; i < 3; ++i) {
+      min_p[i] = std::min(min_p[i], p[i]);
+      max_p[i] = std::max(max_p[i], p[i]);
+    }
+  }
+  int64_t cells = 1;
+  for (int i = 0; i < 3; ++i) cells *= static_cast<int64_t>((max_p[i] - min_p[i]) * inv) + 1;
+  if (cells > static_cast<int64_t>(std::numeric_limits<int32_t>::max())) return;  // PCL: output = input
+  int min_b[3], div_b[3];
+  for (int i = 0; i < 3; ++i) {
+    min_b[i] = static_cast<int>(FloorF(min_p[i] * inv));
+    div_b[i] = static_cast<int>(FloorF(max_p[i] * inv)) - min_b[i] + 1;
+  }
+  const int mul1 = div_b[0], mul2 = div_b[0] * div_b[1];
+  std::vector<LeafIndex>& index = scratch->index;
+  index.clear();
+  index.reserve(n);
+  for (size_t j = 0; j < n; ++j) {
+    const Vec3f& p = (*points)[j];
+    const int i0 = static_cast<int>(FloorF(p.x() * inv) - static_cast<float>(min_b[0]));
+    const int i1 = static_cast<int>(FloorF(p.y() * inv) - static_cast<float>(min_b[1]));
+    const int i2 = static_cast<int>(FloorF(p.z() * inv) - static_cast<float>(min_b[2]));
+    index.emplace_back(static_cast<unsigned int>(i0 + i1 * mul1 + i2 * mul2), static_cast<unsigned int>(j));
+  }
+  boost::sort::spreadsort::integer_sort(index.begin(), index.end(),
+                                        [](const LeafIndex& x, const unsigned offset) { return x.idx >> offset; });
+  std::vector<Vec3f>& out = scratch->out;
+  out.clear();
+  for (size_t first = 0; first < n;) {
+    size_t last = first + 1;
+    while (last < n && index[last].idx == index[first].idx) ++last;
+    float sx = 0.0f, sy = 0.0f, sz = 0.0f;  // CentroidPoint's AccumulatorXYZ: xyz += p
+    for (size_t k = first; k < last; ++k) {
+      const Vec3f& p = (*points)[index[k].cloud_point_index];
+      sx += p.x();
+      sy += p.y();
+      sz += p.z();
+    }
+    const float count = static_cast<float>(last - first);  // xyz / num_points
+    out.emplace_back(sx / count, sy / count, sz / count);
+    first = last;
+  }
+  points->swap(out);
+}
 
 void FilterScan(const PointScan& scan, const MapOptions& options, FilteredScan* out) {
   out->origin = scan.origin_world();
@@ -65,10 +135,8 @@ void FilterScan(const PointScan& scan, const MapOptions& options, FilteredScan* 
   out->raw_clear_ends = out->clear_ends;
   if (!options.voxel_filter) return;
   const float leaf = static_cast<float>(options.voxel_leaf_m());
-  auto in = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
-  pcl::PointCloud<pcl::PointXYZ> filtered;
-  VoxelFilter(&out->endpoints, leaf, in, &filtered);
-  VoxelFilter(&out->clear_ends, leaf, in, &filtered);
+  VoxelGridCentroids(&out->endpoints, leaf, &out->grid_scratch);
+  VoxelGridCentroids(&out->clear_ends, leaf, &out->grid_scratch);
 }
 
 }  // namespace cb::mapping

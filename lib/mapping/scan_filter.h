@@ -12,6 +12,22 @@
 
 namespace cb::mapping {
 
+/// pcl/filters/impl/voxel_grid.hpp's cloud_point_index_idx: the same layout and order, so that
+/// boost's integer_sort permutes it exactly as in PCL.
+struct LeafIndex {
+  unsigned int idx;
+  unsigned int cloud_point_index;
+  LeafIndex() = default;
+  LeafIndex(unsigned int i, unsigned int c) : idx(i), cloud_point_index(c) {}
+  bool operator<(const LeafIndex& p) const { return idx < p.idx; }
+};
+
+/// Buffers of VoxelGridCentroids, kept between scans.
+struct VoxelGridScratch {
+  std::vector<LeafIndex> index;
+  std::vector<Vec3f> out;
+};
+
 /// A scan reduced to what ray casting needs, in the world frame.
 struct FilteredScan {
   Vec3 origin = Vec3::Zero();
@@ -26,11 +42,24 @@ struct FilteredScan {
   std::vector<Vec3f> raw_endpoints;
   std::vector<Vec3f> raw_clear_ends;
   size_t cropped = 0;  // points dropped by the crop (or not finite)
+  VoxelGridScratch grid_scratch;
 };
+
+/// PCL's VoxelGrid (leaf edge leaf_m, its default settings) over the points: one point per
+/// occupied leaf, the centroid of the leaf's points, in PCL's output order. This is
+/// pcl::VoxelGrid<pcl::PointXYZ>::filter itself, through a PointCloud copy of the points.
+void PclVoxelGrid(std::vector<Vec3f>* points, float leaf_m);
+
+/// The same filter without the PointCloud copies, PCL's indices vector and libm floor calls: PCL
+/// 1.13's VoxelGrid::applyFilter replayed step for step in the same float arithmetic (bounding box,
+/// leaf indices, boost's integer_sort, per-leaf float sums in sorted order), so the output is
+/// PclVoxelGrid's bit for bit (tests/mapping VoxelGridCentroids; apps/bench/mapping_bench.cc).
+/// FilterScan uses it.
+void VoxelGridCentroids(std::vector<Vec3f>* points, float leaf_m, VoxelGridScratch* scratch);
 
 /// Crops by range, splits returns from clearing rays, keeps both as raw_*, and (when
 /// options.voxel_filter) runs PCL's VoxelGrid with leaf options.voxel_leaf_m() over each of the two
-/// sets. Deterministic.
+/// sets (VoxelGridCentroids). Deterministic.
 void FilterScan(const PointScan& scan, const MapOptions& options, FilteredScan* out);
 
 }  // namespace cb::mapping

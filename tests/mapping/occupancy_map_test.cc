@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <limits>
 #include <map>
@@ -591,6 +592,59 @@ SegmentVoxels BruteForceSegment(const double a[3], const double b[3], double res
         if (s1 - s0 >= -1e-9) out.touched.insert(Pack(key));
       }
   return out;
+}
+
+// The filter's own path (VoxelGridCentroids) against pcl::VoxelGrid itself (PclVoxelGrid): the same
+// points in the same order, bit for bit, for clouds below and above boost's spreadsort threshold
+// (1000 elements: std::sort below it), many points per leaf (so the float sums' order matters),
+// negative and far-off coordinates, leaves that are not powers of two, and the scans of a flight.
+bool SameBits(const std::vector<Vec3f>& a, const std::vector<Vec3f>& b) {
+  return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(Vec3f)) == 0);
+}
+
+TEST(VoxelGridCentroids, BitForBitPclVoxelGrid) {
+  std::mt19937 rng(5);
+  VoxelGridScratch scratch;
+  size_t cases = 0, merged = 0;
+  for (const float leaf : {0.05f, 0.3f, 0.5f, 0.7f, 0.9f}) {
+    for (const size_t n : {2, 3, 17, 999, 1000, 1001, 4000, 30000}) {
+      for (const float offset : {0.0f, -37.3f, 1234.5f}) {
+        // Points in a box a few dozen leaves wide, half of them bunched into a few leaves.
+        std::uniform_real_distribution<float> u(-12.0f * leaf, 12.0f * leaf), bunch(-0.6f * leaf, 0.6f * leaf);
+        std::vector<Vec3f> pts;
+        for (size_t i = 0; i < n; ++i) {
+          if (i % 2)
+            pts.emplace_back(offset + u(rng), offset + u(rng), u(rng));
+          else
+            pts.emplace_back(offset + bunch(rng), offset + 2 * leaf + bunch(rng), bunch(rng));
+        }
+        std::vector<Vec3f> ours = pts, pcl = pts;
+        VoxelGridCentroids(&ours, leaf, &scratch);
+        PclVoxelGrid(&pcl, leaf);
+        ASSERT_TRUE(SameBits(ours, pcl)) << "leaf " << leaf << ", " << n << " points, offset " << offset << ": "
+                                         << ours.size() << " vs " << pcl.size() << " centroids";
+        ++cases;
+        merged += pts.size() - pcl.size();
+      }
+    }
+  }
+  EXPECT_EQ(cases, 5u * 8u * 3u);
+  EXPECT_GT(merged, 100000u);  // the leaves do merge points
+  for (const double res : {0.3, 0.5, 0.9}) {
+    MapOptions o;
+    o.resolution_m = res;
+    o.insert_range_m = 6.0;
+    for (const PointScan& scan : TunnelFlight(5, 1800)) {
+      FilteredScan f;
+      FilterScan(scan, o, &f);
+      std::vector<Vec3f> ends = f.raw_endpoints, clears = f.raw_clear_ends;
+      PclVoxelGrid(&ends, static_cast<float>(res));
+      PclVoxelGrid(&clears, static_cast<float>(res));
+      ASSERT_TRUE(SameBits(f.endpoints, ends)) << res;
+      ASSERT_TRUE(SameBits(f.clear_ends, clears)) << res;
+      ASSERT_LT(f.endpoints.size(), f.raw_endpoints.size());
+    }
+  }
 }
 
 TEST(VoxelWalk, KeyOfIsOctomapsCoordToKeyChecked) {
