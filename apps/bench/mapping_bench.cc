@@ -327,11 +327,11 @@ void BM_TunnelUpdate_Ours(benchmark::State& state) { OursUpdate(state, TunnelSca
 void BM_TunnelUpdate_StockOctomap(benchmark::State& state) { StockUpdate(state, TunnelScans()); }
 
 BENCHMARK(BM_CaveUpdate_StockOctomap)
-    ->ArgsProduct({{3, 5}, {0, 1}})
+    ->ArgsProduct({{3, 5, 7, 9}, {0, 1}})
     ->ArgNames({"res_dm", "discretize"})
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_CaveUpdate_Ours)
-    ->ArgsProduct({{3, 5}, {0, 1, 2, 3}})
+    ->ArgsProduct({{3, 5, 7, 9}, {0, 1, 2, 3}})
     ->ArgNames({"res_dm", "tail_voxels"})
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_TunnelUpdate_StockOctomap)

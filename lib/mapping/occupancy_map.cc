@@ -36,8 +36,8 @@ void ChangeSet::Clear() {
 
 // ------------------------------------------------------------------------------------------------
 // The tree, with the two things the stock OcTree does not offer publicly: a lazy leaf update
-// without the redundant search octomap's updateNode starts with (we search first ourselves, to
-// learn the state before), and a bottom-up inner-node update (prune or recompute) restricted to
+// that learns the voxel's state before on its way down (octomap's updateNode searches first, then
+// descends again), and a bottom-up inner-node update (prune or recompute) restricted to
 // the paths of the keys a scan touched. octomap's own updateInnerOccupancy() walks the whole tree,
 // which grows with the map; this costs O(keys * depth) per scan and leaves the tree exactly as
 // eager updates (lazy_eval = false) would: pruned where possible, inner values the max of children.
@@ -45,14 +45,46 @@ class OccupancyMap::Tree : public octomap::OcTree {
  public:
   using octomap::OcTree::OcTree;
 
-  OcTreeNode* UpdateLeafLazy(const OcTreeKey& key, float log_odds_update) {
-    bool created_root = false;
+  /// A lazy leaf update (octomap's updateNodeRecurs with lazy_eval = true) with the search
+  /// OctoMap's updateNode starts with folded into the same descent: `*before` gets the voxel's
+  /// state before, from the node that held it (the leaf, or the pruned inner leaf that covered it;
+  /// unknown when there was none); when that node is already clamped in the direction of the
+  /// update (OctoMap's early abort) nothing changes and nullptr is returned. Otherwise as
+  /// updateNodeRecurs(lazy_eval = true): a pruned node on the way is expanded, missing children
+  /// created, and the leaf's log-odds updated and clamped; the leaf is returned.
+  OcTreeNode* UpdateLeafLazyChecked(const OcTreeKey& key, float log_odds_update, float clamp_lo, float clamp_hi,
+                                    VoxelState* before) {
+    *before = VoxelState::kUnknown;
+    auto aborted = [&](const OcTreeNode* n) {
+      *before = isNodeOccupied(n) ? VoxelState::kOccupied : VoxelState::kFree;
+      return (log_odds_update >= 0 && n->getLogOdds() >= clamp_hi) ||
+             (log_odds_update <= 0 && n->getLogOdds() <= clamp_lo);
+    };
+    bool just_created = false;
     if (root == nullptr) {
       root = new OcTreeNode();
       ++tree_size;
-      created_root = true;
+      just_created = true;
     }
-    return updateNodeRecurs(root, created_root, key, 0, log_odds_update, /*lazy_eval=*/true);
+    OcTreeNode* node = root;
+    for (int level = static_cast<int>(tree_depth) - 1; level >= 0; --level) {
+      const unsigned pos = octomap::computeChildIdx(key, level);
+      bool created = false;
+      if (!nodeChildExists(node, pos)) {
+        if (!nodeHasChildren(node) && !just_created) {  // a pruned leaf covering the voxel
+          if (aborted(node)) return nullptr;
+          expandNode(node);
+        } else {
+          createNodeChild(node, pos);
+          created = true;
+        }
+      }
+      node = getNodeChild(node, pos);
+      just_created = created;
+    }
+    if (!just_created && *before == VoxelState::kUnknown && aborted(node)) return nullptr;
+    updateNodeLogOdds(node, log_odds_update);
+    return node;
   }
 
   /// `codes` are the Morton codes (see MortonCode) of the updated leaves, sorted ascending.
@@ -198,6 +230,7 @@ struct OccupancyMap::Scratch {
   octomap::KeyRay ray;
   ScanMarks marks;
   std::vector<uint64_t> codes;
+  std::vector<float> tail_from;  // x, y, z of each ray's tail start
 };
 
 OccupancyMap::OccupancyMap(const MapOptions& options) : options_(options) {
@@ -256,23 +289,38 @@ const ChangeSet& OccupancyMap::Integrate(const PointScan& scan) {
   // The tails of every ray, where the rays into one leaf have fanned out.
   const double tail_m = options_.ray_tail_voxels * res;
   if (options_.voxel_filter && tail_m > 0.0) {
-    const Vec3f o = s.filtered.origin.cast<float>();
+    // Two passes: the tails' start points for all rays first (a short loop whose square roots and
+    // divisions overlap from one ray to the next instead of waiting behind each walk's branches),
+    // then the walks. The arithmetic is the one-pass o + d (1 - tail / |d|), unchanged.
+    const float ox = static_cast<float>(s.filtered.origin.x()), oy = static_cast<float>(s.filtered.origin.y()),
+                oz = static_cast<float>(s.filtered.origin.z());
     const double inv = 1.0 / res;
-    auto cast_tail = [&](const Vec3f& p) {
-      const Vec3f d = p - o;
-      const double r = d.norm();
-      const Vec3f from = r > tail_m ? Vec3f(o + d * static_cast<float>(1.0 - tail_m / r)) : o;
-      int ka[3], kb[3];
-      double a[3], b[3];
-      for (int i = 0; i < 3; ++i) {
-        if (!voxel::KeyOf(inv, from[i], &ka[i]) || !voxel::KeyOf(inv, p[i], &kb[i])) return;
-        a[i] = from[i];
-        b[i] = p[i];
+    for (const std::vector<Vec3f>* list : {&s.filtered.raw_endpoints, &s.filtered.raw_clear_ends}) {
+      const size_t n = list->size();
+      const float* p = list->data()->data();
+      s.tail_from.resize(3 * n);
+      float* from = s.tail_from.data();
+      for (size_t j = 0; j < n; ++j) {
+        const float dx = p[3 * j] - ox, dy = p[3 * j + 1] - oy, dz = p[3 * j + 2] - oz;
+        const double r = std::sqrt(dx * dx + dy * dy + dz * dz);  // Vec3f::norm(), in float
+        // o + d (1 - tail / r) beyond the tail's length, the origin within it.
+        const float f = r > tail_m ? static_cast<float>(1.0 - tail_m / r) : 0.0f;
+        from[3 * j] = r > tail_m ? ox + dx * f : ox;
+        from[3 * j + 1] = r > tail_m ? oy + dy * f : oy;
+        from[3 * j + 2] = r > tail_m ? oz + dz * f : oz;
       }
-      s.marks.MarkSegmentFree(a, b, ka, kb, res);
-    };
-    for (const Vec3f& p : s.filtered.raw_endpoints) cast_tail(p);
-    for (const Vec3f& p : s.filtered.raw_clear_ends) cast_tail(p);
+      for (size_t j = 0; j < n; ++j) {
+        int ka[3], kb[3];
+        double a[3], b[3];
+        bool inside = true;
+        for (int i = 0; i < 3; ++i) {
+          inside = inside && voxel::KeyOf(inv, from[3 * j + i], &ka[i]) && voxel::KeyOf(inv, p[3 * j + i], &kb[i]);
+          a[i] = from[3 * j + i];
+          b[i] = p[3 * j + i];
+        }
+        if (inside) s.marks.MarkSegmentFree(a, b, ka, kb, res);
+      }
+    }
   }
 
   // Lazy leaf updates (free first, then occupied, as insertPointCloud), recording the state
@@ -286,14 +334,11 @@ const ChangeSet& OccupancyMap::Integrate(const PointScan& scan) {
                         : (tree.isNodeOccupied(n) ? VoxelState::kOccupied : VoxelState::kFree);
   };
   auto update = [&](const OcTreeKey& k, float log_odds) {
-    const OcTreeNode* before_node = tree.search(k);
-    const VoxelState before = state_of(before_node);
     // OctoMap's early abort: a voxel already clamped in the direction of the update is left
     // alone (and a pruned node is not expanded for it).
-    if (before_node != nullptr && ((log_odds >= 0 && before_node->getLogOdds() >= clamp_hi) ||
-                                   (log_odds <= 0 && before_node->getLogOdds() <= clamp_lo)))
-      return;
-    const OcTreeNode* leaf = tree.UpdateLeafLazy(k, log_odds);
+    VoxelState before = VoxelState::kUnknown;
+    const OcTreeNode* leaf = tree.UpdateLeafLazyChecked(k, log_odds, clamp_lo, clamp_hi, &before);
+    if (leaf == nullptr) return;
     s.codes.push_back(Tree::MortonCode(k));
     const VoxelState after = state_of(leaf);
     if (before != after) ApplyChange(k, before, after);
