@@ -36,10 +36,8 @@ struct MapOptions {
   /// the filtered rays clear). Near their ends the rays into one leaf fan out over more voxels
   /// than the one ray to the leaf's centroid crosses, and the clearing rays cut at the insertion
   /// range clear the shell there; casting the tails keeps the map within 1 % of OctoMap's stock
-  /// (unfiltered) update (apps/bench/mapping_bench.cc, tests/mapping StockOracle). On the recorded
-  /// cave scans 2 agrees on 99.77 / 99.60 / 99.52 / 99.60 % of the voxels at 0.3 / 0.5 / 0.7 / 0.9 m
-  /// (3: 99.84 / 99.76 / 99.82 / 99.89 %, 1: down to 99.03 % at 0.9 m) for less time per scan.
-  double ray_tail_voxels = 2.0;
+  /// (unfiltered) update (apps/bench/mapping_bench.cc, tests/mapping StockOracle).
+  double ray_tail_voxels = 3.0;
   /// OctoMap's sensor model: probability that a voxel holding a return is occupied.
   double prob_hit = 0.7;
   /// Probability that a voxel a ray passes through is occupied (below 0.5: evidence of free).
