@@ -40,8 +40,8 @@ struct MissionOptions {
   /// A mission is stuck when the vehicle has had no goal, or moved less than 0.5 m, for this long (s).
   double stuck_timeout_s = 60.0;
   /// Fly through mapped free space only: the path handed to the controller stops at the first
-  /// point where the vehicle's body (vehicle.radius_m, probed along the axes) would reach into an
-  /// unknown voxel. D*+ plans through unknown space (passable but dear), and
+  /// point where the vehicle's body (vehicle.radius_m, probed above and below, the LiDAR's blind
+  /// directions) would reach into an unknown voxel. D*+ plans through unknown space (passable but dear), and
   /// rock there has not been mapped: the VLP-16 sees +-15 deg, so a path that climbs or drops
   /// through unknown space flies blind into the ceiling or floor of a shaft (ref-code on the
   /// smoke world hit a ceiling at 1.5 m/s, 0.4 s after its path entered unknown space). The vehicle

@@ -71,49 +71,60 @@ struct Trail {
   }
 };
 
-// known_space_only: cuts `path` (a polyline) at the first point, sampled every quarter voxel,
-// where the vehicle's body would reach into unknown space: the point itself, or one of the six
-// points body_radius_m from it along the axes, lies in an unknown voxel. The polyline is kept up
-// to the last clear sample before it. Samples at the start of the path that are not clear (the
-// vehicle is already there, e.g. beside a frontier) do not cut; the cut comes at the first unclear
-// sample after a clear one. Returns the last clear point kept, or NaN when nothing was cut.
-// body_radius_m = 0 checks the centre line only.
+// known_space_only: cuts `path` (a polyline), sampled every quarter voxel, where the vehicle's
+// body would reach into unknown space above or below it: the point itself, or the points
+// body_radius_m above and below it, lie in an unknown voxel. Only the vertical is probed: it is
+// the LiDAR's blind direction (a VLP-16 sees +-15 deg), where unmapped rock meets a climbing or
+// descending body; sideways, unknown voxels within a radius are mostly holes in a mapped wall's
+// shell. A run of unclear samples no longer than two voxels with clear samples on both sides is
+// flown through: at 0.3 m a tunnel's free space has such holes between the LiDAR's rings, and
+// cutting there stopped REF in its first tunnel (stuck after 91 s with 908 m^3). The polyline is
+// kept up to the last clear sample before the first longer run (or one that reaches the path's
+// end). Unclear samples at the very start (the vehicle is already there) do not cut. Returns the
+// last clear point kept, or NaN when nothing was cut. body_radius_m = 0 checks the centre only.
 inline Vec3 CutAtUnknown(const mapping::OccupancyMap& map, std::vector<Vec3>* path, double body_radius_m = 0.0) {
   const double step = 0.25 * map.resolution_m();
+  const double max_gap_m = 2.0 * map.resolution_m();
   const double r = body_radius_m;
   auto clear = [&](const Vec3& q) {
     if (map.State(q) == mapping::VoxelState::kUnknown) return false;
     if (r <= 0.0) return true;
-    for (int axis = 0; axis < 3; ++axis)
-      for (double sign : {-1.0, 1.0}) {
-        Vec3 o = q;
-        o[axis] += sign * r;
-        if (map.State(o) == mapping::VoxelState::kUnknown) return false;
-      }
+    for (double sign : {-1.0, 1.0})
+      if (map.State(q + Vec3(0.0, 0.0, sign * r)) == mapping::VoxelState::kUnknown) return false;
     return true;
   };
   const Vec3 nan = Vec3::Constant(std::numeric_limits<double>::quiet_NaN());
   if (path->empty()) return nan;
   bool seen_clear = clear(path->front());
-  Vec3 last = path->front();
+  Vec3 last = path->front();  // last clear sample
+  size_t last_segment = 1;    // the segment (index of its end vertex) holding `last`
+  double gap_m = 0.0;         // length of the current run of unclear samples
+  auto cut = [&]() {
+    path->resize(last_segment);
+    if ((path->back() - last).norm() > 1e-9) path->push_back(last);
+    return last;
+  };
   for (size_t i = 1; i < path->size(); ++i) {
     const Vec3 a = (*path)[i - 1], b = (*path)[i];
     const double len = (b - a).norm();
     const int n = std::max(1, static_cast<int>(std::ceil(len / step)));
     for (int j = 1; j <= n; ++j) {
       const Vec3 q = a + (b - a) * (double(j) / n);
-      if (!clear(q)) {
-        if (seen_clear) {
-          path->resize(i);
-          if ((path->back() - last).norm() > 1e-9) path->push_back(last);
-          return last;
-        }
-      } else {
+      if (clear(q)) {
         seen_clear = true;
+        gap_m = 0.0;
+        last = q;
+        last_segment = i;
+      } else if (seen_clear) {
+        gap_m += len / n;
+        if (gap_m > max_gap_m) return cut();
+      } else {
+        last = q;
+        last_segment = i;
       }
-      last = q;
     }
   }
+  if (gap_m > 0.0) return cut();  // the path ends in unknown space
   return nan;
 }
 

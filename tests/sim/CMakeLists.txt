@@ -11,14 +11,14 @@ if(TARGET cavebench_sim)
 endif()
 if(TARGET cavebench_sim)
   # asan_slow (left out by scripts/sanitize.sh): 90 s missions on the small cave, several minutes
-  # each under ASan on two cores. ref-paper, ref-code and nearest-frontier run the same scenario
+  # each under ASan on two cores. ref-paper, ref-code, nearest-frontier and mbplanner run the same scenario
   # under ASan in Regress.ReferenceSetMatches (its first 30 s, against the committed reference);
-  # rapid-frontier, which has no reference run, keeps its full mission under ASan. All four run
+  # rapid-frontier, which has no reference run, keeps its full mission under ASan. All five run
   # in full in the Release suite. The label is set by a ctest include file read after the
   # discovered tests (gtest_discover_tests names them at build time, CMake 3.22 with the
   # "  # GetParam() = ..." suffix as part of the name).
   set(_slow "")
-  foreach(p ref-paper ref-code nearest-frontier)
+  foreach(p ref-paper ref-code nearest-frontier mbplanner)
     string(REPLACE "-" "_" _id ${p})
     string(APPEND _slow "set_tests_properties([=[AllExplorationPlanners/PlannerOnSmokeWorld."
            "ExploresWithoutCollisionAndEndsCleanly/${_id}  # GetParam() = \"${p}\"]=] PROPERTIES LABELS asan_slow)\n")

@@ -89,19 +89,18 @@ TEST_P(PlannerOnSmokeWorld, ExploresWithoutCollisionAndEndsCleanly) {
   }
 }
 
-// mbplanner is left out until issue 8's open defect is fixed: on this world it grazes the rock at
-// t=33.08 s (clearance 0.39995 m against the 0.4 m radius) while climbing into a pocket where its
-// tree's goals fall inside the D*+ wall margin and the repositioning path has to escape the start.
-// It stays instantiated, disabled (run it with --gtest_also_run_disabled_tests).
+// Every exploration planner. mbplanner joined once its graze on this world was gone (issue 8: it
+// had flown within 0.4 m of floor rock that lay in unknown or mis-cleared voxels below it; the
+// mission's known_space_only body check now stops a path before the body reaches unknown space
+// above or below).
 INSTANTIATE_TEST_SUITE_P(AllExplorationPlanners, PlannerOnSmokeWorld,
-                         ::testing::Values("ref-paper", "ref-code", "nearest-frontier", "rapid-frontier"),
+                         ::testing::Values("ref-paper", "ref-code", "nearest-frontier", "rapid-frontier", "mbplanner"),
                          [](const auto& param_info) {
                            std::string n = param_info.param;
                            for (char& c : n)
                              if (c == '-') c = '_';
                            return n;
                          });
-INSTANTIATE_TEST_SUITE_P(DISABLED_KnownCollision, PlannerOnSmokeWorld, ::testing::Values("mbplanner"));
 
 }  // namespace
 }  // namespace cb::sim

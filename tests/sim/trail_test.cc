@@ -54,6 +54,20 @@ TEST(CutAtUnknown, StopsAtTheLastKnownSampleBeforeUnknownSpace) {
   std::vector<Vec3> inside = {Vec3(0.1, 0.1, 0.1), Vec3(end_x - 0.3, 0.1, 0.1)};
   EXPECT_FALSE(CutAtUnknown(map, &inside).allFinite());
   EXPECT_EQ(inside.size(), 2u);
+  // A detour through unknown space with known space on both sides: flown through when the
+  // unknown stretch is at most two voxels (1 m here) of path, cut before it when longer. The
+  // corridor's free voxels are z in [0, 0.5); the detours rise above it and come back.
+  std::vector<Vec3> short_hop = {Vec3(1.1, 0.1, 0.1), Vec3(1.1, 0.1, 0.7), Vec3(1.35, 0.1, 0.7),
+                                 Vec3(1.35, 0.1, 0.1), Vec3(2.1, 0.1, 0.1)};  // ~0.65 m unknown
+  EXPECT_FALSE(CutAtUnknown(map, &short_hop).allFinite());
+  EXPECT_EQ(short_hop.size(), 5u);
+  std::vector<Vec3> long_hop = {Vec3(1.1, 0.1, 0.1), Vec3(1.1, 0.1, 0.9), Vec3(1.6, 0.1, 0.9),
+                                Vec3(1.6, 0.1, 0.1), Vec3(2.1, 0.1, 0.1)};  // ~1.3 m unknown
+  const Vec3 hop_edge = CutAtUnknown(map, &long_hop);
+  ASSERT_TRUE(hop_edge.allFinite());
+  EXPECT_EQ(long_hop.size(), 2u);  // the start, then the edge on the first (rising) segment
+  EXPECT_NEAR(hop_edge.x(), 1.1, 1e-9);
+  EXPECT_LT(hop_edge.z(), 0.5);
   // Along the corridor past its end: cut within a quarter voxel of the end of the free run.
   std::vector<Vec3> beyond = {Vec3(0.1, 0.1, 0.1), Vec3(9.1, 0.1, 0.1)};
   const Vec3 e2 = CutAtUnknown(map, &beyond);
