@@ -9,7 +9,6 @@
 #include <cstdio>
 #include <limits>
 #include <sys/resource.h>
-#include <unordered_map>
 
 #include "control/controller.h"
 #include "core/atomic_file.h"
@@ -17,7 +16,6 @@
 #include "core/log.h"
 #include "core/rng.h"
 #include "core/timer.h"
-#include "exploration/frontiers.h"
 #include "exploration/planner.h"
 #include "mapping/occupancy_map.h"
 #include "planning/dstar_plus.h"
