@@ -11,6 +11,7 @@
 #include <sys/resource.h>
 
 #include "control/controller.h"
+#include "control/polyline.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/log.h"
@@ -56,6 +57,13 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // Obstacle points handed to the controller: occupied voxel centres in a cube of this half-edge
 // around the vehicle (m). Larger than any APF influence radius plus a control period of travel.
 constexpr double kObstacleHalfEdgeM = 3.0;
+// How far ahead along its path the vehicle re-checks, after each scan, that its climb does not
+// enter an unknown voxel beside mapped rock (more than the stopping distance at 1.5 m/s).
+constexpr double kRecheckHorizonM = 4.0;
+// The vehicle's own climb is checked this far ahead in time (s), when it climbs or descends faster
+// than kMinClimbMps (m/s) and steeper than the sensor's vertical field of view.
+constexpr double kClimbLookaheadS = 0.5;
+constexpr double kMinClimbMps = 0.2;
 
 int StepsPer(double period_s, double dt_s) {
   return std::max(1, static_cast<int>(std::lround(period_s / dt_s)));
@@ -172,6 +180,9 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
   exploration::PlannerOptions planner_options = sc.planner;
   planner_options.seed = DeriveSeed(sc.seed, kPlannerStream);  // sampling planners (mbplanner)
   planner_options.sensor_fov = SensorFovOf(sensor->pattern());
+  // known_space_only: segments steeper than this climb or descend into the sensor's blind cone.
+  const double vertical_half_fov_rad =
+      std::min(-planner_options.sensor_fov.min_elevation_rad, planner_options.sensor_fov.max_elevation_rad);
   auto planner = exploration::MakePlanner(planner_options);
   planning::DStarPlus path_planner(sc.path_planner);
   vehicle::State initial;
@@ -385,6 +396,43 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
       }
       // A path that a scan has made impassable is re-planned now, not at the next planning call.
       if (have_goal && !std::isfinite(path_planner.PolylineCost(reference.path))) replan_path = true;
+      // known_space_only between plans: a scan can map rock beside an unknown voxel the body's
+      // climb is about to enter (CutAtUnknown's suspected rock; its other cases cannot appear
+      // later, known voxels stay known). After each scan, two checks (a retrace flies the trail,
+      // known to be clear, and is not checked):
+      //  - the next few metres of the path, from the vehicle's projection on it (the check at
+      //    planning time covers the rest): cut there;
+      //  - the vehicle's own climb over the next kClimbLookaheadS: its tracking error can take the
+      //    body off the path. On the smoke world mbplanner's zig-zag climb at 0.8 m/s, cutting a
+      //    corner 0.25 m off its path, met a rock ceiling in an unknown voxel right at the radius
+      //    (clearance 0.397 m) where the path's own probes were clear. The vehicle stops there.
+      if (sc.mission.known_space_only && have_goal && !replan_path && !retrace_end.allFinite() &&
+          !reference.path.empty()) {
+        Vec3 edge = Vec3::Constant(kNaN);
+        if (reference.path.size() >= 2) {
+          const control::Polyline line(reference.path);
+          const double at = line.Project(s.p);
+          std::vector<Vec3> rest = {line.PointAt(at)};
+          for (size_t i = line.NextVertex(at); i < line.points().size(); ++i) rest.push_back(line.points()[i]);
+          edge = CutAtUnknown(map, &rest, sc.vehicle.radius_m, vertical_half_fov_rad, kRecheckHorizonM);
+          if (edge.allFinite()) {
+            CB_DEBUG("t=" << t << " s: a scan mapped rock beside unknown space ahead of the climb; path cut at ("
+                           << edge.transpose() << ")");
+            reference.path = rest;
+          }
+        }
+        if (!edge.allFinite() && ClimbMeetsSuspectedRock(map, s.p, s.v, sc.vehicle.radius_m, vertical_half_fov_rad,
+                                                         kMinClimbMps, kClimbLookaheadS)) {
+          CB_DEBUG("t=" << t << " s: climbing into an unknown voxel beside rock; stopping at (" << s.p.transpose()
+                         << ")");
+          edge = s.p;
+          reference.path = {s.p};
+        }
+        if (edge.allFinite() && (!(blind_edge - edge).allFinite() || (blind_edge - edge).norm() > 1.0)) {
+          blind_edge = edge;
+          blind_arrived_s = -1.0;
+        }
+      }
     }
 
     // Exploration planning: event-driven, at least every replan_period_s, answered after the
@@ -461,7 +509,7 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
       auto clear_plan = [&](const Vec3& b) {
         planning::PlanResult r = going_home ? path_planner.PlanHome(b) : path_planner.Plan(b, goal);
         std::vector<Vec3> wp = r.waypoints;
-        if (r.found() && CutAtUnknown(map, &wp, sc.vehicle.radius_m).allFinite()) {
+        if (r.found() && CutAtUnknown(map, &wp, sc.vehicle.radius_m, vertical_half_fov_rad).allFinite()) {
           r.status = planning::PlanResult::kUnreachable;  // blind from there too: walk on back
           r.start_isolated = true;
         }
@@ -538,7 +586,7 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
         reference.path = plan.waypoints;
         // The cut applies to the planned part only: the retrace is the flown trail, safe as flown.
         if (sc.mission.known_space_only) {
-          const Vec3 edge = CutAtUnknown(map, &reference.path, sc.vehicle.radius_m);
+          const Vec3 edge = CutAtUnknown(map, &reference.path, sc.vehicle.radius_m, vertical_half_fov_rad);
           if (edge.allFinite()) {
             if (!(blind_edge - edge).allFinite() || (blind_edge - edge).norm() > 1.0) {
               blind_edge = edge;

@@ -39,14 +39,17 @@ struct MissionOptions {
   bool stop_on_collision = true;
   /// A mission is stuck when the vehicle has had no goal, or moved less than 0.5 m, for this long (s).
   double stuck_timeout_s = 60.0;
-  /// Fly through mapped free space only: the path handed to the controller stops at the first
-  /// point where the vehicle's body (vehicle.radius_m, probed above and below, the LiDAR's blind
-  /// directions) would reach into an unknown voxel. D*+ plans through unknown space (passable but dear), and
-  /// rock there has not been mapped: the VLP-16 sees +-15 deg, so a path that climbs or drops
-  /// through unknown space flies blind into the ceiling or floor of a shaft (ref-code on the
-  /// smoke world hit a ceiling at 1.5 m/s, 0.4 s after its path entered unknown space). The vehicle
-  /// flies to the edge of the known space; the next scans there extend it, and the next plan flies
-  /// on. true by default.
+  /// Fly through mapped free space only: the path handed to the controller stops where it enters
+  /// unknown space (runs of at most two voxels are flown through: holes between the LiDAR's rings).
+  /// On a climb or descent steeper than the sensor's vertical field of view (the VLP-16 sees
+  /// +-15 deg, so above a climbing body is unseen space) the body is probed vehicle.radius_m ahead
+  /// in the climb, and an unknown voxel there beside mapped rock stops the path at once; after each
+  /// scan the next metres of path and the vehicle's own climb are checked again. D*+ plans through
+  /// unknown space (passable but dear), and rock there has not been mapped (ref-code on the smoke
+  /// world hit a ceiling at 1.5 m/s, 0.4 s after its path entered unknown space; ref-paper grazed an
+  /// overhang climbing the paper cave's chimney). The vehicle flies to the edge of the known space;
+  /// the next scans there extend it, and the next plan flies on. The rules and their reasons are
+  /// at CutAtUnknown (sim/trail.h). true by default.
   bool known_space_only = true;
   /// With known_space_only: a goal whose path has stopped at the same edge of the known space
   /// (within 1 m) for this long (s) while the vehicle waited there is reported unreachable to the

@@ -54,26 +54,128 @@ TEST(CutAtUnknown, StopsAtTheLastKnownSampleBeforeUnknownSpace) {
   std::vector<Vec3> inside = {Vec3(0.1, 0.1, 0.1), Vec3(end_x - 0.3, 0.1, 0.1)};
   EXPECT_FALSE(CutAtUnknown(map, &inside).allFinite());
   EXPECT_EQ(inside.size(), 2u);
-  // A detour through unknown space with known space on both sides: flown through when the
+  // A level detour through unknown space with known space on both sides: flown through when the
   // unknown stretch is at most two voxels (1 m here) of path, cut before it when longer. The
-  // corridor's free voxels are z in [0, 0.5); the detours rise above it and come back.
-  std::vector<Vec3> short_hop = {Vec3(1.1, 0.1, 0.1), Vec3(1.1, 0.1, 0.7), Vec3(1.35, 0.1, 0.7),
+  // corridor's free voxels are y in [0, 0.5); the detours leave it sideways and come back.
+  std::vector<Vec3> short_hop = {Vec3(1.1, 0.1, 0.1), Vec3(1.1, 0.7, 0.1), Vec3(1.35, 0.7, 0.1),
                                  Vec3(1.35, 0.1, 0.1), Vec3(2.1, 0.1, 0.1)};  // ~0.65 m unknown
   EXPECT_FALSE(CutAtUnknown(map, &short_hop).allFinite());
   EXPECT_EQ(short_hop.size(), 5u);
-  std::vector<Vec3> long_hop = {Vec3(1.1, 0.1, 0.1), Vec3(1.1, 0.1, 0.9), Vec3(1.6, 0.1, 0.9),
+  std::vector<Vec3> long_hop = {Vec3(1.1, 0.1, 0.1), Vec3(1.1, 0.9, 0.1), Vec3(1.6, 0.9, 0.1),
                                 Vec3(1.6, 0.1, 0.1), Vec3(2.1, 0.1, 0.1)};  // ~1.3 m unknown
   const Vec3 hop_edge = CutAtUnknown(map, &long_hop);
   ASSERT_TRUE(hop_edge.allFinite());
-  EXPECT_EQ(long_hop.size(), 2u);  // the start, then the edge on the first (rising) segment
+  EXPECT_EQ(long_hop.size(), 2u);  // the start, then the edge on the first (sideways) segment
   EXPECT_NEAR(hop_edge.x(), 1.1, 1e-9);
-  EXPECT_LT(hop_edge.z(), 0.5);
+  EXPECT_LT(hop_edge.y(), 0.5);
+  // A level path along the corridor with a body radius: a level segment is not probed above and
+  // below (the corridor is one voxel high, so both probes are unknown everywhere).
+  std::vector<Vec3> level = {Vec3(0.1, 0.1, 0.1), Vec3(end_x - 0.3, 0.1, 0.1)};
+  ASSERT_EQ(map.State(Vec3(1.0, 0.1, 0.5)), mapping::VoxelState::kUnknown);
+  EXPECT_FALSE(CutAtUnknown(map, &level, 0.4).allFinite());
   // Along the corridor past its end: cut within a quarter voxel of the end of the free run.
   std::vector<Vec3> beyond = {Vec3(0.1, 0.1, 0.1), Vec3(9.1, 0.1, 0.1)};
   const Vec3 e2 = CutAtUnknown(map, &beyond);
   ASSERT_TRUE(e2.allFinite());
   EXPECT_LE(e2.x(), end_x + 1e-9);
   EXPECT_GT(e2.x(), end_x - 0.125 - 1e-9);
+}
+
+// A vertical shaft: free voxels straight up from the origin to z = 5 m (x, y in [0, 0.5)). With
+// `rock`, a second ray up the column beside it (x in [0.5, 1)) ends on a hit at z = 5.1: that
+// column is free up to z = 5 and occupied in [5, 5.5), beside the unknown voxel atop the shaft.
+struct Shaft {
+  mapping::OccupancyMap map{CorridorOptions()};
+  explicit Shaft(bool rock = false) {
+    PointScan s;
+    s.T_world_sensor.translation() = Vec3(0.1, 0.1, 0.1);
+    s.max_range_m = 30.0f;
+    s.points_world.push_back(Eigen::Vector3f(0.1f, 0.1f, 30.1f));
+    s.points_sensor.push_back(Eigen::Vector3f(0.0f, 0.0f, 30.0f));
+    s.hit.push_back(PointScan::kMiss);
+    map.Integrate(s);
+    if (!rock) return;
+    PointScan h;
+    h.T_world_sensor.translation() = Vec3(0.6, 0.1, 0.1);
+    h.max_range_m = 30.0f;
+    h.points_world.push_back(Eigen::Vector3f(0.6f, 0.1f, 5.1f));
+    h.points_sensor.push_back(Eigen::Vector3f(0.0f, 0.0f, 5.0f));
+    h.hit.push_back(PointScan::kReturn);
+    for (int i = 0; i < 3; ++i) map.Integrate(h);  // three hits: occupied past the 0.5 threshold
+  }
+};
+
+TEST(CutAtUnknown, AClimbStopsWhereTheBodyWouldReachUnknownSpaceAbove) {
+  const Shaft shaft;
+  const mapping::OccupancyMap& map = shaft.map;
+  double top = 0.1;  // where the free column ends, by direct lookup
+  while (map.State(Vec3(0.1, 0.1, top + 0.01)) == mapping::VoxelState::kFree) top += 0.01;
+  ASSERT_GT(top, 4.5);
+  // On a climb the probe reaches the body radius ahead (above).
+  const double reach = 0.4;
+  // The centre stays in the shaft all the way; the probe leaves it at top - reach.
+  std::vector<Vec3> climb = {Vec3(0.1, 0.1, 0.1), Vec3(0.1, 0.1, top - 0.05)};
+  std::vector<Vec3> centre_only = climb;
+  EXPECT_FALSE(CutAtUnknown(map, &centre_only, 0.0).allFinite());
+  const Vec3 edge = CutAtUnknown(map, &climb, 0.4);
+  ASSERT_TRUE(edge.allFinite());
+  EXPECT_LE(edge.z() + reach, top + 1e-9);
+  EXPECT_GT(edge.z() + reach, top - 0.125 - 1e-9);
+  EXPECT_EQ(map.State(edge + Vec3(0.0, 0.0, reach)), mapping::VoxelState::kFree);
+  // Descending the shaft: the probe below leaves the known column at its floor, z = 0.
+  std::vector<Vec3> descent = {Vec3(0.1, 0.1, top - 0.05), Vec3(0.1, 0.1, 0.1)};
+  const Vec3 low = CutAtUnknown(map, &descent, 0.4);
+  ASSERT_TRUE(low.allFinite());
+  EXPECT_NE(map.State(low - Vec3(0.0, 0.0, reach)), mapping::VoxelState::kUnknown);
+  EXPECT_EQ(map.State(low - Vec3(0.0, 0.0, reach + 0.125 + 1e-6)), mapping::VoxelState::kUnknown);
+  // A climb into the unknown top with a way back down: up to z = 4.9, then down again. The probe
+  // above is unknown for z > top - reach, about 0.3 m of path, within the two-voxel gap
+  // allowance: flown through in the plain shaft. With mapped rock beside the unknown voxel above,
+  // the probe's unknown voxel is taken for rock and the path is cut at the last clear sample.
+  const std::vector<Vec3> up_and_down = {Vec3(0.1, 0.1, 4.0), Vec3(0.1, 0.1, 4.9), Vec3(0.1, 0.1, 3.8)};
+  std::vector<Vec3> plain = up_and_down;
+  EXPECT_FALSE(CutAtUnknown(map, &plain, 0.4).allFinite());
+  const Shaft rocky(true);
+  ASSERT_EQ(rocky.map.State(Vec3(0.75, 0.25, 5.25)), mapping::VoxelState::kOccupied);
+  ASSERT_EQ(rocky.map.State(Vec3(0.25, 0.25, 5.25)), mapping::VoxelState::kUnknown);
+  std::vector<Vec3> blocked = up_and_down;
+  const Vec3 stop = CutAtUnknown(rocky.map, &blocked, 0.4);
+  ASSERT_TRUE(stop.allFinite());
+  ASSERT_EQ(blocked.size(), 2u);
+  EXPECT_LE(stop.z() + reach, top + 1e-9);
+  EXPECT_GT(stop.z() + reach, top - 0.125 - 1e-9);
+  // Already under the rock (the probe unknown from the first sample on): stopped where it is.
+  std::vector<Vec3> under = {Vec3(0.1, 0.1, 4.7), Vec3(0.1, 0.1, 4.9), Vec3(0.1, 0.1, 4.0)};
+  std::vector<Vec3> under_plain = under;
+  EXPECT_FALSE(CutAtUnknown(map, &under_plain, 0.4).allFinite());
+  const Vec3 here = CutAtUnknown(rocky.map, &under, 0.4);
+  ASSERT_TRUE(here.allFinite());
+  EXPECT_EQ(under.size(), 1u);
+  EXPECT_EQ(here, Vec3(0.1, 0.1, 4.7));
+  // Only the first horizon_m of path is examined: the rock beyond 0.2 m of path is not seen.
+  std::vector<Vec3> near_only = up_and_down;
+  EXPECT_FALSE(CutAtUnknown(rocky.map, &near_only, 0.4, 15.0 * M_PI / 180.0, 0.2).allFinite());
+  // A sensor that sees the whole vertical (half field of view 90 deg) has no blind cone: no
+  // segment counts as steep, the body is not probed, the climb is not cut.
+  std::vector<Vec3> all_round = {Vec3(0.1, 0.1, 0.1), Vec3(0.1, 0.1, top - 0.05)};
+  EXPECT_FALSE(CutAtUnknown(map, &all_round, 0.4, M_PI / 2.0).allFinite());
+}
+
+TEST(ClimbMeetsSuspectedRock, TheBodyTopAheadInTimeAgainstTheRockyShaft) {
+  const Shaft plain;
+  const Shaft rocky(true);
+  const double fov = 15.0 * M_PI / 180.0;
+  // Climbing at 0.8 m/s from z = 4.3: the body top (0.4 m up) reaches the unknown voxel above
+  // the shaft (z >= 5) after (5 - 4.7) / 0.8 = 0.375 s.
+  const Vec3 p(0.1, 0.1, 4.3), up(0.0, 0.0, 0.8);
+  EXPECT_TRUE(ClimbMeetsSuspectedRock(rocky.map, p, up, 0.4, fov, 0.2, 0.5));
+  EXPECT_FALSE(ClimbMeetsSuspectedRock(rocky.map, p, up, 0.4, fov, 0.2, 0.3));  // not yet within 0.3 s
+  EXPECT_FALSE(ClimbMeetsSuspectedRock(plain.map, p, up, 0.4, fov, 0.2, 0.5));  // unknown, no rock beside
+  // Descending, level flight, a slow or shallow climb: the top of the body sweeps nothing new.
+  EXPECT_FALSE(ClimbMeetsSuspectedRock(rocky.map, p, -up, 0.4, fov, 0.2, 0.5));
+  EXPECT_FALSE(ClimbMeetsSuspectedRock(rocky.map, p, Vec3(0.8, 0.0, 0.0), 0.4, fov, 0.2, 0.5));
+  EXPECT_FALSE(ClimbMeetsSuspectedRock(rocky.map, Vec3(0.1, 0.1, 4.55), Vec3(0.0, 0.0, 0.15), 0.4, fov, 0.2, 0.5));
+  EXPECT_FALSE(ClimbMeetsSuspectedRock(rocky.map, p, Vec3(3.0, 0.0, 0.6), 0.4, fov, 0.2, 0.5));  // 11 deg
 }
 
 planning::PlanResult Found(const Vec3& from) {
