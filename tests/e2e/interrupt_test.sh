@@ -9,12 +9,14 @@ cd "$src"
 wps=$(python3 -c "print('[' + ', '.join(['[9.5, 8.5, 5.7], [7.07, 16.0, 5.7]'] * 100) + ']')")
 for sig in INT TERM; do
   out="$work/$sig"
-  "$bin" run scenarios/smoke.yaml --quiet --out "$out" --set mission.duration_s=3000 \
-    --set mission.checkpoints_s=[] --set controller.name=pd --set "planner.waypoints=$wps" &
+  log="$work/$sig.log"
+  "$bin" run scenarios/smoke.yaml --out "$out" --set mission.duration_s=3000 \
+    --set mission.checkpoints_s=[] --set controller.name=pd --set "planner.waypoints=$wps" 2> "$log" &
   pid=$!
-  # Wait until the run is under way (its directory exists), then a little more.
-  for _ in $(seq 100); do [[ -d "$out" ]] && break; sleep 0.1; done
-  sleep 1
+  # Wait until the mission is flying: its first progress line (every 60 simulated s). A fixed
+  # sleep is not enough under the sanitizers, where setting up the world takes longer.
+  for _ in $(seq 2400); do grep -q 's, explored' "$log" && break; sleep 0.1; done
+  grep -q 's, explored' "$log" || { echo "SIG$sig: no progress line in 240 s"; cat "$log"; exit 1; }
   kill -s "$sig" "$pid"
   set +e; wait "$pid"; rc=$?; set -e
   [[ $rc -eq 130 ]] || { echo "SIG$sig: exit code $rc, expected 130"; exit 1; }
