@@ -17,10 +17,10 @@
 //   BM_RepairFarChange/res_mm    the boulder 6 m before the goal instead (D* Lite's bad case: the search
 //                                is rooted at the goal)
 //   BM_ScratchFarChange/res_mm   that change, then ResetSearch + Plan
-//   BM_RepairFarChange uses the default repair policy (restart_g_fraction 0.25: a change near the
-//   goal restarts); BM_RepairFarChangeAlwaysRepair and BM_RepairAfterChangeAlwaysRepair are the
-//   same changes with the policy off (always repair). Counter policy_restarts: share of plans the
-//   policy restarted.
+//   BM_RepairAfterChange and BM_RepairFarChange use the default options (restart_g_fraction 0:
+//   always repair); BM_RepairAfterChangePolicy and BM_RepairFarChangePolicy are the same changes
+//   with the repair policy at its former default, 0.25 (a change at a cell whose g is below
+//   0.25 g(start) restarts). Counter policy_restarts: share of plans the policy restarted.
 //   BM_CaveScanRepair / BM_CaveScanScratch: the real paper cave with real scan change sets, below.
 // (DoNotOptimize is given a pointer: this Google Benchmark's "+m,r" constraint on a double lvalue
 // corrupted the value.)
@@ -183,7 +183,8 @@ std::vector<octomap::OcTreeKey> BoulderKeys(const Cave& cave, const PlanResult& 
   return keys;
 }
 
-void ChangeLoop(benchmark::State& state, double ahead_m, bool scratch, double restart_g_fraction = 0.25) {
+void ChangeLoop(benchmark::State& state, double ahead_m, bool scratch,
+                double restart_g_fraction = DStarPlusOptions().restart_g_fraction) {
   const Cave& base = GetCave(int(state.range(0)));
   // Own copy of the tree: the boulder is toggled in it.
   Cave cave;
@@ -237,8 +238,8 @@ void ChangeLoop(benchmark::State& state, double ahead_m, bool scratch, double re
 void BM_RepairAfterChange(benchmark::State& state) { ChangeLoop(state, 4.0, false); }
 void BM_ScratchAfterChange(benchmark::State& state) { ChangeLoop(state, 4.0, true); }
 void BM_RepairFarChange(benchmark::State& state) { ChangeLoop(state, -6.0, false); }
-void BM_RepairFarChangeAlwaysRepair(benchmark::State& state) { ChangeLoop(state, -6.0, false, 0.0); }
-void BM_RepairAfterChangeAlwaysRepair(benchmark::State& state) { ChangeLoop(state, 4.0, false, 0.0); }
+void BM_RepairFarChangePolicy(benchmark::State& state) { ChangeLoop(state, -6.0, false, 0.25); }
+void BM_RepairAfterChangePolicy(benchmark::State& state) { ChangeLoop(state, 4.0, false, 0.25); }
 void BM_ScratchFarChange(benchmark::State& state) { ChangeLoop(state, -6.0, true); }
 
 BENCHMARK(BM_PlanFromScratch)->Arg(500)->Arg(300)->Unit(benchmark::kMillisecond);
@@ -246,8 +247,8 @@ BENCHMARK(BM_RepairAfterChange)->Arg(500)->Arg(300)->Unit(benchmark::kMillisecon
 BENCHMARK(BM_ScratchAfterChange)->Arg(500)->Arg(300)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RepairFarChange)->Arg(500)->Arg(300)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ScratchFarChange)->Arg(500)->Arg(300)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_RepairFarChangeAlwaysRepair)->Arg(500)->Arg(300)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_RepairAfterChangeAlwaysRepair)->Arg(500)->Arg(300)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RepairFarChangePolicy)->Arg(500)->Arg(300)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RepairAfterChangePolicy)->Arg(500)->Arg(300)->Unit(benchmark::kMillisecond);
 
 // ------------------------------------------------------------------------------------------------
 // The real paper-scale cave (worlds/paper_cave.yaml) with real scan change sets.
@@ -262,8 +263,12 @@ BENCHMARK(BM_RepairAfterChangeAlwaysRepair)->Arg(500)->Arg(300)->Unit(benchmark:
 // Rows (one iteration = one return scan, in order; the same scans in both rows):
 //   BM_CaveScanRepair/res_mm   UpdateMap(that scan's keys) + PlanHome (repairs the search)
 //   BM_CaveScanScratch/res_mm  UpdateMap(the same keys) + ResetSearch + PlanHome
+//   BM_CaveScanRepairPolicy/res_mm  as BM_CaveScanRepair with the repair policy at its former
+//                              default (restart_g_fraction 0.25), which restarted most of these
+//                              scans (see DStarPlusOptions::restart_g_fraction)
 // Counters: expansions (mean), changed (mean keys per scan), path_m (last), cells, grid_MB, failed
-// (plans that found no path).
+// (plans that found no path), restarts (plans that did not repair), policy_restarts (of those, the
+// ones the repair policy chose), reallocations (window growths during the scans).
 struct ScanStep {
   Vec3 position;
   std::vector<std::pair<octomap::OcTreeKey, cb::mapping::VoxelState>> changes;
@@ -417,20 +422,23 @@ void SetVoxel(octomap::OcTree& tree, const octomap::OcTreeKey& k, cb::mapping::V
   else tree.setNodeValue(k, s == cb::mapping::VoxelState::kOccupied ? 2.0f : -2.0f, true);
 }
 
-constexpr int kReturnScans = 120;  // the first 120 return scans: 18 m flown, paths of 100 to 82 m
+constexpr int kReturnScans = 120;  // the first 120 return scans: 18 m of the route flown back
 
-void CaveScanLoop(benchmark::State& state, bool scratch) {
+void CaveScanLoop(benchmark::State& state, bool scratch,
+                  double restart_g_fraction = DStarPlusOptions().restart_g_fraction) {
   const CaveRecording& rec = GetRecording(int(state.range(0)));
   octomap::OcTree tree(rec.res);
   for (const auto& [k, s] : rec.outbound) SetVoxel(tree, k, s);
   DStarPlusOptions o = BenchOptions();
   o.initial_window_min_m = rec.box.min;
   o.initial_window_max_m = rec.box.max;
+  o.restart_g_fraction = restart_g_fraction;
   DStarPlus planner(o);
   planner.UpdateMap(tree, {});
   planner.SetHome(rec.home);
   PlanResult r = planner.PlanHome(rec.back.front().position);
-  size_t k = 0, total_exp = 0, total_changed = 0, failed = 0;
+  size_t k = 0, total_exp = 0, total_changed = 0, failed = 0, restarts = 0, policy_restarts = 0;
+  const int reallocations = planner.window_reallocations();
   std::vector<octomap::OcTreeKey> keys;
   for (auto _ : state) {
     state.PauseTiming();
@@ -448,18 +456,25 @@ void CaveScanLoop(benchmark::State& state, bool scratch) {
     total_exp += r.expansions;
     total_changed += keys.size();
     failed += !r.found();
+    restarts += !r.repaired;
+    policy_restarts += r.policy_restart;
   }
   ReportGrid(state, planner, r);
   state.counters["expansions"] = double(total_exp) / double(std::max<size_t>(1, k));
   state.counters["changed"] = double(total_changed) / double(std::max<size_t>(1, k));
   state.counters["failed"] = double(failed);
   state.counters["route_m"] = rec.route_m;
+  state.counters["restarts"] = double(restarts);
+  state.counters["policy_restarts"] = double(policy_restarts);
+  state.counters["reallocations"] = double(planner.window_reallocations() - reallocations);
 }
 
 void BM_CaveScanRepair(benchmark::State& state) { CaveScanLoop(state, false); }
 void BM_CaveScanScratch(benchmark::State& state) { CaveScanLoop(state, true); }
+void BM_CaveScanRepairPolicy(benchmark::State& state) { CaveScanLoop(state, false, 0.25); }
 
 BENCHMARK(BM_CaveScanRepair)->Arg(500)->Arg(300)->Iterations(kReturnScans)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_CaveScanScratch)->Arg(500)->Arg(300)->Iterations(kReturnScans)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_CaveScanRepairPolicy)->Arg(500)->Arg(300)->Iterations(kReturnScans)->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -92,9 +92,15 @@ struct DStarPlusOptions {
   /// cell with a small g (cost to the goal) invalidates most of the search tree, and repairing it
   /// (raising, then lowering g over that tree) can cost more than a fresh search. When > 0, a Plan
   /// with the same goal restarts instead of repairing if a changed cell's previous g is below
-  /// restart_g_fraction × g(start). 0 always repairs. 0.25 by default (measured in
-  /// apps/bench/planning_bench.cc: BM_RepairFarChange with and without the policy).
-  double restart_g_fraction = 0.25;
+  /// restart_g_fraction × g(start). 0 always repairs, and is the default: measured in
+  /// apps/bench/planning_bench.cc, the policy (at 0.25) lost in every case. With the risk-aware
+  /// costs g(start) is often dominated by the start cell's own risk cost (a start cell at d² = 12
+  /// from the rock adds 0.25 m × 714 ≈ 178 to a 47 m path at 0.5 m), so 0.25 × g(start) exceeds
+  /// the g of the cells the last scan changed right beside the vehicle, and the policy restarted
+  /// 61 of 120 return scans at 0.5 m on the paper cave (BM_CaveScanRepairPolicy); and on the change 6 m
+  /// before the goal it was designed for, repairing still beat restarting
+  /// (BM_RepairFarChange against BM_RepairFarChangePolicy).
+  double restart_g_fraction = 0.0;
   /// Post-process the grid path by shortcutting (accepted only when the straight segment's cost is
   /// not higher than that of the sub-path it replaces). true by default.
   bool shortcut = true;
