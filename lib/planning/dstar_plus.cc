@@ -21,6 +21,7 @@ enum : uint8_t {
   kMark = 16,   // scratch: in a local work list
   kRisk = 32,   // scratch: d2 needs recomputing
   kProbe = 64,  // scratch: visited by the isolation probe
+  kTouched = 128,  // in touched_: g or rhs may be finite
 };
 constexpr uint8_t kNoRisk = 255;
 
@@ -389,6 +390,7 @@ void DStarPlus::Rebuild(const octomap::OcTree& tree, const Vec3i& need_lo, const
       }
   for (uint32_t c = 0; c < n; ++c) cost_[c] = ComputeCost(c);
 
+  touched_.clear();  // state_ was cleared with the arrays: no kTouched flags
   if (!had_search) {
     heap_.clear();
     dirty_.clear();
@@ -414,6 +416,7 @@ void DStarPlus::Rebuild(const octomap::OcTree& tree, const Vec3i& need_lo, const
       }
   dirty_.clear();
   for (uint32_t c = 0; c < n; ++c) {
+    if (rhs_[c] != kInf || g_[c] != kInf) Touch(c);
     const bool changed_here = (state_[c] & kDirty) != 0;
     const Vec3i q = CoordsOf(c) + lo_ - old_lo;
     const bool was_inside = (q.array() >= 0).all() && (q.array() < old_dims.array()).all();
@@ -553,9 +556,27 @@ size_t DStarPlus::IsolatedComponentSize(uint32_t start, uint32_t goal, size_t ca
   return isolated ? probe_.size() : 0;
 }
 
+void DStarPlus::Touch(uint32_t c) {
+  if (state_[c] & kTouched) return;
+  state_[c] |= kTouched;
+  touched_.push_back(c);
+}
+
+void DStarPlus::ClearSearchValues() {
+  // Every cell with a finite g or rhs is in touched_ (rhs is made finite only through Touch, and g
+  // only by copying a finite rhs), so resetting those restores the all-infinite state.
+  if (opt_.lazy_reset) {
+    for (uint32_t c : touched_) g_[c] = rhs_[c] = kInf;
+  } else {
+    std::fill(g_.begin(), g_.end(), kInf);
+    std::fill(rhs_.begin(), rhs_.end(), kInf);
+  }
+  for (uint32_t c : touched_) state_[c] &= ~kTouched;
+  touched_.clear();
+}
+
 void DStarPlus::InitSearch(uint32_t start, uint32_t goal) {
-  std::fill(g_.begin(), g_.end(), kInf);
-  std::fill(rhs_.begin(), rhs_.end(), kInf);
+  ClearSearchValues();
   for (const HeapEntry& e : heap_) heap_pos_[e.cell] = -1;
   heap_.clear();
   for (uint32_t c : dirty_) state_[c] &= ~kDirty;
@@ -565,6 +586,7 @@ void DStarPlus::InitSearch(uint32_t start, uint32_t goal) {
   goal_ = goal;
   searching_ = true;
   rhs_[goal] = 0.0;
+  Touch(goal);
   HeapPush(goal, Heuristic(start, goal), 0.0);
 }
 
@@ -603,7 +625,10 @@ void DStarPlus::ProcessDirty() {
   dirty_.clear();
   for (uint32_t u : work) {
     state_[u] &= ~kMark;
-    if (u != goal_) rhs_[u] = MinSuccessor(u);
+    if (u != goal_) {
+      rhs_[u] = MinSuccessor(u);
+      if (rhs_[u] != kInf) Touch(u);
+    }
     UpdateVertex(u);
   }
 }
@@ -650,6 +675,7 @@ size_t DStarPlus::ComputeShortestPath(size_t max_expansions, bool* capped) {
         const double c = EdgeCost(u, k);  // symmetric: c(p, u) == c(u, p)
         const double v = c + gu;
         if (v < rhs_[p]) {
+          if (rhs_[p] == kInf) Touch(p);
           rhs_[p] = v;
           UpdateVertex(p);
         }

@@ -101,6 +101,14 @@ struct DStarPlusOptions {
   /// before the goal it was designed for, repairing still beat restarting
   /// (BM_RepairFarChange against BM_RepairFarChangePolicy).
   double restart_g_fraction = 0.0;
+  /// How a restart (a new goal cell, ResetSearch, the repair policy) clears the previous search.
+  /// D* Lite is rooted at the goal, so a new goal invalidates every g and rhs; what is kept is the
+  /// window and the cost, risk and clearance fields. true (default): the cells whose rhs the search
+  /// made finite are listed as it runs, and only those are reset, so a restart costs O(cells the
+  /// last search touched) instead of O(window); false: g and rhs are filled over the whole window
+  /// (the plain alternative; BM_CaveGoalChange{Lazy,Fill} measure both). The search, and so every
+  /// result, is the same either way.
+  bool lazy_reset = true;
   /// Post-process the grid path by shortcutting (accepted only when the straight segment's cost is
   /// not higher than that of the sub-path it replaces). true by default.
   bool shortcut = true;
@@ -130,6 +138,8 @@ struct DStarPlusOptions {
     v("restart_g_fraction", restart_g_fraction,
       "restart instead of repairing when a changed cell's g is below this fraction of g(start); 0: always repair",
       Check::Range(0.0, 1.0));
+    v("lazy_reset", lazy_reset,
+      "on a restart reset only the cells the last search touched (false: fill the whole window)");
     v("shortcut", shortcut, "shortcut the grid path where that does not raise its cost");
     v("waypoint_spacing_m", waypoint_spacing_m, "spacing of waypoints for the controller (m)",
       Check::Positive());
@@ -250,6 +260,8 @@ class DStarPlus {
     return half_len_[k] * (double(cost_[u]) + double(cost_[u + nbr_[k]]));
   }
   void InitSearch(uint32_t start, uint32_t goal);
+  void ClearSearchValues();
+  void Touch(uint32_t c);
   size_t IsolatedComponentSize(uint32_t start, uint32_t goal, size_t cap);
   void ProcessDirty();
   bool ChangeNearGoal(uint32_t start) const;
@@ -311,6 +323,7 @@ class DStarPlus {
   std::vector<HeapEntry> heap_;
   std::vector<uint32_t> dirty_;  // cells whose cost changed since the last Plan()
   std::vector<uint32_t> probe_;  // scratch of the isolation probe
+  std::vector<uint32_t> touched_;  // cells whose rhs (and so g) may be finite (flag kTouched)
 
   bool has_home_ = false;
   Vec3 home_ = Vec3::Zero();

@@ -215,6 +215,107 @@ TEST(DStarPlusTest, RepairAfterRandomChangesEqualsFreshPlanAndOracle) {
   EXPECT_GT(repaired, 150);
 }
 
+// Goal changes (issue 5): D* Lite restarts when the goal cell changes. Two planners fed the same
+// map and queries, one resetting g/rhs lazily (only the cells the last search touched), one filling
+// the whole window, interleaved with map changes (repairs) and window growth (the map is revealed
+// in two halves, margin 0). Oracles: after every goal change the cost equals a plain Dijkstra over
+// the brute-force costs and a fresh planner's; and the two reset modes must run the very same
+// search (same status, same expansions, same grid path): a cell left with a stale g or rhs by the
+// lazy reset would change the search.
+TEST(DStarPlusTest, GoalChangesEqualFreshPlanAndOracleWithLazyAndFullReset) {
+  int goal_changes = 0, repaired = 0, grown = 0;
+  for (uint64_t seed = 500; seed < 540; ++seed) {
+    Case c = RandomCase(seed);
+    c.opt.window_margin_m = 0.0;
+    GridWorld& w = c.world;
+    DStarPlusOptions lazy_opt = c.opt, fill_opt = c.opt;
+    lazy_opt.lazy_reset = true;
+    fill_opt.lazy_reset = false;
+    octomap::OcTree tree(w.res);
+    // First half of the map (x < nx / 2), then the rest: the window grows under a live search.
+    std::vector<octomap::OcTreeKey> first, second;
+    for (int z = 0; z < w.nz; ++z)
+      for (int y = 0; y < w.ny; ++y)
+        for (int x = 0; x < w.nx; ++x)
+          if (w.At(x, y, z) != kUnknown) (x < w.nx / 2 ? first : second).push_back(w.Write(tree, x, y, z));
+    // The tree holds the whole map already; feed the first half as the first update by building the
+    // planners on a tree with only that half.
+    octomap::OcTree half(w.res);
+    for (int z = 0; z < w.nz; ++z)
+      for (int y = 0; y < w.ny; ++y)
+        for (int x = 0; x < w.nx / 2; ++x)
+          if (w.At(x, y, z) != kUnknown) w.Write(half, x, y, z);
+    DStarPlus lazy(lazy_opt), fill(fill_opt);
+    lazy.UpdateMap(half, first);
+    fill.UpdateMap(half, first);
+    Rng rng(DeriveSeed(seed, 23));
+    Vec3i start = RandomCell(rng, w), goal = RandomCell(rng, w);
+    start.x() = std::min(start.x(), w.nx / 2 - 1);
+    goal.x() = std::min(goal.x(), w.nx / 2 - 1);
+    bool revealed = false;
+    const octomap::OcTree* current = &half;
+    for (int step = 0; step < 12; ++step) {
+      const std::string what = "seed " + std::to_string(seed) + " step " + std::to_string(step);
+      bool new_goal = step > 0 && rng.Uniform() < 0.6;
+      if (step == 3 && !revealed) {
+        const int before = lazy.window_reallocations();
+        lazy.UpdateMap(tree, second);
+        fill.UpdateMap(tree, second);
+        current = &tree;
+        revealed = true;
+        if (lazy.window_reallocations() > before) ++grown;
+      } else if (step > 0 && !new_goal) {
+        // A few cells change (on the map both planners read).
+        std::vector<octomap::OcTreeKey> changed;
+        octomap::OcTree& t = revealed ? tree : half;
+        const int n = rng.UniformInt(1, 6);
+        for (int i = 0; i < n; ++i) {
+          Vec3i p = RandomCell(rng, w);
+          if (!revealed) p.x() = std::min(p.x(), w.nx / 2 - 1);
+          if (p == start || p == goal) continue;
+          w.At(p.x(), p.y(), p.z()) = rng.Uniform() < 0.5 ? kOcc : kFree;
+          changed.push_back(w.Write(t, p.x(), p.y(), p.z()));
+          if (!revealed) w.Write(tree, p.x(), p.y(), p.z());
+        }
+        lazy.UpdateMap(*current, changed);
+        fill.UpdateMap(*current, changed);
+      }
+      if (new_goal) {
+        goal = RandomCell(rng, w);
+        if (!revealed) goal.x() = std::min(goal.x(), w.nx / 2 - 1);
+      }
+      const Vec3 s = w.Center(start.x(), start.y(), start.z()), g = w.Center(goal.x(), goal.y(), goal.z());
+      const PlanResult a = lazy.Plan(s, g), b = fill.Plan(s, g);
+      ASSERT_EQ(a.status, b.status) << what << ": " << a.message << " / " << b.message;
+      EXPECT_EQ(a.expansions, b.expansions) << what;
+      EXPECT_EQ(a.repaired, b.repaired) << what;
+      EXPECT_EQ(a.grid_path, b.grid_path) << what;
+      if (!a.found()) continue;
+      if (a.repaired) ++repaired;
+      // The oracle over the labels the planners have seen (unrevealed cells are unknown).
+      GridWorld seen = w;
+      if (!revealed)
+        for (int z = 0; z < w.nz; ++z)
+          for (int y = 0; y < w.ny; ++y)
+            for (int x = w.nx / 2; x < w.nx; ++x) seen.At(x, y, z) = kUnknown;
+      const double oracle = seen.OracleCost(c.opt, start, goal);
+      DStarPlus fresh(c.opt);
+      fresh.UpdateMap(*current, {});
+      const PlanResult f = fresh.Plan(s, g);
+      if (new_goal) ++goal_changes;
+      // Unrevealed unknown cells beyond the window do not exist for the planner, so the oracle is
+      // only comparable once the window covers the box, or when it agrees with the fresh plan.
+      if (revealed) ExpectCostNear(a.grid_cost, oracle, what + " (oracle)");
+      ASSERT_TRUE(f.found()) << what << ": " << f.message;
+      ExpectCostNear(a.grid_cost, f.grid_cost, what + " (fresh)");
+      if (a.found() && a.grid_path.size() > 3) start = w.CellOf(a.grid_path[2]);
+    }
+  }
+  EXPECT_GT(goal_changes, 80);
+  EXPECT_GT(repaired, 40);
+  EXPECT_GT(grown, 20);
+}
+
 // Property test for the repair (issue 5): simulated missions on random worlds. The map starts with
 // the cells around the start and grows by "scans" (the true labels within a few cells of the
 // vehicle), with noise flipping known cells between free and occupied, the goal cell itself
