@@ -2,14 +2,14 @@
 // at 0.5 m and 0.3 m, repair after a scan-sized change against planning from scratch on the same
 // map in the same run, and the memory of the grid.
 //
-// The cave: worlds/paper_cave.yaml did not exist when this was written, so this builds a synthetic
-// tunnel network inside the paper cave's footprint (about 33 x 102 m, 30 m high): a winding main
-// tunnel of radius 2 m (about 120 m long) with side branches and two chambers, carved as capsules;
-// cells within the tunnel are free, a 1.5-voxel shell around it occupied, the rock beyond unknown
-// (as a map built by a LiDAR would be). TODO(lead): switch to the ground-truth voxelisation of
-// paper_cave once lib/world/ground_truth.h is committed.
+// Two caves. The rows BM_CaveScan*, BM_CavePlan100m* and BM_CaveGoalChange* (below) use the real
+// paper cave (worlds/paper_cave.yaml). The first rows use a synthetic tunnel network (written
+// before paper_cave existed) inside the paper cave's footprint (about 33 x 102 m, 30 m high): a
+// winding main tunnel of radius 2 m (about 120 m long) with side branches and two chambers, carved
+// as capsules; cells within the tunnel are free, a 1.5-voxel shell around it occupied, the rock
+// beyond unknown (as a map built by a LiDAR would be).
 //
-// Rows:
+// Synthetic-cave rows:
 //   BM_PlanFromScratch/res_mm    a fresh search (ResetSearch; what a goal change costs)
 //   BM_RepairAfterChange/res_mm  UpdateMap(boulder appears or disappears on the path 4 m ahead of
 //                                the vehicle) + Plan, repairing the previous search
@@ -30,8 +30,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <memory>
+#include <queue>
 #include <string>
 #include <vector>
 
@@ -152,9 +154,10 @@ void BM_PlanFromScratch(benchmark::State& state) {
   ReportGrid(state, planner, r);
 }
 
-/// A boulder (sphere of radius 0.5 m, leaving a way round it in the 2 m tunnel wide enough for the
-/// box-to-box clearance at 0.5 m) on the current path, `ahead_m` metres along it from the start
-/// (or from the goal when ahead_m < 0): the keys it covers.
+/// A boulder on the current path, `ahead_m` metres along it from the start (or from the goal when
+/// ahead_m < 0): the keys it covers. A sphere of radius 0.5 m at 0.3 m; a single voxel at 0.5 m,
+/// since with the box-to-box clearance a 0.5 m sphere (7 voxels, 1.5 m across) seals the 2 m
+/// tunnel at 0.5 m (the rows reported the start isolated), and the row is meant to leave a way round.
 std::vector<octomap::OcTreeKey> BoulderKeys(const Cave& cave, const PlanResult& r, double ahead_m) {
   std::vector<Vec3> pts = r.grid_path;
   if (ahead_m < 0) std::reverse(pts.begin(), pts.end());
@@ -170,6 +173,7 @@ std::vector<octomap::OcTreeKey> BoulderKeys(const Cave& cave, const PlanResult& 
   }
   std::vector<octomap::OcTreeKey> keys;
   const double rad = 0.5, res = cave.res;
+  if (res >= 0.4) return {cave.tree->coordToKey(octomap::point3d(float(c.x()), float(c.y()), float(c.z())))};
   for (double z = -rad; z <= rad; z += res)
     for (double y = -rad; y <= rad; y += res)
       for (double x = -rad; x <= rad; x += res)
@@ -478,3 +482,190 @@ BENCHMARK(BM_CaveScanScratch)->Arg(500)->Arg(300)->Iterations(kReturnScans)->Uni
 BENCHMARK(BM_CaveScanRepairPolicy)->Arg(500)->Arg(300)->Iterations(kReturnScans)->Unit(benchmark::kMillisecond);
 
 }  // namespace
+
+// ------------------------------------------------------------------------------------------------
+// Paths of about 100 m and goal changes in the mapped paper cave (worlds/paper_cave.yaml).
+//
+// Set-up (not timed): the world's ground truth at the map resolution written into an octree as a
+// completely mapped cave: every voxel reachable from the start free, every solid voxel
+// 26-adjacent to one occupied (the rock's surface), the rock behind it unknown. Routes: a Dijkstra
+// (unit cost, octile metres) from the voxel nearest the world's start through the voxels whose
+// whole (2e+1)^3 cube is reachable free, e = ceil(vehicle radius / res) (so every such voxel is
+// passable for the planner); goal at distance d = the voxel of that wavefront (|dist - d| < res)
+// farthest from the start in a straight line. The goal-change goals are those at d = 20, 40, 60,
+// 80, 100 m (each in turn), the 100 m one is the plan row's goal.
+// Rows:
+//   BM_CavePlan100m/res_mm         ResetSearch + Plan start -> the 100 m goal (from scratch)
+//   BM_CavePlan100mFill/res_mm     the same with lazy_reset = false
+//   BM_CaveGoalChangeLazy/res_mm   Plan start -> next goal of the five (every call a restart for
+//                                  a new goal), lazy reset of g/rhs (the default)
+//   BM_CaveGoalChangeFill/res_mm   the same with lazy_reset = false (g/rhs filled over the window)
+// Counters: route_m (the Dijkstra distance to the goal), path_m (the planner's path, shortcut),
+// expansions (mean), cells, grid_MB.
+struct MappedCave {
+  double res = 0;
+  std::unique_ptr<octomap::OcTree> tree;
+  Vec3 start = Vec3::Zero();
+  std::vector<Vec3> goals;       // at 20, 40, 60, 80, 100 m
+  std::vector<double> route_m;   // their Dijkstra distances
+};
+
+MappedCave BuildMappedCave(double res) {
+  namespace w = cb::world;
+  MappedCave mc;
+  mc.res = res;
+  const w::World world = w::LoadWorld(std::string(CAVEBENCH_SOURCE_DIR) + "/worlds/paper_cave.yaml");
+  const w::EmbreeScene scene(world.mesh);
+  const w::GroundTruth truth = w::ComputeGroundTruth(world, scene, res);
+  const Eigen::Vector3i dims = truth.dims;
+  const int64_t sx = 1, sy = dims.x(), sz = int64_t(dims.x()) * dims.y();
+  auto inside = [&](int i, int j, int k) {
+    return i >= 0 && j >= 0 && k >= 0 && i < dims.x() && j < dims.y() && k < dims.z();
+  };
+  auto reachable = [&](int i, int j, int k) {
+    return inside(i, j, k) && truth.cells[truth.Index(i, j, k)] == w::GroundTruth::kReachable;
+  };
+  mc.tree = std::make_unique<octomap::OcTree>(res);
+  auto key_of = [&](int i, int j, int k) {
+    const Vec3 c = truth.Centre(i, j, k);
+    return mc.tree->coordToKey(octomap::point3d(float(c.x()), float(c.y()), float(c.z())));
+  };
+  const int e = int(std::ceil(0.4 / res));  // DStarPlusOptions().vehicle_radius_m
+  std::vector<uint8_t> safe(truth.cells.size(), 0);
+  for (int k = 0; k < dims.z(); ++k)
+    for (int j = 0; j < dims.y(); ++j)
+      for (int i = 0; i < dims.x(); ++i) {
+        if (reachable(i, j, k)) {
+          mc.tree->setNodeValue(key_of(i, j, k), -2.0f, true);
+          bool ok = true;
+          for (int dk = -e; dk <= e && ok; ++dk)
+            for (int dj = -e; dj <= e && ok; ++dj)
+              for (int di = -e; di <= e && ok; ++di) ok = reachable(i + di, j + dj, k + dk);
+          safe[truth.Index(i, j, k)] = ok;
+          continue;
+        }
+        bool surface = false;
+        for (int dk = -1; dk <= 1 && !surface; ++dk)
+          for (int dj = -1; dj <= 1 && !surface; ++dj)
+            for (int di = -1; di <= 1 && !surface; ++di) surface = reachable(i + di, j + dj, k + dk);
+        if (surface) mc.tree->setNodeValue(key_of(i, j, k), 2.0f, true);
+      }
+  mc.tree->updateInnerOccupancy();
+  mc.tree->prune();
+  // Dijkstra over the safe voxels from the one nearest the world's start.
+  Eigen::Vector3i s;
+  truth.VoxelOf(world.start.position(), &s);
+  size_t src = 0;
+  double best = 1e300;
+  for (int k = 0; k < dims.z(); ++k)
+    for (int j = 0; j < dims.y(); ++j)
+      for (int i = 0; i < dims.x(); ++i)
+        if (safe[truth.Index(i, j, k)]) {
+          const double d = (Eigen::Vector3i(i, j, k) - s).cast<double>().squaredNorm();
+          if (d < best) best = d, src = truth.Index(i, j, k);
+        }
+  auto coords = [&](size_t u) {
+    return Eigen::Vector3i(int(u % dims.x()), int(u / dims.x() % dims.y()), int(u / sz));
+  };
+  std::vector<double> dist(truth.cells.size(), std::numeric_limits<double>::infinity());
+  using Item = std::pair<double, size_t>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
+  dist[src] = 0;
+  queue.push({0.0, src});
+  while (!queue.empty()) {
+    const auto [d, u] = queue.top();
+    queue.pop();
+    if (d > dist[u]) continue;
+    const Eigen::Vector3i c = coords(u);
+    for (int dk = -1; dk <= 1; ++dk)
+      for (int dj = -1; dj <= 1; ++dj)
+        for (int di = -1; di <= 1; ++di) {
+          if ((!di && !dj && !dk) || !inside(c.x() + di, c.y() + dj, c.z() + dk)) continue;
+          const size_t v = size_t(int64_t(u) + di * sx + dj * sy + dk * sz);
+          if (!safe[v]) continue;
+          const double nd = d + res * std::sqrt(double(di * di + dj * dj + dk * dk));
+          if (nd < dist[v]) dist[v] = nd, queue.push({nd, v});
+        }
+  }
+  const Eigen::Vector3i c0 = coords(src);
+  mc.start = truth.Centre(c0.x(), c0.y(), c0.z());
+  for (double want : {20.0, 40.0, 60.0, 80.0, 100.0}) {
+    size_t goal = src;
+    double far = -1;
+    for (size_t u = 0; u < dist.size(); ++u) {
+      if (!(std::abs(dist[u] - want) < res)) continue;
+      const double d = (coords(u) - c0).cast<double>().squaredNorm();
+      if (d > far) far = d, goal = u;
+    }
+    if (goal == src) continue;  // nothing that far
+    const Eigen::Vector3i g = coords(goal);
+    mc.goals.push_back(truth.Centre(g.x(), g.y(), g.z()));
+    mc.route_m.push_back(dist[goal]);
+  }
+  return mc;
+}
+
+const MappedCave& GetMappedCave(int res_mm) {
+  static std::map<int, MappedCave> caves;
+  auto it = caves.find(res_mm);
+  if (it == caves.end()) it = caves.emplace(res_mm, BuildMappedCave(res_mm / 1000.0)).first;
+  return it->second;
+}
+
+void CavePlan100m(benchmark::State& state, bool lazy) {
+  const MappedCave& mc = GetMappedCave(int(state.range(0)));
+  if (mc.goals.empty() || mc.route_m.back() < 99.0) {
+    state.SkipWithError("no goal 100 m from the start");
+    return;
+  }
+  DStarPlusOptions o = BenchOptions();
+  o.lazy_reset = lazy;
+  DStarPlus planner(o);
+  planner.UpdateMap(*mc.tree, {});
+  PlanResult r;
+  for (auto _ : state) {
+    planner.ResetSearch();
+    r = planner.Plan(mc.start, mc.goals.back());
+    benchmark::DoNotOptimize(r.path.data());
+  }
+  if (!r.found()) state.SkipWithError(r.message.c_str());
+  ReportGrid(state, planner, r);
+  state.counters["route_m"] = mc.route_m.back();
+}
+
+void GoalChangeLoop(benchmark::State& state, bool lazy) {
+  const MappedCave& mc = GetMappedCave(int(state.range(0)));
+  if (mc.goals.size() < 2) {
+    state.SkipWithError("fewer than two goals");
+    return;
+  }
+  DStarPlusOptions o = BenchOptions();
+  o.lazy_reset = lazy;
+  DStarPlus planner(o);
+  planner.UpdateMap(*mc.tree, {});
+  PlanResult r;
+  size_t k = 0, total_exp = 0, failed = 0, repaired = 0;
+  for (auto _ : state) {
+    r = planner.Plan(mc.start, mc.goals[k++ % mc.goals.size()]);
+    benchmark::DoNotOptimize(r.path.data());
+    total_exp += r.expansions;
+    failed += !r.found();
+    repaired += r.repaired;
+  }
+  ReportGrid(state, planner, r);
+  state.counters["expansions"] = double(total_exp) / double(std::max<size_t>(1, k));
+  state.counters["failed"] = double(failed);
+  state.counters["repaired"] = double(repaired);
+  state.counters["goals"] = double(mc.goals.size());
+}
+
+void BM_CavePlan100m(benchmark::State& state) { CavePlan100m(state, true); }
+void BM_CavePlan100mFill(benchmark::State& state) { CavePlan100m(state, false); }
+void BM_CaveGoalChangeLazy(benchmark::State& state) { GoalChangeLoop(state, true); }
+void BM_CaveGoalChangeFill(benchmark::State& state) { GoalChangeLoop(state, false); }
+
+// 50 goal changes: ten rounds of the five goals, the same sequence in both rows.
+BENCHMARK(BM_CavePlan100m)->Arg(500)->Arg(300)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_CavePlan100mFill)->Arg(500)->Arg(300)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_CaveGoalChangeLazy)->Arg(500)->Arg(300)->Iterations(50)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_CaveGoalChangeFill)->Arg(500)->Arg(300)->Iterations(50)->Unit(benchmark::kMillisecond);

@@ -93,13 +93,14 @@ struct DStarPlusOptions {
   /// (raising, then lowering g over that tree) can cost more than a fresh search. When > 0, a Plan
   /// with the same goal restarts instead of repairing if a changed cell's previous g is below
   /// restart_g_fraction × g(start). 0 always repairs, and is the default: measured in
-  /// apps/bench/planning_bench.cc, the policy (at 0.25) lost in every case. With the risk-aware
-  /// costs g(start) is often dominated by the start cell's own risk cost (a start cell at d² = 12
-  /// from the rock adds 0.25 m × 714 ≈ 178 to a 47 m path at 0.5 m), so 0.25 × g(start) exceeds
-  /// the g of the cells the last scan changed right beside the vehicle, and the policy restarted
-  /// 61 of 120 return scans at 0.5 m on the paper cave (BM_CaveScanRepairPolicy); and on the change 6 m
-  /// before the goal it was designed for, repairing still beat restarting
-  /// (BM_RepairFarChange against BM_RepairFarChangePolicy).
+  /// apps/bench/planning_bench.cc, the policy (at 0.25, the former default) mostly misfires. With
+  /// the risk-aware costs g(start) is often dominated by the start cell's own risk cost (a start
+  /// cell at d² = 12 from the rock adds 0.25 m × 714 ≈ 178 to a 47 m path at 0.5 m), so
+  /// 0.25 × g(start) exceeds the g of the cells a scan changed right beside the vehicle: it
+  /// restarted 61 of 120 return scans at 0.5 m on the paper cave (BM_CaveScanRepairPolicy against
+  /// BM_CaveScanRepair) and half of the changes 4 m ahead of the vehicle at 0.5 m
+  /// (BM_RepairAfterChangePolicy). On the change 6 m before the goal it was designed for,
+  /// restarting beat repairing at 0.5 m but not at 0.3 m (BM_RepairFarChange{,Policy}).
   double restart_g_fraction = 0.0;
   /// How a restart (a new goal cell, ResetSearch, the repair policy) clears the previous search.
   /// D* Lite is rooted at the goal, so a new goal invalidates every g and rhs; what is kept is the
