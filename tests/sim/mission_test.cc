@@ -244,7 +244,9 @@ TEST(RoomMission, WallClockColumnsAreMeasuredByDefault) {
     EXPECT_GE(rows[i].planner_ms, 0.0);
     EXPECT_GE(rows[i].control_ms, 0.0);
     EXPECT_GT(rows[i].wall_s, 0.0);
-    if (i) EXPECT_GE(rows[i].wall_s, rows[i - 1].wall_s);  // elapsed wall time never decreases
+    if (i > 0) {
+      EXPECT_GE(rows[i].wall_s, rows[i - 1].wall_s);  // elapsed wall time never decreases
+    }
   }
 }
 
