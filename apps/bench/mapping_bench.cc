@@ -25,6 +25,8 @@
 #include <dynamicEDT3D/dynamicEDTOctomap.h>
 #include <octomap/OcTree.h>
 
+#include <time.h>
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -267,13 +269,29 @@ void SetPerScan(benchmark::State& state, size_t scans) {
 // Map updates. Args: resolution (dm), and for ours the tail length (MapOptions::ray_tail_voxels;
 // 0 = the plain discretised update, one ray per VoxelGrid leaf), for the stock call discretize.
 
+// CPU time of the whole process (every thread), seconds: the parallel update's workers count too.
+double ProcessCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+// Both time columns per scan: wall (the benchmark's Time, UseRealTime) and CPU of every thread.
+void SetCpuPerScan(benchmark::State& state, double cpu_s, size_t scans) {
+  state.counters["cpu_per_scan_ms"] =
+      1e3 * cpu_s / static_cast<double>(state.iterations()) / static_cast<double>(scans);
+}
+
 void OursUpdate(benchmark::State& state, const Recording& rec) {
   const double res = state.range(0) / 10.0;
-  const MapOptions o = Options(res, static_cast<double>(state.range(1)));
+  MapOptions o = Options(res, static_cast<double>(state.range(1)));
+  o.threads = static_cast<int>(state.range(2));
   size_t mem = 0, rays = 0;
   MapAgreement agree;
   bool compared = false;
+  double cpu_s = 0.0;
   for (auto _ : state) {
+    const double cpu0 = ProcessCpuSeconds();
     OccupancyMap map(o);
     rays = 0;
     for (const PointScan& s : rec.scans) {
@@ -281,6 +299,7 @@ void OursUpdate(benchmark::State& state, const Recording& rec) {
       rays += c.endpoints + c.clear_rays;
       benchmark::DoNotOptimize(c.size());
     }
+    cpu_s += ProcessCpuSeconds() - cpu0;
     state.PauseTiming();
     mem = map.MemoryBytes();
     if (!compared) {
@@ -290,6 +309,7 @@ void OursUpdate(benchmark::State& state, const Recording& rec) {
     state.ResumeTiming();
   }
   SetPerScan(state, rec.scans.size());
+  SetCpuPerScan(state, cpu_s, rec.scans.size());
   SetAgreementCounters(state, agree);
   state.counters["filtered_rays"] = static_cast<double>(rays) / static_cast<double>(rec.scans.size());
   state.counters["map_MB"] = mem / 1e6;
@@ -304,10 +324,13 @@ void StockUpdate(benchmark::State& state, const Recording& rec) {
   size_t mem = 0;
   MapAgreement agree;
   bool compared = false;
+  double cpu_s = 0.0;
   for (auto _ : state) {
+    const double cpu0 = ProcessCpuSeconds();
     auto tree = StockTree(o);
     for (size_t i = 0; i < rec.scans.size(); ++i)
       tree->insertPointCloud(clouds[i], Origin(rec.scans[i]), o.insert_range_m, /*lazy_eval=*/false, discretize);
+    cpu_s += ProcessCpuSeconds() - cpu0;
     state.PauseTiming();
     mem = tree->memoryUsage();
     if (!compared) {
@@ -317,6 +340,7 @@ void StockUpdate(benchmark::State& state, const Recording& rec) {
     state.ResumeTiming();
   }
   SetPerScan(state, rec.scans.size());
+  SetCpuPerScan(state, cpu_s, rec.scans.size());
   SetAgreementCounters(state, agree);
   state.counters["map_MB"] = mem / 1e6;
 }
@@ -326,21 +350,33 @@ void BM_CaveUpdate_StockOctomap(benchmark::State& state) { StockUpdate(state, Ca
 void BM_TunnelUpdate_Ours(benchmark::State& state) { OursUpdate(state, TunnelScans()); }
 void BM_TunnelUpdate_StockOctomap(benchmark::State& state) { StockUpdate(state, TunnelScans()); }
 
+// Wall time (UseRealTime: the Time column and per_scan) and the CPU time of the whole process
+// (MeasureProcessCPUTime: the CPU column; cpu_per_scan_ms), so that a parallel update's gain on
+// one core stays visible beside its wall-time gain. The stock call is single-threaded; ours runs
+// on `threads` workers (MapOptions::threads; the map is the same for any number).
 BENCHMARK(BM_CaveUpdate_StockOctomap)
     ->ArgsProduct({{3, 5, 7, 9}, {0, 1}})
     ->ArgNames({"res_dm", "discretize"})
+    ->UseRealTime()
+    ->MeasureProcessCPUTime()
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_CaveUpdate_Ours)
-    ->ArgsProduct({{3, 5, 7, 9}, {0, 1, 2, 3}})
-    ->ArgNames({"res_dm", "tail_voxels"})
+    ->ArgsProduct({{3, 5, 7, 9}, {0, 1, 2, 3}, {1, 2}})
+    ->ArgNames({"res_dm", "tail_voxels", "threads"})
+    ->UseRealTime()
+    ->MeasureProcessCPUTime()
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_TunnelUpdate_StockOctomap)
     ->ArgsProduct({{3, 5}, {0, 1}})
     ->ArgNames({"res_dm", "discretize"})
+    ->UseRealTime()
+    ->MeasureProcessCPUTime()
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_TunnelUpdate_Ours)
-    ->ArgsProduct({{3, 5}, {0, 2}})
-    ->ArgNames({"res_dm", "tail_voxels"})
+    ->ArgsProduct({{3, 5}, {0, 2}, {1, 2}})
+    ->ArgNames({"res_dm", "tail_voxels", "threads"})
+    ->UseRealTime()
+    ->MeasureProcessCPUTime()
     ->Unit(benchmark::kMillisecond);
 
 // ------------------------------------------------------------------------------------------------

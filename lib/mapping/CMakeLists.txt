@@ -7,7 +7,7 @@ cavebench_module(mapping
     ${CMAKE_CURRENT_SOURCE_DIR}/occupancy_map.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/scan_filter.cc
   PUBLIC_DEPS cavebench::core ${OCTOMAP_LIBRARIES}
-  PRIVATE_DEPS ${PCL_LIBRARIES})
+  PRIVATE_DEPS ${PCL_LIBRARIES} TBB::tbb)
 # OctoMap is in the public headers (OccupancyMap::tree()); PCL stays inside scan_filter.cc.
 target_include_directories(cavebench_mapping SYSTEM PUBLIC ${OCTOMAP_INCLUDE_DIRS})
 target_include_directories(cavebench_mapping SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})

@@ -18,6 +18,10 @@ struct CheckVisitor {
       throw InputError(file, prefix + "." + key, "expected " + c.Describe() + " (got " + got.str() + ")");
     }
   }
+  void operator()(const char* key, int& v, const char* = "", const Check& c = {}) const {
+    if (!c.Accepts(static_cast<double>(v)))
+      throw InputError(file, prefix + "." + key, "expected " + c.Describe() + " (got " + std::to_string(v) + ")");
+  }
   template <class T>
   void operator()(const char*, T&, const char* = "", const Check& = {}) const {}
 };

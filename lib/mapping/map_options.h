@@ -38,6 +38,11 @@ struct MapOptions {
   /// range clear the shell there; casting the tails keeps the map within 1 % of OctoMap's stock
   /// (unfiltered) update (apps/bench/mapping_bench.cc, tests/mapping StockOracle).
   double ray_tail_voxels = 3.0;
+  /// Worker threads of a scan update (the two VoxelGrid passes and the rays' tails, split into
+  /// fixed blocks of rays whose results are merged in ray order): 0 uses TBB's default (every
+  /// core), 1 runs it on the calling thread. The map and the change sets are the same for any
+  /// value; only the wall time differs.
+  int threads = 0;
   /// OctoMap's sensor model: probability that a voxel holding a return is occupied.
   double prob_hit = 0.7;
   /// Probability that a voxel a ray passes through is occupied (below 0.5: evidence of free).
@@ -63,6 +68,8 @@ struct MapOptions {
       Check::NonNegative());
     v("ray_tail_voxels", ray_tail_voxels,
       "with the voxel filter, every ray still clears this many voxel edges before its end",
+      Check::NonNegative());
+    v("threads", threads, "worker threads of a scan update (0 = every core, 1 = serial); same map for any value",
       Check::NonNegative());
     v("prob_hit", prob_hit, "occupancy probability of a voxel holding a return",
       Check::Interval(0.5, 1.0, true, true));

@@ -7,6 +7,12 @@
 #include <unordered_map>
 #include <unordered_set>
 
+#include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+#include <tbb/partitioner.h>
+#include <tbb/task_arena.h>
+
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/timer.h"
@@ -175,46 +181,59 @@ class ScanMarks {
   const std::vector<OcTreeKey>& touched() const { return touched_; }
 
   /// Marks as free the voxels the segment from a (key ka) to b (key kb) crosses, b's voxel
-  /// excepted (voxel::WalkSegment). Inside the dense grid the walk moves the grid index by a
-  /// stride per step; elsewhere every key goes through Mark.
+  /// excepted (voxel::WalkSegment), every key through Mark: the path for segments that leave the
+  /// dense grid (or when there is none).
   void MarkSegmentFree(const double a[3], const double b[3], const int ka[3], const int kb[3], double res) {
     OcTreeKey key(static_cast<uint16_t>(ka[0]), static_cast<uint16_t>(ka[1]), static_cast<uint16_t>(ka[2]));
     const OcTreeKey end(static_cast<uint16_t>(kb[0]), static_cast<uint16_t>(kb[1]), static_cast<uint16_t>(kb[2]));
     if (key == end) return;
-    ptrdiff_t index = DenseIndex(key);
-    if (index < 0 || DenseIndex(end) < 0) {  // the walk stays in the box of its end keys
-      Mark(key, kFree);
-      voxel::WalkSegment(a, b, ka, kb, res, [&](int axis, int sign) {
-        key[axis] = static_cast<uint16_t>(key[axis] + sign);
-        if (key != end) Mark(key, kFree);
-      });
-      return;
-    }
-    auto mark = [&] {
-      uint8_t& m = dense_[index];
-      if (m == 0) touched_.push_back(key);
-      m |= kFree;
-    };
-    mark();
-    int left = std::abs(kb[0] - ka[0]) + std::abs(kb[1] - ka[1]) + std::abs(kb[2] - ka[2]);
-    voxel::WalkSegment(a, b, ka, kb, res, [&](int axis, int sign) {
+    Mark(key, kFree);
+    voxel::WalkSegmentButLast(a, b, ka, kb, res, [&](int axis, int sign) {
       key[axis] = static_cast<uint16_t>(key[axis] + sign);
-      index += sign * stride_[axis];
-      if (--left > 0) mark();  // the last step enters b's voxel
+      Mark(key, kFree);
     });
   }
 
+  // The dense grid, for the tail walks (which read it, and write it through MarkDenseFree).
+  bool has_dense() const { return side_ != 0; }
+  size_t dense_size() const { return dense_.size(); }
+  const uint8_t* dense() const { return dense_.data(); }
+  const ptrdiff_t* strides() const { return stride_; }
+  /// Index of the key (k0, k1, k2) in the dense grid, -1 outside it (or without one).
+  ptrdiff_t DenseIndex(int k0, int k1, int k2) const {
+    const int d0 = k0 - lo_[0], d1 = k1 - lo_[1], d2 = k2 - lo_[2];
+    const int side = static_cast<int>(side_);
+    // One unsigned comparison per axis tests 0 <= d < side (and fails without a grid: side 0).
+    if (static_cast<unsigned>(d0) >= static_cast<unsigned>(side) ||
+        static_cast<unsigned>(d1) >= static_cast<unsigned>(side) ||
+        static_cast<unsigned>(d2) >= static_cast<unsigned>(side))
+      return -1;
+    return d0 + stride_[1] * d1 + stride_[2] * d2;
+  }
+  /// Marks dense cell `index` free (a no-op when it already holds a mark: only "seen as
+  /// occupied" matters once a voxel is marked).
+  void MarkDenseFree(ptrdiff_t index) {
+    uint8_t& m = dense_[index];
+    if (m != 0) return;
+    m = kFree;
+    touched_.push_back(KeyOfIndex(index));
+  }
+  /// The same, for a caller that has tested the cell (dense_mutable()[index] == 0) itself.
+  void MarkUnmarkedDenseFree(ptrdiff_t index) { MarkUnmarkedDense(index, kFree); }
+  void MarkUnmarkedDense(ptrdiff_t index, uint8_t what) {
+    dense_[index] = what;
+    touched_.push_back(KeyOfIndex(index));
+  }
+  uint8_t* dense_mutable() { return dense_.data(); }
+
  private:
-  // Index of k in the dense grid, -1 outside it (or without one).
-  ptrdiff_t DenseIndex(const OcTreeKey& k) const {
-    if (side_ == 0) return -1;
-    ptrdiff_t index = 0;
-    for (int i = 2; i >= 0; --i) {
-      const int d = static_cast<int>(k[i]) - lo_[i];
-      if (d < 0 || d >= static_cast<int>(side_)) return -1;
-      index = index * static_cast<ptrdiff_t>(side_) + d;
-    }
-    return index;
+  ptrdiff_t DenseIndex(const OcTreeKey& k) const { return DenseIndex(k[0], k[1], k[2]); }
+
+  OcTreeKey KeyOfIndex(ptrdiff_t index) const {
+    const ptrdiff_t side = static_cast<ptrdiff_t>(side_);
+    const ptrdiff_t d0 = index % side, d12 = index / side;
+    return OcTreeKey(static_cast<uint16_t>(lo_[0] + d0), static_cast<uint16_t>(lo_[1] + d12 % side),
+                     static_cast<uint16_t>(lo_[2] + d12 / side));
   }
 
   size_t side_ = 0;
@@ -225,12 +244,110 @@ class ScanMarks {
   std::vector<OcTreeKey> touched_;
 };
 
+namespace {
+
+// The rays' tails (MapOptions::ray_tail_voxels): rays [begin, end) of the raw returns followed by
+// the raw clearing ends, each cleared over its last tail_m before its end. `visit(index)` gets the
+// dense-grid index of each voxel a tail crosses, its end voxel excepted, in ray order; the index of
+// a ray whose tail leaves the dense grid goes to `outside` (for ScanMarks::MarkSegmentFree). The
+// arithmetic is the one of the free-set oracle (tests/mapping OneScanFreeSetIs...): the tail starts
+// at o + d (1 - tail / |d|), |d| in float, or at the origin for a ray shorter than the tail.
+struct TailRays {
+  const float* points[2];  // x, y, z of the raw returns, then of the raw clearing ends
+  size_t count[2];
+  float origin[3];
+  double tail_m, inv_res, res;
+  size_t size() const { return count[0] + count[1]; }
+};
+
+template <class Visit>
+void WalkTails(const TailRays& rays, const ScanMarks& marks, size_t begin, size_t end, std::vector<uint32_t>* outside,
+               Visit&& visit) {
+  const ptrdiff_t* stride = marks.strides();
+  constexpr size_t kBatch = 256;
+  float from[3 * kBatch];
+  for (size_t batch = begin; batch < end; batch += kBatch) {
+    const size_t n = std::min(kBatch, end - batch);
+    // Two passes: the tails' start points of a batch first (a short loop whose square roots and
+    // divisions overlap from one ray to the next instead of waiting behind each walk's branches),
+    // then the walks.
+    for (size_t j = 0; j < n; ++j) {
+      const size_t ray = batch + j;
+      const float* p = ray < rays.count[0] ? rays.points[0] + 3 * ray : rays.points[1] + 3 * (ray - rays.count[0]);
+      const float dx = p[0] - rays.origin[0], dy = p[1] - rays.origin[1], dz = p[2] - rays.origin[2];
+      const double r = std::sqrt(dx * dx + dy * dy + dz * dz);  // Vec3f::norm(), in float
+      const float f = r > rays.tail_m ? static_cast<float>(1.0 - rays.tail_m / r) : 0.0f;
+      from[3 * j] = r > rays.tail_m ? rays.origin[0] + dx * f : rays.origin[0];
+      from[3 * j + 1] = r > rays.tail_m ? rays.origin[1] + dy * f : rays.origin[1];
+      from[3 * j + 2] = r > rays.tail_m ? rays.origin[2] + dz * f : rays.origin[2];
+    }
+    for (size_t j = 0; j < n; ++j) {
+      const size_t ray = batch + j;
+      const float* p = ray < rays.count[0] ? rays.points[0] + 3 * ray : rays.points[1] + 3 * (ray - rays.count[0]);
+      int ka[3], kb[3];
+      double a[3], b[3];
+      bool inside = true;
+      for (int i = 0; i < 3; ++i) {
+        inside = inside && voxel::KeyOf(rays.inv_res, from[3 * j + i], &ka[i]) && voxel::KeyOf(rays.inv_res, p[i], &kb[i]);
+        a[i] = from[3 * j + i];
+        b[i] = p[i];
+      }
+      if (!inside) continue;  // outside the tree: OctoMap's computeRayKeys fails on it too
+      if (ka[0] == kb[0] && ka[1] == kb[1] && ka[2] == kb[2]) continue;
+      ptrdiff_t index = marks.DenseIndex(ka[0], ka[1], ka[2]);
+      if (index < 0 || marks.DenseIndex(kb[0], kb[1], kb[2]) < 0) {  // the walk stays in the box of its end keys
+        outside->push_back(static_cast<uint32_t>(ray));
+        continue;
+      }
+      visit(index);
+      ptrdiff_t step[3];
+      for (int i = 0; i < 3; ++i) step[i] = kb[i] >= ka[i] ? stride[i] : -stride[i];
+      voxel::WalkSegmentButLast(a, b, ka, kb, rays.res, [&](int axis, int) {
+        index += step[axis];
+        visit(index);
+      });
+    }
+  }
+}
+
+// The tail walk of a ray that leaves the dense grid, through the marks' generic path.
+void MarkTailOutside(const TailRays& rays, uint32_t ray, ScanMarks* marks) {
+  const float* p = ray < rays.count[0] ? rays.points[0] + 3 * ray : rays.points[1] + 3 * (ray - rays.count[0]);
+  const float dx = p[0] - rays.origin[0], dy = p[1] - rays.origin[1], dz = p[2] - rays.origin[2];
+  const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
+  const float f = r > rays.tail_m ? static_cast<float>(1.0 - rays.tail_m / r) : 0.0f;
+  const float from[3] = {r > rays.tail_m ? rays.origin[0] + dx * f : rays.origin[0],
+                         r > rays.tail_m ? rays.origin[1] + dy * f : rays.origin[1],
+                         r > rays.tail_m ? rays.origin[2] + dz * f : rays.origin[2]};
+  int ka[3] = {0, 0, 0}, kb[3] = {0, 0, 0};  // the ray was inside the tree (WalkTails)
+  double a[3], b[3];
+  for (int i = 0; i < 3; ++i) {
+    voxel::KeyOf(rays.inv_res, from[i], &ka[i]);
+    voxel::KeyOf(rays.inv_res, p[i], &kb[i]);
+    a[i] = from[i];
+    b[i] = p[i];
+  }
+  marks->MarkSegmentFree(a, b, ka, kb, rays.res);
+}
+
+// Rays per block of the parallel tail walk: fixed, so the blocks (and the merge) do not depend on
+// the number of threads.
+constexpr size_t kTailBlock = 2048;
+
+}  // namespace
+
 struct OccupancyMap::Scratch {
   FilteredScan filtered;
   octomap::KeyRay ray;
   ScanMarks marks;
   std::vector<uint64_t> codes;
-  std::vector<float> tail_from;  // x, y, z of each ray's tail start
+  std::vector<uint32_t> outside;  // rays whose tail leaves the dense grid
+  // The parallel tail walk: per block, the dense cells it newly marks (in first-visit order) and
+  // its rays that leave the grid; per thread, a grid of the cells its current block has visited.
+  std::vector<std::vector<int32_t>> block_cells;
+  std::vector<std::vector<uint32_t>> block_outside;
+  tbb::enumerable_thread_specific<std::vector<uint8_t>> visited;
+  std::unique_ptr<tbb::task_arena> arena;  // threads > 1: at most that many workers
 };
 
 OccupancyMap::OccupancyMap(const MapOptions& options) : options_(options) {
@@ -242,6 +359,7 @@ OccupancyMap::OccupancyMap(const MapOptions& options) : options_(options) {
   tree_->setClampingThresMax(options_.clamp_max);
   tree_->setOccupancyThres(options_.occupancy_threshold);
   scratch_ = std::make_unique<Scratch>();
+  if (options_.threads > 1) scratch_->arena = std::make_unique<tbb::task_arena>(options_.threads);
   tracked_bounds_ = Aabb{Vec3::Constant(-std::numeric_limits<double>::infinity()),
                          Vec3::Constant(std::numeric_limits<double>::infinity())};
 }
@@ -257,7 +375,11 @@ const ChangeSet& OccupancyMap::Integrate(const PointScan& scan) {
   Tree& tree = *tree_;
   {
     const Stopwatch filter_watch;
-    FilterScan(scan, options_, &s.filtered);
+    const bool parallel = options_.threads != 1;
+    if (s.arena)
+      s.arena->execute([&] { FilterScan(scan, options_, &s.filtered, parallel); });
+    else
+      FilterScan(scan, options_, &s.filtered, parallel);
     changes_.filter_s = filter_watch.ElapsedSeconds();
   }
   changes_.points_in = scan.size();
@@ -275,13 +397,42 @@ const ChangeSet& OccupancyMap::Integrate(const PointScan& scan) {
   OcTreeKey key;
   if (!tree.coordToKeyChecked(origin, key)) return changes_;  // outside the tree: nothing to cast
   const double res = options_.resolution_m;
+  const double inv_res = 1.0 / res;  // octomap's resolution_factor
   s.marks.Reset(key, static_cast<int>(std::ceil(options_.insert_range_m / res)) + 2);
-  for (const Vec3f& p : s.filtered.raw_endpoints) {
-    if (tree.coordToKeyChecked(octomap::point3d(p.x(), p.y(), p.z()), key)) s.marks.Mark(key, ScanMarks::kOccupied);
+  {
+    // coordToKeyChecked(point3d) of every return, inline (voxel::KeyOf; tests/mapping
+    // VoxelWalk.KeyOfIsOctomapsCoordToKeyChecked). Neighbouring returns of a ring mostly share a
+    // voxel: a repeat of the last key is already marked.
+    int last[3] = {-1, -1, -1};
+    uint8_t* grid = s.marks.has_dense() ? s.marks.dense_mutable() : nullptr;
+    for (const Vec3f& p : s.filtered.raw_endpoints) {
+      int k[3];
+      if (!voxel::KeyOf(inv_res, p.x(), &k[0]) || !voxel::KeyOf(inv_res, p.y(), &k[1]) ||
+          !voxel::KeyOf(inv_res, p.z(), &k[2]))
+        continue;
+      if (k[0] == last[0] && k[1] == last[1] && k[2] == last[2]) continue;
+      last[0] = k[0], last[1] = k[1], last[2] = k[2];
+      const OcTreeKey kk(static_cast<uint16_t>(k[0]), static_cast<uint16_t>(k[1]), static_cast<uint16_t>(k[2]));
+      const ptrdiff_t index = grid ? s.marks.DenseIndex(k[0], k[1], k[2]) : -1;
+      if (index < 0) {
+        s.marks.Mark(kk, ScanMarks::kOccupied);
+      } else if (grid[index] == 0) {
+        s.marks.MarkUnmarkedDense(index, ScanMarks::kOccupied);
+      } else {
+        grid[index] |= ScanMarks::kOccupied;
+      }
+    }
   }
   auto cast = [&](const octomap::point3d& from, const octomap::point3d& to) {
     if (!tree.computeRayKeys(from, to, s.ray)) return;
-    for (const OcTreeKey& k : s.ray) s.marks.Mark(k, ScanMarks::kFree);
+    uint8_t* grid = s.marks.has_dense() ? s.marks.dense_mutable() : nullptr;
+    for (const OcTreeKey& k : s.ray) {
+      const ptrdiff_t index = grid ? s.marks.DenseIndex(k[0], k[1], k[2]) : -1;
+      if (index < 0)
+        s.marks.Mark(k, ScanMarks::kFree);
+      else if (grid[index] == 0)
+        s.marks.MarkUnmarkedDenseFree(index);
+    }
   };
   // The filtered rays, whole: one per VoxelGrid leaf.
   for (const Vec3f& p : s.filtered.endpoints) cast(origin, octomap::point3d(p.x(), p.y(), p.z()));
@@ -289,38 +440,71 @@ const ChangeSet& OccupancyMap::Integrate(const PointScan& scan) {
   // The tails of every ray, where the rays into one leaf have fanned out.
   const double tail_m = options_.ray_tail_voxels * res;
   if (options_.voxel_filter && tail_m > 0.0) {
-    // Two passes: the tails' start points for all rays first (a short loop whose square roots and
-    // divisions overlap from one ray to the next instead of waiting behind each walk's branches),
-    // then the walks. The arithmetic is the one-pass o + d (1 - tail / |d|), unchanged.
-    const float ox = static_cast<float>(s.filtered.origin.x()), oy = static_cast<float>(s.filtered.origin.y()),
-                oz = static_cast<float>(s.filtered.origin.z());
-    const double inv = 1.0 / res;
-    for (const std::vector<Vec3f>* list : {&s.filtered.raw_endpoints, &s.filtered.raw_clear_ends}) {
-      const size_t n = list->size();
-      const float* p = list->data()->data();
-      s.tail_from.resize(3 * n);
-      float* from = s.tail_from.data();
-      for (size_t j = 0; j < n; ++j) {
-        const float dx = p[3 * j] - ox, dy = p[3 * j + 1] - oy, dz = p[3 * j + 2] - oz;
-        const double r = std::sqrt(dx * dx + dy * dy + dz * dz);  // Vec3f::norm(), in float
-        // o + d (1 - tail / r) beyond the tail's length, the origin within it.
-        const float f = r > tail_m ? static_cast<float>(1.0 - tail_m / r) : 0.0f;
-        from[3 * j] = r > tail_m ? ox + dx * f : ox;
-        from[3 * j + 1] = r > tail_m ? oy + dy * f : oy;
-        from[3 * j + 2] = r > tail_m ? oz + dz * f : oz;
-      }
-      for (size_t j = 0; j < n; ++j) {
-        int ka[3], kb[3];
-        double a[3], b[3];
-        bool inside = true;
-        for (int i = 0; i < 3; ++i) {
-          inside = inside && voxel::KeyOf(inv, from[3 * j + i], &ka[i]) && voxel::KeyOf(inv, p[3 * j + i], &kb[i]);
-          a[i] = from[3 * j + i];
-          b[i] = p[3 * j + i];
-        }
-        if (inside) s.marks.MarkSegmentFree(a, b, ka, kb, res);
+    static_assert(sizeof(Vec3f) == 3 * sizeof(float), "Vec3f must be three packed floats");
+    TailRays rays;
+    rays.points[0] = reinterpret_cast<const float*>(s.filtered.raw_endpoints.data());
+    rays.points[1] = reinterpret_cast<const float*>(s.filtered.raw_clear_ends.data());
+    rays.count[0] = s.filtered.raw_endpoints.size();
+    rays.count[1] = s.filtered.raw_clear_ends.size();
+    for (int i = 0; i < 3; ++i) rays.origin[i] = static_cast<float>(s.filtered.origin[i]);
+    rays.tail_m = tail_m;
+    rays.inv_res = inv_res;
+    rays.res = res;
+    s.outside.clear();
+    const size_t blocks = (rays.size() + kTailBlock - 1) / kTailBlock;
+    if (!s.marks.has_dense()) {
+      // No dense grid (a very fine map for its insertion range): every ray through the hash map.
+      for (size_t r = 0; r < rays.size(); ++r) s.outside.push_back(static_cast<uint32_t>(r));
+    } else if (options_.threads == 1 || blocks < 2) {
+      // The grid's address in a local: a byte store could alias the vector's own pointer, which
+      // would otherwise be reloaded at every step.
+      const uint8_t* grid = s.marks.dense_mutable();
+      WalkTails(rays, s.marks, 0, rays.size(), &s.outside, [grid, &s](ptrdiff_t index) {
+        if (grid[index] == 0) s.marks.MarkUnmarkedDenseFree(index);
+      });
+    } else {
+      // In parallel, by fixed blocks of rays. A block reads the grid as it was before the tails
+      // (written only by the merge below) and lists the cells it is first to visit, unmarked
+      // there; the merge marks them block by block. A cell is thus marked at its first visit in
+      // ray order, as the serial walk above marks it: the same touched() order, for any number
+      // of threads and any schedule.
+      s.block_cells.resize(std::max(s.block_cells.size(), blocks));
+      s.block_outside.resize(std::max(s.block_outside.size(), blocks));
+      const uint8_t* grid = s.marks.dense();
+      const size_t grid_size = s.marks.dense_size();
+      auto walk_blocks = [&] {
+        tbb::parallel_for(
+            tbb::blocked_range<size_t>(0, blocks, 1),
+            [&](const tbb::blocked_range<size_t>& range) {
+              std::vector<uint8_t>& visited = s.visited.local();
+              if (visited.size() != grid_size) visited.assign(grid_size, 0);
+              for (size_t blk = range.begin(); blk != range.end(); ++blk) {
+                std::vector<int32_t>& cells = s.block_cells[blk];
+                cells.clear();
+                s.block_outside[blk].clear();
+                WalkTails(rays, s.marks, blk * kTailBlock, std::min(rays.size(), (blk + 1) * kTailBlock),
+                          &s.block_outside[blk], [&](ptrdiff_t index) {
+                            if (grid[index] != 0 || visited[index] != 0) return;
+                            visited[index] = 1;
+                            cells.push_back(static_cast<int32_t>(index));
+                          });
+                for (const int32_t c : cells) visited[c] = 0;
+              }
+            },
+            tbb::simple_partitioner());
+      };
+      if (s.arena)
+        s.arena->execute(walk_blocks);
+      else
+        walk_blocks();
+      for (size_t blk = 0; blk < blocks; ++blk) {
+        for (const int32_t c : s.block_cells[blk]) s.marks.MarkDenseFree(c);
+        s.outside.insert(s.outside.end(), s.block_outside[blk].begin(), s.block_outside[blk].end());
       }
     }
+    // Rays that leave the dense grid (none when the grid covers the insertion range, as it is
+    // sized to), in ray order after all others.
+    for (const uint32_t r : s.outside) MarkTailOutside(rays, r, &s.marks);
   }
 
   // Lazy leaf updates (free first, then occupied, as insertPointCloud), recording the state

@@ -4,6 +4,8 @@
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 
+#include <tbb/parallel_invoke.h>
+
 #include <boost/sort/spreadsort/integer_sort.hpp>
 #include <cmath>
 #include <cstdint>
@@ -98,7 +100,7 @@ void VoxelGridCentroids(std::vector<Vec3f>* points, float leaf_m, VoxelGridScrat
   points->swap(out);
 }
 
-void FilterScan(const PointScan& scan, const MapOptions& options, FilteredScan* out) {
+void FilterScan(const PointScan& scan, const MapOptions& options, FilteredScan* out, bool parallel) {
   out->origin = scan.origin_world();
   out->endpoints.clear();
   out->clear_ends.clear();
@@ -135,8 +137,14 @@ void FilterScan(const PointScan& scan, const MapOptions& options, FilteredScan* 
   out->raw_clear_ends = out->clear_ends;
   if (!options.voxel_filter) return;
   const float leaf = static_cast<float>(options.voxel_leaf_m());
-  VoxelGridCentroids(&out->endpoints, leaf, &out->grid_scratch);
-  VoxelGridCentroids(&out->clear_ends, leaf, &out->grid_scratch);
+  auto returns = [&] { VoxelGridCentroids(&out->endpoints, leaf, &out->grid_scratch); };
+  auto clears = [&] { VoxelGridCentroids(&out->clear_ends, leaf, &out->grid_scratch_clear); };
+  if (parallel) {
+    tbb::parallel_invoke(returns, clears);
+  } else {
+    returns();
+    clears();
+  }
 }
 
 }  // namespace cb::mapping

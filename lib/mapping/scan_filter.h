@@ -42,7 +42,7 @@ struct FilteredScan {
   std::vector<Vec3f> raw_endpoints;
   std::vector<Vec3f> raw_clear_ends;
   size_t cropped = 0;  // points dropped by the crop (or not finite)
-  VoxelGridScratch grid_scratch;
+  VoxelGridScratch grid_scratch, grid_scratch_clear;
 };
 
 /// PCL's VoxelGrid (leaf edge leaf_m, its default settings) over the points: one point per
@@ -59,7 +59,8 @@ void VoxelGridCentroids(std::vector<Vec3f>* points, float leaf_m, VoxelGridScrat
 
 /// Crops by range, splits returns from clearing rays, keeps both as raw_*, and (when
 /// options.voxel_filter) runs PCL's VoxelGrid with leaf options.voxel_leaf_m() over each of the two
-/// sets (VoxelGridCentroids). Deterministic.
-void FilterScan(const PointScan& scan, const MapOptions& options, FilteredScan* out);
+/// sets (VoxelGridCentroids). With `parallel`, the two sets are filtered at the same time
+/// (tbb::parallel_invoke, in the caller's task arena); the output is the same. Deterministic.
+void FilterScan(const PointScan& scan, const MapOptions& options, FilteredScan* out, bool parallel = false);
 
 }  // namespace cb::mapping
