@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <limits>
 #include <map>
+#include <memory>
 #include <random>
 #include <set>
 #include <vector>
@@ -115,6 +116,16 @@ TEST(MapOptions, BadValuesRejected) {
   rejects([](MapOptions& o) { o.voxel_filter_leaf_m = -0.1; });
   rejects([](MapOptions& o) { o.crop_min_range_m = 20.0; });  // above insert_range_m
   rejects([](MapOptions& o) { o.occupancy_threshold = 1.0; });
+  rejects([](MapOptions& o) { o.threads = -1; });
+  try {
+    MapOptions bad;
+    bad.threads = -2;
+    bad.Validate("s.yaml");
+    FAIL() << "threads -2 accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key(), "map.threads");
+    EXPECT_EQ(e.file(), "s.yaml");
+  }
 }
 
 TEST(MapOptions, ReadFromYamlWithKeysInErrors) {
@@ -315,6 +326,7 @@ INSTANTIATE_TEST_SUITE_P(PaperResolutions, BoxRoom, ::testing::Values(0.3, 0.5, 
 struct ScanCase {
   double res;
   bool voxel_filter;
+  int threads = 0;  // MapOptions::threads (0: every core; the tail walk then runs in blocks)
 };
 
 class ChangeSetOracle : public ::testing::TestWithParam<ScanCase> {};
@@ -323,6 +335,7 @@ TEST_P(ChangeSetOracle, EqualsDiffOfTreesAndVolumesEqualWalk) {
   MapOptions o;
   o.resolution_m = GetParam().res;
   o.voxel_filter = GetParam().voxel_filter;
+  o.threads = GetParam().threads;
   o.insert_range_m = 6.0;  // so misses and far returns clear to the insertion range
   OccupancyMap map(o);
   const Aabb bounds{{-3.0, -2.2, -1.1}, {14.3, 2.6, 1.7}};  // cuts voxels on every side
@@ -402,7 +415,8 @@ TEST_P(ChangeSetOracle, EqualsDiffOfTreesAndVolumesEqualWalk) {
 
 INSTANTIATE_TEST_SUITE_P(Resolutions, ChangeSetOracle,
                          ::testing::Values(ScanCase{0.3, true}, ScanCase{0.5, true}, ScanCase{0.5, false},
-                                           ScanCase{0.7, true}, ScanCase{0.9, true}));
+                                           ScanCase{0.7, true}, ScanCase{0.9, true}, ScanCase{0.3, true, 1},
+                                           ScanCase{0.5, true, 1}, ScanCase{0.5, true, 3}));
 
 // A map that saturates (clamped, pruned into large leaves) still counts right.
 TEST(ChangeSetOracle, PrunedLeavesCountedByVolumeAndDistance) {
@@ -702,6 +716,18 @@ TEST(VoxelWalk, SegmentVoxelsAreBruteForceSegmentVoxels) {
         visits.push_back(pack(k));
       });
       ASSERT_EQ(visits.back(), pack(kb)) << "the walk ends in b's voxel";
+      // WalkSegmentButLast: the same steps but the last.
+      int kl[3] = {ka[0], ka[1], ka[2]};
+      std::vector<uint64_t> but_last = {pack(kl)};
+      voxel::WalkSegmentButLast(a, b, ka, kb, res, [&](int axis, int sign) {
+        kl[axis] += sign;
+        but_last.push_back(pack(kl));
+      });
+      if (visits.size() == 1) {
+        ASSERT_EQ(but_last, visits) << "no step when a and b share a voxel";
+      } else {
+        ASSERT_EQ(but_last, std::vector<uint64_t>(visits.begin(), visits.end() - 1));
+      }
       ASSERT_EQ(visits.size(), 1u + std::abs(kb[0] - ka[0]) + std::abs(kb[1] - ka[1]) + std::abs(kb[2] - ka[2]));
       visits.pop_back();
       walked.insert(visits.begin(), visits.end());
@@ -756,17 +782,67 @@ TEST_P(StockOracle, OneScanFreeSetIsFilteredRaysPlusBruteForceTails) {
       strict.insert(v.crossed.begin(), v.crossed.end());
       loose.insert(v.touched.begin(), v.touched.end());
     }
-  OccupancyMap map(o);
-  map.Integrate(scan);
-  std::set<uint64_t> free_ours, occ_ours;
-  for (const auto& [k, st] : ExpandLeaves(map.tree())) (st == VoxelState::kFree ? free_ours : occ_ours).insert(k);
-  EXPECT_EQ(occ_ours, occupied);
-  size_t missing = 0, extra = 0;
-  for (const uint64_t k : strict) missing += !occupied.count(k) && !free_ours.count(k);
-  for (const uint64_t k : free_ours) extra += !loose.count(k);
-  EXPECT_EQ(missing, 0u) << "of " << strict.size() << " voxels a ray crosses";
-  EXPECT_EQ(extra, 0u) << "of " << free_ours.size() << " free voxels";
+  for (const int threads : {1, 2}) {  // the serial walk, and the blocks merged in ray order
+    o.threads = threads;
+    OccupancyMap map(o);
+    map.Integrate(scan);
+    std::set<uint64_t> free_ours, occ_ours;
+    for (const auto& [k, st] : ExpandLeaves(map.tree())) (st == VoxelState::kFree ? free_ours : occ_ours).insert(k);
+    EXPECT_EQ(occ_ours, occupied) << threads << " threads";
+    size_t missing = 0, extra = 0;
+    for (const uint64_t k : strict) missing += !occupied.count(k) && !free_ours.count(k);
+    for (const uint64_t k : free_ours) extra += !loose.count(k);
+    EXPECT_EQ(missing, 0u) << "of " << strict.size() << " voxels a ray crosses, " << threads << " threads";
+    EXPECT_EQ(extra, 0u) << "of " << free_ours.size() << " free voxels, " << threads << " threads";
+  }
   EXPECT_GT(loose.size(), strict.size() / 2);
+}
+
+// The scan update on 1, 2, 3 threads and TBB's default: the same change sets, key for key and in the
+// same order, after every scan, and the same tree node for node (the tail walk runs in fixed
+// blocks of rays whose cells are merged in ray order, so the schedule cannot show). 28800 rays
+// per scan: 15 blocks.
+TEST(Determinism, SameMapAndChangeSetsForAnyThreadCount) {
+  const auto scans = TunnelFlight(8, 1800);
+  for (const double res : {0.3, 0.5}) {
+    MapOptions o;
+    o.resolution_m = res;
+    o.insert_range_m = 6.0;
+    o.threads = 1;
+    OccupancyMap serial(o);
+    std::vector<OccupancyMap*> maps;
+    std::vector<std::unique_ptr<OccupancyMap>> owned;
+    for (const int threads : {2, 3, 0}) {
+      o.threads = threads;
+      owned.push_back(std::make_unique<OccupancyMap>(o));
+      maps.push_back(owned.back().get());
+    }
+    size_t changes = 0;
+    for (const PointScan& s : scans) {
+      const ChangeSet want = serial.Integrate(s);
+      changes += want.size();
+      for (OccupancyMap* m : maps) {
+        const ChangeSet& got = m->Integrate(s);
+        ASSERT_EQ(got.newly_known, want.newly_known) << "res " << res << ", threads " << m->options().threads;
+        ASSERT_EQ(got.state_changed, want.state_changed) << "res " << res << ", threads " << m->options().threads;
+        ASSERT_EQ(got.free_updates, want.free_updates);
+        ASSERT_EQ(got.occupied_updates, want.occupied_updates);
+      }
+    }
+    EXPECT_GT(changes, 1000u);
+    for (OccupancyMap* m : maps) {
+      ASSERT_EQ(m->tree().size(), serial.tree().size());
+      auto it_serial = serial.tree().begin_tree();
+      for (auto it = m->tree().begin_tree(), end = m->tree().end_tree(); it != end; ++it, ++it_serial) {
+        ASSERT_EQ(it.getKey(), it_serial.getKey());
+        ASSERT_EQ(it.getDepth(), it_serial.getDepth());
+        ASSERT_EQ(it->getLogOdds(), it_serial->getLogOdds());
+      }
+      const VolumeStats a = m->TrackedVolumes(), b = serial.TrackedVolumes();
+      EXPECT_EQ(a.free_volume_m3, b.free_volume_m3);
+      EXPECT_EQ(a.occupied_volume_m3, b.occupied_volume_m3);
+    }
+  }
 }
 
 // ------------------------------------------------------------------------------------------------
