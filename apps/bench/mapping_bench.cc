@@ -27,6 +27,7 @@
 
 #include <time.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -350,6 +351,10 @@ void BM_CaveUpdate_StockOctomap(benchmark::State& state) { StockUpdate(state, Ca
 void BM_TunnelUpdate_Ours(benchmark::State& state) { OursUpdate(state, TunnelScans()); }
 void BM_TunnelUpdate_StockOctomap(benchmark::State& state) { StockUpdate(state, TunnelScans()); }
 
+// The fastest repetition beside mean and median: on a shared machine the others' load only ever
+// adds time, so with --benchmark_repetitions the minimum is the figure least disturbed by it.
+double MinOf(const std::vector<double>& v) { return v.empty() ? 0.0 : *std::min_element(v.begin(), v.end()); }
+
 // Wall time (UseRealTime: the Time column and per_scan) and the CPU time of the whole process
 // (MeasureProcessCPUTime: the CPU column; cpu_per_scan_ms), so that a parallel update's gain on
 // one core stays visible beside its wall-time gain. The stock call is single-threaded; ours runs
@@ -359,24 +364,28 @@ BENCHMARK(BM_CaveUpdate_StockOctomap)
     ->ArgNames({"res_dm", "discretize"})
     ->UseRealTime()
     ->MeasureProcessCPUTime()
+    ->ComputeStatistics("min", MinOf)
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_CaveUpdate_Ours)
     ->ArgsProduct({{3, 5, 7, 9}, {0, 1, 2, 3}, {1, 2}})
     ->ArgNames({"res_dm", "tail_voxels", "threads"})
     ->UseRealTime()
     ->MeasureProcessCPUTime()
+    ->ComputeStatistics("min", MinOf)
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_TunnelUpdate_StockOctomap)
     ->ArgsProduct({{3, 5}, {0, 1}})
     ->ArgNames({"res_dm", "discretize"})
     ->UseRealTime()
     ->MeasureProcessCPUTime()
+    ->ComputeStatistics("min", MinOf)
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_TunnelUpdate_Ours)
     ->ArgsProduct({{3, 5}, {0, 2}, {1, 2}})
     ->ArgNames({"res_dm", "tail_voxels", "threads"})
     ->UseRealTime()
     ->MeasureProcessCPUTime()
+    ->ComputeStatistics("min", MinOf)
     ->Unit(benchmark::kMillisecond);
 
 // ------------------------------------------------------------------------------------------------

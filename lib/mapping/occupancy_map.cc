@@ -252,6 +252,9 @@ namespace {
 // a ray whose tail leaves the dense grid goes to `outside` (for ScanMarks::MarkSegmentFree). The
 // arithmetic is the one of the free-set oracle (tests/mapping OneScanFreeSetIs...): the tail starts
 // at o + d (1 - tail / |d|), |d| in float, or at the origin for a ray shorter than the tail.
+// `marked(index)` tells whether a cell already holds a mark (from the scan so far, as the caller
+// sees it); a ray whose whole key box (b's cell aside) is marked is not walked, since its visits
+// could only repeat marks, so visit() may see fewer repeats but never misses a first visit.
 struct TailRays {
   const float* points[2];  // x, y, z of the raw returns, then of the raw clearing ends
   size_t count[2];
@@ -260,9 +263,9 @@ struct TailRays {
   size_t size() const { return count[0] + count[1]; }
 };
 
-template <class Visit>
+template <class Marked, class Visit>
 void WalkTails(const TailRays& rays, const ScanMarks& marks, size_t begin, size_t end, std::vector<uint32_t>* outside,
-               Visit&& visit) {
+               Marked&& marked, Visit&& visit) {
   const ptrdiff_t* stride = marks.strides();
   constexpr size_t kBatch = 256;
   float from[3 * kBatch];
@@ -284,24 +287,46 @@ void WalkTails(const TailRays& rays, const ScanMarks& marks, size_t begin, size_
     for (size_t j = 0; j < n; ++j) {
       const size_t ray = batch + j;
       const float* p = ray < rays.count[0] ? rays.points[0] + 3 * ray : rays.points[1] + 3 * (ray - rays.count[0]);
-      int ka[3], kb[3];
+      int ka[3] = {0, 0, 0}, kb[3] = {0, 0, 0};
       double a[3], b[3];
       bool inside = true;
-      for (int i = 0; i < 3; ++i) {
-        inside = inside && voxel::KeyOf(rays.inv_res, from[3 * j + i], &ka[i]) && voxel::KeyOf(rays.inv_res, p[i], &kb[i]);
+      for (int i = 0; i < 3; ++i) {  // all six keys (&, not &&: no branch per key)
+        inside = inside & voxel::KeyOf(rays.inv_res, from[3 * j + i], &ka[i]) & voxel::KeyOf(rays.inv_res, p[i], &kb[i]);
         a[i] = from[3 * j + i];
         b[i] = p[i];
       }
       if (!inside) continue;  // outside the tree: OctoMap's computeRayKeys fails on it too
-      if (ka[0] == kb[0] && ka[1] == kb[1] && ka[2] == kb[2]) continue;
+      if (((ka[0] ^ kb[0]) | (ka[1] ^ kb[1]) | (ka[2] ^ kb[2])) == 0) continue;
       ptrdiff_t index = marks.DenseIndex(ka[0], ka[1], ka[2]);
-      if (index < 0 || marks.DenseIndex(kb[0], kb[1], kb[2]) < 0) {  // the walk stays in the box of its end keys
+      const ptrdiff_t end_index = marks.DenseIndex(kb[0], kb[1], kb[2]);
+      if ((index | end_index) < 0) {  // either end outside; the walk stays in the box of its end keys
         outside->push_back(static_cast<uint32_t>(ray));
         continue;
       }
-      visit(index);
       ptrdiff_t step[3];
       for (int i = 0; i < 3; ++i) step[i] = kb[i] >= ka[i] ? stride[i] : -stride[i];
+      // The walk never leaves the box of its end keys (voxel::WalkSegment). When every cell of
+      // that box but b's already holds a mark, it would mark nothing: skip it (and its divisions).
+      // Most tails end where neighbouring rays' tails already passed.
+      {
+        const int e0 = std::abs(kb[0] - ka[0]), e1 = std::abs(kb[1] - ka[1]), e2 = std::abs(kb[2] - ka[2]);
+        bool covered = true;
+        ptrdiff_t c2 = index;
+        for (int z = 0; z <= e2 && covered; ++z, c2 += step[2]) {
+          ptrdiff_t c1 = c2;
+          for (int y = 0; y <= e1 && covered; ++y, c1 += step[1]) {
+            ptrdiff_t c0 = c1;
+            for (int x = 0; x <= e0; ++x, c0 += step[0]) {
+              if (c0 != end_index && !marked(c0)) {
+                covered = false;
+                break;
+              }
+            }
+          }
+        }
+        if (covered) continue;
+      }
+      visit(index);
       voxel::WalkSegmentButLast(a, b, ka, kb, rays.res, [&](int axis, int) {
         index += step[axis];
         visit(index);
@@ -459,7 +484,9 @@ const ChangeSet& OccupancyMap::Integrate(const PointScan& scan) {
       // The grid's address in a local: a byte store could alias the vector's own pointer, which
       // would otherwise be reloaded at every step.
       const uint8_t* grid = s.marks.dense_mutable();
-      WalkTails(rays, s.marks, 0, rays.size(), &s.outside, [grid, &s](ptrdiff_t index) {
+      WalkTails(
+          rays, s.marks, 0, rays.size(), &s.outside, [grid](ptrdiff_t index) { return grid[index] != 0; },
+          [grid, &s](ptrdiff_t index) {
         if (grid[index] == 0) s.marks.MarkUnmarkedDenseFree(index);
       });
     } else {
@@ -483,7 +510,9 @@ const ChangeSet& OccupancyMap::Integrate(const PointScan& scan) {
                 cells.clear();
                 s.block_outside[blk].clear();
                 WalkTails(rays, s.marks, blk * kTailBlock, std::min(rays.size(), (blk + 1) * kTailBlock),
-                          &s.block_outside[blk], [&](ptrdiff_t index) {
+                          &s.block_outside[blk],
+                          [&](ptrdiff_t index) { return grid[index] != 0 || visited[index] != 0; },
+                          [&](ptrdiff_t index) {
                             if (grid[index] != 0 || visited[index] != 0) return;
                             visited[index] = 1;
                             cells.push_back(static_cast<int32_t>(index));

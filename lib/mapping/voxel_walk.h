@@ -39,23 +39,21 @@ inline void Walk(const double a[3], const double b[3], const int ka[3], const in
   int remaining[3], sign[3];
   double t_max[3], t_delta[3];
   int n = 0;
+  // Without branches on the axes' directions (whether an axis moves at all is data, and a
+  // mispredicted branch costs more than the division it would save). The segment as
+  // a + s (b - a), s in [0, 1]: on a moving axis, the parameter of the first border crossed and
+  // the parameter distance between borders; an axis whose keys agree never has the nearest border
+  // (t = infinity) and never moves (t_delta = 0; its division, by a possibly zero length, unused).
   for (int i = 0; i < 3; ++i) {
     const int dk = kb[i] - ka[i];
-    if (dk == 0) {
-      remaining[i] = 0;
-      sign[i] = 0;
-      t_max[i] = kInf;  // never the nearest border
-      t_delta[i] = 0.0;
-      continue;
-    }
-    // The segment as a + s (b - a), s in [0, 1]; the first border crossed on axis i, and the
-    // parameter distance between borders.
     const double inv_d = 1.0 / (b[i] - a[i]);
-    sign[i] = dk > 0 ? 1 : -1;
+    sign[i] = (dk > 0) - (dk < 0);
     remaining[i] = dk > 0 ? dk : -dk;
     const double border = (static_cast<double>(ka[i] - kMaxVal) + (dk > 0 ? 1.0 : 0.0)) * res;
-    t_max[i] = (border - a[i]) * inv_d;
-    t_delta[i] = res * std::abs(inv_d);
+    const double t_first = (border - a[i]) * inv_d;
+    const double t_step = res * std::abs(inv_d);
+    t_max[i] = dk == 0 ? kInf : t_first;
+    t_delta[i] = dk == 0 ? 0.0 : t_step;
     n += remaining[i];
   }
   if (kButLast) --n;
