@@ -269,6 +269,11 @@ void WalkTails(const TailRays& rays, const ScanMarks& marks, size_t begin, size_
   const ptrdiff_t* stride = marks.strides();
   constexpr size_t kBatch = 256;
   float from[3 * kBatch];
+  // Boxes found covered, by (a's key, b's key); ~0 (no valid key: keys are 16 bits) when empty.
+  constexpr int kCoveredBits = 8;
+  uint64_t covered_a[1 << kCoveredBits], covered_b[1 << kCoveredBits];
+  std::fill(std::begin(covered_a), std::end(covered_a), ~uint64_t{0});
+  std::fill(std::begin(covered_b), std::end(covered_b), ~uint64_t{0});
   for (size_t batch = begin; batch < end; batch += kBatch) {
     const size_t n = std::min(kBatch, end - batch);
     // Two passes: the tails' start points of a batch first (a short loop whose square roots and
@@ -308,6 +313,12 @@ void WalkTails(const TailRays& rays, const ScanMarks& marks, size_t begin, size_
       // The walk never leaves the box of its end keys (voxel::WalkSegment). When every cell of
       // that box but b's already holds a mark, it would mark nothing: skip it (and its divisions).
       // Most tails end where neighbouring rays' tails already passed.
+      // Rays of one channel at neighbouring azimuths mostly share both end keys: the boxes found
+      // covered are remembered (marks only accumulate, so a covered box stays covered).
+      const uint64_t box_a = (uint64_t(ka[0]) << 32) | (uint64_t(ka[1]) << 16) | uint64_t(ka[2]);
+      const uint64_t box_b = (uint64_t(kb[0]) << 32) | (uint64_t(kb[1]) << 16) | uint64_t(kb[2]);
+      const size_t slot = ((box_a * 0x9E3779B97F4A7C15ull) ^ (box_b * 0xC2B2AE3D27D4EB4Full)) >> (64 - kCoveredBits);
+      if (covered_a[slot] == box_a && covered_b[slot] == box_b) continue;
       {
         const int e0 = std::abs(kb[0] - ka[0]), e1 = std::abs(kb[1] - ka[1]), e2 = std::abs(kb[2] - ka[2]);
         bool covered = true;
@@ -324,7 +335,11 @@ void WalkTails(const TailRays& rays, const ScanMarks& marks, size_t begin, size_
             }
           }
         }
-        if (covered) continue;
+        if (covered) {
+          covered_a[slot] = box_a;
+          covered_b[slot] = box_b;
+          continue;
+        }
       }
       visit(index);
       voxel::WalkSegmentButLast(a, b, ka, kb, rays.res, [&](int axis, int) {
