@@ -6,7 +6,10 @@
 //     range (misses and far returns clear free space up to it). Occupied: the voxel of every return,
 //     as OctoMap's computeUpdate; free: one whole ray per VoxelGrid leaf plus the last few voxels
 //     of every ray (MapOptions::ray_tail_voxels), which keeps the map within 1 % of OctoMap's stock
-//     insertPointCloud; without the filter the tree is the stock update's, node for node;
+//     insertPointCloud; without the filter the tree is the stock update's, node for node. The two
+//     VoxelGrid passes and the tails run on MapOptions::threads workers (TBB), the tails in fixed
+//     blocks of rays merged in ray order, so the map and change sets do not depend on the thread
+//     count or schedule (tests/mapping Determinism);
 //   - the set of voxels each scan changed (unknown -> known, free <-> occupied), for incremental
 //     frontier search and D*+ repair;
 //   - explored / free / occupied volumes inside the world's bounds, kept incrementally from the
