@@ -39,10 +39,12 @@ struct MapOptions {
   /// (unfiltered) update (apps/bench/mapping_bench.cc, tests/mapping StockOracle).
   double ray_tail_voxels = 3.0;
   /// Worker threads of a scan update (the two VoxelGrid passes and the rays' tails, split into
-  /// fixed blocks of rays whose results are merged in ray order): 0 uses TBB's default (every
-  /// core), 1 runs it on the calling thread. The map and the change sets are the same for any
-  /// value; only the wall time differs.
-  int threads = 0;
+  /// fixed blocks of rays whose results are merged in ray order): 1 (the default) runs it on the
+  /// calling thread, 0 uses TBB's default (every core). The map and the change sets are the same
+  /// for any value; only the wall time differs. Serial by default: on the shared 2-core machine
+  /// (load 5) two threads were no faster in wall time and cost more CPU (apps/bench/mapping_bench.cc,
+  /// BM_CaveUpdate_Ours threads:1 vs threads:2).
+  int threads = 1;
   /// OctoMap's sensor model: probability that a voxel holding a return is occupied.
   double prob_hit = 0.7;
   /// Probability that a voxel a ray passes through is occupied (below 0.5: evidence of free).
@@ -69,7 +71,7 @@ struct MapOptions {
     v("ray_tail_voxels", ray_tail_voxels,
       "with the voxel filter, every ray still clears this many voxel edges before its end",
       Check::NonNegative());
-    v("threads", threads, "worker threads of a scan update (0 = every core, 1 = serial); same map for any value",
+    v("threads", threads, "worker threads of a scan update (1 = serial, 0 = every core); same map for any value",
       Check::NonNegative());
     v("prob_hit", prob_hit, "occupancy probability of a voxel holding a return",
       Check::Interval(0.5, 1.0, true, true));

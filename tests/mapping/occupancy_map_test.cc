@@ -326,7 +326,7 @@ INSTANTIATE_TEST_SUITE_P(PaperResolutions, BoxRoom, ::testing::Values(0.3, 0.5, 
 struct ScanCase {
   double res;
   bool voxel_filter;
-  int threads = 0;  // MapOptions::threads (0: every core; the tail walk then runs in blocks)
+  int threads = 1;  // MapOptions::threads (0: every core; above 1 the tail walk runs in blocks)
 };
 
 class ChangeSetOracle : public ::testing::TestWithParam<ScanCase> {};
@@ -415,8 +415,8 @@ TEST_P(ChangeSetOracle, EqualsDiffOfTreesAndVolumesEqualWalk) {
 
 INSTANTIATE_TEST_SUITE_P(Resolutions, ChangeSetOracle,
                          ::testing::Values(ScanCase{0.3, true}, ScanCase{0.5, true}, ScanCase{0.5, false},
-                                           ScanCase{0.7, true}, ScanCase{0.9, true}, ScanCase{0.3, true, 1},
-                                           ScanCase{0.5, true, 1}, ScanCase{0.5, true, 3}));
+                                           ScanCase{0.7, true}, ScanCase{0.9, true}, ScanCase{0.3, true, 2},
+                                           ScanCase{0.5, true, 0}, ScanCase{0.5, true, 3}));
 
 // A map that saturates (clamped, pruned into large leaves) still counts right.
 TEST(ChangeSetOracle, PrunedLeavesCountedByVolumeAndDistance) {
