@@ -19,17 +19,21 @@ mapping::MapOptions CorridorOptions() {
   o.insert_range_m = 5.0;
   return o;
 }
+// A scan of one ray from `origin` along `offset` (sensor frame = world axes), ending on a
+// surface (kReturn) or not (kMiss: misses clear free space up to the insertion range).
+PointScan OneRay(const Vec3& origin, const Vec3& offset, uint8_t hit) {
+  PointScan s;
+  s.T_world_sensor.translation() = origin;
+  s.max_range_m = 30.0f;
+  s.points_world.push_back((origin + offset).cast<float>());
+  s.points_sensor.push_back(offset.cast<float>());
+  s.hit.push_back(hit);
+  return s;
+}
+
 struct Corridor {
   mapping::OccupancyMap map{CorridorOptions()};
-  Corridor() {
-    PointScan s;
-    s.T_world_sensor.translation() = Vec3(0.1, 0.1, 0.1);
-    s.max_range_m = 30.0f;
-    s.points_world.push_back(Eigen::Vector3f(30.1f, 0.1f, 0.1f));
-    s.points_sensor.push_back(Eigen::Vector3f(30.0f, 0.0f, 0.0f));
-    s.hit.push_back(PointScan::kMiss);
-    map.Integrate(s);
-  }
+  Corridor() { map.Integrate(OneRay(Vec3(0.1, 0.1, 0.1), Vec3(30.0, 0.0, 0.0), PointScan::kMiss)); }
 };
 
 TEST(CutAtUnknown, StopsAtTheLastKnownSampleBeforeUnknownSpace) {
@@ -87,20 +91,9 @@ TEST(CutAtUnknown, StopsAtTheLastKnownSampleBeforeUnknownSpace) {
 struct Shaft {
   mapping::OccupancyMap map{CorridorOptions()};
   explicit Shaft(bool rock = false) {
-    PointScan s;
-    s.T_world_sensor.translation() = Vec3(0.1, 0.1, 0.1);
-    s.max_range_m = 30.0f;
-    s.points_world.push_back(Eigen::Vector3f(0.1f, 0.1f, 30.1f));
-    s.points_sensor.push_back(Eigen::Vector3f(0.0f, 0.0f, 30.0f));
-    s.hit.push_back(PointScan::kMiss);
-    map.Integrate(s);
+    map.Integrate(OneRay(Vec3(0.1, 0.1, 0.1), Vec3(0.0, 0.0, 30.0), PointScan::kMiss));
     if (!rock) return;
-    PointScan h;
-    h.T_world_sensor.translation() = Vec3(0.6, 0.1, 0.1);
-    h.max_range_m = 30.0f;
-    h.points_world.push_back(Eigen::Vector3f(0.6f, 0.1f, 5.1f));
-    h.points_sensor.push_back(Eigen::Vector3f(0.0f, 0.0f, 5.0f));
-    h.hit.push_back(PointScan::kReturn);
+    const PointScan h = OneRay(Vec3(0.6, 0.1, 0.1), Vec3(0.0, 0.0, 5.0), PointScan::kReturn);
     for (int i = 0; i < 3; ++i) map.Integrate(h);  // three hits: occupied past the 0.5 threshold
   }
 };
