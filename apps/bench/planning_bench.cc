@@ -287,6 +287,23 @@ struct CaveRecording {
   cb::Aabb box;
 };
 
+// The index of the voxel of `mask` nearest (in voxels) to p's voxel; `fallback` when none is set.
+size_t NearestMarkedVoxel(const cb::world::GroundTruth& truth, const std::vector<uint8_t>& mask, const Vec3& p,
+                          size_t fallback) {
+  Eigen::Vector3i s;
+  truth.VoxelOf(p, &s);
+  size_t best_u = fallback;
+  double best = 1e300;
+  for (int k = 0; k < truth.dims.z(); ++k)
+    for (int j = 0; j < truth.dims.y(); ++j)
+      for (int i = 0; i < truth.dims.x(); ++i)
+        if (mask[truth.Index(i, j, k)]) {
+          const double d = (Eigen::Vector3i(i, j, k) - s).cast<double>().squaredNorm();
+          if (d < best) best = d, best_u = truth.Index(i, j, k);
+        }
+  return best_u;
+}
+
 CaveRecording RecordCave(double res) {
   namespace w = cb::world;
   CaveRecording rec;
@@ -314,15 +331,7 @@ CaveRecording RecordCave(double res) {
   // Nearest open voxel to the start, then a BFS over open voxels (26-connected) from it.
   Eigen::Vector3i s;
   truth.VoxelOf(world.start.position(), &s);
-  size_t src = truth.Index(s.x(), s.y(), s.z());
-  double best = 1e300;
-  for (int k = 0; k < dims.z(); ++k)
-    for (int j = 0; j < dims.y(); ++j)
-      for (int i = 0; i < dims.x(); ++i)
-        if (open[truth.Index(i, j, k)]) {
-          const double d = (Eigen::Vector3i(i, j, k) - s).cast<double>().squaredNorm();
-          if (d < best) best = d, src = truth.Index(i, j, k);
-        }
+  const size_t src = NearestMarkedVoxel(truth, open, world.start.position(), truth.Index(s.x(), s.y(), s.z()));
   std::vector<int64_t> parent(truth.cells.size(), -1);
   std::vector<double> dist(truth.cells.size(), -1);
   std::vector<size_t> queue{src};
@@ -553,17 +562,7 @@ MappedCave BuildMappedCave(double res) {
   mc.tree->updateInnerOccupancy();
   mc.tree->prune();
   // Dijkstra over the safe voxels from the one nearest the world's start.
-  Eigen::Vector3i s;
-  truth.VoxelOf(world.start.position(), &s);
-  size_t src = 0;
-  double best = 1e300;
-  for (int k = 0; k < dims.z(); ++k)
-    for (int j = 0; j < dims.y(); ++j)
-      for (int i = 0; i < dims.x(); ++i)
-        if (safe[truth.Index(i, j, k)]) {
-          const double d = (Eigen::Vector3i(i, j, k) - s).cast<double>().squaredNorm();
-          if (d < best) best = d, src = truth.Index(i, j, k);
-        }
+  const size_t src = NearestMarkedVoxel(truth, safe, world.start.position(), 0);
   auto coords = [&](size_t u) {
     return Eigen::Vector3i(int(u % dims.x()), int(u / dims.x() % dims.y()), int(u / sz));
   };
