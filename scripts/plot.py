@@ -138,6 +138,8 @@ def plot_stages(groups, path, labels):
     for k in keys:
         for r in groups[k]:
             stages.update((r["summary"].get("stage_times") or {}).keys())
+    # overlap_s is not a stage: the time stages saved by running side by side (timing.parallel_stages).
+    stages.discard("overlap_s")
     # Largest stages at the bottom.
     totals = {st: sum(float((r["summary"].get("stage_times") or {}).get(st, 0.0))
                       for k in keys for r in groups[k]) for st in stages}
@@ -152,7 +154,7 @@ def plot_stages(groups, path, labels):
         bottom += vals
     ax.set_xticks(range(len(keys)))
     ax.set_xticklabels([labels[k] for k in keys], rotation=20, ha="right", fontsize=8)
-    ax.set_ylabel("wall time (s, mean over seeds)")
+    ax.set_ylabel("stage time (s, mean over seeds; side-by-side stages count in full)")
     ax.set_title("time per pipeline stage", fontsize=10)
     ax.legend(fontsize=7, bbox_to_anchor=(1.01, 1), loc="upper left")
     fig.tight_layout()

@@ -30,7 +30,7 @@ cavebench_module(sim
     ${CAVEBENCH_PROVENANCE_CC}
   PUBLIC_DEPS cavebench::core cavebench::world cavebench::sensor cavebench::vehicle
               cavebench::mapping cavebench::planning cavebench::control cavebench::exploration nlohmann_json::nlohmann_json
-  PRIVATE_DEPS ${OCTOMAP_LIBRARIES})
+  PRIVATE_DEPS ${OCTOMAP_LIBRARIES} TBB::tbb)
 target_include_directories(cavebench_sim SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
 add_dependencies(cavebench_sim cavebench_provenance)
 # Versions of the libraries without a version macro of their own, for summary.json provenance.

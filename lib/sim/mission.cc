@@ -2,6 +2,7 @@
 
 #include <embree3/rtcore.h>
 #include <octomap/octomap.h>
+#include <tbb/parallel_invoke.h>
 
 #include <Eigen/Core>
 #include <cmath>
@@ -130,6 +131,9 @@ struct StageTimes {
   // mapping includes filter (the range crop and PCL VoxelGrid inside OccupancyMap::Integrate).
   double setup = 0, ground_truth = 0, sensor = 0, filter = 0, mapping = 0, frontiers = 0, path_map = 0,
          planner = 0, path_planning = 0, control = 0, dynamics = 0, logging = 0, rendering = 0;
+  // Stage time that ran beside other stages (timing.parallel_stages): the stages' sum less the
+  // wall time of the groups they ran in.
+  double overlap = 0;
   nlohmann::json ToJson() const {
     return {{"setup_s", setup},           {"ground_truth_s", ground_truth},
             {"sensor_s", sensor},         {"filter_s", filter},
@@ -138,7 +142,7 @@ struct StageTimes {
             {"path_map_s", path_map},     {"planner_s", planner},
             {"path_planning_s", path_planning}, {"control_s", control},
             {"dynamics_s", dynamics},     {"logging_s", logging},
-            {"rendering_s", rendering}};
+            {"rendering_s", rendering},   {"overlap_s", overlap}};
   }
 };
 
@@ -365,35 +369,64 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
         if (ro.profile) scan_poses.push_back({T_world_sensor, t});
         sec_sensor += w.ElapsedSeconds();
       }
-      {
-        ScopedTimer timer(st.mapping);
+      // The scan's map update, in two groups of tasks that write only their own state
+      // (timing.parallel_stages runs each group side by side; the results are the same):
+      //  1. the occupancy update (filter, ray casting into the octree) | the surface-volume tally,
+      //     which reads the scan only;
+      //  2. with the updated map, read-only: newly known reachable voxels and the controller's
+      //     obstacle points | the exploration planner's frontiers | the path planner's grid.
+      double integrate_s = 0, surface_s = 0, tally_s = 0, frontiers_s = 0, path_map_s = 0;
+      const mapping::ChangeSet* changes = nullptr;
+      auto integrate = [&] {
         Stopwatch w;
-        const mapping::ChangeSet& changes = map.Integrate(scan);
-        st.filter += changes.filter_s;
-        for (const auto& key : changes.newly_known)
-          if (truth.At(map.Center(key)) == world::GroundTruth::kReachable) ++known_reachable;
+        changes = &map.Integrate(scan);
+        integrate_s = w.ElapsedSeconds();
+      };
+      auto tally_surface = [&] {
+        Stopwatch w;
         surface.Add(scan);
+        surface_s = w.ElapsedSeconds();
+      };
+      auto tally_known = [&] {
+        Stopwatch w;
+        for (const auto& key : changes->newly_known)
+          if (truth.At(map.Center(key)) == world::GroundTruth::kReachable) ++known_reachable;
         obstacles = NearbyOccupied(map, s.p);
-        changed_keys.clear();
-        changed_keys.insert(changed_keys.end(), changes.newly_known.begin(), changes.newly_known.end());
-        changed_keys.insert(changed_keys.end(), changes.state_changed.begin(), changes.state_changed.end());
-        sec_mapping += w.ElapsedSeconds();
-      }
-      {
-        // The exploration planner's incremental structures (frontiers) follow the map scan by scan.
-        ScopedTimer timer(st.frontiers);
+        tally_s = w.ElapsedSeconds();
+      };
+      auto update_frontiers = [&] {
         Stopwatch w;
         planner->OnMapUpdate(map, map.last_changes(), s);
         frontiers = planner->num_frontiers();
-        sec_planner += w.ElapsedSeconds();
-      }
-      {
-        // The path planner's grid follows the map scan by scan (D*+ repairs from these cells).
-        ScopedTimer timer(st.path_map);
+        frontiers_s = w.ElapsedSeconds();
+      };
+      auto update_path_map = [&] {
         Stopwatch w;
+        changed_keys.clear();
+        changed_keys.insert(changed_keys.end(), changes->newly_known.begin(), changes->newly_known.end());
+        changed_keys.insert(changed_keys.end(), changes->state_changed.begin(), changes->state_changed.end());
         path_planner.UpdateMap(map.tree(), changed_keys);
-        sec_planner += w.ElapsedSeconds();
+        path_map_s = w.ElapsedSeconds();
+      };
+      Stopwatch group_watch;
+      if (sc.timing.parallel_stages) {
+        tbb::parallel_invoke(integrate, tally_surface);
+        tbb::parallel_invoke(tally_known, update_frontiers, update_path_map);
+      } else {
+        integrate();
+        tally_surface();
+        tally_known();
+        update_frontiers();
+        update_path_map();
       }
+      const double task_s = integrate_s + surface_s + tally_s + frontiers_s + path_map_s;
+      st.overlap += std::max(0.0, task_s - group_watch.ElapsedSeconds());
+      st.filter += changes->filter_s;
+      st.mapping += integrate_s + surface_s + tally_s;
+      st.frontiers += frontiers_s;
+      st.path_map += path_map_s;
+      sec_mapping += integrate_s + surface_s + tally_s;
+      sec_planner += frontiers_s + path_map_s;
       // A path that a scan has made impassable is re-planned now, not at the next planning call.
       if (have_goal && !std::isfinite(path_planner.PolylineCost(reference.path))) replan_path = true;
       // known_space_only between plans: a scan can map rock beside an unknown voxel the body's
@@ -794,7 +827,10 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
       listed += secs;
       std::printf("  %-14s %9.3f s  %5.1f %%\n", name, secs, wall_s > 0 ? 100.0 * secs / wall_s : 0.0);
     }
-    const double other = wall_s - listed;
+    // Stages that ran side by side (timing.parallel_stages) count in full above; the overlap is
+    // what they saved, so listed - overlap + other = wall.
+    std::printf("  %-14s %9.3f s  %5.1f %%\n", "overlap", -st.overlap, wall_s > 0 ? -100.0 * st.overlap / wall_s : 0.0);
+    const double other = wall_s - listed + st.overlap;
     std::printf("  %-14s %9.3f s  %5.1f %%\n", "other", other, wall_s > 0 ? 100.0 * other / wall_s : 0.0);
   }
   return out;

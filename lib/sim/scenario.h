@@ -80,12 +80,19 @@ struct TimingOptions {
   std::string mode = "fixed";
   /// Simulated latency of one planning call in fixed mode (s).
   double planner_latency_s = 0.1;
+  /// Run the independent parts of a scan step side by side on the machine's cores: the map update
+  /// beside the surface-volume tally, then the frontier update, the path planner's grid update and
+  /// the obstacle query. Each part writes only its own state and reads the map after the update,
+  /// so the results are the same either way (a test checks it); false runs them one after another,
+  /// which makes the per-stage profile add up to the wall time.
+  bool parallel_stages = true;
 
   template <class V>
   void Visit(V& v) {
     v("mode", mode, "planning latency model", Check::OneOf({"fixed", "measured"}));
     v("planner_latency_s", planner_latency_s, "latency of a planning call in fixed mode (s)",
       Check::NonNegative());
+    v("parallel_stages", parallel_stages, "run the independent parts of a scan step side by side (same results)");
   }
 };
 

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "core/atomic_file.h"
 #include "sim/mission.h"
 #include "sim/scenario.h"
 #include "sim_test_util.h"
@@ -101,6 +102,34 @@ INSTANTIATE_TEST_SUITE_P(AllExplorationPlanners, PlannerOnSmokeWorld,
                              if (c == '-') c = '_';
                            return n;
                          });
+
+// timing.parallel_stages runs a scan step's independent parts side by side (the map update beside
+// the surface tally; then frontiers, the path planner's grid and the obstacle query). Oracle: the
+// same mission with every part run one after another. The simulated results must be the same
+// bytes (the wall-clock columns are left out of the files), for a frontier planner (REF, whose
+// frontier update is one of the parallel parts) and the sampling planner.
+TEST(ParallelStages, SameFilesAsTheSerialLoop) {
+  for (const std::string planner : {"ref-paper", "mbplanner"}) {
+    std::string files[2][2];
+    for (int parallel = 0; parallel < 2; ++parallel) {
+      const auto dir = testing::FreshDir("parallel_stages_" + planner + std::to_string(parallel));
+      const LoadedScenario s = LoadScenario(
+          std::string(CAVEBENCH_SOURCE_DIR) + "/scenarios/smoke_ref.yaml",
+          {"planner.name=" + planner, "mission.duration_s=30", "mission.checkpoints_s=[30]",
+           "outputs.wall_clock_columns=false", std::string("timing.parallel_stages=") + (parallel ? "true" : "false")});
+      RunOptions ro;
+      ro.out_dir = dir;
+      ro.quiet = true;
+      const RunSummary r = RunMission(s, ro);
+      EXPECT_GT(r.distance_m, 5.0) << planner;
+      files[parallel][0] = ReadFile(dir / "timeseries.csv");
+      files[parallel][1] = ReadFile(dir / "trajectory.csv");
+    }
+    EXPECT_EQ(files[0][0], files[1][0]) << planner << ": timeseries.csv";
+    EXPECT_EQ(files[0][1], files[1][1]) << planner << ": trajectory.csv";
+    EXPECT_GT(files[0][0].size(), 1000u);
+  }
+}
 
 }  // namespace
 }  // namespace cb::sim
