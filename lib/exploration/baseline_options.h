@@ -136,6 +136,13 @@ struct FrontierBaselineOptions {
   /// Frontiers closer than this to the vehicle are taken as seen and skipped (m); our choice, 1.5
   /// (above the 1 m goal tolerance, so a goal is never reached the moment it is chosen).
   double min_frontier_distance_m = 1.5;
+  /// A goal the path planner could not reach (no path, or its path stopped at the edge of the known
+  /// space: the mission's blind stop) rules out every frontier within this distance of it (m);
+  /// 1.5, as REF's planner.ref.blacklist_radius_m. Frontiers come in clusters: with the goal alone
+  /// ruled out, rapid-frontier on the smoke world chose six goals in a row from the cluster below
+  /// one edge, each given up after the 5 s blind timeout (about 30 s lost). 0: the goal alone.
+  /// A reached goal rules out itself only (its neighbours may well be seen from elsewhere).
+  double blacklist_radius_m = 1.5;
   /// Path costs: Dijkstra over known free voxels from the vehicle's voxel, 26-connected, voxels
   /// closer than clearance_m to an occupied voxel centre excluded, bounded at this path length (m).
   double max_path_length_m = 200.0;
@@ -159,6 +166,8 @@ struct FrontierBaselineOptions {
     v("min_unknown_neighbors", min_unknown_neighbors, "k: unknown voxels among 26 neighbours", Check::Range(1, 26));
     v("risk_margin_voxels", risk_margin_voxels, "m: no occupied voxel within this many voxels", Check::Range(0, 16));
     v("min_frontier_distance_m", min_frontier_distance_m, "frontiers closer than this are skipped (m)",
+      Check::NonNegative());
+    v("blacklist_radius_m", blacklist_radius_m, "frontiers this close to an unreachable goal are skipped (m)",
       Check::NonNegative());
     v("max_path_length_m", max_path_length_m, "Dijkstra bound on path length (m)", Check::Positive());
     v("clearance_m", clearance_m, "Dijkstra voxels keep this clearance to occupied voxels (m)", Check::NonNegative());

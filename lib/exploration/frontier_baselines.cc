@@ -98,7 +98,11 @@ bool FrontierBaseline::Candidate(const mapping::OccupancyMap& map, const Aabb& b
   const octomap::OcTreeKey k = UnpackKey(key);
   if (!frontiers_.IsSafe(k) || blacklist_.count(key)) return false;
   const Vec3 c = map.Center(k);
-  return bounds.Contains(c) && (c - p).norm() >= opt_.min_frontier_distance_m;
+  if (!bounds.Contains(c) || (c - p).norm() < opt_.min_frontier_distance_m) return false;
+  const double r2 = opt_.blacklist_radius_m * opt_.blacklist_radius_m;
+  for (const Vec3& u : unreachable_)
+    if ((c - u).squaredNorm() < r2) return false;
+  return true;
 }
 
 uint64_t FrontierBaseline::NearestFrontier(const PlannerInput& in) {
@@ -120,6 +124,7 @@ bool FrontierBaseline::Preamble(const PlannerInput& in, Decision* d) {
   }
   if (in.goal_unreachable && have_goal_) {
     blacklist_.insert(goal_key_);
+    if (opt_.blacklist_radius_m > 0.0) unreachable_.push_back(in.map->Center(UnpackKey(goal_key_)));
     have_goal_ = false;
   }
   // A frontier reached but not resolved (the LiDAR's ±15° vertical view cannot see it from there:

@@ -95,7 +95,8 @@ class FrontierBaseline : public ExplorationPlanner {
   double goal_tolerance_m_;
   FrontierSet frontiers_;
   FreeSpaceDijkstra dijkstra_;
-  std::unordered_set<uint64_t> blacklist_;  // frontiers the path planner could not reach
+  std::unordered_set<uint64_t> blacklist_;  // frontiers the path planner could not reach, or reached
+  std::vector<Vec3> unreachable_;           // unreachable goals (blacklist_radius_m around each)
   bool have_goal_ = false, homing_ = false;
   uint64_t goal_key_ = 0;
 };

@@ -361,6 +361,53 @@ TEST(RapidFrontier, ChoosesTheInViewFrontierOfLeastTurnAndFallsBack) {
   EXPECT_NE(db.reason.find("nothing in view"), std::string::npos) << db.reason;
 }
 
+// An unreachable goal rules out every frontier within blacklist_radius_m of it; a reached goal only
+// itself. Oracle: the full Dijkstra's costs, minimised by brute force over the safe frontiers the
+// rule leaves (farther than the radius from the dropped goal), for radius 2 and 0.
+TEST(NearestFrontier, AnUnreachableGoalRulesOutTheFrontiersAroundIt) {
+  for (const double radius : {2.0, 0.0}) {
+    FrontierWorld w;
+    w.o.blacklist_radius_m = radius;
+    NearestFrontierPlanner planner(w.o, 1.0);
+    const_cast<FrontierSet&>(planner.frontiers()).Rebuild(w.t.map);
+    const Decision first = planner.Plan(w.in);
+    ASSERT_EQ(first.kind, Decision::Kind::kGoal) << first.reason;
+    PlannerInput again = w.in;
+    again.goal_unreachable = true;
+    again.last_goal = first.goal;
+    const Decision second = planner.Plan(again);
+    ASSERT_EQ(second.kind, Decision::Kind::kGoal) << second.reason;
+    FreeSpaceDijkstra all(w.o.clearance_m, w.o.max_path_length_m);
+    all.RunAll(w.t.map, w.t.box, w.t.start);
+    double best = std::numeric_limits<double>::infinity(), best_but_goal = best;
+    Vec3 runner_up = Vec3::Constant(1e9);  // the best frontier but the goal itself
+    size_t ruled_out = 0;
+    for (uint64_t k : planner.frontiers().SafeFrontiers()) {
+      const Vec3 c = w.t.map.Center(UnpackKey(k));
+      if (!w.t.box.Contains(c) || (c - w.t.start).norm() < w.o.min_frontier_distance_m) continue;
+      if ((c - first.goal).norm() > 1e-6 && all.Cost(k) < best_but_goal) {
+        best_but_goal = all.Cost(k);
+        runner_up = c;
+      }
+      if ((c - first.goal).norm() < std::max(radius, 1e-9)) {
+        ++ruled_out;
+        continue;
+      }
+      best = std::min(best, all.Cost(k));
+    }
+    // The world discriminates: without the radius, the next goal would lie next to the first.
+    EXPECT_LT((runner_up - first.goal).norm(), 2.0);
+    ASSERT_TRUE(std::isfinite(best));
+    octomap::OcTreeKey gk;
+    ASSERT_TRUE(w.t.map.Key(second.goal, &gk));
+    EXPECT_NEAR(all.Cost(PackKey(gk)), best, 1e-4) << "radius " << radius;
+    EXPECT_GE((second.goal - first.goal).norm(), radius) << "radius " << radius;
+    // The world has a frontier cluster there: the radius does rule out more than the goal.
+    if (radius > 0.0) EXPECT_GT(ruled_out, 1u);
+    else EXPECT_EQ(ruled_out, 1u);
+  }
+}
+
 TEST(FrontierBaselines, HomeWhenNoFrontierIsLeft) {
   mapping::OccupancyMap map(MapOpts());
   const Aabb room{Vec3(0.25, 0.25, 0.25), Vec3(8.25, 6.25, 4.25)};
