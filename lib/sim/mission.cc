@@ -3,6 +3,7 @@
 #include <embree3/rtcore.h>
 #include <octomap/octomap.h>
 #include <tbb/parallel_invoke.h>
+#include <tbb/task_group.h>
 
 #include <Eigen/Core>
 #include <cmath>
@@ -224,7 +225,8 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
     double t_s;
   };
   std::vector<ScanPose> scan_poses;
-  std::vector<Vec3> obstacles;
+  std::vector<Vec3> obstacles, next_obstacles;
+  bool control_now = false;  // this step's control solve ran beside the map update
   std::vector<octomap::OcTreeKey> changed_keys;
   bool replan_path = false;       // re-plan the path to the current goal (blocked, or periodic)
   bool goal_unreachable = false;  // the last goal had no path (told to the planner)
@@ -356,6 +358,7 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
       break;
     }
     const vehicle::State& s = quad.state();
+    control_now = false;
 
     // Sensing and mapping.
     if (k % sensor_every == 0) {
@@ -375,7 +378,15 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
       //     which reads the scan only;
       //  2. with the updated map, read-only: newly known reachable voxels and the controller's
       //     obstacle points | the exploration planner's frontiers | the path planner's grid.
-      double integrate_s = 0, surface_s = 0, tally_s = 0, frontiers_s = 0, path_map_s = 0;
+      // With timing.control_beside_map the control solve of this step runs beside both groups, on
+      // the reference and obstacle points from before this scan (they are swapped in after it).
+      double integrate_s = 0, surface_s = 0, tally_s = 0, frontiers_s = 0, path_map_s = 0, control_s = 0;
+      control_now = sc.timing.control_beside_map && k % control_every == 0;
+      auto solve_control = [&] {
+        Stopwatch w;
+        command = controller->Compute(s, reference, obstacles, t);
+        control_s = w.ElapsedSeconds();
+      };
       const mapping::ChangeSet* changes = nullptr;
       auto integrate = [&] {
         Stopwatch w;
@@ -391,7 +402,7 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
         Stopwatch w;
         for (const auto& key : changes->newly_known)
           if (truth.At(map.Center(key)) == world::GroundTruth::kReachable) ++known_reachable;
-        obstacles = NearbyOccupied(map, s.p);
+        next_obstacles = NearbyOccupied(map, s.p);
         tally_s = w.ElapsedSeconds();
       };
       auto update_frontiers = [&] {
@@ -410,16 +421,21 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
       };
       Stopwatch group_watch;
       if (sc.timing.parallel_stages) {
+        tbb::task_group beside;
+        if (control_now) beside.run(solve_control);
         tbb::parallel_invoke(integrate, tally_surface);
         tbb::parallel_invoke(tally_known, update_frontiers, update_path_map);
+        beside.wait();
       } else {
+        if (control_now) solve_control();
         integrate();
         tally_surface();
         tally_known();
         update_frontiers();
         update_path_map();
       }
-      const double task_s = integrate_s + surface_s + tally_s + frontiers_s + path_map_s;
+      obstacles.swap(next_obstacles);
+      const double task_s = integrate_s + surface_s + tally_s + frontiers_s + path_map_s + control_s;
       st.overlap += std::max(0.0, task_s - group_watch.ElapsedSeconds());
       st.filter += changes->filter_s;
       st.mapping += integrate_s + surface_s + tally_s;
@@ -427,6 +443,8 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
       st.path_map += path_map_s;
       sec_mapping += integrate_s + surface_s + tally_s;
       sec_planner += frontiers_s + path_map_s;
+      st.control += control_s;
+      sec_control += control_s;
       // A path that a scan has made impassable is re-planned now, not at the next planning call.
       if (have_goal && !std::isfinite(path_planner.PolylineCost(reference.path))) replan_path = true;
       // known_space_only between plans: a scan can map rock beside an unknown voxel the body's
@@ -646,8 +664,8 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
       sec_planner += w.ElapsedSeconds();
     }
 
-    // Control.
-    if (k % control_every == 0) {
+    // Control (unless it ran beside this step's map update: timing.control_beside_map).
+    if (k % control_every == 0 && !control_now) {
       ScopedTimer timer(st.control);
       Stopwatch w;
       command = controller->Compute(s, reference, obstacles, t);

@@ -86,6 +86,14 @@ struct TimingOptions {
   /// so the results are the same either way (a test checks it); false runs them one after another,
   /// which makes the per-stage profile add up to the wall time.
   bool parallel_stages = true;
+  /// The controller's solve at a scan step runs beside that scan's map update instead of after it,
+  /// as a MAV's controller runs on its own thread: it flies on the reference and the obstacle points
+  /// of the previous scan, and the new scan reaches the controller at its next step (one control
+  /// period, 50 ms at 20 Hz, later). The results differ from false, and are the same with or
+  /// without parallel_stages. false by default: the mission's safety margins are set for a
+  /// controller that sees each scan at once. With true, ref-code and mbplanner grazed rock on the
+  /// smoke world (clearance 0.399 and 0.395 m against the 0.4 m radius, at 44.8 and 39.5 s).
+  bool control_beside_map = false;
 
   template <class V>
   void Visit(V& v) {
@@ -93,6 +101,8 @@ struct TimingOptions {
     v("planner_latency_s", planner_latency_s, "latency of a planning call in fixed mode (s)",
       Check::NonNegative());
     v("parallel_stages", parallel_stages, "run the independent parts of a scan step side by side (same results)");
+    v("control_beside_map", control_beside_map,
+      "the control solve at a scan step runs beside the map update, on the previous scan's obstacles and path");
   }
 };
 
