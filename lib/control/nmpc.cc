@@ -3,6 +3,7 @@
 #include <nlopt.h>
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <limits>
 
@@ -73,21 +74,35 @@ std::vector<double> NmpcProblem::UpperBounds() const {
 }
 
 std::vector<NmpcProblem::X> NmpcProblem::Rollout(const double* u) const {
+  std::vector<X> xs(static_cast<size_t>(horizon()) + 1);
+  if (plain_evaluation_) {
+    RolloutPlain(u, xs.data());
+  } else {
+    std::vector<StepTrig> trig(static_cast<size_t>(horizon()));
+    Forward(u, xs.data(), trig.data());
+  }
+  return xs;
+}
+
+void NmpcProblem::Forward(const double* u, X* xs, StepTrig* trig) const {
   const int N = horizon();
   const double h = options_.step_s;
   const double Kr = vehicle_.roll_gain, Kp = vehicle_.pitch_gain;
   const double D[3] = {vehicle_.drag_x_per_s, vehicle_.drag_y_per_s, vehicle_.drag_z_per_s};
-  std::vector<X> xs(N + 1);
   xs[0] = setup_.x0;
   for (int k = 0; k < N; ++k) {
     const X& x = xs[k];
     X& y = xs[k + 1];
+    StepTrig& t = trig[k];
     const double T = u[3 * k], fr = u[3 * k + 1], tr = u[3 * k + 2];
     const double phib = Kr * fr + (x[6] - Kr * fr) * m_roll_;
     const double thb = Kp * tr + (x[7] - Kp * tr) * m_pitch_;
-    const double sf = std::sin(phib), cf = std::cos(phib), st = std::sin(thb), ct = std::cos(thb);
-    const double cy = std::cos(setup_.yaw[k]), sy = std::sin(setup_.yaw[k]);
-    const double c0 = st * cf, c1 = -sf, c2 = ct * cf;
+    t.sf = std::sin(phib);
+    t.cf = std::cos(phib);
+    t.st = std::sin(thb);
+    t.ct = std::cos(thb);
+    const double cy = cos_yaw_[static_cast<size_t>(k)], sy = sin_yaw_[static_cast<size_t>(k)];
+    const double c0 = t.st * t.cf, c1 = -t.sf, c2 = t.ct * t.cf;
     const double w[3] = {cy * c0 - sy * c1, sy * c0 + cy * c1, c2};
     for (int i = 0; i < 3; ++i) {
       const double acc = T * w[i] - (i == 2 ? kGravity : 0.0) - D[i] * x[3 + i];
@@ -97,11 +112,17 @@ std::vector<NmpcProblem::X> NmpcProblem::Rollout(const double* u) const {
     y[6] = a_roll_ * x[6] + (1.0 - a_roll_) * Kr * fr;
     y[7] = a_pitch_ * x[7] + (1.0 - a_pitch_) * Kp * tr;
   }
-  return xs;
 }
 
 void NmpcProblem::Set(Setup setup) {
   setup_ = std::move(setup);
+  assert(static_cast<int>(setup_.yaw.size()) == horizon());
+  cos_yaw_.resize(setup_.yaw.size());
+  sin_yaw_.resize(setup_.yaw.size());
+  for (size_t k = 0; k < setup_.yaw.size(); ++k) {
+    cos_yaw_[k] = std::cos(setup_.yaw[k]);
+    sin_yaw_[k] = std::sin(setup_.yaw[k]);
+  }
   ObstacleGrid& G = grid_;
   G.points.clear();
   G.unbucketed.clear();
@@ -144,11 +165,202 @@ void NmpcProblem::Set(Setup setup) {
 }
 
 double NmpcProblem::Cost(const double* u, double* grad) const {
+  if (plain_evaluation_) return CostPlain(u, grad);
   const int N = horizon();
   const double h = options_.step_s;
   const double Kr = vehicle_.roll_gain, Kp = vehicle_.pitch_gain;
   const double D[3] = {vehicle_.drag_x_per_s, vehicle_.drag_y_per_s, vehicle_.drag_z_per_s};
-  const std::vector<X> xs = Rollout(u);
+  // The predicted states and the attitude sines and cosines of each step, from one forward pass,
+  // on the stack for every horizon the options allow (no allocation per evaluation).
+  std::array<X, kStackSteps + 1> xs_stack;
+  std::array<StepTrig, kStackSteps> trig_stack;
+  std::vector<X> xs_heap;
+  std::vector<StepTrig> trig_heap;
+  X* xs = xs_stack.data();
+  StepTrig* trig = trig_stack.data();
+  if (N > kStackSteps) {
+    xs_heap.resize(static_cast<size_t>(N) + 1);
+    trig_heap.resize(static_cast<size_t>(N));
+    xs = xs_heap.data();
+    trig = trig_heap.data();
+  }
+  Forward(u, xs, trig);
+  const double vmax2 = setup_.max_speed_mps * setup_.max_speed_mps;
+  const double r_hull = vehicle_.radius_m, rho = apf_.influence_m, eps = apf_.epsilon_m;
+  const double w_rep = apf_.repulsion_weight;
+  constexpr double kAttractionSmoothing = 0.5;  // m: the cone is rounded within this distance
+  // A point with squared distance above skip_d2 certainly has dist − r_hull ≥ ρ in floating point
+  // (the relative margin 1e-9 dwarfs the rounding of the square root and the subtraction), so it
+  // contributes nothing and its square root is skipped; every other point takes the exact test,
+  // which decides as in CostPlain. NaN distances never compare greater and take the exact path.
+  const double reach = r_hull + rho;
+  const double skip_d2 = (r_hull >= 0.0 && rho > 0.0 && std::isfinite(reach))
+                             ? (reach * (1.0 + 1e-9)) * (reach * (1.0 + 1e-9))
+                             : std::numeric_limits<double>::infinity();
+
+  // Stage cost at step k = 1..N; accumulates ∂/∂x_k into g (8 entries) when g is not null.
+  auto stage = [&](int k, const X& x, double* g) {
+    const double wk = (k == N) ? options_.terminal_factor : 1.0;
+    double J = 0.0;
+    const Vec3 p(x[0], x[1], x[2]), v(x[3], x[4], x[5]);
+    const Vec3 ep = p - setup_.position_ref[k - 1], ev = v - setup_.velocity_ref[k - 1];
+    J += wk * (options_.position_weight * ep.squaredNorm() + options_.velocity_weight * ev.squaredNorm());
+    Vec3 gp = 2.0 * wk * options_.position_weight * ep;
+    Vec3 gv = 2.0 * wk * options_.velocity_weight * ev;
+    const double excess = v.squaredNorm() - vmax2;
+    if (excess > 0.0) {
+      J += options_.speed_limit_weight * excess * excess;
+      gv += options_.speed_limit_weight * 4.0 * excess * v;
+    }
+    if (w_rep > 0.0) {
+      auto repel = [&](const Vec3& o) {
+        const Vec3 d = p - o;
+        const double d2 = d.squaredNorm();
+        if (d2 > skip_d2) return;
+        const double dist = std::sqrt(d2);  // = d.norm()
+        // NaN distances fall through to the barrier so a corrupt point shows in the cost.
+        if (dist - r_hull >= rho) return;
+        double du = 0.0;
+        J += w_rep * Barrier(dist - r_hull, rho, eps, &du);
+        if (dist > 1e-12) gp += (w_rep * du / dist) * d;
+      };
+      const ObstacleGrid& G = grid_;
+      if (!p.allFinite()) {
+        for (const Vec3& o : G.points) repel(o);  // a non-finite position: every point, visibly
+      } else if (G.nx > 0) {
+        // Cell range around p, clamped in double before the conversion (p may be far away).
+        int lo[3], hi[3];
+        const int n[3] = {G.nx, G.ny, G.nz};
+        bool inside = true;
+        for (int a = 0; a < 3; ++a) {
+          const double c = std::floor((p[a] - G.origin[a]) / G.cell_m);
+          lo[a] = static_cast<int>(std::clamp(c - 1.0, 0.0, static_cast<double>(n[a])));
+          hi[a] = static_cast<int>(std::clamp(c + 1.0, -1.0, static_cast<double>(n[a] - 1)));
+          inside = inside && lo[a] <= hi[a];
+        }
+        if (inside)
+          for (int z = lo[2]; z <= hi[2]; ++z)
+            for (int y = lo[1]; y <= hi[1]; ++y) {
+              const int row = (z * G.ny + y) * G.nx;
+              const Vec3* first = G.points.data() + G.cell_start[static_cast<size_t>(row + lo[0])];
+              const Vec3* last = G.points.data() + G.cell_start[static_cast<size_t>(row + hi[0] + 1)];
+              for (const Vec3* o = first; o != last; ++o) repel(*o);
+            }
+      }
+      for (const Vec3& o : G.unbucketed) repel(o);
+    }
+    if (k == N && apf_.attraction_weight > 0.0) {
+      const Vec3 e = p - setup_.attractor;
+      const double n = std::sqrt(e.squaredNorm() + kAttractionSmoothing * kAttractionSmoothing);
+      J += apf_.attraction_weight * (n - kAttractionSmoothing);
+      gp += (apf_.attraction_weight / n) * e;
+    }
+    if (g) {
+      for (int i = 0; i < 3; ++i) {
+        g[i] += gp[i];
+        g[3 + i] += gv[i];
+      }
+    }
+    return J;
+  };
+
+  double J = 0.0;
+  // Input and input-rate penalties.
+  for (int k = 0; k < N; ++k) {
+    const double* uk = u + 3 * k;
+    const double* up = k == 0 ? setup_.previous_input.data() : u + 3 * (k - 1);
+    const double dT = uk[0] - kGravity;
+    J += options_.thrust_weight * dT * dT + options_.tilt_weight * (uk[1] * uk[1] + uk[2] * uk[2]);
+    const double r0 = uk[0] - up[0], r1 = uk[1] - up[1], r2 = uk[2] - up[2];
+    J += options_.thrust_rate_weight * r0 * r0 + options_.tilt_rate_weight * (r1 * r1 + r2 * r2);
+    if (grad) {
+      grad[3 * k] = 2.0 * options_.thrust_weight * dT + 2.0 * options_.thrust_rate_weight * r0;
+      grad[3 * k + 1] = 2.0 * options_.tilt_weight * uk[1] + 2.0 * options_.tilt_rate_weight * r1;
+      grad[3 * k + 2] = 2.0 * options_.tilt_weight * uk[2] + 2.0 * options_.tilt_rate_weight * r2;
+      if (k > 0) {
+        grad[3 * (k - 1)] -= 2.0 * options_.thrust_rate_weight * r0;
+        grad[3 * (k - 1) + 1] -= 2.0 * options_.tilt_rate_weight * r1;
+        grad[3 * (k - 1) + 2] -= 2.0 * options_.tilt_rate_weight * r2;
+      }
+    }
+  }
+  if (!grad) {
+    for (int k = 1; k <= N; ++k) J += stage(k, xs[k], nullptr);
+    return J;
+  }
+
+  // Adjoint sweep: lam = ∂J/∂x_{k+1}, carried back through step k, with the forward pass's trig.
+  double lam[kNx] = {0};
+  J += stage(N, xs[N], lam);
+  for (int k = N - 1; k >= 0; --k) {
+    const double T = u[3 * k];
+    const double sf = trig[k].sf, cf = trig[k].cf, st = trig[k].st, ct = trig[k].ct;
+    const double cy = cos_yaw_[static_cast<size_t>(k)], sy = sin_yaw_[static_cast<size_t>(k)];
+    const double c0 = st * cf, c1 = -sf, c2 = ct * cf;
+    const double w[3] = {cy * c0 - sy * c1, sy * c0 + cy * c1, c2};
+    const double dc0 = -st * sf, dc1 = -cf, dc2 = -ct * sf;  // ∂c/∂φ̄
+    const double dw[3] = {cy * dc0 - sy * dc1, sy * dc0 + cy * dc1, dc2};
+    const double ec0 = ct * cf, ec2 = -st * cf;  // ∂c/∂θ̄ (∂c1/∂θ̄ = 0)
+    const double ew[3] = {cy * ec0, sy * ec0, ec2};
+    double gacc[3], gT = 0.0, gphib = 0.0, gthb = 0.0;
+    double prev[kNx];
+    for (int i = 0; i < 3; ++i) {
+      gacc[i] = 0.5 * h * h * lam[i] + h * lam[3 + i];
+      gT += gacc[i] * w[i];
+      gphib += gacc[i] * dw[i];
+      gthb += gacc[i] * ew[i];
+      prev[i] = lam[i];
+      prev[3 + i] = lam[3 + i] + h * lam[i] - D[i] * gacc[i];
+    }
+    gphib *= T;
+    gthb *= T;
+    prev[6] = a_roll_ * lam[6] + m_roll_ * gphib;
+    prev[7] = a_pitch_ * lam[7] + m_pitch_ * gthb;
+    grad[3 * k] += gT;
+    grad[3 * k + 1] += (1.0 - a_roll_) * Kr * lam[6] + Kr * (1.0 - m_roll_) * gphib;
+    grad[3 * k + 2] += (1.0 - a_pitch_) * Kp * lam[7] + Kp * (1.0 - m_pitch_) * gthb;
+    std::copy(prev, prev + kNx, lam);
+    if (k >= 1) J += stage(k, xs[k], lam);
+  }
+  return J;
+}
+
+// The evaluation as it was before issue 10 (a heap-allocated rollout per evaluation, every sine
+// and cosine recomputed in the adjoint sweep, a square root per visited obstacle point): the
+// plain alternative for the benchmark and the bit-identity oracle test.
+void NmpcProblem::RolloutPlain(const double* u, X* xs) const {
+  const int N = horizon();
+  const double h = options_.step_s;
+  const double Kr = vehicle_.roll_gain, Kp = vehicle_.pitch_gain;
+  const double D[3] = {vehicle_.drag_x_per_s, vehicle_.drag_y_per_s, vehicle_.drag_z_per_s};
+  xs[0] = setup_.x0;
+  for (int k = 0; k < N; ++k) {
+    const X& x = xs[k];
+    X& y = xs[k + 1];
+    const double T = u[3 * k], fr = u[3 * k + 1], tr = u[3 * k + 2];
+    const double phib = Kr * fr + (x[6] - Kr * fr) * m_roll_;
+    const double thb = Kp * tr + (x[7] - Kp * tr) * m_pitch_;
+    const double sf = std::sin(phib), cf = std::cos(phib), st = std::sin(thb), ct = std::cos(thb);
+    const double cy = std::cos(setup_.yaw[k]), sy = std::sin(setup_.yaw[k]);
+    const double c0 = st * cf, c1 = -sf, c2 = ct * cf;
+    const double w[3] = {cy * c0 - sy * c1, sy * c0 + cy * c1, c2};
+    for (int i = 0; i < 3; ++i) {
+      const double acc = T * w[i] - (i == 2 ? kGravity : 0.0) - D[i] * x[3 + i];
+      y[i] = x[i] + h * x[3 + i] + 0.5 * h * h * acc;
+      y[3 + i] = x[3 + i] + h * acc;
+    }
+    y[6] = a_roll_ * x[6] + (1.0 - a_roll_) * Kr * fr;
+    y[7] = a_pitch_ * x[7] + (1.0 - a_pitch_) * Kp * tr;
+  }
+}
+
+double NmpcProblem::CostPlain(const double* u, double* grad) const {
+  const int N = horizon();
+  const double h = options_.step_s;
+  const double Kr = vehicle_.roll_gain, Kp = vehicle_.pitch_gain;
+  const double D[3] = {vehicle_.drag_x_per_s, vehicle_.drag_y_per_s, vehicle_.drag_z_per_s};
+  std::vector<X> xs(static_cast<size_t>(N) + 1);
+  RolloutPlain(u, xs.data());
   const double vmax2 = setup_.max_speed_mps * setup_.max_speed_mps;
   const double r_hull = vehicle_.radius_m, rho = apf_.influence_m, eps = apf_.epsilon_m;
   const double w_rep = apf_.repulsion_weight;

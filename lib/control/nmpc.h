@@ -63,6 +63,11 @@ class NmpcProblem {
   /// Bucketing on (default) or off (one cell: every point checked at every position, the plain
   /// alternative, for the benchmark and the oracle test). Takes effect at the next Set().
   void set_bucket_obstacles(bool on) { bucket_obstacles_ = on; }
+  /// Plain evaluation on or off (the default): the cost and gradient as computed before issue 10,
+  /// a heap-allocated rollout and every sine and cosine recomputed per evaluation, a square root
+  /// per visited obstacle point. Bit-identical results; the plain alternative for the benchmark and
+  /// the oracle test. Takes effect at once.
+  void set_plain_evaluation(bool on) { plain_evaluation_ = on; }
   const Setup& setup() const { return setup_; }
 
   int horizon() const { return options_.horizon_steps; }
@@ -79,6 +84,18 @@ class NmpcProblem {
   std::vector<X> Rollout(const double* u) const;
 
  private:
+  /// Sines and cosines of one step's mean attitude φ̄, θ̄, from the forward pass for the adjoint.
+  struct StepTrig {
+    double sf, cf, st, ct;
+  };
+  /// Horizons up to this (NmpcOptions::horizon_steps' validated maximum) evaluate with stack
+  /// scratch; longer ones allocate.
+  static constexpr int kStackSteps = 200;
+  /// The rollout x_0..x_N into xs (N + 1 entries) and each step's attitude trig into trig (N).
+  void Forward(const double* u, X* xs, StepTrig* trig) const;
+  void RolloutPlain(const double* u, X* xs) const;
+  double CostPlain(const double* u, double* grad) const;
+
   vehicle::VehicleOptions vehicle_;
   NmpcOptions options_;
   ApfOptions apf_;
@@ -86,6 +103,8 @@ class NmpcProblem {
   // m = τ(1 − a)/h (φ̄ = Kφr + (φ − Kφr)·m).
   double a_roll_, a_pitch_, m_roll_, m_pitch_;
   Setup setup_;
+  // cos ψ_k, sin ψ_k of the setup's yaw sequence, once per Set().
+  std::vector<double> cos_yaw_, sin_yaw_;
 
   // The obstacle points bucketed in a uniform grid of cells as wide as the repulsion reach
   // (radius_m + influence_m), so a predicted position visits the points of its own and the 26
@@ -103,6 +122,7 @@ class NmpcProblem {
   };
   ObstacleGrid grid_;
   bool bucket_obstacles_ = true;
+  bool plain_evaluation_ = false;
 };
 
 class NmpcController : public Controller {
