@@ -10,9 +10,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 #include <vector>
 
 #include "control/nmpc.h"
+#include "control/polyline.h"
 #include "vehicle/quadrotor.h"
 
 namespace {
@@ -37,17 +39,28 @@ std::vector<Vec3> TunnelPoints() {
   return pts;
 }
 
-void FlyScripted(benchmark::State& bench, const std::string& algorithm, const std::string& gradient) {
-  cb::vehicle::VehicleOptions vo;
-  cb::control::ControllerOptions co;
-  co.nmpc.algorithm = algorithm;
-  co.nmpc.gradient = gradient;
-  const std::vector<Vec3> tunnel = TunnelPoints();
+cb::control::Reference TunnelReference() {
   cb::control::Reference ref;
   ref.path = {Vec3(0, 0, 1.5), Vec3(15, 0, 1.5), Vec3(15, 12, 1.5)};
+  return ref;
+}
+
+/// The tunnel points within 4 m of p, as the mission loop passes nearby occupied voxels.
+void NearPoints(const std::vector<Vec3>& tunnel, const Vec3& p, std::vector<Vec3>* near) {
+  near->clear();
+  for (const auto& q : tunnel)
+    if ((q - p).squaredNorm() < 16.0) near->push_back(q);
+}
+
+void FlyScripted(benchmark::State& bench, const cb::control::ControllerOptions& co) {
+  cb::vehicle::VehicleOptions vo;
+  const std::vector<Vec3> tunnel = TunnelPoints();
+  const cb::control::Reference ref = TunnelReference();
+  const cb::control::Polyline path(ref.path);
   std::vector<double> times;
-  long long evals = 0, solves = 0, fallbacks = 0;
-  double min_clear = 1e9;
+  long long evals = 0, solves = 0, fallbacks = 0, capped = 0;
+  double min_clear = 1e9, track2 = 0.0, goal_err = 0.0;
+  long long samples = 0;
   for (auto _ : bench) {
     cb::control::NmpcController c(co, vo);
     cb::vehicle::State s;
@@ -55,13 +68,16 @@ void FlyScripted(benchmark::State& bench, const std::string& algorithm, const st
     cb::vehicle::Quadrotor q(vo, s);
     std::vector<Vec3> near;
     for (int i = 0; i < 500; ++i) {
-      near.clear();
-      for (const auto& p : tunnel)
-        if ((p - q.state().p).squaredNorm() < 16.0) near.push_back(p);
+      NearPoints(tunnel, q.state().p, &near);
       const auto cmd = c.Compute(q.state(), ref, near, 0.05 * i);
+      capped += c.last_stats().evaluations >= co.nmpc.max_iterations;
       q.Step(cmd, 0.05);
       for (const auto& p : near) min_clear = std::min(min_clear, (p - q.state().p).norm());
+      const Vec3 p = q.state().p;
+      track2 += (p - path.PointAt(path.Project(p))).squaredNorm();
+      ++samples;
     }
+    goal_err = (q.state().p - ref.path.back()).norm();
     times.insert(times.end(), c.solve_times_ms().begin(), c.solve_times_ms().end());
     evals += c.total_evaluations();
     solves += c.computes();
@@ -71,18 +87,125 @@ void FlyScripted(benchmark::State& bench, const std::string& algorithm, const st
   bench.counters["median_ms"] = times[times.size() / 2];
   bench.counters["p99_ms"] = times[std::min(times.size() - 1, times.size() * 99 / 100)];
   bench.counters["evals"] = static_cast<double>(evals) / static_cast<double>(std::max(1LL, solves));
+  bench.counters["capped"] = static_cast<double>(capped) / static_cast<double>(std::max(1LL, solves));
   bench.counters["fallbacks"] = static_cast<double>(fallbacks);
   bench.counters["min_clear_m"] = min_clear;
+  // Cross-track error (RMS distance to the path over the flight) and distance to the path's end
+  // after the 25 s: the tracking quality the solve-time figures come with.
+  bench.counters["track_rms_m"] = std::sqrt(track2 / static_cast<double>(std::max(1LL, samples)));
+  bench.counters["goal_err_m"] = goal_err;
 }
 
-void BM_NmpcFlight_LbfgsExact(benchmark::State& s) { FlyScripted(s, "lbfgs", "exact"); }
-void BM_NmpcFlight_LbfgsFiniteDiff(benchmark::State& s) { FlyScripted(s, "lbfgs", "finite-difference"); }
-void BM_NmpcFlight_SlsqpExact(benchmark::State& s) { FlyScripted(s, "slsqp", "exact"); }
-void BM_NmpcFlight_MmaExact(benchmark::State& s) { FlyScripted(s, "mma", "exact"); }
+cb::control::ControllerOptions Options(const std::string& algorithm, const std::string& gradient,
+                                       int lbfgs_memory = 0) {
+  cb::control::ControllerOptions co;
+  co.nmpc.algorithm = algorithm;
+  co.nmpc.gradient = gradient;
+  co.nmpc.lbfgs_memory = lbfgs_memory;
+  return co;
+}
+
+void BM_NmpcFlight_LbfgsExact(benchmark::State& s) { FlyScripted(s, Options("lbfgs", "exact")); }
+void BM_NmpcFlight_LbfgsFiniteDiff(benchmark::State& s) { FlyScripted(s, Options("lbfgs", "finite-difference")); }
+void BM_NmpcFlight_SlsqpExact(benchmark::State& s) { FlyScripted(s, Options("slsqp", "exact")); }
+void BM_NmpcFlight_MmaExact(benchmark::State& s) { FlyScripted(s, Options("mma", "exact")); }
+/// L-BFGS memory (arg): 0 = NLopt's choice (max_iterations pairs, the default), then shorter.
+void BM_NmpcFlight_LbfgsMemory(benchmark::State& s) {
+  FlyScripted(s, Options("lbfgs", "exact", static_cast<int>(s.range(0))));
+}
 BENCHMARK(BM_NmpcFlight_LbfgsExact)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_NmpcFlight_LbfgsFiniteDiff)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_NmpcFlight_SlsqpExact)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_NmpcFlight_MmaExact)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_NmpcFlight_LbfgsMemory)->ArgName("memory")->Arg(0)->Arg(20)->Arg(10)->Arg(5)
+    ->Unit(benchmark::kMillisecond)->Iterations(3);
+
+// Per-solve cost on a recorded flight: the default controller flies the tunnel on a path 0.8 m
+// off the axis (0.3 m of hull clearance to the wall and to the pillar, as tight as missions fly
+// past cave walls, so the barrier is active in most solves); its states, nearby points and
+// commands are recorded once. Each row replays the recorded states through a fresh controller
+// (its own warm starts and last inputs), so every row solves the same sequence of problems.
+// Args: plain (1: the evaluation before issue 10, NmpcProblem::set_plain_evaluation) and
+// memory (lbfgs_memory; 0 = NLopt's choice, max_iterations pairs). Counters: evals and capped
+// (share of solves at max_iterations) per solve; cost_mean, the mean final cost; thrust_diff and
+// tilt_diff, the RMS difference of the commands to the recorded default ones (0 when bit-
+// identical). Time per solve = CPU time / 500.
+struct RecordedStep {
+  cb::vehicle::State state;
+  std::vector<Vec3> near;
+  double t_s = 0.0;
+  cb::vehicle::Command command;
+};
+
+cb::control::Reference TightReference() {
+  cb::control::Reference ref;
+  ref.path = {Vec3(0, 0.8, 1.5), Vec3(15, 0.8, 1.5), Vec3(15, 12, 1.5)};
+  return ref;
+}
+
+const std::vector<RecordedStep>& RecordedTightFlight() {
+  static const std::vector<RecordedStep> steps = [] {
+    cb::vehicle::VehicleOptions vo;
+    const std::vector<Vec3> tunnel = TunnelPoints();
+    const cb::control::Reference ref = TightReference();
+    cb::control::NmpcController c(cb::control::ControllerOptions{}, vo);
+    cb::vehicle::State s;
+    s.p = ref.path.front();
+    cb::vehicle::Quadrotor q(vo, s);
+    std::vector<RecordedStep> out;
+    for (int i = 0; i < 500; ++i) {
+      RecordedStep r;
+      r.state = q.state();
+      NearPoints(tunnel, r.state.p, &r.near);
+      r.t_s = 0.05 * i;
+      r.command = c.Compute(r.state, ref, r.near, r.t_s);
+      q.Step(r.command, 0.05);
+      out.push_back(std::move(r));
+    }
+    return out;
+  }();
+  return steps;
+}
+
+void BM_NmpcSolve_RecordedFlight(benchmark::State& bench) {
+  cb::vehicle::VehicleOptions vo;
+  cb::control::ControllerOptions co;
+  co.nmpc.lbfgs_memory = static_cast<int>(bench.range(1));
+  const std::vector<RecordedStep>& steps = RecordedTightFlight();
+  const cb::control::Reference ref = TightReference();
+  long long evals = 0, capped = 0, solves = 0;
+  double cost = 0.0, dthrust2 = 0.0, dtilt2 = 0.0;
+  for (auto _ : bench) {
+    cb::control::NmpcController c(co, vo);
+    c.set_plain_evaluation(bench.range(0) != 0);
+    for (const RecordedStep& r : steps) {
+      const cb::vehicle::Command cmd = c.Compute(r.state, ref, r.near, r.t_s);
+      evals += c.last_stats().evaluations;
+      capped += c.last_stats().evaluations >= co.nmpc.max_iterations;
+      cost += c.last_stats().cost;
+      ++solves;
+      const double dT = cmd.thrust_mps2 - r.command.thrust_mps2;
+      const double dr = cmd.roll_ref_rad - r.command.roll_ref_rad, dp = cmd.pitch_ref_rad - r.command.pitch_ref_rad;
+      dthrust2 += dT * dT;
+      dtilt2 += dr * dr + dp * dp;
+    }
+  }
+  const double n = static_cast<double>(std::max(1LL, solves));
+  bench.counters["evals"] = static_cast<double>(evals) / n;
+  bench.counters["capped"] = static_cast<double>(capped) / n;
+  bench.counters["cost_mean"] = cost / n;
+  bench.counters["thrust_diff"] = std::sqrt(dthrust2 / n);
+  bench.counters["tilt_diff"] = std::sqrt(dtilt2 / n);
+}
+BENCHMARK(BM_NmpcSolve_RecordedFlight)
+    ->ArgNames({"plain", "memory"})
+    ->Args({1, 0})
+    ->Args({0, 0})
+    ->Args({0, 20})
+    ->Args({0, 10})
+    ->Args({0, 5})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(3);
 
 /// A setup flying along +x at 1.5 m/s at height z (no obstacles yet).
 cb::control::NmpcProblem::Setup StraightSetup(const cb::control::NmpcProblem& problem, double z) {

@@ -120,6 +120,11 @@ struct NmpcOptions {
   double max_time_s = 0.0;
   /// Relative cost tolerance (NLopt ftol_rel).
   double relative_tolerance = 1e-6;
+  /// L-BFGS memory: correction pairs kept (NLopt vector storage; lbfgs only). 0 = NLopt's own
+  /// choice, which for max_iterations ≤ ~20000 is max_iterations itself (a full-memory BFGS at
+  /// the default 60, whose O(memory · variables) update per iteration costs about as much as an
+  /// evaluation of the cost).
+  int lbfgs_memory = 0;
   double position_weight = 4.0;
   double velocity_weight = 1.0;
   /// Multiplies the position and velocity weights at the last step.
@@ -144,6 +149,7 @@ struct NmpcOptions {
     v("max_iterations", max_iterations, "objective evaluations per solve", Check::AtLeast(1));
     v("max_time_s", max_time_s, "wall-time cap per solve, 0 = off (s)", Check::NonNegative());
     v("relative_tolerance", relative_tolerance, "relative cost tolerance", Check::Positive());
+    v("lbfgs_memory", lbfgs_memory, "L-BFGS correction pairs kept, 0 = NLopt's choice", Check::AtLeast(0));
     v("position_weight", position_weight, "position tracking weight", Check::NonNegative());
     v("velocity_weight", velocity_weight, "velocity tracking weight", Check::NonNegative());
     v("terminal_factor", terminal_factor, "terminal tracking weight factor", Check::NonNegative());

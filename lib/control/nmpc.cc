@@ -514,7 +514,10 @@ double NmpcProblem::CostWithFiniteDifferences(const double* u, double* grad, dou
 // NmpcController
 
 NmpcController::NmpcController(const ControllerOptions& options, const vehicle::VehicleOptions& vehicle)
-    : Controller(vehicle), options_(options), problem_(vehicle, options.nmpc, options.apf) {
+    : Controller(vehicle),
+      options_(options),
+      problem_(vehicle, options.nmpc, options.apf),
+      finite_difference_(options.nmpc.gradient == "finite-difference") {
   const int n = problem_.num_variables();
   nlopt_opt opt = nlopt_create(AlgorithmOf(options_.nmpc.algorithm), static_cast<unsigned>(n));
   if (!opt) throw InputError("", "controller.nmpc.algorithm", "NLopt could not create the solver");
@@ -525,6 +528,8 @@ NmpcController::NmpcController(const ControllerOptions& options, const vehicle::
   nlopt_set_min_objective(opt, &NmpcController::Objective, this);
   nlopt_set_maxeval(opt, options_.nmpc.max_iterations);
   nlopt_set_ftol_rel(opt, options_.nmpc.relative_tolerance);
+  if (options_.nmpc.lbfgs_memory > 0)
+    nlopt_set_vector_storage(opt, static_cast<unsigned>(options_.nmpc.lbfgs_memory));
   if (options_.nmpc.max_time_s > 0.0) nlopt_set_maxtime(opt, options_.nmpc.max_time_s);
   Reset();
 }
@@ -542,7 +547,7 @@ void NmpcController::Reset() {
 double NmpcController::Objective(unsigned /*n*/, const double* x, double* grad, void* data) {
   auto* self = static_cast<NmpcController*>(data);
   ++self->evaluations_;
-  if (grad && self->options_.nmpc.gradient == "finite-difference")
+  if (grad && self->finite_difference_)
     return self->problem_.CostWithFiniteDifferences(x, grad);
   return self->problem_.Cost(x, grad);
 }

@@ -139,6 +139,9 @@ class NmpcController : public Controller {
   const std::vector<double>& plan() const { return plan_; }
   std::vector<NmpcProblem::X> PredictedStates() const { return problem_.Rollout(plan_.data()); }
   const NmpcProblem& problem() const { return problem_; }
+  /// The problem's plain evaluation (NmpcProblem::set_plain_evaluation), for the benchmark and
+  /// the oracle test: the same solves, bit for bit, at the earlier cost.
+  void set_plain_evaluation(bool on) { problem_.set_plain_evaluation(on); }
   /// Total objective evaluations over all solves.
   long long total_evaluations() const { return total_evaluations_; }
 
@@ -153,6 +156,7 @@ class NmpcController : public Controller {
 
   ControllerOptions options_;
   NmpcProblem problem_;
+  bool finite_difference_;  // options_.nmpc.gradient == "finite-difference"
   void* opt_ = nullptr;  // nlopt_opt (kept opaque so nlopt.h stays out of this header)
   std::vector<double> plan_;  // last valid plan
   double plan_t_s_ = 0.0;
