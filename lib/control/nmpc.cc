@@ -228,12 +228,16 @@ double NmpcProblem::Cost(const double* u, double* grad) const {
       if (!p.allFinite()) {
         for (const Vec3& o : G.points) repel(o);  // a non-finite position: every point, visibly
       } else if (G.nx > 0) {
-        // Cell range around p, clamped in double before the conversion (p may be far away).
+        // Cell range around p. The cell coordinate q is clamped to [−2, n + 1] first (p may be far
+        // away): beyond it the range clamps below give the same (empty) cells. In that range
+        // floor(q) is the truncation, less one when that rounded up (no libm call).
         int lo[3], hi[3];
         const int n[3] = {G.nx, G.ny, G.nz};
         bool inside = true;
         for (int a = 0; a < 3; ++a) {
-          const double c = std::floor((p[a] - G.origin[a]) / G.cell_m);
+          const double q = std::clamp((p[a] - G.origin[a]) / G.cell_m, -2.0, n[a] + 1.0);
+          const int qi = static_cast<int>(q);
+          const double c = static_cast<double>(qi - (qi > q ? 1 : 0));
           lo[a] = static_cast<int>(std::clamp(c - 1.0, 0.0, static_cast<double>(n[a])));
           hi[a] = static_cast<int>(std::clamp(c + 1.0, -1.0, static_cast<double>(n[a] - 1)));
           inside = inside && lo[a] <= hi[a];
