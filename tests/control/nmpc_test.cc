@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <random>
 
 #include "closed_loop.h"
@@ -299,6 +300,132 @@ TEST(NmpcController, FiniteDifferenceVariantSolvesTheSameProblem) {
   EXPECT_NEAR(ca.roll_ref_rad, cb.roll_ref_rad, 0.01);
   EXPECT_NEAR(ca.pitch_ref_rad, cb.pitch_ref_rad, 0.01);
   EXPECT_NEAR(a.last_stats().cost, b.last_stats().cost, 1e-3 * std::abs(a.last_stats().cost));
+}
+
+/// Bitwise equality of two doubles (NaN equals NaN): the fast evaluation must not change a bit.
+bool SameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+// The evaluation of issue 10 (stack scratch, trig cached per Set() and per forward pass, the
+// square root skipped for points certainly beyond reach, the cell range without floor) against
+// the plain evaluation kept beside it: cost, gradient and rollout bit for bit. Cases: random
+// clouds around the path, many points within the influence; points placed within a few ulps of
+// the reach (radius + influence) of predicted positions, on both sides of it (the barrier is ~0
+// there, so these guard against a crash or a NaN more than a wrong decision); clouds far to
+// either side of the trajectory (cell coordinates clamped); a NaN point; a horizon longer than
+// the stack scratch. (A skip radius 3 % short makes this test and the flight below fail.)
+TEST(NmpcProblem, FastEvaluationIsBitIdenticalToPlainEvaluation) {
+  vehicle::VehicleOptions vo;
+  ControllerOptions co = Nmpc();
+  std::mt19937 rng(23);
+  std::uniform_real_distribution<double> uni(-1.0, 1.0);
+  int cases = 0;
+  long long boundary_active = 0, boundary_points = 0;
+  for (int horizon : {20, 230}) {
+    co.nmpc.horizon_steps = horizon;
+    NmpcProblem fast(vo, co.nmpc, co.apf), plain(vo, co.nmpc, co.apf);
+    plain.set_plain_evaluation(true);
+    for (int trial = 0; trial < 6; ++trial) {
+      NmpcProblem::Setup s = RandomSetup(co.nmpc, rng);
+      std::vector<double> u(fast.num_variables());
+      for (int k = 0; k < fast.horizon(); ++k) {
+        u[3 * k] = kGravity + 2.0 * uni(rng);
+        u[3 * k + 1] = 0.2 * uni(rng);
+        u[3 * k + 2] = 0.2 * uni(rng);
+      }
+      fast.Set(s);
+      const auto xs = fast.Rollout(u.data());
+      if (trial == 1 || trial == 2) {
+        // Points at the reach of predicted positions, nudged by −4..+4 ulps.
+        const double reach = vo.radius_m + co.apf.influence_m;
+        for (int k = 1; k <= fast.horizon(); k += 3) {
+          const Vec3 p(xs[k][0], xs[k][1], xs[k][2]);
+          const Vec3 dir = Vec3(uni(rng), uni(rng), uni(rng)).normalized();
+          double r = reach;
+          for (int i = 0; i < 4; ++i) r = std::nextafter(r, 0.0);
+          for (int i = 0; i < 9; ++i, r = std::nextafter(r, 10.0)) {
+            s.obstacles.push_back(p + r * dir);
+            const Vec3 d = p - s.obstacles.back();
+            boundary_active += d.norm() - vo.radius_m < co.apf.influence_m;
+            ++boundary_points;
+          }
+        }
+      }
+      if (trial == 3)
+        for (Vec3& o : s.obstacles) o += Vec3(40.0, -30.0, 5.0);  // all cells beyond the trajectory
+      if (trial == 4)
+        for (Vec3& o : s.obstacles) o -= Vec3(40.0, -30.0, 5.0);
+      if (trial == 5) s.obstacles.emplace_back(1.0, std::nan(""), 1.0);
+      fast.Set(s);
+      plain.Set(s);
+      std::vector<double> g(u.size()), gp(u.size());
+      const double J = fast.Cost(u.data(), g.data()), Jp = plain.Cost(u.data(), gp.data());
+      EXPECT_TRUE(SameBits(J, Jp)) << "horizon " << horizon << " trial " << trial << ": " << J << " vs " << Jp;
+      for (size_t i = 0; i < g.size(); ++i)
+        ASSERT_TRUE(SameBits(g[i], gp[i])) << "horizon " << horizon << " trial " << trial << " variable " << i;
+      EXPECT_TRUE(SameBits(fast.Cost(u.data(), nullptr), plain.Cost(u.data(), nullptr)));
+      const auto xp = plain.Rollout(u.data());
+      ASSERT_EQ(xs.size(), xp.size());
+      for (size_t k = 0; k < xs.size(); ++k)
+        for (int i = 0; i < 8; ++i) ASSERT_TRUE(SameBits(xs[k][i], xp[k][i])) << "step " << k;
+      if (trial == 5) {
+        EXPECT_TRUE(std::isnan(J));
+      }
+      ++cases;
+    }
+  }
+  EXPECT_EQ(cases, 12);
+  // The boundary cases are not vacuous: some of the nudged points are inside the reach, some not.
+  EXPECT_GT(boundary_active, 0);
+  EXPECT_LT(boundary_active, boundary_points);
+}
+
+// The same closed-loop flight past a pillar with the plain and the fast evaluation: every command
+// identical (the solver sees the same numbers, so it takes the same steps).
+TEST(NmpcController, PlainAndFastEvaluationFlyTheSameFlight) {
+  vehicle::VehicleOptions vo;
+  NmpcController fast(Nmpc(), vo), plain(Nmpc(), vo);
+  plain.set_plain_evaluation(true);
+  vehicle::State s;
+  s.p = Vec3(0, 0, 1.5);
+  Reference ref;
+  ref.path = {s.p, Vec3(8, 0, 1.5)};
+  std::vector<Vec3> obstacles;
+  for (int i = 0; i <= 30; ++i) obstacles.push_back(Vec3(4.0, 0.05, 0.1 * i));
+  const auto ff = Fly(fast, vo, s, ref, obstacles, 6.0), fp = Fly(plain, vo, s, ref, obstacles, 6.0);
+  ASSERT_EQ(ff.commands.size(), fp.commands.size());
+  for (size_t i = 0; i < ff.commands.size(); ++i) {
+    ASSERT_TRUE(SameBits(ff.commands[i].thrust_mps2, fp.commands[i].thrust_mps2)) << "step " << i;
+    ASSERT_TRUE(SameBits(ff.commands[i].roll_ref_rad, fp.commands[i].roll_ref_rad)) << "step " << i;
+    ASSERT_TRUE(SameBits(ff.commands[i].pitch_ref_rad, fp.commands[i].pitch_ref_rad)) << "step " << i;
+  }
+  EXPECT_EQ(fast.total_evaluations(), plain.total_evaluations());
+  EXPECT_GT(fast.total_evaluations(), 0);
+}
+
+// lbfgs_memory reaches NLopt (a short memory takes different steps: other evaluation counts)
+// and a short-memory controller still flies past the pillar to the goal.
+TEST(NmpcController, LbfgsMemoryIsUsedAndShortMemoryStillFlies) {
+  vehicle::VehicleOptions vo;
+  ControllerOptions co = Nmpc(), short_memory = Nmpc();
+  short_memory.nmpc.lbfgs_memory = 3;
+  NmpcController a(co, vo), b(short_memory, vo);
+  vehicle::State s;
+  s.p = Vec3(0, 0, 1.5);
+  const Vec3 goal(8, 0, 1.5), pillar(4.0, 0.05, 0.0);
+  Reference ref;
+  ref.path = {s.p, goal};
+  std::vector<Vec3> obstacles;
+  for (int i = 0; i <= 30; ++i) obstacles.push_back(pillar + Vec3(0, 0, 0.1 * i));
+  const auto fa = Fly(a, vo, s, ref, obstacles, 15.0), fb = Fly(b, vo, s, ref, obstacles, 15.0);
+  EXPECT_NE(a.total_evaluations(), b.total_evaluations());
+  double min_clearance = 1e9;
+  for (const auto& st : fb.states) min_clearance = std::min(min_clearance, (st.p - pillar).head<2>().norm());
+  EXPECT_GT(min_clearance, vo.radius_m);
+  EXPECT_LT((fb.states.back().p - goal).norm(), 0.2);
+  EXPECT_EQ(b.fallbacks(), 0);
+  ControllerOptions bad;
+  EXPECT_THROW(YamlReader::ReadInto(YAML::Load("{nmpc: {lbfgs_memory: -1}}"), "s.yaml", "controller", bad),
+               InputError);
 }
 
 TEST(ControllerOptions, ReadsYamlBlock) {
