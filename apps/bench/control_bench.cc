@@ -5,7 +5,11 @@
 // as obstacle points (those within 4 m of the vehicle are passed each control step, as the
 // mission loop passes nearby occupied voxels), and a pillar in the first leg near the path.
 // Dynamics at 100 Hz, controller at 20 Hz. Counters: median_ms, p99_ms (per solve), evals (mean
-// objective evaluations per solve), fallbacks, min_clear_m (closest approach to any point).
+// objective evaluations per solve), capped (share of solves ending at max_iterations), fallbacks,
+// min_clear_m (closest approach to any point), track_rms_m and goal_err_m (tracking quality).
+// BM_NmpcFlight_LbfgsMemory varies the L-BFGS memory; BM_NmpcSolve_RecordedFlight (issue 10)
+// replays one recorded flight so that every row solves the same problems: the evaluation before
+// issue 10 (plain:1) against the current one, and memory sizes with their cost and command drift.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>

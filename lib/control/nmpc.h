@@ -13,7 +13,12 @@
 // step; input penalties (T − g)², φref² + θref²; input-rate penalties against the previous step
 // (the first against the last applied command); a soft speed limit max(0, |v|² − v_max²)².
 // Gradient: exact, by the adjoint (reverse) sweep through the discretised rollout with the
-// hand-written Jacobians of the step — one forward and one backward pass per evaluation.
+// hand-written Jacobians of the step — one forward and one backward pass per evaluation. An
+// evaluation allocates nothing; the yaw sines and cosines are computed once per Set(), those of
+// the attitude once per forward pass and reused by the backward one (issue 10; the plain
+// evaluation, bit-identical, stays for the benchmark and the oracle test). With the defaults a
+// solve takes ~50 evaluations in a cave mission (about 40 % stop at the cap of 60), and NLopt's
+// own L-BFGS update (full memory: max_iterations pairs) costs about as much as the evaluations.
 //
 // APF. Both APF terms enter as cost terms on the predicted positions, not as a modified reference:
 // the repulsion (1/x − 1/ρ)² from every obstacle point with hull distance x = |p_k − o| − radius
