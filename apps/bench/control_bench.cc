@@ -223,11 +223,13 @@ cb::control::NmpcProblem::Setup StraightSetup(const cb::control::NmpcProblem& pr
   return setup;
 }
 
-// One cost + gradient evaluation with 256 obstacle points: adjoint against central differences.
-void CostEval(benchmark::State& bench, bool exact) {
+// One cost + gradient evaluation with 256 obstacle points: adjoint against central differences,
+// and the adjoint with the plain evaluation (before issue 10) against the current one.
+void CostEval(benchmark::State& bench, bool exact, bool plain = false) {
   cb::vehicle::VehicleOptions vo;
   cb::control::ControllerOptions co;
   cb::control::NmpcProblem problem(vo, co.nmpc, co.apf);
+  problem.set_plain_evaluation(plain);
   cb::control::NmpcProblem::Setup setup = StraightSetup(problem, 1.5);
   for (int i = 0; i < 256; ++i) setup.obstacles.emplace_back(0.1 * (i % 32), (i / 32 % 2 ? 1.2 : -1.2), 0.4 * (i / 64));
   problem.Set(setup);
@@ -241,7 +243,10 @@ void CostEval(benchmark::State& bench, bool exact) {
 }
 void BM_NmpcCostGradient_Exact(benchmark::State& s) { CostEval(s, true); }
 void BM_NmpcCostGradient_FiniteDiff(benchmark::State& s) { CostEval(s, false); }
+/// The exact gradient with the evaluation before issue 10 (NmpcProblem::set_plain_evaluation).
+void BM_NmpcCostGradient_ExactPlain(benchmark::State& s) { CostEval(s, true, true); }
 BENCHMARK(BM_NmpcCostGradient_Exact)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_NmpcCostGradient_ExactPlain)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_NmpcCostGradient_FiniteDiff)->Unit(benchmark::kMicrosecond);
 
 // One cost + gradient evaluation in a tunnel: the nearest 256 occupied voxel centres (0.5 m) of a
