@@ -13,7 +13,12 @@
 // step; input penalties (T − g)², φref² + θref²; input-rate penalties against the previous step
 // (the first against the last applied command); a soft speed limit max(0, |v|² − v_max²)².
 // Gradient: exact, by the adjoint (reverse) sweep through the discretised rollout with the
-// hand-written Jacobians of the step — one forward and one backward pass per evaluation.
+// hand-written Jacobians of the step — one forward and one backward pass per evaluation. An
+// evaluation allocates nothing; the yaw sines and cosines are computed once per Set(), those of
+// the attitude once per forward pass and reused by the backward one (issue 10; the plain
+// evaluation, bit-identical, stays for the benchmark and the oracle test). With the defaults a
+// solve takes ~51 evaluations in the smoke and paper-cave missions (40–56 % stop at the cap of
+// 60), and NLopt's own L-BFGS update (full memory: max_iterations pairs) costs more than they do.
 //
 // APF. Both APF terms enter as cost terms on the predicted positions, not as a modified reference:
 // the repulsion (1/x − 1/ρ)² from every obstacle point with hull distance x = |p_k − o| − radius
@@ -63,6 +68,11 @@ class NmpcProblem {
   /// Bucketing on (default) or off (one cell: every point checked at every position, the plain
   /// alternative, for the benchmark and the oracle test). Takes effect at the next Set().
   void set_bucket_obstacles(bool on) { bucket_obstacles_ = on; }
+  /// Plain evaluation on or off (the default): the cost and gradient as computed before issue 10,
+  /// a heap-allocated rollout and every sine and cosine recomputed per evaluation, a square root
+  /// per visited obstacle point. Bit-identical results; the plain alternative for the benchmark and
+  /// the oracle test. Takes effect at once.
+  void set_plain_evaluation(bool on) { plain_evaluation_ = on; }
   const Setup& setup() const { return setup_; }
 
   int horizon() const { return options_.horizon_steps; }
@@ -79,6 +89,18 @@ class NmpcProblem {
   std::vector<X> Rollout(const double* u) const;
 
  private:
+  /// Sines and cosines of one step's mean attitude φ̄, θ̄, from the forward pass for the adjoint.
+  struct StepTrig {
+    double sf, cf, st, ct;
+  };
+  /// Horizons up to this (NmpcOptions::horizon_steps' validated maximum) evaluate with stack
+  /// scratch; longer ones allocate.
+  static constexpr int kStackSteps = 200;
+  /// The rollout x_0..x_N into xs (N + 1 entries) and each step's attitude trig into trig (N).
+  void Forward(const double* u, X* xs, StepTrig* trig) const;
+  void RolloutPlain(const double* u, X* xs) const;
+  double CostPlain(const double* u, double* grad) const;
+
   vehicle::VehicleOptions vehicle_;
   NmpcOptions options_;
   ApfOptions apf_;
@@ -86,6 +108,8 @@ class NmpcProblem {
   // m = τ(1 − a)/h (φ̄ = Kφr + (φ − Kφr)·m).
   double a_roll_, a_pitch_, m_roll_, m_pitch_;
   Setup setup_;
+  // cos ψ_k, sin ψ_k of the setup's yaw sequence, once per Set().
+  std::vector<double> cos_yaw_, sin_yaw_;
 
   // The obstacle points bucketed in a uniform grid of cells as wide as the repulsion reach
   // (radius_m + influence_m), so a predicted position visits the points of its own and the 26
@@ -103,6 +127,7 @@ class NmpcProblem {
   };
   ObstacleGrid grid_;
   bool bucket_obstacles_ = true;
+  bool plain_evaluation_ = false;
 };
 
 class NmpcController : public Controller {
@@ -119,6 +144,9 @@ class NmpcController : public Controller {
   const std::vector<double>& plan() const { return plan_; }
   std::vector<NmpcProblem::X> PredictedStates() const { return problem_.Rollout(plan_.data()); }
   const NmpcProblem& problem() const { return problem_; }
+  /// The problem's plain evaluation (NmpcProblem::set_plain_evaluation), for the benchmark and
+  /// the oracle test: the same solves, bit for bit, at the earlier cost.
+  void set_plain_evaluation(bool on) { problem_.set_plain_evaluation(on); }
   /// Total objective evaluations over all solves.
   long long total_evaluations() const { return total_evaluations_; }
 
@@ -133,6 +161,7 @@ class NmpcController : public Controller {
 
   ControllerOptions options_;
   NmpcProblem problem_;
+  bool finite_difference_;  // options_.nmpc.gradient == "finite-difference"
   void* opt_ = nullptr;  // nlopt_opt (kept opaque so nlopt.h stays out of this header)
   std::vector<double> plan_;  // last valid plan
   double plan_t_s_ = 0.0;
