@@ -164,6 +164,31 @@ void NmpcProblem::Set(Setup setup) {
     if (o.allFinite()) G.points[static_cast<size_t>(fill[cell_of(o)]++)] = o;
 }
 
+// Input and input-rate penalties (the first rate against the last applied command); sets grad
+// to their gradient when it is not null. Shared by both evaluations.
+double NmpcProblem::InputPenalties(const double* u, double* grad) const {
+  double J = 0.0;
+  for (int k = 0; k < horizon(); ++k) {
+    const double* uk = u + 3 * k;
+    const double* up = k == 0 ? setup_.previous_input.data() : u + 3 * (k - 1);
+    const double dT = uk[0] - kGravity;
+    J += options_.thrust_weight * dT * dT + options_.tilt_weight * (uk[1] * uk[1] + uk[2] * uk[2]);
+    const double r0 = uk[0] - up[0], r1 = uk[1] - up[1], r2 = uk[2] - up[2];
+    J += options_.thrust_rate_weight * r0 * r0 + options_.tilt_rate_weight * (r1 * r1 + r2 * r2);
+    if (grad) {
+      grad[3 * k] = 2.0 * options_.thrust_weight * dT + 2.0 * options_.thrust_rate_weight * r0;
+      grad[3 * k + 1] = 2.0 * options_.tilt_weight * uk[1] + 2.0 * options_.tilt_rate_weight * r1;
+      grad[3 * k + 2] = 2.0 * options_.tilt_weight * uk[2] + 2.0 * options_.tilt_rate_weight * r2;
+      if (k > 0) {
+        grad[3 * (k - 1)] -= 2.0 * options_.thrust_rate_weight * r0;
+        grad[3 * (k - 1) + 1] -= 2.0 * options_.tilt_rate_weight * r1;
+        grad[3 * (k - 1) + 2] -= 2.0 * options_.tilt_rate_weight * r2;
+      }
+    }
+  }
+  return J;
+}
+
 double NmpcProblem::Cost(const double* u, double* grad) const {
   if (plain_evaluation_) return CostPlain(u, grad);
   const int N = horizon();
@@ -268,26 +293,7 @@ double NmpcProblem::Cost(const double* u, double* grad) const {
     return J;
   };
 
-  double J = 0.0;
-  // Input and input-rate penalties.
-  for (int k = 0; k < N; ++k) {
-    const double* uk = u + 3 * k;
-    const double* up = k == 0 ? setup_.previous_input.data() : u + 3 * (k - 1);
-    const double dT = uk[0] - kGravity;
-    J += options_.thrust_weight * dT * dT + options_.tilt_weight * (uk[1] * uk[1] + uk[2] * uk[2]);
-    const double r0 = uk[0] - up[0], r1 = uk[1] - up[1], r2 = uk[2] - up[2];
-    J += options_.thrust_rate_weight * r0 * r0 + options_.tilt_rate_weight * (r1 * r1 + r2 * r2);
-    if (grad) {
-      grad[3 * k] = 2.0 * options_.thrust_weight * dT + 2.0 * options_.thrust_rate_weight * r0;
-      grad[3 * k + 1] = 2.0 * options_.tilt_weight * uk[1] + 2.0 * options_.tilt_rate_weight * r1;
-      grad[3 * k + 2] = 2.0 * options_.tilt_weight * uk[2] + 2.0 * options_.tilt_rate_weight * r2;
-      if (k > 0) {
-        grad[3 * (k - 1)] -= 2.0 * options_.thrust_rate_weight * r0;
-        grad[3 * (k - 1) + 1] -= 2.0 * options_.tilt_rate_weight * r1;
-        grad[3 * (k - 1) + 2] -= 2.0 * options_.tilt_rate_weight * r2;
-      }
-    }
-  }
+  double J = InputPenalties(u, grad);
   if (!grad) {
     for (int k = 1; k <= N; ++k) J += stage(k, xs[k], nullptr);
     return J;
@@ -434,26 +440,7 @@ double NmpcProblem::CostPlain(const double* u, double* grad) const {
     return J;
   };
 
-  double J = 0.0;
-  // Input and input-rate penalties.
-  for (int k = 0; k < N; ++k) {
-    const double* uk = u + 3 * k;
-    const double* up = k == 0 ? setup_.previous_input.data() : u + 3 * (k - 1);
-    const double dT = uk[0] - kGravity;
-    J += options_.thrust_weight * dT * dT + options_.tilt_weight * (uk[1] * uk[1] + uk[2] * uk[2]);
-    const double r0 = uk[0] - up[0], r1 = uk[1] - up[1], r2 = uk[2] - up[2];
-    J += options_.thrust_rate_weight * r0 * r0 + options_.tilt_rate_weight * (r1 * r1 + r2 * r2);
-    if (grad) {
-      grad[3 * k] = 2.0 * options_.thrust_weight * dT + 2.0 * options_.thrust_rate_weight * r0;
-      grad[3 * k + 1] = 2.0 * options_.tilt_weight * uk[1] + 2.0 * options_.tilt_rate_weight * r1;
-      grad[3 * k + 2] = 2.0 * options_.tilt_weight * uk[2] + 2.0 * options_.tilt_rate_weight * r2;
-      if (k > 0) {
-        grad[3 * (k - 1)] -= 2.0 * options_.thrust_rate_weight * r0;
-        grad[3 * (k - 1) + 1] -= 2.0 * options_.tilt_rate_weight * r1;
-        grad[3 * (k - 1) + 2] -= 2.0 * options_.tilt_rate_weight * r2;
-      }
-    }
-  }
+  double J = InputPenalties(u, grad);
   if (!grad) {
     for (int k = 1; k <= N; ++k) J += stage(k, xs[k], nullptr);
     return J;

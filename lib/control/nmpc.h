@@ -100,6 +100,7 @@ class NmpcProblem {
   void Forward(const double* u, X* xs, StepTrig* trig) const;
   void RolloutPlain(const double* u, X* xs) const;
   double CostPlain(const double* u, double* grad) const;
+  double InputPenalties(const double* u, double* grad) const;
 
   vehicle::VehicleOptions vehicle_;
   NmpcOptions options_;
