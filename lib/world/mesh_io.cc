@@ -133,6 +133,15 @@ void ValidatePly(const std::string& path) {
   bool binary = false, big_endian = false, have_format = false;
   std::string line;
   while (std::getline(header, line)) {
+    // A control byte inside a header line (a carriage return before the last byte, a vertical
+    // tab...) separates words for this parser but not for assimp's, which then reads another
+    // header than this check did and aborts in its post-processing ("property float\ry", found by
+    // tests/fuzz/fuzz_mesh_ply). Only tabs, and a carriage return ending the line, are allowed.
+    for (size_t i = 0; i < line.size(); ++i) {
+      const unsigned char c = static_cast<unsigned char>(line[i]);
+      if (c < 0x20 && c != '\t' && !(c == '\r' && i + 1 == line.size()))
+        throw InputError(path, "", "PLY header: control character in line '" + line.substr(0, i) + "'");
+    }
     std::istringstream ls(line);
     std::string word;
     ls >> word;
