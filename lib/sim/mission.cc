@@ -85,6 +85,36 @@ std::vector<Vec3> NearbyOccupied(const mapping::OccupancyMap& map, const Vec3& p
   return out;
 }
 
+// timing.map_pipeline: the controller sees a scan's returns before the map has them. Appends to
+// `out` the centres of the voxels of the scan's returns within kObstacleHalfEdgeM of p, each once,
+// the way the map will mark them occupied, except those the map already holds as occupied inside
+// the box around `map_box_center` that NearbyOccupied drew `out`'s map points from (a point in
+// both would take two of the controller's max_points). Reads the map: no update may be running.
+void AppendScanObstacles(const mapping::OccupancyMap& map, const PointScan& scan, const Vec3& p,
+                         const Vec3& map_box_center, std::vector<Vec3>* out) {
+  std::vector<uint64_t> codes;
+  const size_t n = std::min(scan.points_world.size(), scan.hit.size());
+  for (size_t i = 0; i < n; ++i) {
+    if (scan.hit[i] != PointScan::kReturn) continue;
+    const Vec3 q = scan.points_world[i].cast<double>();
+    if (!((q - p).cwiseAbs().maxCoeff() <= kObstacleHalfEdgeM)) continue;  // NaN fails too
+    octomap::OcTreeKey key;
+    if (!map.Key(q, &key)) continue;
+    codes.push_back((uint64_t{key[0]} << 32) | (uint64_t{key[1]} << 16) | uint64_t{key[2]});
+  }
+  std::sort(codes.begin(), codes.end());
+  codes.erase(std::unique(codes.begin(), codes.end()), codes.end());
+  for (const uint64_t code : codes) {
+    const octomap::OcTreeKey key(static_cast<uint16_t>(code >> 32), static_cast<uint16_t>(code >> 16),
+                                 static_cast<uint16_t>(code));
+    const Vec3 c = map.Center(key);
+    if ((c - map_box_center).cwiseAbs().maxCoeff() <= kObstacleHalfEdgeM &&
+        map.State(key) == mapping::VoxelState::kOccupied)
+      continue;
+    out->push_back(c);
+  }
+}
+
 // D*+ refuses to plan from a cell within the vehicle radius of an occupied cell, which happens
 // after a scan reveals a wall close by. Plan instead from the nearest passable cell centre within
 // `radius_m` (searched on the planner's grid, nearest first, ties in a fixed order), and fly there
@@ -216,7 +246,6 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
   nlohmann::json checkpoints = nlohmann::json::array();
   size_t next_checkpoint = 0;
 
-  PointScan scan;
   uint64_t scan_index = 0;
   // --profile: every scan's pose and time, to cast the same scans again with nothing else done
   // (the raycast-only bound on the real-time factor).
@@ -267,7 +296,145 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
   int yaw_rate_samples = 0;
   double prev_yaw = initial.yaw;
 
+  // ---- The map update of a scan and everything that reads the updated map, in two groups of
+  // tasks that write only their own state (timing.parallel_stages runs each group side by side;
+  // the results are the same):
+  //  1. the occupancy update (filter, ray casting into the octree) | the surface-volume tally,
+  //     which reads the scan only;
+  //  2. with the updated map, read-only: newly known reachable voxels and the controller's
+  //     obstacle points | the exploration planner's frontiers | the path planner's grid.
+  // finish_map() then applies what they found (obstacle points, frontier count, stage times) and
+  // runs the per-scan checks of the path. Without timing.map_pipeline that happens within the scan
+  // step; with it the update runs beside the flight and join_map() finishes it where its results
+  // are next needed (see TimingOptions::map_pipeline).
+  const bool ro_pipeline = sc.timing.map_pipeline;
+  PointScan scans[2];
+  std::vector<Vec3> map_obstacles;  // map_pipeline: the map's obstacle points after the last joined scan
+  struct MapUpdate {
+    const PointScan* scan = nullptr;
+    vehicle::State state;  // the vehicle at the scan (a copy: with map_pipeline the flight goes on)
+    const mapping::ChangeSet* changes = nullptr;
+    size_t frontiers = 0;
+    double integrate_s = 0, surface_s = 0, tally_s = 0, frontiers_s = 0, path_map_s = 0, control_s = 0;
+  } map_update;
+  bool map_pending = false;  // update_map() ran (or runs) and finish_map() has not
+  tbb::task_group map_tasks;
+  auto update_map = [&] {
+    MapUpdate& u = map_update;
+    auto integrate = [&] {
+      Stopwatch w;
+      u.changes = &map.Integrate(*u.scan);
+      u.integrate_s = w.ElapsedSeconds();
+    };
+    auto tally_surface = [&] {
+      Stopwatch w;
+      surface.Add(*u.scan);
+      u.surface_s = w.ElapsedSeconds();
+    };
+    auto tally_known = [&] {
+      Stopwatch w;
+      for (const auto& key : u.changes->newly_known)
+        if (truth.At(map.Center(key)) == world::GroundTruth::kReachable) ++known_reachable;
+      next_obstacles = NearbyOccupied(map, u.state.p);
+      u.tally_s = w.ElapsedSeconds();
+    };
+    auto update_frontiers = [&] {
+      Stopwatch w;
+      planner->OnMapUpdate(map, *u.changes, u.state);
+      u.frontiers = planner->num_frontiers();
+      u.frontiers_s = w.ElapsedSeconds();
+    };
+    auto update_path_map = [&] {
+      Stopwatch w;
+      changed_keys.clear();
+      changed_keys.insert(changed_keys.end(), u.changes->newly_known.begin(), u.changes->newly_known.end());
+      changed_keys.insert(changed_keys.end(), u.changes->state_changed.begin(), u.changes->state_changed.end());
+      path_planner.UpdateMap(map.tree(), changed_keys);
+      u.path_map_s = w.ElapsedSeconds();
+    };
+    if (sc.timing.parallel_stages) {
+      tbb::parallel_invoke(integrate, tally_surface);
+      tbb::parallel_invoke(tally_known, update_frontiers, update_path_map);
+    } else {
+      integrate();
+      tally_surface();
+      tally_known();
+      update_frontiers();
+      update_path_map();
+    }
+  };
+  // `main_s`: the wall time the main thread spent on the update (waiting for it or running it);
+  // what the update's stages took beyond it ran beside other work (the profile's overlap).
+  auto finish_map = [&](double t, double main_s) {
+    if (!map_pending) return;
+    map_pending = false;
+    const MapUpdate& u = map_update;
+    (ro_pipeline ? map_obstacles : obstacles).swap(next_obstacles);
+    frontiers = u.frontiers;
+    const double task_s = u.integrate_s + u.surface_s + u.tally_s + u.frontiers_s + u.path_map_s + u.control_s;
+    st.overlap += std::max(0.0, task_s - main_s);
+    st.filter += u.changes->filter_s;
+    st.mapping += u.integrate_s + u.surface_s + u.tally_s;
+    st.frontiers += u.frontiers_s;
+    st.path_map += u.path_map_s;
+    sec_mapping += u.integrate_s + u.surface_s + u.tally_s;
+    sec_planner += u.frontiers_s + u.path_map_s;
+    st.control += u.control_s;
+    sec_control += u.control_s;
+    const vehicle::State& s = quad.state();
+    // A path that a scan has made impassable is re-planned now, not at the next planning call.
+    if (have_goal && !std::isfinite(path_planner.PolylineCost(reference.path))) replan_path = true;
+    // known_space_only between plans: a scan can map rock beside an unknown voxel the body's
+    // climb is about to enter (CutAtUnknown's suspected rock; its other cases cannot appear
+    // later, known voxels stay known). After each scan, two checks (a retrace flies the trail,
+    // known to be clear, and is not checked):
+    //  - the next few metres of the path, from the vehicle's projection on it (the check at
+    //    planning time covers the rest): cut there;
+    //  - the vehicle's own climb over the next kClimbLookaheadS: its tracking error can take the
+    //    body off the path. On the smoke world mbplanner's zig-zag climb at 0.8 m/s, cutting a
+    //    corner 0.25 m off its path, met a rock ceiling in an unknown voxel right at the radius
+    //    (clearance 0.397 m) where the path's own probes were clear. The vehicle stops there.
+    if (sc.mission.known_space_only && have_goal && !replan_path && !retrace_end.allFinite() &&
+        !reference.path.empty()) {
+      Vec3 edge = Vec3::Constant(kNaN);
+      if (reference.path.size() >= 2) {
+        const control::Polyline line(reference.path);
+        const double at = line.Project(s.p);
+        std::vector<Vec3> rest = {line.PointAt(at)};
+        for (size_t i = line.NextVertex(at); i < line.points().size(); ++i) rest.push_back(line.points()[i]);
+        edge = CutAtUnknown(map, &rest, sc.vehicle.radius_m, vertical_half_fov_rad, kRecheckHorizonM);
+        if (edge.allFinite()) {
+          CB_DEBUG("t=" << t << " s: a scan mapped rock beside unknown space ahead of the climb; path cut at ("
+                         << edge.transpose() << ")");
+          reference.path = rest;
+        }
+      }
+      if (!edge.allFinite() && ClimbMeetsSuspectedRock(map, s.p, s.v, sc.vehicle.radius_m, vertical_half_fov_rad,
+                                                       kMinClimbMps, kClimbLookaheadS)) {
+        CB_DEBUG("t=" << t << " s: climbing into an unknown voxel beside rock; stopping at (" << s.p.transpose()
+                       << ")");
+        edge = s.p;
+        reference.path = {s.p};
+      }
+      if (edge.allFinite() && (!(blind_edge - edge).allFinite() || (blind_edge - edge).norm() > 1.0)) {
+        blind_edge = edge;
+        blind_arrived_s = -1.0;
+      }
+    }
+  };
+  // map_pipeline: finishes the pending map update, if any. Called wherever the loop next reads
+  // what the update writes (the map, the frontiers, the path planner's grid, the volume tallies),
+  // so the results do not depend on how long the update took, only on where the reads are.
+  auto join_map = [&](double t) {
+    if (!map_pending) return;
+    Stopwatch w;
+    if (sc.timing.parallel_stages) map_tasks.wait();
+    // Run in line (parallel_stages false), it took the main thread its whole time: no overlap.
+    finish_map(t, sc.timing.parallel_stages ? w.ElapsedSeconds() : std::numeric_limits<double>::infinity());
+  };
+
   auto log_row = [&](double t) {
+    join_map(t);  // the volumes and tallies of the scans so far
     Stopwatch w;
     const vehicle::State& s = quad.state();
     const mapping::VolumeStats vol = map.TrackedVolumes();
@@ -322,6 +489,7 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
   nlohmann::json snapshots = nlohmann::json::array();
   double snapshot_wall_s = 0.0;
   auto take_snapshot = [&](double t) {
+    join_map(t);
     Stopwatch w;
     std::vector<Vec3> positions;
     std::vector<double> times;
@@ -362,6 +530,8 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
 
     // Sensing and mapping.
     if (k % sensor_every == 0) {
+      // timing.map_pipeline: the scan goes into the buffer the pending map update does not read.
+      PointScan& scan = scans[ro_pipeline ? scan_index % 2 : 0];
       {
         ScopedTimer timer(st.sensor);
         Stopwatch w;
@@ -372,117 +542,52 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
         if (ro.profile) scan_poses.push_back({T_world_sensor, t});
         sec_sensor += w.ElapsedSeconds();
       }
-      // The scan's map update, in two groups of tasks that write only their own state
-      // (timing.parallel_stages runs each group side by side; the results are the same):
-      //  1. the occupancy update (filter, ray casting into the octree) | the surface-volume tally,
-      //     which reads the scan only;
-      //  2. with the updated map, read-only: newly known reachable voxels and the controller's
-      //     obstacle points | the exploration planner's frontiers | the path planner's grid.
-      // With timing.control_beside_map the control solve of this step runs beside both groups, on
-      // the reference and obstacle points from before this scan (they are swapped in after it).
-      double integrate_s = 0, surface_s = 0, tally_s = 0, frontiers_s = 0, path_map_s = 0, control_s = 0;
-      control_now = sc.timing.control_beside_map && k % control_every == 0;
-      auto solve_control = [&] {
-        Stopwatch w;
-        command = controller->Compute(s, reference, obstacles, t);
-        control_s = w.ElapsedSeconds();
-      };
-      const mapping::ChangeSet* changes = nullptr;
-      auto integrate = [&] {
-        Stopwatch w;
-        changes = &map.Integrate(scan);
-        integrate_s = w.ElapsedSeconds();
-      };
-      auto tally_surface = [&] {
-        Stopwatch w;
-        surface.Add(scan);
-        surface_s = w.ElapsedSeconds();
-      };
-      auto tally_known = [&] {
-        Stopwatch w;
-        for (const auto& key : changes->newly_known)
-          if (truth.At(map.Center(key)) == world::GroundTruth::kReachable) ++known_reachable;
-        next_obstacles = NearbyOccupied(map, s.p);
-        tally_s = w.ElapsedSeconds();
-      };
-      auto update_frontiers = [&] {
-        Stopwatch w;
-        planner->OnMapUpdate(map, map.last_changes(), s);
-        frontiers = planner->num_frontiers();
-        frontiers_s = w.ElapsedSeconds();
-      };
-      auto update_path_map = [&] {
-        Stopwatch w;
-        changed_keys.clear();
-        changed_keys.insert(changed_keys.end(), changes->newly_known.begin(), changes->newly_known.end());
-        changed_keys.insert(changed_keys.end(), changes->state_changed.begin(), changes->state_changed.end());
-        path_planner.UpdateMap(map.tree(), changed_keys);
-        path_map_s = w.ElapsedSeconds();
-      };
-      Stopwatch group_watch;
-      if (sc.timing.parallel_stages) {
-        tbb::task_group beside;
-        if (control_now) beside.run(solve_control);
-        tbb::parallel_invoke(integrate, tally_surface);
-        tbb::parallel_invoke(tally_known, update_frontiers, update_path_map);
-        beside.wait();
+      if (ro_pipeline) {
+        // The previous scan's update is finished first (it ran beside the flight since its scan,
+        // and beside this raycast), then this scan's returns near the vehicle join the
+        // controller's obstacle points at once, and its map update starts beside the flight.
+        join_map(t);
+        {
+          ScopedTimer timer(st.control);
+          obstacles = map_obstacles;
+          AppendScanObstacles(map, scan, s.p, map_update.state.p, &obstacles);
+        }
+        map_update.state = s;
+        map_update.scan = &scan;
+        map_update.control_s = 0.0;
+        map_pending = true;
+        if (sc.timing.parallel_stages)
+          map_tasks.run([&] { update_map(); });
+        else
+          update_map();  // the same updates in the same order, one after another
       } else {
-        if (control_now) solve_control();
-        integrate();
-        tally_surface();
-        tally_known();
-        update_frontiers();
-        update_path_map();
-      }
-      obstacles.swap(next_obstacles);
-      const double task_s = integrate_s + surface_s + tally_s + frontiers_s + path_map_s + control_s;
-      st.overlap += std::max(0.0, task_s - group_watch.ElapsedSeconds());
-      st.filter += changes->filter_s;
-      st.mapping += integrate_s + surface_s + tally_s;
-      st.frontiers += frontiers_s;
-      st.path_map += path_map_s;
-      sec_mapping += integrate_s + surface_s + tally_s;
-      sec_planner += frontiers_s + path_map_s;
-      st.control += control_s;
-      sec_control += control_s;
-      // A path that a scan has made impassable is re-planned now, not at the next planning call.
-      if (have_goal && !std::isfinite(path_planner.PolylineCost(reference.path))) replan_path = true;
-      // known_space_only between plans: a scan can map rock beside an unknown voxel the body's
-      // climb is about to enter (CutAtUnknown's suspected rock; its other cases cannot appear
-      // later, known voxels stay known). After each scan, two checks (a retrace flies the trail,
-      // known to be clear, and is not checked):
-      //  - the next few metres of the path, from the vehicle's projection on it (the check at
-      //    planning time covers the rest): cut there;
-      //  - the vehicle's own climb over the next kClimbLookaheadS: its tracking error can take the
-      //    body off the path. On the smoke world mbplanner's zig-zag climb at 0.8 m/s, cutting a
-      //    corner 0.25 m off its path, met a rock ceiling in an unknown voxel right at the radius
-      //    (clearance 0.397 m) where the path's own probes were clear. The vehicle stops there.
-      if (sc.mission.known_space_only && have_goal && !replan_path && !retrace_end.allFinite() &&
-          !reference.path.empty()) {
-        Vec3 edge = Vec3::Constant(kNaN);
-        if (reference.path.size() >= 2) {
-          const control::Polyline line(reference.path);
-          const double at = line.Project(s.p);
-          std::vector<Vec3> rest = {line.PointAt(at)};
-          for (size_t i = line.NextVertex(at); i < line.points().size(); ++i) rest.push_back(line.points()[i]);
-          edge = CutAtUnknown(map, &rest, sc.vehicle.radius_m, vertical_half_fov_rad, kRecheckHorizonM);
-          if (edge.allFinite()) {
-            CB_DEBUG("t=" << t << " s: a scan mapped rock beside unknown space ahead of the climb; path cut at ("
-                           << edge.transpose() << ")");
-            reference.path = rest;
+        // With timing.control_beside_map the control solve of this step runs beside the map
+        // update, on the reference and obstacle points from before this scan (they are swapped in
+        // after it).
+        control_now = sc.timing.control_beside_map && k % control_every == 0;
+        map_update.state = s;
+        map_update.scan = &scan;
+        map_update.control_s = 0.0;
+        Stopwatch group_watch;
+        if (sc.timing.parallel_stages) {
+          tbb::task_group beside;
+          if (control_now) beside.run([&] {
+            Stopwatch w;
+            command = controller->Compute(s, reference, obstacles, t);
+            map_update.control_s = w.ElapsedSeconds();
+          });
+          update_map();
+          beside.wait();
+        } else {
+          if (control_now) {
+            Stopwatch w;
+            command = controller->Compute(s, reference, obstacles, t);
+            map_update.control_s = w.ElapsedSeconds();
           }
+          update_map();
         }
-        if (!edge.allFinite() && ClimbMeetsSuspectedRock(map, s.p, s.v, sc.vehicle.radius_m, vertical_half_fov_rad,
-                                                         kMinClimbMps, kClimbLookaheadS)) {
-          CB_DEBUG("t=" << t << " s: climbing into an unknown voxel beside rock; stopping at (" << s.p.transpose()
-                         << ")");
-          edge = s.p;
-          reference.path = {s.p};
-        }
-        if (edge.allFinite() && (!(blind_edge - edge).allFinite() || (blind_edge - edge).norm() > 1.0)) {
-          blind_edge = edge;
-          blind_arrived_s = -1.0;
-        }
+        map_pending = true;
+        finish_map(t, group_watch.ElapsedSeconds());
       }
     }
 
@@ -501,6 +606,7 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
       }
     }
     if (decision_ready_s < 0 && (t >= next_plan_s || goal_reached_event || !have_goal)) {
+      join_map(t);
       ScopedTimer timer(st.planner);
       Stopwatch w;
       exploration::PlannerInput in;
@@ -555,6 +661,7 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
     // the latest breadcrumb from which the planned path stays clear of unknown space all the way;
     // failing that, the goal is reported unreachable.
     auto BlindRetrace = [&]() {
+      join_map(t);
       std::vector<Vec3> back;
       planning::PlanResult out;
       auto clear_plan = [&](const Vec3& b) {
@@ -606,6 +713,7 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
       else
         retrace_end = Vec3::Constant(kNaN);
     }
+    if (have_goal && replan_path) join_map(t);  // the map and grid the path is planned on
     if (have_goal && replan_path) {
       ScopedTimer timer(st.path_planning);
       Stopwatch w;
@@ -633,6 +741,10 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
       } else {
         retrace.clear();
       }
+      CB_DEBUG("t=" << t << " s: path plan " << (going_home ? "home" : "to goal") << ": "
+                     << planning::ToString(plan.status) << ", " << plan.expansions << " expansions, "
+                     << (plan.repaired ? "repaired" : plan.policy_restart ? "restarted by policy" : "new search")
+                     << ", " << w.ElapsedSeconds() * 1e3 << " ms");
       if (plan.found()) {
         reference.path = plan.waypoints;
         // The cut applies to the planned part only: the retrace is the flown trail, safe as flown.
@@ -709,6 +821,7 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
     const int64_t k1 = k + 1;
     if (k1 % traj_every == 0) record_trajectory(static_cast<double>(k1) * dt);
     while (next_snapshot < snapshot_times.size() && snapshot_times[next_snapshot] <= static_cast<double>(k1) * dt + 1e-9) {
+      join_map(static_cast<double>(k1) * dt);  // with or without a renderer: the same results
       if (ro.snapshot) take_snapshot(static_cast<double>(k1) * dt);
       ++next_snapshot;
     }
@@ -718,6 +831,7 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
                    << " m3, distance " << distance_m << " m");
   }
   const double sim_time = static_cast<double>(k) * dt;
+  join_map(sim_time);
   // Snapshots asked for after the mission ended (completed early, collision) become one snapshot
   // of the final state, at the time it ended.
   if (next_snapshot < snapshot_times.size() && ro.snapshot) take_snapshot(sim_time);

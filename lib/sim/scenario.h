@@ -94,6 +94,20 @@ struct TimingOptions {
   /// controller that sees each scan at once. With true, ref-code and mbplanner grazed rock on the
   /// smoke world (clearance 0.399 and 0.395 m against the 0.4 m radius, at 44.8 and 39.5 s).
   bool control_beside_map = false;
+  /// The map update of a scan (filter, octree update, frontiers, the path planner's grid) runs
+  /// beside the flight, as a MAV's mapping node runs beside its controller: from the scan until
+  /// the loop next needs the updated map (the next scan, a planning call, a path plan, a log row
+  /// or a snapshot), when it is finished first. Until then the controller flies on the map of the
+  /// scan before, plus the new scan's returns near the vehicle (the voxels the map will mark
+  /// occupied), so it still sees each scan at once; the per-scan path checks run when the update is
+  /// finished, up to one scan period later. The results differ from false, and do not depend on
+  /// the machine or its load: parallel_stages false runs the same updates in line, with the same
+  /// files (a test checks it). control_beside_map has no effect with it. Off by default, though
+  /// the profile benchmark (scenarios/profile_ref.yaml) ran at 11.7x real time with it against
+  /// 8.1x without: with it nearest-frontier grazed the floor on the smoke world (clearance 0.3996 m
+  /// against the 0.4 m radius, descending to a goal that a scan then found occupied), and under
+  /// sensor noise both loops grazed in 2 of 15 smoke runs. The controller's margins come first.
+  bool map_pipeline = false;
 
   template <class V>
   void Visit(V& v) {
@@ -103,6 +117,8 @@ struct TimingOptions {
     v("parallel_stages", parallel_stages, "run the independent parts of a scan step side by side (same results)");
     v("control_beside_map", control_beside_map,
       "the control solve at a scan step runs beside the map update, on the previous scan's obstacles and path");
+    v("map_pipeline", map_pipeline,
+      "the map update runs beside the flight until the map is next read; the controller sees the new scan's returns at once");
   }
 };
 

@@ -139,5 +139,39 @@ TEST(ParallelStages, SameFilesAsTheSerialLoop) {
   EXPECT_NE(ref_paper_trajectory[0], ref_paper_trajectory[1]);
 }
 
+// timing.map_pipeline runs a scan's map update beside the flight until the loop next reads the
+// map, so how long the update takes (the machine, its load, the thread schedule) must not show in
+// the results. Oracle: the same mission with each update run in line at its scan
+// (parallel_stages false), which finishes it at the same points of the loop: the files must be the
+// same bytes. A race between the update and the flight (the scan buffer, the vehicle state, the
+// frontier count) would show as a difference here, under ASan as well. And the pipeline is not a
+// no-op: its flight differs from the serial loop's, and it does not trade safety for speed (the
+// controller sees each scan's returns at once): no collision, for REF and the sampling planner.
+TEST(MapPipeline, SameFilesWhetherTheUpdateRunsBesideOrInLine) {
+  for (const std::string planner : {"ref-paper", "mbplanner"}) {
+    std::string files[3][2];
+    for (int mode = 0; mode < 3; ++mode) {  // serial loop; pipeline in line; pipeline beside
+      const auto dir = testing::FreshDir("map_pipeline_" + planner + std::to_string(mode));
+      const LoadedScenario s = LoadScenario(
+          std::string(CAVEBENCH_SOURCE_DIR) + "/scenarios/smoke_ref.yaml",
+          {"planner.name=" + planner, "mission.duration_s=30", "mission.checkpoints_s=[30]",
+           "outputs.wall_clock_columns=false", std::string("timing.map_pipeline=") + (mode > 0 ? "true" : "false"),
+           std::string("timing.parallel_stages=") + (mode == 2 ? "true" : "false")});
+      RunOptions ro;
+      ro.out_dir = dir;
+      ro.quiet = true;
+      const RunSummary r = RunMission(s, ro);
+      EXPECT_GT(r.distance_m, 5.0) << planner << " mode " << mode;
+      EXPECT_EQ(r.collisions, 0) << planner << " mode " << mode;
+      files[mode][0] = ReadFile(dir / "timeseries.csv");
+      files[mode][1] = ReadFile(dir / "trajectory.csv");
+    }
+    EXPECT_EQ(files[1][0], files[2][0]) << planner << ": timeseries.csv";
+    EXPECT_EQ(files[1][1], files[2][1]) << planner << ": trajectory.csv";
+    EXPECT_GT(files[1][0].size(), 1000u);
+    EXPECT_NE(files[0][1], files[1][1]) << planner << ": the pipeline flew as the serial loop";
+  }
+}
+
 }  // namespace
 }  // namespace cb::sim
