@@ -319,6 +319,17 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
   } map_update;
   bool map_pending = false;  // update_map() ran (or runs) and finish_map() has not
   tbb::task_group map_tasks;
+  // An exception that leaves the loop with an update still running (a planner's error, say) must
+  // not destroy the state the update works on under it, nor a task_group that was not waited for.
+  struct WaitOnExit {
+    tbb::task_group& tasks;
+    ~WaitOnExit() {
+      try {
+        tasks.wait();
+      } catch (...) {
+      }
+    }
+  } wait_on_exit{map_tasks};
   auto update_map = [&] {
     MapUpdate& u = map_update;
     auto integrate = [&] {
