@@ -263,6 +263,16 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
   int escapes = 0;  // paths planned from a nearby passable cell (start too close to a wall)
   int retraces = 0;  // paths that first fly back along the trail out of a pocket
   int blind_stops = 0;  // goals given up at the edge of the known space (known_space_only)
+  // Where a goal was given up after the vehicle had waited blind_timeout_s at the edge of the
+  // known space and no retrace helped: from there the vehicle has seen what it will see. A later
+  // goal whose path stops within mission.blind_repeat_m of such an edge is given up at once (counted
+  // in blind_stops and in blind_repeats), not flown to and waited at again: on the paper cave at
+  // 0.3 m REF handed out goal after goal beyond one such edge, the vehicle waited 5 s at it for
+  // each, and the mission ended "stuck" at 662.7 s (at 0.5 m, twelve goals in a row, 60 s).
+  // Homing is exempt: the way home is never given up for this.
+  std::vector<Vec3> dead_edges;
+  int blind_repeats = 0;
+  nlohmann::json blind_stop_events = nlohmann::json::array();  // every blind stop: t_s, edge, repeat
   Vec3 blind_edge = Vec3::Constant(kNaN);  // where the current path stops at unknown space
   double blind_arrived_s = -1.0;  // when the vehicle came within 1 m of blind_edge (-1: not yet)
   // While the vehicle flies back along its trail (a retrace), the path is not re-planned until it
@@ -692,8 +702,32 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
       retrace_end = back.back();
       return true;
     };
+    // mission.blind_repeat_m: an edge near one where a goal was already given up (dead_edges).
+    auto at_dead_edge = [&](const Vec3& edge) {
+      return sc.mission.blind_repeat_m > 0.0 && !going_home &&
+             std::any_of(dead_edges.begin(), dead_edges.end(),
+                         [&](const Vec3& e) { return (e - edge).norm() <= sc.mission.blind_repeat_m; });
+    };
+    auto give_up_at_dead_edge = [&](const Vec3& edge) {
+      CB_DEBUG("t=" << t << " s: the path to (" << goal.transpose() << ") stops at unknown space near ("
+                     << edge.transpose() << "), where an earlier goal was given up; goal reported unreachable");
+      blind_stop_events.push_back(
+          {{"t_s", t}, {"edge", {edge.x(), edge.y(), edge.z()}}, {"repeat", true}, {"homing", false}});
+      ++blind_stops;
+      ++blind_repeats;
+      ++unreachable_goals;
+      have_goal = false;
+      goal_unreachable = true;
+      reference.path = {s.p};  // hold position until the planner answers
+      next_plan_s = t;
+      retrace_end = Vec3::Constant(kNaN);
+      blind_edge = Vec3::Constant(kNaN);
+      blind_arrived_s = -1.0;
+    };
     if (have_goal && blind_edge.allFinite() && (s.p - blind_edge).norm() < 1.0) {
-      if (blind_arrived_s < 0.0) {
+      if (blind_arrived_s < 0.0 && at_dead_edge(blind_edge)) {
+        give_up_at_dead_edge(blind_edge);  // an edge a scan cut the path at (finish_map)
+      } else if (blind_arrived_s < 0.0) {
         blind_arrived_s = t;
       } else if (t - blind_arrived_s > sc.mission.blind_timeout_s && BlindRetrace()) {
         ++retraces;
@@ -705,6 +739,9 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
                        << " s; goal reported unreachable");
         ++blind_stops;
         ++unreachable_goals;
+        blind_stop_events.push_back({{"t_s", t}, {"edge", {blind_edge.x(), blind_edge.y(), blind_edge.z()}},
+                                     {"repeat", false}, {"homing", going_home}});
+        if (!going_home) dead_edges.push_back(blind_edge);
         have_goal = false;
         going_home = false;
         goal_unreachable = true;
@@ -756,13 +793,18 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
                      << planning::ToString(plan.status) << ", " << plan.expansions << " expansions, "
                      << (plan.repaired ? "repaired" : plan.policy_restart ? "restarted by policy" : "new search")
                      << ", " << w.ElapsedSeconds() * 1e3 << " ms");
+      bool dead_edge = false;  // the path stops at an edge already waited at (dead_edges)
+      Vec3 dead_edge_at;
       if (plan.found()) {
         reference.path = plan.waypoints;
         // The cut applies to the planned part only: the retrace is the flown trail, safe as flown.
         if (sc.mission.known_space_only) {
           const Vec3 edge = CutAtUnknown(map, &reference.path, sc.vehicle.radius_m, vertical_half_fov_rad);
           if (edge.allFinite()) {
-            if (!(blind_edge - edge).allFinite() || (blind_edge - edge).norm() > 1.0) {
+            dead_edge = at_dead_edge(edge);
+            if (dead_edge) {
+              dead_edge_at = edge;
+            } else if (!(blind_edge - edge).allFinite() || (blind_edge - edge).norm() > 1.0) {
               blind_edge = edge;
               blind_arrived_s = -1.0;
             }
@@ -772,7 +814,10 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
         }
         reference.path.insert(reference.path.begin(), retrace.begin(), retrace.end());
         if (!retrace.empty()) retrace_end = retrace.back();
-      } else {
+      }
+      if (dead_edge) {
+        give_up_at_dead_edge(dead_edge_at);
+      } else if (!plan.found()) {
         ++unreachable_goals;
         have_goal = false;
         goal_unreachable = true;
@@ -925,6 +970,8 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
   j["start_escapes"] = escapes;
   j["trail_retraces"] = retraces;
   j["blind_stops"] = blind_stops;
+  j["blind_repeats"] = blind_repeats;
+  j["blind_stop_events"] = blind_stop_events;
   j["snapshots"] = snapshots;
   if (!snapshot_times.empty() && !ro.snapshot) j["snapshots_skipped"] = "no renderer installed";
   j["map_memory_mb"] = static_cast<double>(map.MemoryBytes()) / (1024.0 * 1024.0);

@@ -55,6 +55,12 @@ struct MissionOptions {
   /// (within 1 m) for this long (s) while the vehicle waited there is reported unreachable to the
   /// exploration planner (the sensor cannot see that way from there).
   double blind_timeout_s = 5.0;
+  /// With known_space_only: once a goal has been given up at an edge after that wait, a later
+  /// exploration goal whose path stops within this distance (m) of the same edge is given up at
+  /// once, without flying there and waiting again (the vehicle has seen from there what it will
+  /// see; homing is exempt). summary.json counts them in blind_repeats and lists every give-up in
+  /// blind_stop_events. 0 switches it off (wait at every edge each time).
+  double blind_repeat_m = 1.0;
 
   template <class V>
   void Visit(V& v) {
@@ -69,6 +75,9 @@ struct MissionOptions {
     v("known_space_only", known_space_only, "the path flown stops where it enters unknown space");
     v("blind_timeout_s", blind_timeout_s, "a path stopped at the same edge of known space this long: goal unreachable (s)",
       Check::Positive());
+    v("blind_repeat_m", blind_repeat_m,
+      "a path stopping this close to an edge where a goal was given up: goal unreachable at once (m; 0: off)",
+      Check::Range(0.0, 100.0));
   }
 };
 

@@ -9,6 +9,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -170,6 +171,61 @@ TEST(MapPipeline, SameFilesWhetherTheUpdateRunsBesideOrInLine) {
     EXPECT_EQ(files[1][1], files[2][1]) << planner << ": trajectory.csv";
     EXPECT_GT(files[1][0].size(), 1000u);
     EXPECT_NE(files[0][1], files[1][1]) << planner << ": the pipeline flew as the serial loop";
+  }
+}
+
+// mission.blind_repeat_m: once a goal has been given up at an edge of the known space after the
+// vehicle waited there blind_timeout_s, it never waits within blind_repeat_m of that edge again for
+// another exploration goal; such goals are given up at once. Oracle: the geometry of the give-ups
+// (summary.json blind_stop_events) checked against each other and against the flown trajectory,
+// not against counts the mission reports. On the smoke world ref-code (the authors'-code preset)
+// hands out goal after goal beyond one edge; with the rule off (0) the same mission waits there
+// more than once, so the world discriminates.
+TEST(BlindRepeats, NoSecondWaitAtAnEdgeWhereAGoalWasGivenUp) {
+  for (const double repeat_m : {1.0, 0.0}) {
+    const auto dir = testing::FreshDir("blind_repeats_" + std::to_string(repeat_m > 0));
+    const LoadedScenario s =
+        LoadScenario(std::string(CAVEBENCH_SOURCE_DIR) + "/scenarios/smoke_ref.yaml",
+                     {"planner.name=ref-code", "mission.blind_repeat_m=" + std::to_string(repeat_m)});
+    RunOptions ro;
+    ro.out_dir = dir;
+    ro.quiet = true;
+    const RunSummary r = RunMission(s, ro);
+    EXPECT_EQ(r.collisions, 0);
+    const Csv traj = ReadCsv(dir / "trajectory.csv");
+    const size_t ct = traj.Col("t_s"), cx = traj.Col("x"), cy = traj.Col("y"), cz = traj.Col("z");
+    auto position_at = [&](double t) {  // the trajectory row nearest t (10 Hz rows)
+      size_t best = 0;
+      for (size_t i = 0; i < traj.rows.size(); ++i)
+        if (std::abs(traj.rows[i][ct] - t) < std::abs(traj.rows[best][ct] - t)) best = i;
+      return Vec3(traj.rows[best][cx], traj.rows[best][cy], traj.rows[best][cz]);
+    };
+    std::vector<Vec3> waits;  // edges given up at after a wait (exploration goals)
+    int repeats = 0, close_waits = 0;
+    for (const auto& e : r.json.at("blind_stop_events")) {
+      const Vec3 edge(e.at("edge")[0].get<double>(), e.at("edge")[1].get<double>(), e.at("edge")[2].get<double>());
+      const double t = e.at("t_s").get<double>();
+      if (e.at("homing").get<bool>()) continue;
+      double nearest = std::numeric_limits<double>::infinity();
+      for (const Vec3& w : waits) nearest = std::min(nearest, (w - edge).norm());
+      if (e.at("repeat").get<bool>()) {
+        ++repeats;
+        EXPECT_LE(nearest, repeat_m + 1e-9) << "a goal given up at once at t=" << t << " s, away from every earlier wait";
+      } else {
+        // It waited there: within 1 m of the edge (the wait's condition), give or take a row's flight.
+        EXPECT_LT((position_at(t) - edge).norm(), 1.0 + 0.1) << "t=" << t;
+        if (nearest <= 1.0) ++close_waits;
+        if (repeat_m > 0) EXPECT_GT(nearest, repeat_m) << "waited again at t=" << t << " s at an edge given up before";
+        waits.push_back(edge);
+      }
+    }
+    EXPECT_EQ(r.json.at("blind_repeats").get<int>(), repeats);
+    if (repeat_m > 0) {
+      EXPECT_GT(repeats, 0) << "the rule never engaged: the test world does not exercise it";
+    } else {
+      EXPECT_EQ(repeats, 0);
+      EXPECT_GT(close_waits, 0) << "without the rule no wait repeats an edge: the test world does not discriminate";
+    }
   }
 }
 
