@@ -17,7 +17,11 @@ if(TARGET cavebench_sim)
   # in full in the Release suite. The label is set by a ctest include file read after the
   # discovered tests (gtest_discover_tests names them at build time, CMake 3.22 with the
   # "  # GetParam() = ..." suffix as part of the name).
-  set(_slow "")
+  # BlindRepeats flies two whole ref-code missions on the same world (the rule engages only after
+  # the first 25 s, and a shorter mission changes when REF heads home); it is mission logic on the
+  # main thread, covered in the Release suite. MapPipeline, where threads share the loop's state,
+  # stays in the sanitizer run.
+  set(_slow "set_tests_properties([=[BlindRepeats.NoSecondWaitAtAnEdgeWhereAGoalWasGivenUp]=] PROPERTIES LABELS asan_slow)\n")
   foreach(p ref-paper ref-code nearest-frontier mbplanner)
     string(REPLACE "-" "_" _id ${p})
     string(APPEND _slow "set_tests_properties([=[AllExplorationPlanners/PlannerOnSmokeWorld."
