@@ -112,10 +112,11 @@ struct TimingOptions {
   /// finished, up to one scan period later. The results differ from false, and do not depend on
   /// the machine or its load: parallel_stages false runs the same updates in line, with the same
   /// files (a test checks it). control_beside_map has no effect with it. Off by default, though
-  /// the profile benchmark (scenarios/profile_ref.yaml) ran at 11.7x real time with it against
-  /// 8.1x without: with it nearest-frontier grazed the floor on the smoke world (clearance 0.3996 m
-  /// against the 0.4 m radius, descending to a goal that a scan then found occupied), and under
-  /// sensor noise both loops grazed in 2 of 15 smoke runs. The controller's margins come first.
+  /// the profile benchmark (scripts/profile.sh, both loops in one run) ran at 13.6x real time with
+  /// it against 10.0x without: with it nearest-frontier grazed the floor on the smoke world
+  /// (clearance 0.3996 m against the 0.4 m radius, descending to a goal that a scan then found
+  /// occupied), and under sensor noise both loops grazed in 2 of 15 smoke runs (rock inside voxels
+  /// the map holds free or unknown, above or below the sensor's view). The margins come first.
   bool map_pipeline = false;
 
   template <class V>

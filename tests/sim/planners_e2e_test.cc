@@ -215,7 +215,9 @@ TEST(BlindRepeats, NoSecondWaitAtAnEdgeWhereAGoalWasGivenUp) {
         // It waited there: within 1 m of the edge (the wait's condition), give or take a row's flight.
         EXPECT_LT((position_at(t) - edge).norm(), 1.0 + 0.1) << "t=" << t;
         if (nearest <= 1.0) ++close_waits;
-        if (repeat_m > 0) EXPECT_GT(nearest, repeat_m) << "waited again at t=" << t << " s at an edge given up before";
+        if (repeat_m > 0) {
+          EXPECT_GT(nearest, repeat_m) << "waited again at t=" << t << " s at an edge given up before";
+        }
         waits.push_back(edge);
       }
     }
