@@ -589,22 +589,19 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
         map_update.state = s;
         map_update.scan = &scan;
         map_update.control_s = 0.0;
+        auto solve_control = [&] {
+          Stopwatch w;
+          command = controller->Compute(s, reference, obstacles, t);
+          map_update.control_s = w.ElapsedSeconds();
+        };
         Stopwatch group_watch;
         if (sc.timing.parallel_stages) {
           tbb::task_group beside;
-          if (control_now) beside.run([&] {
-            Stopwatch w;
-            command = controller->Compute(s, reference, obstacles, t);
-            map_update.control_s = w.ElapsedSeconds();
-          });
+          if (control_now) beside.run(solve_control);
           update_map();
           beside.wait();
         } else {
-          if (control_now) {
-            Stopwatch w;
-            command = controller->Compute(s, reference, obstacles, t);
-            map_update.control_s = w.ElapsedSeconds();
-          }
+          if (control_now) solve_control();
           update_map();
         }
         map_pending = true;
