@@ -317,7 +317,7 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
   // runs the per-scan checks of the path. Without timing.map_pipeline that happens within the scan
   // step; with it the update runs beside the flight and join_map() finishes it where its results
   // are next needed (see TimingOptions::map_pipeline).
-  const bool ro_pipeline = sc.timing.map_pipeline;
+  const bool pipeline = sc.timing.map_pipeline;
   PointScan scans[2];
   std::vector<Vec3> map_obstacles;  // map_pipeline: the map's obstacle points after the last joined scan
   struct MapUpdate {
@@ -390,7 +390,7 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
     if (!map_pending) return;
     map_pending = false;
     const MapUpdate& u = map_update;
-    (ro_pipeline ? map_obstacles : obstacles).swap(next_obstacles);
+    (pipeline ? map_obstacles : obstacles).swap(next_obstacles);
     frontiers = u.frontiers;
     const double task_s = u.integrate_s + u.surface_s + u.tally_s + u.frontiers_s + u.path_map_s + u.control_s;
     st.overlap += std::max(0.0, task_s - main_s);
@@ -552,7 +552,7 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
     // Sensing and mapping.
     if (k % sensor_every == 0) {
       // timing.map_pipeline: the scan goes into the buffer the pending map update does not read.
-      PointScan& scan = scans[ro_pipeline ? scan_index % 2 : 0];
+      PointScan& scan = scans[pipeline ? scan_index % 2 : 0];
       {
         ScopedTimer timer(st.sensor);
         Stopwatch w;
@@ -563,7 +563,7 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
         if (ro.profile) scan_poses.push_back({T_world_sensor, t});
         sec_sensor += w.ElapsedSeconds();
       }
-      if (ro_pipeline) {
+      if (pipeline) {
         // The previous scan's update is finished first (it ran beside the flight since its scan,
         // and beside this raycast), then this scan's returns near the vehicle join the
         // controller's obstacle points at once, and its map update starts beside the flight.
