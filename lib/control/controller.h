@@ -81,6 +81,10 @@ struct ApfOptions {
   /// Repulsion acts on an obstacle point closer than radius_m + influence_m to a predicted
   /// position, i.e. within influence_m of the vehicle's hull (m).
   double influence_m = 1.0;
+  /// Safety margin (m): hull distances are measured from vehicle.radius_m + margin_m, so the
+  /// barrier keeps this much more room than the collision radius. The points are voxel centres
+  /// and nearby returns; rock can lie up to half a voxel nearer than a centre.
+  double margin_m = 0.0;
   /// Weight of the repulsive potential (1/x − 1/influence)², x the hull distance (m²·cost).
   double repulsion_weight = 0.05;
   /// Below this hull distance (m) the barrier continues linearly (finite, still pushing out).
@@ -93,6 +97,7 @@ struct ApfOptions {
   template <class V>
   void Visit(V& v) {
     v("influence_m", influence_m, "repulsion range beyond the vehicle radius (m)", Check::Positive());
+    v("margin_m", margin_m, "hull distance measured from vehicle radius + margin (m)", Check::NonNegative());
     v("repulsion_weight", repulsion_weight, "repulsive potential weight", Check::NonNegative());
     v("epsilon_m", epsilon_m, "barrier linearised below this hull distance (m)", Check::Positive());
     v("attraction_weight", attraction_weight, "attraction to the next waypoint weight",

@@ -128,7 +128,7 @@ void NmpcProblem::Set(Setup setup) {
   G.unbucketed.clear();
   G.cell_start.clear();
   G.nx = G.ny = G.nz = 0;
-  G.cell_m = vehicle_.radius_m + apf_.influence_m;
+  G.cell_m = vehicle_.radius_m + apf_.margin_m + apf_.influence_m;
   Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
   for (const Vec3& o : setup_.obstacles) {
     if (!o.allFinite()) {
@@ -211,7 +211,7 @@ double NmpcProblem::Cost(const double* u, double* grad) const {
   }
   Forward(u, xs, trig);
   const double vmax2 = setup_.max_speed_mps * setup_.max_speed_mps;
-  const double r_hull = vehicle_.radius_m, rho = apf_.influence_m, eps = apf_.epsilon_m;
+  const double r_hull = vehicle_.radius_m + apf_.margin_m, rho = apf_.influence_m, eps = apf_.epsilon_m;
   const double w_rep = apf_.repulsion_weight;
   constexpr double kAttractionSmoothing = 0.5;  // m: the cone is rounded within this distance
   // A point with squared distance above skip_d2 certainly has dist − r_hull ≥ ρ in floating point
@@ -372,7 +372,7 @@ double NmpcProblem::CostPlain(const double* u, double* grad) const {
   std::vector<X> xs(static_cast<size_t>(N) + 1);
   RolloutPlain(u, xs.data());
   const double vmax2 = setup_.max_speed_mps * setup_.max_speed_mps;
-  const double r_hull = vehicle_.radius_m, rho = apf_.influence_m, eps = apf_.epsilon_m;
+  const double r_hull = vehicle_.radius_m + apf_.margin_m, rho = apf_.influence_m, eps = apf_.epsilon_m;
   const double w_rep = apf_.repulsion_weight;
   constexpr double kAttractionSmoothing = 0.5;  // m: the cone is rounded within this distance
 
@@ -590,7 +590,7 @@ vehicle::Command NmpcController::DoCompute(const vehicle::State& s, const Refere
   // Obstacle points that the horizon can reach; the nearest max_points of them. Non-finite points
   // are kept on purpose: a NaN from perception makes the solve fail visibly (fallback counted)
   // instead of being silently ignored.
-  const double reach = vmax * N * h + vehicle_.radius_m + options_.apf.influence_m + 0.5;
+  const double reach = vmax * N * h + vehicle_.radius_m + options_.apf.margin_m + options_.apf.influence_m + 0.5;
   std::vector<std::pair<double, Vec3>> near;
   for (const Vec3& q : obstacles) {
     const double d2 = (q - s.p).squaredNorm();

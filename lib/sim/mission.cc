@@ -852,6 +852,28 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
       min_clearance = std::min(min_clearance, last_clearance);
       if (last_clearance < sc.vehicle.radius_m) {
         ++collisions;
+        if (GlobalLogLevel() == LogLevel::kDebug) {
+          // What the vehicle touched and what it knew of it (--verbose): the nearest rock point and
+          // its elevation seen from the body (a VLP-16 sees +-15 deg), the map's state of its voxel
+          // (not while an update runs beside the flight), the controller's nearest obstacle point,
+          // the velocity and the reference.
+          Vec3 rock = Vec3::Constant(kNaN);
+          scene.ClosestDistance(after.p, kClearanceCapM, &rock);
+          double near_m = std::numeric_limits<double>::infinity();
+          Vec3 near_o = Vec3::Constant(kNaN);
+          for (const Vec3& o : obstacles)
+            if ((o - after.p).norm() < near_m) near_m = (o - after.p).norm(), near_o = o;
+          const Vec3 d = rock - after.p;
+          const double elevation_deg = std::atan2(d.z(), d.head<2>().norm()) * 180.0 / M_PI;
+          const char* state = map_pending ? "(map update pending)" : mapping::ToString(map.State(rock));
+          const Vec3 first = reference.path.empty() ? Vec3::Constant(kNaN) : reference.path.front();
+          CB_DEBUG("t=" << t + dt << " s: collision at (" << after.p.transpose() << ") v=(" << after.v.transpose()
+                        << "), clearance " << last_clearance << " m; rock (" << rock.transpose() << ") at elevation "
+                        << elevation_deg << " deg, its voxel " << state << "; nearest controller point ("
+                        << near_o.transpose() << ") at " << near_m << " m of " << obstacles.size() << "; reference "
+                        << reference.path.size() << " points from (" << first.transpose() << "), goal "
+                        << (have_goal ? "yes" : "no") << (going_home ? " (home)" : ""));
+        }
         if (sc.mission.stop_on_collision) {
           status = EndStatus::kCollision;
           char buf[160];

@@ -68,14 +68,18 @@ TEST(NmpcProblem, ExactGradientMatchesFiniteDifferences) {
 // every obstacle point and every predicted position: cost(w_rep) − cost(0) = w_rep Σ_k Σ_o u(x),
 // with u the barrier written out here, for clouds from tight (one cell) to spread over many cells
 // and a point far outside the horizon.
+// With apf.margin_m the hull distances are measured from radius + margin (a second pass).
 TEST(NmpcProblem, RepulsionEqualsBruteForceSumOverAllPoints) {
+  for (const double margin : {0.0, 0.15}) {
+  SCOPED_TRACE("margin_m " + std::to_string(margin));
   vehicle::VehicleOptions vo;
   ControllerOptions co = Nmpc();
+  co.apf.margin_m = margin;
   ControllerOptions off = co;
   off.apf.repulsion_weight = 0.0;
   NmpcProblem with(vo, co.nmpc, co.apf), without(vo, off.nmpc, off.apf), plain(vo, co.nmpc, co.apf);
   plain.set_bucket_obstacles(false);
-  const double r = vo.radius_m, rho = co.apf.influence_m, eps = co.apf.epsilon_m, w = co.apf.repulsion_weight;
+  const double r = vo.radius_m + margin, rho = co.apf.influence_m, eps = co.apf.epsilon_m, w = co.apf.repulsion_weight;
   auto barrier = [&](double x) {
     if (x >= rho) return 0.0;
     const double xe = std::max(x, eps);
@@ -118,6 +122,7 @@ TEST(NmpcProblem, RepulsionEqualsBruteForceSumOverAllPoints) {
     if (spread <= 6.0) {
       EXPECT_GT(active, 0u) << "spread " << spread;  // the case is not vacuous
     }
+  }
   }
 }
 
@@ -220,6 +225,34 @@ TEST(NmpcController, FliesPastAPillarWithClearance) {
   ExpectWithinBounds(f.commands, vo);
   EXPECT_EQ(c->fallbacks(), 0);
   RecordProperty("min_clearance_m", std::to_string(min_clearance));
+}
+
+// apf.margin_m keeps more room: the same pillar flight passes it wider with a 0.2 m margin.
+TEST(NmpcController, MarginWidensTheClearanceAtThePillar) {
+  vehicle::VehicleOptions vo;
+  const Vec3 goal(12, 0, 1.5), pillar(6.0, 0.05, 0.0);
+  std::vector<Vec3> obstacles;
+  for (int i = 0; i <= 30; ++i) obstacles.push_back(pillar + Vec3(0, 0, 0.1 * i));
+  auto clearance = [&](double margin) {
+    ControllerOptions co = Nmpc();
+    co.apf.margin_m = margin;
+    auto c = MakeController(co, vo);
+    vehicle::State s;
+    s.p = Vec3(0, 0, 1.5);
+    Reference ref;
+    ref.path = {s.p, goal};
+    const auto f = Fly(*c, vo, s, ref, obstacles, 30.0);
+    double min_clearance = 1e9;
+    for (const auto& st : f.states) min_clearance = std::min(min_clearance, (st.p - pillar).head<2>().norm());
+    EXPECT_LT((f.states.back().p - goal).norm(), 0.2) << "margin " << margin;
+    EXPECT_EQ(c->fallbacks(), 0) << "margin " << margin;
+    return min_clearance;
+  };
+  const double without = clearance(0.0), with = clearance(0.2);
+  EXPECT_GT(with, without);
+  EXPECT_GT(with, vo.radius_m);
+  RecordProperty("min_clearance_m_margin0", std::to_string(without));
+  RecordProperty("min_clearance_m_margin02", std::to_string(with));
 }
 
 TEST(NmpcController, PlanStaysWithinInputBounds) {
