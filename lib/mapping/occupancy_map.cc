@@ -750,6 +750,16 @@ size_t OccupancyMap::MemoryBytes() const { return tree_->memoryUsage(); }
 
 struct SurfaceVolume::Set {
   std::unordered_set<uint64_t> keys;
+  // A direct-mapped cache of codes known to be in `keys` (the set only grows): most returns of a
+  // scan fall in voxels earlier scans already hold, and a cache probe is far cheaper than the hash
+  // set's lookup. ~0u marks an empty slot (no code has all 63 bits set: 21 bits per axis).
+  static constexpr size_t kCacheSlots = size_t{1} << 13;
+  std::vector<uint64_t> cache = std::vector<uint64_t>(kCacheSlots, ~uint64_t{0});
+  static size_t Slot(uint64_t code) {
+    code ^= code >> 29;
+    code *= 0xbf58476d1ce4e5b9ull;  // splitmix64's mixer
+    return static_cast<size_t>(code >> 51);  // top 13 bits
+  }
 };
 
 SurfaceVolume::SurfaceVolume(double voxel_m) : voxel_m_(voxel_m), set_(std::make_unique<Set>()) {
@@ -764,19 +774,39 @@ void SurfaceVolume::Add(const PointScan& scan, double max_range_m) {
   // Neighbouring returns of a ring mostly fall into the same 0.5 m voxel: skip the hash set for
   // a repeat of the last code (the set is the same either way).
   uint64_t last_code = ~uint64_t{0};
+  const double max_range2 = max_range_m * max_range_m;
+  // For an edge that is a power of two (0.5 m, the default) multiplying by its inverse is exact
+  // and gives the quotient bit for bit; otherwise divide.
+  int exponent = 0;
+  const bool power_of_two = std::frexp(voxel_m_, &exponent) == 0.5;
+  const double inv_voxel = 1.0 / voxel_m_;
   for (size_t i = 0; i < n; ++i) {
     if (scan.hit[i] != PointScan::kReturn) continue;
     const Vec3 p = scan.points_world[i].cast<double>();
     if (!p.allFinite()) continue;
-    if (max_range_m > 0.0 && (p - o).norm() > max_range_m) continue;
+    if (max_range_m > 0.0 && (p - o).squaredNorm() > max_range2) continue;
     // 21 bits per axis around an offset: +-2^20 voxels (+-524 km at 0.5 m).
     uint64_t code = 0;
     for (int a = 0; a < 3; ++a) {
-      const int64_t idx = static_cast<int64_t>(std::floor(p[a] / voxel_m_)) + (int64_t{1} << 20);
+      const double q = power_of_two ? p[a] * inv_voxel : p[a] / voxel_m_;
+      // floor(q) without the libm call (no SSE4.1 round in a portable build), for q well inside
+      // int64's range (a return farther than 1e15 voxels is not a surface anyone maps).
+      if (!(std::abs(q) < 1e15)) {
+        code = ~uint64_t{0};
+        break;
+      }
+      int64_t f = static_cast<int64_t>(q);
+      f -= static_cast<double>(f) > q;
+      const int64_t idx = f + (int64_t{1} << 20);
       code |= (static_cast<uint64_t>(idx) & ((uint64_t{1} << 21) - 1)) << (21 * a);
     }
-    if (code == last_code) continue;
+    if (code == ~uint64_t{0} || code == last_code) continue;
     last_code = code;
+    if (cache_) {
+      uint64_t& slot = set_->cache[Set::Slot(code)];
+      if (slot == code) continue;
+      slot = code;
+    }
     set_->keys.insert(code);
   }
 }

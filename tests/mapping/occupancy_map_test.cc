@@ -5,6 +5,7 @@
 #include <octomap/AbstractOcTree.h>
 #include <octomap/OcTree.h>
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -930,6 +931,38 @@ TEST(SurfaceVolume, HandCount) {
   sv.Add(s);  // the same returns again: no new voxels
   EXPECT_EQ(sv.num_voxels(), 4u);
   EXPECT_THROW(SurfaceVolume(0.0), InputError);
+}
+
+// The cache of codes already in the set skips only inserts that would change nothing: against a
+// brute-force std::set of floor(p / voxel) over random returns, many scans of which revisit the
+// same voxels (more distinct codes than cache slots, so slots are overwritten).
+TEST(SurfaceVolume, CacheCountsAsTheBruteForceSet) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-40.0, 40.0);
+  std::set<std::array<int64_t, 3>> brute;
+  SurfaceVolume cached(0.5), plain(0.5);
+  plain.set_cache(false);
+  for (int scan = 0; scan < 30; ++scan) {
+    PointScan s;
+    for (int i = 0; i < 2000; ++i) {
+      // Half the returns in a small region every scan (revisits), half anywhere.
+      const double k = i % 2 == 0 ? 0.1 : 1.0;
+      s.points_world.emplace_back(static_cast<float>(k * u(rng)), static_cast<float>(k * u(rng)),
+                                  static_cast<float>(k * u(rng)));
+      s.points_sensor.push_back(s.points_world.back());
+      s.hit.push_back(i % 7 == 0 ? 0 : 1);
+      if (s.hit.back() == 1) {
+        const Vec3 p = s.points_world.back().cast<double>();
+        brute.insert({static_cast<int64_t>(std::floor(p.x() / 0.5)), static_cast<int64_t>(std::floor(p.y() / 0.5)),
+                      static_cast<int64_t>(std::floor(p.z() / 0.5))});
+      }
+    }
+    cached.Add(s);
+    plain.Add(s);
+    ASSERT_EQ(cached.num_voxels(), brute.size()) << "scan " << scan;
+    ASSERT_EQ(plain.num_voxels(), brute.size()) << "scan " << scan;
+  }
+  EXPECT_GT(brute.size(), 20000u);  // more codes than the cache's 8192 slots
 }
 
 TEST(SurfaceVolume, BoxRoomWallArea) {
