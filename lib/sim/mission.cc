@@ -94,13 +94,17 @@ void AppendScanObstacles(const mapping::OccupancyMap& map, const PointScan& scan
                          const Vec3& map_box_center, std::vector<Vec3>* out) {
   std::vector<uint64_t> codes;
   const size_t n = std::min(scan.points_world.size(), scan.hit.size());
+  uint64_t last = ~uint64_t{0};  // neighbouring returns of a ring mostly share a voxel
   for (size_t i = 0; i < n; ++i) {
     if (scan.hit[i] != PointScan::kReturn) continue;
     const Vec3 q = scan.points_world[i].cast<double>();
     if (!((q - p).cwiseAbs().maxCoeff() <= kObstacleHalfEdgeM)) continue;  // NaN fails too
     octomap::OcTreeKey key;
     if (!map.Key(q, &key)) continue;
-    codes.push_back((uint64_t{key[0]} << 32) | (uint64_t{key[1]} << 16) | uint64_t{key[2]});
+    const uint64_t code = (uint64_t{key[0]} << 32) | (uint64_t{key[1]} << 16) | uint64_t{key[2]};
+    if (code == last) continue;
+    last = code;
+    codes.push_back(code);
   }
   std::sort(codes.begin(), codes.end());
   codes.erase(std::unique(codes.begin(), codes.end()), codes.end());
