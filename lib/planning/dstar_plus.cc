@@ -24,6 +24,9 @@ enum : uint8_t {
   kTouched = 128,  // in touched_: g or rhs may be finite
 };
 constexpr uint8_t kNoRisk = 255;
+// aux_ (unseen_surfaces): occupied 26-neighbours in the low bits, the suspect flag in the top one.
+constexpr uint8_t kOccupiedNeighbours = 31;
+constexpr uint8_t kSuspect = 128;
 
 }  // namespace
 
@@ -112,12 +115,20 @@ float DStarPlus::ComputeCost(uint32_t c) const {
   const uint8_t s = state_[c];
   if (s & (kBorder | kOccupied)) return kInfF;
   if (body_[c] > 0) return kInfF;
+  if (!aux_.empty() && (aux_[c] & kSuspect)) return kInfF;
   const bool known = s & kKnown;
   if (!known && !opt_.unknown_passable) return kInfF;
   const bool risky = d2_[c] != kNoRisk;
   const double risk = risky ? opt_.risk_cost / (static_cast<double>(d2_[c]) + 2.0) : 0.0;
   if (known) return static_cast<float>(risky ? risk : 1.0);
   return static_cast<float>(opt_.unknown_cost + risk);
+}
+
+bool DStarPlus::IsSuspect(uint32_t c) const {
+  if ((state_[c] & (kKnown | kOccupied | kBorder)) != kKnown) return false;
+  const uint32_t below = static_cast<uint32_t>(c - stride_z_), above = static_cast<uint32_t>(c + stride_z_);
+  return (!(state_[below] & kKnown) && (aux_[below] & kOccupiedNeighbours) != 0) ||
+         (!(state_[above] & kKnown) && (aux_[above] & kOccupiedNeighbours) != 0);
 }
 
 void DStarPlus::SetCost(uint32_t c, float cost) {
@@ -208,7 +219,7 @@ void DStarPlus::UpdateMap(const octomap::OcTree& tree, const std::vector<octomap
 }
 
 void DStarPlus::ApplyChanges(const octomap::OcTree& tree, const std::vector<octomap::OcTreeKey>& changed) {
-  std::vector<uint32_t> added, removed, touched;
+  std::vector<uint32_t> added, removed, touched, state_changed;
   for (const auto& k : changed) {
     const uint32_t c = IndexOf(Vec3i(k[0], k[1], k[2]) - lo_);
     const octomap::OcTreeNode* node = tree.search(k);
@@ -217,6 +228,7 @@ void DStarPlus::ApplyChanges(const octomap::OcTree& tree, const std::vector<octo
     const bool was_occ = state_[c] & kOccupied, is_occ = s & kOccupied;
     if (s == state_[c]) continue;
     state_[c] = s;
+    state_changed.push_back(c);
     if (was_occ && !is_occ) removed.push_back(c);
     if (!was_occ && is_occ) added.push_back(c);
     if (!(state_[c] & kMark)) {
@@ -254,6 +266,40 @@ void DStarPlus::ApplyChanges(const octomap::OcTree& tree, const std::vector<octo
     state_[n] &= ~kRisk;
     RecomputeRisk(n);
   }
+  if (opt_.unseen_surfaces) {
+    // Whether a cell is suspect depends on its state, the states of the cells over and under it
+    // and their occupied neighbours: re-decide for the cells a change can reach that way.
+    for (uint32_t c : removed)
+      for (int k = 0; k < 26; ++k) --aux_[c + nbr_[k]];
+    for (uint32_t c : added)
+      for (int k = 0; k < 26; ++k) ++aux_[c + nbr_[k]];
+    std::vector<uint32_t> candidates;
+    auto column = [&](uint32_t c) {
+      candidates.push_back(c);
+      candidates.push_back(static_cast<uint32_t>(c - stride_z_));
+      candidates.push_back(static_cast<uint32_t>(c + stride_z_));
+    };
+    for (uint32_t c : state_changed) column(c);
+    for (const std::vector<uint32_t>* list : {&added, &removed})
+      for (uint32_t c : *list)
+        for (int k = 0; k < 26; ++k) column(static_cast<uint32_t>(c + nbr_[k]));
+    std::sort(candidates.begin(), candidates.end());
+    candidates.erase(std::unique(candidates.begin(), candidates.end()), candidates.end());
+    for (uint32_t c : candidates) {
+      const bool was = aux_[c] & kSuspect, now = IsSuspect(c);
+      if (was == now) continue;
+      aux_[c] = static_cast<uint8_t>(now ? aux_[c] | kSuspect : aux_[c] & ~kSuspect);
+      touch(c);
+      for (const int64_t delta : suspect_body_) {
+        const uint32_t n = static_cast<uint32_t>(c + delta);
+        if (now)
+          ++body_[n];
+        else
+          --body_[n];
+        touch(n);
+      }
+    }
+  }
   for (uint32_t n : touched) {
     state_[n] &= ~kMark;
     SetCost(n, ComputeCost(n));
@@ -273,7 +319,9 @@ void DStarPlus::Rebuild(const octomap::OcTree& tree, const Vec3i& need_lo, const
     return g2 < body_vox * body_vox;
   };
   const int reach = std::max(r, rb);
-  border_ = reach + 1;
+  // unseen_surfaces: a changed cell decides whether cells up to two layers away are suspect, and
+  // a suspect cell blocks its clearance ball: two more layers of border keep those in the window.
+  border_ = reach + 1 + (opt_.unseen_surfaces ? 2 : 0);
 
   const int margin = static_cast<int>(std::ceil(opt_.window_margin_m / res_));
   Vec3i lo, hi;
@@ -307,6 +355,10 @@ void DStarPlus::Rebuild(const octomap::OcTree& tree, const Vec3i& need_lo, const
   state_.assign(n, 0);
   d2_.assign(n, kNoRisk);
   body_.assign(n, 0);
+  if (opt_.unseen_surfaces)
+    aux_.assign(n, 0);
+  else
+    aux_.clear();
 
   // Offsets.
   offsets_.clear();
@@ -322,6 +374,11 @@ void DStarPlus::Rebuild(const octomap::OcTree& tree, const Vec3i& need_lo, const
         o.in_body = in_body(dx, dy, dz);
         if (o.in_risk || o.in_body) offsets_.push_back(o);
       }
+  suspect_body_.clear();
+  for (int dz = -reach; dz <= reach; ++dz)
+    for (int dy = -reach; dy <= reach; ++dy)
+      for (int dx = -reach; dx <= reach; ++dx)
+        if ((dx | dy | dz) != 0 && in_body(dx, dy, dz)) suspect_body_.push_back(dx + stride_y_ * dy + stride_z_ * dz);
   int k = 0;
   for (int dz = -1; dz <= 1; ++dz)
     for (int dy = -1; dy <= 1; ++dy)
@@ -359,14 +416,43 @@ void DStarPlus::Rebuild(const octomap::OcTree& tree, const Vec3i& need_lo, const
         for (int x = a.x(); x <= b.x(); ++x) state_[IndexOf({x, y, z})] |= s;
   }
 
-  // Risk and clearance from every occupied cell (bounds-checked near the array edge).
+  if (opt_.unseen_surfaces) {
+    // Occupied neighbour counts, then the suspect cells (not in the first or last layer).
+    for (int z = 0; z < dims.z(); ++z)
+      for (int y = 0; y < dims.y(); ++y)
+        for (int x = 0; x < dims.x(); ++x) {
+          if (!(state_[IndexOf({x, y, z})] & kOccupied)) continue;
+          for (int k = 0; k < 26; ++k) {
+            const Vec3i q = Vec3i(x, y, z) + nbr_step_[k];
+            if ((q.array() < 0).any() || (q.array() >= dims.array()).any()) continue;
+            ++aux_[IndexOf(q)];
+          }
+        }
+    for (int z = 1; z + 1 < dims.z(); ++z)
+      for (int y = 0; y < dims.y(); ++y)
+        for (int x = 0; x < dims.x(); ++x) {
+          const uint32_t c = IndexOf({x, y, z});
+          if (IsSuspect(c)) aux_[c] |= kSuspect;
+        }
+  }
+
+  // Risk and clearance from every occupied cell, clearance from every suspect one (bounds-checked
+  // near the array edge).
   for (int z = 0; z < dims.z(); ++z)
     for (int y = 0; y < dims.y(); ++y)
       for (int x = 0; x < dims.x(); ++x) {
         const uint32_t c = IndexOf({x, y, z});
-        if (!(state_[c] & kOccupied)) continue;
+        const bool occupied = state_[c] & kOccupied;
+        if (!occupied && (aux_.empty() || !(aux_[c] & kSuspect))) continue;
         const bool inner = x >= reach && y >= reach && z >= reach && x < dims.x() - reach &&
                            y < dims.y() - reach && z < dims.z() - reach;
+        if (!occupied) {  // suspect: its clearance ball (a wrapped index lands in the border)
+          for (const int64_t delta : suspect_body_) {
+            const int64_t m = static_cast<int64_t>(c) + delta;
+            if (m >= 0 && m < static_cast<int64_t>(n)) ++body_[static_cast<uint32_t>(m)];
+          }
+          continue;
+        }
         if (inner) {
           for (const Offset& o : offsets_) {
             const uint32_t m = static_cast<uint32_t>(c + o.delta);

@@ -21,6 +21,19 @@
 // edge-adjacent to an occupied voxel be passable at 0.5 m although its centre is 0.35 m from that
 // voxel: thinner than the vehicle.)
 //
+// Unseen floors and ceilings (unseen_surfaces, on by default; this implementation's addition):
+// a free cell right over or under an unknown cell that has an occupied 26-neighbour is kept clear
+// like an occupied one (impassable, and so is its clearance ball), though it adds no risk. The
+// VLP-16 sees +-15 deg, so the floor right below the vehicle (and the ceiling above) is never in
+// view from close by, and rays that graze a floor from afar carve its voxel free when only the
+// voxel's upper part is empty: the lowest free voxel over unknown space beside rock can hold rock
+// up to its top. The smoke world's grazes (0.387-0.3996 m against a 0.4 m radius, all five
+// planners) were the body at the centre of the cell above such a voxel, 0.39 m from a floor
+// inside it, or the mirror case under a ceiling. Such voxels are frontiers that the sensor can
+// never clear, so the mission moves a goal in a cell kept clear to the nearest passable cell
+// (sim/mission.cc, kGoalShiftM). A cell's suspect status depends on the cells over and under it
+// and their neighbours, so UpdateMap re-decides it for the columns around every changed cell.
+//
 // Edge convention (this implementation's choice; the Dijkstra oracle in the tests uses the same):
 // the edge between 26-neighbours u and v costs |u − v| (metres) × (cost(u) + cost(v)) / 2, i.e. the
 // line integral of the cell cost along the segment between the two cell centres (half of it lies in
@@ -78,6 +91,15 @@ struct DStarPlusOptions {
   /// an occupied voxel is impassable (box-to-box clearance, see the header). 0.4 m by default
   /// (DESIGN.md scenario default).
   double vehicle_radius_m = 0.4;
+  /// Unseen floors and ceilings are kept clear like rock: a free cell right over (or under) an
+  /// unknown cell that has an occupied cell among its 26 neighbours is impassable, and so is every
+  /// cell within vehicle_radius_m of its box. Why: rays that graze a floor carve its voxel free
+  /// when only the voxel's upper part is empty, and the sensor never sees the floor right below it
+  /// (a VLP-16 sees +-15 deg), so the lowest free voxel over the unknown space beside mapped rock
+  /// can hold the floor up to its top, unseen. Paths through the cell above it passed 0.39 m from
+  /// such a floor on the smoke world (a graze for a 0.4 m radius), in every planner. true by
+  /// default.
+  bool unseen_surfaces = true;
   /// Cap on vertex expansions in one Plan() call; hitting it returns kExpansionLimit (the search
   /// state is kept, so a later Plan() continues it). 4 million by default.
   int64_t max_expansions = 4'000'000;
@@ -132,6 +154,8 @@ struct DStarPlusOptions {
     v("unknown_passable", unknown_passable, "whether unknown cells may be traversed at all");
     v("vehicle_radius_m", vehicle_radius_m, "vehicle radius kept clear of occupied cells (m)",
       Check::Range(0.0, 5.0));
+    v("unseen_surfaces", unseen_surfaces,
+      "free cells over or under unknown cells beside rock are kept clear like rock (unseen floors, ceilings)");
     v("max_expansions", max_expansions, "cap on vertex expansions per plan", Check::AtLeast(1));
     v("isolation_probe_cells", isolation_probe_cells,
       "cells of the start's component walked before searching (a goal outside a smaller one is unreachable); 0 = off",
@@ -248,6 +272,9 @@ class DStarPlus {
   void ApplyChanges(const octomap::OcTree& tree, const std::vector<octomap::OcTreeKey>& changed);
   void RecomputeRisk(uint32_t c);
   float ComputeCost(uint32_t c) const;
+  // unseen_surfaces: whether free cell c lies right over or under an unknown cell beside rock
+  // (c must not be in the first or last layer of the window).
+  bool IsSuspect(uint32_t c) const;
   void SetCost(uint32_t c, float cost);
   bool KeyInInterior(const Vec3i& k) const;
   bool CellOf(const Vec3& p, uint32_t* cell) const;
@@ -309,9 +336,12 @@ class DStarPlus {
   std::vector<int32_t> heap_pos_;  // -1: not in the open list
   std::vector<uint8_t> state_;   // kKnown | kOccupied | kBorder | kDirty | kMark
   std::vector<uint8_t> d2_;      // min d² to an occupied cell in the risk cube, 255 = none
-  std::vector<uint16_t> body_;   // number of occupied cells in the clearance ball
+  std::vector<uint16_t> body_;   // number of occupied and suspect cells in the clearance ball
+  // unseen_surfaces: occupied cells among the 26 neighbours (bits 0-4) and kSuspect (bit 7).
+  std::vector<uint8_t> aux_;
 
   std::vector<Offset> offsets_;  // neighbourhood for risk and clearance, d² > 0
+  std::vector<int64_t> suspect_body_;  // the clearance ball's index offsets (unseen_surfaces)
   int64_t nbr_[26] = {};         // 26-neighbour index offsets
   Vec3i nbr_step_[26];
   double half_len_[26] = {};     // half the step length (m)

@@ -66,6 +66,9 @@ constexpr double kRecheckHorizonM = 4.0;
 // than kMinClimbMps (m/s) and steeper than the sensor's vertical field of view.
 constexpr double kClimbLookaheadS = 0.5;
 constexpr double kMinClimbMps = 0.2;
+// A goal in a cell the path planner keeps clear is moved to the nearest passable cell within this
+// distance (m): two cells at 0.5 m, enough to step off an unseen floor's cell and its clearance.
+constexpr double kGoalShiftM = 1.5;
 
 int StepsPer(double period_s, double dt_s) {
   return std::max(1, static_cast<int>(std::lround(period_s / dt_s)));
@@ -265,6 +268,7 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
   bool goal_unreachable = false;  // the last goal had no path (told to the planner)
   int unreachable_goals = 0;
   int escapes = 0;  // paths planned from a nearby passable cell (start too close to a wall)
+  int goal_shifts = 0;  // paths planned to a nearby passable cell (goal cell kept clear)
   int retraces = 0;  // paths that first fly back along the trail out of a pocket
   int blind_stops = 0;  // goals given up at the edge of the known space (known_space_only)
   // Where a goal was given up after the vehicle had waited blind_timeout_s at the edge of the
@@ -289,6 +293,9 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
   control::Reference reference;
   vehicle::Command command = vehicle::Command::Hover();
   bool have_goal = false, going_home = false;
+  // Where the path leads: the goal, or the passable cell nearest to it when D*+ keeps the goal's
+  // own cell clear (path planning below); arrival is judged here.
+  Vec3 path_goal = Vec3::Constant(kNaN);
   Vec3 goal = initial.p;
   exploration::Decision pending_decision;
   double decision_ready_s = -1.0;  // when the pending decision takes effect (latency)
@@ -615,7 +622,8 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
 
     // Exploration planning: event-driven, at least every replan_period_s, answered after the
     // planning latency. While a decision is pending the vehicle flies its last reference.
-    const bool reached = have_goal && (s.p - goal).norm() < sc.planner.goal_tolerance_m;
+    const bool reached = have_goal && ((s.p - goal).norm() < sc.planner.goal_tolerance_m ||
+                                       (s.p - path_goal).norm() < sc.planner.goal_tolerance_m);
     if (reached && !goal_reached_event) {
       goal_reached_event = true;
       if (going_home) {
@@ -660,7 +668,10 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
       using Kind = exploration::Decision::Kind;
       if (d.kind == Kind::kGoal || (d.kind == Kind::kHome && sc.mission.return_home)) {
         const Vec3 next_goal = d.kind == Kind::kHome ? initial.p : d.goal;
-        if (!have_goal || (next_goal - goal).norm() > 1e-9) retrace_end = Vec3::Constant(kNaN);
+        if (!have_goal || (next_goal - goal).norm() > 1e-9) {
+          retrace_end = Vec3::Constant(kNaN);
+          path_goal = Vec3::Constant(kNaN);  // until the path to the new goal is planned
+        }
         goal = next_goal;
         going_home = d.kind == Kind::kHome;
         have_goal = true;
@@ -687,7 +698,7 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
       std::vector<Vec3> back;
       planning::PlanResult out;
       auto clear_plan = [&](const Vec3& b) {
-        planning::PlanResult r = going_home ? path_planner.PlanHome(b) : path_planner.Plan(b, goal);
+        planning::PlanResult r = going_home ? path_planner.PlanHome(b) : path_planner.Plan(b, path_goal.allFinite() ? path_goal : goal);
         std::vector<Vec3> wp = r.waypoints;
         if (r.found() && CutAtUnknown(map, &wp, sc.vehicle.radius_m, vertical_half_fov_rad).allFinite()) {
           r.status = planning::PlanResult::kUnreachable;  // blind from there too: walk on back
@@ -767,14 +778,26 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
       ScopedTimer timer(st.path_planning);
       Stopwatch w;
       replan_path = false;
+      // A goal whose cell D*+ keeps clear (within the vehicle radius of rock, or of an unseen
+      // floor or ceiling: a frontier voxel over unknown space beside rock is such a cell) is
+      // flown to the nearest passable cell within kGoalShiftM instead; from there the sensor
+      // sees what the goal would show it. Homing keeps its goal.
+      path_goal = goal;
+      if (!going_home && !std::isfinite(path_planner.CellCostAt(goal))) {
+        Vec3 shifted;
+        if (EscapeStart(path_planner, goal, kGoalShiftM, &shifted)) {
+          path_goal = shifted;
+          ++goal_shifts;
+        }
+      }
       planning::PlanResult plan =
-          going_home ? path_planner.PlanHome(s.p) : path_planner.Plan(s.p, goal);
+          going_home ? path_planner.PlanHome(s.p) : path_planner.Plan(s.p, path_goal);
       // No fresh-plan check after a repair: the repair agrees with a fresh plan (D*+'s g and rhs
       // are doubles; tests/planning: RepairedSearchAgreesWithFreshPlanOverRandomMissions).
       Vec3 escape;
       if (plan.status == planning::PlanResult::kStartBlocked &&
           EscapeStart(path_planner, s.p, 2.0, &escape)) {
-        plan = going_home ? path_planner.PlanHome(escape) : path_planner.Plan(escape, goal);
+        plan = going_home ? path_planner.PlanHome(escape) : path_planner.Plan(escape, path_goal);
         if (plan.found()) plan.waypoints.insert(plan.waypoints.begin(), s.p);
         ++escapes;
       }
@@ -782,7 +805,7 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
       if ((plan.start_isolated || plan.status == planning::PlanResult::kStartBlocked) &&
           trail.Retrace(
               map, s.p,
-              [&](const Vec3& b) { return going_home ? path_planner.PlanHome(b) : path_planner.Plan(b, goal); },
+              [&](const Vec3& b) { return going_home ? path_planner.PlanHome(b) : path_planner.Plan(b, path_goal); },
               kRetraceTries, &plan, &retrace)) {
         CB_DEBUG("t=" << t << " s: the way to (" << goal.transpose() << ") is cut off here; flying back "
                        << retrace.size() << " breadcrumbs along the trail first");
@@ -991,6 +1014,7 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
   j["scans"] = scan_index;
   j["unreachable_goals"] = unreachable_goals;
   j["start_escapes"] = escapes;
+  j["goal_shifts"] = goal_shifts;
   j["trail_retraces"] = retraces;
   j["blind_stops"] = blind_stops;
   j["blind_repeats"] = blind_repeats;

@@ -92,6 +92,7 @@ Case RandomCase(uint64_t seed) {
   c.opt.unknown_passable = rng.Uniform() < 0.85;
   c.opt.unknown_cost = rng.Uniform() < 0.5 ? 10000.0 : 30.0;  // cheap unknown: paths through unknown
   c.opt.window_margin_m = rng.UniformInt(0, 3) * res;
+  c.opt.unseen_surfaces = rng.Uniform() < 0.5;  // drawn last: the cases before it stay as they were
   return c;
 }
 
@@ -173,6 +174,10 @@ TEST(DStarPlusTest, RepairAfterRandomChangesEqualsFreshPlanAndOracle) {
     planner.UpdateMap(tree, {w.Write(tree, start.x(), start.y(), start.z()),
                              w.Write(tree, goal.x(), goal.y(), goal.z())});
     PlanResult prev = planner.Plan(w.Center(start.x(), start.y(), start.z()), w.Center(goal.x(), goal.y(), goal.z()));
+    // A plan turned away before any search (start or goal blocked: with unseen_surfaces a free
+    // start or goal cell can be kept clear) leaves nothing to repair; the first search after it
+    // is a new one.
+    bool searched = prev.status != PlanResult::kStartBlocked && prev.status != PlanResult::kGoalBlocked;
     for (int step = 0; step < 8; ++step) {
       const std::string what = "seed " + std::to_string(seed) + " step " + std::to_string(step);
       // Move the start a few cells along the last path (as the vehicle would).
@@ -201,8 +206,9 @@ TEST(DStarPlusTest, RepairAfterRandomChangesEqualsFreshPlanAndOracle) {
                                 : kInf;
       ASSERT_EQ(r.status, f.status) << what << ": " << r.message << " / " << f.message;
       if (r.found()) {
-        EXPECT_TRUE(r.repaired) << what;
-        ++repaired;
+        if (searched) EXPECT_TRUE(r.repaired) << what;
+        searched = true;
+        repaired += r.repaired;
         ExpectCostNear(r.grid_cost, f.grid_cost, what + " (fresh)");
         ExpectCostNear(r.grid_cost, oracle, what + " (oracle)");
         ExpectValidGridPath(w, c.opt, r, what);
@@ -224,7 +230,7 @@ TEST(DStarPlusTest, RepairAfterRandomChangesEqualsFreshPlanAndOracle) {
 // lazy reset would change the search.
 TEST(DStarPlusTest, GoalChangesEqualFreshPlanAndOracleWithLazyAndFullReset) {
   int goal_changes = 0, repaired = 0, grown = 0;
-  for (uint64_t seed = 500; seed < 540; ++seed) {
+  for (uint64_t seed = 500; seed < 550; ++seed) {  // 50 worlds: half with unseen_surfaces, whose goals block more often
     Case c = RandomCase(seed);
     c.opt.window_margin_m = 0.0;
     GridWorld& w = c.world;
@@ -524,6 +530,50 @@ TEST(DStarPlusTest, ClearanceKeepsEveryPointOfAPassableCellARadiusFromOccupiedVo
       }
     }
   }
+}
+
+// unseen_surfaces on the case it is for: a room whose two lowest layers (z = 1, 2) are unknown but
+// for one occupied cell at (3, 3, 1), free above. The free cells over the unknown cells beside that
+// rock are kept clear with their clearance ball (the layer above them too, at 0.5 m and a 0.4 m
+// radius), where the ordinary clearance alone leaves them passable; free cells over unknown cells
+// with no rock beside them are not; and the oracle agrees cell by cell.
+TEST(DStarPlusTest, UnseenFloorBesideRockIsKeptClear) {
+  GridWorld w(11, 11, 9, 0.5);
+  for (auto& l : w.label) l = kFree;
+  w.Shell();
+  for (int z = 1; z <= 2; ++z)
+    for (int y = 1; y < 10; ++y)
+      for (int x = 1; x < 10; ++x) w.At(x, y, z) = kUnknown;
+  w.At(3, 3, 1) = kOcc;
+  octomap::OcTree tree(w.res);
+  const auto keys = w.WriteAll(tree);
+  DStarPlusOptions on, off;
+  on.vehicle_radius_m = off.vehicle_radius_m = 0.4;
+  off.unseen_surfaces = false;
+  DStarPlus a(on), b(off);
+  a.UpdateMap(tree, keys);
+  b.UpdateMap(tree, keys);
+  // Over (4, 4, 2), an unknown cell beside the rock: kept clear, and the cell above it.
+  for (int z : {3, 4}) {
+    EXPECT_FALSE(std::isfinite(a.CellCostAt(w.Center(4, 4, z)))) << z;
+    EXPECT_TRUE(std::isfinite(b.CellCostAt(w.Center(4, 4, z)))) << z;
+  }
+  // Over (7, 7, 2), with no rock among its neighbours: the same cost either way.
+  EXPECT_TRUE(std::isfinite(a.CellCostAt(w.Center(7, 7, 3))));
+  EXPECT_EQ(a.CellCostAt(w.Center(7, 7, 3)), b.CellCostAt(w.Center(7, 7, 3)));
+  // Higher up the room is open: a path crosses over the suspect corner.
+  const PlanResult r = a.Plan(w.Center(2, 7, 6), w.Center(7, 2, 6));
+  ASSERT_TRUE(r.found()) << r.message;
+  const auto costs = w.Costs(on);
+  for (int z = 1; z < w.nz - 1; ++z)
+    for (int y = 1; y < w.ny - 1; ++y)
+      for (int x = 1; x < w.nx - 1; ++x) {
+        const double oracle = costs[w.Index(x, y, z)], got = a.CellCostAt(w.Center(x, y, z));
+        if (std::isfinite(oracle))
+          EXPECT_NEAR(got, oracle, 1e-4 * oracle) << x << " " << y << " " << z;
+        else
+          EXPECT_FALSE(std::isfinite(got)) << x << " " << y << " " << z;
+      }
 }
 
 TEST(DStarPlusTest, ObstacleAddedThenRemovedRepairsToFreshCost) {

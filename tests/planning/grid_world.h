@@ -70,16 +70,35 @@ struct GridWorld {
     return keys;
   }
 
+  /// unseen_surfaces by brute force: a free cell over or under an unknown cell with an occupied
+  /// cell among its 26 neighbours.
+  bool Suspect(int x, int y, int z) const {
+    if (!Inside(x, y, z) || At(x, y, z) != kFree) return false;
+    auto unknown_beside_rock = [&](int ux, int uy, int uz) {
+      if (!Inside(ux, uy, uz) || At(ux, uy, uz) != kUnknown) return false;
+      for (int dz = -1; dz <= 1; ++dz)
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dx = -1; dx <= 1; ++dx)
+            if ((dx || dy || dz) && Inside(ux + dx, uy + dy, uz + dz) && At(ux + dx, uy + dy, uz + dz) == kOcc)
+              return true;
+      return false;
+    };
+    return unknown_beside_rock(x, y, z - 1) || unknown_beside_rock(x, y, z + 1);
+  }
+
   /// The D*+ cell cost by brute force.
   double Cost(int x, int y, int z, const DStarPlusOptions& o) const {
     const uint8_t l = At(x, y, z);
     if (l == kOcc) return kInf;
+    if (o.unseen_surfaces && Suspect(x, y, z)) return kInf;
     const int reach = int(std::ceil(o.vehicle_radius_m / res)) + o.risk_voxels + 1;
     int best = 1 << 30;
     for (int dz = -reach; dz <= reach; ++dz)
       for (int dy = -reach; dy <= reach; ++dy)
         for (int dx = -reach; dx <= reach; ++dx) {
-          if (!Inside(x + dx, y + dy, z + dz) || At(x + dx, y + dy, z + dz) != kOcc) continue;
+          if (!Inside(x + dx, y + dy, z + dz)) continue;
+          const bool occupied = At(x + dx, y + dy, z + dz) == kOcc;
+          if (!occupied && !(o.unseen_surfaces && Suspect(x + dx, y + dy, z + dz))) continue;
           const int d2 = dx * dx + dy * dy + dz * dz;
           // Clearance: the gap between this cell's box and the occupied voxel's box, in metres,
           // from the nearest corners (each axis: the faces' distance, 0 when they overlap).
@@ -89,6 +108,7 @@ struct GridWorld {
             gap[i] = std::max(0.0, (std::abs(d) - 1) * res);
           }
           if (gap.norm() < o.vehicle_radius_m) return kInf;
+          if (!occupied) continue;  // a suspect cell blocks its clearance ball only, no risk zone
           const int r = o.risk_voxels;
           if (std::abs(dx) <= r && std::abs(dy) <= r && std::abs(dz) <= r) best = std::min(best, d2);
         }
