@@ -21,7 +21,8 @@
 // edge-adjacent to an occupied voxel be passable at 0.5 m although its centre is 0.35 m from that
 // voxel: thinner than the vehicle.)
 //
-// Unseen floors and ceilings (unseen_surfaces, on by default; this implementation's addition):
+// Unseen floors and ceilings (unseen_surfaces, off by default, see the option; this implementation's
+// addition):
 // a free cell right over or under an unknown cell that has an occupied 26-neighbour is kept clear
 // like an occupied one (impassable, and so is its clearance ball), though it adds no risk. The
 // VLP-16 sees +-15 deg, so the floor right below the vehicle (and the ceiling above) is never in
@@ -97,9 +98,12 @@ struct DStarPlusOptions {
   /// when only the voxel's upper part is empty, and the sensor never sees the floor right below it
   /// (a VLP-16 sees +-15 deg), so the lowest free voxel over the unknown space beside mapped rock
   /// can hold the floor up to its top, unseen. Paths through the cell above it passed 0.39 m from
-  /// such a floor on the smoke world (a graze for a 0.4 m radius), in every planner. true by
-  /// default.
-  bool unseen_surfaces = true;
+  /// such a floor on the smoke world (a graze for a 0.4 m radius), in every planner. With it (and
+  /// the mission's goal shift) the safety sweep's 50 noisy smoke runs per loop grazed 1 time
+  /// (serial) and 0 times (map_pipeline) instead of 5 and 7. false by default all the same: on the
+  /// paper cave it ends REF's exploration early (scenarios/profile_ref.yaml: finished and homed
+  /// at 370 s with 5042 m^3, against 13850 m^3 at 1126 s without it); why is not yet known.
+  bool unseen_surfaces = false;
   /// Cap on vertex expansions in one Plan() call; hitting it returns kExpansionLimit (the search
   /// state is kept, so a later Plan() continues it). 4 million by default.
   int64_t max_expansions = 4'000'000;

@@ -778,12 +778,14 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
       ScopedTimer timer(st.path_planning);
       Stopwatch w;
       replan_path = false;
-      // A goal whose cell D*+ keeps clear (within the vehicle radius of rock, or of an unseen
-      // floor or ceiling: a frontier voxel over unknown space beside rock is such a cell) is
-      // flown to the nearest passable cell within kGoalShiftM instead; from there the sensor
-      // sees what the goal would show it. Homing keeps its goal.
+      // path_planner.unseen_surfaces: a goal whose cell D*+ keeps clear (within the vehicle
+      // radius of rock, or of an unseen floor or ceiling: a frontier voxel over unknown space
+      // beside rock is such a cell) is flown to the nearest passable cell within kGoalShiftM
+      // instead; from there the sensor sees what the goal would show it. Homing keeps its goal.
+      // Without the option such a goal is reported unreachable, as before it (the shift is
+      // measured only together with the rule).
       path_goal = goal;
-      if (!going_home && !std::isfinite(path_planner.CellCostAt(goal))) {
+      if (sc.path_planner.unseen_surfaces && !going_home && !std::isfinite(path_planner.CellCostAt(goal))) {
         Vec3 shifted;
         if (EscapeStart(path_planner, goal, kGoalShiftM, &shifted)) {
           path_goal = shifted;

@@ -549,6 +549,7 @@ TEST(DStarPlusTest, UnseenFloorBesideRockIsKeptClear) {
   const auto keys = w.WriteAll(tree);
   DStarPlusOptions on, off;
   on.vehicle_radius_m = off.vehicle_radius_m = 0.4;
+  on.unseen_surfaces = true;
   off.unseen_surfaces = false;
   DStarPlus a(on), b(off);
   a.UpdateMap(tree, keys);

@@ -187,9 +187,10 @@ TEST(BlindRepeats, NoSecondWaitAtAnEdgeWhereAGoalWasGivenUp) {
     const LoadedScenario s =
         LoadScenario(std::string(CAVEBENCH_SOURCE_DIR) + "/scenarios/smoke_ref.yaml",
                      {"planner.name=ref-code", "mission.blind_repeat_m=" + std::to_string(repeat_m),
-                      // The goals that kept ref-code waiting at one blind edge here were frontiers
-                      // over an unseen floor, which D*+ now keeps clear (unseen_surfaces): without
-                      // it this world still makes the vehicle wait at the same edge again.
+                      // The goals that keep ref-code waiting at one blind edge here are frontiers
+                      // over an unseen floor, which D*+ keeps clear with unseen_surfaces: without
+                      // it (the default, set here all the same) this world makes the vehicle wait
+                      // at the same edge again.
                       "path_planner.unseen_surfaces=false"});
     RunOptions ro;
     ro.out_dir = dir;
