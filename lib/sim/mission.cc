@@ -698,7 +698,8 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
       std::vector<Vec3> back;
       planning::PlanResult out;
       auto clear_plan = [&](const Vec3& b) {
-        planning::PlanResult r = going_home ? path_planner.PlanHome(b) : path_planner.Plan(b, path_goal.allFinite() ? path_goal : goal);
+        const Vec3 to = path_goal.allFinite() ? path_goal : goal;
+        planning::PlanResult r = going_home ? path_planner.PlanHome(b) : path_planner.Plan(b, to);
         std::vector<Vec3> wp = r.waypoints;
         if (r.found() && CutAtUnknown(map, &wp, sc.vehicle.radius_m, vertical_half_fov_rad).allFinite()) {
           r.status = planning::PlanResult::kUnreachable;  // blind from there too: walk on back
