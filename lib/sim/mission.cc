@@ -122,11 +122,12 @@ void AppendScanObstacles(const mapping::OccupancyMap& map, const PointScan& scan
   }
 }
 
-// D*+ refuses to plan from a cell within the vehicle radius of an occupied cell, which happens
-// after a scan reveals a wall close by. Plan instead from the nearest passable cell centre within
-// `radius_m` (searched on the planner's grid, nearest first, ties in a fixed order), and fly there
-// first. Returns false when there is none.
-bool EscapeStart(const planning::DStarPlus& dsp, const Vec3& p, double radius_m, Vec3* escape) {
+// The nearest passable cell centre within `radius_m` of p (searched on the planner's grid, nearest
+// first, ties in a fixed order); false when there is none. For a start: D*+ refuses to plan from a
+// cell within the vehicle radius of an occupied cell, which happens after a scan reveals a wall
+// close by, so the path is planned from that cell and flown to it first. For a goal in a cell kept
+// clear (path_planner.unseen_surfaces), the path leads there instead.
+bool NearestPassableCell(const planning::DStarPlus& dsp, const Vec3& p, double radius_m, Vec3* escape) {
   const double res = dsp.resolution_m();
   const int n = static_cast<int>(std::ceil(radius_m / res));
   double best = std::numeric_limits<double>::infinity();
@@ -788,7 +789,7 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
       path_goal = goal;
       if (sc.path_planner.unseen_surfaces && !going_home && !std::isfinite(path_planner.CellCostAt(goal))) {
         Vec3 shifted;
-        if (EscapeStart(path_planner, goal, kGoalShiftM, &shifted)) {
+        if (NearestPassableCell(path_planner, goal, kGoalShiftM, &shifted)) {
           path_goal = shifted;
           ++goal_shifts;
         }
@@ -799,7 +800,7 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
       // are doubles; tests/planning: RepairedSearchAgreesWithFreshPlanOverRandomMissions).
       Vec3 escape;
       if (plan.status == planning::PlanResult::kStartBlocked &&
-          EscapeStart(path_planner, s.p, 2.0, &escape)) {
+          NearestPassableCell(path_planner, s.p, 2.0, &escape)) {
         plan = going_home ? path_planner.PlanHome(escape) : path_planner.Plan(escape, path_goal);
         if (plan.found()) plan.waypoints.insert(plan.waypoints.begin(), s.p);
         ++escapes;
