@@ -255,8 +255,8 @@ class DStarPlus {
   static constexpr size_t BytesPerCell() {
     return sizeof(float) + sizeof(double) * 2 + sizeof(int32_t) + sizeof(uint8_t) * 2 + sizeof(uint16_t);
   }
-  /// Bytes held by the per-cell arrays.
-  size_t GridBytes() const { return num_cells_ * BytesPerCell(); }
+  /// Bytes held by the per-cell arrays (one more per cell with unseen_surfaces).
+  size_t GridBytes() const { return num_cells_ * (BytesPerCell() + (aux_.empty() ? 0 : sizeof(uint8_t))); }
   int window_reallocations() const { return reallocations_; }
 
  private:
