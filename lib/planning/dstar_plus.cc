@@ -228,7 +228,7 @@ void DStarPlus::ApplyChanges(const octomap::OcTree& tree, const std::vector<octo
     const bool was_occ = state_[c] & kOccupied, is_occ = s & kOccupied;
     if (s == state_[c]) continue;
     state_[c] = s;
-    state_changed.push_back(c);
+    if (opt_.unseen_surfaces) state_changed.push_back(c);
     if (was_occ && !is_occ) removed.push_back(c);
     if (!was_occ && is_occ) added.push_back(c);
     if (!(state_[c] & kMark)) {
@@ -290,8 +290,9 @@ void DStarPlus::ApplyChanges(const octomap::OcTree& tree, const std::vector<octo
       if (was == now) continue;
       aux_[c] = static_cast<uint8_t>(now ? aux_[c] | kSuspect : aux_[c] & ~kSuspect);
       touch(c);
-      for (const int64_t delta : suspect_body_) {
-        const uint32_t n = static_cast<uint32_t>(c + delta);
+      for (const Offset& o : offsets_) {
+        if (!o.in_body) continue;
+        const uint32_t n = static_cast<uint32_t>(c + o.delta);
         if (now)
           ++body_[n];
         else
@@ -374,11 +375,6 @@ void DStarPlus::Rebuild(const octomap::OcTree& tree, const Vec3i& need_lo, const
         o.in_body = in_body(dx, dy, dz);
         if (o.in_risk || o.in_body) offsets_.push_back(o);
       }
-  suspect_body_.clear();
-  for (int dz = -reach; dz <= reach; ++dz)
-    for (int dy = -reach; dy <= reach; ++dy)
-      for (int dx = -reach; dx <= reach; ++dx)
-        if ((dx | dy | dz) != 0 && in_body(dx, dy, dz)) suspect_body_.push_back(dx + stride_y_ * dy + stride_z_ * dz);
   int k = 0;
   for (int dz = -1; dz <= 1; ++dz)
     for (int dy = -1; dy <= 1; ++dy)
@@ -446,11 +442,9 @@ void DStarPlus::Rebuild(const octomap::OcTree& tree, const Vec3i& need_lo, const
         if (!occupied && (aux_.empty() || !(aux_[c] & kSuspect))) continue;
         const bool inner = x >= reach && y >= reach && z >= reach && x < dims.x() - reach &&
                            y < dims.y() - reach && z < dims.z() - reach;
-        if (!occupied) {  // suspect: its clearance ball (a wrapped index lands in the border)
-          for (const int64_t delta : suspect_body_) {
-            const int64_t m = static_cast<int64_t>(c) + delta;
-            if (m >= 0 && m < static_cast<int64_t>(n)) ++body_[static_cast<uint32_t>(m)];
-          }
+        if (!occupied) {  // suspect: its clearance ball, inside the array (a suspect is no border cell)
+          for (const Offset& o : offsets_)
+            if (o.in_body) ++body_[static_cast<uint32_t>(c + o.delta)];
           continue;
         }
         if (inner) {

@@ -345,7 +345,6 @@ class DStarPlus {
   std::vector<uint8_t> aux_;
 
   std::vector<Offset> offsets_;  // neighbourhood for risk and clearance, d² > 0
-  std::vector<int64_t> suspect_body_;  // the clearance ball's index offsets (unseen_surfaces)
   int64_t nbr_[26] = {};         // 26-neighbour index offsets
   Vec3i nbr_step_[26];
   double half_len_[26] = {};     // half the step length (m)
