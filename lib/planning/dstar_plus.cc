@@ -108,6 +108,11 @@ double DStarPlus::CellCostAt(const Vec3& p) const {
   return cost_[c];
 }
 
+bool DStarPlus::NearUnseenSurface(const Vec3& p) const {
+  uint32_t c;
+  return !near_.empty() && CellOf(p, &c) && near_[c] > 0;
+}
+
 // ------------------------------------------------------------------------------------------------
 // Cost model
 
@@ -115,12 +120,19 @@ float DStarPlus::ComputeCost(uint32_t c) const {
   const uint8_t s = state_[c];
   if (s & (kBorder | kOccupied)) return kInfF;
   if (body_[c] > 0) return kInfF;
-  if (!aux_.empty() && (aux_[c] & kSuspect)) return kInfF;
-  const bool known = s & kKnown;
+  // unseen_surfaces: a suspect cell costs what it would if it were unknown (it may hold rock as an
+  // unknown voxel may), and every other known cell of its clearance ball at least kNearUnseenShare
+  // of an unknown cell.
+  const bool suspect = !aux_.empty() && (aux_[c] & kSuspect);
+  const bool known = (s & kKnown) && !suspect;
   if (!known && !opt_.unknown_passable) return kInfF;
   const bool risky = d2_[c] != kNoRisk;
   const double risk = risky ? opt_.risk_cost / (static_cast<double>(d2_[c]) + 2.0) : 0.0;
-  if (known) return static_cast<float>(risky ? risk : 1.0);
+  if (known) {
+    const double cost = risky ? risk : 1.0;
+    if (!near_.empty() && near_[c] > 0) return static_cast<float>(std::max(cost, kNearUnseenShare * opt_.unknown_cost));
+    return static_cast<float>(cost);
+  }
   return static_cast<float>(opt_.unknown_cost + risk);
 }
 
@@ -290,13 +302,17 @@ void DStarPlus::ApplyChanges(const octomap::OcTree& tree, const std::vector<octo
       if (was == now) continue;
       aux_[c] = static_cast<uint8_t>(now ? aux_[c] | kSuspect : aux_[c] & ~kSuspect);
       touch(c);
+      if (now)
+        ++near_[c];
+      else
+        --near_[c];
       for (const Offset& o : offsets_) {
         if (!o.in_body) continue;
         const uint32_t n = static_cast<uint32_t>(c + o.delta);
         if (now)
-          ++body_[n];
+          ++near_[n];
         else
-          --body_[n];
+          --near_[n];
         touch(n);
       }
     }
@@ -321,7 +337,7 @@ void DStarPlus::Rebuild(const octomap::OcTree& tree, const Vec3i& need_lo, const
   };
   const int reach = std::max(r, rb);
   // unseen_surfaces: a changed cell decides whether cells up to two layers away are suspect, and
-  // a suspect cell blocks its clearance ball: two more layers of border keep those in the window.
+  // a suspect cell marks its clearance ball: two more layers of border keep those in the window.
   border_ = reach + 1 + (opt_.unseen_surfaces ? 2 : 0);
 
   const int margin = static_cast<int>(std::ceil(opt_.window_margin_m / res_));
@@ -356,10 +372,13 @@ void DStarPlus::Rebuild(const octomap::OcTree& tree, const Vec3i& need_lo, const
   state_.assign(n, 0);
   d2_.assign(n, kNoRisk);
   body_.assign(n, 0);
-  if (opt_.unseen_surfaces)
+  if (opt_.unseen_surfaces) {
     aux_.assign(n, 0);
-  else
+    near_.assign(n, 0);
+  } else {
     aux_.clear();
+    near_.clear();
+  }
 
   // Offsets.
   offsets_.clear();
@@ -418,8 +437,8 @@ void DStarPlus::Rebuild(const octomap::OcTree& tree, const Vec3i& need_lo, const
       for (int y = 0; y < dims.y(); ++y)
         for (int x = 0; x < dims.x(); ++x) {
           if (!(state_[IndexOf({x, y, z})] & kOccupied)) continue;
-          for (int k = 0; k < 26; ++k) {
-            const Vec3i q = Vec3i(x, y, z) + nbr_step_[k];
+          for (int j = 0; j < 26; ++j) {
+            const Vec3i q = Vec3i(x, y, z) + nbr_step_[j];
             if ((q.array() < 0).any() || (q.array() >= dims.array()).any()) continue;
             ++aux_[IndexOf(q)];
           }
@@ -432,7 +451,7 @@ void DStarPlus::Rebuild(const octomap::OcTree& tree, const Vec3i& need_lo, const
         }
   }
 
-  // Risk and clearance from every occupied cell, clearance from every suspect one (bounds-checked
+  // Risk and clearance from every occupied cell, near_ from every suspect one (bounds-checked
   // near the array edge).
   for (int z = 0; z < dims.z(); ++z)
     for (int y = 0; y < dims.y(); ++y)
@@ -442,9 +461,10 @@ void DStarPlus::Rebuild(const octomap::OcTree& tree, const Vec3i& need_lo, const
         if (!occupied && (aux_.empty() || !(aux_[c] & kSuspect))) continue;
         const bool inner = x >= reach && y >= reach && z >= reach && x < dims.x() - reach &&
                            y < dims.y() - reach && z < dims.z() - reach;
-        if (!occupied) {  // suspect: its clearance ball, inside the array (a suspect is no border cell)
+        if (!occupied) {  // suspect: itself and its clearance ball, inside the array (no border cell)
+          ++near_[c];
           for (const Offset& o : offsets_)
-            if (o.in_body) ++body_[static_cast<uint32_t>(c + o.delta)];
+            if (o.in_body) ++near_[static_cast<uint32_t>(c + o.delta)];
           continue;
         }
         if (inner) {

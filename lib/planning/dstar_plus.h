@@ -22,18 +22,23 @@
 // voxel: thinner than the vehicle.)
 //
 // Unseen floors and ceilings (unseen_surfaces, off by default, see the option; this implementation's
-// addition):
-// a free cell right over or under an unknown cell that has an occupied 26-neighbour is kept clear
-// like an occupied one (impassable, and so is its clearance ball), though it adds no risk. The
-// VLP-16 sees +-15 deg, so the floor right below the vehicle (and the ceiling above) is never in
-// view from close by, and rays that graze a floor from afar carve its voxel free when only the
-// voxel's upper part is empty: the lowest free voxel over unknown space beside rock can hold rock
-// up to its top. The smoke world's grazes (0.387-0.3996 m against a 0.4 m radius, all five
-// planners) were the body at the centre of the cell above such a voxel, 0.39 m from a floor
-// inside it, or the mirror case under a ceiling. Such voxels are frontiers that the sensor can
-// never clear, so the mission moves a goal in a cell kept clear to the nearest passable cell
-// (sim/mission.cc, kGoalShiftM). A cell's suspect status depends on the cells over and under it
-// and their neighbours, so UpdateMap re-decides it for the columns around every changed cell.
+// addition): a "suspect" cell is a free cell right over or under an unknown cell that has an
+// occupied 26-neighbour. The VLP-16 sees +-15 deg, so the floor right below the vehicle (and the
+// ceiling above) is never in view from close by, and rays that graze a floor from afar carve its
+// voxel free when only the voxel's upper part is empty: the lowest free voxel over unknown space
+// beside rock can hold rock up to its top. The smoke world's grazes (0.387-0.3996 m against a
+// 0.4 m radius, all five planners) were the body at the centre of the cell above such a voxel,
+// 0.39 m from a floor inside it, or the mirror case under a ceiling. A suspect cell costs what it
+// would if it were unknown, and every other known cell within vehicle_radius_m of its box (its
+// clearance ball) at least kNearUnseenShare × unknown_cost: paths keep clear of unseen surfaces
+// where there is another way, and still pass them where there is none. (Keeping them clear like
+// rock, impassable, was tried first: it closed the passages whose floor no scan had seen, so on
+// the paper cave D*+ routed REF's goals under the floor through unknown space, the mission gave
+// them up at the first blind edge and REF ended at 370 s with 5042 m^3 instead of 13850 m^3.)
+// Such cells are frontiers the sensor can never clear, so the mission moves a goal near one to the
+// nearest cell clear of them (sim/mission.cc, kGoalShiftM, NearUnseenSurface()). A cell's suspect
+// status depends on the cells over and under it and their neighbours, so UpdateMap re-decides it
+// for the columns around every changed cell.
 //
 // Edge convention (this implementation's choice; the Dijkstra oracle in the tests uses the same):
 // the edge between 26-neighbours u and v costs |u − v| (metres) × (cost(u) + cost(v)) / 2, i.e. the
@@ -92,17 +97,15 @@ struct DStarPlusOptions {
   /// an occupied voxel is impassable (box-to-box clearance, see the header). 0.4 m by default
   /// (DESIGN.md scenario default).
   double vehicle_radius_m = 0.4;
-  /// Unseen floors and ceilings are kept clear like rock: a free cell right over (or under) an
-  /// unknown cell that has an occupied cell among its 26 neighbours is impassable, and so is every
-  /// cell within vehicle_radius_m of its box. Why: rays that graze a floor carve its voxel free
-  /// when only the voxel's upper part is empty, and the sensor never sees the floor right below it
-  /// (a VLP-16 sees +-15 deg), so the lowest free voxel over the unknown space beside mapped rock
-  /// can hold the floor up to its top, unseen. Paths through the cell above it passed 0.39 m from
-  /// such a floor on the smoke world (a graze for a 0.4 m radius), in every planner. With it (and
-  /// the mission's goal shift) the safety sweep's 50 noisy smoke runs per loop grazed 1 time
-  /// (serial) and 0 times (map_pipeline) instead of 5 and 7. false by default all the same: on the
-  /// paper cave it ends REF's exploration early (scenarios/profile_ref.yaml: finished and homed
-  /// at 370 s with 5042 m^3, against 13850 m^3 at 1126 s without it); why is not yet known.
+  /// Unseen floors and ceilings are kept clear where there is another way: a free cell right over
+  /// (or under) an unknown cell that has an occupied cell among its 26 neighbours costs as if it
+  /// were unknown, and every other known cell within vehicle_radius_m of its box costs at least
+  /// DStarPlus::kNearUnseenShare × unknown_cost (see the header). Why: rays that graze a floor
+  /// carve its voxel free when only the voxel's upper part is empty, and the sensor never sees the
+  /// floor right below it (a VLP-16 sees +-15 deg), so the lowest free voxel over the unknown space
+  /// beside mapped rock can hold the floor up to its top, unseen. Paths through the cell above it
+  /// passed 0.39 m from such a floor on the smoke world (a graze for a 0.4 m radius), in every
+  /// planner. The mission moves a goal near such a cell to the nearest cell clear of them.
   bool unseen_surfaces = false;
   /// Cap on vertex expansions in one Plan() call; hitting it returns kExpansionLimit (the search
   /// state is kept, so a later Plan() continues it). 4 million by default.
@@ -159,7 +162,7 @@ struct DStarPlusOptions {
     v("vehicle_radius_m", vehicle_radius_m, "vehicle radius kept clear of occupied cells (m)",
       Check::Range(0.0, 5.0));
     v("unseen_surfaces", unseen_surfaces,
-      "free cells over or under unknown cells beside rock are kept clear like rock (unseen floors, ceilings)");
+      "paths keep clear of free cells over or under unknown cells beside rock where they can (unseen floors, ceilings)");
     v("max_expansions", max_expansions, "cap on vertex expansions per plan", Check::AtLeast(1));
     v("isolation_probe_cells", isolation_probe_cells,
       "cells of the start's component walked before searching (a goal outside a smaller one is unreachable); 0 = off",
@@ -245,6 +248,14 @@ class DStarPlus {
 
   /// Cost of the cell containing p (+inf if impassable or outside the window).
   double CellCostAt(const Vec3& p) const;
+  /// unseen_surfaces: whether the cell containing p is a suspect cell or in one's clearance ball
+  /// (false without the option, or outside the window).
+  bool NearUnseenSurface(const Vec3& p) const;
+  /// unseen_surfaces: the least cost of a known cell in a suspect's clearance ball, as a share of
+  /// unknown_cost. A third: a known way past an unseen floor is taken before one through unknown
+  /// space (10000 per metre by default), any clear way before either; for scale, a free cell
+  /// with rock two voxels away along an axis costs risk_cost/6 (1667).
+  static constexpr double kNearUnseenShare = 1.0 / 3.0;
 
   // Introspection, for tests and benchmarks.
   bool has_map() const { return num_cells_ > 0; }
@@ -255,8 +266,8 @@ class DStarPlus {
   static constexpr size_t BytesPerCell() {
     return sizeof(float) + sizeof(double) * 2 + sizeof(int32_t) + sizeof(uint8_t) * 2 + sizeof(uint16_t);
   }
-  /// Bytes held by the per-cell arrays (one more per cell with unseen_surfaces).
-  size_t GridBytes() const { return num_cells_ * (BytesPerCell() + (aux_.empty() ? 0 : sizeof(uint8_t))); }
+  /// Bytes held by the per-cell arrays (two more per cell with unseen_surfaces).
+  size_t GridBytes() const { return num_cells_ * (BytesPerCell() + (aux_.empty() ? 0 : 2 * sizeof(uint8_t))); }
   int window_reallocations() const { return reallocations_; }
 
  private:
@@ -340,9 +351,11 @@ class DStarPlus {
   std::vector<int32_t> heap_pos_;  // -1: not in the open list
   std::vector<uint8_t> state_;   // kKnown | kOccupied | kBorder | kDirty | kMark
   std::vector<uint8_t> d2_;      // min d² to an occupied cell in the risk cube, 255 = none
-  std::vector<uint16_t> body_;   // number of occupied and suspect cells in the clearance ball
+  std::vector<uint16_t> body_;   // number of occupied cells in the clearance ball
   // unseen_surfaces: occupied cells among the 26 neighbours (bits 0-4) and kSuspect (bit 7).
   std::vector<uint8_t> aux_;
+  // unseen_surfaces: number of suspect cells whose clearance ball (or self) holds the cell.
+  std::vector<uint8_t> near_;
 
   std::vector<Offset> offsets_;  // neighbourhood for risk and clearance, d² > 0
   int64_t nbr_[26] = {};         // 26-neighbour index offsets

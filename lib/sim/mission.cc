@@ -122,30 +122,6 @@ void AppendScanObstacles(const mapping::OccupancyMap& map, const PointScan& scan
   }
 }
 
-// The nearest passable cell centre within `radius_m` of p (searched on the planner's grid, nearest
-// first, ties in a fixed order); false when there is none. For a start: D*+ refuses to plan from a
-// cell within the vehicle radius of an occupied cell, which happens after a scan reveals a wall
-// close by, so the path is planned from that cell and flown to it first. For a goal in a cell kept
-// clear (path_planner.unseen_surfaces), the path leads there instead.
-bool NearestPassableCell(const planning::DStarPlus& dsp, const Vec3& p, double radius_m, Vec3* escape) {
-  const double res = dsp.resolution_m();
-  const int n = static_cast<int>(std::ceil(radius_m / res));
-  double best = std::numeric_limits<double>::infinity();
-  for (int dz = -n; dz <= n; ++dz)
-    for (int dy = -n; dy <= n; ++dy)
-      for (int dx = -n; dx <= n; ++dx) {
-        const Vec3 q = p + res * Vec3(dx, dy, dz);
-        const double d = (q - p).norm();
-        if (d > radius_m || d >= best) continue;
-        // Only the target must be passable: the segment starts in an impassable cell by definition.
-        if (std::isfinite(dsp.CellCostAt(q))) {
-          best = d;
-          *escape = q;
-        }
-      }
-  return std::isfinite(best);
-}
-
 nlohmann::json LibraryVersions() {
   nlohmann::json j;
   j["embree"] = RTC_VERSION_STRING;
@@ -780,18 +756,27 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
       ScopedTimer timer(st.path_planning);
       Stopwatch w;
       replan_path = false;
-      // path_planner.unseen_surfaces: a goal whose cell D*+ keeps clear (within the vehicle
-      // radius of rock, or of an unseen floor or ceiling: a frontier voxel over unknown space
-      // beside rock is such a cell) is flown to the nearest passable cell within kGoalShiftM
-      // instead; from there the sensor sees what the goal would show it. Homing keeps its goal.
-      // Without the option such a goal is reported unreachable, as before it (the shift is
-      // measured only together with the rule).
+      // path_planner.unseen_surfaces: a goal within the vehicle radius of an unseen floor or
+      // ceiling (a frontier voxel over unknown space beside rock is one, and the sensor never
+      // clears it) or of rock is flown to the nearest known free cell clear of both within
+      // kGoalShiftM instead, failing that (a goal within the radius of rock) to the nearest
+      // passable one; from there the sensor sees what the goal would show it. Homing keeps its
+      // goal. Without the option a goal in an impassable cell is reported unreachable, as before
+      // it (the shift is measured only together with the rule).
       path_goal = goal;
-      if (sc.path_planner.unseen_surfaces && !going_home && !std::isfinite(path_planner.CellCostAt(goal))) {
+      if (sc.path_planner.unseen_surfaces && !going_home &&
+          (!std::isfinite(path_planner.CellCostAt(goal)) || path_planner.NearUnseenSurface(goal))) {
         Vec3 shifted;
-        if (NearestPassableCell(path_planner, goal, kGoalShiftM, &shifted)) {
+        if (NearestPassableCell(path_planner, goal, kGoalShiftM, &shifted, &map.tree()) ||
+            (!std::isfinite(path_planner.CellCostAt(goal)) &&
+             NearestPassableCell(path_planner, goal, kGoalShiftM, &shifted))) {
           path_goal = shifted;
           ++goal_shifts;
+          CB_DEBUG("t=" << t << " s: goal (" << goal.transpose() << ") lies near rock or an unseen surface; path to ("
+                        << shifted.transpose() << ") instead");
+        } else {
+          CB_DEBUG("t=" << t << " s: goal (" << goal.transpose()
+                        << ") lies near rock or an unseen surface, with no clear cell within " << kGoalShiftM << " m");
         }
       }
       planning::PlanResult plan =
@@ -842,6 +827,17 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
         }
         reference.path.insert(reference.path.begin(), retrace.begin(), retrace.end());
         if (!retrace.empty()) retrace_end = retrace.back();
+      }
+      // A dead edge where the vehicle already is (a blind stop that no retrace helped, or a climb
+      // stopped there) cuts every path that leaves it upwards or downwards: the paths to the next
+      // goals are first tried back along the trail, as at a blind stop. On the smoke world with
+      // path_planner.unseen_surfaces, REF was otherwise handed 16-20 goals in a row there, gave
+      // each up at once, and ended its exploration with half the volume.
+      if (dead_edge && (s.p - dead_edge_at).norm() < 1.0 && BlindRetrace()) {
+        ++retraces;
+        dead_edge = false;
+        blind_edge = Vec3::Constant(kNaN);
+        blind_arrived_s = -1.0;
       }
       if (dead_edge) {
         give_up_at_dead_edge(dead_edge_at);

@@ -174,9 +174,8 @@ TEST(DStarPlusTest, RepairAfterRandomChangesEqualsFreshPlanAndOracle) {
     planner.UpdateMap(tree, {w.Write(tree, start.x(), start.y(), start.z()),
                              w.Write(tree, goal.x(), goal.y(), goal.z())});
     PlanResult prev = planner.Plan(w.Center(start.x(), start.y(), start.z()), w.Center(goal.x(), goal.y(), goal.z()));
-    // A plan turned away before any search (start or goal blocked: with unseen_surfaces a free
-    // start or goal cell can be kept clear) leaves nothing to repair; the first search after it
-    // is a new one.
+    // A plan turned away before any search (start or goal blocked) leaves nothing to repair; the
+    // first search after it is a new one.
     bool searched = prev.status != PlanResult::kStartBlocked && prev.status != PlanResult::kGoalBlocked;
     for (int step = 0; step < 8; ++step) {
       const std::string what = "seed " + std::to_string(seed) + " step " + std::to_string(step);
@@ -206,7 +205,9 @@ TEST(DStarPlusTest, RepairAfterRandomChangesEqualsFreshPlanAndOracle) {
                                 : kInf;
       ASSERT_EQ(r.status, f.status) << what << ": " << r.message << " / " << f.message;
       if (r.found()) {
-        if (searched) EXPECT_TRUE(r.repaired) << what;
+        if (searched) {
+          EXPECT_TRUE(r.repaired) << what;
+        }
         searched = true;
         repaired += r.repaired;
         ExpectCostNear(r.grid_cost, f.grid_cost, what + " (fresh)");
@@ -230,7 +231,7 @@ TEST(DStarPlusTest, RepairAfterRandomChangesEqualsFreshPlanAndOracle) {
 // lazy reset would change the search.
 TEST(DStarPlusTest, GoalChangesEqualFreshPlanAndOracleWithLazyAndFullReset) {
   int goal_changes = 0, repaired = 0, grown = 0;
-  for (uint64_t seed = 500; seed < 550; ++seed) {  // 50 worlds: half with unseen_surfaces, whose goals block more often
+  for (uint64_t seed = 500; seed < 550; ++seed) {  // 50 worlds, half with unseen_surfaces
     Case c = RandomCase(seed);
     c.opt.window_margin_m = 0.0;
     GridWorld& w = c.world;
@@ -534,10 +535,12 @@ TEST(DStarPlusTest, ClearanceKeepsEveryPointOfAPassableCellARadiusFromOccupiedVo
 
 // unseen_surfaces on the case it is for: a room whose two lowest layers (z = 1, 2) are unknown but
 // for one occupied cell at (3, 3, 1), free above. The free cells over the unknown cells beside that
-// rock are kept clear with their clearance ball (the layer above them too, at 0.5 m and a 0.4 m
-// radius), where the ordinary clearance alone leaves them passable; free cells over unknown cells
-// with no rock beside them are not; and the oracle agrees cell by cell.
-TEST(DStarPlusTest, UnseenFloorBesideRockIsKeptClear) {
+// rock (the suspects) cost as if unknown and their clearance ball (the layer above them too, at
+// 0.5 m and a 0.4 m radius) a third of that, where the ordinary clearance leaves them at the free
+// cost; free cells over unknown cells with no rock beside them are as without the rule; a path
+// across the room's floor goes around the suspect corner, and one whose only way leads over it
+// still passes; and the oracle agrees cell by cell.
+TEST(DStarPlusTest, UnseenFloorBesideRockIsKeptClearWhereItCanBe) {
   GridWorld w(11, 11, 9, 0.5);
   for (auto& l : w.label) l = kFree;
   w.Shell();
@@ -554,17 +557,33 @@ TEST(DStarPlusTest, UnseenFloorBesideRockIsKeptClear) {
   DStarPlus a(on), b(off);
   a.UpdateMap(tree, keys);
   b.UpdateMap(tree, keys);
-  // Over (4, 4, 2), an unknown cell beside the rock: kept clear, and the cell above it.
-  for (int z : {3, 4}) {
-    EXPECT_FALSE(std::isfinite(a.CellCostAt(w.Center(4, 4, z)))) << z;
-    EXPECT_TRUE(std::isfinite(b.CellCostAt(w.Center(4, 4, z)))) << z;
-  }
+  // Over (4, 4, 2), an unknown cell beside the rock: the suspect costs as unknown (plus the risk
+  // of the rock at offset (1, 1, 2), d^2 = 6), the cell above it (d^2 = 11, out of the risk cube)
+  // a third of an unknown cell; without the rule they are free cells, the first one at risk.
+  const double risk6 = on.risk_cost / (6 + 2.0);
+  EXPECT_TRUE(a.NearUnseenSurface(w.Center(4, 4, 3)));
+  EXPECT_TRUE(a.NearUnseenSurface(w.Center(4, 4, 4)));
+  EXPECT_FALSE(b.NearUnseenSurface(w.Center(4, 4, 3)));
+  EXPECT_DOUBLE_EQ(b.CellCostAt(w.Center(4, 4, 3)), risk6);
+  EXPECT_DOUBLE_EQ(a.CellCostAt(w.Center(4, 4, 3)), on.unknown_cost + risk6);
+  EXPECT_DOUBLE_EQ(b.CellCostAt(w.Center(4, 4, 4)), 1.0);
+  EXPECT_NEAR(a.CellCostAt(w.Center(4, 4, 4)), on.unknown_cost / 3.0, 1e-3);
+  // Two layers up, out of every suspect's clearance ball: free.
+  EXPECT_FALSE(a.NearUnseenSurface(w.Center(4, 4, 5)));
+  EXPECT_DOUBLE_EQ(a.CellCostAt(w.Center(4, 4, 5)), 1.0);
   // Over (7, 7, 2), with no rock among its neighbours: the same cost either way.
-  EXPECT_TRUE(std::isfinite(a.CellCostAt(w.Center(7, 7, 3))));
+  EXPECT_FALSE(a.NearUnseenSurface(w.Center(7, 7, 3)));
   EXPECT_EQ(a.CellCostAt(w.Center(7, 7, 3)), b.CellCostAt(w.Center(7, 7, 3)));
-  // Higher up the room is open: a path crosses over the suspect corner.
-  const PlanResult r = a.Plan(w.Center(2, 7, 6), w.Center(7, 2, 6));
+  // The walls beside the unknown layers make suspects too: the free cells over the room's rim
+  // (x or y = 1 or 9, z = 3), their balls two cells deep. A path along the floor layer from one
+  // side of the corner to the other, between the rim and the corner, goes around it.
+  EXPECT_TRUE(a.NearUnseenSurface(w.Center(2, 7, 3)));
+  const PlanResult r = a.Plan(w.Center(3, 7, 3), w.Center(7, 3, 3));
   ASSERT_TRUE(r.found()) << r.message;
+  for (const Vec3& p : r.grid_path) EXPECT_FALSE(a.NearUnseenSurface(p)) << p.transpose();
+  // A goal in the suspect corner itself is still reached.
+  const PlanResult in = a.Plan(w.Center(7, 7, 5), w.Center(4, 4, 3));
+  ASSERT_TRUE(in.found()) << in.message;
   const auto costs = w.Costs(on);
   for (int z = 1; z < w.nz - 1; ++z)
     for (int y = 1; y < w.ny - 1; ++y)

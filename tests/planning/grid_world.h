@@ -90,7 +90,8 @@ struct GridWorld {
   double Cost(int x, int y, int z, const DStarPlusOptions& o) const {
     const uint8_t l = At(x, y, z);
     if (l == kOcc) return kInf;
-    if (o.unseen_surfaces && Suspect(x, y, z)) return kInf;
+    const bool suspect = o.unseen_surfaces && Suspect(x, y, z);
+    bool near_suspect = suspect;
     const int reach = int(std::ceil(o.vehicle_radius_m / res)) + o.risk_voxels + 1;
     int best = 1 << 30;
     for (int dz = -reach; dz <= reach; ++dz)
@@ -107,15 +108,24 @@ struct GridWorld {
             const int d = i == 0 ? dx : (i == 1 ? dy : dz);
             gap[i] = std::max(0.0, (std::abs(d) - 1) * res);
           }
+          if (!occupied) {  // a suspect cell marks its clearance ball, no risk zone
+            if (gap.norm() < o.vehicle_radius_m) near_suspect = true;
+            continue;
+          }
           if (gap.norm() < o.vehicle_radius_m) return kInf;
-          if (!occupied) continue;  // a suspect cell blocks its clearance ball only, no risk zone
           const int r = o.risk_voxels;
           if (std::abs(dx) <= r && std::abs(dy) <= r && std::abs(dz) <= r) best = std::min(best, d2);
         }
-    if (l == kUnknown && !o.unknown_passable) return kInf;
+    // A suspect cell costs as if it were unknown; other free cells of a suspect's clearance ball
+    // at least a third of an unknown cell.
+    const bool unknown = l == kUnknown || suspect;
+    if (unknown && !o.unknown_passable) return kInf;
     const bool risky = best != (1 << 30);
     const double risk = risky ? o.risk_cost / (best + 2.0) : 0.0;
-    if (l == kFree) return risky ? risk : 1.0;
+    if (!unknown) {
+      const double cost = risky ? risk : 1.0;
+      return near_suspect ? std::max(cost, o.unknown_cost / 3.0) : cost;
+    }
     return o.unknown_cost + risk;
   }
 

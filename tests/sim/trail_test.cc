@@ -7,6 +7,7 @@
 
 #include <cmath>
 
+#include "../planning/grid_world.h"
 #include "mapping/occupancy_map.h"
 
 namespace cb::sim {
@@ -253,6 +254,60 @@ TEST(Trail, RetraceGoesBackToTheLatestBreadcrumbOutsideThePocketAndCutsLoops) {
   };
   EXPECT_FALSE(trail.Retrace(map, here, never, 3, &plan, &retrace));
   EXPECT_EQ(calls, 3);
+}
+
+
+// The goal shift of path_planner.unseen_surfaces: a goal over an unseen floor beside rock goes to
+// the nearest cell that is passable, known free and out of every unseen surface's clearance ball.
+// Oracle: the grid world's labels and its brute-force suspect rule (tests/planning/grid_world.h),
+// every cell within the radius checked, not the planner's own flags.
+TEST(NearestPassableCell, AGoalOverAnUnseenFloorMovesToTheNearestClearKnownCell) {
+  using planning::test::GridWorld;
+  GridWorld w(11, 11, 9, 0.5);
+  for (auto& l : w.label) l = planning::test::kFree;
+  w.Shell();
+  for (int z = 1; z <= 2; ++z)
+    for (int y = 1; y < 10; ++y)
+      for (int x = 1; x < 10; ++x) w.At(x, y, z) = planning::test::kUnknown;
+  w.At(3, 3, 1) = planning::test::kOcc;
+  octomap::OcTree tree(w.res);
+  const auto keys = w.WriteAll(tree);
+  planning::DStarPlusOptions o;
+  o.unseen_surfaces = true;
+  planning::DStarPlus dsp(o);
+  dsp.UpdateMap(tree, keys);
+  const auto costs = w.Costs(o);
+  // Clear, by the labels: passable, free, and no suspect cell whose box lies within the radius.
+  auto clear = [&](int x, int y, int z) {
+    if (!w.Inside(x, y, z) || w.At(x, y, z) != planning::test::kFree || !std::isfinite(costs[w.Index(x, y, z)]))
+      return false;
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx)
+          if (w.Suspect(x + dx, y + dy, z + dz)) return false;  // at 0.5 m and 0.4 m the ball is the 26
+    return true;
+  };
+  const double radius = 1.5;
+  for (const Vec3i& goal : {Vec3i(4, 4, 3), Vec3i(3, 2, 3), Vec3i(5, 5, 4)}) {
+    ASSERT_TRUE(w.Suspect(goal.x(), goal.y(), goal.z()) || !clear(goal.x(), goal.y(), goal.z()));
+    double nearest = std::numeric_limits<double>::infinity();
+    for (int z = 0; z < w.nz; ++z)
+      for (int y = 0; y < w.ny; ++y)
+        for (int x = 0; x < w.nx; ++x) {
+          const double d = (w.Center(x, y, z) - w.Center(goal.x(), goal.y(), goal.z())).norm();
+          if (d <= radius && clear(x, y, z)) nearest = std::min(nearest, d);
+        }
+    ASSERT_TRUE(std::isfinite(nearest));
+    Vec3 shifted = Vec3::Constant(std::numeric_limits<double>::quiet_NaN());
+    ASSERT_TRUE(NearestPassableCell(dsp, w.Center(goal.x(), goal.y(), goal.z()), radius, &shifted, &tree));
+    const Vec3i c((shifted / w.res).array().floor().cast<int>());
+    EXPECT_TRUE(clear(c.x(), c.y(), c.z())) << shifted.transpose();
+    EXPECT_NEAR((shifted - w.Center(goal.x(), goal.y(), goal.z())).norm(), nearest, 1e-9);
+    // Without the map any passable cell will do, known or not: one at least as near.
+    Vec3 any = Vec3::Constant(std::numeric_limits<double>::quiet_NaN());
+    ASSERT_TRUE(NearestPassableCell(dsp, w.Center(goal.x(), goal.y(), goal.z()), radius, &any));
+    EXPECT_LE((any - w.Center(goal.x(), goal.y(), goal.z())).norm(), nearest);
+  }
 }
 
 }  // namespace
