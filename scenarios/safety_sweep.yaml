@@ -3,9 +3,9 @@
 # collisions = 0; min_clearance_m in each summary.json tells how close the vehicle came (the
 # collision radius is vehicle.radius_m).
 #   cavebench sweep scenarios/safety_sweep.yaml -j 2 && cavebench table results/sweeps/safety_sweep
-# Compare loops with --set timing.map_pipeline=true, and D*+'s unseen floors and ceilings with
-# --set path_planner.unseen_surfaces=true (with seeds 1-10: 5 and 7 grazes in 50 runs without it,
-# serial and pipelined; 1 and 0 with it).
+# Compare loops with --set timing.map_pipeline=false (the serial loop), and D*+'s unseen floors and
+# ceilings with --set path_planner.unseen_surfaces=false (with seeds 1-10, 50 runs a loop: 1 graze
+# in either loop with it, 5 serial and 7 pipelined without it).
 world: worlds/small_cave.yaml
 seed: 1
 mission: {duration_s: 90, checkpoints_s: [30, 60, 90], return_home: true}

@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Issue 10's speed benchmark, the plain loop against the pipelined one in the same run: the 1200 s
 # REF mission of scenarios/profile_ref.yaml with `--profile`, first with the serial loop
-# (timing.map_pipeline=false, the default), then with the map update beside the flight
-# (timing.map_pipeline=true). Each prints its per-stage profile, real-time factor, raycast-only
+# (timing.map_pipeline=false), then with the map update beside the flight (timing.map_pipeline=true,
+# the default). Each prints its per-stage profile, real-time factor, raycast-only
 # bound and peak memory; a closing line sets the two side by side.
 # Usage: scripts/profile.sh [OUT_DIR] [--set KEY=VALUE ...]   (e.g. --set map.resolution_m=0.3)
 # Needs a Release build in build/ (scripts/build.sh). Takes about 4 minutes on a 2-core machine.

@@ -121,8 +121,8 @@ float DStarPlus::ComputeCost(uint32_t c) const {
   if (s & (kBorder | kOccupied)) return kInfF;
   if (body_[c] > 0) return kInfF;
   // unseen_surfaces: a suspect cell costs what it would if it were unknown (it may hold rock as an
-  // unknown voxel may), and every other known cell of its clearance ball at least kNearUnseenShare
-  // of an unknown cell.
+  // unknown voxel may), and every other known cell of its clearance ball at least
+  // unseen_surface_cost.
   const bool suspect = !aux_.empty() && (aux_[c] & kSuspect);
   const bool known = (s & kKnown) && !suspect;
   if (!known && !opt_.unknown_passable) return kInfF;
@@ -130,7 +130,7 @@ float DStarPlus::ComputeCost(uint32_t c) const {
   const double risk = risky ? opt_.risk_cost / (static_cast<double>(d2_[c]) + 2.0) : 0.0;
   if (known) {
     const double cost = risky ? risk : 1.0;
-    if (!near_.empty() && near_[c] > 0) return static_cast<float>(std::max(cost, kNearUnseenShare * opt_.unknown_cost));
+    if (!near_.empty() && near_[c] > 0) return static_cast<float>(std::max(cost, opt_.unseen_surface_cost));
     return static_cast<float>(cost);
   }
   return static_cast<float>(opt_.unknown_cost + risk);

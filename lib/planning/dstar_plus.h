@@ -21,7 +21,7 @@
 // edge-adjacent to an occupied voxel be passable at 0.5 m although its centre is 0.35 m from that
 // voxel: thinner than the vehicle.)
 //
-// Unseen floors and ceilings (unseen_surfaces, off by default, see the option; this implementation's
+// Unseen floors and ceilings (unseen_surfaces, on by default, see the option; this implementation's
 // addition): a "suspect" cell is a free cell right over or under an unknown cell that has an
 // occupied 26-neighbour. The VLP-16 sees +-15 deg, so the floor right below the vehicle (and the
 // ceiling above) is never in view from close by, and rays that graze a floor from afar carve its
@@ -30,7 +30,7 @@
 // 0.4 m radius, all five planners) were the body at the centre of the cell above such a voxel,
 // 0.39 m from a floor inside it, or the mirror case under a ceiling. A suspect cell costs what it
 // would if it were unknown, and every other known cell within vehicle_radius_m of its box (its
-// clearance ball) at least kNearUnseenShare × unknown_cost: paths keep clear of unseen surfaces
+// clearance ball) at least unseen_surface_cost: paths keep clear of unseen surfaces
 // where there is another way, and still pass them where there is none. (Keeping them clear like
 // rock, impassable, was tried first: it closed the passages whose floor no scan had seen, so on
 // the paper cave D*+ routed REF's goals under the floor through unknown space, the mission gave
@@ -100,13 +100,24 @@ struct DStarPlusOptions {
   /// Unseen floors and ceilings are kept clear where there is another way: a free cell right over
   /// (or under) an unknown cell that has an occupied cell among its 26 neighbours costs as if it
   /// were unknown, and every other known cell within vehicle_radius_m of its box costs at least
-  /// DStarPlus::kNearUnseenShare × unknown_cost (see the header). Why: rays that graze a floor
+  /// unseen_surface_cost (see the header). Why: rays that graze a floor
   /// carve its voxel free when only the voxel's upper part is empty, and the sensor never sees the
   /// floor right below it (a VLP-16 sees +-15 deg), so the lowest free voxel over the unknown space
   /// beside mapped rock can hold the floor up to its top, unseen. Paths through the cell above it
   /// passed 0.39 m from such a floor on the smoke world (a graze for a 0.4 m radius), in every
   /// planner. The mission moves a goal near such a cell to the nearest cell clear of them.
-  bool unseen_surfaces = false;
+  /// On by default. Measured with scenarios/safety_sweep.yaml at seeds 1-10 (5 planners, range
+  /// noise 0.02, 90 s on the smoke world): 1 graze in 50 runs with it against 5 without (serial
+  /// loop) and 1 against 7 (map_pipeline); REF's mean volumes there fell by 4-17 % (ref-paper
+  /// 1137 against 1212 m^3, ref-code 1052 against 1272), the baselines' by at most 9 %. On the
+  /// paper cave (scenarios/profile_ref.yaml) REF explored 14544 m^3 and homed (serial; without it
+  /// the vehicle grazed rock at 1086 s) and 14777 m^3 (map_pipeline; 13850 without it).
+  bool unseen_surfaces = true;
+  /// unseen_surfaces: the least cost (per metre) of a known cell in a suspect's clearance ball.
+  /// 3333 by default, a third of unknown_cost: a known way past an unseen floor is taken before
+  /// one through unknown space, any clear way before either; it is what D*+'s risk model gives a
+  /// cell with rock one voxel away (risk_cost / 3), as if the suspect were rock.
+  double unseen_surface_cost = 10000.0 / 3.0;
   /// Cap on vertex expansions in one Plan() call; hitting it returns kExpansionLimit (the search
   /// state is kept, so a later Plan() continues it). 4 million by default.
   int64_t max_expansions = 4'000'000;
@@ -163,6 +174,9 @@ struct DStarPlusOptions {
       Check::Range(0.0, 5.0));
     v("unseen_surfaces", unseen_surfaces,
       "paths keep clear of free cells over or under unknown cells beside rock where they can (unseen floors, ceilings)");
+    v("unseen_surface_cost", unseen_surface_cost,
+      "least cost per metre of a known cell within the vehicle radius of an unseen floor or ceiling",
+      Check::NonNegative());
     v("max_expansions", max_expansions, "cap on vertex expansions per plan", Check::AtLeast(1));
     v("isolation_probe_cells", isolation_probe_cells,
       "cells of the start's component walked before searching (a goal outside a smaller one is unreachable); 0 = off",
@@ -251,11 +265,6 @@ class DStarPlus {
   /// unseen_surfaces: whether the cell containing p is a suspect cell or in one's clearance ball
   /// (false without the option, or outside the window).
   bool NearUnseenSurface(const Vec3& p) const;
-  /// unseen_surfaces: the least cost of a known cell in a suspect's clearance ball, as a share of
-  /// unknown_cost. A third: a known way past an unseen floor is taken before one through unknown
-  /// space (10000 per metre by default), any clear way before either; for scale, a free cell
-  /// with rock two voxels away along an axis costs risk_cost/6 (1667).
-  static constexpr double kNearUnseenShare = 1.0 / 3.0;
 
   // Introspection, for tests and benchmarks.
   bool has_map() const { return num_cells_ > 0; }

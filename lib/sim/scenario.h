@@ -111,13 +111,12 @@ struct TimingOptions {
   /// occupied), so it still sees each scan at once; the per-scan path checks run when the update is
   /// finished, up to one scan period later. The results differ from false, and do not depend on
   /// the machine or its load: parallel_stages false runs the same updates in line, with the same
-  /// files (a test checks it). control_beside_map has no effect with it. Off by default, though
-  /// the profile benchmark (scripts/profile.sh, both loops in one run) ran at 13.6x real time with
-  /// it against 10.0x without: with it nearest-frontier grazed the floor on the smoke world
-  /// (clearance 0.3996 m against the 0.4 m radius, descending to a goal that a scan then found
-  /// occupied), and under sensor noise both loops grazed in 2 of 15 smoke runs (rock inside voxels
-  /// the map holds free or unknown, above or below the sensor's view). The margins come first.
-  bool map_pipeline = false;
+  /// files (a test checks it). control_beside_map has no effect with it. On by default: the
+  /// profile benchmark (scripts/profile.sh, both loops in one run) runs faster with it (12.1x real
+  /// time against 8.7x in session 7), and with path_planner.unseen_surfaces it grazes no more often
+  /// than the serial loop (scenarios/safety_sweep.yaml, seeds 1-10: 1 graze in 50 runs in either
+  /// loop; without unseen_surfaces 7 against 5, which kept it off until then).
+  bool map_pipeline = true;
 
   template <class V>
   void Visit(V& v) {

@@ -536,8 +536,8 @@ TEST(DStarPlusTest, ClearanceKeepsEveryPointOfAPassableCellARadiusFromOccupiedVo
 // unseen_surfaces on the case it is for: a room whose two lowest layers (z = 1, 2) are unknown but
 // for one occupied cell at (3, 3, 1), free above. The free cells over the unknown cells beside that
 // rock (the suspects) cost as if unknown and their clearance ball (the layer above them too, at
-// 0.5 m and a 0.4 m radius) a third of that, where the ordinary clearance leaves them at the free
-// cost; free cells over unknown cells with no rock beside them are as without the rule; a path
+// 0.5 m and a 0.4 m radius) unseen_surface_cost, where the ordinary clearance leaves them at the
+// free cost; free cells over unknown cells with no rock beside them are as without the rule; a path
 // across the room's floor goes around the suspect corner, and one whose only way leads over it
 // still passes; and the oracle agrees cell by cell.
 TEST(DStarPlusTest, UnseenFloorBesideRockIsKeptClearWhereItCanBe) {
@@ -559,7 +559,7 @@ TEST(DStarPlusTest, UnseenFloorBesideRockIsKeptClearWhereItCanBe) {
   b.UpdateMap(tree, keys);
   // Over (4, 4, 2), an unknown cell beside the rock: the suspect costs as unknown (plus the risk
   // of the rock at offset (1, 1, 2), d^2 = 6), the cell above it (d^2 = 11, out of the risk cube)
-  // a third of an unknown cell; without the rule they are free cells, the first one at risk.
+  // unseen_surface_cost; without the rule they are free cells, the first one at risk.
   const double risk6 = on.risk_cost / (6 + 2.0);
   EXPECT_TRUE(a.NearUnseenSurface(w.Center(4, 4, 3)));
   EXPECT_TRUE(a.NearUnseenSurface(w.Center(4, 4, 4)));
@@ -567,7 +567,7 @@ TEST(DStarPlusTest, UnseenFloorBesideRockIsKeptClearWhereItCanBe) {
   EXPECT_DOUBLE_EQ(b.CellCostAt(w.Center(4, 4, 3)), risk6);
   EXPECT_DOUBLE_EQ(a.CellCostAt(w.Center(4, 4, 3)), on.unknown_cost + risk6);
   EXPECT_DOUBLE_EQ(b.CellCostAt(w.Center(4, 4, 4)), 1.0);
-  EXPECT_NEAR(a.CellCostAt(w.Center(4, 4, 4)), on.unknown_cost / 3.0, 1e-3);
+  EXPECT_NEAR(a.CellCostAt(w.Center(4, 4, 4)), on.unseen_surface_cost, 1e-3);
   // Two layers up, out of every suspect's clearance ball: free.
   EXPECT_FALSE(a.NearUnseenSurface(w.Center(4, 4, 5)));
   EXPECT_DOUBLE_EQ(a.CellCostAt(w.Center(4, 4, 5)), 1.0);

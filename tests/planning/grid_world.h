@@ -117,14 +117,14 @@ struct GridWorld {
           if (std::abs(dx) <= r && std::abs(dy) <= r && std::abs(dz) <= r) best = std::min(best, d2);
         }
     // A suspect cell costs as if it were unknown; other free cells of a suspect's clearance ball
-    // at least a third of an unknown cell.
+    // at least unseen_surface_cost.
     const bool unknown = l == kUnknown || suspect;
     if (unknown && !o.unknown_passable) return kInf;
     const bool risky = best != (1 << 30);
     const double risk = risky ? o.risk_cost / (best + 2.0) : 0.0;
     if (!unknown) {
       const double cost = risky ? risk : 1.0;
-      return near_suspect ? std::max(cost, o.unknown_cost / 3.0) : cost;
+      return near_suspect ? std::max(cost, o.unseen_surface_cost) : cost;
     }
     return o.unknown_cost + risk;
   }

@@ -122,7 +122,8 @@ TEST(ParallelStages, SameFilesAsTheSerialLoop) {
           std::string(CAVEBENCH_SOURCE_DIR) + "/scenarios/smoke_ref.yaml",
           {"planner.name=" + planner.substr(0, planner.find(' ')), "mission.duration_s=30", "mission.checkpoints_s=[30]",
            "outputs.wall_clock_columns=false", std::string("timing.parallel_stages=") + (parallel ? "true" : "false"),
-           std::string("timing.control_beside_map=") + (beside ? "true" : "false")});
+           // the serial loop: control_beside_map has no effect with the map pipeline
+           "timing.map_pipeline=false", std::string("timing.control_beside_map=") + (beside ? "true" : "false")});
       RunOptions ro;
       ro.out_dir = dir;
       ro.quiet = true;
@@ -188,9 +189,10 @@ TEST(BlindRepeats, NoSecondWaitAtAnEdgeWhereAGoalWasGivenUp) {
         LoadScenario(std::string(CAVEBENCH_SOURCE_DIR) + "/scenarios/smoke_ref.yaml",
                      {"planner.name=ref-code", "mission.blind_repeat_m=" + std::to_string(repeat_m),
                       // The goals that keep ref-code waiting at one blind edge here are frontiers
-                      // over an unseen floor, which D*+ keeps clear with unseen_surfaces: without
-                      // it (the default, set here all the same) this world makes the vehicle wait
-                      // at the same edge again.
+                      // over an unseen floor. With unseen_surfaces (the default) the mission flies
+                      // such goals to a cell clear of the floor instead, and the vehicle never
+                      // waits at the same edge twice even with the rule off (both checks below
+                      // failed so): without it, it does.
                       "path_planner.unseen_surfaces=false"});
     RunOptions ro;
     ro.out_dir = dir;
