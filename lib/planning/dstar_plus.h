@@ -36,7 +36,7 @@
 // the paper cave D*+ routed REF's goals under the floor through unknown space, the mission gave
 // them up at the first blind edge and REF ended at 370 s with 5042 m^3 instead of 13850 m^3.)
 // Such cells are frontiers the sensor can never clear, so the mission moves a goal near one to the
-// nearest cell clear of them (sim/mission.cc, kGoalShiftM, NearUnseenSurface()). A cell's suspect
+// nearest cell clear of them (sim/trail.h NearestPassableCell, NearUnseenSurface()). A cell's suspect
 // status depends on the cells over and under it and their neighbours, so UpdateMap re-decides it
 // for the columns around every changed cell.
 //
@@ -275,8 +275,10 @@ class DStarPlus {
   static constexpr size_t BytesPerCell() {
     return sizeof(float) + sizeof(double) * 2 + sizeof(int32_t) + sizeof(uint8_t) * 2 + sizeof(uint16_t);
   }
-  /// Bytes held by the per-cell arrays (two more per cell with unseen_surfaces).
-  size_t GridBytes() const { return num_cells_ * (BytesPerCell() + (aux_.empty() ? 0 : 2 * sizeof(uint8_t))); }
+  /// Bytes held by the per-cell arrays (three more per cell with unseen_surfaces).
+  size_t GridBytes() const {
+    return num_cells_ * (BytesPerCell() + (aux_.empty() ? 0 : sizeof(uint8_t) + sizeof(uint16_t)));
+  }
   int window_reallocations() const { return reallocations_; }
 
  private:
@@ -363,8 +365,9 @@ class DStarPlus {
   std::vector<uint16_t> body_;   // number of occupied cells in the clearance ball
   // unseen_surfaces: occupied cells among the 26 neighbours (bits 0-4) and kSuspect (bit 7).
   std::vector<uint8_t> aux_;
-  // unseen_surfaces: number of suspect cells whose clearance ball (or self) holds the cell.
-  std::vector<uint8_t> near_;
+  // unseen_surfaces: number of suspect cells whose clearance ball (or self) holds the cell (16 bits
+  // as body_: at fine resolutions a ball holds hundreds of cells).
+  std::vector<uint16_t> near_;
 
   std::vector<Offset> offsets_;  // neighbourhood for risk and clearance, d² > 0
   int64_t nbr_[26] = {};         // 26-neighbour index offsets
