@@ -127,9 +127,12 @@ struct NmpcOptions {
   double relative_tolerance = 1e-6;
   /// L-BFGS memory: correction pairs kept (NLopt vector storage; lbfgs only). 0 = NLopt's own
   /// choice, which for max_iterations ≤ ~20000 is max_iterations itself (a full-memory BFGS at
-  /// the default 60, whose O(memory · variables) update per iteration costs about as much as an
-  /// evaluation of the cost).
-  int lbfgs_memory = 0;
+  /// 60, whose O(memory · variables) update per iteration costs about as much as an evaluation of
+  /// the cost). 10 by default: on the paper-cave benchmark (scripts/profile.sh, map pipeline) the
+  /// control stage took 17.0 s against 28.5 s with 0, the run 15.5x real time against 13.2x; the
+  /// solves' mean cost on a recorded flight rose by 0.03 % (BM_NmpcSolve_RecordedFlight), and
+  /// the 100 noisy safety_sweep runs (seeds 1-10, both loops) grazed 0 times against 2 with 0.
+  int lbfgs_memory = 10;
   double position_weight = 4.0;
   double velocity_weight = 1.0;
   /// Multiplies the position and velocity weights at the last step.

@@ -18,7 +18,8 @@
 // the attitude once per forward pass and reused by the backward one (issue 10; the plain
 // evaluation, bit-identical, stays for the benchmark and the oracle test). With the defaults a
 // solve takes ~51 evaluations in the smoke and paper-cave missions (40–56 % stop at the cap of
-// 60), and NLopt's own L-BFGS update (full memory: max_iterations pairs) costs more than they do.
+// 60), and NLopt's own L-BFGS update with full memory (max_iterations pairs) cost more than they
+// do, hence the 10 pairs of NmpcOptions::lbfgs_memory.
 //
 // APF. Both APF terms enter as cost terms on the predicted positions, not as a modified reference:
 // the repulsion (1/x − 1/ρ)² from every obstacle point with hull distance x = |p_k − o| − radius
