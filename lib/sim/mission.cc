@@ -207,6 +207,9 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
   vehicle::State initial;
   initial.p = world.start.position();
   initial.yaw = world.start.yaw;
+  // Home is the mission start, set here: left to D*+'s first Plan(), a mission whose first path
+  // was the way home (REF's time budget in a 5 s mission) had no home and ended "no path home".
+  path_planner.SetHome(initial.p);
   vehicle::Quadrotor quad(sc.vehicle, initial);
   const vehicle::CollisionChecker collision(scene, sc.vehicle.radius_m);
   st.setup = setup_watch.ElapsedSeconds();

@@ -112,10 +112,11 @@ struct TimingOptions {
   /// finished, up to one scan period later. The results differ from false, and do not depend on
   /// the machine or its load: parallel_stages false runs the same updates in line, with the same
   /// files (a test checks it). control_beside_map has no effect with it. On by default: the
-  /// profile benchmark (scripts/profile.sh, both loops in one run) runs faster with it (12.1x real
-  /// time against 8.7x in session 7), and with path_planner.unseen_surfaces it grazes no more often
-  /// than the serial loop (scenarios/safety_sweep.yaml, seeds 1-10: 1 graze in 50 runs in either
-  /// loop; without unseen_surfaces 7 against 5, which kept it off until then).
+  /// profile benchmark (scripts/profile.sh, both loops in one run) runs faster with it (13.2x real
+  /// time against 11.4x, and 12.7x against 10.5x with lbfgs_memory 10), and with
+  /// path_planner.unseen_surfaces it grazes no more often than the serial loop
+  /// (scenarios/safety_sweep.yaml, seeds 1-10: 1 graze in 50 runs in either loop, 0 and 0 with
+  /// lbfgs_memory 10; without unseen_surfaces 7 against 5, which kept it off until then).
   bool map_pipeline = true;
 
   template <class V>

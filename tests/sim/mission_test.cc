@@ -134,6 +134,19 @@ TEST(RoomMission, UnreachableWaypointIsSkippedAndTheMissionEndsHome) {
   EXPECT_EQ(j["status"], "completed") << j["status_reason"];
 }
 
+// A mission whose first path is the way home: REF's time budget in a mission too short to
+// explore sends it home at once. The home is the mission start from the first step (before it
+// was left to D*+'s first Plan(), and this mission ended "no path home after 5 tries").
+TEST(RoomMission, HomingFromTheStartIsHomedAtOnce) {
+  const RoomMission m = MakeRoomMission(
+      "home_first", {"planner.name=ref-paper", "mission.duration_s=5", "mission.checkpoints_s=[5]"});
+  const RunSummary s = RunRoom(m);
+  EXPECT_EQ(s.status, EndStatus::kCompleted) << s.status_reason;
+  const nlohmann::json j = nlohmann::json::parse(ReadFile(m.dir / "run" / "summary.json"));
+  EXPECT_TRUE(j["homed"].get<bool>()) << j["status_reason"];
+  EXPECT_EQ(j["unreachable_goals"].get<int>(), 0) << j["status_reason"];
+}
+
 TEST(RoomMission, BodyWiderThanThePlannerThinksCollides) {
   // The planner keeps 0.2 m clear, the body has a 1.8 m radius: the start (2 m from the floor) is
   // clear, a goal 1 m from the wall y = 10 is not.
