@@ -106,12 +106,13 @@ struct DStarPlusOptions {
   /// beside mapped rock can hold the floor up to its top, unseen. Paths through the cell above it
   /// passed 0.39 m from such a floor on the smoke world (a graze for a 0.4 m radius), in every
   /// planner. The mission moves a goal near such a cell to the nearest cell clear of them.
-  /// On by default. Measured with scenarios/safety_sweep.yaml at seeds 1-10 (5 planners, range
-  /// noise 0.02, 90 s on the smoke world): 1 graze in 50 runs with it against 5 without (serial
-  /// loop) and 1 against 7 (map_pipeline); REF's mean volumes there fell by 4-17 % (ref-paper
-  /// 1137 against 1212 m^3, ref-code 1052 against 1272), the baselines' by at most 9 %. On the
-  /// paper cave (scenarios/profile_ref.yaml) REF explored 14544 m^3 and homed (serial; without it
-  /// the vehicle grazed rock at 1086 s) and 14777 m^3 (map_pipeline; 13850 without it).
+  /// On by default. Measured with controller.nmpc.lbfgs_memory 0 and scenarios/safety_sweep.yaml
+  /// at seeds 1-10 (5 planners, range noise 0.02, 90 s on the smoke world): 1 graze in 50 runs
+  /// with it against 5 without (serial loop) and 1 against 7 (map_pipeline); REF's mean volumes
+  /// there fell by 4-17 % (ref-paper 1137 against 1212 m^3, ref-code 1052 against 1272), the
+  /// baselines' by at most 9 %. On the paper cave (scenarios/profile_ref.yaml) REF explored
+  /// 14583 m^3 and homed (serial; without it the vehicle grazed rock at 1086 s) and 14777 m^3
+  /// (map_pipeline; 13850 without it).
   bool unseen_surfaces = true;
   /// unseen_surfaces: the least cost (per metre) of a known cell in a suspect's clearance ball.
   /// 3333 by default, a third of unknown_cost: a known way past an unseen floor is taken before
