@@ -248,7 +248,7 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
   bool goal_unreachable = false;  // the last goal had no path (told to the planner)
   int unreachable_goals = 0;
   int escapes = 0;  // paths planned from a nearby passable cell (start too close to a wall)
-  int goal_shifts = 0;  // paths planned to a nearby passable cell (goal cell kept clear)
+  int goal_shifts = 0;  // paths planned to a nearby clear cell (goal near rock or an unseen surface)
   int retraces = 0;  // paths that first fly back along the trail out of a pocket
   int blind_stops = 0;  // goals given up at the edge of the known space (known_space_only)
   // Where a goal was given up after the vehicle had waited blind_timeout_s at the edge of the
