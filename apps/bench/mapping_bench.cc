@@ -441,23 +441,23 @@ void BM_CaveFilter_VoxelGridCentroids(benchmark::State& state) {
   SetPerScan(state, CaveScans().scans.size());
   state.counters["centroids_per_scan"] = static_cast<double>(kept) / CaveScans().scans.size();
 }
-// SurfaceVolume::Add (surface_volume_m3, every return of every scan) with its cache of codes
-// already in the set against the plain hash-set insert of every code, over the cave scans.
-void CaveSurfaceVolume(benchmark::State& state, bool cache) {
+// SurfaceVolume::Add (surface_volume_m3, every return of every scan) with its blocks of bits
+// against the plain hash-set insert of every voxel's code, over the cave scans.
+void CaveSurfaceVolume(benchmark::State& state, bool plain) {
   size_t voxels = 0;
   for (auto _ : state) {
     SurfaceVolume sv(0.5);
-    sv.set_cache(cache);
+    sv.set_plain(plain);
     for (const PointScan& s : CaveScans().scans) sv.Add(s, 10.0);
     voxels = sv.num_voxels();
   }
   SetPerScan(state, CaveScans().scans.size());
   state.counters["voxels"] = static_cast<double>(voxels);
 }
-void BM_CaveSurfaceVolume_Plain(benchmark::State& state) { CaveSurfaceVolume(state, false); }
-void BM_CaveSurfaceVolume_Cached(benchmark::State& state) { CaveSurfaceVolume(state, true); }
+void BM_CaveSurfaceVolume_Plain(benchmark::State& state) { CaveSurfaceVolume(state, true); }
+void BM_CaveSurfaceVolume_Blocks(benchmark::State& state) { CaveSurfaceVolume(state, false); }
 BENCHMARK(BM_CaveSurfaceVolume_Plain)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_CaveSurfaceVolume_Cached)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_CaveSurfaceVolume_Blocks)->Unit(benchmark::kMillisecond);
 
 BENCHMARK(BM_CaveFilter_PclVoxelGrid)->Arg(3)->Arg(5)->ArgName("leaf_dm")->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_CaveFilter_VoxelGridCentroids)->Arg(3)->Arg(5)->ArgName("leaf_dm")->Unit(benchmark::kMillisecond);

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <sstream>
 #include <unordered_map>
+#include <type_traits>
 #include <unordered_set>
 
 #include <tbb/blocked_range.h>
@@ -77,13 +78,15 @@ class OccupancyMap::Tree : public octomap::OcTree {
       const unsigned pos = octomap::computeChildIdx(key, level);
       bool created = false;
       if (!nodeChildExists(node, pos)) {
-        if (!nodeHasChildren(node) && !just_created) {  // a pruned leaf covering the voxel
+        const bool was_leaf = !nodeHasChildren(node);
+        if (was_leaf && !just_created) {  // a pruned leaf covering the voxel
           if (aborted(node)) return nullptr;
           expandNode(node);
         } else {
           createNodeChild(node, pos);
           created = true;
         }
+        inner_nodes_ += was_leaf;  // it has a child now
       }
       node = getNodeChild(node, pos);
       just_created = created;
@@ -127,8 +130,25 @@ class OccupancyMap::Tree : public octomap::OcTree {
         it = run_end;
       }
     }
-    if (nodeHasChildren(node) && !pruneNode(node)) node->updateOccupancyChildren();
+    if (nodeHasChildren(node)) {
+      if (pruneNode(node))
+        --inner_nodes_;  // its children (all leaves) are gone
+      else
+        node->updateOccupancyChildren();
+    }
   }
+
+ public:
+  /// octomap's memoryUsage() without its walk over the whole tree to count the leaves: the
+  /// nodes with children are counted as the two functions above create and prune them (the only
+  /// changes the map makes to its tree). Equal to memoryUsage() (tests/mapping).
+  size_t MemoryUsageCounted() const {
+    return sizeof(octomap::OcTreeBaseImpl<OcTreeNode, octomap::AbstractOccupancyOcTree>) +
+           memoryUsageNode() * tree_size + inner_nodes_ * sizeof(OcTreeNode * [8]);
+  }
+
+ private:
+  size_t inner_nodes_ = 0;  // nodes with at least one child (nodeHasChildren)
 };
 
 // ------------------------------------------------------------------------------------------------
@@ -744,22 +764,24 @@ void OccupancyMap::Save(const std::string& path) const {
   WriteFileAtomic(path, os.str());
 }
 
-size_t OccupancyMap::MemoryBytes() const { return tree_->memoryUsage(); }
+size_t OccupancyMap::MemoryBytes() const { return tree_->MemoryUsageCounted(); }
 
 // ------------------------------------------------------------------------------------------------
 
 struct SurfaceVolume::Set {
+  // Default: the voxels in blocks of 8 x 8 x 8 (512 bits), keyed by the block's code. Consecutive
+  // returns of a scan are neighbouring channels of one azimuth, about 2 degrees apart: a few
+  // centimetres to decimetres, mostly in the same 4 m block but rarely in the same voxel, so the
+  // block saves the hash lookup that a voxel-keyed set (or a cache of voxel codes) pays nearly
+  // every time. std::unordered_map keeps references to its values valid across rehashing, so
+  // the last block found is kept as a pointer.
+  struct Block {
+    uint64_t bits[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+  };
+  std::unordered_map<uint64_t, Block> blocks;
+  size_t count = 0;
+  // The plain alternative: every voxel's code in a hash set.
   std::unordered_set<uint64_t> keys;
-  // A direct-mapped cache of codes known to be in `keys` (the set only grows): most returns of a
-  // scan fall in voxels earlier scans already hold, and a cache probe is far cheaper than the hash
-  // set's lookup. ~0u marks an empty slot (no code has all 63 bits set: 21 bits per axis).
-  static constexpr size_t kCacheSlots = size_t{1} << 13;
-  std::vector<uint64_t> cache = std::vector<uint64_t>(kCacheSlots, ~uint64_t{0});
-  static size_t Slot(uint64_t code) {
-    code ^= code >> 29;
-    code *= 0xbf58476d1ce4e5b9ull;  // splitmix64's mixer
-    return static_cast<size_t>(code >> 51);  // top 13 bits
-  }
 };
 
 SurfaceVolume::SurfaceVolume(double voxel_m) : voxel_m_(voxel_m), set_(std::make_unique<Set>()) {
@@ -771,46 +793,103 @@ SurfaceVolume::~SurfaceVolume() = default;
 void SurfaceVolume::Add(const PointScan& scan, double max_range_m) {
   const Vec3 o = scan.origin_world();
   const size_t n = std::min(scan.points_world.size(), scan.hit.size());
-  // Neighbouring returns of a ring mostly fall into the same 0.5 m voxel: skip the hash set for
-  // a repeat of the last code (the set is the same either way).
-  uint64_t last_code = ~uint64_t{0};
   const double max_range2 = max_range_m * max_range_m;
   // For an edge that is a power of two (0.5 m, the default) multiplying by its inverse is exact
   // and gives the quotient bit for bit; otherwise divide.
   int exponent = 0;
   const bool power_of_two = std::frexp(voxel_m_, &exponent) == 0.5;
   const double inv_voxel = 1.0 / voxel_m_;
-  for (size_t i = 0; i < n; ++i) {
-    if (scan.hit[i] != PointScan::kReturn) continue;
+  Set& set = *set_;
+  uint64_t last_block = ~uint64_t{0};  // no block code has all 54 bits of its axes set
+  Set::Block* block = nullptr;
+  // Voxel (x, y, z), each a 21-bit index around an offset of 2^20: +-2^20 voxels (+-524 km at 0.5 m).
+  auto insert = [&](uint64_t x, uint64_t y, uint64_t z) {
+    if (plain_) {
+      set.keys.insert(x | (y << 21) | (z << 42));
+      return;
+    }
+    const uint64_t code = (x >> 3) | ((y >> 3) << 18) | ((z >> 3) << 36);
+    if (code != last_block) {
+      block = &set.blocks[code];
+      last_block = code;
+    }
+    const unsigned bit = static_cast<unsigned>((x & 7) | ((y & 7) << 3) | ((z & 7) << 6));
+    uint64_t& word = block->bits[bit >> 6];
+    const uint64_t mask = uint64_t{1} << (bit & 63);
+    set.count += (word & mask) == 0;
+    word |= mask;
+  };
+  // One return the general way, in double precision.
+  auto add_one = [&](size_t i) {
     const Vec3 p = scan.points_world[i].cast<double>();
-    if (!p.allFinite()) continue;
-    if (max_range_m > 0.0 && (p - o).squaredNorm() > max_range2) continue;
-    // 21 bits per axis around an offset: +-2^20 voxels (+-524 km at 0.5 m).
-    uint64_t code = 0;
+    if (!p.allFinite()) return;
+    if (max_range_m > 0.0 && (p - o).squaredNorm() > max_range2) return;
+    uint64_t idx[3];
     for (int a = 0; a < 3; ++a) {
       const double q = power_of_two ? p[a] * inv_voxel : p[a] / voxel_m_;
       // floor(q) without the libm call (no SSE4.1 round in a portable build), for q well inside
       // int64's range (a return farther than 1e15 voxels is not a surface anyone maps).
-      if (!(std::abs(q) < 1e15)) {
-        code = ~uint64_t{0};
-        break;
-      }
+      if (!(std::abs(q) < 1e15)) return;
       int64_t f = static_cast<int64_t>(q);
       f -= static_cast<double>(f) > q;
-      const int64_t idx = f + (int64_t{1} << 20);
-      code |= (static_cast<uint64_t>(idx) & ((uint64_t{1} << 21) - 1)) << (21 * a);
+      idx[a] = static_cast<uint64_t>(f + (int64_t{1} << 20)) & ((uint64_t{1} << 21) - 1);
     }
-    if (code == ~uint64_t{0} || code == last_code) continue;
-    last_code = code;
-    if (cache_) {
-      uint64_t& slot = set_->cache[Set::Slot(code)];
-      if (slot == code) continue;
-      slot = code;
-    }
-    set_->keys.insert(code);
+    insert(idx[0], idx[1], idx[2]);
+  };
+  if (!power_of_two) {
+    for (size_t i = 0; i < n; ++i)
+      if (scan.hit[i] == PointScan::kReturn) add_one(i);
+    return;
   }
+  // A power-of-two edge: p * inv is exact in float as in double, so is its floor. The voxel
+  // indices of a chunk of returns are computed first, in a loop without calls or branches that the
+  // compiler vectorises, then inserted in order; a return outside +-2^20 voxels (or not finite) is
+  // left to add_one. The voxels are the same as add_one's (tests/mapping SurfaceVolume).
+  static_assert(sizeof(Vec3f) == 3 * sizeof(float), "Vec3f must be three packed floats");
+  const float* xyz = scan.points_world.data()->data();
+  const uint8_t* hit = scan.hit.data();
+  const float inv_f = static_cast<float>(inv_voxel);
+  constexpr float kLimit = 1048576.0f;  // 2^20
+  constexpr size_t kChunk = 256;
+  alignas(64) uint32_t vx[kChunk], vy[kChunk], vz[kChunk];
+  alignas(64) uint8_t kind[kChunk];  // 0 skip, 1 insert (vx, vy, vz), 2 add_one
+  auto chunks = [&](auto ranged) {
+    for (size_t base = 0; base < n; base += kChunk) {
+      const size_t m = std::min(kChunk, n - base);
+      for (size_t j = 0; j < m; ++j) {
+        const float* w = xyz + 3 * (base + j);
+        const float qx = w[0] * inv_f, qy = w[1] * inv_f, qz = w[2] * inv_f;
+        // & rather than &&: no branches. NaN fails the comparisons.
+        const bool in = (std::abs(qx) < kLimit) & (std::abs(qy) < kLimit) & (std::abs(qz) < kLimit);
+        bool near = true;
+        if constexpr (decltype(ranged)::value) {
+          const double dx = static_cast<double>(w[0]) - o.x(), dy = static_cast<double>(w[1]) - o.y(),
+                       dz = static_cast<double>(w[2]) - o.z();
+          near = !(dx * dx + dy * dy + dz * dz > max_range2);
+        }
+        const bool ret = hit[base + j] == PointScan::kReturn;
+        // Converted only when in range (no undefined float-to-int conversion).
+        const float cx = in ? qx : 0.0f, cy = in ? qy : 0.0f, cz = in ? qz : 0.0f;
+        const int tx = static_cast<int>(cx), ty = static_cast<int>(cy), tz = static_cast<int>(cz);
+        vx[j] = static_cast<uint32_t>(tx - (static_cast<float>(tx) > cx ? 1 : 0) + (1 << 20));
+        vy[j] = static_cast<uint32_t>(ty - (static_cast<float>(ty) > cy ? 1 : 0) + (1 << 20));
+        vz[j] = static_cast<uint32_t>(tz - (static_cast<float>(tz) > cz ? 1 : 0) + (1 << 20));
+        kind[j] = static_cast<uint8_t>(ret & in & near) | static_cast<uint8_t>((ret & !in) << 1);
+      }
+      for (size_t j = 0; j < m; ++j) {
+        if (kind[j] == 1)
+          insert(vx[j], vy[j], vz[j]);
+        else if (kind[j] == 2)
+          add_one(base + j);
+      }
+    }
+  };
+  if (max_range_m > 0.0)
+    chunks(std::true_type{});
+  else
+    chunks(std::false_type{});
 }
 
-size_t SurfaceVolume::num_voxels() const { return set_->keys.size(); }
+size_t SurfaceVolume::num_voxels() const { return plain_ ? set_->keys.size() : set_->count; }
 
 }  // namespace cb::mapping

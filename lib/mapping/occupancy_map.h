@@ -161,16 +161,18 @@ class SurfaceVolume {
   /// the sensor only when that is positive.
   void Add(const cb::PointScan& scan, double max_range_m = 0.0);
   size_t num_voxels() const;
-  /// Whether Add() skips the hash set for codes a small direct-mapped cache holds (on by default;
-  /// the set is the same either way; off is the plain alternative for the benchmark and tests).
-  void set_cache(bool on) { cache_ = on; }
+  /// How Add() stores the voxels: in 8x8x8 blocks of bits, each block a hash-map entry found
+  /// once for a run of returns that fall into it (the default), or, with `plain`, every voxel's code
+  /// inserted into a hash set (the plain alternative, for the benchmark and tests). Counts are the
+  /// same either way; switch before the first Add().
+  void set_plain(bool plain) { plain_ = plain; }
   double volume_m3() const { return static_cast<double>(num_voxels()) * voxel_m_ * voxel_m_ * voxel_m_; }
   double voxel_m() const { return voxel_m_; }
 
  private:
   struct Set;
   double voxel_m_;
-  bool cache_ = true;
+  bool plain_ = false;
   std::unique_ptr<Set> set_;
 };
 

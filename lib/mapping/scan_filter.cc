@@ -53,13 +53,20 @@ void VoxelGridCentroids(std::vector<Vec3f>* points, float leaf_m, VoxelGridScrat
     min_p[i] = std::numeric_limits<float>::max();
     max_p[i] = std::numeric_limits<float>::lowest();
   }
-  for (const Vec3f& p : *points) {
-    if (!p.allFinite()) return PclVoxelGrid(points, leaf_m);  // PCL's non-dense handling
+  static_assert(sizeof(Vec3f) == 3 * sizeof(float), "Vec3f must be three packed floats");
+  const float* xyz = points->data()->data();
+  // One pass without an early exit (so it has no branch): the box, and whether every coordinate
+  // is finite (v - v is 0 for a finite v, NaN otherwise), as Vec3f::allFinite tests.
+  bool finite = true;
+  for (size_t j = 0; j < n; ++j) {
     for (int i = 0; i < 3; ++i) {
-      min_p[i] = std::min(min_p[i], p[i]);
-      max_p[i] = std::max(max_p[i], p[i]);
+      const float v = xyz[3 * j + i];
+      finite &= (v - v) == 0.0f;
+      min_p[i] = v < min_p[i] ? v : min_p[i];  // std::min(min_p, v)
+      max_p[i] = max_p[i] < v ? v : max_p[i];  // std::max(max_p, v)
     }
   }
+  if (!finite) return PclVoxelGrid(points, leaf_m);  // PCL's non-dense handling
   int64_t cells = 1;
   for (int i = 0; i < 3; ++i) cells *= static_cast<int64_t>((max_p[i] - min_p[i]) * inv) + 1;
   if (cells > static_cast<int64_t>(std::numeric_limits<int32_t>::max())) return;  // PCL: output = input
@@ -70,14 +77,35 @@ void VoxelGridCentroids(std::vector<Vec3f>* points, float leaf_m, VoxelGridScrat
   }
   const int mul1 = div_b[0], mul2 = div_b[0] * div_b[1];
   std::vector<LeafIndex>& index = scratch->index;
-  index.clear();
-  index.reserve(n);
-  for (size_t j = 0; j < n; ++j) {
-    const Vec3f& p = (*points)[j];
-    const int i0 = static_cast<int>(FloorF(p.x() * inv) - static_cast<float>(min_b[0]));
-    const int i1 = static_cast<int>(FloorF(p.y() * inv) - static_cast<float>(min_b[1]));
-    const int i2 = static_cast<int>(FloorF(p.z() * inv) - static_cast<float>(min_b[2]));
-    index.emplace_back(static_cast<unsigned int>(i0 + i1 * mul1 + i2 * mul2), static_cast<unsigned int>(j));
+  index.resize(n);
+  // FloorF's fast path holds for every point when it holds for the box's corners (p * inv is
+  // monotonic in p): then the loop has no branch and is vectorised. Otherwise FloorF per point.
+  bool fast = true;
+  for (int i = 0; i < 3; ++i)
+    fast = fast && std::abs(min_p[i] * inv) < 2147483520.0f && std::abs(max_p[i] * inv) < 2147483520.0f;
+  const float min_f[3] = {static_cast<float>(min_b[0]), static_cast<float>(min_b[1]), static_cast<float>(min_b[2])};
+  LeafIndex* out_index = index.data();
+  if (fast) {
+    // FloorF without its guard: truncate, one down where that rounded up.
+    auto floor_f = [](float y) {
+      const int t = static_cast<int>(y);
+      return static_cast<float>(t - (static_cast<float>(t) > y ? 1 : 0));
+    };
+    for (size_t j = 0; j < n; ++j) {
+      const int i0 = static_cast<int>(floor_f(xyz[3 * j] * inv) - min_f[0]);
+      const int i1 = static_cast<int>(floor_f(xyz[3 * j + 1] * inv) - min_f[1]);
+      const int i2 = static_cast<int>(floor_f(xyz[3 * j + 2] * inv) - min_f[2]);
+      out_index[j].idx = static_cast<unsigned int>(i0 + i1 * mul1 + i2 * mul2);
+      out_index[j].cloud_point_index = static_cast<unsigned int>(j);
+    }
+  } else {
+    for (size_t j = 0; j < n; ++j) {
+      const int i0 = static_cast<int>(FloorF(xyz[3 * j] * inv) - min_f[0]);
+      const int i1 = static_cast<int>(FloorF(xyz[3 * j + 1] * inv) - min_f[1]);
+      const int i2 = static_cast<int>(FloorF(xyz[3 * j + 2] * inv) - min_f[2]);
+      out_index[j].idx = static_cast<unsigned int>(i0 + i1 * mul1 + i2 * mul2);
+      out_index[j].cloud_point_index = static_cast<unsigned int>(j);
+    }
   }
   boost::sort::spreadsort::integer_sort(index.begin(), index.end(),
                                         [](const LeafIndex& x, const unsigned offset) { return x.idx >> offset; });

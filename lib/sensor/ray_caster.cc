@@ -125,11 +125,7 @@ void RayCaster::CastBlock(size_t first, size_t last, const Eigen::Matrix3f& R, c
         rh.hit.instID[0][l] = RTC_INVALID_GEOMETRY_ID;
       }
       rtcIntersect16(k.valid, scene, &ctx, &rh);
-      for (int l = 0; l < k.count; ++l) {
-        const Vec3f dir_world(rh.ray.dir_x[l], rh.ray.dir_y[l], rh.ray.dir_z[l]);
-        Finish(k.index[l], rh.hit.geomID[l] != RTC_INVALID_GEOMETRY_ID, rh.ray.tfar[l], dir_world,
-               o, scan_index, out);
-      }
+      FinishPacket(k, rh, o, scan_index, out);
     }
   } else {
     RTCIntersectContext ctx;
@@ -181,6 +177,50 @@ void RayCaster::Finish(uint32_t i, bool hit, float t, const Vec3f& dir_world, co
   out->hit[i] = code;
   out->points_sensor[i] = pattern_.directions_sensor[i] * r;
   out->points_world[i] = origin + dir_world * r;
+}
+
+void RayCaster::FinishPacket(const RayPacket16& k, const RTCRayHit16& rh, const Vec3f& origin, uint64_t scan_index,
+                             PointScan* out) const {
+  // Finish() for the lanes of a packet, in two passes: the codes and ranges of all 16 lanes first
+  // (a loop over the packet's arrays without calls or branches, which the compiler vectorises),
+  // then the writes to each ray's slots. The arithmetic is Finish's: the same values, bit for bit
+  // (tests/sensor: packets against single rays); the sensor-frame direction is the packet's copy
+  // of the pattern's.
+  const float max_range = static_cast<float>(options_.max_range_m);
+  alignas(64) float r[16];
+  alignas(64) uint8_t code[16];
+  for (int l = 0; l < 16; ++l) {
+    const bool hit = rh.hit.geomID[l] != RTC_INVALID_GEOMETRY_ID;
+    const float t = rh.ray.tfar[l];
+    // As Finish: the float range against the double minimum.
+    const bool near = static_cast<double>(t) < options_.min_range_m;
+    code[l] = hit ? (near ? PointScan::kNoReturn : PointScan::kReturn) : PointScan::kMiss;
+    r[l] = hit && !near ? t : max_range;
+  }
+  if (options_.dropout_prob > 0.0 || options_.noise_std_m > 0.0) {
+    for (int l = 0; l < k.count; ++l) {
+      if (code[l] != PointScan::kReturn) continue;
+      const uint32_t i = k.index[l];
+      if (options_.dropout_prob > 0.0 && rng_.Uniform(scan_index, i, kDropoutKey) < options_.dropout_prob) {
+        code[l] = PointScan::kNoReturn;
+        r[l] = max_range;
+        continue;
+      }
+      if (options_.noise_std_m > 0.0)
+        r[l] = std::max(0.0f, r[l] + static_cast<float>(options_.noise_std_m) *
+                                         UnitNormal(rng_.Bits(scan_index, i, kNoiseKey)));
+    }
+  }
+  uint8_t* hit = out->hit.data();
+  Vec3f* sensor = out->points_sensor.data();
+  Vec3f* world = out->points_world.data();
+  for (int l = 0; l < k.count; ++l) {
+    const uint32_t i = k.index[l];
+    hit[i] = code[l];
+    sensor[i] = Vec3f(k.dx[l] * r[l], k.dy[l] * r[l], k.dz[l] * r[l]);
+    world[i] = Vec3f(origin.x() + rh.ray.dir_x[l] * r[l], origin.y() + rh.ray.dir_y[l] * r[l],
+                     origin.z() + rh.ray.dir_z[l] * r[l]);
+  }
 }
 
 }  // namespace cb::sensor

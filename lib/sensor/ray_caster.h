@@ -27,6 +27,8 @@
 #include "sensor/sensor_options.h"
 #include "world/embree_scene.h"
 
+struct RTCRayHit16;
+
 namespace cb::sensor {
 
 /// How rays are handed to Embree. kPacket16 is the production path; kSingle (one rtcIntersect1
@@ -72,6 +74,9 @@ class RayCaster {
   // Turns one ray's raw Embree answer into its output slot.
   void Finish(uint32_t i, bool hit, float t, const Vec3f& dir_world, const Vec3f& origin,
               uint64_t scan_index, PointScan* out) const;
+  // The same for every lane of a packet that rtcIntersect16 has answered.
+  void FinishPacket(const RayPacket16& k, const RTCRayHit16& rh, const Vec3f& origin, uint64_t scan_index,
+                    PointScan* out) const;
 
   const world::EmbreeScene& scene_;
   RayPattern pattern_;

@@ -404,6 +404,8 @@ TEST_P(ChangeSetOracle, EqualsDiffOfTreesAndVolumesEqualWalk) {
     reference.updateInnerOccupancy();
     reference.prune();
     EXPECT_EQ(reference.size(), map.tree().size()) << "scan " << i;
+    // The counted memory is octomap's own, which walks the tree to count its leaves.
+    EXPECT_EQ(map.MemoryBytes(), map.tree().memoryUsage()) << "scan " << i;
     auto it_ref = reference.begin_tree();
     for (auto it = map.tree().begin_tree(), end = map.tree().end_tree(); it != end; ++it, ++it_ref) {
       ASSERT_EQ(it.getKey(), it_ref.getKey());
@@ -427,7 +429,11 @@ TEST(ChangeSetOracle, PrunedLeavesCountedByVolumeAndDistance) {
   OccupancyMap map(o);
   const Aabb room{{-4.0, -4.0, -2.0}, {4.0, 4.0, 2.0}};  // on the grid: big aligned free blocks
   const auto dirs = analytic::RayDirections(Sphere());
-  for (int i = 0; i < 6; ++i) map.Integrate(analytic::ScanBox(room, At(0.25, 0.25, 0.25), dirs, 30.0));
+  for (int i = 0; i < 6; ++i) {
+    map.Integrate(analytic::ScanBox(room, At(0.25, 0.25, 0.25), dirs, 30.0));
+    // Pruning removes child arrays: the counted memory still is octomap's walk's.
+    EXPECT_EQ(map.MemoryBytes(), map.tree().memoryUsage()) << "scan " << i;
+  }
   double largest = 0;
   for (auto it = map.tree().begin_leafs(), end = map.tree().end_leafs(); it != end; ++it)
     largest = std::max(largest, it.getSize());
@@ -933,17 +939,24 @@ TEST(SurfaceVolume, HandCount) {
   EXPECT_THROW(SurfaceVolume(0.0), InputError);
 }
 
-// The cache of codes already in the set skips only inserts that would change nothing: against a
-// brute-force std::set of floor(p / voxel) over random returns, many scans of which revisit the
-// same voxels (more distinct codes than cache slots, so slots are overwritten).
-TEST(SurfaceVolume, CacheCountsAsTheBruteForceSet) {
+// The blocks of bits count what a brute-force std::set of floor(p / voxel) counts, as does the
+// plain hash set, over random returns on both sides of every axis' zero, many scans of which revisit
+// the same voxels and blocks, and most of whose consecutive returns fall into different blocks.
+TEST(SurfaceVolume, BlocksCountAsTheBruteForceSet) {
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> u(-40.0, 40.0);
-  std::set<std::array<int64_t, 3>> brute;
-  SurfaceVolume cached(0.5), plain(0.5);
-  plain.set_cache(false);
+  std::set<std::array<int64_t, 3>> brute, brute_ranged;
+  SurfaceVolume blocks(0.5), plain(0.5), ranged(0.5);
+  plain.set_plain(true);
+  auto voxel = [](const Vec3& p) {
+    return std::array<int64_t, 3>{static_cast<int64_t>(std::floor(p.x() / 0.5)),
+                                  static_cast<int64_t>(std::floor(p.y() / 0.5)),
+                                  static_cast<int64_t>(std::floor(p.z() / 0.5))};
+  };
   for (int scan = 0; scan < 30; ++scan) {
     PointScan s;
+    s.T_world_sensor = Iso3::Identity();
+    s.T_world_sensor.translation() = Vec3(0.7 * scan - 10.0, 0.3, -0.2);
     for (int i = 0; i < 2000; ++i) {
       // Half the returns in a small region every scan (revisits), half anywhere.
       const double k = i % 2 == 0 ? 0.1 : 1.0;
@@ -953,16 +966,52 @@ TEST(SurfaceVolume, CacheCountsAsTheBruteForceSet) {
       s.hit.push_back(i % 7 == 0 ? 0 : 1);
       if (s.hit.back() == 1) {
         const Vec3 p = s.points_world.back().cast<double>();
-        brute.insert({static_cast<int64_t>(std::floor(p.x() / 0.5)), static_cast<int64_t>(std::floor(p.y() / 0.5)),
-                      static_cast<int64_t>(std::floor(p.z() / 0.5))});
+        brute.insert(voxel(p));
+        if ((p - s.T_world_sensor.translation()).norm() <= 20.0) brute_ranged.insert(voxel(p));
       }
     }
-    cached.Add(s);
+    // A return 600 km off (beyond the fast path's 2^20 voxels) and one that is not finite.
+    s.points_world.emplace_back(6.0e5f, 1.0f, 1.0f);
+    s.points_world.emplace_back(std::numeric_limits<float>::quiet_NaN(), 1.0f, 1.0f);
+    for (int i = 0; i < 2; ++i) {
+      s.points_sensor.push_back(s.points_world.back());
+      s.hit.push_back(1);
+    }
+    brute.insert(voxel(Vec3(6.0e5, 1.0, 1.0)));
+    blocks.Add(s);
     plain.Add(s);
-    ASSERT_EQ(cached.num_voxels(), brute.size()) << "scan " << scan;
+    ranged.Add(s, 20.0);
+    ASSERT_EQ(blocks.num_voxels(), brute.size()) << "scan " << scan;
     ASSERT_EQ(plain.num_voxels(), brute.size()) << "scan " << scan;
+    ASSERT_EQ(ranged.num_voxels(), brute_ranged.size()) << "scan " << scan;
   }
-  EXPECT_GT(brute.size(), 20000u);  // more codes than the cache's 8192 slots
+  EXPECT_GT(brute.size(), 20000u);
+  EXPECT_GT(brute.size(), brute_ranged.size() + 1000);
+}
+
+// A voxel edge that is not a power of two divides instead of multiplying: the same count as the
+// brute-force set of floor(p / voxel), and returns beyond max_range_m are left out.
+TEST(SurfaceVolume, OddVoxelEdgeAndRangeLimitCountAsTheBruteForceSet) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-12.0, 12.0);
+  std::set<std::array<int64_t, 3>> brute;
+  SurfaceVolume sv(0.3);
+  for (int scan = 0; scan < 10; ++scan) {
+    PointScan s;
+    s.T_world_sensor = Iso3::Identity();
+    s.T_world_sensor.translation() = Vec3(0.5 * scan, -0.2 * scan, 0.1);
+    for (int i = 0; i < 3000; ++i) {
+      s.points_world.emplace_back(static_cast<float>(u(rng)), static_cast<float>(u(rng)), static_cast<float>(u(rng)));
+      s.points_sensor.push_back(s.points_world.back());
+      s.hit.push_back(1);
+      const Vec3 p = s.points_world.back().cast<double>();
+      if ((p - s.T_world_sensor.translation()).norm() <= 10.0)
+        brute.insert({static_cast<int64_t>(std::floor(p.x() / 0.3)), static_cast<int64_t>(std::floor(p.y() / 0.3)),
+                      static_cast<int64_t>(std::floor(p.z() / 0.3))});
+    }
+    sv.Add(s, 10.0);
+    ASSERT_EQ(sv.num_voxels(), brute.size()) << "scan " << scan;
+  }
 }
 
 TEST(SurfaceVolume, BoxRoomWallArea) {
