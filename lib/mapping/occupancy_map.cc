@@ -283,90 +283,145 @@ struct TailRays {
   size_t size() const { return count[0] + count[1]; }
 };
 
+// Whether every cell but b's that the tail of any ray ending in voxel kb could cross already holds
+// a mark (`marked(index)`), so that no such ray would mark anything: the box of every tail start
+// point o + d (1 - tail / |d|) for an end point in kb's voxel, bounded by interval arithmetic
+// (|d| between the voxel's nearest and farthest points from o, widened by `margin` for the float
+// rounding of the tail's own arithmetic), joined with kb. False when that box reaches outside the
+// dense grid, holds more than kMaxCells cells, or the voxel comes within the tail of the origin
+// (such tails start at the origin).
+template <class Marked>
+bool EndVoxelCovered(const TailRays& rays, const ScanMarks& marks, const int kb[3], Marked&& marked) {
+  constexpr int kMaxCells = 64;
+  const double res = rays.res;
+  double lo[3], hi[3];
+  double margin = 1e-3;
+  for (int i = 0; i < 3; ++i) margin = std::max(margin, 4e-6 * std::abs(static_cast<double>(rays.origin[i])));
+  double rmin2 = 0.0, rmax2 = 0.0;
+  for (int i = 0; i < 3; ++i) {
+    lo[i] = static_cast<double>(kb[i] - voxel::kMaxVal) * res - rays.origin[i] - margin;
+    hi[i] = static_cast<double>(kb[i] - voxel::kMaxVal + 1) * res - rays.origin[i] + margin;
+    const double nearest = std::clamp(0.0, lo[i], hi[i]);
+    rmin2 += nearest * nearest;
+    rmax2 += std::max(lo[i] * lo[i], hi[i] * hi[i]);
+  }
+  const double rmin = std::sqrt(rmin2), rmax = std::sqrt(rmax2);
+  if (rmin <= rays.tail_m + margin) return false;
+  const double fmin = 1.0 - rays.tail_m / rmin, fmax = 1.0 - rays.tail_m / rmax;  // both in (0, 1)
+  int box_lo[3], box_hi[3];
+  int cells = 1;
+  for (int i = 0; i < 3; ++i) {
+    const double s_lo = std::min(lo[i] * fmin, lo[i] * fmax) + rays.origin[i] - margin;
+    const double s_hi = std::max(hi[i] * fmin, hi[i] * fmax) + rays.origin[i] + margin;
+    const double y_lo = rays.inv_res * s_lo, y_hi = rays.inv_res * s_hi;
+    if (!(y_lo >= -static_cast<double>(voxel::kMaxVal) && y_hi < static_cast<double>(voxel::kMaxVal))) return false;
+    box_lo[i] = std::min(voxel::FloorToInt(y_lo) + voxel::kMaxVal, kb[i]);
+    box_hi[i] = std::max(voxel::FloorToInt(y_hi) + voxel::kMaxVal, kb[i]);
+    cells *= box_hi[i] - box_lo[i] + 1;
+  }
+  if (cells > kMaxCells) return false;
+  const ptrdiff_t end_index = marks.DenseIndex(kb[0], kb[1], kb[2]);
+  for (int z = box_lo[2]; z <= box_hi[2]; ++z)
+    for (int y = box_lo[1]; y <= box_hi[1]; ++y)
+      for (int x = box_lo[0]; x <= box_hi[0]; ++x) {
+        const ptrdiff_t index = marks.DenseIndex(x, y, z);
+        if (index < 0) return false;
+        if (index != end_index && !marked(index)) return false;
+      }
+  return true;
+}
+
 template <class Marked, class Visit>
 void WalkTails(const TailRays& rays, const ScanMarks& marks, size_t begin, size_t end, std::vector<uint32_t>* outside,
                Marked&& marked, Visit&& visit) {
   const ptrdiff_t* stride = marks.strides();
-  constexpr size_t kBatch = 256;
-  float from[3 * kBatch];
   // Boxes found covered, by (a's key, b's key); ~0 (no valid key: keys are 16 bits) when empty.
   constexpr int kCoveredBits = 8;
   uint64_t covered_a[1 << kCoveredBits], covered_b[1 << kCoveredBits];
   std::fill(std::begin(covered_a), std::end(covered_a), ~uint64_t{0});
   std::fill(std::begin(covered_b), std::end(covered_b), ~uint64_t{0});
-  for (size_t batch = begin; batch < end; batch += kBatch) {
-    const size_t n = std::min(kBatch, end - batch);
-    // Two passes: the tails' start points of a batch first (a short loop whose square roots and
-    // divisions overlap from one ray to the next instead of waiting behind each walk's branches),
-    // then the walks.
-    for (size_t j = 0; j < n; ++j) {
-      const size_t ray = batch + j;
-      const float* p = ray < rays.count[0] ? rays.points[0] + 3 * ray : rays.points[1] + 3 * (ray - rays.count[0]);
-      const float dx = p[0] - rays.origin[0], dy = p[1] - rays.origin[1], dz = p[2] - rays.origin[2];
-      const double r = std::sqrt(dx * dx + dy * dy + dz * dz);  // Vec3f::norm(), in float
-      const float f = r > rays.tail_m ? static_cast<float>(1.0 - rays.tail_m / r) : 0.0f;
-      from[3 * j] = r > rays.tail_m ? rays.origin[0] + dx * f : rays.origin[0];
-      from[3 * j + 1] = r > rays.tail_m ? rays.origin[1] + dy * f : rays.origin[1];
-      from[3 * j + 2] = r > rays.tail_m ? rays.origin[2] + dz * f : rays.origin[2];
+  // End voxels, by b's key, and whether EndVoxelCovered held when first seen (marks only
+  // accumulate, so a covered end voxel stays covered). Most rays end in a voxel whose every
+  // possible tail is covered, and are skipped on their end key alone: no square root, no
+  // division, no start key. On the paper cave's scans 85 % of the rays were skipped by the
+  // (start, end) box cache above, after computing their start points.
+  constexpr int kEndBits = 9;
+  uint64_t end_key[1 << kEndBits];
+  bool end_covered[1 << kEndBits];
+  std::fill(std::begin(end_key), std::end(end_key), ~uint64_t{0});
+  for (size_t ray = begin; ray < end; ++ray) {
+    const float* p = ray < rays.count[0] ? rays.points[0] + 3 * ray : rays.points[1] + 3 * (ray - rays.count[0]);
+    int kb[3] = {0, 0, 0};
+    // & rather than &&: no branch per key.
+    const bool inside_b = voxel::KeyOf(rays.inv_res, p[0], &kb[0]) & voxel::KeyOf(rays.inv_res, p[1], &kb[1]) &
+                          voxel::KeyOf(rays.inv_res, p[2], &kb[2]);
+    if (!inside_b) continue;  // outside the tree: OctoMap's computeRayKeys fails on it too
+    const uint64_t box_b = (uint64_t(kb[0]) << 32) | (uint64_t(kb[1]) << 16) | uint64_t(kb[2]);
+    const size_t end_slot = (box_b * 0x9E3779B97F4A7C15ull) >> (64 - kEndBits);
+    if (end_key[end_slot] != box_b) {
+      end_key[end_slot] = box_b;
+      end_covered[end_slot] = EndVoxelCovered(rays, marks, kb, marked);
     }
-    for (size_t j = 0; j < n; ++j) {
-      const size_t ray = batch + j;
-      const float* p = ray < rays.count[0] ? rays.points[0] + 3 * ray : rays.points[1] + 3 * (ray - rays.count[0]);
-      int ka[3] = {0, 0, 0}, kb[3] = {0, 0, 0};
-      double a[3], b[3];
-      bool inside = true;
-      for (int i = 0; i < 3; ++i) {  // all six keys (&, not &&: no branch per key)
-        inside = inside & voxel::KeyOf(rays.inv_res, from[3 * j + i], &ka[i]) & voxel::KeyOf(rays.inv_res, p[i], &kb[i]);
-        a[i] = from[3 * j + i];
-        b[i] = p[i];
-      }
-      if (!inside) continue;  // outside the tree: OctoMap's computeRayKeys fails on it too
-      if (((ka[0] ^ kb[0]) | (ka[1] ^ kb[1]) | (ka[2] ^ kb[2])) == 0) continue;
-      ptrdiff_t index = marks.DenseIndex(ka[0], ka[1], ka[2]);
-      const ptrdiff_t end_index = marks.DenseIndex(kb[0], kb[1], kb[2]);
-      if ((index | end_index) < 0) {  // either end outside; the walk stays in the box of its end keys
-        outside->push_back(static_cast<uint32_t>(ray));
-        continue;
-      }
-      ptrdiff_t step[3];
-      for (int i = 0; i < 3; ++i) step[i] = kb[i] >= ka[i] ? stride[i] : -stride[i];
-      // The walk never leaves the box of its end keys (voxel::WalkSegment). When every cell of
-      // that box but b's already holds a mark, it would mark nothing: skip it (and its divisions).
-      // Most tails end where neighbouring rays' tails already passed.
-      // Rays of one channel at neighbouring azimuths mostly share both end keys: the boxes found
-      // covered are remembered (marks only accumulate, so a covered box stays covered).
-      const uint64_t box_a = (uint64_t(ka[0]) << 32) | (uint64_t(ka[1]) << 16) | uint64_t(ka[2]);
-      const uint64_t box_b = (uint64_t(kb[0]) << 32) | (uint64_t(kb[1]) << 16) | uint64_t(kb[2]);
-      const size_t slot = ((box_a * 0x9E3779B97F4A7C15ull) ^ (box_b * 0xC2B2AE3D27D4EB4Full)) >> (64 - kCoveredBits);
-      if (covered_a[slot] == box_a && covered_b[slot] == box_b) continue;
-      {
-        const int e0 = std::abs(kb[0] - ka[0]), e1 = std::abs(kb[1] - ka[1]), e2 = std::abs(kb[2] - ka[2]);
-        bool covered = true;
-        ptrdiff_t c2 = index;
-        for (int z = 0; z <= e2 && covered; ++z, c2 += step[2]) {
-          ptrdiff_t c1 = c2;
-          for (int y = 0; y <= e1 && covered; ++y, c1 += step[1]) {
-            ptrdiff_t c0 = c1;
-            for (int x = 0; x <= e0; ++x, c0 += step[0]) {
-              if (c0 != end_index && !marked(c0)) {
-                covered = false;
-                break;
-              }
+    if (end_covered[end_slot]) continue;  // its walk could only repeat marks
+    // The tail's start point (the arithmetic of the free-set oracle, see TailRays).
+    const float dx = p[0] - rays.origin[0], dy = p[1] - rays.origin[1], dz = p[2] - rays.origin[2];
+    const double r = std::sqrt(dx * dx + dy * dy + dz * dz);  // Vec3f::norm(), in float
+    const float f = r > rays.tail_m ? static_cast<float>(1.0 - rays.tail_m / r) : 0.0f;
+    const float from[3] = {r > rays.tail_m ? rays.origin[0] + dx * f : rays.origin[0],
+                           r > rays.tail_m ? rays.origin[1] + dy * f : rays.origin[1],
+                           r > rays.tail_m ? rays.origin[2] + dz * f : rays.origin[2]};
+    int ka[3] = {0, 0, 0};
+    double a[3], b[3];
+    bool inside = true;
+    for (int i = 0; i < 3; ++i) {
+      inside = inside & voxel::KeyOf(rays.inv_res, from[i], &ka[i]);
+      a[i] = from[i];
+      b[i] = p[i];
+    }
+    if (!inside) continue;
+    if (((ka[0] ^ kb[0]) | (ka[1] ^ kb[1]) | (ka[2] ^ kb[2])) == 0) continue;
+    ptrdiff_t index = marks.DenseIndex(ka[0], ka[1], ka[2]);
+    const ptrdiff_t end_index = marks.DenseIndex(kb[0], kb[1], kb[2]);
+    if ((index | end_index) < 0) {  // either end outside; the walk stays in the box of its end keys
+      outside->push_back(static_cast<uint32_t>(ray));
+      continue;
+    }
+    ptrdiff_t step[3];
+    for (int i = 0; i < 3; ++i) step[i] = kb[i] >= ka[i] ? stride[i] : -stride[i];
+    // The walk never leaves the box of its end keys (voxel::WalkSegment). When every cell of
+    // that box but b's already holds a mark, it would mark nothing: skip it (and its divisions).
+    // Rays of one channel at neighbouring azimuths mostly share both end keys: the boxes found
+    // covered are remembered (marks only accumulate, so a covered box stays covered).
+    const uint64_t box_a = (uint64_t(ka[0]) << 32) | (uint64_t(ka[1]) << 16) | uint64_t(ka[2]);
+    const size_t slot = ((box_a * 0x9E3779B97F4A7C15ull) ^ (box_b * 0xC2B2AE3D27D4EB4Full)) >> (64 - kCoveredBits);
+    if (covered_a[slot] == box_a && covered_b[slot] == box_b) continue;
+    {
+      const int e0 = std::abs(kb[0] - ka[0]), e1 = std::abs(kb[1] - ka[1]), e2 = std::abs(kb[2] - ka[2]);
+      bool covered = true;
+      ptrdiff_t c2 = index;
+      for (int z = 0; z <= e2 && covered; ++z, c2 += step[2]) {
+        ptrdiff_t c1 = c2;
+        for (int y = 0; y <= e1 && covered; ++y, c1 += step[1]) {
+          ptrdiff_t c0 = c1;
+          for (int x = 0; x <= e0; ++x, c0 += step[0]) {
+            if (c0 != end_index && !marked(c0)) {
+              covered = false;
+              break;
             }
           }
         }
-        if (covered) {
-          covered_a[slot] = box_a;
-          covered_b[slot] = box_b;
-          continue;
-        }
       }
-      visit(index);
-      voxel::WalkSegmentButLast(a, b, ka, kb, rays.res, [&](int axis, int) {
-        index += step[axis];
-        visit(index);
-      });
+      if (covered) {
+        covered_a[slot] = box_a;
+        covered_b[slot] = box_b;
+        continue;
+      }
     }
+    visit(index);
+    voxel::WalkSegmentButLast(a, b, ka, kb, rays.res, [&](int axis, int) {
+      index += step[axis];
+      visit(index);
+    });
   }
 }
 
