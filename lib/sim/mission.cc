@@ -167,6 +167,9 @@ struct StageTimes {
   // Stage time that ran beside other stages (timing.parallel_stages): the stages' sum less the
   // wall time of the groups they ran in.
   double overlap = 0;
+  // timing.map_pipeline: the wall time the main thread spent joining the map update (waiting for
+  // it, or helping with its parallel parts): the flight's share of the critical path the map holds.
+  double map_wait = 0;
   nlohmann::json ToJson() const {
     return {{"setup_s", setup},           {"ground_truth_s", ground_truth},
             {"sensor_s", sensor},         {"filter_s", filter},
@@ -175,7 +178,8 @@ struct StageTimes {
             {"path_map_s", path_map},     {"planner_s", planner},
             {"path_planning_s", path_planning}, {"control_s", control},
             {"dynamics_s", dynamics},     {"logging_s", logging},
-            {"rendering_s", rendering},   {"overlap_s", overlap}};
+            {"rendering_s", rendering},   {"overlap_s", overlap},
+            {"map_wait_s", map_wait}};
   }
 };
 
@@ -459,6 +463,7 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
     if (!map_pending) return;
     Stopwatch w;
     if (sc.timing.parallel_stages) map_tasks.wait();
+    if (pipeline && sc.timing.parallel_stages) st.map_wait += w.ElapsedSeconds();
     // Run in line (parallel_stages false), it took the main thread its whole time: no overlap.
     finish_map(t, sc.timing.parallel_stages ? w.ElapsedSeconds() : std::numeric_limits<double>::infinity());
   };
@@ -1090,6 +1095,9 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
     std::printf("  %-14s %9.3f s  %5.1f %%\n", "overlap", -st.overlap, wall_s > 0 ? -100.0 * st.overlap / wall_s : 0.0);
     const double other = wall_s - listed + st.overlap;
     std::printf("  %-14s %9.3f s  %5.1f %%\n", "other", other, wall_s > 0 ? 100.0 * other / wall_s : 0.0);
+    if (pipeline && sc.timing.parallel_stages)
+      std::printf("  the main thread waited %.3f s (%.1f %%) for the map update beside the flight\n", st.map_wait,
+                  wall_s > 0 ? 100.0 * st.map_wait / wall_s : 0.0);
   }
   return out;
 }

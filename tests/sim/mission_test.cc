@@ -147,6 +147,25 @@ TEST(RoomMission, HomingFromTheStartIsHomedAtOnce) {
   EXPECT_EQ(j["unreachable_goals"].get<int>(), 0) << j["status_reason"];
 }
 
+// The main thread's wait for the map update is part of the wall time in the pipeline, and there is
+// none in the serial loop (the update runs in line there, inside the scan step).
+TEST(RoomMission, MapWaitIsWithinTheWallTimeAndOnlyInThePipeline) {
+  for (const bool pipeline : {true, false}) {
+    const RoomMission m = MakeRoomMission(pipeline ? "map_wait_pipe" : "map_wait_serial",
+                                          {std::string("timing.map_pipeline=") + (pipeline ? "true" : "false"),
+                                           "mission.duration_s=10", "mission.checkpoints_s=[10]"});
+    RunRoom(m);
+    const nlohmann::json j = nlohmann::json::parse(ReadFile(m.dir / "run" / "summary.json"));
+    const double wait = j["stage_times"]["map_wait_s"].get<double>();
+    if (pipeline) {
+      EXPECT_GT(wait, 0.0);  // every scan's update is joined, waited for or not
+      EXPECT_LT(wait, j["wall_time_s"].get<double>());
+    } else {
+      EXPECT_EQ(wait, 0.0);
+    }
+  }
+}
+
 TEST(RoomMission, BodyWiderThanThePlannerThinksCollides) {
   // The planner keeps 0.2 m clear, the body has a 1.8 m radius: the start (2 m from the floor) is
   // clear, a goal 1 m from the wall y = 10 is not.
