@@ -444,14 +444,15 @@ void BM_CaveFilter_VoxelGridCentroids(benchmark::State& state) {
 // SurfaceVolume::Add (surface_volume_m3, every return of every scan) with its blocks of bits
 // against the plain hash-set insert of every voxel's code, over the cave scans.
 void CaveSurfaceVolume(benchmark::State& state, bool plain) {
+  const Recording& rec = CaveScans();  // loaded (or recorded) before the timed loop
   size_t voxels = 0;
   for (auto _ : state) {
     SurfaceVolume sv(0.5);
     sv.set_plain(plain);
-    for (const PointScan& s : CaveScans().scans) sv.Add(s, 10.0);
+    for (const PointScan& s : rec.scans) sv.Add(s, 10.0);
     voxels = sv.num_voxels();
   }
-  SetPerScan(state, CaveScans().scans.size());
+  SetPerScan(state, rec.scans.size());
   state.counters["voxels"] = static_cast<double>(voxels);
 }
 void BM_CaveSurfaceVolume_Plain(benchmark::State& state) { CaveSurfaceVolume(state, true); }
