@@ -98,34 +98,16 @@ void AppendScanObstacles(const mapping::OccupancyMap& map, const PointScan& scan
   std::vector<uint64_t> codes;
   const size_t n = std::min(scan.points_world.size(), scan.hit.size());
   uint64_t last = ~uint64_t{0};  // neighbouring returns of a ring mostly share a voxel
-  // A first test in float, a little wider than the box (1 mm: far more than the rounding of p to
-  // float and of the float differences), in a branch-free pass the compiler vectorises; the
-  // returns it keeps then take the exact test below, so the points are the same.
-  static_assert(sizeof(Vec3f) == 3 * sizeof(float), "Vec3f must be three packed floats");
-  const float* xyz = scan.points_world.data()->data();
-  const float px = static_cast<float>(p.x()), py = static_cast<float>(p.y()), pz = static_cast<float>(p.z());
-  const float wide = static_cast<float>(kObstacleHalfEdgeM) + 1e-3f;
-  constexpr size_t kChunk = 256;
-  uint8_t near[kChunk];
-  for (size_t base = 0; base < n; base += kChunk) {
-    const size_t m = std::min(kChunk, n - base);
-    for (size_t j = 0; j < m; ++j) {
-      const float* w = xyz + 3 * (base + j);
-      near[j] = static_cast<uint8_t>((std::abs(w[0] - px) <= wide) & (std::abs(w[1] - py) <= wide) &
-                                     (std::abs(w[2] - pz) <= wide) & (scan.hit[base + j] == PointScan::kReturn));
-    }
-    for (size_t j = 0; j < m; ++j) {
-      if (!near[j]) continue;
-      const size_t i = base + j;
-      const Vec3 q = scan.points_world[i].cast<double>();
-      if (!((q - p).cwiseAbs().maxCoeff() <= kObstacleHalfEdgeM)) continue;  // NaN fails too
-      octomap::OcTreeKey key;
-      if (!map.Key(q, &key)) continue;
-      const uint64_t code = (uint64_t{key[0]} << 32) | (uint64_t{key[1]} << 16) | uint64_t{key[2]};
-      if (code == last) continue;
-      last = code;
-      codes.push_back(code);
-    }
+  for (size_t i = 0; i < n; ++i) {
+    if (scan.hit[i] != PointScan::kReturn) continue;
+    const Vec3 q = scan.points_world[i].cast<double>();
+    if (!((q - p).cwiseAbs().maxCoeff() <= kObstacleHalfEdgeM)) continue;  // NaN fails too
+    octomap::OcTreeKey key;
+    if (!map.Key(q, &key)) continue;
+    const uint64_t code = (uint64_t{key[0]} << 32) | (uint64_t{key[1]} << 16) | uint64_t{key[2]};
+    if (code == last) continue;
+    last = code;
+    codes.push_back(code);
   }
   std::sort(codes.begin(), codes.end());
   codes.erase(std::unique(codes.begin(), codes.end()), codes.end());
