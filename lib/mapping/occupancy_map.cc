@@ -897,9 +897,10 @@ void SurfaceVolume::Add(const PointScan& scan, double max_range_m) {
     return;
   }
   // A power-of-two edge: p * inv is exact in float as in double, so is its floor. The voxel
-  // indices of a chunk of returns are computed first, in a loop without calls or branches that the
-  // compiler vectorises, then inserted in order; a return outside +-2^20 voxels (or not finite) is
-  // left to add_one. The voxels are the same as add_one's (tests/mapping SurfaceVolume).
+  // indices of a chunk of returns are computed first, in float and in a loop without calls or
+  // branches (GCC 12 at -O3 keeps it scalar, but it no longer stalls on a mispredicted branch per
+  // return), then inserted in order; a return outside +-2^20 voxels (or not finite) is left to
+  // add_one. The voxels are the same as add_one's (tests/mapping SurfaceVolume).
   static_assert(sizeof(Vec3f) == 3 * sizeof(float), "Vec3f must be three packed floats");
   const float* xyz = scan.points_world.data()->data();
   const uint8_t* hit = scan.hit.data();

@@ -79,18 +79,18 @@ void VoxelGridCentroids(std::vector<Vec3f>* points, float leaf_m, VoxelGridScrat
   std::vector<LeafIndex>& index = scratch->index;
   index.resize(n);
   // FloorF's fast path holds for every point when it holds for the box's corners (p * inv is
-  // monotonic in p): then the loop has no branch and is vectorised. Otherwise FloorF per point.
+  // monotonic in p): then the loop has no branch. Otherwise FloorF per point.
   bool fast = true;
   for (int i = 0; i < 3; ++i)
     fast = fast && std::abs(min_p[i] * inv) < 2147483520.0f && std::abs(max_p[i] * inv) < 2147483520.0f;
   const float min_f[3] = {static_cast<float>(min_b[0]), static_cast<float>(min_b[1]), static_cast<float>(min_b[2])};
   LeafIndex* out_index = index.data();
-  if (fast) {
-    // FloorF without its guard: truncate, one down where that rounded up.
-    auto floor_f = [](float y) {
-      const int t = static_cast<int>(y);
-      return static_cast<float>(t - (static_cast<float>(t) > y ? 1 : 0));
-    };
+  // FloorF without its guard: truncate, one down where that rounded up.
+  auto floor_fast = [](float y) {
+    const int t = static_cast<int>(y);
+    return static_cast<float>(t - (static_cast<float>(t) > y ? 1 : 0));
+  };
+  auto fill = [&](auto floor_f) {
     for (size_t j = 0; j < n; ++j) {
       const int i0 = static_cast<int>(floor_f(xyz[3 * j] * inv) - min_f[0]);
       const int i1 = static_cast<int>(floor_f(xyz[3 * j + 1] * inv) - min_f[1]);
@@ -98,15 +98,11 @@ void VoxelGridCentroids(std::vector<Vec3f>* points, float leaf_m, VoxelGridScrat
       out_index[j].idx = static_cast<unsigned int>(i0 + i1 * mul1 + i2 * mul2);
       out_index[j].cloud_point_index = static_cast<unsigned int>(j);
     }
-  } else {
-    for (size_t j = 0; j < n; ++j) {
-      const int i0 = static_cast<int>(FloorF(xyz[3 * j] * inv) - min_f[0]);
-      const int i1 = static_cast<int>(FloorF(xyz[3 * j + 1] * inv) - min_f[1]);
-      const int i2 = static_cast<int>(FloorF(xyz[3 * j + 2] * inv) - min_f[2]);
-      out_index[j].idx = static_cast<unsigned int>(i0 + i1 * mul1 + i2 * mul2);
-      out_index[j].cloud_point_index = static_cast<unsigned int>(j);
-    }
-  }
+  };
+  if (fast)
+    fill(floor_fast);
+  else
+    fill(FloorF);
   boost::sort::spreadsort::integer_sort(index.begin(), index.end(),
                                         [](const LeafIndex& x, const unsigned offset) { return x.idx >> offset; });
   std::vector<Vec3f>& out = scratch->out;

@@ -182,10 +182,10 @@ void RayCaster::Finish(uint32_t i, bool hit, float t, const Vec3f& dir_world, co
 void RayCaster::FinishPacket(const RayPacket16& k, const RTCRayHit16& rh, const Vec3f& origin, uint64_t scan_index,
                              PointScan* out) const {
   // Finish() for the lanes of a packet, in two passes: the codes and ranges of all 16 lanes first
-  // (a loop over the packet's arrays without calls or branches, which the compiler vectorises),
-  // then the writes to each ray's slots. The arithmetic is Finish's: the same values, bit for bit
-  // (tests/sensor: packets against single rays); the sensor-frame direction is the packet's copy
-  // of the pattern's.
+  // (a loop over the packet's arrays without calls or branches), then the writes to each ray's
+  // slots. The arithmetic is Finish's, operation for operation (the paper cave's REF flight is
+  // unchanged by it), the sensor-frame direction being the packet's copy of the pattern's;
+  // tests/sensor compares packets with single rays.
   const float max_range = static_cast<float>(options_.max_range_m);
   alignas(64) float r[16];
   alignas(64) uint8_t code[16];
