@@ -274,7 +274,8 @@ namespace {
 // at o + d (1 - tail / |d|), |d| in float, or at the origin for a ray shorter than the tail.
 // `marked(index)` tells whether a cell already holds a mark (from the scan so far, as the caller
 // sees it); a ray whose whole key box (b's cell aside) is marked is not walked, since its visits
-// could only repeat marks, so visit() may see fewer repeats but never misses a first visit.
+// could only repeat marks, nor is a ray whose end voxel's every possible tail is (EndVoxelCovered),
+// so visit() may see fewer repeats but never misses a first visit.
 struct TailRays {
   const float* points[2];  // x, y, z of the raw returns, then of the raw clearing ends
   size_t count[2];
@@ -344,7 +345,9 @@ void WalkTails(const TailRays& rays, const ScanMarks& marks, size_t begin, size_
   // accumulate, so a covered end voxel stays covered). Most rays end in a voxel whose every
   // possible tail is covered, and are skipped on their end key alone: no square root, no
   // division, no start key. On the paper cave's scans 85 % of the rays were skipped by the
-  // (start, end) box cache above, after computing their start points.
+  // (start, end) box cache above, after computing their start points; the end voxels now skip
+  // 63 % of the rays of the first 300 s of the REF benchmark before that (69 % of the bench's
+  // scans), and the tails' instructions fell by a third (callgrind, first 30 s: 1250 M to 829 M).
   constexpr int kEndBits = 9;
   uint64_t end_key[1 << kEndBits];
   bool end_covered[1 << kEndBits];
