@@ -157,23 +157,24 @@ void RayCaster::CastBlock(size_t first, size_t last, const Eigen::Matrix3f& R, c
   }
 }
 
+void RayCaster::DropoutAndNoise(uint32_t i, uint64_t scan_index, uint8_t* code, float* r) const {
+  if (options_.dropout_prob > 0.0 && rng_.Uniform(scan_index, i, kDropoutKey) < options_.dropout_prob) {
+    *code = PointScan::kNoReturn;
+    *r = static_cast<float>(options_.max_range_m);
+    return;
+  }
+  if (options_.noise_std_m > 0.0)
+    *r = std::max(0.0f, *r + static_cast<float>(options_.noise_std_m) * UnitNormal(rng_.Bits(scan_index, i, kNoiseKey)));
+}
+
 void RayCaster::Finish(uint32_t i, bool hit, float t, const Vec3f& dir_world, const Vec3f& origin,
                        uint64_t scan_index, PointScan* out) const {
-  const float max_range = static_cast<float>(options_.max_range_m);
   // A return closer than the minimum range is discarded, as the receiver would, and so is a
   // dropout: both are kNoReturn (no information), unlike a miss (no surface within range).
   uint8_t code = hit ? PointScan::kReturn : PointScan::kMiss;
   if (hit && t < options_.min_range_m) code = PointScan::kNoReturn;
-  if (code == PointScan::kReturn && options_.dropout_prob > 0.0 &&
-      rng_.Uniform(scan_index, i, kDropoutKey) < options_.dropout_prob)
-    code = PointScan::kNoReturn;
-  float r = max_range;
-  if (code == PointScan::kReturn) {
-    r = t;
-    if (options_.noise_std_m > 0.0)
-      r = std::max(0.0f, t + static_cast<float>(options_.noise_std_m) *
-                                 UnitNormal(rng_.Bits(scan_index, i, kNoiseKey)));
-  }
+  float r = code == PointScan::kReturn ? t : static_cast<float>(options_.max_range_m);
+  if (code == PointScan::kReturn) DropoutAndNoise(i, scan_index, &code, &r);
   out->hit[i] = code;
   out->points_sensor[i] = pattern_.directions_sensor[i] * r;
   out->points_world[i] = origin + dir_world * r;
@@ -197,20 +198,9 @@ void RayCaster::FinishPacket(const RayPacket16& k, const RTCRayHit16& rh, const 
     code[l] = hit ? (near ? PointScan::kNoReturn : PointScan::kReturn) : PointScan::kMiss;
     r[l] = hit && !near ? t : max_range;
   }
-  if (options_.dropout_prob > 0.0 || options_.noise_std_m > 0.0) {
-    for (int l = 0; l < k.count; ++l) {
-      if (code[l] != PointScan::kReturn) continue;
-      const uint32_t i = k.index[l];
-      if (options_.dropout_prob > 0.0 && rng_.Uniform(scan_index, i, kDropoutKey) < options_.dropout_prob) {
-        code[l] = PointScan::kNoReturn;
-        r[l] = max_range;
-        continue;
-      }
-      if (options_.noise_std_m > 0.0)
-        r[l] = std::max(0.0f, r[l] + static_cast<float>(options_.noise_std_m) *
-                                         UnitNormal(rng_.Bits(scan_index, i, kNoiseKey)));
-    }
-  }
+  if (options_.dropout_prob > 0.0 || options_.noise_std_m > 0.0)
+    for (int l = 0; l < k.count; ++l)
+      if (code[l] == PointScan::kReturn) DropoutAndNoise(k.index[l], scan_index, &code[l], &r[l]);
   uint8_t* hit = out->hit.data();
   Vec3f* sensor = out->points_sensor.data();
   Vec3f* world = out->points_world.data();

@@ -71,6 +71,8 @@ class RayCaster {
  private:
   void CastBlock(size_t first_packet, size_t last_packet, const Eigen::Matrix3f& R,
                  const Vec3f& origin, uint64_t scan_index, PointScan* out) const;
+  // A return's dropout (then kNoReturn at max range) or range noise, keyed by (scan_index, ray i).
+  void DropoutAndNoise(uint32_t i, uint64_t scan_index, uint8_t* code, float* r) const;
   // Turns one ray's raw Embree answer into its output slot.
   void Finish(uint32_t i, bool hit, float t, const Vec3f& dir_world, const Vec3f& origin,
               uint64_t scan_index, PointScan* out) const;
