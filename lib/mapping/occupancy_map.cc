@@ -344,10 +344,11 @@ void WalkTails(const TailRays& rays, const ScanMarks& marks, size_t begin, size_
   // End voxels, by b's key, and whether EndVoxelCovered held when first seen (marks only
   // accumulate, so a covered end voxel stays covered). Most rays end in a voxel whose every
   // possible tail is covered, and are skipped on their end key alone: no square root, no
-  // division, no start key. On the paper cave's scans 85 % of the rays were skipped by the
-  // (start, end) box cache above, after computing their start points; the end voxels now skip
-  // 63 % of the rays of the first 300 s of the REF benchmark before that (69 % of the bench's
-  // scans), and the tails' instructions fell by a third (callgrind, first 30 s: 1250 M to 829 M).
+  // division, no start key. Without it, 85 % of the bench's cave scans' rays (tails of 2 voxels)
+  // were skipped only by the (start, end) box cache below, after their start points were
+  // computed; the end voxels skip 63 % of the rays of the REF benchmark's first 300 s (69 % of the
+  // bench's scans), and the tails' instructions fell by a third (callgrind, first 30 s: 1250 M to
+  // 829 M).
   constexpr int kEndBits = 9;
   uint64_t end_key[1 << kEndBits];
   bool end_covered[1 << kEndBits];
@@ -827,12 +828,11 @@ size_t OccupancyMap::MemoryBytes() const { return tree_->MemoryUsageCounted(); }
 // ------------------------------------------------------------------------------------------------
 
 struct SurfaceVolume::Set {
-  // Default: the voxels in blocks of 8 x 8 x 8 (512 bits), keyed by the block's code. Consecutive
-  // returns of a scan are neighbouring channels of one azimuth, about 2 degrees apart: a few
-  // centimetres to decimetres, mostly in the same 4 m block but rarely in the same voxel, so the
-  // block saves the hash lookup that a voxel-keyed set (or a cache of voxel codes) pays nearly
-  // every time. std::unordered_map keeps references to its values valid across rehashing, so
-  // the last block found is kept as a pointer.
+  // Default: the voxels in blocks of 8 x 8 x 8 (512 bits), keyed by the block's code; consecutive
+  // returns (neighbouring channels of one azimuth) mostly fall into the same 4 m block, whose
+  // entry is then found once. std::unordered_map keeps references to its values valid across
+  // rehashing, so the last block found is kept as a pointer. Most of Add's time is the per-return
+  // arithmetic, not the set: BM_CaveSurfaceVolume gave 301 us per scan against the plain set's 335.
   struct Block {
     uint64_t bits[8] = {0, 0, 0, 0, 0, 0, 0, 0};
   };
