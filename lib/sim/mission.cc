@@ -379,6 +379,44 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
       update_path_map();
     }
   };
+  // The map's columns of a log row (volumes, frontiers, tallies, memory) and the checkpoints it
+  // reaches, read once the map holds every scan up to the row's time.
+  //
+  // map_pipeline: a row falls at the end of a scan period, when the update of that period's scan
+  // has had only the period's control solves to run beside (the next raycast comes after the
+  // row). Joining it there made the main thread wait at every row: 3.7 s of the 12.6 s it waited
+  // in the 1200 s REF benchmark. So log_row takes the flight's columns at once and leaves the
+  // row's map columns pending; finish_map fills them when that update is finished, before the
+  // next update starts, where the map holds exactly the scans it held at the row. The row is the
+  // same as a join at the row gives; only when it is filled differs.
+  bool row_pending = false;
+  int64_t row_info_s = -1;  // the row's progress line (not --quiet), printed once the row is filled
+  auto fill_row = [&](TimeseriesRow& r) {
+    const mapping::VolumeStats vol = map.TrackedVolumes();
+    r.explored_volume_m3 = vol.explored_volume_m3;
+    r.free_volume_m3 = vol.free_volume_m3;
+    r.occupied_volume_m3 = vol.occupied_volume_m3;
+    r.coverage = truth.volume_m3 > 0 ? vol.free_volume_m3 / truth.volume_m3 : 0.0;
+    r.frontiers = static_cast<double>(frontiers);
+    r.surface_volume_m3 = surface.volume_m3();
+    r.map_memory_mb = static_cast<double>(map.MemoryBytes()) / (1024.0 * 1024.0);
+    r.coverage_known = truth.reachable_voxels > 0
+                           ? static_cast<double>(known_reachable) / static_cast<double>(truth.reachable_voxels)
+                           : 0.0;
+    while (next_checkpoint < sc.mission.checkpoints_s.size() &&
+           sc.mission.checkpoints_s[next_checkpoint] <= r.t_s + 1e-9) {
+      checkpoints.push_back({{"t_s", sc.mission.checkpoints_s[next_checkpoint]},
+                             {"explored_volume_m3", r.explored_volume_m3},
+                             {"distance_m", r.distance_m},
+                             {"coverage", r.coverage},
+                             {"reached", true}});
+      ++next_checkpoint;
+    }
+    if (row_info_s >= 0)
+      CB_INFO("t=" << row_info_s << " s, explored " << r.explored_volume_m3 << " m3, distance " << r.distance_m
+                   << " m");
+    row_info_s = -1;
+  };
   // `main_s`: the wall time the main thread spent on the update (waiting for it or running it);
   // what the update's stages took beyond it ran beside other work (the profile's overlap).
   auto finish_map = [&](double t, double main_s) {
@@ -393,10 +431,22 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
     st.mapping += u.integrate_s + u.surface_s + u.tally_s;
     st.frontiers += u.frontiers_s;
     st.path_map += u.path_map_s;
-    sec_mapping += u.integrate_s + u.surface_s + u.tally_s;
-    sec_planner += u.frontiers_s + u.path_map_s;
     st.control += u.control_s;
-    sec_control += u.control_s;
+    if (row_pending) {
+      // The update belongs to the pending row's second, as a join at the row would have counted it.
+      Stopwatch w;
+      TimeseriesRow& r = series.back();
+      r.mapping_ms += (u.integrate_s + u.surface_s + u.tally_s) * 1e3;
+      r.planner_ms += (u.frontiers_s + u.path_map_s) * 1e3;
+      r.control_ms += u.control_s * 1e3;
+      fill_row(r);
+      row_pending = false;
+      st.logging += w.ElapsedSeconds();
+    } else {
+      sec_mapping += u.integrate_s + u.surface_s + u.tally_s;
+      sec_planner += u.frontiers_s + u.path_map_s;
+      sec_control += u.control_s;
+    }
     const vehicle::State& s = quad.state();
     // A path that a scan has made impassable is re-planned now, not at the next planning call.
     if (have_goal && !std::isfinite(path_planner.PolylineCost(reference.path))) replan_path = true;
@@ -450,44 +500,31 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
     finish_map(t, sc.timing.parallel_stages ? w.ElapsedSeconds() : std::numeric_limits<double>::infinity());
   };
 
-  auto log_row = [&](double t) {
-    join_map(t);  // the volumes and tallies of the scans so far
+  // A row of timeseries.csv at t: the flight's columns now, the map's now or, with an update
+  // still running beside the flight, when it is finished (fill_row). `info`: also print the
+  // progress line.
+  auto log_row = [&](double t, bool info = false) {
     Stopwatch w;
     const vehicle::State& s = quad.state();
-    const mapping::VolumeStats vol = map.TrackedVolumes();
     TimeseriesRow r;
     r.t_s = t;
-    r.explored_volume_m3 = vol.explored_volume_m3;
-    r.free_volume_m3 = vol.free_volume_m3;
-    r.occupied_volume_m3 = vol.occupied_volume_m3;
-    r.coverage = truth.volume_m3 > 0 ? vol.free_volume_m3 / truth.volume_m3 : 0.0;
     r.distance_m = distance_m;
     r.speed_mps = s.v.norm();
     r.yaw_rate_abs_rps = yaw_rate_samples ? yaw_rate_abs_acc / yaw_rate_samples : 0.0;
     r.clearance_m = last_clearance;
-    r.frontiers = static_cast<double>(frontiers);
     r.sensor_ms = sec_sensor * 1e3;
     r.mapping_ms = sec_mapping * 1e3;
     r.planner_ms = sec_planner * 1e3;
     r.control_ms = sec_control * 1e3;
     r.wall_s = wall.ElapsedSeconds();
-    r.surface_volume_m3 = surface.volume_m3();
     r.actuation_effort = quad.effort().actuation_effort();
     r.yaw_effort = quad.effort().yaw_effort;
-    r.map_memory_mb = static_cast<double>(map.MemoryBytes()) / (1024.0 * 1024.0);
-    r.coverage_known = truth.reachable_voxels > 0
-                           ? static_cast<double>(known_reachable) / static_cast<double>(truth.reachable_voxels)
-                           : 0.0;
     series.push_back(r);
-    while (next_checkpoint < sc.mission.checkpoints_s.size() &&
-           sc.mission.checkpoints_s[next_checkpoint] <= t + 1e-9) {
-      checkpoints.push_back({{"t_s", sc.mission.checkpoints_s[next_checkpoint]},
-                             {"explored_volume_m3", r.explored_volume_m3},
-                             {"distance_m", r.distance_m},
-                             {"coverage", r.coverage},
-                             {"reached", true}});
-      ++next_checkpoint;
-    }
+    row_info_s = info ? static_cast<int64_t>(std::llround(t)) : -1;
+    if (map_pending)
+      row_pending = true;
+    else
+      fill_row(series.back());
     sec_sensor = sec_mapping = sec_planner = sec_control = 0;
     yaw_rate_abs_acc = 0;
     yaw_rate_samples = 0;
@@ -935,10 +972,7 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
       if (ro.snapshot) take_snapshot(static_cast<double>(k1) * dt);
       ++next_snapshot;
     }
-    if (k1 % log_every == 0) log_row(static_cast<double>(k1) * dt);
-    if (!ro.quiet && k1 % (60 * log_every) == 0)
-      CB_INFO("t=" << static_cast<int>(k1 * dt) << " s, explored " << map.TrackedVolumes().explored_volume_m3
-                   << " m3, distance " << distance_m << " m");
+    if (k1 % log_every == 0) log_row(static_cast<double>(k1) * dt, !ro.quiet && k1 % (60 * log_every) == 0);
   }
   const double sim_time = static_cast<double>(k) * dt;
   join_map(sim_time);

@@ -166,6 +166,28 @@ TEST(RoomMission, MapWaitIsWithinTheWallTimeAndOnlyInThePipeline) {
   }
 }
 
+// With timing.map_pipeline a log row's map columns are filled once the update of the row's last
+// scan is finished (the row falls while it still runs beside the flight). Oracle: the serial loop,
+// which integrates each scan within its step and fills every row at once. On this route the
+// controller never has a map point within reach (the room's walls are over 2 m away), so both
+// loops fly the same trajectory (checked first) and must then log the same rows: a row filled a
+// scan early or late, or with another row's stage of the map, shows as a difference.
+TEST(RoomMission, PipelinedRowsAreTheSerialLoopsOnTheSameFlight) {
+  std::string files[2][2];
+  for (const bool pipeline : {true, false}) {
+    const RoomMission m = MakeRoomMission(pipeline ? "rows_pipe" : "rows_serial",
+                                          {std::string("timing.map_pipeline=") + (pipeline ? "true" : "false"),
+                                           "outputs.wall_clock_columns=false"});
+    const RunSummary s = RunRoom(m);
+    EXPECT_EQ(s.status, EndStatus::kCompleted) << s.status_reason;
+    files[pipeline][0] = ReadFile(m.dir / "run" / "trajectory.csv");
+    files[pipeline][1] = ReadFile(m.dir / "run" / "timeseries.csv");
+  }
+  ASSERT_EQ(files[0][0], files[1][0]) << "the loops flew differently: the rows cannot be compared";
+  EXPECT_GT(files[1][1].size(), 1000u);
+  EXPECT_EQ(files[0][1], files[1][1]);
+}
+
 TEST(RoomMission, BodyWiderThanThePlannerThinksCollides) {
   // The planner keeps 0.2 m clear, the body has a 1.8 m radius: the start (2 m from the floor) is
   // clear, a goal 1 m from the wall y = 10 is not.
