@@ -21,6 +21,7 @@
 #include "core/timer.h"
 #include "exploration/planner.h"
 #include "mapping/occupancy_map.h"
+#include "mapping/voxel_walk.h"
 #include "planning/dstar_plus.h"
 #include "sensor/sensor.h"
 #include "sim/results.h"
@@ -88,29 +89,43 @@ std::vector<Vec3> NearbyOccupied(const mapping::OccupancyMap& map, const Vec3& p
   return out;
 }
 
-// timing.map_pipeline: the controller sees a scan's returns before the map has them. Appends to
-// `out` the centres of the voxels of the scan's returns within kObstacleHalfEdgeM of p, each once,
-// the way the map will mark them occupied, except those the map already holds as occupied inside
-// the box around `map_box_center` that NearbyOccupied drew `out`'s map points from (a point in
-// both would take two of the controller's max_points). Reads the map: no update may be running.
-void AppendScanObstacles(const mapping::OccupancyMap& map, const PointScan& scan, const Vec3& p,
-                         const Vec3& map_box_center, std::vector<Vec3>* out) {
-  std::vector<uint64_t> codes;
+// timing.map_pipeline: the controller sees a scan's returns before the map has them. The voxels
+// of the scan's returns within kObstacleHalfEdgeM of p, each once (sorted codes), keyed as the map
+// keys them (voxel::KeyOf is OctoMap's coordToKeyChecked of the float point; tests/mapping
+// VoxelWalk.KeyOfIsOctomapsCoordToKeyChecked). Reads only the scan, so the pipeline runs it before
+// it joins the pending map update: on the main thread it fills part of what was a wait.
+void ScanObstacleCodes(const PointScan& scan, const Vec3& p, double resolution_m, std::vector<uint64_t>* codes) {
+  codes->clear();
+  const double inv_res = 1.0 / resolution_m;  // OctoMap's resolution_factor
   const size_t n = std::min(scan.points_world.size(), scan.hit.size());
   uint64_t last = ~uint64_t{0};  // neighbouring returns of a ring mostly share a voxel
   for (size_t i = 0; i < n; ++i) {
     if (scan.hit[i] != PointScan::kReturn) continue;
-    const Vec3 q = scan.points_world[i].cast<double>();
-    if (!((q - p).cwiseAbs().maxCoeff() <= kObstacleHalfEdgeM)) continue;  // NaN fails too
-    octomap::OcTreeKey key;
-    if (!map.Key(q, &key)) continue;
-    const uint64_t code = (uint64_t{key[0]} << 32) | (uint64_t{key[1]} << 16) | uint64_t{key[2]};
+    const Vec3f& q = scan.points_world[i];
+    // The box test in double, as the map's key: a NaN coordinate fails it.
+    if (!(std::abs(static_cast<double>(q.x()) - p.x()) <= kObstacleHalfEdgeM &&
+          std::abs(static_cast<double>(q.y()) - p.y()) <= kObstacleHalfEdgeM &&
+          std::abs(static_cast<double>(q.z()) - p.z()) <= kObstacleHalfEdgeM))
+      continue;
+    int k[3];
+    if (!mapping::voxel::KeyOf(inv_res, q.x(), &k[0]) || !mapping::voxel::KeyOf(inv_res, q.y(), &k[1]) ||
+        !mapping::voxel::KeyOf(inv_res, q.z(), &k[2]))
+      continue;
+    const uint64_t code = (uint64_t(k[0]) << 32) | (uint64_t(k[1]) << 16) | uint64_t(k[2]);
     if (code == last) continue;
     last = code;
-    codes.push_back(code);
+    codes->push_back(code);
   }
-  std::sort(codes.begin(), codes.end());
-  codes.erase(std::unique(codes.begin(), codes.end()), codes.end());
+  std::sort(codes->begin(), codes->end());
+  codes->erase(std::unique(codes->begin(), codes->end()), codes->end());
+}
+
+// Appends to `out` the centres of the voxels of ScanObstacleCodes, the way the map will mark them
+// occupied, except those the map already holds as occupied inside the box around `map_box_center`
+// that NearbyOccupied drew `out`'s map points from (a point in both would take two of the
+// controller's max_points). Reads the map: no update may be running.
+void AppendScanObstacles(const mapping::OccupancyMap& map, const std::vector<uint64_t>& codes,
+                         const Vec3& map_box_center, std::vector<Vec3>* out) {
   for (const uint64_t code : codes) {
     const octomap::OcTreeKey key(static_cast<uint16_t>(code >> 32), static_cast<uint16_t>(code >> 16),
                                  static_cast<uint16_t>(code));
@@ -315,6 +330,7 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
   const bool pipeline = sc.timing.map_pipeline;
   PointScan scans[2];
   std::vector<Vec3> map_obstacles;  // map_pipeline: the map's obstacle points after the last joined scan
+  std::vector<uint64_t> scan_codes;  // map_pipeline: the voxels of this scan's returns near the vehicle
   struct MapUpdate {
     const PointScan* scan = nullptr;
     vehicle::State state;  // the vehicle at the scan (a copy: with map_pipeline the flight goes on)
@@ -600,11 +616,15 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
         // The previous scan's update is finished first (it ran beside the flight since its scan,
         // and beside this raycast), then this scan's returns near the vehicle join the
         // controller's obstacle points at once, and its map update starts beside the flight.
+        {
+          ScopedTimer timer(st.control);
+          ScanObstacleCodes(scan, s.p, sc.map.resolution_m, &scan_codes);
+        }
         join_map(t);
         {
           ScopedTimer timer(st.control);
           obstacles = map_obstacles;
-          AppendScanObstacles(map, scan, s.p, map_update.state.p, &obstacles);
+          AppendScanObstacles(map, scan_codes, map_update.state.p, &obstacles);
         }
         map_update.state = s;
         map_update.scan = &scan;
