@@ -139,9 +139,10 @@ def plot_stages(groups, path, labels):
         for r in groups[k]:
             stages.update((r["summary"].get("stage_times") or {}).keys())
     # overlap_s is not a stage: the time stages saved by running side by side (timing.parallel_stages);
-    # nor is map_wait_s, the main thread's wait for the map update (timing.map_pipeline).
+    # nor are map_wait_s and its parts by site (map_wait_*_s), the main thread's wait for the map
+    # update (timing.map_pipeline).
     stages.discard("overlap_s")
-    stages.discard("map_wait_s")
+    stages = {st for st in stages if not st.startswith("map_wait")}
     # Largest stages at the bottom.
     totals = {st: sum(float((r["summary"].get("stage_times") or {}).get(st, 0.0))
                       for k in keys for r in groups[k]) for st in stages}

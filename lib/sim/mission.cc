@@ -167,6 +167,11 @@ struct StageTimes {
   // timing.map_pipeline: the wall time the main thread spent joining the map update (waiting for
   // it, or helping with its parallel parts): the flight's share of the critical path the map holds.
   double map_wait = 0;
+  // map_wait by where the loop joined the update: the next scan (the update had the scan period
+  // beside the flight), a planning call, a path plan (both right after a scan: the update had next
+  // to nothing beside it), and everywhere else (snapshots, a retrace, the end of the mission).
+  enum JoinSite { kAtScan, kAtPlanning, kAtPathPlan, kElsewhere, kJoinSites };
+  double map_wait_at[kJoinSites] = {0, 0, 0, 0};
   nlohmann::json ToJson() const {
     return {{"setup_s", setup},           {"ground_truth_s", ground_truth},
             {"sensor_s", sensor},         {"filter_s", filter},
@@ -176,7 +181,11 @@ struct StageTimes {
             {"path_planning_s", path_planning}, {"control_s", control},
             {"dynamics_s", dynamics},     {"logging_s", logging},
             {"rendering_s", rendering},   {"overlap_s", overlap},
-            {"map_wait_s", map_wait}};
+            {"map_wait_s", map_wait},
+            {"map_wait_scan_s", map_wait_at[kAtScan]},
+            {"map_wait_planning_s", map_wait_at[kAtPlanning]},
+            {"map_wait_path_planning_s", map_wait_at[kAtPathPlan]},
+            {"map_wait_other_s", map_wait_at[kElsewhere]}};
   }
 };
 
@@ -507,11 +516,15 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
   // map_pipeline: finishes the pending map update, if any. Called wherever the loop next reads
   // what the update writes (the map, the frontiers, the path planner's grid, the volume tallies),
   // so the results do not depend on how long the update took, only on where the reads are.
-  auto join_map = [&](double t) {
+  auto join_map = [&](double t, StageTimes::JoinSite site = StageTimes::kElsewhere) {
     if (!map_pending) return;
     Stopwatch w;
     if (sc.timing.parallel_stages) map_tasks.wait();
-    if (pipeline && sc.timing.parallel_stages) st.map_wait += w.ElapsedSeconds();
+    if (pipeline && sc.timing.parallel_stages) {
+      const double waited = w.ElapsedSeconds();
+      st.map_wait += waited;
+      st.map_wait_at[site] += waited;
+    }
     // Run in line (parallel_stages false), it took the main thread its whole time: no overlap.
     finish_map(t, sc.timing.parallel_stages ? w.ElapsedSeconds() : std::numeric_limits<double>::infinity());
   };
@@ -620,7 +633,7 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
           ScopedTimer timer(st.control);
           ScanObstacleCodes(scan, s.p, sc.map.resolution_m, &scan_codes);
         }
-        join_map(t);
+        join_map(t, StageTimes::kAtScan);
         {
           ScopedTimer timer(st.control);
           obstacles = map_obstacles;
@@ -678,7 +691,7 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
       }
     }
     if (decision_ready_s < 0 && (t >= next_plan_s || goal_reached_event || !have_goal)) {
-      join_map(t);
+      join_map(t, StageTimes::kAtPlanning);
       ScopedTimer timer(st.planner);
       Stopwatch w;
       exploration::PlannerInput in;
@@ -816,7 +829,7 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
       else
         retrace_end = Vec3::Constant(kNaN);
     }
-    if (have_goal && replan_path) join_map(t);  // the map and grid the path is planned on
+    if (have_goal && replan_path) join_map(t, StageTimes::kAtPathPlan);  // the map and grid the path is planned on
     if (have_goal && replan_path) {
       ScopedTimer timer(st.path_planning);
       Stopwatch w;
@@ -1132,8 +1145,12 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
     const double other = wall_s - listed + st.overlap;
     std::printf("  %-14s %9.3f s  %5.1f %%\n", "other", other, wall_s > 0 ? 100.0 * other / wall_s : 0.0);
     if (pipeline && sc.timing.parallel_stages)
-      std::printf("  the main thread waited %.3f s (%.1f %%) for the map update beside the flight\n", st.map_wait,
-                  wall_s > 0 ? 100.0 * st.map_wait / wall_s : 0.0);
+      std::printf(
+          "  the main thread waited %.3f s (%.1f %%) for the map update beside the flight: %.3f s at the next scan, "
+          "%.3f s at planning calls, %.3f s at path plans, %.3f s elsewhere\n",
+          st.map_wait, wall_s > 0 ? 100.0 * st.map_wait / wall_s : 0.0, st.map_wait_at[StageTimes::kAtScan],
+          st.map_wait_at[StageTimes::kAtPlanning], st.map_wait_at[StageTimes::kAtPathPlan],
+          st.map_wait_at[StageTimes::kElsewhere]);
   }
   return out;
 }

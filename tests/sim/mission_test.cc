@@ -148,7 +148,8 @@ TEST(RoomMission, HomingFromTheStartIsHomedAtOnce) {
 }
 
 // The main thread's wait for the map update is part of the wall time in the pipeline, and there is
-// none in the serial loop (the update runs in line there, inside the scan step).
+// none in the serial loop (the update runs in line there, inside the scan step). Its parts by join
+// site (the next scan, planning calls, path plans, elsewhere) are none negative and add up to it.
 TEST(RoomMission, MapWaitIsWithinTheWallTimeAndOnlyInThePipeline) {
   for (const bool pipeline : {true, false}) {
     const RoomMission m = MakeRoomMission(pipeline ? "map_wait_pipe" : "map_wait_serial",
@@ -157,7 +158,15 @@ TEST(RoomMission, MapWaitIsWithinTheWallTimeAndOnlyInThePipeline) {
     RunRoom(m);
     const nlohmann::json j = nlohmann::json::parse(ReadFile(m.dir / "run" / "summary.json"));
     const double wait = j["stage_times"]["map_wait_s"].get<double>();
+    double parts = 0.0;
+    for (const char* site : {"scan", "planning", "path_planning", "other"}) {
+      const double w = j["stage_times"][std::string("map_wait_") + site + "_s"].get<double>();
+      EXPECT_GE(w, 0.0) << site;
+      parts += w;
+    }
+    EXPECT_NEAR(parts, wait, 1e-9 * std::max(1.0, wait));
     if (pipeline) {
+      EXPECT_GT(j["stage_times"]["map_wait_scan_s"].get<double>(), 0.0);  // every scan but the last joins there
       EXPECT_GT(wait, 0.0);  // every scan's update is joined, waited for or not
       EXPECT_LT(wait, j["wall_time_s"].get<double>());
     } else {
