@@ -533,6 +533,8 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
   // still running beside the flight, when it is finished (fill_row). `info`: also print the
   // progress line.
   auto log_row = [&](double t, bool info = false) {
+    // A row still pending (a sensor slower than 1 Hz: two rows beside one update) is filled first.
+    if (row_pending) join_map(t);
     Stopwatch w;
     const vehicle::State& s = quad.state();
     TimeseriesRow r;

@@ -180,21 +180,29 @@ TEST(RoomMission, MapWaitIsWithinTheWallTimeAndOnlyInThePipeline) {
 // which integrates each scan within its step and fills every row at once. On this route the
 // controller never has a map point within reach (the room's walls are over 2 m away), so both
 // loops fly the same trajectory (checked first) and must then log the same rows: a row filled a
-// scan early or late, or with another row's stage of the map, shows as a difference.
+// scan early or late, or with another row's stage of the map, shows as a difference. The second
+// case has a scan every 4 s and a planning call every 10 s, so that two rows fall beside one
+// update (the first must not be left unfilled).
 TEST(RoomMission, PipelinedRowsAreTheSerialLoopsOnTheSameFlight) {
-  std::string files[2][2];
-  for (const bool pipeline : {true, false}) {
-    const RoomMission m = MakeRoomMission(pipeline ? "rows_pipe" : "rows_serial",
-                                          {std::string("timing.map_pipeline=") + (pipeline ? "true" : "false"),
-                                           "outputs.wall_clock_columns=false"});
-    const RunSummary s = RunRoom(m);
-    EXPECT_EQ(s.status, EndStatus::kCompleted) << s.status_reason;
-    files[pipeline][0] = ReadFile(m.dir / "run" / "trajectory.csv");
-    files[pipeline][1] = ReadFile(m.dir / "run" / "timeseries.csv");
+  const std::vector<std::vector<std::string>> cases = {
+      {}, {"sensor.rate_hz=0.25", "planner.replan_period_s=10"}};
+  for (size_t c = 0; c < cases.size(); ++c) {
+    std::string files[2][2];
+    for (const bool pipeline : {true, false}) {
+      std::vector<std::string> sets = cases[c];
+      sets.push_back(std::string("timing.map_pipeline=") + (pipeline ? "true" : "false"));
+      sets.push_back("outputs.wall_clock_columns=false");
+      const RoomMission m =
+          MakeRoomMission(std::string(pipeline ? "rows_pipe_" : "rows_serial_") + std::to_string(c), sets);
+      const RunSummary s = RunRoom(m);
+      EXPECT_EQ(s.status, EndStatus::kCompleted) << s.status_reason;
+      files[pipeline][0] = ReadFile(m.dir / "run" / "trajectory.csv");
+      files[pipeline][1] = ReadFile(m.dir / "run" / "timeseries.csv");
+    }
+    ASSERT_EQ(files[0][0], files[1][0]) << "case " << c << ": the loops flew differently, the rows cannot be compared";
+    EXPECT_GT(files[1][1].size(), 1000u) << "case " << c;
+    EXPECT_EQ(files[0][1], files[1][1]) << "case " << c;
   }
-  ASSERT_EQ(files[0][0], files[1][0]) << "the loops flew differently: the rows cannot be compared";
-  EXPECT_GT(files[1][1].size(), 1000u);
-  EXPECT_EQ(files[0][1], files[1][1]);
 }
 
 TEST(RoomMission, BodyWiderThanThePlannerThinksCollides) {
