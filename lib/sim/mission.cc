@@ -168,8 +168,9 @@ struct StageTimes {
   // it, or helping with its parallel parts): the flight's share of the critical path the map holds.
   double map_wait = 0;
   // map_wait by where the loop joined the update: the next scan (the update had the scan period
-  // beside the flight), a planning call, a path plan (both right after a scan: the update had next
-  // to nothing beside it), and everywhere else (snapshots, a retrace, the end of the mission).
+  // beside the flight), a planning call, a path plan (in the benchmark mostly at a scan's own step,
+  // where the update has had next to nothing beside it), and everywhere else (snapshots, a
+  // retrace, the end of the mission).
   enum JoinSite { kAtScan, kAtPlanning, kAtPathPlan, kElsewhere, kJoinSites };
   double map_wait_at[kJoinSites] = {0, 0, 0, 0};
   nlohmann::json ToJson() const {
