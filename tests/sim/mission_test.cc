@@ -149,7 +149,7 @@ TEST(RoomMission, HomingFromTheStartIsHomedAtOnce) {
 
 // The main thread's wait for the map update is part of the wall time in the pipeline, and there is
 // none in the serial loop (the update runs in line there, inside the scan step). Its parts by join
-// site (the next scan, planning calls, path plans, elsewhere) are none negative and add up to it.
+// site (the next scan, planning calls, path plans, elsewhere) are not negative and add up to it.
 TEST(RoomMission, MapWaitIsWithinTheWallTimeAndOnlyInThePipeline) {
   for (const bool pipeline : {true, false}) {
     const RoomMission m = MakeRoomMission(pipeline ? "map_wait_pipe" : "map_wait_serial",
@@ -166,7 +166,7 @@ TEST(RoomMission, MapWaitIsWithinTheWallTimeAndOnlyInThePipeline) {
     }
     EXPECT_NEAR(parts, wait, 1e-9 * std::max(1.0, wait));
     if (pipeline) {
-      EXPECT_GT(j["stage_times"]["map_wait_scan_s"].get<double>(), 0.0);  // every scan but the last joins there
+      EXPECT_GT(j["stage_times"]["map_wait_scan_s"].get<double>(), 0.0);  // most scans' updates are joined there
       EXPECT_GT(wait, 0.0);  // every scan's update is joined, waited for or not
       EXPECT_LT(wait, j["wall_time_s"].get<double>());
     } else {
