@@ -629,9 +629,10 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
         sec_sensor += w.ElapsedSeconds();
       }
       if (pipeline) {
-        // The previous scan's update is finished first (it ran beside the flight since its scan,
-        // and beside this raycast), then this scan's returns near the vehicle join the
-        // controller's obstacle points at once, and its map update starts beside the flight.
+        // This scan's returns near the vehicle are keyed first (that needs no map), then the
+        // previous scan's update is finished (it ran beside the flight since its scan, and beside
+        // this raycast), then those voxels join the controller's obstacle points at once, and
+        // this scan's map update starts beside the flight.
         {
           ScopedTimer timer(st.control);
           ScanObstacleCodes(scan, s.p, sc.map.resolution_m, &scan_codes);
