@@ -391,8 +391,9 @@ BENCHMARK(BM_TunnelUpdate_Ours)
 // ------------------------------------------------------------------------------------------------
 // The VoxelGrid stage alone, on the cropped returns and clearing ends of each cave scan (the two
 // lists FilterScan filters): pcl::VoxelGrid itself (through a PointCloud copy) against
-// VoxelGridCentroids, its arithmetic replayed without the copies (the same output bit for bit:
-// tests/mapping VoxelGridCentroids.BitForBitPclVoxelGrid). Arg: leaf (dm).
+// VoxelGridCentroids, PCL's leaves in PCL's order from one pass over the points and a leaf table,
+// without the sort (the centroids within an ulp of the exact means: tests/mapping
+// VoxelGridCentroids.ExactMeansOfPclsLeavesInPclsOrder). Arg: leaf (dm).
 
 std::vector<std::vector<Vec3f>> CaveFilterInputs(double leaf_m) {
   MapOptions o = Options(leaf_m);

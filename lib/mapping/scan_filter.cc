@@ -7,6 +7,7 @@
 #include <tbb/parallel_invoke.h>
 
 #include <boost/sort/spreadsort/integer_sort.hpp>
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -40,13 +41,16 @@ inline float FloorF(float y) {
 }  // namespace
 
 void VoxelGridCentroids(std::vector<Vec3f>* points, float leaf_m, VoxelGridScratch* scratch) {
-  // pcl::VoxelGrid<PointXYZ>::applyFilter (PCL 1.13) with the filter's defaults (no field limits,
-  // downsample_all_data, min_points_per_voxel 0) on a dense cloud, step for step and in the same
-  // float arithmetic: the bounding box, the leaf index of each point, boost's integer_sort of
-  // (index, point), and per leaf the float sum of its points in sorted order divided by their count.
+  // The leaves are pcl::VoxelGrid<PointXYZ>::applyFilter's (PCL 1.13, the filter's defaults: no
+  // field limits, downsample_all_data, min_points_per_voxel 0), in its float arithmetic: the
+  // bounding box, each point's leaf index idx = i0 + i1 * div0 + i2 * div0 * div1 from the floor of
+  // p * (1 / leaf) less the box's minimum leaf, and the output ordered by idx. Only the centroid
+  // arithmetic is ours: PCL sums in float in the order its unstable sort of every point leaves,
+  // and that sort and the gather after it were most of the filter's time (perf over the cave
+  // scans of apps/bench: the sort 15 % of the benchmark's samples, the rest of the function 15 %).
   const size_t n = points->size();
   if (n < 2) return;
-  if (n > std::numeric_limits<unsigned int>::max()) return PclVoxelGrid(points, leaf_m);
+  if (n > std::numeric_limits<uint32_t>::max()) return PclVoxelGrid(points, leaf_m);
   const float inv = 1.0f / leaf_m;  // inverse_leaf_size_ = Ones / leaf_size_
   float min_p[3], max_p[3];
   for (int i = 0; i < 3; ++i) {
@@ -66,7 +70,14 @@ void VoxelGridCentroids(std::vector<Vec3f>* points, float leaf_m, VoxelGridScrat
       max_p[i] = max_p[i] < v ? v : max_p[i];  // std::max(max_p, v)
     }
   }
-  if (!finite) return PclVoxelGrid(points, leaf_m);  // PCL's non-dense handling
+  if (!finite) {
+    // PCL's non-dense handling: points with a non-finite coordinate are skipped, the box and the
+    // leaves are those of the others.
+    points->erase(std::remove_if(points->begin(), points->end(), [](const Vec3f& p) { return !p.allFinite(); }),
+                  points->end());
+    if (points->size() >= 2) VoxelGridCentroids(points, leaf_m, scratch);
+    return;
+  }
   int64_t cells = 1;
   for (int i = 0; i < 3; ++i) cells *= static_cast<int64_t>((max_p[i] - min_p[i]) * inv) + 1;
   if (cells > static_cast<int64_t>(std::numeric_limits<int32_t>::max())) return;  // PCL: output = input
@@ -76,15 +87,15 @@ void VoxelGridCentroids(std::vector<Vec3f>* points, float leaf_m, VoxelGridScrat
     div_b[i] = static_cast<int>(FloorF(max_p[i] * inv)) - min_b[i] + 1;
   }
   const int mul1 = div_b[0], mul2 = div_b[0] * div_b[1];
-  std::vector<LeafIndex>& index = scratch->index;
-  index.resize(n);
+  std::vector<uint32_t>& leaf = scratch->leaf;
+  leaf.resize(n);
   // FloorF's fast path holds for every point when it holds for the box's corners (p * inv is
   // monotonic in p): then the loop has no branch. Otherwise FloorF per point.
   bool fast = true;
   for (int i = 0; i < 3; ++i)
     fast = fast && std::abs(min_p[i] * inv) < 2147483520.0f && std::abs(max_p[i] * inv) < 2147483520.0f;
   const float min_f[3] = {static_cast<float>(min_b[0]), static_cast<float>(min_b[1]), static_cast<float>(min_b[2])};
-  LeafIndex* out_index = index.data();
+  uint32_t* out_leaf = leaf.data();
   // FloorF without its guard: truncate, one down where that rounded up.
   auto floor_fast = [](float y) {
     const int t = static_cast<int>(y);
@@ -95,31 +106,78 @@ void VoxelGridCentroids(std::vector<Vec3f>* points, float leaf_m, VoxelGridScrat
       const int i0 = static_cast<int>(floor_f(xyz[3 * j] * inv) - min_f[0]);
       const int i1 = static_cast<int>(floor_f(xyz[3 * j + 1] * inv) - min_f[1]);
       const int i2 = static_cast<int>(floor_f(xyz[3 * j + 2] * inv) - min_f[2]);
-      out_index[j].idx = static_cast<unsigned int>(i0 + i1 * mul1 + i2 * mul2);
-      out_index[j].cloud_point_index = static_cast<unsigned int>(j);
+      out_leaf[j] = static_cast<uint32_t>(i0 + i1 * mul1 + i2 * mul2);
     }
   };
   if (fast)
     fill(floor_fast);
   else
     fill(FloorF);
-  boost::sort::spreadsort::integer_sort(index.begin(), index.end(),
-                                        [](const LeafIndex& x, const unsigned offset) { return x.idx >> offset; });
+  // Per leaf, the double sum of its points in input order; the mean is rounded once to float.
   std::vector<Vec3f>& out = scratch->out;
   out.clear();
-  for (size_t first = 0; first < n;) {
-    size_t last = first + 1;
-    while (last < n && index[last].idx == index[first].idx) ++last;
-    float sx = 0.0f, sy = 0.0f, sz = 0.0f;  // CentroidPoint's AccumulatorXYZ: xyz += p
-    for (size_t k = first; k < last; ++k) {
-      const Vec3f& p = (*points)[index[k].cloud_point_index];
-      sx += p.x();
-      sy += p.y();
-      sz += p.z();
+  auto centroid = [](double x, double y, double z, uint32_t count) {
+    const double c = static_cast<double>(count);
+    return Vec3f(static_cast<float>(x / c), static_cast<float>(y / c), static_cast<float>(z / c));
+  };
+  const int64_t dense_cells = int64_t{div_b[0]} * div_b[1] * div_b[2];
+  if (dense_cells <= kDenseLeaves) {
+    // A leaf table over the box: consecutive points of a scan mostly share a leaf, so the table
+    // is read once per run of points. Its entries are -1 between calls.
+    std::vector<int32_t>& slot = scratch->slot;
+    if (slot.size() < static_cast<size_t>(dense_cells)) slot.resize(static_cast<size_t>(dense_cells), -1);
+    std::vector<VoxelGridScratch::Sum>& sums = scratch->sums;
+    sums.clear();
+    uint32_t last = std::numeric_limits<uint32_t>::max();
+    VoxelGridScratch::Sum* sum = nullptr;
+    for (size_t j = 0; j < n; ++j) {
+      if (out_leaf[j] != last) {
+        last = out_leaf[j];
+        int32_t& s = slot[last];
+        if (s < 0) {
+          s = static_cast<int32_t>(sums.size());
+          sums.push_back({0.0, 0.0, 0.0, 0, last});
+        }
+        sum = &sums[static_cast<size_t>(s)];
+      }
+      sum->x += xyz[3 * j];
+      sum->y += xyz[3 * j + 1];
+      sum->z += xyz[3 * j + 2];
+      ++sum->count;
     }
-    const float count = static_cast<float>(last - first);  // xyz / num_points
-    out.emplace_back(sx / count, sy / count, sz / count);
-    first = last;
+    std::vector<uint64_t>& order = scratch->order;
+    order.clear();
+    for (size_t k = 0; k < sums.size(); ++k) {
+      order.push_back(uint64_t{sums[k].leaf} << 32 | static_cast<uint32_t>(k));
+      slot[sums[k].leaf] = -1;  // leaves the table as it found it
+    }
+    std::sort(order.begin(), order.end());
+    for (const uint64_t o : order) {
+      const VoxelGridScratch::Sum& s = sums[static_cast<uint32_t>(o)];
+      out.push_back(centroid(s.x, s.y, s.z, s.count));
+    }
+  } else {
+    // A box too large for the table: (leaf, point) pairs sorted, so each leaf's points are again
+    // summed in input order.
+    std::vector<uint64_t>& keyed = scratch->keyed;
+    keyed.resize(n);
+    for (size_t j = 0; j < n; ++j) keyed[j] = uint64_t{out_leaf[j]} << 32 | static_cast<uint32_t>(j);
+    boost::sort::spreadsort::integer_sort(keyed.begin(), keyed.end());
+    for (size_t first = 0; first < n;) {
+      const uint64_t leaf_of = keyed[first] >> 32;
+      double x = 0.0, y = 0.0, z = 0.0;
+      uint32_t count = 0;
+      size_t k = first;
+      for (; k < n && keyed[k] >> 32 == leaf_of; ++k) {
+        const size_t j = static_cast<uint32_t>(keyed[k]);
+        x += xyz[3 * j];
+        y += xyz[3 * j + 1];
+        z += xyz[3 * j + 2];
+        ++count;
+      }
+      out.push_back(centroid(x, y, z, count));
+      first = k;
+    }
   }
   points->swap(out);
 }

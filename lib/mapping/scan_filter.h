@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 #include "core/geometry.h"
@@ -12,19 +13,18 @@
 
 namespace cb::mapping {
 
-/// pcl/filters/impl/voxel_grid.hpp's cloud_point_index_idx: the same layout and order, so that
-/// boost's integer_sort permutes it exactly as in PCL.
-struct LeafIndex {
-  unsigned int idx;
-  unsigned int cloud_point_index;
-  LeafIndex() = default;
-  LeafIndex(unsigned int i, unsigned int c) : idx(i), cloud_point_index(c) {}
-  bool operator<(const LeafIndex& p) const { return idx < p.idx; }
-};
-
 /// Buffers of VoxelGridCentroids, kept between scans.
 struct VoxelGridScratch {
-  std::vector<LeafIndex> index;
+  std::vector<uint32_t> leaf;       // each point's leaf index (PCL's idx)
+  std::vector<int32_t> slot;        // dense path: leaf index -> its slot in `sums`, -1 if none
+  struct Sum {
+    double x, y, z;
+    uint32_t count;
+    uint32_t leaf;
+  };
+  std::vector<Sum> sums;            // one per occupied leaf, in order of first point
+  std::vector<uint64_t> order;      // (leaf index << 32 | slot), sorted: the output order
+  std::vector<uint64_t> keyed;      // sorted path: (leaf index << 32 | point index)
   std::vector<Vec3f> out;
 };
 
@@ -50,12 +50,19 @@ struct FilteredScan {
 /// pcl::VoxelGrid<pcl::PointXYZ>::filter itself, through a PointCloud copy of the points.
 void PclVoxelGrid(std::vector<Vec3f>* points, float leaf_m);
 
-/// The same filter without the PointCloud copies, PCL's indices vector and libm floor calls: PCL
-/// 1.13's VoxelGrid::applyFilter replayed step for step in the same float arithmetic (bounding box,
-/// leaf indices, boost's integer_sort, per-leaf float sums in sorted order), so the output is
-/// PclVoxelGrid's bit for bit (tests/mapping VoxelGridCentroids; apps/bench/mapping_bench.cc).
-/// FilterScan uses it.
+/// The same filter without the PointCloud copies and without the sort of every point: PCL
+/// 1.13's leaves (its bounding box, leaf indices and output order, ascending leaf index; its
+/// non-finite and index-overflow cases), each point added to its leaf's sum in one pass (a dense
+/// leaf table when the box has at most kDenseLeaves leaves, else a sort of (leaf, point) pairs).
+/// The centroid differs from PCL's in the last bits: PCL sums a leaf's points in float in the
+/// order its unstable integer_sort leaves them, which depends on every other point of the cloud;
+/// here the sum is in double over the points in input order, and the mean rounded once to float
+/// (within an ulp of the exact mean; tests/mapping VoxelGridCentroids). FilterScan uses it.
 void VoxelGridCentroids(std::vector<Vec3f>* points, float leaf_m, VoxelGridScratch* scratch);
+
+/// The largest leaf box VoxelGridCentroids indexes densely (4 bytes a leaf; at 0.3 m the 10 m
+/// insertion sphere's box is about 70^3 = 0.34 M leaves).
+inline constexpr int64_t kDenseLeaves = int64_t{1} << 22;
 
 /// Crops by range, splits returns from clearing rays, keeps both as raw_*, and (when
 /// options.voxel_filter) runs PCL's VoxelGrid with leaf options.voxel_leaf_m() over each of the two

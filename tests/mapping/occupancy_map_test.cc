@@ -615,42 +615,96 @@ SegmentVoxels BruteForceSegment(const double a[3], const double b[3], double res
   return out;
 }
 
-// The filter's own path (VoxelGridCentroids) against pcl::VoxelGrid itself (PclVoxelGrid): the same
-// points in the same order, bit for bit, for clouds below and above boost's spreadsort threshold
-// (1000 elements: std::sort below it), many points per leaf (so the float sums' order matters),
-// negative and far-off coordinates, leaves that are not powers of two, and the scans of a flight.
-bool SameBits(const std::vector<Vec3f>& a, const std::vector<Vec3f>& b) {
-  return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(Vec3f)) == 0);
+// The filter's own path (VoxelGridCentroids) against two oracles:
+//  - brute force: the points grouped by their leaf (floor(p * (1 / leaf)) per axis, in float, as
+//    PCL computes it) in a std::map ordered as PCL orders leaves (z, then y, then x), each leaf's
+//    exact mean from long double sums: the centroid must be within one float ulp of it;
+//  - pcl::VoxelGrid itself (PclVoxelGrid): the same number of leaves in the same order, each
+//    centroid within a quarter leaf of PCL's (PCL's float sums over a crowded leaf far from the
+//    origin are off by millimetres, so its output is no closer an oracle than that).
+// Cases: clouds from 2 to 30000 points, many points per leaf, negative and far-off coordinates,
+// leaves that are not powers of two, a box too large for the dense table (the sorted path),
+// non-finite points (skipped, as PCL skips them), and the scans of a flight.
+std::vector<Vec3f> BruteForceCentroids(const std::vector<Vec3f>& pts, float leaf) {
+  const float inv = 1.0f / leaf;
+  struct Acc {
+    long double x = 0, y = 0, z = 0;
+    long n = 0;
+  };
+  std::map<std::array<long, 3>, Acc> leaves;  // key (i2, i1, i0): PCL's output order
+  for (const Vec3f& p : pts) {
+    if (!p.allFinite()) continue;
+    Acc& a = leaves[{std::lround(std::floor(p.z() * inv)), std::lround(std::floor(p.y() * inv)),
+                     std::lround(std::floor(p.x() * inv))}];
+    a.x += p.x(), a.y += p.y(), a.z += p.z(), ++a.n;
+  }
+  std::vector<Vec3f> out;
+  for (const auto& [key, a] : leaves)
+    out.emplace_back(static_cast<float>(a.x / a.n), static_cast<float>(a.y / a.n), static_cast<float>(a.z / a.n));
+  return out;
 }
 
-TEST(VoxelGridCentroids, BitForBitPclVoxelGrid) {
+// Each coordinate of `got` within one ulp of `want`'s.
+::testing::AssertionResult WithinAnUlp(const std::vector<Vec3f>& got, const std::vector<Vec3f>& want) {
+  if (got.size() != want.size())
+    return ::testing::AssertionFailure() << got.size() << " centroids, want " << want.size();
+  for (size_t i = 0; i < got.size(); ++i)
+    for (int k = 0; k < 3; ++k) {
+      const float g = got[i][k], w = want[i][k];
+      if (g != w && g != std::nextafter(w, -INFINITY) && g != std::nextafter(w, INFINITY))
+        return ::testing::AssertionFailure() << "centroid " << i << " axis " << k << ": " << g << ", want " << w;
+    }
+  return ::testing::AssertionSuccess();
+}
+
+::testing::AssertionResult MatchesPcl(const std::vector<Vec3f>& got, const std::vector<Vec3f>& pcl, float leaf) {
+  if (got.size() != pcl.size()) return ::testing::AssertionFailure() << got.size() << " centroids, PCL " << pcl.size();
+  for (size_t i = 0; i < got.size(); ++i)
+    if ((got[i] - pcl[i]).cwiseAbs().maxCoeff() > 0.25f * leaf)
+      return ::testing::AssertionFailure() << "centroid " << i << ": (" << got[i].transpose() << "), PCL ("
+                                           << pcl[i].transpose() << ")";
+  return ::testing::AssertionSuccess();
+}
+
+TEST(VoxelGridCentroids, ExactMeansOfPclsLeavesInPclsOrder) {
   std::mt19937 rng(5);
   VoxelGridScratch scratch;
   size_t cases = 0, merged = 0;
   for (const float leaf : {0.05f, 0.3f, 0.5f, 0.7f, 0.9f}) {
     for (const size_t n : {2, 3, 17, 999, 1000, 1001, 4000, 30000}) {
       for (const float offset : {0.0f, -37.3f, 1234.5f}) {
-        // Points in a box a few dozen leaves wide, half of them bunched into a few leaves.
-        std::uniform_real_distribution<float> u(-12.0f * leaf, 12.0f * leaf), bunch(-0.6f * leaf, 0.6f * leaf);
-        std::vector<Vec3f> pts;
-        for (size_t i = 0; i < n; ++i) {
-          if (i % 2)
-            pts.emplace_back(offset + u(rng), offset + u(rng), u(rng));
-          else
-            pts.emplace_back(offset + bunch(rng), offset + 2 * leaf + bunch(rng), bunch(rng));
+        for (const float spread : {12.0f, 400.0f}) {  // 400: (800 leaves)^3, past kDenseLeaves
+          // Points in a box `spread` leaves wide either side, half of them bunched into a few leaves.
+          std::uniform_real_distribution<float> u(-spread * leaf, spread * leaf), bunch(-0.6f * leaf, 0.6f * leaf);
+          std::vector<Vec3f> pts;
+          for (size_t i = 0; i < n; ++i) {
+            if (i % 2)
+              pts.emplace_back(offset + u(rng), offset + u(rng), u(rng));
+            else
+              pts.emplace_back(offset + bunch(rng), offset + 2 * leaf + bunch(rng), bunch(rng));
+          }
+          std::vector<Vec3f> ours = pts, pcl = pts;
+          VoxelGridCentroids(&ours, leaf, &scratch);
+          PclVoxelGrid(&pcl, leaf);
+          const std::string what = "leaf " + std::to_string(leaf) + ", " + std::to_string(n) + " points, offset " +
+                                   std::to_string(offset) + ", spread " + std::to_string(spread);
+          ASSERT_TRUE(WithinAnUlp(ours, BruteForceCentroids(pts, leaf))) << what;
+          ASSERT_TRUE(MatchesPcl(ours, pcl, leaf)) << what;
+          ++cases;
+          merged += pts.size() - pcl.size();
         }
-        std::vector<Vec3f> ours = pts, pcl = pts;
-        VoxelGridCentroids(&ours, leaf, &scratch);
-        PclVoxelGrid(&pcl, leaf);
-        ASSERT_TRUE(SameBits(ours, pcl)) << "leaf " << leaf << ", " << n << " points, offset " << offset << ": "
-                                         << ours.size() << " vs " << pcl.size() << " centroids";
-        ++cases;
-        merged += pts.size() - pcl.size();
       }
     }
   }
-  EXPECT_EQ(cases, 5u * 8u * 3u);
+  EXPECT_EQ(cases, 5u * 8u * 3u * 2u);
   EXPECT_GT(merged, 100000u);  // the leaves do merge points
+  // Non-finite points are skipped; the box and leaves are those of the finite ones.
+  std::vector<Vec3f> pts = {{0.1f, 0.1f, 0.1f}, {NAN, 0.0f, 0.0f}, {0.2f, 0.3f, 0.1f}, {0.0f, INFINITY, 0.0f},
+                            {3.1f, -2.0f, 0.4f}};
+  std::vector<Vec3f> ours = pts;
+  VoxelGridCentroids(&ours, 0.5f, &scratch);
+  EXPECT_TRUE(WithinAnUlp(ours, BruteForceCentroids(pts, 0.5f)));
+  EXPECT_EQ(ours.size(), 2u);
   for (const double res : {0.3, 0.5, 0.9}) {
     MapOptions o;
     o.resolution_m = res;
@@ -659,10 +713,12 @@ TEST(VoxelGridCentroids, BitForBitPclVoxelGrid) {
       FilteredScan f;
       FilterScan(scan, o, &f);
       std::vector<Vec3f> ends = f.raw_endpoints, clears = f.raw_clear_ends;
+      ASSERT_TRUE(WithinAnUlp(f.endpoints, BruteForceCentroids(ends, static_cast<float>(res)))) << res;
+      ASSERT_TRUE(WithinAnUlp(f.clear_ends, BruteForceCentroids(clears, static_cast<float>(res)))) << res;
       PclVoxelGrid(&ends, static_cast<float>(res));
       PclVoxelGrid(&clears, static_cast<float>(res));
-      ASSERT_TRUE(SameBits(f.endpoints, ends)) << res;
-      ASSERT_TRUE(SameBits(f.clear_ends, clears)) << res;
+      ASSERT_TRUE(MatchesPcl(f.endpoints, ends, static_cast<float>(res))) << res;
+      ASSERT_TRUE(MatchesPcl(f.clear_ends, clears, static_cast<float>(res))) << res;
       ASSERT_LT(f.endpoints.size(), f.raw_endpoints.size());
     }
   }
