@@ -17,6 +17,40 @@ option(CAVEBENCH_BUILD_BENCH "Build the Google Benchmark binary" ON)
 option(CAVEBENCH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer (scripts/sanitize.sh)" OFF)
 option(CAVEBENCH_FUZZ "Build the libFuzzer targets in tests/fuzz (clang only; scripts/fuzz.sh)" OFF)
 
+# Target ISA of our own code. x86-64-v3 (AVX2, FMA, BMI2: x86 CPUs since 2013-2015) when the
+# compiler takes it and the machine configuring the build runs it; otherwise the compiler's
+# default (x86-64: SSE2). On the REF benchmark's hot paths it measured 10-40 % faster (NMPC solve
+# -11 %, scan update -10 to -20 %, VoxelGrid -40 %; apps/bench, interleaved runs), and the
+# benchmark's 1200 s flight was the same file for file as the default build's. Embree picks its
+# own ISA at run time either way. -ffp-contract=off in every case: GCC would otherwise fuse
+# a * b + c into an FMA where the ISA has one, changing results with the ISA. Set
+# -DCAVEBENCH_ARCH= (empty) for a binary that runs on any x86-64, or to another -march value.
+include(CheckCXXCompilerFlag)
+include(CheckCXXSourceRuns)
+if(NOT DEFINED CAVEBENCH_ARCH)
+  set(arch_default "")
+  if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64" AND NOT CMAKE_CROSSCOMPILING)
+    check_cxx_compiler_flag(-march=x86-64-v3 CAVEBENCH_HAS_MARCH_V3)
+    if(CAVEBENCH_HAS_MARCH_V3)
+      check_cxx_source_runs([=[
+        int main() {
+          __builtin_cpu_init();
+          return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") &&
+                 __builtin_cpu_supports("bmi2") && __builtin_cpu_supports("f16c") ? 0 : 1;
+        }]=] CAVEBENCH_CPU_RUNS_V3)
+      if(CAVEBENCH_CPU_RUNS_V3)
+        set(arch_default "x86-64-v3")
+      endif()
+    endif()
+  endif()
+  set(CAVEBENCH_ARCH "${arch_default}" CACHE STRING "-march value for cavebench's own code (empty: the compiler's default)")
+endif()
+add_compile_options(-ffp-contract=off)
+if(NOT CAVEBENCH_ARCH STREQUAL "")
+  add_compile_options(-march=${CAVEBENCH_ARCH})
+endif()
+message(STATUS "cavebench: -march=${CAVEBENCH_ARCH} (empty: the compiler's default), -ffp-contract=off")
+
 if(CAVEBENCH_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)

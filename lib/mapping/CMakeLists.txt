@@ -6,9 +6,15 @@ cavebench_module(mapping
     ${CMAKE_CURRENT_SOURCE_DIR}/map_options.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/occupancy_map.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/scan_filter.cc
+    ${CMAKE_CURRENT_SOURCE_DIR}/pcl_voxel_grid.cc
   PUBLIC_DEPS cavebench::core ${OCTOMAP_LIBRARIES}
   PRIVATE_DEPS ${PCL_LIBRARIES} TBB::tbb)
-# OctoMap is in the public headers (OccupancyMap::tree()); PCL stays inside scan_filter.cc.
+# OctoMap is in the public headers (OccupancyMap::tree()); PCL stays inside pcl_voxel_grid.cc,
+# which is built for the ISA Debian built PCL for (x86-64; see the file's comment): a later -march
+# on the command line overrides the global one.
+if(NOT CAVEBENCH_ARCH STREQUAL "")
+  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/pcl_voxel_grid.cc PROPERTIES COMPILE_OPTIONS "-march=x86-64;-mtune=generic")
+endif()
 target_include_directories(cavebench_mapping SYSTEM PUBLIC ${OCTOMAP_INCLUDE_DIRS})
 target_include_directories(cavebench_mapping SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(cavebench_mapping PRIVATE ${PCL_DEFINITIONS})

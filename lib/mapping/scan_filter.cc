@@ -1,9 +1,5 @@
 #include "mapping/scan_filter.h"
 
-#include <pcl/filters/voxel_grid.h>
-#include <pcl/point_cloud.h>
-#include <pcl/point_types.h>
-
 #include <tbb/parallel_invoke.h>
 
 #include <boost/sort/spreadsort/integer_sort.hpp>
@@ -13,21 +9,6 @@
 #include <limits>
 
 namespace cb::mapping {
-
-void PclVoxelGrid(std::vector<Vec3f>* points, float leaf_m) {
-  if (points->size() < 2) return;
-  auto in = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
-  in->reserve(points->size());
-  for (const Vec3f& p : *points) in->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
-  pcl::VoxelGrid<pcl::PointXYZ> grid;
-  grid.setLeafSize(leaf_m, leaf_m, leaf_m);
-  grid.setInputCloud(in);
-  pcl::PointCloud<pcl::PointXYZ> out;
-  grid.filter(out);
-  points->clear();
-  points->reserve(out.size());
-  for (const auto& q : out) points->emplace_back(q.x, q.y, q.z);
-}
 
 namespace {
 

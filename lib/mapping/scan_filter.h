@@ -1,5 +1,5 @@
 // Internal to the mapping module: the PCL stage in front of OctoMap (crop by range, VoxelGrid).
-// Kept behind a PCL-free header so PCL's slow headers are compiled in scan_filter.cc only.
+// Kept behind a PCL-free header: PCL's slow headers (and its Eigen ABI) stay in pcl_voxel_grid.cc.
 // Not a public API: OccupancyMap::Integrate is the way in.
 #pragma once
 

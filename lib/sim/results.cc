@@ -201,6 +201,7 @@ nlohmann::json Provenance() {
   j["git_revision"] = GitRevision();
   j["build_type"] = BuildType();
   j["compiler"] = CompilerId();
+  j["arch"] = CAVEBENCH_ARCH[0] ? CAVEBENCH_ARCH : "default";  // -march of our own code (CMakeLists.txt)
   j["host"] = host;
   j["hardware_threads"] = std::thread::hardware_concurrency();
   std::ifstream cpu("/proc/cpuinfo");
