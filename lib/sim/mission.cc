@@ -241,6 +241,9 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
   path_planner.SetHome(initial.p);
   vehicle::Quadrotor quad(sc.vehicle, initial);
   const vehicle::CollisionChecker collision(scene, sc.vehicle.radius_m);
+  // The clearance at every step, through its Lipschitz bound: a closest-point query only at the
+  // steps where the minimum or a collision could change, and at the logged rows.
+  vehicle::ClearanceMonitor clearance(collision, kClearanceCapM);
   st.setup = setup_watch.ElapsedSeconds();
 
   Stopwatch gt_watch;
@@ -314,7 +317,7 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
   Vec3 last_progress_p = initial.p;
   size_t frontiers = 0;
 
-  double distance_m = 0.0, min_clearance = kClearanceCapM, last_clearance = kClearanceCapM;
+  double distance_m = 0.0;
   int collisions = 0;
   EndStatus status = EndStatus::kTimeLimit;
   std::string status_reason = "mission.duration_s reached";
@@ -543,7 +546,7 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
     r.distance_m = distance_m;
     r.speed_mps = s.v.norm();
     r.yaw_rate_abs_rps = yaw_rate_samples ? yaw_rate_abs_acc / yaw_rate_samples : 0.0;
-    r.clearance_m = last_clearance;
+    r.clearance_m = clearance.Clearance();
     r.sensor_ms = sec_sensor * 1e3;
     r.mapping_ms = sec_mapping * 1e3;
     r.planner_ms = sec_planner * 1e3;
@@ -957,9 +960,8 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
       yaw_rate_abs_acc += std::abs(WrapAngle(after.yaw - prev_yaw)) / dt;
       ++yaw_rate_samples;
       prev_yaw = after.yaw;
-      last_clearance = collision.Clearance(after.p, kClearanceCapM);
-      min_clearance = std::min(min_clearance, last_clearance);
-      if (last_clearance < sc.vehicle.radius_m) {
+      if (clearance.Step(after.p)) {
+        const double last_clearance = clearance.Clearance();
         ++collisions;
         if (GlobalLogLevel() == LogLevel::kDebug) {
           // What the vehicle touched and what it knew of it (--verbose): the nearest rock point and
@@ -1064,7 +1066,7 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
   j["coverage"] = out.coverage;
   j["coverage_known"] = series.back().coverage_known;
   j["collisions"] = collisions;
-  j["min_clearance_m"] = min_clearance;
+  j["min_clearance_m"] = clearance.min_clearance();
   j["completed"] = status == EndStatus::kCompleted;
   j["completion_time_s"] = std::isnan(completion_time_s) ? nlohmann::json(nullptr) : nlohmann::json(completion_time_s);
   j["homed"] = homed;

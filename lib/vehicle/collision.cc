@@ -28,4 +28,36 @@ bool CollisionChecker::SegmentInCollision(const Vec3& a, const Vec3& b) const {
   return false;
 }
 
+ClearanceMonitor::ClearanceMonitor(const CollisionChecker& checker, double max_m)
+    : checker_(checker), max_m_(max_m), clearance_(max_m), min_(max_m) {}
+
+double ClearanceMonitor::Query(const Vec3& p) {
+  ++queries_;
+  anchor_ = p;
+  anchor_clearance_ = checker_.Clearance(p, max_m_);
+  return anchor_clearance_;
+}
+
+bool ClearanceMonitor::Step(const Vec3& p) {
+  p_ = p;
+  // NaN before the first query (and for a NaN position): no bound, so a query.
+  const double bound = anchor_clearance_ - (p - anchor_).norm() - kSlackM;
+  if (bound > min_ && bound > checker_.radius_m()) {
+    exact_ = false;  // c(p) > bound: neither a new minimum nor a collision
+    return false;
+  }
+  clearance_ = Query(p);
+  exact_ = true;
+  min_ = std::min(min_, clearance_);
+  return clearance_ < checker_.radius_m();
+}
+
+double ClearanceMonitor::Clearance() {
+  if (!exact_) {
+    clearance_ = Query(p_);
+    exact_ = true;
+  }
+  return clearance_;
+}
+
 }  // namespace cb::vehicle

@@ -11,6 +11,9 @@
 // Thread safety: const queries on a const scene, safe from several threads.
 #pragma once
 
+#include <cstddef>
+#include <limits>
+
 #include "core/geometry.h"
 #include "world/embree_scene.h"
 
@@ -37,6 +40,45 @@ class CollisionChecker {
  private:
   const world::EmbreeScene& scene_;
   double radius_m_;
+};
+
+/// The clearance of a flight step by step, for its minimum and the collision test, without a
+/// closest-point query at every step. The clearance is a distance, so 1-Lipschitz in the
+/// position: after a query at q, the clearance at p is at least c(q) - |p - q| - kSlackM (the
+/// slack covers the float arithmetic of both queries). While that bound is above both the
+/// minimum so far and the radius, the step can change neither, and its query is skipped. The
+/// exact clearance at the last step is computed on demand (Clearance(), for the logged rows).
+/// Every result is the one a query at every step gives (tests/vehicle ClearanceMonitor).
+class ClearanceMonitor {
+ public:
+  /// Float rounding of a query (coordinates of up to a few hundred metres carry errors of
+  /// 1e-5 m), with a wide margin.
+  static constexpr double kSlackM = 0.01;
+
+  /// Keeps a reference to `checker`; clearances saturate at max_m (CollisionChecker::Clearance).
+  ClearanceMonitor(const CollisionChecker& checker, double max_m);
+
+  /// The vehicle is at p after a step. True when p is a collision (clearance below the radius).
+  bool Step(const Vec3& p);
+  /// The exact clearance at the last step's position (max_m before the first step).
+  double Clearance();
+  /// The least clearance over all steps so far (max_m before the first step).
+  double min_clearance() const { return min_; }
+  /// Closest-point queries made (for the profile and the tests).
+  size_t queries() const { return queries_; }
+
+ private:
+  double Query(const Vec3& p);
+
+  const CollisionChecker& checker_;
+  double max_m_;
+  Vec3 p_ = Vec3::Constant(std::numeric_limits<double>::quiet_NaN());  // the last step's position
+  bool exact_ = true;  // clearance_ is the clearance at p_
+  double clearance_;
+  Vec3 anchor_ = Vec3::Constant(std::numeric_limits<double>::quiet_NaN());  // the last query's point
+  double anchor_clearance_ = 0.0;
+  double min_;
+  size_t queries_ = 0;
 };
 
 }  // namespace cb::vehicle
