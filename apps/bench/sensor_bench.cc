@@ -78,13 +78,14 @@ void SetCounters(benchmark::State& state, size_t rays, double hit_fraction) {
 
 // A whole scan through the Sensor (packets or single rays, in parallel over `threads`).
 void ScanBench(benchmark::State& state, const SensorOptions& options, CastMode mode, int threads,
-               std::pair<int, int> tile = {0, 0}) {
+               std::pair<int, int> tile = {0, 0}, bool sensor_frame_points = true) {
   const BenchWorld& w = GetWorld();
   auto sensor = MakeSensor(options, *w.scene, 1);
   auto& caster = dynamic_cast<RaycastSensor&>(*sensor).caster();
   caster.set_mode(mode);
   if (tile.first > 0) caster.set_tile(tile.first, tile.second);
   sensor->set_num_threads(threads);
+  sensor->set_sensor_frame_points(sensor_frame_points);
   PointScan scan;
   sensor->ScanInto(PoseAt(w, 0), 0.0, 0, &scan);  // size the output once
   int64_t i = 0;
@@ -165,6 +166,16 @@ void RegisterAll() {
       ->UseRealTime()
       ->MeasureProcessCPUTime()
       ->Unit(benchmark::kMillisecond);
+  // The mission's setting (world-frame points only) against the default above, on one thread and
+  // on two.
+  for (int threads : {1, 2})
+    benchmark::RegisterBenchmark(("Lidar/vlp16/packet16_world_points_only/threads:" + std::to_string(threads)).c_str(),
+                                 [threads](benchmark::State& s) {
+                                   ScanBench(s, Model("vlp16"), CastMode::kPacket16, threads, {0, 0}, false);
+                                 })
+        ->UseRealTime()
+        ->MeasureProcessCPUTime()
+        ->Unit(benchmark::kMillisecond);
   // Coherence: the chosen tile (2 x 8 for vlp16) against one channel over 16 azimuths and a full
   // 16-channel column, two threads.
   for (const auto& [tr, tc] : {std::pair{1, 16}, std::pair{16, 1}})

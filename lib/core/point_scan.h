@@ -20,7 +20,7 @@ struct PointScan {
   // was there but gave nothing (a dropout, or closer than the minimum range): such a ray carries
   // no information and clears nothing.
   static constexpr uint8_t kMiss = 0, kReturn = 1, kNoReturn = 2;
-  std::vector<Vec3f> points_sensor;
+  std::vector<Vec3f> points_sensor;  // empty when the sensor was set not to fill it (the mission)
   std::vector<Vec3f> points_world;
   std::vector<uint8_t> hit;  // kReturn, kMiss or kNoReturn
 

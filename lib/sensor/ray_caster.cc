@@ -69,9 +69,10 @@ void RayCaster::Cast(const Iso3& T_world_sensor, double t_s, uint64_t scan_index
   out->t_s = t_s;
   out->T_world_sensor = T_world_sensor;
   out->max_range_m = static_cast<float>(options_.max_range_m);
-  if (out->hit.size() != n || out->points_sensor.size() != n || out->points_world.size() != n) {
+  const size_t n_sensor = sensor_frame_points_ ? n : 0;
+  if (out->hit.size() != n || out->points_sensor.size() != n_sensor || out->points_world.size() != n) {
     out->hit.assign(n, 0);
-    out->points_sensor.assign(n, Vec3f::Zero());
+    out->points_sensor.assign(n_sensor, Vec3f::Zero());
     out->points_world.assign(n, Vec3f::Zero());
   }
   const Eigen::Matrix3f R = T_world_sensor.linear().cast<float>();
@@ -176,7 +177,7 @@ void RayCaster::Finish(uint32_t i, bool hit, float t, const Vec3f& dir_world, co
   float r = code == PointScan::kReturn ? t : static_cast<float>(options_.max_range_m);
   if (code == PointScan::kReturn) DropoutAndNoise(i, scan_index, &code, &r);
   out->hit[i] = code;
-  out->points_sensor[i] = pattern_.directions_sensor[i] * r;
+  if (sensor_frame_points_) out->points_sensor[i] = pattern_.directions_sensor[i] * r;
   out->points_world[i] = origin + dir_world * r;
 }
 
@@ -202,14 +203,17 @@ void RayCaster::FinishPacket(const RayPacket16& k, const RTCRayHit16& rh, const 
     for (int l = 0; l < k.count; ++l)
       if (code[l] == PointScan::kReturn) DropoutAndNoise(k.index[l], scan_index, &code[l], &r[l]);
   uint8_t* hit = out->hit.data();
-  Vec3f* sensor = out->points_sensor.data();
   Vec3f* world = out->points_world.data();
   for (int l = 0; l < k.count; ++l) {
     const uint32_t i = k.index[l];
     hit[i] = code[l];
-    sensor[i] = Vec3f(k.dx[l] * r[l], k.dy[l] * r[l], k.dz[l] * r[l]);
     world[i] = Vec3f(origin.x() + rh.ray.dir_x[l] * r[l], origin.y() + rh.ray.dir_y[l] * r[l],
                      origin.z() + rh.ray.dir_z[l] * r[l]);
+  }
+  if (sensor_frame_points_) {
+    Vec3f* sensor = out->points_sensor.data();
+    for (int l = 0; l < k.count; ++l)
+      sensor[k.index[l]] = Vec3f(k.dx[l] * r[l], k.dy[l] * r[l], k.dz[l] * r[l]);
   }
 }
 

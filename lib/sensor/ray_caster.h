@@ -61,6 +61,12 @@ class RayCaster {
   void set_tile(int tile_rows, int tile_cols);
   std::pair<int, int> tile() const { return tile_; }
 
+  /// Whether Cast fills PointScan::points_sensor (true by default). The mission reads only the
+  /// world-frame points, so it turns them off: 12 bytes a ray that nobody reads, written in
+  /// the raycast, which lies on the flight's critical path. Off, points_sensor is left empty; the rest of the scan is the same.
+  void set_sensor_frame_points(bool on) { sensor_frame_points_ = on; }
+  bool sensor_frame_points() const { return sensor_frame_points_; }
+
   /// Packets per parallel block (the unit of work a thread takes); 8 by default.
   void set_block_packets(int n) { block_packets_ = n < 1 ? 1 : n; }
 
@@ -88,6 +94,7 @@ class RayCaster {
   std::pair<int, int> tile_;
   CastMode mode_ = CastMode::kPacket16;
   int block_packets_ = 8;
+  bool sensor_frame_points_ = true;
   int num_threads_ = 0;
   struct Arena;  // a tbb::task_arena, kept out of this header
   std::unique_ptr<Arena> arena_;

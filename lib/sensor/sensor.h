@@ -52,6 +52,10 @@ class Sensor {
   /// Limits the threads a scan uses (0 = all cores); the output does not change.
   virtual void set_num_threads(int n) = 0;
 
+  /// Whether scans fill PointScan::points_sensor (on by default); off, it is left empty and the
+  /// rest of the scan is the same.
+  virtual void set_sensor_frame_points(bool on) = 0;
+
   size_t num_rays() const { return pattern().size(); }
 };
 
@@ -78,6 +82,7 @@ class RaycastSensor : public Sensor {
   const RayPattern& pattern() const override { return caster_.pattern(); }
   const SensorOptions& options() const override { return caster_.options(); }
   void set_num_threads(int n) override { caster_.set_num_threads(n); }
+  void set_sensor_frame_points(bool on) override { caster_.set_sensor_frame_points(on); }
 
   RayCaster& caster() { return caster_; }
   const RayCaster& caster() const { return caster_; }

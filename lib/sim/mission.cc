@@ -221,6 +221,7 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& ro) {
   const world::World world = world::LoadWorld(loaded.world_path.string());
   const world::EmbreeScene scene(world.mesh);
   auto sensor = sensor::MakeSensor(sc.sensor, scene, DeriveSeed(sc.seed, kSensorStream));
+  sensor->set_sensor_frame_points(false);  // the loop reads world-frame points only
   mapping::OccupancyMap map(sc.map);
   map.SetTrackedBounds(world.bounds);
   mapping::SurfaceVolume surface(0.5);

@@ -85,6 +85,34 @@ TEST(SensorOracle, PacketAndSingleRayCastsAgree) {
   }
 }
 
+// Without the sensor-frame points (the mission's setting) a scan is the same otherwise, bit for
+// bit, with noise and dropouts on, in both cast modes; points_sensor is left empty.
+TEST(SensorOracle, WithoutSensorFramePointsTheScanIsTheSame) {
+  const world::EmbreeScene scene(BoxMesh(kLo, kHi));
+  SensorOptions o = Model("vlp16");
+  o.noise_std_m = 0.02;
+  o.dropout_prob = 0.05;
+  auto sensor = Make(scene, o);
+  auto& caster = dynamic_cast<RaycastSensor&>(*sensor).caster();
+  for (const CastMode mode : {CastMode::kPacket16, CastMode::kSingle}) {
+    caster.set_mode(mode);
+    for (const Iso3& T : kPoses) {
+      sensor->set_sensor_frame_points(true);
+      const PointScan full = sensor->Scan(T, 0.5, 11);
+      sensor->set_sensor_frame_points(false);
+      PointScan reused = full;  // sized for both: ScanInto must shrink points_sensor
+      sensor->ScanInto(T, 0.5, 11, &reused);
+      ASSERT_EQ(full.points_sensor.size(), full.size());
+      EXPECT_TRUE(reused.points_sensor.empty());
+      ASSERT_EQ(reused.hit, full.hit);
+      ASSERT_EQ(reused.points_world.size(), full.points_world.size());
+      EXPECT_EQ(0, std::memcmp(reused.points_world.data(), full.points_world.data(),
+                               full.points_world.size() * sizeof(Vec3f)));
+      EXPECT_GT(full.num_hits(), full.size() / 2);
+    }
+  }
+}
+
 TEST(SensorOracle, TessellatedSphere) {
   constexpr double kR = 5.0;
   const world::TriangleMesh mesh = testing::IcoSphere(kR, 6);  // 81920 triangles
