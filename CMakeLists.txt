@@ -32,11 +32,13 @@ if(NOT DEFINED CAVEBENCH_ARCH)
   if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64" AND NOT CMAKE_CROSSCOMPILING)
     check_cxx_compiler_flag(-march=x86-64-v3 CAVEBENCH_HAS_MARCH_V3)
     if(CAVEBENCH_HAS_MARCH_V3)
+      # AVX2, FMA and BMI2 stand for the level (every CPU with all three has the rest of it);
+      # clang 14 does not know every feature name of the level ("f16c" failed to compile).
       check_cxx_source_runs([=[
         int main() {
           __builtin_cpu_init();
           return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") &&
-                 __builtin_cpu_supports("bmi2") && __builtin_cpu_supports("f16c") ? 0 : 1;
+                 __builtin_cpu_supports("bmi2") ? 0 : 1;
         }]=] CAVEBENCH_CPU_RUNS_V3)
       if(CAVEBENCH_CPU_RUNS_V3)
         set(arch_default "x86-64-v3")
