@@ -391,8 +391,8 @@ BENCHMARK(BM_TunnelUpdate_Ours)
 // ------------------------------------------------------------------------------------------------
 // The VoxelGrid stage alone, on the cropped returns and clearing ends of each cave scan (the two
 // lists FilterScan filters): pcl::VoxelGrid itself (through a PointCloud copy) against
-// VoxelGridCentroids, PCL's leaves in PCL's order from one pass over the points and a leaf table,
-// without the sort (the centroids within an ulp of the exact means: tests/mapping
+// VoxelGridCentroids, PCL's leaves in PCL's order with the points summed through a leaf table,
+// without PCL's sort of every point (the centroids within an ulp of the exact means: tests/mapping
 // VoxelGridCentroids.ExactMeansOfPclsLeavesInPclsOrder). Arg: leaf (dm).
 
 std::vector<std::vector<Vec3f>> CaveFilterInputs(double leaf_m) {
