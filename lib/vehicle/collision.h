@@ -64,7 +64,7 @@ class ClearanceMonitor {
   double Clearance();
   /// The least clearance over all steps so far (max_m before the first step).
   double min_clearance() const { return min_; }
-  /// Closest-point queries made (for the profile and the tests).
+  /// Closest-point queries made (the tests check that most steps skip theirs).
   size_t queries() const { return queries_; }
 
  private:
