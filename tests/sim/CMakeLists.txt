@@ -9,6 +9,14 @@ if(TARGET cavebench_sim)
     SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/planners_e2e_test.cc
     DEPS cavebench::sim)
 endif()
+if(TARGET cavebench)
+  # scripts/profile.sh's repeat and A/B modes on 3 s missions (a few seconds).
+  add_test(NAME ProfileScript.RepeatsInterleavesAndSummarises
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/profile_script_test.sh $<TARGET_FILE:cavebench>
+                   ${CMAKE_BINARY_DIR}/test_tmp/profile_script)
+  set_tests_properties(ProfileScript.RepeatsInterleavesAndSummarises PROPERTIES TIMEOUT 300
+                       ENVIRONMENT "CAVEBENCH_SOURCE_DIR=${CAVEBENCH_SOURCE_DIR}")
+endif()
 if(TARGET cavebench_sim)
   # asan_slow (left out by scripts/sanitize.sh): 90 s missions on the small cave, several minutes
   # each under ASan on two cores. ref-paper, ref-code, nearest-frontier and mbplanner run the same scenario
