@@ -3,7 +3,7 @@
 # REF mission of scenarios/profile_ref.yaml with `--profile`, first with the serial loop
 # (timing.map_pipeline=false), then with the map update beside the flight (timing.map_pipeline=true,
 # the default). Each prints its per-stage profile, real-time factor, raycast-only
-# bound and peak memory; a closing line sets the two side by side.
+# bound and peak memory; a closing table sets the runs side by side.
 #
 # Usage: scripts/profile.sh [OUT_DIR] [--repeat N] [--binary PATH]... [--pipeline-only] [--set KEY=VALUE ...]
 #   --repeat N       N rounds (1 by default). The host's speed drifts from minute to minute (the
@@ -93,7 +93,7 @@ for r in rows:
     groups.setdefault((r["binary"], r["path"], r["map_pipeline"]), []).append(r)
 print("profile.sh: %d run(s); per build and loop, the median and range of the real-time factor and "
       "the median share of the raycast-only bound (runs in %s)" % (len(rows), sys.argv[1]))
-flights = {}
+flights = {}  # map_pipeline -> {build: its runs' flights}
 for (b, path, pipe), rs in groups.items():
     rtf = [float(r["rtf"]) for r in rs if r["rtf"]]
     share = [float(r["share_pct"]) for r in rs if r["share_pct"]]
@@ -102,12 +102,13 @@ for (b, path, pipe), rs in groups.items():
         print("  build %s (%s), %s: no profile line in its log" % (b, path, loop))
         continue
     same = len({r["flight"] for r in rs}) == 1
-    flights.setdefault(pipe, set()).update(r["flight"] for r in rs)
+    flights.setdefault(pipe, {})[b] = {r["flight"] for r in rs}
     print("  build %s (%s), %s: %d run(s), real-time factor median %.1f (%.1f-%.1f), median share %.0f %%; %s" %
           (b, path, loop, len(rtf), statistics.median(rtf), min(rtf), max(rtf),
            statistics.median(share) if share else float("nan"),
            ("the same flight in every run: " + rs[0]["flight"]) if same else "FLIGHTS DIFFER between runs"))
-for pipe, f in flights.items():
-    if len(groups) > len(flights) and len(f) > 1:
-        print("  map_pipeline=%s: the builds flew different flights: %s" % (pipe, "; ".join(sorted(f))))
+for pipe, by_build in flights.items():
+    union = set().union(*by_build.values())
+    if len(by_build) > 1 and len(union) > 1:
+        print("  map_pipeline=%s: the builds flew different flights: %s" % (pipe, "; ".join(sorted(union))))
 PY
