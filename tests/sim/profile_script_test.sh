@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # scripts/profile.sh's repeat and A/B modes, on 3 s missions: the rounds and builds take turns
 # (round by round, the builds alternating), every run's profile lands in runs.tsv, the closing
-# table's medians are those of the runs (recomputed here with sort and awk), it says when every
+# table's medians are those of the runs (recomputed here with awk), it says when every
 # run of a build flew the same flight and when two builds flew different ones (a wrapper "build"
 # that adds range noise), and bad options end with exit code 2 before anything is written.
 # Usage: profile_script_test.sh CAVEBENCH WORKDIR
