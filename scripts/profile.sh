@@ -101,8 +101,9 @@ for (b, path, pipe), rs in groups.items():
     if not rtf:
         print("  build %s (%s), %s: no profile line in its log" % (b, path, loop))
         continue
-    same = len({r["flight"] for r in rs}) == 1
-    flights.setdefault(pipe, {})[b] = {r["flight"] for r in rs}
+    own = {r["flight"] for r in rs}
+    flights.setdefault(pipe, {})[b] = own
+    same = len(own) == 1
     print("  build %s (%s), %s: %d run(s), real-time factor median %.1f (%.1f-%.1f), median share %.0f %%; %s" %
           (b, path, loop, len(rtf), statistics.median(rtf), min(rtf), max(rtf),
            statistics.median(share) if share else float("nan"),
