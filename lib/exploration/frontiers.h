@@ -38,6 +38,7 @@
 #include <octomap/OcTreeKey.h>
 
 #include "core/options.h"
+#include "mapping/voxel_key.h"
 
 namespace cb::mapping {
 class OccupancyMap;
@@ -64,15 +65,10 @@ struct FrontierOptions {
   }
 };
 
-/// Packs a leaf key into 48 bits (k0 | k1 << 16 | k2 << 32); the order of packed keys is the
-/// tie-break order everywhere in REF.
-inline uint64_t PackKey(const octomap::OcTreeKey& k) {
-  return uint64_t{k[0]} | (uint64_t{k[1]} << 16) | (uint64_t{k[2]} << 32);
-}
-inline octomap::OcTreeKey UnpackKey(uint64_t p) {
-  return octomap::OcTreeKey(static_cast<uint16_t>(p & 0xFFFF), static_cast<uint16_t>((p >> 16) & 0xFFFF),
-                            static_cast<uint16_t>((p >> 32) & 0xFFFF));
-}
+/// Packed leaf keys (mapping/voxel_key.h); the order of packed keys is the tie-break order
+/// everywhere in REF.
+using mapping::PackKey;
+using mapping::UnpackKey;
 
 /// The frontier set F and its safe subset SF, kept from the map's change sets.
 class FrontierSet {

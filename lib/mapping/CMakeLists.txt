@@ -5,6 +5,7 @@ cavebench_module(mapping
   SOURCES
     ${CMAKE_CURRENT_SOURCE_DIR}/map_options.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/occupancy_map.cc
+    ${CMAKE_CURRENT_SOURCE_DIR}/obstacle_points.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/scan_filter.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/pcl_voxel_grid.cc
   PUBLIC_DEPS cavebench::core ${OCTOMAP_LIBRARIES}

@@ -36,7 +36,7 @@
 // the paper cave D*+ routed REF's goals under the floor through unknown space, the mission gave
 // them up at the first blind edge and REF ended at 370 s with 5042 m^3 instead of 13850 m^3.)
 // Such cells are frontiers the sensor can never clear, so the mission moves a goal near one to the
-// nearest cell clear of them (sim/trail.h NearestPassableCell, NearUnseenSurface()). A cell's suspect
+// nearest cell clear of them (planning/dstar_queries.h NearestPassableCell, NearUnseenSurface()). A cell's suspect
 // status depends on the cells over and under it and their neighbours, so UpdateMap re-decides it
 // for the columns around every changed cell.
 //

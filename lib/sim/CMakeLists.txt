@@ -24,6 +24,15 @@ cavebench_module(sim
   SOURCES
     ${CMAKE_CURRENT_SOURCE_DIR}/scenario.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/mission.cc
+    ${CMAKE_CURRENT_SOURCE_DIR}/mission_setup.cc
+    ${CMAKE_CURRENT_SOURCE_DIR}/mission_loop.cc
+    ${CMAKE_CURRENT_SOURCE_DIR}/map_stage.cc
+    ${CMAKE_CURRENT_SOURCE_DIR}/goal_stage.cc
+    ${CMAKE_CURRENT_SOURCE_DIR}/navigator.cc
+    ${CMAKE_CURRENT_SOURCE_DIR}/plant.cc
+    ${CMAKE_CURRENT_SOURCE_DIR}/recorder.cc
+    ${CMAKE_CURRENT_SOURCE_DIR}/profiler.cc
+    ${CMAKE_CURRENT_SOURCE_DIR}/summary.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/results.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/sweep.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/table.cc

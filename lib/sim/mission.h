@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "exploration/planner.h"
 #include "sensor/ray_pattern.h"
 #include "sim/scenario.h"
 

@@ -49,7 +49,7 @@ struct MissionOptions {
   /// world hit a ceiling at 1.5 m/s, 0.4 s after its path entered unknown space; ref-paper grazed an
   /// overhang climbing the paper cave's chimney). The vehicle flies to the edge of the known space;
   /// the next scans there extend it, and the next plan flies on. The rules and their reasons are
-  /// at CutAtUnknown (sim/trail.h). true by default.
+  /// at CutAtUnknown (sim/known_space.h). true by default.
   bool known_space_only = true;
   /// With known_space_only: a goal whose path has stopped at the same edge of the known space
   /// (within 1 m) for this long (s) while the vehicle waited there is reported unreachable to the

@@ -2,6 +2,8 @@
 // a map whose free and unknown voxels are known by construction, and the breadcrumb retrace against
 // hand-computed answers with a scripted stand-in for D*+.
 #include "sim/trail.h"
+#include "sim/known_space.h"
+#include "planning/dstar_queries.h"
 
 #include <gtest/gtest.h>
 
@@ -299,13 +301,13 @@ TEST(NearestPassableCell, AGoalOverAnUnseenFloorMovesToTheNearestClearKnownCell)
         }
     ASSERT_TRUE(std::isfinite(nearest));
     Vec3 shifted = Vec3::Constant(std::numeric_limits<double>::quiet_NaN());
-    ASSERT_TRUE(NearestPassableCell(dsp, w.Center(goal.x(), goal.y(), goal.z()), radius, &shifted, &tree));
+    ASSERT_TRUE(planning::NearestPassableCell(dsp, w.Center(goal.x(), goal.y(), goal.z()), radius, &shifted, &tree));
     const Vec3i c((shifted / w.res).array().floor().cast<int>());
     EXPECT_TRUE(clear(c.x(), c.y(), c.z())) << shifted.transpose();
     EXPECT_NEAR((shifted - w.Center(goal.x(), goal.y(), goal.z())).norm(), nearest, 1e-9);
     // Without the map any passable cell will do, known or not: one at least as near.
     Vec3 any = Vec3::Constant(std::numeric_limits<double>::quiet_NaN());
-    ASSERT_TRUE(NearestPassableCell(dsp, w.Center(goal.x(), goal.y(), goal.z()), radius, &any));
+    ASSERT_TRUE(planning::NearestPassableCell(dsp, w.Center(goal.x(), goal.y(), goal.z()), radius, &any));
     EXPECT_LE((any - w.Center(goal.x(), goal.y(), goal.z())).norm(), nearest);
   }
 }

@@ -1,0 +1,40 @@
+#include "sim/mission_setup.h"
+
+#include "core/rng.h"
+#include "core/timer.h"
+#include "sim/mission.h"
+
+namespace cb::sim {
+
+MissionComponents BuildMission(const LoadedScenario& loaded, StageTimes* st) {
+  const Scenario& sc = loaded.scenario;
+  MissionComponents c;
+  Stopwatch setup_watch;
+  c.world = world::LoadWorld(loaded.world_path.string());
+  c.scene = std::make_unique<world::EmbreeScene>(c.world.mesh);
+  c.sensor = sensor::MakeSensor(sc.sensor, *c.scene, DeriveSeed(sc.seed, kSensorStream));
+  c.sensor->set_sensor_frame_points(false);  // the loop reads world-frame points only
+  c.controller = control::MakeController(sc.controller, sc.vehicle);
+  c.sensor_fov = SensorFovOf(c.sensor->pattern());
+  exploration::PlannerOptions planner_options = sc.planner;
+  planner_options.seed = DeriveSeed(sc.seed, kPlannerStream);  // sampling planners (mbplanner)
+  planner_options.sensor_fov = c.sensor_fov;
+  c.planner = exploration::MakePlanner(planner_options);
+  c.path_planner = std::make_unique<planning::DStarPlus>(sc.path_planner);
+  c.initial.p = c.world.start.position();
+  c.initial.yaw = c.world.start.yaw;
+  // Home is the mission start, set here: left to D*+'s first Plan(), a mission whose first path
+  // is the way home (REF's time budget in a short mission) would have no home.
+  c.path_planner->SetHome(c.initial.p);
+  // The vehicle options are checked here (Quadrotor throws on inconsistent thrust limits), before
+  // the ground truth is computed.
+  vehicle::Quadrotor check(sc.vehicle, c.initial);
+  st->setup = setup_watch.ElapsedSeconds();
+
+  Stopwatch gt_watch;
+  c.truth = world::ComputeGroundTruth(c.world, *c.scene, sc.map.resolution_m);
+  st->ground_truth = gt_watch.ElapsedSeconds();
+  return c;
+}
+
+}  // namespace cb::sim

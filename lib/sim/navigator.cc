@@ -1,0 +1,301 @@
+#include "sim/navigator.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "control/polyline.h"
+#include "core/log.h"
+#include "core/timer.h"
+#include "mapping/occupancy_map.h"
+#include "planning/dstar_queries.h"
+#include "sim/known_space.h"
+#include "sim/map_stage.h"
+
+namespace cb::sim {
+
+namespace {
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+const Vec3 kNowhere = Vec3::Constant(kNaN);
+}  // namespace
+
+Navigator::Navigator(const Options& options, planning::DStarPlus* path_planner, MapStage* map, Profiler* profiler,
+                     const Vec3& start)
+    : options_(options),
+      path_planner_(path_planner),
+      map_(map),
+      profiler_(profiler),
+      goal_(start),
+      path_goal_(kNowhere),
+      blind_edge_(kNowhere),
+      retrace_end_(kNowhere) {}
+
+void Navigator::SetGoal(const Vec3& goal, bool homing, bool has_yaw, double yaw_rad) {
+  if (!have_goal_ || (goal - goal_).norm() > 1e-9) {
+    retrace_end_ = kNowhere;
+    path_goal_ = kNowhere;  // until the path to the new goal is planned
+  }
+  goal_ = goal;
+  going_home_ = homing;
+  have_goal_ = true;
+  reference_.has_yaw = has_yaw;
+  reference_.desired_yaw_rad = yaw_rad;
+  reference_.max_speed_mps = options_.max_speed_mps;
+  replan_path_ = true;
+}
+
+bool Navigator::Reached(const Vec3& p, double tolerance_m) const {
+  return have_goal_ && ((p - goal_).norm() < tolerance_m || (p - path_goal_).norm() < tolerance_m);
+}
+
+void Navigator::SetBlindEdge(const Vec3& edge) {
+  // A new edge (more than 1 m from the last) restarts the wait there.
+  if (!(blind_edge_ - edge).allFinite() || (blind_edge_ - edge).norm() > 1.0) {
+    blind_edge_ = edge;
+    blind_arrived_s_ = -1.0;
+  }
+}
+
+void Navigator::ClearBlindEdge() {
+  blind_edge_ = kNowhere;
+  blind_arrived_s_ = -1.0;
+}
+
+void Navigator::DropGoal(const vehicle::State& s) {
+  ++counters_.unreachable_goals;
+  have_goal_ = false;
+  goal_unreachable_ = true;
+  dropped_ = true;
+  reference_.path = {s.p};  // hold position until the planner answers
+}
+
+void Navigator::OnScanFinished(double t, const vehicle::State& s, const mapping::OccupancyMap& map) {
+  // A path that a scan has made impassable is re-planned now, not at the next planning call.
+  if (have_goal_ && !std::isfinite(path_planner_->PolylineCost(reference_.path))) replan_path_ = true;
+  // known_space_only between plans: a scan can map rock beside an unknown voxel the body's climb
+  // is about to enter (CutAtUnknown's suspected rock; its other cases cannot appear later, known
+  // voxels stay known). Two checks (a retrace flies the trail, known to be clear, and is not
+  // checked):
+  //  - the next few metres of the path, from the vehicle's projection on it (the check at
+  //    planning time covers the rest): cut there;
+  //  - the vehicle's own climb over the next kClimbLookaheadS: its tracking error can take the
+  //    body off the path, cutting a corner of a zig-zag climb into rock its path's own probes
+  //    passed clear of. The vehicle stops there.
+  if (!options_.known_space_only || !have_goal_ || replan_path_ || retrace_end_.allFinite() ||
+      reference_.path.empty())
+    return;
+  const double radius = options_.body_radius_m;
+  const double vfov = options_.vertical_half_fov_rad;
+  Vec3 edge = kNowhere;
+  if (reference_.path.size() >= 2) {
+    const control::Polyline line(reference_.path);
+    const double at = line.Project(s.p);
+    std::vector<Vec3> rest = {line.PointAt(at)};
+    for (size_t i = line.NextVertex(at); i < line.points().size(); ++i) rest.push_back(line.points()[i]);
+    edge = CutAtUnknown(map, &rest, radius, vfov, kRecheckHorizonM);
+    if (edge.allFinite()) {
+      CB_DEBUG("t=" << t << " s: a scan mapped rock beside unknown space ahead of the climb; path cut at ("
+                    << edge.transpose() << ")");
+      reference_.path = rest;
+    }
+  }
+  if (!edge.allFinite() &&
+      ClimbMeetsSuspectedRock(map, s.p, s.v, radius, vfov, kMinClimbMps, kClimbLookaheadS)) {
+    CB_DEBUG("t=" << t << " s: climbing into an unknown voxel beside rock; stopping at (" << s.p.transpose()
+                  << ")");
+    edge = s.p;
+    reference_.path = {s.p};
+  }
+  if (edge.allFinite()) SetBlindEdge(edge);
+}
+
+bool Navigator::AtDeadEdge(const Vec3& edge) const {
+  return options_.blind_repeat_m > 0.0 && !going_home_ &&
+         std::any_of(dead_edges_.begin(), dead_edges_.end(),
+                     [&](const Vec3& e) { return (e - edge).norm() <= options_.blind_repeat_m; });
+}
+
+void Navigator::GiveUpAtDeadEdge(double t, const vehicle::State& s, const Vec3& edge) {
+  CB_DEBUG("t=" << t << " s: the path to (" << goal_.transpose() << ") stops at unknown space near ("
+                << edge.transpose() << "), where an earlier goal was given up; goal reported unreachable");
+  counters_.blind_stop_events.push_back(
+      {{"t_s", t}, {"edge", {edge.x(), edge.y(), edge.z()}}, {"repeat", true}, {"homing", false}});
+  ++counters_.blind_stops;
+  ++counters_.blind_repeats;
+  DropGoal(s);
+  retrace_end_ = kNowhere;
+  ClearBlindEdge();
+}
+
+// A path that keeps stopping at the same edge of the known space, with the vehicle waiting there,
+// cannot be flown on from here. The way out: back along the trail to the latest breadcrumb from
+// which the planned path stays clear of unknown space all the way.
+bool Navigator::BlindRetrace(double t, const vehicle::State& s) {
+  map_->Join(t);
+  const mapping::OccupancyMap& map = map_->map();
+  std::vector<Vec3> back;
+  planning::PlanResult out;
+  auto clear_plan = [&](const Vec3& b) {
+    const Vec3 to = path_goal_.allFinite() ? path_goal_ : goal_;
+    planning::PlanResult r = going_home_ ? path_planner_->PlanHome(b) : path_planner_->Plan(b, to);
+    std::vector<Vec3> wp = r.waypoints;
+    if (r.found() &&
+        CutAtUnknown(map, &wp, options_.body_radius_m, options_.vertical_half_fov_rad).allFinite()) {
+      r.status = planning::PlanResult::kUnreachable;  // blind from there too: walk on back
+      r.start_isolated = true;
+    }
+    return r;
+  };
+  if (!trail_.Retrace(map, s.p, clear_plan, kRetraceTries, &out, &back)) return false;
+  CB_DEBUG("t=" << t << " s: the path to (" << goal_.transpose() << ") stops at unknown space; flying back "
+                << back.size() << " breadcrumbs along the trail to a clear path");
+  reference_.path = back;
+  reference_.path.insert(reference_.path.end(), out.waypoints.begin(), out.waypoints.end());
+  retrace_end_ = back.back();
+  return true;
+}
+
+void Navigator::SuperviseBlindEdge(double t, const vehicle::State& s) {
+  if (!have_goal_ || !blind_edge_.allFinite() || (s.p - blind_edge_).norm() >= 1.0) return;
+  if (blind_arrived_s_ < 0.0 && AtDeadEdge(blind_edge_)) {
+    GiveUpAtDeadEdge(t, s, blind_edge_);  // an edge a scan cut the path at (OnScanFinished)
+  } else if (blind_arrived_s_ < 0.0) {
+    blind_arrived_s_ = t;
+  } else if (t - blind_arrived_s_ > options_.blind_timeout_s && BlindRetrace(t, s)) {
+    ++counters_.retraces;
+    ClearBlindEdge();
+  } else if (t - blind_arrived_s_ > options_.blind_timeout_s) {
+    CB_DEBUG("t=" << t << " s: the path to (" << goal_.transpose() << ") has stopped at unknown space near ("
+                  << blind_edge_.transpose() << ") for " << options_.blind_timeout_s
+                  << " s; goal reported unreachable");
+    ++counters_.blind_stops;
+    counters_.blind_stop_events.push_back({{"t_s", t},
+                                           {"edge", {blind_edge_.x(), blind_edge_.y(), blind_edge_.z()}},
+                                           {"repeat", false},
+                                           {"homing", going_home_}});
+    if (!going_home_) dead_edges_.push_back(blind_edge_);
+    DropGoal(s);
+    going_home_ = false;
+    ClearBlindEdge();
+  }
+}
+
+planning::PlanResult Navigator::PlanFrom(const Vec3& from) const {
+  return going_home_ ? path_planner_->PlanHome(from) : path_planner_->Plan(from, path_goal_);
+}
+
+// path_planner.unseen_surfaces: a goal within the vehicle radius of an unseen floor or ceiling (a
+// frontier voxel over unknown space beside rock is one, and the sensor never clears it) or of rock
+// is flown to the nearest known free cell clear of both within kGoalShiftM instead, failing that
+// (a goal within the radius of rock) to the nearest passable one; from there the sensor sees what
+// the goal would show it. Homing keeps its goal. Without the option a goal in an impassable cell
+// is reported unreachable.
+void Navigator::ShiftGoal(double t) {
+  path_goal_ = goal_;
+  const planning::DStarPlus& dsp = *path_planner_;
+  if (!options_.unseen_surfaces || going_home_ ||
+      (std::isfinite(dsp.CellCostAt(goal_)) && !dsp.NearUnseenSurface(goal_)))
+    return;
+  Vec3 shifted;
+  if (planning::NearestPassableCell(dsp, goal_, kGoalShiftM, &shifted, &map_->map().tree()) ||
+      (!std::isfinite(dsp.CellCostAt(goal_)) && planning::NearestPassableCell(dsp, goal_, kGoalShiftM, &shifted))) {
+    path_goal_ = shifted;
+    ++counters_.goal_shifts;
+    CB_DEBUG("t=" << t << " s: goal (" << goal_.transpose() << ") lies near rock or an unseen surface; path to ("
+                  << shifted.transpose() << ") instead");
+  } else {
+    CB_DEBUG("t=" << t << " s: goal (" << goal_.transpose()
+                  << ") lies near rock or an unseen surface, with no clear cell within " << kGoalShiftM << " m");
+  }
+}
+
+void Navigator::PlanIfNeeded(double t, const vehicle::State& s) {
+  if (replan_path_ && retrace_end_.allFinite()) {
+    if ((s.p - retrace_end_).norm() > kRetraceDoneM)
+      replan_path_ = false;
+    else
+      retrace_end_ = kNowhere;
+  }
+  if (!have_goal_ || !replan_path_) return;
+  map_->Join(t, JoinSite::kAtPathPlan);  // the map and grid the path is planned on
+  if (!have_goal_ || !replan_path_) return;
+  ScopedTimer timer(profiler_->stages.path_planning);
+  Stopwatch w;
+  Plan(t, s);
+  profiler_->second.planner += w.ElapsedSeconds();
+}
+
+// Path planning (D*+): on a new goal, when a scan blocked the path, and at every planning call (a
+// repair of the same search, cheap). An unreachable goal is dropped and reported to the
+// exploration planner at its next call, which is brought forward to now.
+void Navigator::Plan(double t, const vehicle::State& s) {
+  Stopwatch w;
+  const mapping::OccupancyMap& map = map_->map();
+  planning::DStarPlus& dsp = *path_planner_;
+  replan_path_ = false;
+  ShiftGoal(t);
+  planning::PlanResult plan = PlanFrom(s.p);
+  // No fresh-plan check after a repair: the repair agrees with a fresh plan (D*+'s g and rhs are
+  // doubles; tests/planning: RepairedSearchAgreesWithFreshPlanOverRandomMissions).
+  Vec3 escape;
+  if (plan.status == planning::PlanResult::kStartBlocked &&
+      planning::NearestPassableCell(dsp, s.p, kEscapeM, &escape)) {
+    plan = PlanFrom(escape);
+    if (plan.found()) plan.waypoints.insert(plan.waypoints.begin(), s.p);
+    ++counters_.escapes;
+  }
+  std::vector<Vec3> retrace;
+  if ((plan.start_isolated || plan.status == planning::PlanResult::kStartBlocked) &&
+      trail_.Retrace(
+          map, s.p, [&](const Vec3& b) { return PlanFrom(b); }, kRetraceTries, &plan, &retrace)) {
+    CB_DEBUG("t=" << t << " s: the way to (" << goal_.transpose() << ") is cut off here; flying back "
+                  << retrace.size() << " breadcrumbs along the trail first");
+    ++counters_.retraces;
+  } else {
+    retrace.clear();
+  }
+  CB_DEBUG("t=" << t << " s: path plan " << (going_home_ ? "home" : "to goal") << ": "
+                << planning::ToString(plan.status) << ", " << plan.expansions << " expansions, "
+                << (plan.repaired ? "repaired" : plan.policy_restart ? "restarted by policy" : "new search") << ", "
+                << w.ElapsedSeconds() * 1e3 << " ms");
+  bool dead_edge = false;  // the path stops at an edge already waited at (dead_edges_)
+  Vec3 dead_edge_at;
+  if (plan.found()) {
+    reference_.path = plan.waypoints;
+    // The cut applies to the planned part only: the retrace is the flown trail, safe as flown.
+    if (options_.known_space_only) {
+      const Vec3 edge =
+          CutAtUnknown(map, &reference_.path, options_.body_radius_m, options_.vertical_half_fov_rad);
+      if (edge.allFinite()) {
+        dead_edge = AtDeadEdge(edge);
+        if (dead_edge)
+          dead_edge_at = edge;
+        else
+          SetBlindEdge(edge);
+      } else {
+        ClearBlindEdge();
+      }
+    }
+    reference_.path.insert(reference_.path.begin(), retrace.begin(), retrace.end());
+    if (!retrace.empty()) retrace_end_ = retrace.back();
+  }
+  // A dead edge where the vehicle already is (a blind stop that no retrace helped, or a climb
+  // stopped there) cuts every path that leaves it upwards or downwards: the paths to the next goals
+  // are first tried back along the trail, as at a blind stop, rather than given up one after
+  // another at once.
+  if (dead_edge && (s.p - dead_edge_at).norm() < 1.0 && BlindRetrace(t, s)) {
+    ++counters_.retraces;
+    dead_edge = false;
+    ClearBlindEdge();
+  }
+  if (dead_edge) {
+    GiveUpAtDeadEdge(t, s, dead_edge_at);
+  } else if (!plan.found()) {
+    DropGoal(s);
+    CB_DEBUG("t=" << t << " s: no path from (" << s.p.transpose() << ") to (" << goal_.transpose()
+                  << "): " << planning::ToString(plan.status) << " " << plan.message);
+    going_home_ = false;
+  }
+}
+
+}  // namespace cb::sim

@@ -1,0 +1,172 @@
+// The navigator: from the exploration planner's goal to the path the controller flies. It owns the
+// goal being flown, the D*+ path to it and the navigation policy of the mission layer, which is the
+// project's own (the REF paper hands the D*+ path to the controller as it is):
+//  - the known-space cut (mission.known_space_only): the path flown stops where it enters unknown
+//    space, and after every scan the next metres of it and the vehicle's own climb are checked
+//    again (sim/known_space.h);
+//  - blind edges: a goal whose path stays stopped at the same edge of the known space for
+//    mission.blind_timeout_s is given up, and a later goal stopping near such a dead edge
+//    (mission.blind_repeat_m) is given up at once;
+//  - the trail retrace: when the planner's margin closes the way out of a pocket, or the path stays
+//    blind, the vehicle flies back along its own trail (sim/trail.h) to the latest point from which
+//    a clear path exists;
+//  - the goal shift (path_planner.unseen_surfaces): a goal near rock or an unseen floor or ceiling
+//    is flown to the nearest clear known cell within kGoalShiftM;
+//  - the start escape: a start that D*+ calls blocked (a wall mapped close by) plans from the
+//    nearest passable cell.
+// It reads the map only through the map stage, which it asks to finish a pending update before it
+// plans (MapStage::Join). It does not choose goals (the goal stage does) and does not fly (the
+// controller and the plant do).
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <vector>
+
+#include "control/controller.h"
+#include "core/geometry.h"
+#include "planning/dstar_plus.h"
+#include "sim/profiler.h"
+#include "sim/trail.h"
+#include "vehicle/quadrotor.h"
+
+namespace cb::mapping {
+class OccupancyMap;
+}
+
+namespace cb::sim {
+
+class MapStage;
+
+/// What the navigator counted over a mission (summary.json).
+struct NavigatorCounters {
+  int unreachable_goals = 0;  // goals given up: no path, or blind
+  int escapes = 0;            // paths planned from a nearby passable cell (start too close to a wall)
+  int goal_shifts = 0;        // paths planned to a nearby clear cell (goal near rock or an unseen surface)
+  int retraces = 0;           // paths that first fly back along the trail
+  int blind_stops = 0;        // goals given up at the edge of the known space
+  int blind_repeats = 0;      // of those, given up at once near a dead edge
+  nlohmann::json blind_stop_events = nlohmann::json::array();  // every blind stop: t_s, edge, repeat, homing
+};
+
+class Navigator {
+ public:
+  struct Options {
+    bool known_space_only = true;   // mission.known_space_only
+    double blind_timeout_s = 5.0;   // mission.blind_timeout_s
+    double blind_repeat_m = 1.0;    // mission.blind_repeat_m
+    bool unseen_surfaces = true;    // path_planner.unseen_surfaces
+    double body_radius_m = 0.4;     // vehicle.radius_m
+    double max_speed_mps = 1.5;     // vehicle.max_speed_mps
+    // The sensor's vertical half field of view: a path segment steeper than this climbs or
+    // descends into its blind cone (the smaller of the two elevation limits).
+    double vertical_half_fov_rad = 0.2617993877991494;
+  };
+
+  // Distinct trail cells tried when leaving a pocket.
+  static constexpr int kRetraceTries = 200;
+  // A retrace is done this close to its last breadcrumb (m).
+  static constexpr double kRetraceDoneM = 0.75;
+  // How far ahead along its path the vehicle re-checks, after each scan, that its climb does not
+  // enter an unknown voxel beside mapped rock (m): more than the stopping distance at 1.5 m/s.
+  static constexpr double kRecheckHorizonM = 4.0;
+  // The vehicle's own climb is checked this far ahead in time (s), when it climbs or descends
+  // faster than kMinClimbMps (m/s) and steeper than the sensor's vertical field of view.
+  static constexpr double kClimbLookaheadS = 0.5;
+  static constexpr double kMinClimbMps = 0.2;
+  // A goal in a cell the path planner keeps clear is moved to the nearest passable cell within
+  // this distance (m): two cells at 0.5 m, enough to step off an unseen floor's cell and its
+  // clearance.
+  static constexpr double kGoalShiftM = 1.5;
+  // A start D*+ calls blocked plans from the nearest passable cell within this distance (m).
+  static constexpr double kEscapeM = 2.0;
+
+  /// `map` finishes pending map updates before the navigator reads the map or plans on the grid;
+  /// path planning's wall time goes to `profiler`. The vehicle starts at `start`.
+  Navigator(const Options& options, planning::DStarPlus* path_planner, MapStage* map, Profiler* profiler,
+            const Vec3& start);
+
+  // ---- Goals, from the goal stage.
+  /// Flies to `goal` from now on (home when `homing`): the path is planned at the next PlanIfNeeded.
+  void SetGoal(const Vec3& goal, bool homing, bool has_yaw, double yaw_rad);
+  /// At a planning call: the current goal's path is re-planned (a repair, cheap) after it.
+  void RequestReplanAfterPlanning() { replan_path_ = have_goal_; }
+  /// Whether the vehicle at p is within `tolerance_m` of the goal or of where its path leads.
+  bool Reached(const Vec3& p, double tolerance_m) const;
+  bool has_goal() const { return have_goal_; }
+  bool going_home() const { return going_home_; }
+  const Vec3& goal() const { return goal_; }
+  /// The last goal was given up since the last planning call (told to the planner, then cleared).
+  bool TakeGoalUnreachable() {
+    const bool u = goal_unreachable_;
+    goal_unreachable_ = false;
+    return u;
+  }
+  /// A goal was given up during the last call: the goal stage brings its next call forward.
+  bool TakeGoalDropped() {
+    const bool d = dropped_;
+    dropped_ = false;
+    return d;
+  }
+
+  // ---- The steps of the mission loop, in its order.
+  /// After each finished map update (from MapStage::Join): a path a scan made impassable is
+  /// re-planned, and the known-space checks of the path ahead and the vehicle's own climb run.
+  void OnScanFinished(double t, const vehicle::State& s, const mapping::OccupancyMap& map);
+  /// The blind-edge rules: the vehicle has come to the edge its path stops at; wait, retrace or
+  /// give the goal up.
+  void SuperviseBlindEdge(double t, const vehicle::State& s);
+  /// Plans the path to the goal when it is new, blocked, or due after a planning call.
+  void PlanIfNeeded(double t, const vehicle::State& s);
+  /// The flown trajectory, one breadcrumb per kSpacingM.
+  void AddToTrail(const Vec3& p) { trail_.Add(p); }
+
+  const control::Reference& reference() const { return reference_; }
+  control::Reference& mutable_reference() { return reference_; }
+  const NavigatorCounters& counters() const { return counters_; }
+  /// The edge of the known space the current path stops at (NaN: none).
+  const Vec3& blind_edge() const { return blind_edge_; }
+  const std::vector<Vec3>& dead_edges() const { return dead_edges_; }
+
+ private:
+  planning::PlanResult PlanFrom(const Vec3& from) const;
+  bool BlindRetrace(double t, const vehicle::State& s);
+  bool AtDeadEdge(const Vec3& edge) const;
+  void GiveUpAtDeadEdge(double t, const vehicle::State& s, const Vec3& edge);
+  void SetBlindEdge(const Vec3& edge);
+  void ClearBlindEdge();
+  void DropGoal(const vehicle::State& s);
+  void ShiftGoal(double t);
+  void Plan(double t, const vehicle::State& s);
+
+  Options options_;
+  planning::DStarPlus* path_planner_;
+  MapStage* map_;
+  Profiler* profiler_;
+
+  control::Reference reference_;
+  bool have_goal_ = false, going_home_ = false;
+  Vec3 goal_;
+  // Where the path leads: the goal, or the passable cell nearest to it when D*+ keeps the goal's
+  // own cell clear (ShiftGoal); arrival is judged at either.
+  Vec3 path_goal_;
+  bool replan_path_ = false;       // re-plan the path to the current goal (blocked, or periodic)
+  bool goal_unreachable_ = false;  // the last goal had no path (told to the planner)
+  bool dropped_ = false;           // a goal was dropped since TakeGoalDropped
+
+  Vec3 blind_edge_;              // where the current path stops at unknown space (NaN: nowhere)
+  double blind_arrived_s_ = -1;  // when the vehicle came within 1 m of blind_edge_ (-1: not yet)
+  // Where a goal was given up after the vehicle had waited blind_timeout_s at the edge of the
+  // known space and no retrace helped: from there the vehicle has seen what it will see. A later
+  // goal whose path stops within blind_repeat_m of such an edge is given up at once, not flown to
+  // and waited at again. Homing is exempt: the way home is never given up for this.
+  std::vector<Vec3> dead_edges_;
+  // While the vehicle flies back along its trail, the path is not re-planned until it is within
+  // kRetraceDoneM of the retrace's last breadcrumb, or the goal changes: the trail is flown space,
+  // which the planner's margin may call impassable (that is why it is flown).
+  Vec3 retrace_end_;
+  Trail trail_;
+  NavigatorCounters counters_;
+};
+
+}  // namespace cb::sim
