@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "mapping/occupancy_map.h"
+#include "exploration/planner_registry.h"
 
 namespace cb::exploration {
 namespace {
@@ -254,5 +255,30 @@ Decision RapidFrontierPlanner::Plan(const PlannerInput& in) {
   }
   return GoTo(in, NearestFrontier(in), "nothing in view, nearest");
 }
+
+namespace {
+
+const RegisterOptionBlock<FrontierBaselineOptions> kFrontierBlock("frontier",
+                                                                  "nearest-frontier and rapid-frontier parameters");
+
+const RegisterPlanner kNearestFrontier({
+    .name = "nearest-frontier",
+    .description = "the nearest frontier by path cost (Yamauchi 1997)",
+    .options_key = "frontier",
+    .make = [](const PlannerOptions& o, const PlannerContext&) -> std::unique_ptr<ExplorationPlanner> {
+      return std::make_unique<NearestFrontierPlanner>(o.block<FrontierBaselineOptions>("frontier"), o.goal_tolerance_m);
+    },
+});
+
+const RegisterPlanner kRapidFrontier({
+    .name = "rapid-frontier",
+    .description = "the frontier in view that needs the least change of velocity, else the nearest (Cieslewski et al. 2017)",
+    .options_key = "frontier",
+    .make = [](const PlannerOptions& o, const PlannerContext&) -> std::unique_ptr<ExplorationPlanner> {
+      return std::make_unique<RapidFrontierPlanner>(o.block<FrontierBaselineOptions>("frontier"), o.goal_tolerance_m);
+    },
+});
+
+}  // namespace
 
 }  // namespace cb::exploration

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "mapping/occupancy_map.h"
+#include "exploration/planner_registry.h"
 
 namespace cb::exploration {
 namespace {
@@ -358,5 +359,20 @@ Decision MbPlanner::Plan(const PlannerInput& in) {
   d.reason = os.str();
   return d;
 }
+
+namespace {
+
+const RegisterOptionBlock<MbplannerOptions> kMbplannerBlock("mbplanner", "mbplanner parameters (name = mbplanner)");
+
+const RegisterPlanner kMbplanner({
+    .name = "mbplanner",
+    .description = "motion-primitive trees after mbplanner_ros (Dharmadhikari et al. 2020)",
+    .options_key = "mbplanner",
+    .make = [](const PlannerOptions& o, const PlannerContext& c) -> std::unique_ptr<ExplorationPlanner> {
+      return std::make_unique<MbPlanner>(o.block<MbplannerOptions>("mbplanner"), o.goal_tolerance_m, c.seed);
+    },
+});
+
+}  // namespace
 
 }  // namespace cb::exploration

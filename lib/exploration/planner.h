@@ -1,6 +1,7 @@
-// The exploration-planner seam (STYLE.md rule 5: an interface because there are several
-// implementations): REF (presets ref-paper and ref-code), the baselines (mbplanner,
-// nearest-frontier, rapid-frontier) and the scripted waypoint list used before and beside them.
+// The exploration-planner seam, an interface because there are several implementations: REF
+// (presets ref-paper and ref-code), the baselines (mbplanner, nearest-frontier, rapid-frontier)
+// and the scripted waypoint list. Each registers itself by name (exploration/planner_registry.h);
+// this header holds the interface only.
 // A planner reads the map (with the voxels the last scans changed), the vehicle state and the
 // time, and answers with a goal and the reason for it, or that exploration is finished. It does
 // not fly the vehicle and does not plan paths: the mission loop hands the goal to the D*+ path
@@ -13,9 +14,6 @@
 #include <vector>
 
 #include "core/geometry.h"
-#include "core/options.h"
-#include "exploration/baseline_options.h"
-#include "exploration/ref_options.h"
 #include "vehicle/quadrotor.h"
 
 namespace cb::mapping {
@@ -89,44 +87,14 @@ class ExplorationPlanner {
   virtual std::vector<Vec3> FrontierPositions() const { return {}; }
 };
 
-/// The `planner:` block of a scenario. Each planner reads the fields it uses; the shared ones here.
-struct PlannerOptions {
-  /// Which planner flies the mission: waypoints (the scripted list below, for tests and before
-  /// exploration planners exist), ref-paper, ref-code, mbplanner, nearest-frontier, rapid-frontier.
-  std::string name = "waypoints";
-  /// Scripted goals for name = waypoints, in world coordinates (m), flown in order.
-  std::vector<Eigen::Vector3d> waypoints;
-  /// A goal counts as reached within this distance (m).
-  double goal_tolerance_m = 1.0;
-  /// Upper bound on the time between two planning calls (s).
-  double replan_period_s = 1.0;
-  /// REF's parameters, for name = ref-paper | ref-code (exploration/ref_options.h).
-  RefOptions ref;
-  /// mbplanner's parameters (exploration/baseline_options.h).
-  MbplannerOptions mbplanner;
-  /// nearest-frontier and rapid-frontier parameters (exploration/baseline_options.h).
-  FrontierBaselineOptions frontier;
-  /// Seed of the planner's sampling (mbplanner); not a YAML key: the mission loop fills it from
-  /// the scenario seed.
+/// What a mission gives a planner besides its options: runtime context, not YAML keys.
+struct PlannerContext {
+  /// The planner's own random stream of the run seed (sampling planners: mbplanner).
   uint64_t seed = 1;
-  /// The sensor's field of view, in the vehicle's level, yaw-aligned frame; not a YAML key: the
-  /// mission loop fills it from the sensor's ray pattern (SensorFovOf). REF uses it to decide
-  /// which frontiers the sensor can have seen. The default sees everywhere.
+  /// The sensor's field of view, in the vehicle's level, yaw-aligned frame (the mission derives it
+  /// from the sensor's ray pattern). REF uses it to decide which frontiers the sensor can have
+  /// seen. The default sees everywhere.
   SensorFov sensor_fov;
-
-  template <class V>
-  void Visit(V& v) {
-    v("name", name, "exploration planner", Check::OneOf({"waypoints", "ref-paper", "ref-code", "mbplanner", "nearest-frontier", "rapid-frontier"}));
-    v("waypoints", waypoints, "scripted goals [x, y, z] (m), for name = waypoints");
-    v("goal_tolerance_m", goal_tolerance_m, "goal reached within this distance (m)", Check::Positive());
-    v("replan_period_s", replan_period_s, "longest time between planning calls (s)", Check::Positive());
-    v("ref", ref, "REF parameters (ref-paper, ref-code); -1 or empty: the preset's value");
-    v("mbplanner", mbplanner, "mbplanner parameters (name = mbplanner)");
-    v("frontier", frontier, "nearest-frontier and rapid-frontier parameters");
-  }
 };
-
-/// Builds the planner named in options. Throws InputError for options it cannot use.
-std::unique_ptr<ExplorationPlanner> MakePlanner(const PlannerOptions& options);
 
 }  // namespace cb::exploration

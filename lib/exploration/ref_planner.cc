@@ -9,6 +9,7 @@
 #include "core/error.h"
 #include "core/log.h"
 #include "mapping/occupancy_map.h"
+#include "exploration/planner_registry.h"
 
 namespace cb::exploration {
 
@@ -334,5 +335,29 @@ Decision RefPlanner::Plan(const PlannerInput& in) {
              (c.local && options_.local_choice == "cost" ? Fmt(", d_obs %.2f m", c.d_obs_m) : std::string());
   return d;
 }
+
+namespace {
+
+const RegisterOptionBlock<RefOptions> kRefBlock("ref", "REF parameters (ref-paper, ref-code); -1 or empty: the preset's value");
+
+std::unique_ptr<ExplorationPlanner> MakeRef(const char* preset, const PlannerOptions& o, const PlannerContext& c) {
+  return std::make_unique<RefPlanner>(preset, o.block<RefOptions>("ref"), o.goal_tolerance_m, c.sensor_fov);
+}
+
+const RegisterPlanner kRefPaper({
+    .name = "ref-paper",
+    .description = "REF as its paper writes it (the authors' code where the paper is silent)",
+    .options_key = "ref",
+    .make = [](const PlannerOptions& o, const PlannerContext& c) { return MakeRef("ref-paper", o, c); },
+});
+
+const RegisterPlanner kRefCode({
+    .name = "ref-code",
+    .description = "REF as the authors' public code does it",
+    .options_key = "ref",
+    .make = [](const PlannerOptions& o, const PlannerContext& c) { return MakeRef("ref-code", o, c); },
+});
+
+}  // namespace
 
 }  // namespace cb::exploration

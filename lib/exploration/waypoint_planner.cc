@@ -1,6 +1,7 @@
 #include "exploration/waypoint_planner.h"
 
 #include "core/error.h"
+#include "exploration/planner_registry.h"
 
 namespace cb::exploration {
 
@@ -36,5 +37,25 @@ Decision WaypointPlanner::Plan(const PlannerInput& in) {
   d.reason = "all waypoints flown: returning home";
   return d;
 }
+
+namespace {
+
+const RegisterOptionBlock<Waypoints> kWaypointsBlock("waypoints", "scripted goals [x, y, z] (m), for name = waypoints");
+
+const RegisterPlanner kWaypoints({
+    .name = "waypoints",
+    .description = "a scripted list of goals flown in order, then home (tests and demos; explores nothing)",
+    .options_key = "waypoints",
+    .make = [](const PlannerOptions& o, const PlannerContext&) -> std::unique_ptr<ExplorationPlanner> {
+      return std::make_unique<WaypointPlanner>(o.block<Waypoints>("waypoints"), o.goal_tolerance_m);
+    },
+    .validate =
+        [](const PlannerOptions& o, const std::string& file) {
+          if (o.block<Waypoints>("waypoints").empty())
+            throw InputError(file, "planner.waypoints", "planner 'waypoints' needs at least one waypoint");
+        },
+});
+
+}  // namespace
 
 }  // namespace cb::exploration

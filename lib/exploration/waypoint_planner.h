@@ -1,11 +1,16 @@
-// A scripted planner: flies a fixed list of waypoints in order, then goes home. It is the mission
-// loop's first planner (issue 2) and stays as a test and demo tool: it exercises the whole
-// sensing-mapping-control pipeline with a known route. It explores nothing on purpose.
+// A scripted planner: flies a fixed list of waypoints (planner.waypoints) in order, then goes
+// home. A test and demo tool: it exercises the whole sensing-mapping-control pipeline with a known
+// route. It explores nothing on purpose.
 #pragma once
+
+#include <vector>
 
 #include "exploration/planner.h"
 
 namespace cb::exploration {
+
+/// The planner.waypoints block: goals [x, y, z] in world coordinates (m).
+using Waypoints = std::vector<Eigen::Vector3d>;
 
 class WaypointPlanner final : public ExplorationPlanner {
  public:

@@ -2,6 +2,7 @@
 
 #include "core/rng.h"
 #include "core/timer.h"
+#include "exploration/planner_registry.h"
 #include "sim/mission.h"
 
 namespace cb::sim {
@@ -16,10 +17,10 @@ MissionComponents BuildMission(const LoadedScenario& loaded, StageTimes* st) {
   c.sensor->set_sensor_frame_points(false);  // the loop reads world-frame points only
   c.controller = control::MakeController(sc.controller, sc.vehicle);
   c.sensor_fov = SensorFovOf(c.sensor->pattern());
-  exploration::PlannerOptions planner_options = sc.planner;
-  planner_options.seed = DeriveSeed(sc.seed, kPlannerStream);  // sampling planners (mbplanner)
-  planner_options.sensor_fov = c.sensor_fov;
-  c.planner = exploration::MakePlanner(planner_options);
+  exploration::PlannerContext context;
+  context.seed = DeriveSeed(sc.seed, kPlannerStream);  // sampling planners (mbplanner)
+  context.sensor_fov = c.sensor_fov;
+  c.planner = exploration::MakePlanner(sc.planner, context);
   c.path_planner = std::make_unique<planning::DStarPlus>(sc.path_planner);
   c.initial.p = c.world.start.position();
   c.initial.yaw = c.world.start.yaw;

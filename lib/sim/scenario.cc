@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "core/error.h"
+#include "exploration/planner_registry.h"
 
 namespace cb::sim {
 
@@ -47,8 +48,7 @@ void ValidateScenario(const Scenario& s, const std::string& file) {
   if (s.vehicle.integration_step_s * s.sensor.rate_hz > 1.0 + 1e-9)
     throw InputError(file, "sensor.rate_hz",
                      "sensor rate must not exceed the dynamics rate 1/vehicle.integration_step_s");
-  if (s.planner.name == "waypoints" && s.planner.waypoints.empty())
-    throw InputError(file, "planner.waypoints", "planner 'waypoints' needs at least one waypoint");
+  exploration::ValidatePlannerOptions(s.planner, file);
 }
 
 LoadedScenario LoadScenarioFromNode(YAML::Node root, const std::string& origin,

@@ -14,7 +14,7 @@
 
 #include "control/controller.h"
 #include "core/options.h"
-#include "exploration/planner.h"
+#include "exploration/planner_options.h"
 #include "mapping/map_options.h"
 #include "planning/dstar_plus.h"
 #include "sensor/sensor_options.h"

@@ -5,6 +5,7 @@
 #include <fstream>
 
 #include "core/error.h"
+#include "exploration/waypoint_planner.h"
 #include "sim/results.h"
 #include "sim_test_util.h"
 
@@ -95,7 +96,7 @@ TEST_F(ScenarioTest, SweepBlockKeptRawAndConfigDiff) {
   Scenario back;
   YamlReader::ReadInto(YAML::Load(ToYamlString(ResolvedConfig(s.scenario))), "resolved", "", back);
   EXPECT_DOUBLE_EQ(back.map.resolution_m, 0.7);
-  EXPECT_EQ(back.planner.waypoints.size(), 1u);
+  EXPECT_EQ(back.planner.block<exploration::Waypoints>("waypoints").size(), 1u);
 }
 
 TEST(Results, TimeseriesRoundTripsAndHeaderStartsWithDesignColumns) {
