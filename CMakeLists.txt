@@ -109,7 +109,7 @@ endforeach()
 add_subdirectory(apps)
 
 if(CAVEBENCH_BUILD_TESTS)
-  foreach(m ${CAVEBENCH_MODULES} e2e sweep)
+  foreach(m ${CAVEBENCH_MODULES} e2e sweep docs)
     if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tests/${m}/CMakeLists.txt)
       add_subdirectory(tests/${m})
     endif()
