@@ -1,4 +1,4 @@
-# The speed benchmark of issue 10: one 1200 s REF mission (ref-paper) at 0.5 m on the paper-scale
+# The speed benchmark: one 1200 s REF mission (ref-paper) at 0.5 m on the paper-scale
 # cave, as the paper's table runs it, with the per-stage profile and the raycast-only bound:
 #   cavebench run scenarios/profile_ref.yaml --out results/profile --profile
 # Peak memory at 0.3 m: add --set map.resolution_m=0.3.

@@ -1,4 +1,4 @@
-# REF (ref-paper) exploring the small generated cave for 90 s: the end-to-end check of issue 4.
+# REF (ref-paper) exploring the small generated cave for 90 s: REF's end-to-end check.
 # Run the authors'-code preset with --set planner.name=ref-code.
 world: worlds/small_cave.yaml
 seed: 1

@@ -8,8 +8,8 @@
 # Runs are reproducible: libFuzzer's -seed is fixed (FUZZ_SEED, default 1), and with
 # FUZZ_RUNS=N each target stops after N inputs, so CI replays the very inputs a local run checked
 # (.ci/run sets it); SECONDS_PER_TARGET stays a cap, so a slow machine stops early, not late.
-# In practice the same seed and cap found different inputs on two machines of this kind (session 5:
-# fuzz_mesh_ply's carriage-return abort turned up on one only), so .ci/run only warns on a finding.
+# The same seed and cap can still find different inputs on two machines (libFuzzer's search is not
+# fully determined by them), so .ci/run only warns on a finding.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 seconds=${1:-60}

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Issue 10's speed benchmark, the plain loop against the pipelined one in the same run: the 1200 s
+# The speed benchmark, the plain loop against the pipelined one in the same run: the 1200 s
 # REF mission of scenarios/profile_ref.yaml with `--profile`, first with the serial loop
 # (timing.map_pipeline=false), then with the map update beside the flight (timing.map_pipeline=true,
 # the default). Each prints its per-stage profile, real-time factor, raycast-only
@@ -7,8 +7,8 @@
 #
 # Usage: scripts/profile.sh [OUT_DIR] [--repeat N] [--binary PATH]... [--pipeline-only] [--set KEY=VALUE ...]
 #   --repeat N       N rounds (1 by default). The host's speed drifts from minute to minute (the
-#                    raycast-only bound of one build has ranged from 43x to 72x on the same kind of
-#                    machine), so one run says little; the closing table gives each group's median.
+#                    raycast-only bound of one build moves with it on a shared machine), so one run
+#                    says little; the closing table gives each group's median.
 #   --binary PATH    the cavebench binary (build/cavebench by default). Given more than once, the
 #                    binaries take turns within each round, so host drift falls on all of them
 #                    alike: an A/B comparison of two builds. The table also says whether every run
@@ -17,8 +17,8 @@
 #   --set ...        passed to `cavebench run` (e.g. --set map.resolution_m=0.3).
 # Compare builds by their median share of the bound (the run's factor over the raycast-only bound
 # measured in the same run) as much as by the factor itself: it moves less with the host.
-# Needs a Release build in build/ (scripts/build.sh). One round of both modes takes about 4 minutes
-# on a 2-core machine.
+# Needs a Release build in build/ (scripts/build.sh). One round of both modes flies two 1200 s
+# missions: minutes.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 out="$root/results/profile"

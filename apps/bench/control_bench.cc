@@ -1,4 +1,4 @@
-// NMPC solve time over a scripted flight (issue 6): median and p99 per solve, exact adjoint
+// NMPC solve time over a scripted flight: median and p99 per solve, exact adjoint
 // gradients against the same problem with central finite-difference gradients (same NLopt
 // algorithm, same caps) in the same run, plus the other gradient-based NLopt algorithms.
 // The flight: 25 s through an L-shaped tunnel 3 m wide and 3 m high, walls sampled every 0.3 m
@@ -7,9 +7,9 @@
 // Dynamics at 100 Hz, controller at 20 Hz. Counters: median_ms, p99_ms (per solve), evals (mean
 // objective evaluations per solve), capped (share of solves ending at max_iterations), fallbacks,
 // min_clear_m (closest approach to any point), track_rms_m and goal_err_m (tracking quality).
-// BM_NmpcFlight_LbfgsMemory varies the L-BFGS memory; BM_NmpcSolve_RecordedFlight (issue 10)
-// replays one recorded flight so that every row solves the same problems: the evaluation before
-// issue 10 (plain:1) against the current one, and memory sizes with their cost and command drift.
+// BM_NmpcFlight_LbfgsMemory varies the L-BFGS memory; BM_NmpcSolve_RecordedFlight
+// replays one recorded flight so that every row solves the same problems: the plain evaluation
+// (plain:1) against the current one, and memory sizes with their cost and command drift.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -129,7 +129,7 @@ BENCHMARK(BM_NmpcFlight_LbfgsMemory)->ArgName("memory")->Arg(0)->Arg(20)->Arg(10
 // past cave walls, so the barrier is active in most solves); its states, nearby points and
 // commands are recorded once. Each row replays the recorded states through a fresh controller
 // (its own warm starts and last inputs), so every row solves the same sequence of problems.
-// Args: plain (1: the evaluation before issue 10, NmpcProblem::set_plain_evaluation) and
+// Args: plain (1: the plain evaluation, NmpcProblem::set_plain_evaluation) and
 // memory (lbfgs_memory; 0 = NLopt's choice, max_iterations pairs). Counters: evals and capped
 // (share of solves at max_iterations) per solve; cost_mean, the mean final cost; thrust_diff and
 // tilt_diff, the RMS difference of the commands to the recorded default ones (0 when bit-
@@ -224,7 +224,7 @@ cb::control::NmpcProblem::Setup StraightSetup(const cb::control::NmpcProblem& pr
 }
 
 // One cost + gradient evaluation with 256 obstacle points: adjoint against central differences,
-// and the adjoint with the plain evaluation (before issue 10) against the current one.
+// and the adjoint with the plain evaluation against the current one.
 void CostEval(benchmark::State& bench, bool exact, bool plain = false) {
   cb::vehicle::VehicleOptions vo;
   cb::control::ControllerOptions co;
@@ -243,7 +243,7 @@ void CostEval(benchmark::State& bench, bool exact, bool plain = false) {
 }
 void BM_NmpcCostGradient_Exact(benchmark::State& s) { CostEval(s, true); }
 void BM_NmpcCostGradient_FiniteDiff(benchmark::State& s) { CostEval(s, false); }
-/// The exact gradient with the evaluation before issue 10 (NmpcProblem::set_plain_evaluation).
+/// The exact gradient with the plain evaluation (NmpcProblem::set_plain_evaluation).
 void BM_NmpcCostGradient_ExactPlain(benchmark::State& s) { CostEval(s, true, true); }
 BENCHMARK(BM_NmpcCostGradient_Exact)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_NmpcCostGradient_ExactPlain)->Unit(benchmark::kMicrosecond);

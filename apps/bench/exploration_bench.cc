@@ -1,4 +1,4 @@
-// REF micro-benchmarks (issue 4): the per-scan cost of the frontier update and the next-best-frontier
+// REF micro-benchmarks: the per-scan cost of the frontier update and the next-best-frontier
 // (NBF) selection after 600 s of map growth at 0.5 m in the paper-scale cave, REF's incremental
 // frontier set against the plain alternative, the whole-map pass (the paper's Algorithm 1
 // regenerates F from the whole octree at every update), in the same run, on the same map.
@@ -9,11 +9,11 @@
 //       --set outputs.snapshots_s=[] --set outputs.save_map=false --out DIR
 // (ref-paper on worlds/paper_cave.yaml, VLP-16, 30 m range, no noise, map 0.5 m, insertion 10 m; its
 // trajectory.csv at the scan times, columns cut to the pose), recorded at commit 54e8fb3, when
-// planner.ref.forget_seen was false: that REF kept flying for the whole 600 s (with forget_seen it
-// declares the explored part finished after about 140 s). The fixture scans at each pose with that
+// planner.ref.forget_seen was false, so that REF flies the whole 600 s (with forget_seen it
+// declares the explored part finished early). The fixture scans at each pose with that
 // sensor (seeded as the mission seeds it), integrates the scan and feeds the change set to a
 // ref-paper planner, scan by scan, as the mission loop does: deterministic, and the map the mission
-// built. Building it costs 6000 scans of raycasting and integration (minutes on a loaded machine);
+// built. Building it costs 6000 scans of raycasting and integration (minutes);
 // CAVEBENCH_BENCH_GROWTH_S shortens the growth for a quick look (the rows say so in growth_s).
 //
 // The timed scans (arg busiest): 0, the last kTail scans of the replay; 1, the kTail scans of the

@@ -1,4 +1,4 @@
-// Mapping micro-benchmarks (issue 3), each against its plain alternative in the same run:
+// Mapping micro-benchmarks, each against its plain alternative in the same run:
 //   - OccupancyMap::Integrate (crop, PCL VoxelGrid, discretised lazy update with the rays' tails,
 //     path-restricted inner update, change set, incremental volumes) against OctoMap's stock
 //     insertPointCloud(cloud, origin, insert_range, lazy_eval = false, discretize = false), and

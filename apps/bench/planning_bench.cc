@@ -1,10 +1,10 @@
-// D*+ planner micro-benchmarks (issue 5): plan time for a path of about 100 m in a paper-scale cave
+// D*+ planner micro-benchmarks: plan time for a path of about 100 m in a paper-scale cave
 // at 0.5 m and 0.3 m, repair after a scan-sized change against planning from scratch on the same
 // map in the same run, and the memory of the grid.
 //
 // Two caves. The rows BM_CaveScan*, BM_CavePlan100m* and BM_CaveGoalChange* (below) use the real
-// paper cave (worlds/paper_cave.yaml). The first rows use a synthetic tunnel network (written
-// before paper_cave existed) inside the paper cave's footprint (about 33 x 102 m, 30 m high): a
+// paper cave (worlds/paper_cave.yaml). The first rows use a synthetic tunnel network (a fixed
+// geometry, independent of the generator) inside the paper cave's footprint (about 33 x 102 m, 30 m high): a
 // winding main tunnel of radius 2 m (about 120 m long) with side branches and two chambers, carved
 // as capsules; cells within the tunnel are free, a 1.5-voxel shell around it occupied, the rock
 // beyond unknown (as a map built by a LiDAR would be).

@@ -1,4 +1,4 @@
-// LiDAR raycasting benchmarks (issue 2, LiDAR): a whole scan cast as coherent rtcIntersect16
+// LiDAR raycasting benchmarks: a whole scan cast as coherent rtcIntersect16
 // packets in parallel, against the plain alternative in the same run (a one-ray-at-a-time
 // rtcIntersect1 loop over the same rays), scan times for vlp16, os1-64 at 1024 and 2048 steps and
 // the depth camera, and scaling from one to two threads.

@@ -1,4 +1,4 @@
-// `cavebench bench-lidar`: the LiDAR benchmark of issue 2 as a subcommand. Times whole scans of
+// `cavebench bench-lidar`: the LiDAR benchmark as a subcommand. Times whole scans of
 // each model (rtcIntersect16 packets in parallel on 1 and 2 threads) against a plain
 // one-ray-at-a-time rtcIntersect1 loop over the same rays, on a world file (the paper-scale cave by
 // default) or on a synthetic ~200k-triangle tunnel, and prints the table and the ratios.

@@ -1,4 +1,4 @@
-// `cavebench sweep`, `cavebench run-cell`, `cavebench collect`, `cavebench table` (issue 7).
+// `cavebench sweep`, `cavebench run-cell`, `cavebench collect`, `cavebench table`.
 //
 // A local sweep runs each cell in its own process (this binary's `run-cell`, spawned from
 // /proc/self/exe), up to -j at a time, so a crashing cell cannot take the sweep down and cells use

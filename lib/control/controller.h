@@ -1,9 +1,10 @@
 // The controller seam: turns the planner's path into vehicle commands (thrust, roll and pitch
-// references, yaw rate) at the control rate (20 Hz by default, DESIGN.md timing model). Two
-// implementations: `nmpc` — the REF paper's navigation scheme, a nonlinear MPC on the DESIGN.md
-// model with artificial-potential-field terms (after COMPRA, Lindqvist et al.), solved with NLopt
-// and exact adjoint gradients (nmpc.h); and `pd` — a cascaded position/velocity controller with a
-// carrot on the path (pd_controller.h), simple and robust, for first mission loops and as a baseline.
+// references, yaw rate) at the control rate (mission.control_rate_hz, 20 Hz by default). Two
+// implementations: `nmpc` — the REF paper's navigation scheme, a nonlinear MPC on the vehicle
+// model of vehicle/quadrotor.h with artificial-potential-field terms (after COMPRA, Lindqvist et
+// al.), solved with NLopt and exact adjoint gradients (nmpc.h); and `pd` — a cascaded
+// position/velocity controller with a carrot on the path (pd_controller.h), simple and robust, for
+// first mission loops and as a baseline.
 //
 // Obstacles reach a controller as plain points (occupied voxel centres or scan points near the
 // vehicle, world frame), never as an octree: control/ depends on vehicle/ and core/ only.
@@ -109,7 +110,7 @@ struct ApfOptions {
 /// The NMPC (nmpc.h). Weights are per predicted step; positions in m, velocities in m/s, thrust in
 /// m/s², angles in rad.
 struct NmpcOptions {
-  /// Prediction horizon: steps of step_s seconds (20 × 0.1 s = 2 s, issue 6).
+  /// Prediction horizon: steps of step_s seconds (20 × 0.1 s = 2 s).
   int horizon_steps = 20;
   double step_s = 0.1;
   /// NLopt algorithm: lbfgs (LD_LBFGS), slsqp (LD_SLSQP), mma (LD_MMA), all with bounds and exact
@@ -128,10 +129,9 @@ struct NmpcOptions {
   /// L-BFGS memory: correction pairs kept (NLopt vector storage; lbfgs only). 0 = NLopt's own
   /// choice, which for max_iterations ≤ ~20000 is max_iterations itself (a full-memory BFGS at
   /// 60, whose O(memory · variables) update per iteration costs about as much as an evaluation of
-  /// the cost). 10 by default: on the paper-cave benchmark (scripts/profile.sh, map pipeline) the
-  /// control stage took 17.0 s against 28.5 s with 0, the run 15.5x real time against 13.2x; the
-  /// solves' mean cost on a recorded flight rose by 0.03 % (BM_NmpcSolve_RecordedFlight), and
-  /// the 100 noisy safety_sweep runs (seeds 1-10, both loops) grazed 0 times against 2 with 0.
+  /// the cost). 10 by default: a short memory makes each iteration cheap while the solves' cost
+  /// stays close to full memory's (BM_NmpcSolve_RecordedFlight compares memory sizes on one
+  /// recorded flight; scripts/profile.sh and scenarios/safety_sweep.yaml compare whole missions).
   int lbfgs_memory = 10;
   double position_weight = 4.0;
   double velocity_weight = 1.0;

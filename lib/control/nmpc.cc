@@ -335,9 +335,9 @@ double NmpcProblem::Cost(const double* u, double* grad) const {
   return J;
 }
 
-// The evaluation as it was before issue 10 (a heap-allocated rollout per evaluation, every sine
-// and cosine recomputed in the adjoint sweep, a square root per visited obstacle point): the
-// plain alternative for the benchmark and the bit-identity oracle test.
+// The plain evaluation (a heap-allocated rollout per evaluation, every sine and cosine recomputed
+// in the adjoint sweep, a square root per visited obstacle point): the plain alternative for the
+// benchmark and the bit-identity oracle test.
 void NmpcProblem::RolloutPlain(const double* u, X* xs) const {
   const int N = horizon();
   const double h = options_.step_s;

@@ -1,5 +1,5 @@
-// The `nmpc` controller (issue 6): the REF paper's navigation scheme, a nonlinear MPC on the
-// DESIGN.md model with artificial potential fields, after COMPRA (Lindqvist et al.). The group
+// The `nmpc` controller: the REF paper's navigation scheme, a nonlinear MPC on the vehicle model of
+// vehicle/quadrotor.h with artificial potential fields, after COMPRA (Lindqvist et al.). The group
 // solves it with PANOC; here NLopt (LD_LBFGS with bounds by default) with exact gradients.
 //
 // Problem. Decision variables: the input sequence u_k = (T_k, φref_k, θref_k), k = 0..N−1 (N =
@@ -15,11 +15,11 @@
 // Gradient: exact, by the adjoint (reverse) sweep through the discretised rollout with the
 // hand-written Jacobians of the step — one forward and one backward pass per evaluation. An
 // evaluation allocates nothing; the yaw sines and cosines are computed once per Set(), those of
-// the attitude once per forward pass and reused by the backward one (issue 10; the plain
-// evaluation, bit-identical, stays for the benchmark and the oracle test). With the defaults a
-// solve takes ~51 evaluations in the smoke and paper-cave missions (40–56 % stop at the cap of
-// 60), and NLopt's own L-BFGS update with full memory (max_iterations pairs) cost more than they
-// do, hence the 10 pairs of NmpcOptions::lbfgs_memory.
+// the attitude once per forward pass and reused by the backward one (the plain evaluation,
+// bit-identical, stays as the benchmark's alternative and the oracle test's). With the defaults a
+// solve takes tens of evaluations and many stop at the cap (max_iterations); at that count NLopt's
+// own L-BFGS update with full memory (max_iterations pairs) costs more than the evaluations, hence
+// the 10 pairs of NmpcOptions::lbfgs_memory.
 //
 // APF. Both APF terms enter as cost terms on the predicted positions, not as a modified reference:
 // the repulsion (1/x − 1/ρ)² from every obstacle point with hull distance x = |p_k − o| − radius
@@ -69,7 +69,7 @@ class NmpcProblem {
   /// Bucketing on (default) or off (one cell: every point checked at every position, the plain
   /// alternative, for the benchmark and the oracle test). Takes effect at the next Set().
   void set_bucket_obstacles(bool on) { bucket_obstacles_ = on; }
-  /// Plain evaluation on or off (the default): the cost and gradient as computed before issue 10,
+  /// Plain evaluation on or off (the default): the cost and gradient computed the plain way:
   /// a heap-allocated rollout and every sine and cosine recomputed per evaluation, a square root
   /// per visited obstacle point. Bit-identical results; the plain alternative for the benchmark and
   /// the oracle test. Takes effect at once.

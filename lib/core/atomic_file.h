@@ -1,4 +1,4 @@
-// Crash-safe output (DESIGN.md, Metrics; Hardening): every result file is written to a temporary
+// Crash-safe output: every result file is written to a temporary
 // beside its destination and renamed over it, so a reader sees either the old file or the whole new
 // one, never half of one. summary.json, whose presence marks a finished sweep cell, relies on it.
 #pragma once

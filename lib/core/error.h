@@ -1,4 +1,4 @@
-// Errors of the first tier (STYLE.md): bad input. Everything a user can get wrong — a missing file,
+// Errors of the first tier: bad input. Everything a user can get wrong — a missing file,
 // a malformed mesh, an unknown scenario key, a value out of range — is reported by throwing one
 // cb::InputError, which names the file, the key and what was expected. The CLI catches it, prints
 // its message and exits non-zero. Programmer errors are asserts, not InputErrors; a run that fails

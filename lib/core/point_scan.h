@@ -1,5 +1,5 @@
 // One sensor sweep, as the sensor module produces it and the mapping module consumes it. Kept in
-// core so that mapping does not depend on sensor (DESIGN.md: dependencies point down only).
+// core so that mapping does not depend on sensor (the modules' dependencies point down only).
 #pragma once
 
 #include <cstdint>

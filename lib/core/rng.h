@@ -1,4 +1,4 @@
-// Seeded randomness. One run has one seed (STYLE.md, rule 7). Two flavours:
+// Seeded randomness. One run has one seed, and the same seed gives the same run. Two flavours:
 //  - Rng: a sequential stream (std::mt19937_64) for decisions taken one after another;
 //  - CounterRng: a stateless, counter-based generator (SplitMix64 finaliser over a key), so that
 //    work split across threads (one LiDAR ray each) draws the same numbers whatever the thread

@@ -1,4 +1,4 @@
-// Wall-clock measurement. Simulated time is the clock of a run (DESIGN.md, Timing model); the wall
+// Wall-clock measurement. Simulated time is the clock of a run; the wall
 // clock is only measured, for the per-stage times and the real-time factor, and never decides
 // anything in lib/ (except in timing.mode measured, where measuring it is the point).
 #pragma once

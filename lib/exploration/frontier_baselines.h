@@ -1,4 +1,4 @@
-// Two classic frontier baselines (issue 8), run through the same ExplorationPlanner interface,
+// Two classic frontier baselines, run through the same ExplorationPlanner interface,
 // frontier set, D*+ and controller as REF so that only the choice of goal differs:
 //   - nearest-frontier (Yamauchi 1997, "A frontier-based approach for autonomous exploration"):
 //     fly to the frontier with the lowest path cost from the vehicle;

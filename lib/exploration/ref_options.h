@@ -1,6 +1,6 @@
-// The `planner.ref:` block: every parameter of REF (the Rapid Exploration Framework, paper in
-// shared/paper/) for its two presets, planner.name = ref-paper (the paper's formulas) and ref-code
-// (the authors' public code LTU-RAI/REF as described in DESIGN.md). Light on purpose (no OctoMap):
+// The `planner.ref:` block: every parameter of REF (the Rapid Exploration Framework) for its two
+// presets, planner.name = ref-paper (the paper's formulas) and ref-code (what the authors' public
+// code, LTU-RAI/REF, does where it differs from the paper). Light on purpose (no OctoMap):
 // planner.h includes it so the scenario schema knows the block.
 //
 // How presets and user values combine: fields whose right value differs between the presets
@@ -28,8 +28,8 @@ struct RefOptions {
   int min_unknown_neighbors = -1;
   /// m: risk margin in voxels, no occupied voxel within it (paper / code: 1 / 1; code: "no occupied
   /// neighbour"; the paper gives no value; 1 voxel = 0.5 m at 0.5 m already covers the 0.4 m vehicle
-  /// radius, and D*+ keeps its own risk margin; m = 2 rejected nearly every frontier in the small
-  /// cave's passages and sent the vehicle home after 6 s). -1: preset.
+  /// radius, and D*+ keeps its own risk margin; m = 2 rejects nearly every frontier in narrow
+  /// passages, such as the small cave's, and exploration ends at once). -1: preset.
   int risk_margin_voxels = -1;
   /// r: cleaning radius (m): frontiers within it of the MAV are "seen" (paper / code: 5 / 8; the
   /// paper only requires r < R, R the map's insertion range (10 m); we take R / 2 so that a shell of
@@ -43,15 +43,14 @@ struct RefOptions {
   /// false: a frontier is excluded only while it is within r (a literal reading of Algorithm 1,
   /// which regenerates F from the whole octree each update); then frontiers the LiDAR cannot
   /// resolve (outside its vertical FOV, behind a lip) draw the MAV back again and again once it
-  /// has left them (on the paper cave: 4900 m^3 explored by 100 s and nearly nothing after).
+  /// has left them, and exploration stalls.
   bool forget_seen = true;
   /// Seen means the sensor looked: a frontier within r counts as seen only when it also lies
   /// inside the sensor's field of view from the MAV (for the VLP-16, within +-15 deg of the
   /// horizontal). The paper marks every frontier within r seen, which assumes the sensor sees all
   /// round within r; a VLP-16 does not see steeply below or above it, so the frontiers at the lip
-  /// of a descending ramp or under a chimney were deleted unseen as the MAV passed over them, and
-  /// the branch behind was never explored (paper cave: exploration ended at 121 s with 4878 m^3,
-  /// the vehicle stopped at the top of a 5 m ramp). Those frontiers stay candidates (Global ones,
+  /// of a descending ramp or under a chimney would be deleted unseen as the MAV passed over them,
+  /// and the branch behind them never explored. Those frontiers stay candidates (Global ones,
   /// outside V_beta) until seen or reached. A goal frontier the MAV reaches is deleted even if it
   /// still borders unknown space, as Yamauchi (1997) lists frontiers it cannot resolve, so one the
   /// sensor cannot resolve from anywhere near draws the MAV at most once. true by default (both

@@ -1,7 +1,7 @@
-// REF, the Rapid Exploration Framework (paper in shared/paper/): Algorithm 2, frontier
-// classification into Local and Global and the next best frontier (NBF), on top of the safe
-// frontier set of Algorithm 1 (exploration/frontiers.h), plus homing. Presets ref-paper and
-// ref-code (exploration/ref_options.h says what each fills).
+// REF, the Rapid Exploration Framework: its paper's Algorithm 2, frontier classification into Local
+// and Global and the next best frontier (NBF), on top of the safe frontier set of Algorithm 1
+// (exploration/frontiers.h), plus homing. Presets ref-paper and ref-code (exploration/ref_options.h
+// says what each fills).
 //
 // Per planning call:
 //   C  = safe frontiers SF, minus the "seen" ones (within the cleaning radius r of the MAV and,

@@ -1,6 +1,6 @@
-// A scripted planner: flies a fixed list of waypoints in order, then goes home. It is the mission
-// loop's first planner (issue 2) and stays as a test and demo tool: it exercises the whole
-// sensing-mapping-control pipeline with a known route. It explores nothing on purpose.
+// A scripted planner: flies a fixed list of waypoints in order, then goes home. It is a test and
+// demo tool: it exercises the whole sensing-mapping-control pipeline with a known route. It
+// explores nothing on purpose.
 #pragma once
 
 #include "exploration/planner.h"

@@ -1,6 +1,6 @@
-// The scenario's `map:` block: how scans become an occupancy map (DESIGN.md, Scenario files;
-// issue 3). These are OctoMap's own parameters (resolution, hit/miss probabilities, clamping), the
-// insertion range of the REF authors' code (10 m), and the PCL filtering in front of OctoMap.
+// The scenario's `map:` block: how scans become an occupancy map. These are OctoMap's own
+// parameters (resolution, hit/miss probabilities, clamping), the insertion range of the REF
+// authors' code (10 m), and the PCL filtering in front of OctoMap.
 //
 // This header is light on purpose (no OctoMap, no PCL): the CLI and the sim read and print it
 // without pulling the map in. It is not the map; see mapping/occupancy_map.h.
@@ -41,9 +41,10 @@ struct MapOptions {
   /// Worker threads of a scan update (the two VoxelGrid passes and the rays' tails, split into
   /// fixed blocks of rays whose results are merged in ray order): 1 (the default) runs it on the
   /// calling thread, 0 uses TBB's default (every core). The map and the change sets are the same
-  /// for any value; only the wall time differs. Serial by default: on the shared 2-core machine
-  /// (load 5) two threads were no faster in wall time and cost more CPU (apps/bench/mapping_bench.cc,
-  /// BM_CaveUpdate_Ours threads:1 vs threads:2).
+  /// for any value; only the wall time differs. Serial by default: the mission runs the map update
+  /// beside other stages (timing.parallel_stages, timing.map_pipeline), which keep the other cores
+  /// busy, so more threads here add CPU rather than speed (apps/bench/mapping_bench.cc,
+  /// BM_CaveUpdate_Ours threads:1 vs threads:2, measures it).
   int threads = 1;
   /// OctoMap's sensor model: probability that a voxel holding a return is occupied.
   double prob_hit = 0.7;

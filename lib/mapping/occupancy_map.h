@@ -1,5 +1,5 @@
-// The occupancy map every planner reads and the metrics every result reports (DESIGN.md, Metrics;
-// issue 3). It wraps an octomap::OcTree and adds what the stock tree does not keep:
+// The occupancy map every planner reads and the metrics every result reports (docs/metrics.md).
+// It wraps an octomap::OcTree and adds what the stock tree does not keep:
 //   - Integrate(): crop by range, PCL VoxelGrid, then one discretised OctoMap update per scan
 //     (free and occupied key sets computed once for the whole scan in a dense grid around the
 //     origin, leaves updated lazily, inner nodes once at the end), with the REF authors' insertion
@@ -68,7 +68,7 @@ struct ChangeSet {
 struct VolumeStats {
   double free_volume_m3 = 0.0;
   double occupied_volume_m3 = 0.0;
-  double explored_volume_m3 = 0.0;  // free + occupied: "explored volume" of DESIGN.md, Metrics
+  double explored_volume_m3 = 0.0;  // free + occupied: the explored volume of docs/metrics.md
 };
 
 class OccupancyMap {

@@ -15,30 +15,28 @@
 // of every passable cell has the full radius to the mapped rock, so any path that crosses passable
 // cells only (the grid path and the shortcut segments both do) keeps the body clear of the map.
 // The price is width: at 0.5 m and a 0.4 m radius the 26 neighbours of an occupied voxel are
-// blocked, so an axis-aligned passage needs 3 free voxels between its walls (1.5 m, as with the
-// earlier centre-to-centre rule), a diagonal one a little more; at 0.3 m a passage needs 5 free
-// voxels (1.5 m) instead of 3. (The earlier rule, centre distance below radius + res/2, let a cell
-// edge-adjacent to an occupied voxel be passable at 0.5 m although its centre is 0.35 m from that
-// voxel: thinner than the vehicle.)
+// blocked, so an axis-aligned passage needs 3 free voxels between its walls (1.5 m, as with a
+// centre-to-centre rule), a diagonal one a little more; at 0.3 m a passage needs 5 free voxels
+// (1.5 m) instead of 3. (A centre-distance rule, centre distance below radius + res/2, would let a
+// cell edge-adjacent to an occupied voxel be passable at 0.5 m although its centre is 0.35 m from
+// that voxel: thinner than the vehicle.)
 //
 // Unseen floors and ceilings (unseen_surfaces, on by default, see the option; this implementation's
 // addition): a "suspect" cell is a free cell right over or under an unknown cell that has an
 // occupied 26-neighbour. The VLP-16 sees +-15 deg, so the floor right below the vehicle (and the
 // ceiling above) is never in view from close by, and rays that graze a floor from afar carve its
 // voxel free when only the voxel's upper part is empty: the lowest free voxel over unknown space
-// beside rock can hold rock up to its top. The smoke world's grazes (0.387-0.3996 m against a
-// 0.4 m radius, all five planners) were the body at the centre of the cell above such a voxel,
-// 0.39 m from a floor inside it, or the mirror case under a ceiling. A suspect cell costs what it
-// would if it were unknown, and every other known cell within vehicle_radius_m of its box (its
-// clearance ball) at least unseen_surface_cost: paths keep clear of unseen surfaces
-// where there is another way, and still pass them where there is none. (Keeping them clear like
-// rock, impassable, was tried first: it closed the passages whose floor no scan had seen, so on
-// the paper cave D*+ routed REF's goals under the floor through unknown space, the mission gave
-// them up at the first blind edge and REF ended at 370 s with 5042 m^3 instead of 13850 m^3.)
-// Such cells are frontiers the sensor can never clear, so the mission moves a goal near one to the
-// nearest cell clear of them (sim/trail.h NearestPassableCell, NearUnseenSurface()). A cell's suspect
-// status depends on the cells over and under it and their neighbours, so UpdateMap re-decides it
-// for the columns around every changed cell.
+// beside rock can hold rock up to its top, and a body at the centre of the cell above such a voxel
+// can be closer to that floor than its radius (or, the mirror case, to a ceiling). A suspect cell
+// costs what it would if it were unknown, and every other known cell within vehicle_radius_m of its
+// box (its clearance ball) at least unseen_surface_cost: paths keep clear of unseen surfaces where
+// there is another way, and still pass them where there is none. (They are not impassable like
+// rock: that would close the passages whose floor no scan has seen, and D*+ would route goals
+// beyond them through unknown space, which the mission gives up at the first blind edge.) Such
+// cells are frontiers the sensor can never clear, so the mission moves a goal near one to the
+// nearest cell clear of them (sim/trail.h NearestPassableCell, NearUnseenSurface()). A cell's
+// suspect status depends on the cells over and under it and their neighbours, so UpdateMap
+// re-decides it for the columns around every changed cell.
 //
 // Edge convention (this implementation's choice; the Dijkstra oracle in the tests uses the same):
 // the edge between 26-neighbours u and v costs |u − v| (metres) × (cost(u) + cost(v)) / 2, i.e. the
@@ -60,11 +58,11 @@
 // controller does). Not a general octree planner: the window is a dense grid at the finest octree
 // resolution, about 28 bytes per cell (see GridBytes()).
 //
-// Numerics: g and rhs are doubles. With floats the repair failed now and then ("path extraction
-// failed" where a fresh search found a path): g reaches 1e4..1e6 (risk and unknown costs), where a
-// float's rounding (about 6e-8 × g) exceeds the slack that keeps keys strictly ordered along a
-// shortest path (the heuristic is shrunk by 1e-6 × h, h in metres), so a stale successor could be
-// left unexpanded with a key just above the start's and the path was read through it.
+// Numerics: g and rhs are doubles. With floats the repair can fail ("path extraction failed" where
+// a fresh search finds a path): g reaches 1e4..1e6 (risk and unknown costs), where a float's
+// rounding (about 6e-8 × g) exceeds the slack that keeps keys strictly ordered along a shortest
+// path (the heuristic is shrunk by 1e-6 × h, h in metres), so a stale successor can be left
+// unexpanded with a key just above the start's and the path read through it.
 #pragma once
 
 #include <octomap/OcTree.h>
@@ -94,25 +92,19 @@ struct DStarPlusOptions {
   /// Unknown cells passable at all (false: unknown is treated as occupied, no risk around it).
   bool unknown_passable = true;
   /// Vehicle radius (m): a cell any point of which is closer than vehicle_radius_m to any point of
-  /// an occupied voxel is impassable (box-to-box clearance, see the header). 0.4 m by default
-  /// (DESIGN.md scenario default).
+  /// an occupied voxel is impassable (box-to-box clearance, see the header). 0.4 m by default,
+  /// as vehicle.radius_m.
   double vehicle_radius_m = 0.4;
   /// Unseen floors and ceilings are kept clear where there is another way: a free cell right over
   /// (or under) an unknown cell that has an occupied cell among its 26 neighbours costs as if it
   /// were unknown, and every other known cell within vehicle_radius_m of its box costs at least
-  /// unseen_surface_cost (see the header). Why: rays that graze a floor
-  /// carve its voxel free when only the voxel's upper part is empty, and the sensor never sees the
-  /// floor right below it (a VLP-16 sees +-15 deg), so the lowest free voxel over the unknown space
-  /// beside mapped rock can hold the floor up to its top, unseen. Paths through the cell above it
-  /// passed 0.39 m from such a floor on the smoke world (a graze for a 0.4 m radius), in every
-  /// planner. The mission moves a goal near such a cell to the nearest cell clear of them.
-  /// On by default. Measured with controller.nmpc.lbfgs_memory 0 and scenarios/safety_sweep.yaml
-  /// at seeds 1-10 (5 planners, range noise 0.02, 90 s on the smoke world): 1 graze in 50 runs
-  /// with it against 5 without (serial loop) and 1 against 7 (map_pipeline); REF's mean volumes
-  /// there fell by 4-17 % (ref-paper 1137 against 1212 m^3, ref-code 1052 against 1272), the
-  /// baselines' by at most 9 %. On the paper cave (scenarios/profile_ref.yaml) REF explored
-  /// 14583 m^3 and homed (serial; without it the vehicle grazed rock at 1086 s) and 14777 m^3
-  /// (map_pipeline; 13850 without it).
+  /// unseen_surface_cost (see the header). Why: rays that graze a floor carve its voxel free when
+  /// only the voxel's upper part is empty, and the sensor never sees the floor right below it (a
+  /// VLP-16 sees +-15 deg), so the lowest free voxel over the unknown space beside mapped rock can
+  /// hold the floor up to its top, unseen, and a path through the cell above it passes closer to
+  /// that floor than the vehicle radius. The mission moves a goal near such a cell to the nearest
+  /// cell clear of them. On by default: it trades some explored volume (paths keep away from unseen
+  /// surfaces) for fewer grazes, which scenarios/safety_sweep.yaml counts with and without it.
   bool unseen_surfaces = true;
   /// unseen_surfaces: the least cost (per metre) of a known cell in a suspect's clearance ball.
   /// 3333 by default, a third of unknown_cost: a known way past an unseen floor is taken before
@@ -126,22 +118,21 @@ struct DStarPlusOptions {
   /// cells: when it exhausts the start's component without meeting the goal, the goal is reported
   /// unreachable at once (PlanResult::start_isolated) instead of after the search from the goal
   /// has exhausted the goal's component, which takes in all passable unknown space of the window
-  /// (1.5 M expansions, seconds, were seen for a vehicle boxed in a pocket). 8192 by default
-  /// (about 0.3 ms); 0 disables the walk.
+  /// (millions of expansions for a vehicle boxed in a pocket). 8192 by default: a walk far cheaper
+  /// than a search; 0 disables the walk.
   int64_t isolation_probe_cells = 8192;
   /// Repair policy for a change near the goal. D* Lite is rooted at the goal, so a change at a
   /// cell with a small g (cost to the goal) invalidates most of the search tree, and repairing it
   /// (raising, then lowering g over that tree) can cost more than a fresh search. When > 0, a Plan
   /// with the same goal restarts instead of repairing if a changed cell's previous g is below
-  /// restart_g_fraction × g(start). 0 always repairs, and is the default: measured in
-  /// apps/bench/planning_bench.cc, the policy (at 0.25, the former default) mostly misfires. With
-  /// the risk-aware costs g(start) is often dominated by the start cell's own risk cost (a start
-  /// cell at d² = 12 from the rock adds 0.25 m × 714 ≈ 178 to a 47 m path at 0.5 m), so
-  /// 0.25 × g(start) exceeds the g of the cells a scan changed right beside the vehicle: it
-  /// restarted 61 of 120 return scans at 0.5 m on the paper cave (BM_CaveScanRepairPolicy against
-  /// BM_CaveScanRepair) and half of the changes 4 m ahead of the vehicle at 0.5 m
-  /// (BM_RepairAfterChangePolicy). On the change 6 m before the goal it was designed for,
-  /// restarting beat repairing at 0.5 m but not at 0.3 m (BM_RepairFarChange{,Policy}).
+  /// restart_g_fraction × g(start). 0 always repairs, and is the default, because the policy
+  /// mostly misfires: with the risk-aware costs g(start) is often dominated by the start cell's own
+  /// risk cost (a start cell at d² = 12 from the rock adds 0.25 m × 714 ≈ 178 to a 47 m path at
+  /// 0.5 m), so a fraction such as 0.25 of g(start) exceeds the g of the cells a scan changed right
+  /// beside the vehicle, and those changes restart the search where a repair is cheap.
+  /// apps/bench/planning_bench.cc measures it: BM_CaveScanRepairPolicy against BM_CaveScanRepair,
+  /// BM_RepairAfterChangePolicy, and BM_RepairFarChange{,Policy} for the change near the goal it
+  /// is meant for.
   double restart_g_fraction = 0.0;
   /// How a restart (a new goal cell, ResetSearch, the repair policy) clears the previous search.
   /// D* Lite is rooted at the goal, so a new goal invalidates every g and rhs; what is kept is the

@@ -1,4 +1,4 @@
-# Off-screen snapshots (DESIGN.md, render module): OSMesa (Mesa's llvmpipe, no display, no GPU),
+# Off-screen snapshots: OSMesa (Mesa's llvmpipe, no display, no GPU),
 # legacy OpenGL, PNG through libpng. OSMesa has no CMake package: pkg-config.
 find_package(octomap REQUIRED)
 find_package(PkgConfig REQUIRED)

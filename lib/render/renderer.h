@@ -1,5 +1,5 @@
-// Off-screen snapshots of a mission (DESIGN.md: "at checkpoints an off-screen OSMesa renderer draws
-// the trajectory"; the paper's figures of REF against mbplanner in the cave). OSMesa with Mesa's
+// Off-screen snapshots of a mission at the times of outputs.snapshots_s: the map and the trajectory
+// drawn as in the REF paper's figures of REF against mbplanner in the cave. OSMesa with Mesa's
 // llvmpipe rasteriser: no display, no GPU, and the same build renders the same pixels for the same
 // input. Drawn: the cave mesh (grey, shaded by face normal), occupied voxels of the map coloured by
 // height, frontier points, the trajectory coloured by time, start and current position; from above
@@ -64,8 +64,9 @@ class Renderer {
   Renderer(const Renderer&) = delete;
   Renderer& operator=(const Renderer&) = delete;
 
-  /// Uploads the world's mesh (once; 211k triangles take about 10 MB of vertex buffer) and keeps
-  /// its bounds for the cameras. Calling it again replaces the mesh.
+  /// Uploads the world's mesh (once; a cave mesh of a few hundred thousand triangles takes
+  /// megabytes of vertex buffer) and keeps its bounds for the cameras. Calling it again replaces
+  /// the mesh.
   void SetWorld(const world::World& world);
   void SetMesh(const world::TriangleMesh& mesh, const Aabb& bounds);
 

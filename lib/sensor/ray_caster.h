@@ -2,7 +2,7 @@
 // world's Embree scene and turns the hits into a cb::PointScan, with Gaussian range noise, dropouts
 // and a minimum range.
 //
-// How it is fast (issue 2, "parallel over the two cores, deterministic in its output order"):
+// How it is fast, and deterministic in its output order whatever the number of threads:
 // directions are precomputed in the sensor frame and grouped into coherent 16-ray packets (tiles of
 // neighbouring channels and azimuths) cast with rtcIntersect16; packets are split into fixed-size
 // blocks run by tbb::parallel_for, each ray writing its own preallocated output slot. Noise and

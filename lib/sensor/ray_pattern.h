@@ -4,7 +4,7 @@
 // into coherent 16-ray packets (tiles of neighbouring rows and columns) for rtcIntersect16.
 //
 // This is geometry only: no scene, no noise. ray_caster.h casts a pattern; sensor.h names the models.
-// It reproduces the angular layout of issue 2 (VLP-16: 16 channels over +-15 deg, 1800 azimuth
+// It reproduces the angular layouts of the models (VLP-16: 16 channels over +-15 deg, 1800 azimuth
 // steps; OS1-64: 64 channels over 33.2 deg, 1024 or 2048 steps; a pinhole depth camera).
 #pragma once
 

@@ -1,4 +1,4 @@
-// Measuring the LiDAR (issue 2, LiDAR benchmark), shared by `cavebench bench-lidar` and the Google
+// Measuring the LiDAR, shared by `cavebench bench-lidar` and the Google
 // Benchmark binary: the plain alternative (one rtcIntersect1 call per ray, one thread), timed
 // scans of each model at 1 and 2 threads, and a cave-like stand-in mesh for when no world file is
 // at hand.

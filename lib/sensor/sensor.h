@@ -1,4 +1,4 @@
-// The simulated range sensors the MAV carries (DESIGN.md, sensor module; issue 2, LiDAR): a
+// The simulated range sensors the MAV carries: a
 // spinning multi-channel LiDAR (presets vlp16 and os1-64, or custom) and a pinhole depth camera,
 // both raycast against the world's one Embree scene and both producing a cb::PointScan, the
 // interface to mapping. The paper's pipeline takes either a LiDAR scan or a depth cloud.

@@ -1,8 +1,9 @@
 // The scenario's `sensor:` block: which range sensor the MAV carries and how it is degraded.
-// DESIGN.md keys `sensor: {model: vlp16, max_range_m: 30, rate_hz: 10, noise_std_m: 0.0}`, plus the
-// geometry of the custom model and of the depth camera, dropouts and a minimum range.
+// Keys: the model, its range, rate and noise (`sensor: {model: vlp16, max_range_m: 30, rate_hz: 10,
+// noise_std_m: 0.0}`), the geometry of the custom model and of the depth camera, dropouts and a
+// minimum range.
 //
-// Models (issue 2, LiDAR): `vlp16` (Velodyne VLP-16: 16 channels evenly over +-15 deg, 1800 azimuth
+// Models: `vlp16` (Velodyne VLP-16: 16 channels evenly over +-15 deg, 1800 azimuth
 // steps, 10 Hz), `os1-64` (Ouster OS1-64: 64 channels evenly over 33.2 deg, 1024 azimuth steps, or
 // 2048 or 512 with `azimuth_steps`, its three lidar modes), `custom` (every geometry key given),
 // and `depth-camera` (a pinhole depth camera, since the paper takes a LiDAR or a depth cloud).

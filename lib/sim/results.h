@@ -1,7 +1,7 @@
-// The files a run directory holds (DESIGN.md, Metrics): timeseries.csv (one row per simulated
-// second), trajectory.csv, summary.json. Column and key names are the project's interface: extend,
-// never rename. Every file is written atomically (core/atomic_file.h), so an interrupted run never
-// leaves half a file, and summary.json — written last — marks a finished run.
+// The files a run directory holds: timeseries.csv (one row per simulated second), trajectory.csv,
+// summary.json; docs/metrics.md defines every column and key. Their names are the project's
+// interface: extend, never rename. Every file is written atomically (core/atomic_file.h), so an
+// interrupted run never leaves half a file, and summary.json — written last — marks a finished run.
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -22,18 +22,18 @@ struct TimeseriesRow {
   double distance_m = 0, speed_mps = 0, yaw_rate_abs_rps = 0, clearance_m = 0;
   double frontiers = 0;
   double sensor_ms = 0, mapping_ms = 0, planner_ms = 0, control_ms = 0, wall_s = 0;
-  // Extensions (after the DESIGN.md columns, in this order).
+  // The columns after wall_s, in this order (a new column goes after the last).
   double surface_volume_m3 = 0;
   double actuation_effort = 0, yaw_effort = 0;
   double map_memory_mb = 0;
   // Fraction of the ground-truth reachable voxels the map knows (free or occupied). `coverage`
-  // (DESIGN.md) counts only mapped free volume, so it stays below 1 by the layer of voxels that
-  // hold a wall surface (occupied in the map, free in the truth when their centre is inside);
-  // this one does not have that bias.
+  // counts only mapped free volume, so it stays below 1 by the layer of voxels that hold a wall
+  // surface (occupied in the map, free in the truth when their centre is inside); this one does not
+  // have that bias.
   double coverage_known = 0;
 };
 
-/// Header of timeseries.csv; starts with the DESIGN.md columns.
+/// Header of timeseries.csv, in the order of docs/metrics.md.
 const std::vector<std::string>& TimeseriesColumns();
 
 /// One row of trajectory.csv: t_s,x,y,z,roll,pitch,yaw,vx,vy,vz.

@@ -1,5 +1,5 @@
-// A scenario: everything one mission needs, read from YAML (DESIGN.md, Scenario files). The
-// Scenario struct is the schema: each block is the options struct of the module it configures
+// A scenario: everything one mission needs, read from YAML (docs/scenario-keys.md lists every key).
+// The Scenario struct is the schema: each block is the options struct of the module it configures
 // (sensor: sensor::SensorOptions, map: mapping::MapOptions, ...), so a key is documented once,
 // next to the code that uses it, and an unknown key anywhere is an error naming the file and the
 // dotted key. `--set a.b=value` overrides are applied to the YAML before it is read, so they are
@@ -31,7 +31,7 @@ struct MissionOptions {
   std::vector<double> checkpoints_s = {100, 300, 600, 900, 1200};
   /// Fly home when exploration is over or the budget is nearly spent, and end the mission there.
   bool return_home = true;
-  /// Controller rate (Hz); 20 by default (DESIGN.md, Timing model).
+  /// Controller rate (Hz); 20 by default.
   double control_rate_hz = 20.0;
   /// trajectory.csv rows per simulated second.
   double trajectory_rate_hz = 10.0;
@@ -41,15 +41,14 @@ struct MissionOptions {
   double stuck_timeout_s = 60.0;
   /// Fly through mapped free space only: the path handed to the controller stops where it enters
   /// unknown space (runs of at most two voxels are flown through: holes between the LiDAR's rings).
-  /// On a climb or descent steeper than the sensor's vertical field of view (the VLP-16 sees
-  /// +-15 deg, so above a climbing body is unseen space) the body is probed vehicle.radius_m ahead
-  /// in the climb, and an unknown voxel there beside mapped rock stops the path at once; after each
+  /// On a climb or descent steeper than the sensor's vertical field of view (the VLP-16 sees +-15
+  /// deg, so above a climbing body is unseen space) the body is probed vehicle.radius_m ahead in
+  /// the climb, and an unknown voxel there beside mapped rock stops the path at once; after each
   /// scan the next metres of path and the vehicle's own climb are checked again. D*+ plans through
-  /// unknown space (passable but dear), and rock there has not been mapped (ref-code on the smoke
-  /// world hit a ceiling at 1.5 m/s, 0.4 s after its path entered unknown space; ref-paper grazed an
-  /// overhang climbing the paper cave's chimney). The vehicle flies to the edge of the known space;
-  /// the next scans there extend it, and the next plan flies on. The rules and their reasons are
-  /// at CutAtUnknown (sim/trail.h). true by default.
+  /// unknown space (passable but dear), and rock there has not been mapped: at 1.5 m/s a path into
+  /// unknown space can meet a ceiling or an overhang before a scan has seen it. The vehicle flies
+  /// to the edge of the known space; the next scans there extend it, and the next plan flies on.
+  /// The rules and their reasons are at CutAtUnknown (sim/trail.h). true by default.
   bool known_space_only = true;
   /// With known_space_only: a goal whose path has stopped at the same edge of the known space
   /// (within 1 m) for this long (s) while the vehicle waited there is reported unreachable to the
@@ -100,23 +99,21 @@ struct TimingOptions {
   /// of the previous scan, and the new scan reaches the controller at its next step (one control
   /// period, 50 ms at 20 Hz, later). The results differ from false, and are the same with or
   /// without parallel_stages. false by default: the mission's safety margins are set for a
-  /// controller that sees each scan at once. With true, ref-code and mbplanner grazed rock on the
-  /// smoke world (clearance 0.399 and 0.395 m against the 0.4 m radius, at 44.8 and 39.5 s).
+  /// controller that sees each scan at once, and one that sees it a control period late can graze
+  /// rock it would have avoided.
   bool control_beside_map = false;
   /// The map update of a scan (filter, octree update, frontiers, the path planner's grid) runs
-  /// beside the flight, as a MAV's mapping node runs beside its controller: from the scan until
-  /// the loop next needs the updated map (the next scan, a planning call, a path plan, a log row
-  /// or a snapshot), when it is finished first. Until then the controller flies on the map of the
-  /// scan before, plus the new scan's returns near the vehicle (the voxels the map will mark
-  /// occupied), so it still sees each scan at once; the per-scan path checks run when the update is
-  /// finished, up to one scan period later. The results differ from false, and do not depend on
-  /// the machine or its load: parallel_stages false runs the same updates in line, with the same
-  /// files (a test checks it). control_beside_map has no effect with it. On by default: the
-  /// profile benchmark (scripts/profile.sh, both loops in one run) runs faster with it (13.2x real
-  /// time against 11.4x, and 12.7x against 10.5x with lbfgs_memory 10), and with
-  /// path_planner.unseen_surfaces it grazes no more often than the serial loop
-  /// (scenarios/safety_sweep.yaml, seeds 1-10: 1 graze in 50 runs in either loop, 0 and 0 with
-  /// lbfgs_memory 10; without unseen_surfaces 7 against 5, which kept it off until then).
+  /// beside the flight, as a MAV's mapping node runs beside its controller: from the scan until the
+  /// loop next needs the updated map (the next scan, a planning call, a path plan, a log row or a
+  /// snapshot), when it is finished first. Until then the controller flies on the map of the scan
+  /// before, plus the new scan's returns near the vehicle (the voxels the map will mark occupied),
+  /// so it still sees each scan at once; the per-scan path checks run when the update is finished,
+  /// up to one scan period later. The results differ from false, and do not depend on the machine
+  /// or its load: parallel_stages false runs the same updates in line, with the same files (a test
+  /// checks it). control_beside_map has no effect with it. On by default: the flight does not wait
+  /// for the map at every scan (scripts/profile.sh measures both loops in one run), and with
+  /// path_planner.unseen_surfaces the safety sweep (scenarios/safety_sweep.yaml) grazes no more
+  /// often in it than in the serial loop.
   bool map_pipeline = true;
 
   template <class V>

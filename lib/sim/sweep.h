@@ -1,4 +1,4 @@
-// Parameter sweeps (issue 7): a scenario's `sweep:` block expanded into a plan of cells, each cell
+// Parameter sweeps: a scenario's `sweep:` block expanded into a plan of cells, each cell
 // one mission of the scenario with a few keys overridden; the state of a cell on disk (finished,
 // failed, pending); running one cell; and collecting every cell of a sweep directory into
 // results.csv and manifest.json.

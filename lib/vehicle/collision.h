@@ -1,7 +1,7 @@
-// Clearance and collision queries of the vehicle against the ground-truth cave mesh (issue 2,
-// "Vehicle"): the simulator logs clearance every second and records a collision event in the
-// summary. Built on world::EmbreeScene::ClosestDistance (Embree's rtcPointQuery), so a query costs
-// a BVH descent, not a scan of the triangles.
+// Clearance and collision queries of the vehicle against the ground-truth cave mesh: the simulator
+// logs clearance every second and records a collision event in the summary. Built on
+// world::EmbreeScene::ClosestDistance (Embree's rtcPointQuery), so a query costs a BVH descent, not
+// a scan of the triangles.
 //
 // Clearance is the plain Euclidean distance from the vehicle's centre to the closest point of the
 // mesh — the collision radius is NOT subtracted (a clearance of 0.5 m with radius 0.4 m leaves

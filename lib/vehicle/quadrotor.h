@@ -1,4 +1,4 @@
-// The MAV model of DESIGN.md (the NMPC model of the Lindqvist et al. line of work): position p and
+// The MAV model (the NMPC model of the Lindqvist et al. line of work): position p and
 // velocity v in the world frame (Z up), roll φ and pitch θ with a first-order response to their
 // references, yaw ψ rate-commanded (handled apart from the attitude loop, as in the paper's NMPC),
 // mass-normalised thrust T along the body z axis and linear drag:
@@ -47,7 +47,7 @@ struct VehicleOptions {
   double max_thrust_mps2 = 18.0;
   /// Bound on the commanded yaw rate (rad/s).
   double max_yaw_rate_rad_s = 1.0;
-  /// RK4 integration step (s); 0.01 = 100 Hz (DESIGN.md timing model).
+  /// RK4 integration step (s); 0.01 = 100 Hz.
   double integration_step_s = 0.01;
 
   template <class V>
@@ -103,7 +103,7 @@ Command ClampCommand(const VehicleOptions& o, const Command& c);
 /// (callers clamp first). Reused by the NMPC's rollout and its tests.
 State Derivative(const VehicleOptions& o, const State& s, const Command& c);
 
-/// Integrals of the paper's actuation effort (issue 6), accumulated over simulated time:
+/// Integrals of the paper's actuation effort, accumulated over simulated time:
 /// actuation_effort = ∫ (T − g)² + φ̇² + θ̇² dt, yaw_effort = ∫ ψ̇² dt; the thrust part and the
 /// attitude-rate part are also kept apart.
 struct EffortIntegrals {

@@ -1,6 +1,6 @@
-// Procedural cave generator (DESIGN.md, worlds/: "cave meshes made by the project's own
-// generator"; the paper's cave: "multiple junctions, obstructed walls, narrow openings, steep
-// slopes, tunnels with dead ends, large voids", about 150 x 100 x 30 m).
+// Procedural cave generator: the cave meshes of worlds/ are the project's own, generated here. The
+// REF paper's cave has "multiple junctions, obstructed walls, narrow openings, steep slopes,
+// tunnels with dead ends, large voids" and measures about 150 x 100 x 30 m.
 //
 // A cave is a graph: nodes sampled in the box (Poisson-disc, per level), joined by a Euclidean
 // minimum spanning tree plus a few loop edges; the MST's leaves are dead ends, nodes of degree >= 3

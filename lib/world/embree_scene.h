@@ -1,4 +1,4 @@
-// One Embree 3 scene per world, built once (DESIGN.md, world module). It answers the two geometric
+// One Embree 3 scene per world, built once. It answers the two geometric
 // questions the simulator asks of the ground-truth cave: where does a ray first hit a wall
 // (the LiDAR, in sensor/), and how far is the nearest wall from a point (vehicle clearance and
 // collision, via rtcPointQuery). It is not the map: planners never see it.

@@ -1,13 +1,12 @@
-// Ground-truth free space (DESIGN.md, Metrics: "coverage is the explored free volume divided by the
-// ground-truth free volume reachable from the start (the world voxelised at map resolution and
-// flood-filled)"). The world's bounds are cut into cubic voxels aligned to multiples of the
-// resolution (as OctoMap's keys are); a voxel is free when its centre is inside the cave, decided
-// by ray parity with Embree (rays along x, y and z through the voxel centres, a 2-of-3 vote, so a
-// ray grazing an edge cannot flip a whole column); the free voxels 6-connected to the start voxel
-// are the reachable free space. Works for any closed mesh (generated or loaded): parity does not
-// depend on the triangles' winding. It is not a clearance map: the vehicle's radius is not
-// subtracted. Overlapping closed meshes break parity (their overlap counts as rock): tiles must
-// abut, not overlap, as Gazebo tiles do.
+// Ground-truth free space, the denominator of coverage (docs/metrics.md): the free volume reachable
+// from the start, the world voxelised at map resolution and flood-filled. The world's bounds are
+// cut into cubic voxels aligned to multiples of the resolution (as OctoMap's keys are); a voxel is
+// free when its centre is inside the cave, decided by ray parity with Embree (rays along x, y and z
+// through the voxel centres, a 2-of-3 vote, so a ray grazing an edge cannot flip a whole column);
+// the free voxels 6-connected to the start voxel are the reachable free space. Works for any closed
+// mesh (generated or loaded): parity does not depend on the triangles' winding. It is not a
+// clearance map: the vehicle's radius is not subtracted. Overlapping closed meshes break parity
+// (their overlap counts as rock): tiles must abut, not overlap, as Gazebo tiles do.
 #pragma once
 
 #include <cstdint>

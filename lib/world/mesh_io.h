@@ -1,5 +1,5 @@
-// Mesh files in and out (DESIGN.md, world module: "mesh loading (OBJ, PLY, STL, DAE; Y-up or Z-up;
-// Gazebo-style tile poses)"). LoadMesh reads any format assimp reads — OBJ, PLY, STL and COLLADA
+// Mesh files in and out (OBJ, PLY, STL, DAE; Y-up or Z-up; composed with Gazebo-style tile poses
+// by world.h). LoadMesh reads any format assimp reads — OBJ, PLY, STL and COLLADA
 // (DAE) are the ones tested — triangulates, joins identical vertices, flattens the node hierarchy
 // and converts to the world convention: metres, Z up. SaveMeshPly writes the generator's output as
 // binary PLY. This is not a scene importer: materials, textures, cameras and animations are dropped,

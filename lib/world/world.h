@@ -1,4 +1,4 @@
-// World files (DESIGN.md, world module; scenario key `world:`): a YAML file composing one or more
+// World files (scenario key `world:`): a YAML file composing one or more
 // mesh instances with poses into one cave, as Gazebo tile worlds (the SubT tiles) do, plus the start
 // pose of the vehicle and the exploration bounds:
 //

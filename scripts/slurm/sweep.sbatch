@@ -1,5 +1,5 @@
 #!/bin/bash
-# One cell of a cavebench sweep per Slurm array task (issue 7):
+# One cell of a cavebench sweep per Slurm array task:
 #   cavebench sweep SCENARIO --plan --out DIR        # writes DIR/plan.json, prints the --array range
 #   sbatch --array=0-<N-1> scripts/slurm/sweep.sbatch DIR/plan.json [CAVEBENCH]
 #   cavebench collect DIR                            # DIR/results.csv, DIR/manifest.json

@@ -338,7 +338,7 @@ TEST(NmpcController, FiniteDifferenceVariantSolvesTheSameProblem) {
 /// Bitwise equality of two doubles (NaN equals NaN): the fast evaluation must not change a bit.
 bool SameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
-// The evaluation of issue 10 (stack scratch, trig cached per Set() and per forward pass, the
+// The default evaluation (stack scratch, trig cached per Set() and per forward pass, the
 // square root skipped for points certainly beyond reach, the cell range without floor) against
 // the plain evaluation kept beside it: cost, gradient and rollout bit for bit. Cases: random
 // clouds around the path, many points within the influence; points placed within a few ulps of

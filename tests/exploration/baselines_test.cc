@@ -1,4 +1,4 @@
-// Tests of the baseline planners (issue 8) on hand-built maps whose right choice is known, with
+// Tests of the baseline planners on hand-built maps whose right choice is known, with
 // brute-force oracles over the candidates, plus short end-to-end missions on the small cave.
 #include <gtest/gtest.h>
 #include <octomap/OcTree.h>

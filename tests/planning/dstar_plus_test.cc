@@ -222,7 +222,7 @@ TEST(DStarPlusTest, RepairAfterRandomChangesEqualsFreshPlanAndOracle) {
   EXPECT_GT(repaired, 150);
 }
 
-// Goal changes (issue 5): D* Lite restarts when the goal cell changes. Two planners fed the same
+// Goal changes: D* Lite restarts when the goal cell changes. Two planners fed the same
 // map and queries, one resetting g/rhs lazily (only the cells the last search touched), one filling
 // the whole window, interleaved with map changes (repairs) and window growth (the map is revealed
 // in two halves, margin 0). Oracles: after every goal change the cost equals a plain Dijkstra over
@@ -323,7 +323,7 @@ TEST(DStarPlusTest, GoalChangesEqualFreshPlanAndOracleWithLazyAndFullReset) {
   EXPECT_GT(grown, 20);
 }
 
-// Property test for the repair (issue 5): simulated missions on random worlds. The map starts with
+// Property test for the repair: simulated missions on random worlds. The map starts with
 // the cells around the start and grows by "scans" (the true labels within a few cells of the
 // vehicle), with noise flipping known cells between free and occupied, the goal cell itself
 // sometimes turning occupied, the window growing (margin 0 or 1 cell), the start moving along the

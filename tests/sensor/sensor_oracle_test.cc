@@ -1,7 +1,7 @@
 // Oracle tests of the LiDAR and depth camera against geometry known exactly: ranges in a box room
 // against analytic ray-plane distances, and in a tessellated sphere against brute-force
 // Möller–Trumbore over every triangle and against the analytic sphere within the tessellation's
-// sagitta bound. Tolerance: 1 mm (issue 2).
+// sagitta bound. Tolerance: 1 mm.
 #include <gtest/gtest.h>
 
 #include <algorithm>

@@ -135,8 +135,8 @@ TEST(RoomMission, UnreachableWaypointIsSkippedAndTheMissionEndsHome) {
 }
 
 // A mission whose first path is the way home: REF's time budget in a mission too short to
-// explore sends it home at once. The home is the mission start from the first step (before it
-// was left to D*+'s first Plan(), and this mission ended "no path home after 5 tries").
+// explore sends it home at once. The home is the mission start from the first step (left to
+// D*+'s first Plan(), this mission would have no home and end "no path home").
 TEST(RoomMission, HomingFromTheStartIsHomedAtOnce) {
   const RoomMission m = MakeRoomMission(
       "home_first", {"planner.name=ref-paper", "mission.duration_s=5", "mission.checkpoints_s=[5]"});
@@ -294,7 +294,7 @@ TEST(Timeseries, WithoutWallClockColumnsOnlyThoseFieldsAreEmpty) {
   r.control_ms = 6;
   r.wall_s = 7;
   r.coverage_known = 0.5;
-  // Oracle: the same row with NaN (written empty) in the five DESIGN.md wall-clock columns.
+  // Oracle: the same row with NaN (written empty) in the five wall-clock columns.
   TimeseriesRow blank = r;
   blank.sensor_ms = blank.mapping_ms = blank.planner_ms = blank.control_ms = blank.wall_s = std::nan("");
   EXPECT_EQ(FormatTimeseriesCsv({r}, false), FormatTimeseriesCsv({blank}, true));

@@ -4,7 +4,6 @@
 // in a stated way that is not a failure, and the planner really explored: the known volume grows
 // well beyond what the first scans saw from the start, and the vehicle flew. A mission that says
 // it homed ends where it started (checked on the trajectory, not on the summary's own flag).
-// Issues 4 and 8: "runs end to end on the smoke world without a collision".
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -91,10 +90,9 @@ TEST_P(PlannerOnSmokeWorld, ExploresWithoutCollisionAndEndsCleanly) {
   }
 }
 
-// Every exploration planner. mbplanner joined once its graze on this world was gone (issue 8: it
-// had flown within 0.4 m of floor rock that lay in unknown or mis-cleared voxels below it; the
-// mission's known_space_only body check now stops a path before the body reaches unknown space
-// above or below).
+// Every exploration planner. mbplanner's zig-zag climbs are the hard case here: floor rock below the
+// vehicle can lie in unknown or mis-cleared voxels, and the mission's known_space_only body check
+// stops a path before the body reaches unknown space above or below.
 INSTANTIATE_TEST_SUITE_P(AllExplorationPlanners, PlannerOnSmokeWorld,
                          ::testing::Values("ref-paper", "ref-code", "nearest-frontier", "rapid-frontier", "mbplanner"),
                          [](const auto& param_info) {

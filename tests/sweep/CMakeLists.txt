@@ -1,4 +1,4 @@
-# Sweeps (issue 7): plan expansion and ids, bad input, collection, the paper's table, end-to-end
+# Sweeps: plan expansion and ids, bad input, collection, the paper's table, end-to-end
 # sweeps through the cavebench binary (failing cell, resume after an interruption), and a Slurm
 # round trip on a one-node cluster started by the test itself.
 if(TARGET cavebench_sim AND COMMAND cavebench_test)

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The Slurm round trip (issue 7): installs slurm-wlm and munge (scripts/setup.sh --with-slurm),
+# The Slurm round trip: installs slurm-wlm and munge (scripts/setup.sh --with-slurm),
 # starts munged, slurmctld and slurmd on this one machine (scripts/slurm/slurm.conf.in), runs a
 # four-cell sweep of 5 s missions as an array job with `sbatch --wait`, collects it, and checks that
 # results.csv equals the same sweep run locally (minus the wall-clock columns). The daemons it
