@@ -19,10 +19,9 @@ option(CAVEBENCH_FUZZ "Build the libFuzzer targets in tests/fuzz (clang only; sc
 
 # Target ISA of our own code. x86-64-v3 (AVX2, FMA, BMI2: x86 CPUs since 2013-2015) when the
 # compiler takes it and the machine configuring the build runs it; otherwise the compiler's
-# default (x86-64: SSE2). On the REF benchmark's hot paths it measured 10-40 % faster (NMPC solve
-# -11 %, scan update -10 to -20 %, VoxelGrid -40 %; apps/bench, interleaved runs), and the
-# benchmark's 1200 s flight was the same file for file as the default build's. Embree picks its
-# own ISA at run time either way. -ffp-contract=off in every case: GCC would otherwise fuse
+# default (x86-64: SSE2). The wider ISA speeds up the hot paths the compiler vectorises (the NMPC
+# solve, the scan update, the voxel grid filter; apps/bench times them). Embree picks its own ISA
+# at run time either way. -ffp-contract=off in every case: GCC would otherwise fuse
 # a * b + c into an FMA where the ISA has one, changing results with the ISA. Set
 # -DCAVEBENCH_ARCH= (empty) for a binary that runs on any x86-64, or to another -march value.
 include(CheckCXXCompilerFlag)

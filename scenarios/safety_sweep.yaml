@@ -4,9 +4,8 @@
 # collision radius is vehicle.radius_m).
 #   cavebench sweep scenarios/safety_sweep.yaml -j 2 && cavebench table results/sweeps/safety_sweep
 # Compare loops with --set timing.map_pipeline=false (the serial loop), and D*+'s unseen floors and
-# ceilings with --set path_planner.unseen_surfaces=false. With seeds 1-10 (50 runs a loop): the
-# defaults grazed 0 times in either loop; with controller.nmpc.lbfgs_memory=0, 1 time in either
-# loop with unseen_surfaces and 5 (serial) and 7 (pipelined) times without it.
+# ceilings with --set path_planner.unseen_surfaces=false. Grazes are rare, so a comparison needs more
+# seeds than the three here (edit the seed axis).
 world: worlds/small_cave.yaml
 seed: 1
 mission: {duration_s: 90, checkpoints_s: [30, 60, 90], return_home: true}

@@ -344,11 +344,9 @@ void WalkTails(const TailRays& rays, const ScanMarks& marks, size_t begin, size_
   // End voxels, by b's key, and whether EndVoxelCovered held when first seen (marks only
   // accumulate, so a covered end voxel stays covered). Most rays end in a voxel whose every
   // possible tail is covered, and are skipped on their end key alone: no square root, no
-  // division, no start key. Without it, 85 % of the bench's cave scans' rays (tails of 2 voxels)
-  // were skipped only by the (start, end) box cache below, after their start points were
-  // computed; the end voxels skip 63 % of the rays of the REF benchmark's first 300 s (69 % of the
-  // bench's scans), and the tails' instructions fell by a third (callgrind, first 30 s: 1250 M to
-  // 829 M).
+  // division, no start key. Without it, those rays would be skipped only by the (start, end) box
+  // cache below, after their start points were computed; with it, most of a cave scan's rays cost
+  // one end-key lookup.
   constexpr int kEndBits = 9;
   uint64_t end_key[1 << kEndBits];
   bool end_covered[1 << kEndBits];
@@ -901,7 +899,7 @@ void SurfaceVolume::Add(const PointScan& scan, double max_range_m) {
   }
   // A power-of-two edge: p * inv is exact in float as in double, so is its floor. The voxel
   // indices of a chunk of returns are computed first, in float and in a loop without calls or
-  // branches (GCC 12 at -O3 keeps it scalar, but it no longer stalls on a mispredicted branch per
+  // branches (GCC at -O3 keeps it scalar, but it does not stall on a mispredicted branch per
   // return), then inserted in order; a return outside +-2^20 voxels (or not finite) is left to
   // add_one. The voxels are the same as add_one's (tests/mapping SurfaceVolume).
   static_assert(sizeof(Vec3f) == 3 * sizeof(float), "Vec3f must be three packed floats");

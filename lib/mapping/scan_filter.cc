@@ -27,8 +27,7 @@ void VoxelGridCentroids(std::vector<Vec3f>* points, float leaf_m, VoxelGridScrat
   // bounding box, each point's leaf index idx = i0 + i1 * div0 + i2 * div0 * div1 from the floor of
   // p * (1 / leaf) less the box's minimum leaf, and the output ordered by idx. Only the centroid
   // arithmetic is ours: PCL sums in float in the order its unstable sort of every point leaves,
-  // and that sort took half of the replayed filter's time (perf over the cave scans of
-  // apps/bench: 15 % of the benchmark's samples in the sort, 15 % in the rest of the function).
+  // and that sort is a large part of the filter's time (apps/bench times both on the cave scans).
   const size_t n = points->size();
   if (n < 2) return;
   if (n > std::numeric_limits<uint32_t>::max()) return PclVoxelGrid(points, leaf_m);

@@ -213,9 +213,8 @@ void DStarPlus::UpdateMap(const octomap::OcTree& tree, const std::vector<octomap
   }
   // Grow when a changed key falls outside the interior. The new window covers the known extent
   // seen so far (need_lo_, need_hi_) plus the margin, not the old window plus the margin: growing
-  // from the old window added the margin on every side at every growth, so the window swelled by
-  // 12 cells a side per growth at 0.5 m (to 134 M cells, 3.7 GB, after 20 growths on the paper
-  // cave) and every restart's fill of g and rhs grew with it.
+  // from the old window would add the margin on every side at every growth, so the window (and
+  // every restart's fill of g and rhs) would swell with the number of growths, not with the map.
   bool grow = false;
   for (const auto& k : changed) {
     const Vec3i q(k[0], k[1], k[2]);

@@ -307,7 +307,7 @@ TEST(RefPlanner, ForgetSeenKeepsFrontiersOnceWithinRExcluded) {
 // seen_in_fov: with a VLP-16-like field of view (+-15 deg), a frontier within r counts as seen
 // only when its elevation from the MAV is inside the band; brute force over the safe set, on a map
 // with one level fan and one fan pointing 45 deg down (its frontiers lie far outside the band).
-// With the field of view all round, every frontier within r is seen, as before.
+// With the field of view all round, every frontier within r is seen, as the paper's rule has it.
 TEST(RefPlanner, OnlyFrontiersInsideTheSensorFovAreSeen) {
   OccupancyMap map(SmallMapOptions());
   const Vec3 o(0.1, 0.1, 0.1);

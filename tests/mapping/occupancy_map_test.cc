@@ -522,8 +522,8 @@ TEST_P(StockOracle, WithoutFilterTreeEqualsInsertPointCloud) {
 }
 
 // With the filter (one whole ray per VoxelGrid leaf plus every ray's tail) the map must stay within
-// the 1 % of the stock one, counted over every fine voxel known in either map; the
-// occupied voxels of one scan (every return's voxel) must be exactly OctoMap's.
+// 1 % of the stock one (MapOptions::ray_tail_voxels), counted over every fine voxel known in either
+// map; the occupied voxels of one scan (every return's voxel) must be exactly OctoMap's.
 TEST_P(StockOracle, FilteredUpdateAgreesWithInsertPointCloud) {
   MapOptions o;
   o.resolution_m = GetParam();

@@ -1,6 +1,6 @@
 // Inputs the libFuzzer targets (tests/fuzz) found breaking the readers' contract, kept in
 // tests/fuzz/regressions/<target>/ and fed to the reader in the normal suite: each must end in a
-// cb::InputError (before the fix: a crash, an abort inside assimp, or a sanitizer report).
+// cb::InputError (not a crash, an abort inside assimp, or a sanitizer report).
 #include <gtest/gtest.h>
 
 #include <filesystem>
