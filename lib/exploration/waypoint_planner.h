@@ -1,6 +1,6 @@
 // A scripted planner: flies a fixed list of waypoints (planner.waypoints) in order, then goes
-// home. A test and demo tool: it exercises the whole sensing-mapping-control pipeline with a known
-// route. It explores nothing on purpose.
+// home. It is a test and demo tool: it exercises the whole sensing-mapping-control pipeline with a
+// known route. It explores nothing on purpose.
 #pragma once
 
 #include <vector>
