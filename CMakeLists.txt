@@ -60,6 +60,7 @@ endif()
 # Warnings apply to our own targets only (third-party headers are included as SYSTEM).
 set(CAVEBENCH_WARNINGS -Wall -Wextra -Wpedantic -Wshadow=local -Wnon-virtual-dtor -Wno-unused-parameter)
 
+include(GNUInstallDirs)
 find_package(Threads REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
@@ -97,6 +98,16 @@ if(CAVEBENCH_BUILD_TESTS)
   endfunction()
 endif()
 
+# The planner plugin API (include/cavebench/planner_api.h): header only and self-contained, so a
+# plugin built against the installed package (find_package(cavebench), target
+# cavebench::planner_api) needs none of cavebench's libraries or their headers.
+add_library(cavebench_planner_api INTERFACE)
+add_library(cavebench::planner_api ALIAS cavebench_planner_api)
+target_include_directories(cavebench_planner_api INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_compile_features(cavebench_planner_api INTERFACE cxx_std_17)
+set_target_properties(cavebench_planner_api PROPERTIES EXPORT_NAME planner_api)
+
 # Modules, lowest first; a module may only depend on the ones listed before it.
 set(CAVEBENCH_MODULES core world sensor vehicle mapping planning control exploration sim render)
 foreach(m ${CAVEBENCH_MODULES})
@@ -108,7 +119,7 @@ endforeach()
 add_subdirectory(apps)
 
 if(CAVEBENCH_BUILD_TESTS)
-  foreach(m ${CAVEBENCH_MODULES} e2e sweep docs)
+  foreach(m ${CAVEBENCH_MODULES} e2e sweep docs plugin)
     if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tests/${m}/CMakeLists.txt)
       add_subdirectory(tests/${m})
     endif()
@@ -118,3 +129,20 @@ endif()
 if(CAVEBENCH_FUZZ)
   add_subdirectory(tests/fuzz)
 endif()
+
+# `cmake --install BUILD --prefix PREFIX`: the cavebench binary, the plugin API header and the CMake
+# package (find_package(cavebench) gives cavebench::planner_api, cavebench_EXECUTABLE and
+# cavebench_VERSION); docs/own-planner.md.
+include(CMakePackageConfigHelpers)
+set(CAVEBENCH_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/cavebench)
+install(TARGETS cavebench RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY include/cavebench DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS cavebench_planner_api EXPORT cavebenchTargets)
+install(EXPORT cavebenchTargets NAMESPACE cavebench:: DESTINATION ${CAVEBENCH_CMAKE_DIR})
+configure_package_config_file(cmake/cavebenchConfig.cmake.in ${CMAKE_BINARY_DIR}/cavebenchConfig.cmake
+  INSTALL_DESTINATION ${CAVEBENCH_CMAKE_DIR} PATH_VARS CMAKE_INSTALL_BINDIR)
+# 0.x: a minor version may change the plugin API; the API version is checked at load besides.
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/cavebenchConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/cavebenchConfig.cmake ${CMAKE_BINARY_DIR}/cavebenchConfigVersion.cmake
+  DESTINATION ${CAVEBENCH_CMAKE_DIR})

@@ -10,6 +10,7 @@ foreach(m ${CAVEBENCH_MODULES})
   endif()
 endforeach()
 target_compile_options(cavebench PRIVATE ${CAVEBENCH_WARNINGS})
+target_compile_definitions(cavebench PRIVATE CAVEBENCH_VERSION="${PROJECT_VERSION}")
 # The binary sits at the top of the build directory: build/cavebench.
 set_target_properties(cavebench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 

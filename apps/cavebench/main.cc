@@ -11,7 +11,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   // Every option's default shows in --help (subcommands inherit this).
   app.option_defaults()->always_capture_default();
-  app.set_version_flag("--version", std::string("cavebench 0.1.0"));
+  app.set_version_flag("--version", std::string("cavebench ") + CAVEBENCH_VERSION);  // project(VERSION)
 
   cb::cli::RegisterRunCommand(app);
   cb::cli::RegisterWorldgenCommand(app);

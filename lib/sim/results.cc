@@ -198,6 +198,7 @@ nlohmann::json Provenance() {
   char host[256] = {0};
   ::gethostname(host, sizeof host - 1);
   nlohmann::json j;
+  j["version"] = CAVEBENCH_VERSION;  // project(VERSION) in CMakeLists.txt, as `cavebench --version`
   j["git_revision"] = GitRevision();
   j["build_type"] = BuildType();
   j["compiler"] = CompilerId();
