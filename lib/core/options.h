@@ -11,7 +11,7 @@
 //
 // This is not a general serialisation library: it covers the field types options use (bool,
 // integers, double, string, Eigen 3-vectors, std::vector of those or of options structs, nested
-// options structs).
+// options structs, and RawYaml: a value passed on unread).
 #pragma once
 
 #include <yaml-cpp/yaml.h>
@@ -92,6 +92,16 @@ struct Check {
   }
   /// "a number > 0", "a number in [0, 1]", "one of vlp16, os1-64".
   std::string Describe() const;
+};
+
+/// A free-form YAML value that cavebench passes on without knowing its keys (a planner plugin's own
+/// options, which the plugin checks). Held as YAML text in flow style, so that it copies as a value
+/// (copies of a YAML::Node share one node) and hashes by its content. The readers take any YAML
+/// here; the code that uses the value checks its shape.
+struct RawYaml {
+  std::string text = "{}";
+  YAML::Node Node() const { return YAML::Load(text); }
+  bool operator==(const RawYaml&) const = default;
 };
 
 /// A do-nothing visitor; used to detect whether a type has Visit.
@@ -208,6 +218,12 @@ class YamlReader {
       CheckNumber(v[i], path, c, n);
     }
   }
+  void Read(const YAML::Node& n, const std::string& path, RawYaml& v, const Check&) const {
+    YAML::Emitter e;
+    e << YAML::Flow << n;
+    if (!e.good()) throw InputError(file_, path, "cannot pass this value on (" + e.GetLastError() + ")");
+    v.text = e.c_str();
+  }
   template <class T>
   void Read(const YAML::Node& n, const std::string& path, std::vector<T>& v, const Check& c) const {
     if (!n.IsSequence()) throw InputError(file_, path, "expected a list (got " + Show(n) + ")");
@@ -261,6 +277,8 @@ class YamlWriter {
   static YAML::Node ToNode(const T& v) {
     if constexpr (Visitable<T>) {
       return Write(v);
+    } else if constexpr (std::is_same_v<T, RawYaml>) {
+      return v.Node();
     } else if constexpr (std::is_same_v<T, Eigen::Vector3d>) {
       YAML::Node n(YAML::NodeType::Sequence);
       for (int i = 0; i < 3; ++i) n.push_back(v[i]);

@@ -9,7 +9,9 @@ cavebench_module(exploration_impl
     ${CMAKE_CURRENT_SOURCE_DIR}/frontier_baselines.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/frontiers.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/ref_planner.cc
-  PUBLIC_DEPS cavebench::core cavebench::vehicle cavebench::mapping cavebench::planning)
+    ${CMAKE_CURRENT_SOURCE_DIR}/plugin_planner.cc
+  PUBLIC_DEPS cavebench::core cavebench::vehicle cavebench::mapping cavebench::planning
+  PRIVATE_DEPS cavebench::planner_api ${CMAKE_DL_LIBS})
 add_library(cavebench_exploration INTERFACE)
 target_link_libraries(cavebench_exploration INTERFACE "$<LINK_LIBRARY:WHOLE_ARCHIVE,cavebench_exploration_impl>")
 add_library(cavebench::exploration ALIAS cavebench_exploration)

@@ -95,6 +95,11 @@ struct PlannerContext {
   /// from the sensor's ray pattern). REF uses it to decide which frontiers the sensor can have
   /// seen. The default sees everywhere.
   SensorFov sensor_fov;
+  /// The sensor's range (m; 0: not given).
+  double sensor_max_range_m = 0.0;
+  /// The scenario file the planner's options came from ("" when none): a plugin's relative library
+  /// path is taken from its directory.
+  std::string scenario_file;
 };
 
 }  // namespace cb::exploration

@@ -20,6 +20,8 @@ MissionComponents BuildMission(const LoadedScenario& loaded, StageTimes* st) {
   exploration::PlannerContext context;
   context.seed = DeriveSeed(sc.seed, kPlannerStream);  // sampling planners (mbplanner)
   context.sensor_fov = c.sensor_fov;
+  context.sensor_max_range_m = sc.sensor.max_range_m;
+  context.scenario_file = loaded.file;
   c.planner = exploration::MakePlanner(sc.planner, context);
   c.path_planner = std::make_unique<planning::DStarPlus>(sc.path_planner);
   c.initial.p = c.world.start.position();

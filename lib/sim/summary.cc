@@ -65,7 +65,8 @@ RunSummary SummarizeMission(const LoadedScenario& loaded, const MissionComponent
   out.collisions = plant.collisions();
 
   nlohmann::json& j = out.json;
-  j["planner"] = sc.planner.name;
+  // The planner's own name: planner.name for the bundled planners, the plugin's name for a plugin.
+  j["planner"] = c.planner->name();
   j["world"] = c.world.name;
   j["world_file"] = loaded.world_path.string();
   j["scenario_file"] = loaded.file;

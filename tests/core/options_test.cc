@@ -142,6 +142,45 @@ TEST(Options, ListerShowsDefaultsAndConstraints) {
   EXPECT_TRUE(found);
 }
 
+struct WithRaw {
+  std::string path;
+  RawYaml extra;
+  template <class V>
+  void Visit(V& v) {
+    v("path", path, "a path");
+    v("extra", extra, "passed on unread");
+  }
+};
+
+TEST(Options, RawYamlIsPassedOnAsWrittenAndCopiesAsAValue) {
+  WithRaw w;
+  EXPECT_EQ(w.extra.text, "{}");
+  YamlReader::ReadInto(YAML::Load("path: p\nextra: {b: [1, 2.5], a: {x: yes}, c: text}\n"), "t.yaml", "", w);
+  // Any keys and nesting, unchecked: the same tree comes back.
+  const YAML::Node n = w.extra.Node();
+  ASSERT_TRUE(n.IsMap());
+  EXPECT_EQ(n.size(), 3u);
+  EXPECT_EQ(n["b"][1].as<double>(), 2.5);
+  EXPECT_EQ(n["a"]["x"].Scalar(), "yes");
+  EXPECT_EQ(n["c"].Scalar(), "text");
+  // Written out as a mapping (not as a string), and read back to the same text.
+  const YAML::Node out = YamlWriter::Write(w);
+  ASSERT_TRUE(out["extra"].IsMap());
+  WithRaw again;
+  YamlReader::ReadInto(YAML::Load(ToYamlString(out)), "t.yaml", "", again);
+  EXPECT_EQ(again.extra, w.extra);
+  // A copy is independent of the original (a YAML::Node copy would share the tree).
+  WithRaw copy = w;
+  YamlReader::ReadInto(YAML::Load("extra: [3]"), "t.yaml", "", copy);
+  EXPECT_EQ(w.extra.Node()["c"].Scalar(), "text");
+  EXPECT_TRUE(copy.extra.Node().IsSequence());
+  // Listed with its default.
+  const auto docs = OptionLister::List(WithRaw{});
+  ASSERT_EQ(docs.size(), 2u);
+  EXPECT_EQ(docs[1].key, "extra");
+  EXPECT_EQ(docs[1].default_value, "{}");
+}
+
 TEST(Options, MissingYamlFileIsInputError) {
   try {
     LoadYamlFile("/nonexistent/dir/x.yaml");

@@ -75,8 +75,9 @@ def flatten(value, path, out, nonempty_arrays):
 
 
 def leaves(value, path, out):
-    """Dotted paths of the scalar and list leaves of a configuration (lists are leaves)."""
-    if isinstance(value, dict):
+    """Dotted paths of the scalar and list leaves of a configuration (lists are leaves, and so is an
+    empty mapping: a free-form block such as planner.plugin.options with nothing in it)."""
+    if isinstance(value, dict) and value:
         for k, v in value.items():
             leaves(v, f"{path}.{k}" if path else k, out)
     else:
