@@ -67,7 +67,7 @@ void OptionBlocks::EnsureRegistered() const {
 std::unique_ptr<ExplorationPlanner> MakePlanner(const PlannerOptions& options, const PlannerContext& context) {
   const PlannerInfo* info = PlannerRegistry::Global().Find(options.name);
   if (info == nullptr) throw InputError("", "planner.name", "unknown planner '" + options.name + "'");
-  ValidatePlannerOptions(options, "");
+  ValidatePlannerOptions(options, context.scenario_file);
   return info->make(options, context);
 }
 

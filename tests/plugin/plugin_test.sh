@@ -45,8 +45,9 @@ planner:
   plugin: {path: example-build/libclosest_frontier.so, options: {tie_tolerance_m: 1.0, gain_radius_m: 1.5}}
 controller: {name: nmpc}
 YAML
-cd "$work"
-"$bin" run fly.yaml --out "$work/run1" --quiet --set outputs.wall_clock_columns=false
+# From another directory than the scenario's: the plugin's relative path must not depend on it.
+cd /
+"$bin" run "$work/fly.yaml" --out "$work/run1" --quiet --set outputs.wall_clock_columns=false
 python3 - "$work/run1/summary.json" "$version" <<'PY'
 import json, sys
 s = json.load(open(sys.argv[1]))
@@ -64,7 +65,7 @@ PY
 awk -F, 'NR == 1 { for (i = 1; i <= NF; ++i) if ($i == "frontiers") c = i } NR > 1 && $c > 0 { n++ }
          END { exit !(c && n > 0) }' "$work/run1/timeseries.csv" || fail "no frontiers in timeseries.csv"
 # The same scenario and seed fly the same flight.
-"$bin" run fly.yaml --out "$work/run2" --quiet --set outputs.wall_clock_columns=false
+"$bin" run "$work/fly.yaml" --out "$work/run2" --quiet --set outputs.wall_clock_columns=false
 cmp -s "$work/run1/trajectory.csv" "$work/run2/trajectory.csv" || fail "two runs of the plugin flew different flights"
 echo "ok: cavebench run, twice the same flight"
 
@@ -88,7 +89,7 @@ expect_error() {  # expect_error NAME PATTERN... -- SET...
   local sets=()
   for s in "$@"; do sets+=(--set "$s"); done
   rm -rf "$work/bad"
-  set +e; msg=$("$bin" run fly.yaml --out "$work/bad" --quiet "${sets[@]}" 2>&1 >/dev/null); rc=$?; set -e
+  set +e; msg=$("$bin" run "$work/fly.yaml" --out "$work/bad" --quiet "${sets[@]}" 2>&1 >/dev/null); rc=$?; set -e
   [[ $rc -eq 2 ]] || fail "$name: expected exit 2, got $rc: $msg"
   [[ $(grep -c . <<<"$msg") -eq 1 ]] || fail "$name: expected one line, got: $msg"
   for p in "${patterns[@]}"; do grep -qF -- "$p" <<<"$msg" || fail "$name: message lacks '$p': $msg"; done
