@@ -23,8 +23,8 @@ inline bool KnownFree(const octomap::OcTree& tree, const Vec3& p) {
 // close by, so the path is planned from that cell and flown to it first. For a goal near rock or
 // an unseen surface (path_planner.unseen_surfaces), the path leads there instead; with `known`
 // (the map's octree) the cell must also be known free there and lie out of every unseen surface's
-// clearance ball (DStarPlus::NearUnseenSurface): an unknown cell is passable for D*+, and the first
-// goals shifted on the smoke world went one cell down, into the unknown space under the floor.
+// clearance ball (DStarPlus::NearUnseenSurface): an unknown cell is passable for D*+, and without
+// `known` a shifted goal can land one cell down, in the unknown space under the floor.
 inline bool NearestPassableCell(const DStarPlus& dsp, const Vec3& p, double radius_m, Vec3* escape,
                                 const octomap::OcTree* known = nullptr) {
   const double res = dsp.resolution_m();

@@ -52,21 +52,20 @@ inline bool ClimbMeetsSuspectedRock(const mapping::OccupancyMap& map, const Vec3
 // sensor's vertical half field of view (a VLP-16 sees +-15 deg):
 //  - A shallow segment is checked at the centre only. A run of unknown samples no longer than two
 //    voxels, with known samples on both sides, is flown through: at 0.3 m a tunnel's free space
-//    has such holes between the LiDAR's rings, and cutting there stopped REF in its first tunnel
-//    (stuck after 91 s with 908 m^3). Probing the body above and below on shallow segments too
-//    stopped REF at 0.3 m for good (about 950 m^3): voxels 0.4 m above and below a level path
-//    within 1.5 m of the sensor lie in its blind cone and stay unknown while the vehicle waits.
+//    has such holes between the LiDAR's rings, and cutting there would stop the vehicle in the
+//    first tunnel. The body is not probed above and below on shallow segments: voxels a body
+//    radius above and below a level path close to the sensor lie in its blind cone and stay
+//    unknown while the vehicle waits, so such a probe would stop it for good.
 //  - A steep segment (climbing or descending faster than the field of view's edge) flies the
 //    body into the blind cone itself: above the body on the way up, below it on the way down, is
 //    space the sensor could not see from anywhere along the path. There the point body_radius_m
 //    ahead in the climb is probed too. A probe in suspected rock (SuspectedRock) cuts at once: no
 //    gap is flown through, and not even at the very start (the vehicle stops where it is). Other
-//    unknown probes count like unknown centres. The paper cave's graze of session 3 was this
-//    case: ref-paper climbed the chimney near (98.7, 82.2, 19) into an unknown voxel beside mapped
-//    rock holding an overhang 0.37 m above the body (clearance 0.397 m for a 0.4 m radius).
-//    Cutting at every unknown probe on a climb instead stopped every mission at its start (D*+'s
-//    grid paths step up and down a voxel at a time, and the space right above the hovering
-//    vehicle is blind), and so did probing half a voxel further (the paper cave: stuck at 90 s).
+//    unknown probes count like unknown centres. This is the case of a climb up a chimney into an
+//    unknown voxel beside mapped rock that holds an overhang just above the body. Cutting at every
+//    unknown probe on a climb instead would stop every mission at its start (D*+'s grid paths
+//    step up and down a voxel at a time, and the space right above the hovering vehicle is
+//    blind), and so would probing half a voxel further.
 // The polyline is kept up to the last clear sample before the cut. Unclear samples at the very
 // start (the vehicle is already there) do not cut. Returns the last clear point kept, or NaN
 // when nothing was cut. body_radius_m = 0 checks the centre only. Only the first horizon_m of

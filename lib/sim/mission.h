@@ -1,4 +1,4 @@
-// The mission loop (DESIGN.md, Timing model): simulated time is the clock. Dynamics step at
+// The mission loop (docs/architecture.md): simulated time is the clock. Dynamics step at
 // 1/vehicle.integration_step_s (100 Hz), the controller at mission.control_rate_hz (20 Hz), the
 // sensor and mapping at sensor.rate_hz (10 Hz); the exploration planner is event-driven (goal
 // reached, no goal) and called at least every planner.replan_period_s, and its answer takes effect
