@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "mapping/occupancy_map.h"
+#include "exploration/homing.h"
 #include "exploration/planner_registry.h"
 
 namespace cb::exploration {
@@ -289,8 +290,9 @@ Decision MbPlanner::Plan(const PlannerInput& in) {
     d.reason = "mbplanner: homing";
     return d;
   }
-  const double home_s = (in.state.p - in.home).norm() * opt_.home_path_factor / opt_.max_speed_mps + opt_.home_margin_s;
-  if (in.return_home && in.time_left_s < home_s) {
+  double home_s = 0.0;
+  if (in.return_home && BudgetHoming{opt_.home_path_factor, opt_.max_speed_mps, opt_.home_margin_s}.Due(
+                            in.state.p, in.home, in.time_left_s, &home_s)) {
     homing_ = true;
     d.kind = Decision::Kind::kHome;
     d.reason = "mbplanner: time nearly spent (" + std::to_string(in.time_left_s) + " s left, about " +

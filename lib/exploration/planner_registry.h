@@ -31,7 +31,7 @@ struct PlannerInfo {
   std::function<std::unique_ptr<ExplorationPlanner>(const PlannerOptions&, const PlannerContext&)> make;
   /// Cross-field checks of its options at scenario load: throws InputError naming `file` and the
   /// key. May be empty.
-  std::function<void(const PlannerOptions&, const std::string& file)> validate;
+  std::function<void(const PlannerOptions&, const std::string& file)> validate = nullptr;
 };
 
 struct OptionBlockInfo {

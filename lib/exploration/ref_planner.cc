@@ -9,6 +9,7 @@
 #include "core/error.h"
 #include "core/log.h"
 #include "mapping/occupancy_map.h"
+#include "exploration/homing.h"
 #include "exploration/planner_registry.h"
 
 namespace cb::exploration {
@@ -269,9 +270,9 @@ Decision RefPlanner::Plan(const PlannerInput& in) {
     return d;
   }
   if (options_.budget_home && in.return_home) {
-    const double need_s = options_.home_path_factor * (p - in.home).norm() / options_.home_speed_mps +
-                          options_.home_reserve_s;
-    if (in.time_left_s < need_s) {
+    const BudgetHoming homing{options_.home_path_factor, options_.home_speed_mps, options_.home_reserve_s};
+    double need_s = 0.0;
+    if (homing.Due(p, in.home, in.time_left_s, &need_s)) {
       homing_ = true;
       d.kind = Decision::Kind::kHome;
       d.goal = in.home;

@@ -10,6 +10,7 @@
 
 #include "exploration/frontier_baselines.h"
 #include "exploration/mbplanner.h"
+#include "exploration/planner_registry.h"
 #include "exploration/planner.h"
 #include "mapping/analytic_scan.h"
 #include "mapping/occupancy_map.h"
