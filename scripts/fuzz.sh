@@ -16,7 +16,7 @@ seconds=${1:-60}
 shift || true
 targets=("$@")
 if [[ ${#targets[@]} -eq 0 ]]; then
-  targets=(fuzz_scenario fuzz_world fuzz_mesh_obj fuzz_mesh_ply fuzz_mesh_stl fuzz_mesh_dae)
+  targets=(fuzz_scenario fuzz_set fuzz_sweep fuzz_summary fuzz_world fuzz_mesh_obj fuzz_mesh_ply fuzz_mesh_stl fuzz_mesh_dae)
 fi
 build_dir=${CAVEBENCH_FUZZ_BUILD_DIR:-"$root/build-fuzz"}
 "$root/scripts/setup.sh"
@@ -33,9 +33,16 @@ cmake --build "$build_dir" -j "${CAVEBENCH_JOBS:-$(nproc)}" --target "${targets[
 world_seeds="$build_dir/seeds/worlds"
 mkdir -p "$world_seeds"
 cp "$root"/worlds/*.yaml "$world_seeds/"
+# The reference runs' summaries, one file per run.
+summary_seeds="$build_dir/seeds/summaries"
+mkdir -p "$summary_seeds"
+for f in "$root"/results/reference/*/summary.json; do cp "$f" "$summary_seeds/$(basename "$(dirname "$f")").json"; done
 seeds() {  # the seed directories of a target
   case $1 in
     fuzz_scenario) echo "$root/scenarios" ;;
+    fuzz_set) echo "$root/tests/fuzz/seeds/set" ;;
+    fuzz_sweep) echo "$root/scenarios" ;;
+    fuzz_summary) echo "$summary_seeds" ;;
     fuzz_world) echo "$world_seeds"; echo "$root/tests/fuzz/seeds/world" ;;
     fuzz_mesh_*) echo "$root/tests/fuzz/seeds/${1#fuzz_mesh_}" ;;
   esac

@@ -2,12 +2,15 @@
 #include <csignal>
 #include <cstdio>
 #include <iostream>
+#include <optional>
 
 #include "apps/cavebench/commands.h"
 #include "core/log.h"
+#include "core/output_dir.h"
 #include "core/options.h"
 #include "apps/cavebench/snapshot_hook.h"
 #include "sim/mission.h"
+#include "sim/results.h"
 #include "sim/scenario.h"
 
 namespace cb::cli {
@@ -48,6 +51,13 @@ void RegisterRunCommand(CLI::App& app) {
     const sim::LoadedScenario loaded = sim::LoadScenario(args->scenario, args->sets);
     sim::RunOptions ro;
     ro.out_dir = args->out.empty() ? DefaultOutDir(args->scenario) : args->out;
+    // The output folder is made, probed and locked before the mission flies, not found
+    // unwritable after it.
+    std::error_code exists_ec;
+    const bool existed = std::filesystem::exists(ro.out_dir, exists_ec);
+    EnsureWritableDir(ro.out_dir, "--out");
+    std::optional<DirLock> lock;
+    lock.emplace(ro.out_dir, "cavebench run " + args->scenario);
     ro.profile = args->profile;
     ro.quiet = args->quiet;
     if (args->verbose) GlobalLogLevel() = LogLevel::kDebug;
@@ -55,7 +65,18 @@ void RegisterRunCommand(CLI::App& app) {
     if (!loaded.scenario.outputs.snapshots_s.empty()) ro.snapshot = MakeSnapshotHook();
     std::signal(SIGINT, HandleStopSignal);
     std::signal(SIGTERM, HandleStopSignal);
-    const sim::RunSummary s = sim::RunMission(loaded, ro);
+    std::signal(SIGHUP, HandleStopSignal);  // a closed terminal stops the run as SIGTERM does
+    sim::RunSummary s;
+    try {
+      s = sim::RunMission(loaded, ro);
+    } catch (const InputError&) {
+      // Bad input found while setting up (a mesh file): leave no empty folder of our own behind.
+      lock.reset();
+      std::error_code ec;
+      if (!existed && std::filesystem::is_empty(ro.out_dir, ec)) std::filesystem::remove(ro.out_dir, ec);
+      throw;
+    }
+    sim::FinishRunDir(ro.out_dir, loaded.scenario.outputs);
     std::printf("%s: %s (%s) after %.1f s: explored %.1f m3, distance %.1f m, coverage %.3f, "
                 "collisions %d, real-time factor %.1f\n",
                 ro.out_dir.c_str(), sim::ToString(s.status), s.status_reason.c_str(), s.sim_time_s,

@@ -24,6 +24,7 @@
 #include "apps/cavebench/snapshot_hook.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/output_dir.h"
 #include "sim/sweep.h"
 #include "sim/table.h"
 
@@ -39,7 +40,7 @@ std::atomic<bool> g_sweep_stop{false};
 
 extern "C" void HandleSweepSignal(int) { g_sweep_stop.store(true); }
 
-/// SIGINT/SIGTERM set the stop flag; no SA_RESTART, so a blocking waitpid returns EINTR.
+/// SIGINT/SIGTERM/SIGHUP set the stop flag; no SA_RESTART, so a blocking waitpid returns EINTR.
 void InstallStopHandlers() {
   struct sigaction sa;
   std::memset(&sa, 0, sizeof sa);
@@ -48,6 +49,7 @@ void InstallStopHandlers() {
   sa.sa_flags = 0;
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
+  sigaction(SIGHUP, &sa, nullptr);  // a closed terminal stops the sweep as SIGTERM does
 }
 
 std::string FileTail(const fs::path& p, size_t max_chars) {
@@ -152,6 +154,7 @@ struct SweepArgs {
   int jobs = 1;
   bool resume = false;
   bool retry_failed = false;
+  bool force = false;
   bool plan_only = false;
   bool quiet = false;
   std::vector<std::string> sets;
@@ -160,9 +163,23 @@ struct SweepArgs {
 void RunSweep(const SweepArgs& a) {
   const sim::SweepPlan plan = sim::PlanSweep(a.scenario, a.sets);
   const fs::path dir = a.out.empty() ? fs::path("results/sweeps") / fs::path(a.scenario).stem() : fs::path(a.out);
-  fs::create_directories(dir);
+  EnsureWritableDir(dir, "--out");
+  const DirLock lock(dir, "cavebench sweep " + a.scenario);
   const fs::path plan_file = fs::absolute(dir / "plan.json");
   const bool resume = a.resume || a.retry_failed;
+  if (!resume && !a.force) {
+    // Running again from scratch would delete the results of this plan's cells already run.
+    size_t done = 0;
+    for (const auto& c : plan.cells) {
+      const sim::CellState st = sim::ReadCellState(sim::CellDir(dir, c));
+      done += st == sim::CellState::kFinished || st == sim::CellState::kFailed;
+    }
+    if (done > 0)
+      throw InputError(dir.string(), "--out",
+                       "holds " + std::to_string(done) + " of this sweep's " + std::to_string(plan.cells.size()) +
+                           " cells already run (finished or failed); --resume keeps them and runs the rest, "
+                           "--retry-failed reruns the failed ones too, --force runs every cell again");
+  }
   if (fs::is_regular_file(plan_file) && resume) {
     const sim::SweepPlan old = sim::ReadPlan(plan_file);
     if (old.scenario_file != plan.scenario_file || old.scenario_hash != plan.scenario_hash || old.sets != plan.sets)
@@ -293,13 +310,19 @@ void RegisterSweepCommand(CLI::App& app) {
       "sweep", "Run the grid of cells named by a scenario's sweep block (one process per cell)");
   sweep->add_option("scenario", a->scenario, "scenario file (YAML) with a sweep: block")->required();
   sweep->add_option("--out", a->out, "sweep directory (default: results/sweeps/<scenario name>)");
-  sweep->add_option("-j,--jobs", a->jobs, "cells run in parallel processes (default 1)")->check(CLI::PositiveNumber);
+  sweep->add_option("-j,--jobs", a->jobs, "cells run in parallel processes (default 1)")->check(CLI::Range(1, 4096));
   sweep->add_flag("--resume", a->resume, "skip finished cells (summary.json present) and failed ones");
   sweep->add_flag("--retry-failed", a->retry_failed, "like --resume, but rerun the failed cells too");
+  sweep->add_flag("--force", a->force,
+                  "run every cell again, deleting the results of cells already run (without it, and without "
+                  "--resume, a folder holding run cells of this sweep is refused)");
   sweep->add_flag("--plan", a->plan_only,
                   "only write DIR/plan.json (for `cavebench run-cell`, e.g. a Slurm array) and print how to submit it");
   sweep->add_flag("--quiet", a->quiet, "no progress output");
-  sweep->add_option("--set", a->sets, "override a scenario key for every cell (repeatable)")->type_name("KEY=VALUE");
+  sweep->add_option("--set", a->sets,
+                    "override a scenario key for every cell (repeatable); a key the sweep block sets in its cells "
+                    "is refused (change it in the sweep block)")
+      ->type_name("KEY=VALUE");
   sweep->callback([a] { RunSweep(*a); });
 
   struct CellArgs {
@@ -322,6 +345,10 @@ void RegisterSweepCommand(CLI::App& app) {
     const sim::SweepPlan plan = sim::ReadPlan(plan_file);
     const sim::SweepCell& sc = sim::PlanCell(plan, c->index, c->plan);
     sim::CheckPlanCurrent(plan, c->plan);
+    // Two processes running the same cell (a Slurm task and a local sweep) would race on its files.
+    const fs::path cell_dir = sim::CellDir(plan_file.parent_path(), sc);
+    EnsureWritableDir(cell_dir, "cell folder");
+    const DirLock lock(cell_dir, "cavebench run-cell " + plan_file.string() + " " + std::to_string(sc.index));
     InstallStopHandlers();
     if (c->parent_pid > 0) {
       ::prctl(PR_SET_PDEATHSIG, SIGTERM);

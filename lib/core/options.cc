@@ -1,16 +1,22 @@
 #include "core/options.h"
 
+#include <charconv>
+#include <filesystem>
 #include <fstream>
 #include <iomanip>
 
 namespace cb {
 
-namespace {
-std::string Num(double x) {
-  std::ostringstream os;
-  os << x;
-  return os.str();
+std::string FormatShortest(double x) {
+  if (std::isnan(x)) return ".nan";
+  if (std::isinf(x)) return x > 0 ? ".inf" : "-.inf";
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, x);
+  return std::string(buf, r.ptr);
 }
+
+namespace {
+std::string Num(double x) { return FormatShortest(x); }
 }  // namespace
 
 std::string Check::Describe() const {
@@ -74,31 +80,95 @@ std::string ToYamlString(const YAML::Node& node) {
 
 namespace {
 
-// The readers look keys up by name: a key that is itself a list or a mapping ("{[a, b]: 1}") names
-// nothing and made yaml-cpp throw a bad-conversion exception past the InputError boundary (found by
-// tests/fuzz/fuzz_world). Refused here, where every file and --set value comes in.
-void RejectNonScalarKeys(const YAML::Node& node, const std::string& file, const std::string& key) {
-  if (node.IsMap()) {
-    for (const auto& kv : node) {
-      if (!kv.first.IsScalar())
-        throw InputError(file, key,
-                         "a list or mapping used as a key at line " + std::to_string(kv.first.Mark().line + 1) +
-                             ", column " + std::to_string(kv.first.Mark().column + 1) + "; expected a key name");
-      RejectNonScalarKeys(kv.second, file, key.empty() ? kv.first.Scalar() : key + "." + kv.first.Scalar());
-    }
-  } else if (node.IsSequence()) {
-    for (size_t i = 0; i < node.size(); ++i) RejectNonScalarKeys(node[i], file, key + "[" + std::to_string(i) + "]");
-  }
+std::string At(const YAML::Mark& m) {
+  if (m.is_null()) return "";
+  return " at line " + std::to_string(m.line + 1) + ", column " + std::to_string(m.column + 1);
 }
+
+// One walk over a loaded tree, before any reader sees it. yaml-cpp resolves an alias to the node
+// of its anchor, so a tree is a graph: an alias inside its own anchor (`a: &a {b: *a}`) is a
+// cycle, and nested aliases ("billion laughs") expand to exponentially many nodes, on which every
+// later recursive walk (the readers, Clone, the emitter) overflows the stack or runs for minutes.
+// The walk follows aliases as the readers do, so it bounds exactly what they will see: the
+// nesting depth, the ancestors (a node that is its own ancestor is a cycle), and the number of
+// nodes visited. It also refuses what the readers would silently take the wrong way: a list or
+// mapping used as a key (it names nothing) and a key given twice in one mapping (lookups take the
+// first, block copies the last).
+class TreeChecker {
+ public:
+  TreeChecker(const std::string& file) : file_(file) {}
+
+  void Walk(const YAML::Node& node, const std::string& key, int depth) {
+    if (++visited_ > kMaxYamlNodes)
+      throw InputError(file_, key,
+                       "the document expands to more than " + std::to_string(kMaxYamlNodes) +
+                           " nodes (aliases nested inside aliases?); expected a plain scenario");
+    if (!node.IsMap() && !node.IsSequence()) return;
+    if (depth >= kMaxYamlDepth)
+      throw InputError(file_, key,
+                       "nested deeper than " + std::to_string(kMaxYamlDepth) + " levels" + At(node.Mark()));
+    for (const YAML::Node& a : ancestors_)
+      if (a.is(node))
+        throw InputError(file_, key,
+                         "an alias refers to a mapping or list that contains it" + At(node.Mark()) +
+                             " (a recursive alias); expected a tree");
+    ancestors_.push_back(node);
+    if (node.IsMap()) {
+      std::set<std::string> seen;
+      for (const auto& kv : node) {
+        if (!kv.first.IsScalar())
+          throw InputError(file_, key,
+                           "a list or mapping used as a key" + At(kv.first.Mark()) + "; expected a key name");
+        const std::string& name = kv.first.Scalar();
+        const std::string sub = key.empty() ? name : key + "." + name;
+        if (!seen.insert(name).second)
+          throw InputError(file_, sub, "key given twice in the same mapping" + At(kv.first.Mark()) +
+                                           "; expected each key once");
+        Walk(kv.second, sub, depth + 1);
+      }
+    } else {
+      for (size_t i = 0; i < node.size(); ++i) Walk(node[i], key + "[" + std::to_string(i) + "]", depth + 1);
+    }
+    ancestors_.pop_back();
+  }
+
+ private:
+  const std::string& file_;
+  size_t visited_ = 0;
+  std::vector<YAML::Node> ancestors_;
+};
 
 }  // namespace
 
+void CheckYamlTree(const YAML::Node& node, const std::string& file, const std::string& key) {
+  TreeChecker(file).Walk(node, key, 0);
+}
+
 YAML::Node LoadYamlFile(const std::string& path) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::file_status st = fs::status(path, ec);
+  if (ec && ec != std::errc::no_such_file_or_directory)
+    throw InputError(path, "", "cannot open file: " + ec.message());
+  if (fs::is_directory(st)) throw InputError(path, "", "is a directory; expected a YAML file");
   std::ifstream in(path);
   if (!in) throw InputError(path, "", "cannot open file (missing or unreadable)");
+  if (fs::is_regular_file(st)) {
+    const auto size = fs::file_size(path, ec);
+    if (!ec && size > kMaxYamlFileBytes)
+      throw InputError(path, "",
+                       "file of " + std::to_string(size / (1024 * 1024)) + " MB; scenario and world files are read "
+                       "whole into memory and limited to " + std::to_string(kMaxYamlFileBytes / (1024 * 1024)) +
+                       " MB (a sweep of that many cells is better split)");
+  }
   try {
-    YAML::Node root = YAML::Load(in);
-    RejectNonScalarKeys(root, path, "");
+    std::vector<YAML::Node> docs = YAML::LoadAll(in);
+    if (docs.size() > 1)
+      throw InputError(path, "",
+                       "holds " + std::to_string(docs.size()) + " YAML documents (a second one starts with '---'" +
+                           At(docs[1].Mark()) + "); expected one");
+    YAML::Node root = docs.empty() ? YAML::Node() : docs[0];
+    CheckYamlTree(root, path, "");
     return root;
   } catch (const YAML::ParserException& e) {
     throw InputError(path, "",
@@ -119,7 +189,9 @@ void ApplyOverride(YAML::Node& root, const std::string& assignment, const std::s
   } catch (const YAML::ParserException& e) {
     throw InputError(origin, key, "value is not valid YAML: " + e.msg);
   }
-  RejectNonScalarKeys(value, origin, key);
+  if (value.IsNull())
+    throw InputError(origin, key, "empty value in '" + assignment + "'; expected key.path=value with a value");
+  CheckYamlTree(value, origin, key);
   std::vector<std::string> parts;
   size_t start = 0;
   while (true) {

@@ -94,6 +94,10 @@ struct Check {
   std::string Describe() const;
 };
 
+/// The shortest decimal text that reads back as exactly x (std::to_chars); .inf, -.inf, .nan as
+/// YAML spells them.
+std::string FormatShortest(double x);
+
 /// A do-nothing visitor; used to detect whether a type has Visit.
 struct VisitProbe {
   template <class T>
@@ -118,7 +122,11 @@ class YamlReader {
     declared_.insert(key);
     if (!node_.IsMap()) return;
     const YAML::Node child = node_[key];
-    if (!child.IsDefined() || child.IsNull()) return;
+    if (!child.IsDefined()) return;
+    // `key:` with nothing after it (or null, ~) is a value left out, not "use the default": an
+    // empty `world:` would otherwise fly the default world.
+    if (child.IsNull())
+      throw InputError(file_, Join(key), "empty value; give a value or leave the key out for its default");
     Read(child, Join(key), value, check);
   }
 
@@ -169,6 +177,13 @@ class YamlReader {
     }
   }
 
+  // Every option is a finite quantity: .inf and .nan are refused whatever the field's Check (a
+  // .inf duration flew a 0 s mission, .inf bounds reached Embree).
+  void CheckFinite(double x, const std::string& path, const YAML::Node& n) const {
+    if (!std::isfinite(x))
+      throw InputError(file_, path, "expected a finite number (got " + Show(n) + ")");
+  }
+
   void CheckNumber(double x, const std::string& path, const Check& c, const YAML::Node& n) const {
     if (!c.Accepts(x))
       throw InputError(file_, path, "expected " + c.Describe() + " (got " + Show(n) + ")");
@@ -179,6 +194,7 @@ class YamlReader {
   }
   void Read(const YAML::Node& n, const std::string& path, double& v, const Check& c) const {
     v = Scalar<double>(n, path, "a number");
+    CheckFinite(v, path, n);
     CheckNumber(v, path, c, n);
   }
   template <std::integral I>
@@ -205,6 +221,7 @@ class YamlReader {
       throw InputError(file_, path, "expected a list of three numbers [x, y, z] (got " + Show(n) + ")");
     for (int i = 0; i < 3; ++i) {
       v[i] = Scalar<double>(n[i], path + "[" + std::to_string(i) + "]", "a number");
+      CheckFinite(v[i], path + "[" + std::to_string(i) + "]", n[i]);
       CheckNumber(v[i], path, c, n);
     }
   }
@@ -302,12 +319,9 @@ class OptionLister {
       const_cast<T&>(value).Visit(sub);
       docs_.insert(docs_.end(), sub.docs_.begin(), sub.docs_.end());
     } else {
-      YAML::Node n = YamlWriter::Write(Wrap<T>{value});
-      YAML::Emitter e;
-      e << YAML::Flow << n["v"];
       const Check& c = check;
       const bool trivial = c.one_of.empty() && std::isinf(c.min) && std::isinf(c.max) && c.min_size == 0;
-      docs_.push_back({path, e.c_str(), doc, trivial ? "" : c.Describe()});
+      docs_.push_back({path, DefaultText(value), doc, trivial ? "" : c.Describe()});
     }
   }
 
@@ -319,6 +333,27 @@ class OptionLister {
   }
 
  private:
+  // Numbers in the shortest form that reads back as the same double (0.1, not the emitter's
+  // 0.10000000000000001); everything else as flow YAML.
+  template <class T>
+  static std::string DefaultText(const T& value) {
+    if constexpr (std::is_floating_point_v<T>) {
+      return FormatShortest(static_cast<double>(value));
+    } else if constexpr (std::is_same_v<T, Eigen::Vector3d>) {
+      return "[" + FormatShortest(value[0]) + ", " + FormatShortest(value[1]) + ", " + FormatShortest(value[2]) + "]";
+    } else if constexpr (requires { typename T::value_type; } && !std::is_same_v<T, std::string>) {
+      if constexpr (std::is_floating_point_v<typename T::value_type>) {
+        std::string out = "[";
+        for (size_t i = 0; i < value.size(); ++i) out += (i ? ", " : "") + FormatShortest(value[i]);
+        return out + "]";
+      }
+    }
+    YAML::Node n = YamlWriter::Write(Wrap<T>{value});
+    YAML::Emitter e;
+    e << YAML::Flow << n["v"];
+    return e.c_str();
+  }
+
   template <class T>
   struct Wrap {
     T v;
@@ -341,7 +376,20 @@ YAML::Node DiffNodes(const YAML::Node& resolved, const YAML::Node& defaults);
 /// Emits a node as block YAML text.
 std::string ToYamlString(const YAML::Node& node);
 
-/// Loads a YAML file; a missing or unparsable file is an InputError naming it (and the line).
+/// Limits of a YAML tree (CheckYamlTree) and of a YAML file (LoadYamlFile).
+inline constexpr int kMaxYamlDepth = 64;
+inline constexpr size_t kMaxYamlNodes = 2'000'000;
+inline constexpr uintmax_t kMaxYamlFileBytes = 32ull * 1024 * 1024;
+
+/// Refuses, as an InputError naming `file` and the dotted key: a recursive alias, nesting deeper
+/// than kMaxYamlDepth, more than kMaxYamlNodes nodes once aliases are expanded, a list or mapping
+/// used as a key, a key given twice in one mapping. Every file and --set value passes here before
+/// a reader walks it.
+void CheckYamlTree(const YAML::Node& node, const std::string& file, const std::string& key = "");
+
+/// Loads a YAML file and checks its tree (CheckYamlTree); a missing, unreadable or unparsable file,
+/// a directory, a file over kMaxYamlFileBytes or a file of more than one YAML document is an
+/// InputError naming it (and the line).
 YAML::Node LoadYamlFile(const std::string& path);
 
 /// Applies a command-line override "a.b.c=value" to a YAML tree: the value is parsed as YAML

@@ -166,34 +166,6 @@ std::vector<TimeseriesRow> ReadTimeseriesCsv(const std::filesystem::path& path) 
   return rows;
 }
 
-nlohmann::json YamlToJson(const YAML::Node& node) {
-  switch (node.Type()) {
-    case YAML::NodeType::Map: {
-      nlohmann::json j = nlohmann::json::object();
-      for (const auto& kv : node) j[kv.first.as<std::string>()] = YamlToJson(kv.second);
-      return j;
-    }
-    case YAML::NodeType::Sequence: {
-      nlohmann::json j = nlohmann::json::array();
-      for (const auto& e : node) j.push_back(YamlToJson(e));
-      return j;
-    }
-    case YAML::NodeType::Scalar: {
-      const std::string& s = node.Scalar();
-      if (s == "true") return true;
-      if (s == "false") return false;
-      char* end = nullptr;
-      const long long i = std::strtoll(s.c_str(), &end, 10);
-      if (!s.empty() && *end == '\0') return i;
-      const double d = std::strtod(s.c_str(), &end);
-      if (!s.empty() && *end == '\0') return d;
-      return s;
-    }
-    default:
-      return nullptr;
-  }
-}
-
 nlohmann::json Provenance() {
   char host[256] = {0};
   ::gethostname(host, sizeof host - 1);
@@ -212,6 +184,32 @@ nlohmann::json Provenance() {
       break;
     }
   return j;
+}
+
+void FinishRunDir(const std::filesystem::path& out_dir, const OutputOptions& outputs) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  for (const char* format : {"bt", "ot"})
+    if (!(outputs.save_map && outputs.map_format == format)) fs::remove(out_dir / (std::string("map.") + format), ec);
+  const fs::path summary_path = out_dir / "summary.json";
+  if (!fs::is_regular_file(summary_path)) return;
+  nlohmann::json j = nlohmann::json::parse(ReadFile(summary_path), nullptr, false);
+  if (!j.is_object() || !j.contains("world_file") || !j["world_file"].is_string()) return;
+  const fs::path world(j["world_file"].get<std::string>());
+  if (!world.is_absolute()) return;
+  const fs::path dir = fs::weakly_canonical(fs::absolute(out_dir), ec);
+  if (ec) return;
+  // Only when the two share a folder below the root: a path up to / and down again moves with
+  // nothing.
+  const auto first = [](const fs::path& p) {
+    const fs::path r = p.relative_path();
+    return r.empty() ? fs::path() : *r.begin();
+  };
+  if (first(dir).empty() || first(dir) != first(world)) return;
+  const fs::path rel = world.lexically_relative(dir);
+  if (rel.empty()) return;
+  j["world_file"] = rel.string();
+  WriteFileAtomic(summary_path, j.dump(2) + "\n");
 }
 
 }  // namespace cb::sim

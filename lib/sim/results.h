@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "core/geometry.h"
+#include "sim/scenario.h"
 
 namespace cb::sim {
 
@@ -60,6 +61,20 @@ std::vector<TimeseriesRow> ReadTimeseriesCsv(const std::filesystem::path& path);
 /// Converts a YAML tree to JSON; scalars become bool, integer, number or string, in that order of
 /// preference (YAML 1.2 core schema spellings).
 nlohmann::json YamlToJson(const YAML::Node& node);
+
+/// Reads a run's summary.json and checks what the readers of summaries (`table`, `collect`, a
+/// sweep's finished cells) take from it: valid JSON, an object, every key they read present with
+/// its type (status and planner strings, numbers, a checkpoints list of {t_s, explored_volume_m3,
+/// distance_m}). InputError naming the file and the key otherwise: a truncated or empty ({})
+/// summary is not a finished run.
+nlohmann::json ReadRunSummary(const std::filesystem::path& path);
+
+/// Tidies a run directory after a mission wrote it: removes a map file (map.bt, map.ot) that this
+/// run did not write (an earlier run's, which `render` would draw beside the new trajectory), and
+/// rewrites summary.json's world_file relative to the run directory when the two share a folder
+/// below the root, so that a run directory copied with its worlds (same relative layout) can
+/// still be rendered.
+void FinishRunDir(const std::filesystem::path& out_dir, const OutputOptions& outputs);
 
 /// Library versions and build facts recorded in every summary.json (OMPL-style self-describing logs).
 nlohmann::json Provenance();

@@ -3,6 +3,8 @@
 #include <algorithm>
 
 #include "core/error.h"
+#include "sim/resource_estimate.h"
+#include "world/world.h"
 
 namespace cb::sim {
 
@@ -51,11 +53,37 @@ void ValidateScenario(const Scenario& s, const std::string& file) {
     throw InputError(file, "planner.waypoints", "planner 'waypoints' needs at least one waypoint");
 }
 
+void CheckScenarioInWorld(const Scenario& s, const Aabb& bounds, const std::string& file) {
+  if (s.planner.name == "waypoints")
+    for (size_t i = 0; i < s.planner.waypoints.size(); ++i) {
+      const Vec3& w = s.planner.waypoints[i];
+      if (!bounds.Contains(w))
+        throw InputError(file, "planner.waypoints[" + std::to_string(i) + "]",
+                         "waypoint [" + FormatShortest(w.x()) + ", " + FormatShortest(w.y()) + ", " +
+                             FormatShortest(w.z()) + "] lies outside the world's bounds [" +
+                             FormatShortest(bounds.min.x()) + ", " + FormatShortest(bounds.min.y()) + ", " +
+                             FormatShortest(bounds.min.z()) + "] - [" + FormatShortest(bounds.max.x()) + ", " +
+                             FormatShortest(bounds.max.y()) + ", " + FormatShortest(bounds.max.z()) + "]");
+    }
+  // OctoMap addresses voxels with 16-bit keys per axis centred on the origin: beyond
+  // +-32768 voxels a point cannot be inserted and would be dropped without a word.
+  const double reach = std::max(bounds.min.cwiseAbs().maxCoeff(), bounds.max.cwiseAbs().maxCoeff());
+  const double octree_half_m = 32768.0 * s.map.resolution_m;
+  if (reach >= octree_half_m)
+    throw InputError(file, "map.resolution_m",
+                     "the world's bounds reach " + FormatShortest(reach) + " m from the origin, beyond the " +
+                         FormatShortest(octree_half_m) + " m the octree covers at " +
+                         FormatShortest(s.map.resolution_m) + " m (32768 voxels each way); raise map.resolution_m "
+                         "or move the world nearer the origin");
+  CheckResources(s, bounds, file);
+}
+
 LoadedScenario LoadScenarioFromNode(YAML::Node root, const std::string& origin,
                                     const std::filesystem::path& base_dir,
                                     const std::vector<std::string>& overrides) {
   if (!root.IsDefined() || root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
   if (!root.IsMap()) throw InputError(origin, "", "expected a scenario: a mapping of blocks");
+  CheckYamlTree(root, origin);
   LoadedScenario out;
   out.file = origin;
   out.overrides = overrides;
@@ -73,6 +101,7 @@ LoadedScenario LoadScenarioFromNode(YAML::Node root, const std::string& origin,
   YamlReader::ReadInto(options, origin, "", out.scenario);
   ValidateScenario(out.scenario, origin);
   out.world_path = ResolveWorldPath(out.scenario.world, base_dir, origin);
+  CheckScenarioInWorld(out.scenario, world::ReadWorldBounds(out.world_path.string()), origin);
   return out;
 }
 

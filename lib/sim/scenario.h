@@ -217,6 +217,10 @@ LoadedScenario LoadScenarioFromNode(YAML::Node root, const std::string& origin,
 /// Cross-field validation done once at the CLI boundary (module Validate functions included).
 void ValidateScenario(const Scenario& s, const std::string& file);
 
+/// Checks that need the world's bounds, done when the scenario is loaded (before any output is
+/// created): the waypoints lie inside them, and the memory estimate (sim/resource_estimate.h) fits.
+void CheckScenarioInWorld(const Scenario& s, const Aabb& bounds, const std::string& file);
+
 /// The resolved configuration as YAML (every key), or only what differs from the defaults.
 YAML::Node ResolvedConfig(const Scenario& s, bool only_differences = false);
 

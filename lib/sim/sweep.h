@@ -56,6 +56,9 @@ struct SweepPlan {
   std::vector<SweepCell> cells;
 };
 
+/// Most cells a sweep may have.
+inline constexpr size_t kMaxSweepCells = 1'000'000;
+
 /// 16 hex digits of a Mix64-based hash of the bytes.
 std::string ContentHash(const std::string& bytes);
 
@@ -65,8 +68,9 @@ std::string ConfigHash(const Scenario& s);
 /// Reads the scenario and its sweep block and expands the plan. Bad input throws InputError naming
 /// the scenario file and `sweep.<key>`: an unknown scenario key, an axis that is not a non-empty
 /// list, an extra cell that is not a map, a value the scenario schema refuses, two cells with the
-/// same configuration. A world file that does not exist is not checked here: that cell fails when
-/// it runs, and the sweep goes on.
+/// same configuration, a --set on a key the sweep sets in its cells, more than kMaxSweepCells
+/// cells. A world file that does not exist is not checked here: that cell fails when it runs, and
+/// the sweep goes on.
 SweepPlan PlanSweep(const std::string& scenario_path, const std::vector<std::string>& sets = {});
 
 /// The --set assignments that make a cell: the sweep's own, then the cell's overrides.
@@ -99,7 +103,8 @@ const char* ToString(CellState s);
 /// sweep_dir/cells/<id>.
 std::filesystem::path CellDir(const std::filesystem::path& sweep_dir, const SweepCell& cell);
 
-/// Finished when summary.json exists; failed when failed.json exists (and says the cell did not
+/// Finished when summary.json exists and is a complete summary (ReadRunSummary; a truncated or
+/// empty one makes the cell incomplete, its problem in `failure`'s reason); failed when failed.json exists (and says the cell did not
 /// merely get interrupted, which counts as pending); incomplete when only started.json exists;
 /// pending otherwise. `failure` receives
 /// failed.json when there is one.

@@ -1,5 +1,7 @@
 #include "sim/table.h"
 
+#include "sim/results.h"
+
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -40,13 +42,9 @@ std::string Text(const json& v) {
   return v.dump();
 }
 
-json ReadSummary(const fs::path& p) {
-  try {
-    return json::parse(ReadFile(p));
-  } catch (const json::exception& e) {
-    throw InputError(p.string(), "", std::string("not valid JSON: ") + e.what());
-  }
-}
+// Every key the table reads, with its type: a summary with a wrong type is an InputError naming
+// the file and the key, not a JSON library message.
+json ReadSummary(const fs::path& p) { return ReadRunSummary(p); }
 
 TableStat Stats(const std::vector<double>& x) {
   TableStat s;

@@ -10,6 +10,7 @@
 #include <bit>
 #include <unordered_map>
 #include <cctype>
+#include <charconv>
 #include <cstring>
 #include <sstream>
 #include <vector>
@@ -62,6 +63,14 @@ void ValidateDae(const std::string& path) {
                                        std::to_string(values) + "), got count=\"" + value + "\"");
     }
   }
+  {
+    // A truncated document: the root element is never closed.
+    size_t end = data.size();
+    while (end > 0 && std::isspace(static_cast<unsigned char>(data[end - 1]))) --end;
+    static const std::string kClose = "</COLLADA>";
+    if (end < kClose.size() || data.compare(end - kClose.size(), kClose.size(), kClose) != 0)
+      throw InputError(path, "", "COLLADA file truncated: it does not end with </COLLADA>");
+  }
   // A primitive's <p> holds vertex indices: integers separated by whitespace. Assimp 5.2 reads it
   // with a loop that stops only at the end of the text and does not advance on any other character,
   // so one stray letter ("1R0") makes it append indices until memory runs out (a hang, found by
@@ -89,6 +98,64 @@ void ValidateDae(const std::string& path) {
                                      "' at byte " + std::to_string(i));
     }
   }
+}
+
+// A file cut short (a copy interrupted, a disk full) must not load as the part that is there: the
+// ground truth and the flight would change without a word. The formats without counts are
+// checked for their end: an OBJ's last line ends with a newline (a cut leaves half a line: half a
+// face, or half a number that still parses), a COLLADA document ends with its closing </COLLADA>,
+// an ASCII STL with endsolid. Formats with counts (binary STL, PLY) are checked against them.
+void ValidateObj(const std::string& path, const std::string& data) {
+  if (data.empty()) throw InputError(path, "", "empty OBJ file");
+  if (data.back() != '\n')
+    throw InputError(path, "", "OBJ file truncated: its last line has no line end (the file was cut in the middle "
+                               "of a line; an OBJ file ends with a newline)");
+  // Faces: at least three vertex references, each naming a vertex defined before it (OBJ indices
+  // are 1-based; negative ones count back from the last vertex).
+  long long vertices = 0, line_no = 0;
+  std::istringstream in(data);
+  for (std::string line; std::getline(in, line);) {
+    ++line_no;
+    if (line.size() >= 2 && line[0] == 'v' && (line[1] == ' ' || line[1] == '\t')) ++vertices;
+    if (line.size() < 2 || line[0] != 'f' || (line[1] != ' ' && line[1] != '\t')) continue;
+    std::istringstream ls(line.substr(2));
+    int refs = 0;
+    for (std::string ref; ls >> ref;) {
+      long long idx = 0;
+      const auto r = std::from_chars(ref.data(), ref.data() + ref.size(), idx);
+      if (r.ec != std::errc() || idx == 0 || (idx > 0 && idx > vertices) || (idx < 0 && -idx > vertices))
+        throw InputError(path, "", "OBJ line " + std::to_string(line_no) + ": face vertex '" + ref +
+                                       "' does not name one of the " + std::to_string(vertices) +
+                                       " vertices defined before it");
+      ++refs;
+    }
+    if (refs < 3)
+      throw InputError(path, "", "OBJ line " + std::to_string(line_no) + ": a face of " + std::to_string(refs) +
+                                     " vertices, expected at least 3");
+  }
+}
+
+void ValidateStl(const std::string& path, const std::string& data) {
+  // Binary: an 80-byte header, a 32-bit little-endian triangle count, 50 bytes per triangle. A
+  // file whose size matches its count is binary even when its header starts with "solid".
+  if (data.size() >= 84) {
+    uint32_t count = 0;
+    std::memcpy(&count, data.data() + 80, 4);
+    if (data.size() == 84 + 50ull * count) return;
+  }
+  if (data.compare(0, 5, "solid") != 0) {
+    const uint64_t have = data.size() >= 84 ? (data.size() - 84) / 50 : 0;
+    uint32_t count = 0;
+    if (data.size() >= 84) std::memcpy(&count, data.data() + 80, 4);
+    throw InputError(path, "", "binary STL file truncated or padded: " + std::to_string(data.size()) +
+                                   " bytes, expected 84 + 50 x " + std::to_string(count) +
+                                   " triangles (room for " + std::to_string(have) + ")");
+  }
+  const size_t last = data.rfind("endsolid");
+  const size_t last_facet = data.rfind("endfacet");
+  if (last == std::string::npos || (last_facet != std::string::npos && last_facet > last) ||
+      data.find("facet", last) != std::string::npos)
+    throw InputError(path, "", "ASCII STL file truncated: it does not end with 'endsolid'");
 }
 
 // Assimp 5.2 reads past the end of a truncated binary PLY (a segfault, not an error) and lets face
@@ -215,6 +282,10 @@ void ValidatePly(const std::string& path) {
                                      std::to_string(idx) + " of " + std::to_string(num_vertices));
   };
   if (!binary) {
+    // Cut in the middle of its last number, an ASCII file still parses (index 12 read as 1).
+    if (data.back() != '\n')
+      throw InputError(path, "", "PLY file truncated: its last line has no line end (the file was cut in the middle "
+                                 "of a line)");
     std::istringstream in(data.substr(body + 1));
     for (const Element& e : elements)
       for (uint64_t r = 0; r < e.count; ++r)
@@ -317,6 +388,16 @@ TriangleMesh LoadMesh(const std::string& path, const MeshLoadOptions& options) {
     for (auto& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
     if (ext == ".ply") ValidatePly(path);
     if (ext == ".dae") ValidateDae(path);
+    if (ext == ".obj" || ext == ".stl") {
+      std::string data;
+      try {
+        data = ReadFile(path);
+      } catch (const InputError&) {
+        throw InputError(path, "", "cannot read mesh file");
+      }
+      if (ext == ".obj") ValidateObj(path, data);
+      else ValidateStl(path, data);
+    }
   }
   Assimp::Importer importer;
   // Take the DAE's coordinates as written: MeshLoadOptions::up_axis is the one source of truth.

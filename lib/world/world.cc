@@ -9,13 +9,57 @@ namespace cb::world {
 
 namespace fs = std::filesystem;
 
-World LoadWorld(const std::string& world_yaml_path) {
+namespace {
+
+WorldFile ReadWorldFile(const std::string& world_yaml_path, YAML::Node* root_out) {
   const YAML::Node root = LoadYamlFile(world_yaml_path);
   if (!root.IsMap()) throw InputError(world_yaml_path, "", "expected a mapping with keys name, meshes, start, bounds");
   WorldFile wf;
   YamlReader::ReadInto(root, world_yaml_path, "", wf);
   if (!root["meshes"].IsDefined() || wf.meshes.empty())
     throw InputError(world_yaml_path, "meshes", "expected a list of at least one mesh instance");
+  *root_out = root;
+  return wf;
+}
+
+std::string BoxText(const Aabb& b) {
+  return "[" + FormatShortest(b.min.x()) + ", " + FormatShortest(b.min.y()) + ", " + FormatShortest(b.min.z()) +
+         "] - [" + FormatShortest(b.max.x()) + ", " + FormatShortest(b.max.y()) + ", " + FormatShortest(b.max.z()) +
+         "]";
+}
+
+// Bounds every later stage can use: finite, with volume, within kMaxWorldCoordinateM, the start
+// inside. `key` names where they came from (bounds, or meshes when derived).
+void CheckBounds(const Aabb& b, const Pose& start, const std::string& file, const std::string& key) {
+  if (!b.min.allFinite() || !b.max.allFinite())
+    throw InputError(file, key, "expected finite bounds (got " + BoxText(b) + ")");
+  if ((b.max.array() <= b.min.array()).any())
+    throw InputError(file, key,
+                     key == "meshes" ? "the meshes are flat: their bounding box has no volume"
+                                     : "expected max > min on every axis (got " + BoxText(b) + ")");
+  if (b.min.cwiseAbs().maxCoeff() > kMaxWorldCoordinateM || b.max.cwiseAbs().maxCoeff() > kMaxWorldCoordinateM)
+    throw InputError(file, key,
+                     "bounds " + BoxText(b) + " reach beyond +-" + FormatShortest(kMaxWorldCoordinateM) +
+                         " m; expected a cave's extent (metres, centred near the origin)");
+  if (!b.Contains(start.position()))
+    throw InputError(file, "start", "the start position is outside the bounds " + BoxText(b));
+}
+
+}  // namespace
+
+Aabb ReadWorldBounds(const std::string& world_yaml_path) {
+  YAML::Node root;
+  const WorldFile wf = ReadWorldFile(world_yaml_path, &root);
+  if (!root["bounds"].IsDefined()) return LoadWorld(world_yaml_path).bounds;
+  if (!root["bounds"]["min"].IsDefined() || !root["bounds"]["max"].IsDefined())
+    throw InputError(world_yaml_path, "bounds", "expected both min and max");
+  CheckBounds(wf.bounds, wf.start, world_yaml_path, "bounds");
+  return wf.bounds;
+}
+
+World LoadWorld(const std::string& world_yaml_path) {
+  YAML::Node root;
+  const WorldFile wf = ReadWorldFile(world_yaml_path, &root);
 
   World w;
   w.file = world_yaml_path;
@@ -37,23 +81,15 @@ World LoadWorld(const std::string& world_yaml_path) {
     w.mesh.Append(m, inst.pose.ToIsometry());
   }
 
-  if (root["bounds"].IsDefined() && !root["bounds"].IsNull()) {
+  if (root["bounds"].IsDefined()) {
     if (!root["bounds"]["min"].IsDefined() || !root["bounds"]["max"].IsDefined())
       throw InputError(world_yaml_path, "bounds", "expected both min and max");
-    if ((wf.bounds.max.array() <= wf.bounds.min.array()).any())
-      throw InputError(world_yaml_path, "bounds", "expected max > min on every axis");
     w.bounds = wf.bounds;
+    CheckBounds(w.bounds, w.start, world_yaml_path, "bounds");
   } else {
     w.bounds = w.mesh.Bounds();
-    if ((w.bounds.max.array() <= w.bounds.min.array()).any())
-      throw InputError(world_yaml_path, "meshes", "the meshes are flat: their bounding box has no volume");
+    CheckBounds(w.bounds, w.start, world_yaml_path, "meshes");
   }
-  if (!w.bounds.Contains(w.start.position()))
-    throw InputError(world_yaml_path, "start",
-                     "the start position is outside the bounds [" + std::to_string(w.bounds.min.x()) +
-                         ", " + std::to_string(w.bounds.min.y()) + ", " + std::to_string(w.bounds.min.z()) +
-                         "] - [" + std::to_string(w.bounds.max.x()) + ", " +
-                         std::to_string(w.bounds.max.y()) + ", " + std::to_string(w.bounds.max.z()) + "]");
   return w;
 }
 

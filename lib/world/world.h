@@ -61,6 +61,14 @@ struct World {
   Aabb bounds;
 };
 
+/// Largest coordinate magnitude (m) a world's bounds may reach: beyond it single-precision rays
+/// (Embree) lose centimetres and no cave is that large.
+inline constexpr double kMaxWorldCoordinateM = 1e6;
+
+/// The exploration bounds of a world file, checked as LoadWorld checks them (given bounds are read
+/// without loading the meshes; derived ones load them). InputError naming the file and key.
+Aabb ReadWorldBounds(const std::string& world_yaml_path);
+
 /// Loads and validates a world file. Throws InputError naming the file and the dotted key on an
 /// unknown key, a wrong type, an empty `meshes`, a missing or malformed mesh file, empty or inverted
 /// bounds, or a start outside the bounds.

@@ -1,5 +1,5 @@
-# libFuzzer targets (clang only; CAVEBENCH_FUZZ=ON): the scenario reader, the world-file reader and
-# the mesh loaders, built with AddressSanitizer and UndefinedBehaviorSanitizer. Each target compiles
+# libFuzzer targets (clang only; CAVEBENCH_FUZZ=ON): the scenario reader, --set values, the sweep
+# block, run summaries (as table and collect read them), the world-file reader and the mesh loaders, built with AddressSanitizer and UndefinedBehaviorSanitizer. Each target compiles
 # the readers' own sources (and what they call) rather than linking the module libraries, so a fuzz
 # build does not compile the whole simulator. scripts/fuzz.sh builds and runs them.
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
@@ -29,6 +29,7 @@ cavebench_fuzz_objects(cavebench_fuzz_core SOURCES ${CAVEBENCH_SOURCE_DIR}/lib/c
 cavebench_fuzz_objects(cavebench_fuzz_world SOURCES ${CAVEBENCH_SOURCE_DIR}/lib/world/mesh_io.cc
                        ${CAVEBENCH_SOURCE_DIR}/lib/world/world.cc DEPS assimp::assimp)
 cavebench_fuzz_objects(cavebench_fuzz_scenario SOURCES ${CAVEBENCH_SOURCE_DIR}/lib/sim/scenario.cc
+                       ${CAVEBENCH_SOURCE_DIR}/lib/sim/resource_estimate.cc
                        ${CAVEBENCH_SOURCE_DIR}/lib/sensor/sensor_options.cc
                        ${CAVEBENCH_SOURCE_DIR}/lib/mapping/map_options.cc)
 
@@ -49,6 +50,16 @@ foreach(fmt obj ply stl dae)
 endforeach()
 cavebench_fuzzer(fuzz_world SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_world.cc
                  OBJECTS cavebench_fuzz_world cavebench_fuzz_core)
+# The scenario reader checks waypoints and the memory estimate against the world's bounds
+# (world.cc, which is in cavebench_fuzz_world).
 cavebench_fuzzer(fuzz_scenario SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_scenario.cc
-                 OBJECTS cavebench_fuzz_scenario cavebench_fuzz_core)
+                 OBJECTS cavebench_fuzz_scenario cavebench_fuzz_world cavebench_fuzz_core)
+cavebench_fuzz_objects(cavebench_fuzz_sweep SOURCES ${CAVEBENCH_SOURCE_DIR}/lib/sim/sweep_plan.cc
+                       ${CAVEBENCH_SOURCE_DIR}/lib/sim/json_io.cc DEPS nlohmann_json::nlohmann_json)
+cavebench_fuzzer(fuzz_sweep SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_sweep.cc
+                 OBJECTS cavebench_fuzz_sweep cavebench_fuzz_scenario cavebench_fuzz_world cavebench_fuzz_core)
+cavebench_fuzzer(fuzz_summary SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_summary.cc
+                 OBJECTS cavebench_fuzz_sweep cavebench_fuzz_scenario cavebench_fuzz_world cavebench_fuzz_core)
+cavebench_fuzzer(fuzz_set SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_set.cc
+                 OBJECTS cavebench_fuzz_scenario cavebench_fuzz_world cavebench_fuzz_core)
 add_custom_target(cavebench_fuzzers DEPENDS ${CAVEBENCH_FUZZERS})

@@ -21,3 +21,14 @@ if(TARGET cavebench_sim AND COMMAND cavebench_test)
   set_tests_properties(sweep_slurm_roundtrip PROPERTIES TIMEOUT 900 LABELS "slurm"
                        ENVIRONMENT "CAVEBENCH_SOURCE_DIR=${CAVEBENCH_SOURCE_DIR}")
 endif()
+
+# Sweep and output-folder guards, under a time limit per test (planning cost, lock, rerun).
+if(TARGET cavebench_sim)
+  add_executable(sweep_guard_test ${CMAKE_CURRENT_LIST_DIR}/sweep_guard_test.cc)
+  target_link_libraries(sweep_guard_test PRIVATE cavebench::sim GTest::gtest GTest::gtest_main)
+  target_compile_options(sweep_guard_test PRIVATE ${CAVEBENCH_WARNINGS})
+  target_compile_definitions(sweep_guard_test PRIVATE CAVEBENCH_SOURCE_DIR="${CAVEBENCH_SOURCE_DIR}"
+                             CAVEBENCH_BINARY_DIR="${CMAKE_BINARY_DIR}" CAVEBENCH_EXE="$<TARGET_FILE:cavebench>")
+  add_dependencies(sweep_guard_test cavebench)
+  gtest_discover_tests(sweep_guard_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+endif()

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include "core/atomic_file.h"
 #include "core/error.h"
 #include "test_meshes.h"
 
@@ -165,6 +166,73 @@ TEST(LoadMeshErrors, BadOptionsAreRejected) {
   o = {};
   o.scale = 0;
   EXPECT_THROW(LoadMesh((dir / "box.obj").string(), o), InputError);
+}
+
+}  // namespace
+}  // namespace cb::world
+
+namespace cb::world {
+namespace {
+
+std::string ToStlBinary(const TriangleMesh& m) {
+  std::string out(80, ' ');
+  const uint32_t n = static_cast<uint32_t>(m.triangles.size());
+  out.append(reinterpret_cast<const char*>(&n), 4);
+  for (const auto& t : m.triangles) {
+    const float normal[3] = {0, 0, 0};
+    out.append(reinterpret_cast<const char*>(normal), 12);
+    for (int k = 0; k < 3; ++k) {
+      const float v[3] = {m.vertices[t[k]].x(), m.vertices[t[k]].y(), m.vertices[t[k]].z()};
+      out.append(reinterpret_cast<const char*>(v), 12);
+    }
+    out.append(2, '\0');
+  }
+  return out;
+}
+
+// A file cut short must not load as the part that is there. The oracle is the cut itself: every
+// proper prefix of a valid file is refused, naming the file, except (for OBJ, which has no counts
+// and no end marker) a prefix that ends exactly at a line end, which is a complete smaller file.
+TEST(LoadMeshErrors, EveryTruncationOfEveryFormatIsRefused) {
+  const auto dir = TestDir();
+  const TriangleMesh box = BoxMesh(kLo, kHi);
+  SaveMeshPly(box, (dir / "full_binary.ply").string());
+  struct Case {
+    std::string ext, text;
+    bool line_ends_are_complete;
+  };
+  const std::vector<Case> cases = {{"obj", testing::ToObj(box), true},
+                                   {"ply", testing::ToPlyAscii(box), false},
+                                   {"ply", ReadFile(dir / "full_binary.ply"), false},
+                                   {"stl", testing::ToStlAscii(box), false},
+                                   {"stl", ToStlBinary(box), false},
+                                   {"dae", DaeZ(box), false}};
+  for (size_t c = 0; c < cases.size(); ++c) {
+    const Case& k = cases[c];
+    const auto full = dir / ("full" + std::to_string(c) + "." + k.ext);
+    WriteText(full, k.text);
+    ExpectBox(LoadMesh(full.string()), kLo, kHi, kVolume);  // the whole file loads
+    // The closing tag's trailing newline is whitespace: a cut there loses nothing.
+    size_t end = k.text.size();
+    while (end > 0 && (k.text[end - 1] == '\n' || k.text[end - 1] == ' ') && k.ext != "ply" && k.ext != "obj") --end;
+    if (k.ext == "stl" && k.text.compare(0, 5, "solid") != 0) end = k.text.size();  // binary
+    size_t refused = 0;
+    for (size_t len = 1; len < end; ++len) {
+      if (k.line_ends_are_complete && k.text[len - 1] == '\n') continue;
+      const auto cut = dir / ("cut" + std::to_string(c) + "." + k.ext);
+      WriteText(cut, k.text.substr(0, len));
+      try {
+        LoadMesh(cut.string());
+        ADD_FAILURE() << k.ext << " case " << c << ": a cut to " << len << " of " << k.text.size()
+                      << " bytes loaded";
+        break;
+      } catch (const InputError& e) {
+        EXPECT_EQ(e.file(), cut.string());
+        ++refused;
+      }
+    }
+    EXPECT_GT(refused, 100u) << k.ext;
+  }
 }
 
 }  // namespace
