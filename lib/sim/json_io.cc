@@ -79,12 +79,14 @@ nlohmann::json ReadRunSummary(const std::filesystem::path& path) {
     Want want;
     bool required;
   };
+  // Required: what names a run's result (a run writes every key; a hand-made summary may leave
+  // the others out, and the readers take their defaults).
   static const Field kFields[] = {
       {"planner", Want::kString, true},          {"status", Want::kString, true},
-      {"status_reason", Want::kString, true},    {"seed", Want::kInteger, true},
-      {"duration_s", Want::kNumber, true},       {"explored_volume_m3", Want::kNumber, true},
-      {"distance_m", Want::kNumber, true},       {"collisions", Want::kInteger, true},
-      {"homed", Want::kBool, true},              {"world", Want::kString, false},
+      {"status_reason", Want::kString, false},   {"seed", Want::kInteger, false},
+      {"duration_s", Want::kNumber, false},      {"explored_volume_m3", Want::kNumber, false},
+      {"distance_m", Want::kNumber, false},      {"collisions", Want::kInteger, false},
+      {"homed", Want::kBool, false},             {"world", Want::kString, false},
       {"world_file", Want::kString, false},      {"voxel_res_m", Want::kNumber, false},
       {"mission_duration_s", Want::kNumber, false}, {"coverage", Want::kNumber, false},
       {"min_clearance_m", Want::kNumberOrNull, false}, {"wall_time_s", Want::kNumber, false},

@@ -63,9 +63,9 @@ std::vector<TimeseriesRow> ReadTimeseriesCsv(const std::filesystem::path& path);
 nlohmann::json YamlToJson(const YAML::Node& node);
 
 /// Reads a run's summary.json and checks what the readers of summaries (`table`, `collect`, a
-/// sweep's finished cells) take from it: valid JSON, an object, every key they read present with
-/// its type (status and planner strings, numbers, a checkpoints list of {t_s, explored_volume_m3,
-/// distance_m}). InputError naming the file and the key otherwise: a truncated or empty ({})
+/// sweep's finished cells) take from it: valid JSON, an object with planner, status and a
+/// checkpoints list of {t_s, explored_volume_m3, distance_m}, and every other key they read of its
+/// type when present. InputError naming the file and the key otherwise: a truncated or empty ({})
 /// summary is not a finished run.
 nlohmann::json ReadRunSummary(const std::filesystem::path& path);
 

@@ -204,9 +204,18 @@ TEST(YamlLimits, ShortestNumberTextReadsBackTheSameDouble) {
     const std::string s = FormatShortest(x);
     // Read back the way the scenario reader reads numbers (yaml-cpp, a stream).
     EXPECT_EQ(YAML::Load(s).as<double>(), x) << s;
-    // Shortest: one digit fewer does not read back (checked against printf with %.*g).
-    int digits = 0;
-    for (char c : s.substr(0, s.find('e'))) digits += c >= '0' && c <= '9';
+    // Shortest: one digit fewer does not read back (checked against printf with %.*g). A whole
+    // number may be printed in full ("3119828782882825216", fewer characters than its exponent
+    // form): only the forms with a fraction or an exponent are checked digit by digit.
+    if (s.find_first_of(".e") == std::string::npos) continue;
+    int digits = 0;  // significant digits: leading zeros do not count
+    bool leading = true;
+    for (char c : s.substr(0, s.find('e'))) {
+      if (c < '0' || c > '9') continue;
+      if (leading && c == '0') continue;
+      leading = false;
+      ++digits;
+    }
     char buf[64];
     std::snprintf(buf, sizeof buf, "%.*g", std::max(1, digits - 1), x);
     if (digits > 1) EXPECT_NE(std::strtod(buf, nullptr), x) << s << " vs " << buf;

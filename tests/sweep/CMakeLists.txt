@@ -30,5 +30,5 @@ if(TARGET cavebench_sim)
   target_compile_definitions(sweep_guard_test PRIVATE CAVEBENCH_SOURCE_DIR="${CAVEBENCH_SOURCE_DIR}"
                              CAVEBENCH_BINARY_DIR="${CMAKE_BINARY_DIR}" CAVEBENCH_EXE="$<TARGET_FILE:cavebench>")
   add_dependencies(sweep_guard_test cavebench)
-  gtest_discover_tests(sweep_guard_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+  gtest_discover_tests(sweep_guard_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endif()

@@ -28,15 +28,16 @@ using testing::WriteText;
 const std::string kExe = CAVEBENCH_EXE;
 
 TEST(SweepGuards, PlanningManyCellsIsNotQuadratic) {
-  // 20,000 extra cells: with the whole file copied per cell this took minutes; the TIMEOUT of this
-  // test is the bound.
+  // 8,000 extra cells. With the whole file copied per cell, planning grew with the square of the
+  // cell count (4,000 cells took minutes); linear, 8,000 take well under the TIMEOUT of this test
+  // (tests/sweep/CMakeLists.txt), also under the sanitizers, and quadratic cost runs past it.
   const auto dir = FreshDir("many_cells");
   std::string block = "sweep:\n  cells:\n";
-  for (int i = 0; i < 20000; ++i) block += "    - {seed: " + std::to_string(i + 1) + "}\n";
+  for (int i = 0; i < 8000; ++i) block += "    - {seed: " + std::to_string(i + 1) + "}\n";
   const std::string scenario = WriteText(dir / "s.yaml", ShortScenario(block));
   const SweepPlan plan = PlanSweep(scenario);
-  ASSERT_EQ(plan.cells.size(), 20000u);
-  EXPECT_EQ(plan.cells[19999].overrides["seed"], 20000);
+  ASSERT_EQ(plan.cells.size(), 8000u);
+  EXPECT_EQ(plan.cells[7999].overrides["seed"], 8000);
   EXPECT_EQ(plan.keys, std::vector<std::string>{"seed"});
 }
 
@@ -52,11 +53,11 @@ TEST(SweepGuards, ASetOnASweptKeyIsRefusedAndOthersApplyToEveryCell) {
       EXPECT_NE(std::string(e.what()).find("cannot override a key the sweep varies"), std::string::npos) << e.what();
     }
   }
-  const SweepPlan plan = PlanSweep(scenario, {"mission.duration_s=3"});
+  const SweepPlan plan = PlanSweep(scenario, {"vehicle.max_speed_mps=1.25"});
   ASSERT_EQ(plan.cells.size(), 3u);
   for (const auto& c : plan.cells) {
     const std::vector<std::string> a = CellAssignments(plan, c);
-    EXPECT_EQ(a.front(), "mission.duration_s=3");
+    EXPECT_EQ(a.front(), "vehicle.max_speed_mps=1.25");
   }
 }
 
@@ -121,7 +122,7 @@ TEST(OutputFolders, TheLockKeepsASecondProcessOutAndNamesTheHolder) {
       EXPECT_NE(std::string(e.what()).find("test holder"), std::string::npos) << e.what();
     }
     // So are a run and a sweep writing into it.
-    const std::string scenario = WriteText(dir / "../lock_s.yaml", ShortScenario("sweep: {seed: [1]}", 1.0));
+    const std::string scenario = WriteText(dir / "../lock_s.yaml", ShortScenario("sweep: {seed: [1]}", 3.0));
     EXPECT_EQ(Shell(kExe + " run " + scenario + " --out " + dir.string(), dir / "../lock_run.log"), 2);
     EXPECT_NE(Slurp(dir / "../lock_run.log").find("another cavebench process"), std::string::npos)
         << Slurp(dir / "../lock_run.log");

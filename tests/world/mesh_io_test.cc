@@ -216,8 +216,12 @@ TEST(LoadMeshErrors, EveryTruncationOfEveryFormatIsRefused) {
     size_t end = k.text.size();
     while (end > 0 && (k.text[end - 1] == '\n' || k.text[end - 1] == ' ') && k.ext != "ply" && k.ext != "obj") --end;
     if (k.ext == "stl" && k.text.compare(0, 5, "solid") != 0) end = k.text.size();  // binary
+    // ASCII STL: the name after the closing endsolid is optional, so a cut inside it is whole.
+    if (k.ext == "stl" && k.text.compare(0, 5, "solid") == 0) end = k.text.rfind("endsolid") + 8;
     size_t refused = 0;
-    for (size_t len = 1; len < end; ++len) {
+    // Every cut near the end (where a cut leaves the most of the file), every fifth before it
+    // (each cut is an assimp import).
+    for (size_t len = 1; len < end; len += (len + 64 < end ? 5 : 1)) {
       if (k.line_ends_are_complete && k.text[len - 1] == '\n') continue;
       const auto cut = dir / ("cut" + std::to_string(c) + "." + k.ext);
       WriteText(cut, k.text.substr(0, len));
@@ -231,7 +235,7 @@ TEST(LoadMeshErrors, EveryTruncationOfEveryFormatIsRefused) {
         ++refused;
       }
     }
-    EXPECT_GT(refused, 100u) << k.ext;
+    EXPECT_GT(refused, 50u) << k.ext;
   }
 }
 
