@@ -10,13 +10,23 @@ namespace cb {
 std::string FormatShortest(double x) {
   if (std::isnan(x)) return ".nan";
   if (std::isinf(x)) return x > 0 ? ".inf" : "-.inf";
-  char buf[64];
-  const auto r = std::to_chars(buf, buf + sizeof buf, x);
+  char buf[400];
+  // Shortest round-trip digits; positional between 1e-4 and 1e16 (0.0001, not 1e-04), exponent
+  // form outside (as Python's repr).
+  const double a = std::abs(x);
+  const bool fixed = a == 0.0 || (a >= 1e-4 && a < 1e16);
+  const auto r = fixed ? std::to_chars(buf, buf + sizeof buf, x, std::chars_format::fixed)
+                       : std::to_chars(buf, buf + sizeof buf, x, std::chars_format::scientific);
   return std::string(buf, r.ptr);
 }
 
 namespace {
-std::string Num(double x) { return FormatShortest(x); }
+// Constraint bounds read best short ("[0, 3.14159]"); they are documentation, not values read back.
+std::string Num(double x) {
+  std::ostringstream os;
+  os << x;
+  return os.str();
+}
 }  // namespace
 
 std::string Check::Describe() const {
