@@ -191,25 +191,24 @@ void FinishRunDir(const std::filesystem::path& out_dir, const OutputOptions& out
   std::error_code ec;
   for (const char* format : {"bt", "ot"})
     if (!(outputs.save_map && outputs.map_format == format)) fs::remove(out_dir / (std::string("map.") + format), ec);
-  const fs::path summary_path = out_dir / "summary.json";
-  if (!fs::is_regular_file(summary_path)) return;
-  nlohmann::json j = nlohmann::json::parse(ReadFile(summary_path), nullptr, false);
-  if (!j.is_object() || !j.contains("world_file") || !j["world_file"].is_string()) return;
-  const fs::path world(j["world_file"].get<std::string>());
-  if (!world.is_absolute()) return;
+}
+
+std::string SummaryWorldFile(const std::filesystem::path& world, const std::filesystem::path& out_dir) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path w = fs::weakly_canonical(fs::absolute(world), ec);
+  if (ec) return world.string();
   const fs::path dir = fs::weakly_canonical(fs::absolute(out_dir), ec);
-  if (ec) return;
+  if (ec) return w.string();
   // Only when the two share a folder below the root: a path up to / and down again moves with
   // nothing.
   const auto first = [](const fs::path& p) {
     const fs::path r = p.relative_path();
     return r.empty() ? fs::path() : *r.begin();
   };
-  if (first(dir).empty() || first(dir) != first(world)) return;
-  const fs::path rel = world.lexically_relative(dir);
-  if (rel.empty()) return;
-  j["world_file"] = rel.string();
-  WriteFileAtomic(summary_path, j.dump(2) + "\n");
+  if (first(dir).empty() || first(dir) != first(w)) return w.string();
+  const fs::path rel = w.lexically_relative(dir);
+  return rel.empty() ? w.string() : rel.string();
 }
 
 }  // namespace cb::sim

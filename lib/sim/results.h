@@ -70,11 +70,13 @@ nlohmann::json YamlToJson(const YAML::Node& node);
 nlohmann::json ReadRunSummary(const std::filesystem::path& path);
 
 /// Tidies a run directory after a mission wrote it: removes a map file (map.bt, map.ot) that this
-/// run did not write (an earlier run's, which `render` would draw beside the new trajectory), and
-/// rewrites summary.json's world_file relative to the run directory when the two share a folder
-/// below the root, so that a run directory copied with its worlds (same relative layout) can
-/// still be rendered.
+/// run did not write (an earlier run's, which `render` would draw beside the new trajectory).
 void FinishRunDir(const std::filesystem::path& out_dir, const OutputOptions& outputs);
+
+/// summary.json's world_file: the world relative to the run directory when the two share a folder
+/// below the root (a run directory moved with its worlds, same layout, still names its world),
+/// absolute otherwise.
+std::string SummaryWorldFile(const std::filesystem::path& world, const std::filesystem::path& out_dir);
 
 /// Library versions and build facts recorded in every summary.json (OMPL-style self-describing logs).
 nlohmann::json Provenance();

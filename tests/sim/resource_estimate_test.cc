@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "core/error.h"
+#include "sim/results.h"
 
 namespace cb::sim {
 namespace {
@@ -62,6 +63,14 @@ TEST(ResourceEstimate, RefusesWhatDoesNotFitNamingTheKeyAndTheSize) {
   s.sensor.channels = 2000000000;
   s.sensor.azimuth_steps = 2000000000;
   EXPECT_GT(EstimateResources(s, b).items[2].bytes, 1e20);
+}
+
+TEST(SummaryWorldFile, RelativeToTheRunDirectoryWhenTheyShareAFolder) {
+  // Oracle: the relative path joined to the run directory names the same file.
+  EXPECT_EQ(SummaryWorldFile("/data/cave/worlds/w.yaml", "/data/cave/results/runs/a"), "../../../worlds/w.yaml");
+  EXPECT_EQ(SummaryWorldFile("/data/w.yaml", "/data/runs/a"), "../../w.yaml");
+  // Nothing shared below the root: absolute.
+  EXPECT_EQ(SummaryWorldFile("/data/w.yaml", "/tmp/runs/a"), "/data/w.yaml");
 }
 
 }  // namespace
