@@ -61,7 +61,7 @@ namespace {
 using namespace cb;
 
 constexpr int kTail = 50;
-// The mission loop's sensor stream id (lib/sim/mission.cc, kSensorStream).
+// The mission loop's sensor stream id (lib/sim/mission_setup.h, kSensorStream).
 constexpr uint64_t kSensorStream = 1;
 
 struct PoseRow {

@@ -44,6 +44,9 @@ double ParseNumber(const std::string& s, const fs::path& file, int line_no, cons
 fs::path ResolveWorldFile(const std::string& world_file, const fs::path& run_dir) {
   const fs::path p(world_file);
   if (p.is_absolute()) return p;
+  // summary.json records the world relative to the run directory (SummaryWorldFile); older runs
+  // recorded it as given, relative to the working directory of the run.
+  if (fs::exists(run_dir / p)) return run_dir / p;
   if (fs::exists(p)) return p;
   for (fs::path d = fs::absolute(run_dir); !d.empty(); d = d.parent_path()) {
     if (fs::exists(d / p)) return d / p;

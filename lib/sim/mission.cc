@@ -62,7 +62,7 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& run_option
   profiler.stages.rendering = recorder.snapshot_wall_s();
   const double wall_s = wall.ElapsedSeconds();
   RunSummary out = SummarizeMission(loaded, components, loop, profiler.stages, sim_time, wall_s,
-                                    static_cast<bool>(run_options.snapshot));
+                                    static_cast<bool>(run_options.snapshot), run_options.out_dir);
   WriteFileAtomic(run_options.out_dir / "summary.json", out.json.dump(2) + "\n");
   if (run_options.profile)
     PrintProfile(profiler.stages, sim_time, wall_s, static_cast<double>(map.MemoryBytes()) / (1024.0 * 1024.0),

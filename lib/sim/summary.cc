@@ -46,7 +46,8 @@ nlohmann::json ControllerJson(const control::Controller& controller) {
 }  // namespace
 
 RunSummary SummarizeMission(const LoadedScenario& loaded, const MissionComponents& c, MissionLoop& loop,
-                            const StageTimes& st, double sim_time, double wall_s, bool snapshots_rendered) {
+                            const StageTimes& st, double sim_time, double wall_s, bool snapshots_rendered,
+                            const std::filesystem::path& out_dir) {
   const Scenario& sc = loaded.scenario;
   const MissionEnd& end = loop.end();
   const mapping::OccupancyMap& map = loop.map_stage().map();
@@ -67,7 +68,7 @@ RunSummary SummarizeMission(const LoadedScenario& loaded, const MissionComponent
   nlohmann::json& j = out.json;
   j["planner"] = sc.planner.name;
   j["world"] = c.world.name;
-  j["world_file"] = loaded.world_path.string();
+  j["world_file"] = SummaryWorldFile(loaded.world_path, out_dir);
   j["scenario_file"] = loaded.file;
   j["seed"] = sc.seed;
   j["voxel_res_m"] = sc.map.resolution_m;

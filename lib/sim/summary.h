@@ -5,6 +5,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include <filesystem>
+
 #include "sim/mission.h"
 #include "sim/mission_loop.h"
 #include "sim/mission_setup.h"
@@ -15,9 +17,10 @@ namespace cb::sim {
 nlohmann::json LibraryVersions();
 
 /// The summary of a mission flown by `loop` on `components`, which ended at sim_time_s after
-/// wall_s of wall time; `snapshots_rendered`: a renderer was installed.
+/// wall_s of wall time; `snapshots_rendered`: a renderer was installed. The world file is recorded
+/// relative to the run directory `out_dir` where it can be (SummaryWorldFile).
 RunSummary SummarizeMission(const LoadedScenario& loaded, const MissionComponents& components, MissionLoop& loop,
-                            const StageTimes& stage_times, double sim_time_s, double wall_s,
-                            bool snapshots_rendered);
+                            const StageTimes& stage_times, double sim_time_s, double wall_s, bool snapshots_rendered,
+                            const std::filesystem::path& out_dir);
 
 }  // namespace cb::sim
