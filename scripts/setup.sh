@@ -8,7 +8,7 @@ set -euo pipefail
 packages=(
   build-essential cmake pkg-config git
   libeigen3-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libtbb-dev
-  libassimp-dev libembree-dev libopenvdb-dev
+  libassimp-dev libembree-dev libopenvdb-dev libtinyxml2-dev
   liboctomap-dev libdynamicedt3d-dev libpcl-dev
   libnlopt-cxx-dev libosmesa6-dev libpng-dev
   libgtest-dev libgmock-dev libbenchmark-dev

@@ -12,5 +12,6 @@ void RegisterWorldgenCommand(CLI::App& app);
 void RegisterBenchLidarCommand(CLI::App& app);
 void RegisterSweepCommand(CLI::App& app);  // sweep, run-cell, collect, table
 void RegisterRenderCommand(CLI::App& app);
+void RegisterImportSdfCommand(CLI::App& app);
 
 }  // namespace cb::cli

@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   cb::cli::RegisterBenchLidarCommand(app);
   cb::cli::RegisterSweepCommand(app);
   cb::cli::RegisterRenderCommand(app);
+  cb::cli::RegisterImportSdfCommand(app);
 
   try {
     app.parse(argc, argv);

@@ -1,6 +1,7 @@
 #include "world/world.h"
 
 #include <filesystem>
+#include <sstream>
 
 #include "core/atomic_file.h"
 #include "core/error.h"
@@ -57,7 +58,7 @@ World LoadWorld(const std::string& world_yaml_path) {
   return w;
 }
 
-void SaveWorldFile(const WorldFile& world, const std::string& path) {
+void SaveWorldFile(const WorldFile& world, const std::string& path, const std::string& header) {
   YAML::Emitter out;
   out << YAML::BeginMap;
   out << YAML::Key << "name" << YAML::Value << world.name;
@@ -87,7 +88,12 @@ void SaveWorldFile(const WorldFile& world, const std::string& path) {
       << world.bounds.max.y() << world.bounds.max.z() << YAML::EndSeq;
   out << YAML::EndMap;
   out << YAML::EndMap;
-  WriteFileAtomic(path, std::string(out.c_str()) + "\n");
+  std::string comment;
+  if (!header.empty()) {
+    std::istringstream lines(header);
+    for (std::string line; std::getline(lines, line);) comment += line.empty() ? "#\n" : "# " + line + "\n";
+  }
+  WriteFileAtomic(path, comment + std::string(out.c_str()) + "\n");
 }
 
 }  // namespace cb::world

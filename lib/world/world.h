@@ -66,7 +66,8 @@ struct World {
 /// bounds, or a start outside the bounds.
 World LoadWorld(const std::string& world_yaml_path);
 
-/// Writes a world file (used by `cavebench worldgen`), atomically.
-void SaveWorldFile(const WorldFile& world, const std::string& path);
+/// Writes a world file (used by `cavebench worldgen` and `import-sdf`), atomically. A non-empty
+/// `header` is written first as comment lines ("# " prepended to each of its lines).
+void SaveWorldFile(const WorldFile& world, const std::string& path, const std::string& header = "");
 
 }  // namespace cb::world
