@@ -13,5 +13,6 @@ void RegisterBenchLidarCommand(CLI::App& app);
 void RegisterSweepCommand(CLI::App& app);  // sweep, run-cell, collect, table
 void RegisterRenderCommand(CLI::App& app);
 void RegisterImportSdfCommand(CLI::App& app);
+void RegisterWorldInfoCommand(CLI::App& app);
 
 }  // namespace cb::cli

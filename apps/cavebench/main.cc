@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   cb::cli::RegisterSweepCommand(app);
   cb::cli::RegisterRenderCommand(app);
   cb::cli::RegisterImportSdfCommand(app);
+  cb::cli::RegisterWorldInfoCommand(app);
 
   try {
     app.parse(argc, argv);

@@ -15,5 +15,6 @@ cavebench_module(world
     ${CMAKE_CURRENT_SOURCE_DIR}/cave_generator.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/ground_truth.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/sdf_import.cc
+    ${CMAKE_CURRENT_SOURCE_DIR}/world_info.cc
   PUBLIC_DEPS cavebench::core embree
   PRIVATE_DEPS assimp::assimp TBB::tbb OpenVDB::openvdb tinyxml2::tinyxml2)

@@ -8,4 +8,5 @@ cavebench_test(world_test
     ${CMAKE_CURRENT_SOURCE_DIR}/ground_truth_test.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_regressions_test.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/sdf_import_test.cc
+    ${CMAKE_CURRENT_SOURCE_DIR}/world_info_test.cc
   DEPS cavebench::world TBB::tbb)
