@@ -3,7 +3,11 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
+#include <array>
+#include <atomic>
 #include <cmath>
+#include <map>
 
 #include "core/error.h"
 
@@ -41,6 +45,80 @@ void AllHits(const EmbreeScene& scene, const Vec3f& org, const Vec3f& dir, float
   }
 }
 
+// Triangle / axis-aligned box overlap (Akenine-Moeller's separating axis test, in double): the
+// box's 3 axes, the triangle's normal and the 9 edge cross products. The box is closed: touching
+// counts as overlap.
+bool TriangleBoxOverlap(const Vec3& centre, double half, const Vec3& a0, const Vec3& b0, const Vec3& c0) {
+  const Vec3 v0 = a0 - centre, v1 = b0 - centre, v2 = c0 - centre;
+  const Vec3 e[3] = {v1 - v0, v2 - v1, v0 - v2};
+  for (int ax = 0; ax < 3; ++ax) {
+    const double lo = std::min({v0[ax], v1[ax], v2[ax]}), hi = std::max({v0[ax], v1[ax], v2[ax]});
+    if (lo > half || hi < -half) return false;
+  }
+  const Vec3 n = e[0].cross(e[1]);
+  {
+    const double d = n.dot(v0);
+    const double rad = half * n.cwiseAbs().sum();
+    if (d > rad || d < -rad) return false;
+  }
+  for (int i = 0; i < 3; ++i)
+    for (int ax = 0; ax < 3; ++ax) {
+      Vec3 unit = Vec3::Zero();
+      unit[ax] = 1.0;
+      const Vec3 axis = unit.cross(e[i]);
+      const double p0 = axis.dot(v0), p1 = axis.dot(v1), p2 = axis.dot(v2);
+      const double rad = half * axis.cwiseAbs().sum();
+      if (std::min({p0, p1, p2}) > rad || std::max({p0, p1, p2}) < -rad) return false;
+    }
+  return true;
+}
+
+// True when the segment from a to b crosses (or touches) the mesh.
+bool Blocked(const EmbreeScene& scene, const Vec3& a, const Vec3& b) {
+  const Vec3 d = b - a;
+  const double len = d.norm();
+  if (len == 0.0) return false;
+  return scene.Intersect(a.cast<float>(), (d / len).cast<float>(), 0.0f, static_cast<float>(len)).hit;
+}
+
+// The vote of ray parity along x, y and z at one point: inside when at least two rays from outside
+// the box cross the mesh an odd number of times.
+bool ParityInside(const EmbreeScene& scene, const Aabb& box, const Vec3& p) {
+  int votes = 0;
+  std::vector<float> hits;
+  for (int axis = 0; axis < 3; ++axis) {
+    Vec3 o = p;
+    o[axis] = box.min[axis] - 1.0;
+    Vec3f dir = Vec3f::Zero();
+    dir[axis] = 1.0f;
+    AllHits(scene, o.cast<float>(), dir, static_cast<float>(p[axis] - o[axis]), &hits);
+    votes += hits.size() % 2;
+  }
+  return votes >= 2;
+}
+
+// Whether every edge of the mesh (vertices joined by position) is used by exactly two triangles.
+bool IsClosed(const TriangleMesh& mesh) {
+  std::map<std::array<float, 3>, int> ids;
+  std::vector<int> id(mesh.vertices.size());
+  for (size_t i = 0; i < mesh.vertices.size(); ++i) {
+    const Vec3f& v = mesh.vertices[i];
+    id[i] = ids.emplace(std::array<float, 3>{v.x() + 0.0f, v.y() + 0.0f, v.z() + 0.0f}, static_cast<int>(ids.size()))
+                .first->second;
+  }
+  std::map<std::pair<int, int>, int> uses;
+  for (const auto& t : mesh.triangles) {
+    const int a = id[t[0]], b = id[t[1]], c = id[t[2]];
+    if (a == b || b == c || a == c) continue;
+    ++uses[std::minmax(a, b)];
+    ++uses[std::minmax(b, c)];
+    ++uses[std::minmax(c, a)];
+  }
+  for (const auto& [e, n] : uses)
+    if (n != 2) return false;
+  return !uses.empty();
+}
+
 }  // namespace
 
 GroundTruth ComputeGroundTruth(const World& world, const EmbreeScene& scene, double resolution_m) {
@@ -56,10 +134,40 @@ GroundTruth ComputeGroundTruth(const World& world, const EmbreeScene& scene, dou
   gt.dims = ((hi - lo) / r).array().round().cast<int>().max(1);
   const Eigen::Vector3i d = gt.dims;
   const size_t n = static_cast<size_t>(d.x()) * d.y() * d.z();
-  std::vector<uint8_t> votes(n, 0);
+  const TriangleMesh& mesh = world.mesh;
 
-  // Parity along each axis: a column of voxel centres is one ray, started outside the mesh's box.
-  const Aabb mb = world.mesh.Bounds();
+  // 1. Surface voxels: every voxel a triangle touches (exact test against the closed cube).
+  std::vector<uint8_t> surface(n, 0);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, mesh.triangles.size()), [&](const tbb::blocked_range<size_t>& range) {
+    for (size_t t = range.begin(); t < range.end(); ++t) {
+      const Vec3 a = mesh.vertices[mesh.triangles[t][0]].cast<double>();
+      const Vec3 b = mesh.vertices[mesh.triangles[t][1]].cast<double>();
+      const Vec3 c = mesh.vertices[mesh.triangles[t][2]].cast<double>();
+      const Vec3 tmin = a.cwiseMin(b).cwiseMin(c), tmax = a.cwiseMax(b).cwiseMax(c);
+      Eigen::Vector3i i0, i1;
+      bool outside = false;
+      for (int ax = 0; ax < 3; ++ax) {
+        // A point on a voxel face belongs to both voxels: the range includes either.
+        i0[ax] = std::max(0, static_cast<int>(std::ceil((tmin[ax] - lo[ax]) / r)) - 1);
+        i1[ax] = std::min(d[ax] - 1, static_cast<int>(std::floor((tmax[ax] - lo[ax]) / r)));
+        outside = outside || i0[ax] > i1[ax];
+      }
+      if (outside) continue;
+      for (int k = i0.z(); k <= i1.z(); ++k)
+        for (int j = i0.y(); j <= i1.y(); ++j)
+          for (int i = i0.x(); i <= i1.x(); ++i) {
+            uint8_t& cell = surface[gt.Index(i, j, k)];
+            if (std::atomic_ref<uint8_t>(cell).load(std::memory_order_relaxed)) continue;
+            if (TriangleBoxOverlap(gt.Centre(i, j, k), 0.5 * r * (1.0 + 1e-9), a, b, c))
+              std::atomic_ref<uint8_t>(cell).store(1, std::memory_order_relaxed);
+          }
+    }
+  });
+
+  // 2. Parity inside/outside, for the free-but-unreachable cells (closed chambers) and the start's
+  // rock check on closed meshes. Along each axis a column of voxel centres is one ray.
+  std::vector<uint8_t> votes(n, 0);
+  const Aabb mb = mesh.Bounds();
   for (int axis = 0; axis < 3; ++axis) {
     const int u = (axis + 1) % 3, v = (axis + 2) % 3;
     const double start = std::min(mb.min[axis], lo[axis]) - 1.0;
@@ -91,43 +199,112 @@ GroundTruth ComputeGroundTruth(const World& world, const EmbreeScene& scene, dou
         }
     });
   }
-  gt.cells.assign(n, GroundTruth::kSolid);
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, n), [&](const tbb::blocked_range<size_t>& range) {
-    for (size_t c = range.begin(); c < range.end(); ++c)
-      gt.cells[c] = votes[c] >= 2 ? GroundTruth::kFree : GroundTruth::kSolid;
-  });
-  for (uint8_t c : gt.cells) gt.free_voxels += c != GroundTruth::kSolid;
 
+  // 3. The start: on a closed mesh it must be inside by parity (else it lies in rock). Its seed is
+  // the nearest voxel of its 5x5x5 neighbourhood clear of the mesh (no triangle touches it) whose
+  // centre it sees (a straight segment that crosses no triangle).
+  const Vec3 sp = world.start.position();
   Eigen::Vector3i s;
-  if (!gt.VoxelOf(world.start.position(), &s))
+  if (!gt.VoxelOf(sp, &s))
     throw InputError(world.file, "start", "the start is outside the ground-truth grid");
-  if (gt.cells[gt.Index(s.x(), s.y(), s.z())] != GroundTruth::kFree)
-    throw InputError(world.file, "start", "the start is not inside the cave's free space (it lies in rock, or the mesh is not closed)");
+  if (IsClosed(mesh) && !ParityInside(scene, Aabb{mb.min.cwiseMin(lo), mb.max.cwiseMax(hi)}, sp))
+    throw InputError(world.file, "start", "the start is not inside the cave's free space (it lies in rock)");
+  const int64_t sx = d.x(), sxy = static_cast<int64_t>(d.x()) * d.y();
+  const auto ijk_of = [&](int64_t c) {
+    return Eigen::Vector3i(static_cast<int>(c % sx), static_cast<int>((c % sxy) / sx), static_cast<int>(c / sxy));
+  };
+  std::vector<std::pair<double, int64_t>> candidates;
+  for (int dk = -2; dk <= 2; ++dk)
+    for (int dj = -2; dj <= 2; ++dj)
+      for (int di = -2; di <= 2; ++di) {
+        const Eigen::Vector3i q = s + Eigen::Vector3i(di, dj, dk);
+        if ((q.array() < 0).any() || (q.array() >= d.array()).any()) continue;
+        const int64_t c = static_cast<int64_t>(gt.Index(q.x(), q.y(), q.z()));
+        if (!surface[c]) candidates.emplace_back((gt.Centre(q.x(), q.y(), q.z()) - sp).norm(), c);
+      }
+  std::stable_sort(candidates.begin(), candidates.end());
+  int64_t seed = -1;
+  for (const auto& [dist, c] : candidates) {
+    const Eigen::Vector3i q = ijk_of(c);
+    if (!Blocked(scene, sp, gt.Centre(q.x(), q.y(), q.z()))) {
+      seed = c;
+      break;
+    }
+  }
+  if (seed < 0)
+    throw InputError(world.file, "start",
+                     "the start is not inside the cave's free space: no voxel near it is clear of the mesh and in "
+                     "sight of it (it lies in a wall, or in a gap narrower than the resolution)");
 
-  // 6-connected flood fill (breadth-first, sequential: the order is fixed).
+  // 4. The flood: 6-connected, breadth-first and sequential (the order is fixed). Two voxels no
+  // triangle touches connect (the segment between their centres lies in their two cubes). A
+  // touched voxel takes part only when its centre is at least kClearFraction * r from the mesh,
+  // and connects to a neighbour when the segment between their centres crosses no triangle. So
+  // the flood crosses no wall however thin, and threads no gap narrower than about half a voxel
+  // (seams of tiles whose ends do not quite match), while passages a voxel or two wide still join.
+  constexpr double kClearFraction = 0.1;
+  std::vector<uint8_t> clear(n, 1);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, n), [&](const tbb::blocked_range<size_t>& range) {
+    for (size_t c = range.begin(); c < range.end(); ++c) {
+      if (!surface[c]) continue;
+      const Eigen::Vector3i q = ijk_of(static_cast<int64_t>(c));
+      clear[c] = scene.ClosestDistance(gt.Centre(q.x(), q.y(), q.z()), kClearFraction * r) >= kClearFraction * r;
+    }
+  });
+  gt.cells.assign(n, GroundTruth::kSolid);
   std::vector<int64_t> queue;
   queue.reserve(1 << 16);
-  const auto push = [&](int i, int j, int k) {
-    const size_t c = gt.Index(i, j, k);
-    if (gt.cells[c] != GroundTruth::kFree) return;
-    gt.cells[c] = GroundTruth::kReachable;
-    queue.push_back(static_cast<int64_t>(c));
+  const auto push = [&](int64_t from, int64_t to) {
+    if (gt.cells[to] == GroundTruth::kReachable || !clear[to]) return;
+    if (from >= 0 && (surface[from] || surface[to])) {
+      const Eigen::Vector3i a = ijk_of(from), b = ijk_of(to);
+      if (Blocked(scene, gt.Centre(a.x(), a.y(), a.z()), gt.Centre(b.x(), b.y(), b.z()))) return;
+    }
+    gt.cells[to] = GroundTruth::kReachable;
+    queue.push_back(to);
   };
-  push(s.x(), s.y(), s.z());
-  const int64_t sx = d.x(), sxy = static_cast<int64_t>(d.x()) * d.y();
+  push(-1, seed);
+  const int64_t step[3] = {1, sx, sxy};
   for (size_t q = 0; q < queue.size(); ++q) {
     const int64_t c = queue[q];
-    const int k = static_cast<int>(c / sxy);
-    const int j = static_cast<int>((c % sxy) / sx);
-    const int i = static_cast<int>(c % sx);
-    if (i > 0) push(i - 1, j, k);
-    if (i + 1 < d.x()) push(i + 1, j, k);
-    if (j > 0) push(i, j - 1, k);
-    if (j + 1 < d.y()) push(i, j + 1, k);
-    if (k > 0) push(i, j, k - 1);
-    if (k + 1 < d.z()) push(i, j, k + 1);
+    const Eigen::Vector3i ijk = ijk_of(c);
+    for (int ax = 0; ax < 3; ++ax) {
+      if (ijk[ax] + 1 < d[ax]) push(c, c + step[ax]);
+      if (ijk[ax] > 0) push(c, c - step[ax]);
+    }
   }
-  gt.reachable_voxels = static_cast<int64_t>(queue.size());
+
+  // 5. Touched voxels next to the flood: those whose centre a flooded voxel among its 26
+  // neighbours sees. Their centre lies on the free side of the surface, as the flooded one's does.
+  std::vector<uint8_t> accept(n, 0);
+  tbb::parallel_for(tbb::blocked_range<int>(0, d.z()), [&](const tbb::blocked_range<int>& range) {
+    for (int k = range.begin(); k < range.end(); ++k)
+      for (int j = 0; j < d.y(); ++j)
+        for (int i = 0; i < d.x(); ++i) {
+          const size_t v = gt.Index(i, j, k);
+          if (!surface[v] || gt.cells[v] == GroundTruth::kReachable) continue;
+          const Vec3 cv = gt.Centre(i, j, k);
+          bool seen = false;
+          for (int dk = -1; dk <= 1 && !seen; ++dk)
+            for (int dj = -1; dj <= 1 && !seen; ++dj)
+              for (int di = -1; di <= 1 && !seen; ++di) {
+                const int a = i + di, b = j + dj, c = k + dk;
+                if (a < 0 || b < 0 || c < 0 || a >= d.x() || b >= d.y() || c >= d.z()) continue;
+                if (gt.cells[gt.Index(a, b, c)] != GroundTruth::kReachable) continue;
+                seen = !Blocked(scene, gt.Centre(a, b, c), cv);
+              }
+          accept[v] = seen;
+        }
+  });
+  for (size_t c = 0; c < n; ++c)
+    if (accept[c]) gt.cells[c] = GroundTruth::kReachable;
+
+  gt.reachable_voxels = 0;
+  for (size_t c = 0; c < n; ++c) {
+    if (gt.cells[c] == GroundTruth::kSolid && votes[c] >= 2) gt.cells[c] = GroundTruth::kFree;
+    gt.reachable_voxels += gt.cells[c] == GroundTruth::kReachable;
+    gt.free_voxels += gt.cells[c] != GroundTruth::kSolid;
+  }
   gt.volume_m3 = gt.reachable_voxels * r * r * r;
   return gt;
 }

@@ -1,13 +1,23 @@
 // Ground-truth free space (DESIGN.md, Metrics: "coverage is the explored free volume divided by the
 // ground-truth free volume reachable from the start (the world voxelised at map resolution and
 // flood-filled)"). The world's bounds are cut into cubic voxels aligned to multiples of the
-// resolution (as OctoMap's keys are); a voxel is free when its centre is inside the cave, decided
-// by ray parity with Embree (rays along x, y and z through the voxel centres, a 2-of-3 vote, so a
-// ray grazing an edge cannot flip a whole column); the free voxels 6-connected to the start voxel
-// are the reachable free space. Works for any closed mesh (generated or loaded): parity does not
-// depend on the triangles' winding. It is not a clearance map: the vehicle's radius is not
-// subtracted. Overlapping closed meshes break parity (their overlap counts as rock): tiles must
-// abut, not overlap, as Gazebo tiles do.
+// resolution (as OctoMap's keys are), so each map voxel is one ground-truth cell and coverage
+// cannot exceed 1. Every voxel a triangle touches is found by an exact triangle/cube test. The
+// reachable free space is a 6-connected flood fill from the start: voxels no triangle touches
+// connect freely; a touched voxel joins when its centre is at least a quarter voxel from the mesh
+// and the segment from its neighbour's centre crosses no triangle (cast with Embree). Then every
+// touched voxel whose centre a flooded voxel among its 26 neighbours sees is added (its centre is
+// on the free side). So a wall thinner than a voxel holds and a seam gap narrower than about half
+// a voxel is not threaded; walls of overlapping tiles block only where they are (the space inside
+// an overlap counts and the flood crosses seams); duplicate faces change nothing; where the mesh
+// is open the free space runs on to the bounds, which close it. The start is seeded at the
+// nearest voxel of its 5x5x5 neighbourhood clear of the mesh that it sees.
+//
+// Cells not reachable are kFree when their centre is inside by ray parity (x, y, z rays, a 2-of-3
+// vote: closed chambers of a closed mesh) and kSolid otherwise; this is informative only, parity
+// being meaningless on open or overlapping meshes. On a closed mesh (every edge used by two
+// triangles) the same parity vote at the start rejects a start in rock. Not a clearance map: the
+// vehicle's radius is not subtracted.
 #pragma once
 
 #include <cstdint>
@@ -26,7 +36,7 @@ struct GroundTruth {
   Vec3 origin = Vec3::Zero();              // min corner of voxel (0, 0, 0) (m)
   Eigen::Vector3i dims = Eigen::Vector3i::Zero();
   std::vector<uint8_t> cells;              // x fastest, then y, then z
-  int64_t free_voxels = 0;                 // inside the cave, reachable or not
+  int64_t free_voxels = 0;                 // reachable, or inside by parity (see above)
   int64_t reachable_voxels = 0;
   double volume_m3 = 0.0;                  // reachable_voxels * resolution^3
 
@@ -42,10 +52,10 @@ struct GroundTruth {
   Cell At(const Vec3& p) const;
 };
 
-/// Voxelises the world's bounds at `resolution_m` and flood-fills from world.start. Parallel over
-/// slabs with TBB; the result does not depend on the thread count. Throws InputError (naming the
-/// world file and key 'start') when the start voxel is not inside the cave, and on a
-/// non-positive resolution.
+/// Voxelises the world's bounds at `resolution_m` and flood-fills from world.start. Parallel with
+/// TBB; the result does not depend on the thread count. Throws InputError (naming the world file
+/// and key 'start') when the start lies in rock of a closed mesh or walls separate it from every
+/// voxel centre around it, and on a non-positive resolution.
 GroundTruth ComputeGroundTruth(const World& world, const EmbreeScene& scene, double resolution_m);
 
 }  // namespace cb::world

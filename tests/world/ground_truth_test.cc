@@ -46,7 +46,14 @@ TEST(GroundTruth, BoxRoomCountIsExact) {
   for (double r : {0.1, 0.25, 0.3, 0.5}) {
     const GroundTruth gt = ComputeGroundTruth(w, scene, r);
     ExpectBoxCount(gt.reachable_voxels, hi - lo, r);
-    EXPECT_EQ(gt.free_voxels, gt.reachable_voxels);
+    // Free but unreachable: only voxels whose centre lies on a wall (at 0.1 m the walls at 0.05 m
+    // pass through centres), which parity may call inside and every segment from them touches.
+    for (int k = 0; k < gt.dims.z(); ++k)
+      for (int j = 0; j < gt.dims.y(); ++j)
+        for (int i = 0; i < gt.dims.x(); ++i)
+          if (gt.cells[gt.Index(i, j, k)] == GroundTruth::kFree) {
+            EXPECT_LT(scene.ClosestDistance(gt.Centre(i, j, k), 1.0), 1e-5) << r;
+          }
     EXPECT_DOUBLE_EQ(gt.volume_m3, gt.reachable_voxels * r * r * r);
     // Grid aligned to multiples of the resolution.
     for (int a = 0; a < 3; ++a) EXPECT_NEAR(std::remainder(gt.origin[a], r), 0.0, 1e-9);
@@ -108,6 +115,124 @@ TEST(GroundTruth, SameResultOnOneAndTwoThreads) {
   }
   EXPECT_EQ(one.cells, two.cells);
   EXPECT_EQ(one.reachable_voxels, two.reachable_voxels);
+}
+
+// A square tube along x without its end faces: the four side walls of [x0, x1] x [y0, y1] x [z0, z1],
+// each a quad split in two.
+TriangleMesh OpenTube(double x0, double x1, const Vec3& lo_yz, const Vec3& hi_yz) {
+  TriangleMesh box = testing::BoxMesh(Vec3(x0, lo_yz.y(), lo_yz.z()), Vec3(x1, hi_yz.y(), hi_yz.z()));
+  // BoxMesh's faces, two triangles each: z=lo, z=hi, y=lo, y=hi, x=lo, x=hi. Keep the first four.
+  box.triangles.resize(8);
+  return box;
+}
+
+// One quad (two triangles) at x = x0 spanning [y0, y1] x [z0, z1].
+TriangleMesh QuadX(double x0, const Vec3& lo_yz, const Vec3& hi_yz) {
+  TriangleMesh q;
+  q.vertices = {Vec3f(x0, lo_yz.y(), lo_yz.z()), Vec3f(x0, hi_yz.y(), lo_yz.z()), Vec3f(x0, hi_yz.y(), hi_yz.z()),
+                Vec3f(x0, lo_yz.y(), hi_yz.z())};
+  q.triangles = {Eigen::Vector3i(0, 1, 2), Eigen::Vector3i(0, 2, 3)};
+  return q;
+}
+
+TEST(GroundTruth, OverlappingTilesCountTheOverlapAndTheFloodCrossesTheSeam) {
+  // Two tube tiles of one cross-section overlapping by 0.4 m along x (their walls coincide there:
+  // duplicate faces), each closed at its far end: the cave is [0.05, 10.05] x [0.1, 2.1] x [0.2, 2.2].
+  const Vec3 lo(0, 0.1, 0.2), hi(0, 2.1, 2.2);
+  TriangleMesh mesh = OpenTube(0.05, 5.45, lo, hi);
+  mesh.Append(OpenTube(5.05, 10.05, lo, hi));
+  mesh.Append(QuadX(0.05, lo, hi));
+  mesh.Append(QuadX(10.05, lo, hi));
+  World w = MakeWorld(mesh, Vec3(1, 1, 1));
+  w.bounds = Aabb{Vec3(-1, -1, -1), Vec3(11, 3, 3)};  // room around the cave: the flood must stay inside
+  const EmbreeScene scene(w.mesh);
+  for (double r : {0.25, 0.5}) {
+    const GroundTruth gt = ComputeGroundTruth(w, scene, r);
+    ExpectBoxCount(gt.reachable_voxels, Vec3(10, 2, 2), r);
+    EXPECT_EQ(gt.At(Vec3(5.25, 1.1, 1.2)), GroundTruth::kReachable) << "the overlap";
+    EXPECT_EQ(gt.At(Vec3(9, 1.1, 1.2)), GroundTruth::kReachable) << "the second tile";
+    EXPECT_NE(gt.At(Vec3(5.25, 2.6, 1.2)), GroundTruth::kReachable) << "outside the seam";
+  }
+}
+
+TEST(GroundTruth, SeamGapNarrowerThanAVoxelIsNotThreaded) {
+  // Tile A's tube ends 0.2 m inside tile B's slightly wider tube: between their walls a 2 cm gap
+  // opens from B's inside to the rock around A. The free space is the two tubes' insides.
+  TriangleMesh mesh = OpenTube(0.05, 5.2, Vec3(0, 0.1, 0.1), Vec3(0, 2.1, 2.1));
+  mesh.Append(OpenTube(5.0, 10.05, Vec3(0, 0.08, 0.08), Vec3(0, 2.12, 2.12)));
+  mesh.Append(QuadX(0.05, Vec3(0, 0.1, 0.1), Vec3(0, 2.1, 2.1)));
+  mesh.Append(QuadX(10.05, Vec3(0, 0.08, 0.08), Vec3(0, 2.12, 2.12)));
+  World w = MakeWorld(mesh, Vec3(1, 1, 1));
+  w.bounds = Aabb{Vec3(-1, -1, -1), Vec3(11, 3, 3)};
+  const EmbreeScene scene(w.mesh);
+  const double inside = 5.0 * 2.0 * 2.0 + 5.05 * 2.04 * 2.04;  // A up to B's start, then B
+  for (double r : {0.2, 0.25, 0.3, 0.5}) {
+    const GroundTruth gt = ComputeGroundTruth(w, scene, r);
+    EXPECT_EQ(gt.At(Vec3(9, 1.1, 1.1)), GroundTruth::kReachable) << r;
+    for (const Vec3& p : {Vec3(2, 2.6, 1.1), Vec3(2, -0.5, 1.1), Vec3(4.5, 1.1, 2.6), Vec3(-0.5, 1, 1)})
+      EXPECT_NE(gt.At(p), GroundTruth::kReachable) << r << " " << p.transpose();
+    // Not the shell around A (its volume alone is 12 x 4 x 4 - 5.2 x 2 x 2 m^3).
+    EXPECT_LT(gt.volume_m3, inside + 0.5 * 4 * 10 * 2.1 * r) << r;
+  }
+}
+
+TEST(GroundTruth, WallThinnerThanAVoxelSeparatesItsSides) {
+  // A closed room [0.05, 6.05] x [0.1, 3.1] x [0.2, 3.2] split at x = 3 by a partition: once a slab
+  // 0.1 m thick (a closed box touching the room's walls), once a single surface. At 0.5 m no voxel
+  // centre lies in the slab: a centre-sample inside test joins the two halves.
+  const Vec3 lo(0.05, 0.1, 0.2), hi(6.05, 3.1, 3.2);
+  for (int kind = 0; kind < 2; ++kind) {
+    TriangleMesh mesh = testing::BoxMesh(lo, hi);
+    if (kind == 0)
+      mesh.Append(testing::BoxMesh(Vec3(2.95, lo.y(), lo.z()), Vec3(3.05, hi.y(), hi.z())));
+    else
+      mesh.Append(QuadX(3.0, lo, hi));
+    World w = MakeWorld(mesh, Vec3(1, 1, 1));
+    const EmbreeScene scene(w.mesh);
+    for (double r : {0.5, 0.3}) {
+      const GroundTruth gt = ComputeGroundTruth(w, scene, r);
+      ExpectBoxCount(gt.reachable_voxels, Vec3((kind == 0 ? 2.95 : 3.0) - lo.x(), hi.y() - lo.y(), hi.z() - lo.z()), r);
+      EXPECT_NE(gt.At(Vec3(4.5, 1.5, 1.5)), GroundTruth::kReachable) << kind << " " << r;
+    }
+  }
+}
+
+TEST(GroundTruth, OpenMeshIsClosedByTheBounds) {
+  // A room open on top, a single surface, with the bounds 1 m above its rim: the free space is the
+  // whole bounds box [0, 5] x [0, 5] x [0, 4] (the walls lie on voxel faces at 0.25 m).
+  TriangleMesh room = testing::BoxMesh(Vec3(0, 0, 0), Vec3(5, 5, 3));
+  room.triangles.erase(room.triangles.begin() + 2, room.triangles.begin() + 4);  // the z = 3 face
+  World w = MakeWorld(room, Vec3(2.5, 2.5, 1.5));
+  w.bounds = Aabb{Vec3(0, 0, 0), Vec3(5, 5, 4)};
+  const EmbreeScene scene(w.mesh);
+  const GroundTruth gt = ComputeGroundTruth(w, scene, 0.25);
+  EXPECT_EQ(gt.reachable_voxels, 20 * 20 * 16);
+  EXPECT_DOUBLE_EQ(gt.volume_m3, 100.0);
+  // A tube open at one end inside larger bounds: the free space runs out of the open end, around
+  // the tube and fills the bounds outside it too (no voxel centre lies on a wall).
+  TriangleMesh tube = OpenTube(1.05, 8.05, Vec3(0, 1.1, 1.2), Vec3(0, 3.1, 3.2));
+  tube.Append(QuadX(1.05, Vec3(0, 1.1, 1.2), Vec3(0, 3.1, 3.2)));
+  World t = MakeWorld(tube, Vec3(4, 2, 2));
+  t.bounds = Aabb{Vec3(0, 0, 0), Vec3(10, 4.5, 4.5)};
+  const EmbreeScene tscene(t.mesh);
+  const GroundTruth tg = ComputeGroundTruth(t, tscene, 0.25);
+  EXPECT_EQ(tg.reachable_voxels, tg.dims.prod());  // every centre connects (none lies on a wall)
+}
+
+TEST(GroundTruth, DuplicateFacesChangeNothing) {
+  // Every triangle twice: parity counts each crossing twice (everything would be rock); the
+  // surface is the same surface.
+  const Vec3 lo(0.05, 0.1, 0.2), hi(4.05, 3.17, 2.73);
+  TriangleMesh once = testing::BoxMesh(lo, hi);
+  TriangleMesh twice = once;
+  twice.Append(once);
+  const World w1 = MakeWorld(once, Vec3(2, 1.5, 1.2)), w2 = MakeWorld(twice, Vec3(2, 1.5, 1.2));
+  const EmbreeScene s1(w1.mesh), s2(w2.mesh);
+  for (double r : {0.25, 0.5}) {
+    const GroundTruth a = ComputeGroundTruth(w1, s1, r), b = ComputeGroundTruth(w2, s2, r);
+    ExpectBoxCount(b.reachable_voxels, hi - lo, r);
+    EXPECT_EQ(a.reachable_voxels, b.reachable_voxels);
+  }
 }
 
 TEST(GroundTruth, BadInput) {
