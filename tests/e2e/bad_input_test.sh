@@ -31,6 +31,10 @@ printf 'ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x
 printf 'name: w\nmeshes:\n  - {file: bad.ply}\nstart: {x: 1, y: 1, z: 1}\n' > "$work/w2.yaml"
 printf 'world: %s\nplanner: {waypoints: [[1, 1, 1]]}\n' "$work/w2.yaml" > "$work/s2.yaml"
 expect_error "bad.ply" -- run "$work/s2.yaml" --out "$work/out"
+printf "<sdf version='1.6'>\n<world name='w'>\n<model name='m'>\n</world></sdf>\n" > "$work/bad.sdf"
+expect_error "bad.sdf" "line 3" -- import-sdf "$work/bad.sdf" --out "$work/out/imported.yaml"
+printf "<sdf version='1.6'><world name='w'><include><uri>model://nowhere</uri></include></world></sdf>\n" > "$work/missing.sdf"
+expect_error "missing.sdf" "nowhere" "--skip-missing" -- import-sdf "$work/missing.sdf" --out "$work/out/imported.yaml"
 [[ $(cat "$work/out/summary.json") == "keep me" ]] || { echo "existing output was overwritten"; exit 1; }
 [[ $(ls "$work/out") == "summary.json" ]] || { echo "files written on bad input: $(ls "$work/out")"; exit 1; }
 echo "bad input test passed"
