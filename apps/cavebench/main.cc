@@ -19,6 +19,8 @@ int main(int argc, char** argv) {
   cb::cli::RegisterBenchLidarCommand(app);
   cb::cli::RegisterSweepCommand(app);
   cb::cli::RegisterRenderCommand(app);
+  cb::cli::RegisterImportSdfCommand(app);
+  cb::cli::RegisterWorldInfoCommand(app);
 
   app.footer(
       "Exit codes: 0 done; 1 a sweep or run-cell finished but cells failed; 2 bad input (command line,\n"

@@ -122,6 +122,10 @@ opts=$("$bin" options)
 grep -q "timing.planner_latency_s = 0.1 " <<<"$opts" || { echo "options prints float noise:"; grep planner_latency <<<"$opts"; exit 1; }
 ! grep -q "0000000000" <<<"$opts" || { echo "options prints float noise:"; grep 0000000000 <<<"$opts"; exit 1; }
 
+printf "<sdf version='1.6'>\n<world name='w'>\n<model name='m'>\n</world></sdf>\n" > "$work/bad.sdf"
+expect_error "bad.sdf" "line 3" -- import-sdf "$work/bad.sdf" --out "$work/out/imported.yaml"
+printf "<sdf version='1.6'><world name='w'><include><uri>model://nowhere</uri></include></world></sdf>\n" > "$work/missing.sdf"
+expect_error "missing.sdf" "nowhere" "--skip-missing" -- import-sdf "$work/missing.sdf" --out "$work/out/imported.yaml"
 [[ $(cat "$work/out/summary.json") == "keep me" ]] || { echo "existing output was overwritten"; exit 1; }
 [[ $(ls "$work/out") == "summary.json" ]] || { echo "files written on bad input: $(ls "$work/out")"; exit 1; }
 echo "bad input test passed"
