@@ -166,34 +166,55 @@ void Require(bool ok, const char* key, const std::string& what) {
   if (!ok) throw InputError("", key, what);
 }
 
-}  // namespace
+// The tunnel graph under construction: nodes, edges, which nodes lie on which level, the
+// vertical shafts, each node's degree (valid after Recount()) and the start node.
+struct CaveGraph {
+  std::vector<Node> nodes;
+  std::vector<Edge> edges;
+  std::vector<std::vector<int>> level_nodes;
+  std::vector<std::pair<int, int>> shaft_pairs;  // (node below, node above)
+  std::vector<int> degree;
+  int start_node = -1;
 
-GeneratedCave GenerateCave(const CaveGeneratorOptions& o) {
-  Require(o.tunnel_radius_min_m <= o.tunnel_radius_max_m, "tunnel_radius_min_m",
-          "expected tunnel_radius_min_m <= tunnel_radius_max_m");
-  Require(o.void_radius_min_m <= o.void_radius_max_m, "void_radius_min_m",
-          "expected void_radius_min_m <= void_radius_max_m");
-  Require((o.size_m.array() > 0).all(), "size_m", "expected a positive size");
-  Require(o.narrow_radius_m < 1.0, "narrow_radius_m", "expected a constriction radius < 1 m (width < 2 m)");
+  void Recount() {
+    degree.assign(nodes.size(), 0);
+    for (const auto& e : edges) ++degree[e.a], ++degree[e.b];
+  }
+  bool Connected(int a, int b) const {
+    for (const auto& e : edges)
+      if ((e.a == a && e.b == b) || (e.a == b && e.b == a)) return true;
+    return false;
+  }
+  bool IsShaftEnd(int i) const {
+    for (const auto& sp : shaft_pairs)
+      if (sp.first == i || sp.second == i) return true;
+    return false;
+  }
+};
 
-  Rng rng(DeriveSeed(o.seed, 0xCA7E));
-  const Vec3 size = o.size_m;
-  const double amp = o.wall_roughness_m;
-  // Tubes keep their axes this far from the box faces, so walls (with noise) stay inside it.
-  const double margin = o.tunnel_radius_max_m + amp + 2.0 * o.voxel_size_m + 0.3;
-  Require((size.array() > 2.0 * margin).all(), "size_m", "the box is too small for the tunnel radius");
+// The box the cave fills, the wall noise amplitude and the distance tube axes keep from the box's
+// faces (so walls, with noise, stay inside it).
+struct CaveBox {
+  Vec3 size;
+  double amp = 0;
+  double margin = 0;
+};
 
-  // ---- 1. Nodes: Poisson-disc per level; upper levels are seeded with shaft tops. -------------
+// Nodes: Poisson-disc samples per level; every level above the first is first seeded with shaft
+// tops right over nodes of the level below. Then every node draws its tube radius.
+void PlaceNodes(const CaveGeneratorOptions& o, const CaveBox& box, Rng& rng, CaveGraph& g) {
+  const Vec3& size = box.size;
+  const double margin = box.margin;
   std::vector<double> level_z(o.levels);
   for (int l = 0; l < o.levels; ++l)
     level_z[l] = o.levels == 1 ? size.z() / 2
                                : margin + 0.5 + l * (size.z() - 2 * margin - 1.0) / (o.levels - 1);
   const double zjit = o.levels == 1 ? o.node_z_jitter_m
                                     : std::min(o.node_z_jitter_m, 0.15 * (level_z[1] - level_z[0]));
-  std::vector<Node> nodes;
-  std::vector<Edge> edges;
-  std::vector<std::vector<int>> level_nodes(o.levels);
-  std::vector<std::pair<int, int>> shaft_pairs;
+  std::vector<Node>& nodes = g.nodes;
+  std::vector<std::vector<int>>& level_nodes = g.level_nodes;
+  std::vector<std::pair<int, int>>& shaft_pairs = g.shaft_pairs;
+  level_nodes.assign(o.levels, {});
   auto far_enough = [&](const Vec3& p, int level) {
     for (int i : level_nodes[level])
       if ((nodes[i].p - p).head<2>().norm() < o.min_node_spacing_m) return false;
@@ -234,20 +255,12 @@ GeneratedCave GenerateCave(const CaveGeneratorOptions& o) {
     Require(level_nodes[l].size() >= 2, "min_node_spacing_m", "fewer than two nodes fit in a level");
   }
   for (auto& n : nodes) n.radius_m = rng.Uniform(o.tunnel_radius_min_m, o.tunnel_radius_max_m);
+}
 
-  // ---- 2. Edges: Euclidean MST per level (Prim), loops, a spur if there is no junction. ------
-  auto connected = [&](int a, int b) {
-    for (const auto& e : edges)
-      if ((e.a == a && e.b == b) || (e.a == b && e.b == a)) return true;
-    return false;
-  };
-  std::vector<int> degree;
-  auto recount = [&] {
-    degree.assign(nodes.size(), 0);
-    for (const auto& e : edges) ++degree[e.a], ++degree[e.b];
-  };
-  for (int l = 0; l < o.levels; ++l) {
-    const auto& ids = level_nodes[l];
+// Edges of a Euclidean minimum spanning tree per level (Prim's algorithm): every node reachable,
+// the tree's leaves are the dead ends.
+void SpanLevels(CaveGraph& g) {
+  for (const auto& ids : g.level_nodes) {
     const size_t n = ids.size();
     std::vector<bool> in(n, false);
     std::vector<double> best(n, std::numeric_limits<double>::infinity());
@@ -258,39 +271,49 @@ GeneratedCave GenerateCave(const CaveGeneratorOptions& o) {
       for (size_t i = 0; i < n; ++i)
         if (!in[i] && (u == n || best[i] < best[u])) u = i;
       in[u] = true;
-      if (parent[u] >= 0) edges.push_back({ids[parent[u]], ids[u]});
+      if (parent[u] >= 0) g.edges.push_back({ids[parent[u]], ids[u]});
       for (size_t i = 0; i < n; ++i) {
-        const double d = (nodes[ids[i]].p - nodes[ids[u]].p).norm();
+        const double d = (g.nodes[ids[i]].p - g.nodes[ids[u]].p).norm();
         if (!in[i] && d < best[i]) best[i] = d, parent[i] = static_cast<int>(u);
       }
     }
   }
-  recount();
-  {
-    // Loops between interior nodes (so dead ends stay dead ends), shortest candidates first.
-    std::vector<std::tuple<double, int, int>> cand;
-    for (size_t i = 0; i < nodes.size(); ++i)
-      for (size_t j = i + 1; j < nodes.size(); ++j) {
-        if (nodes[i].level != nodes[j].level || degree[i] < 2 || degree[j] < 2) continue;
-        if (connected(static_cast<int>(i), static_cast<int>(j))) continue;
-        const double d = (nodes[i].p - nodes[j].p).norm();
-        if (d < 2.5 * o.min_node_spacing_m) cand.emplace_back(d, static_cast<int>(i), static_cast<int>(j));
-      }
-    std::sort(cand.begin(), cand.end());
-    for (int k = 0; k < o.loop_edges && !cand.empty(); ++k) {
-      const int pick = rng.UniformInt(0, std::min<int>(2, static_cast<int>(cand.size()) - 1));
-      edges.push_back({std::get<1>(cand[pick]), std::get<2>(cand[pick])});
-      cand.erase(cand.begin() + pick);
+  g.Recount();
+}
+
+// Loop edges between interior nodes of a level (so dead ends stay dead ends): each one picked at
+// random among the three shortest remaining candidates.
+void AddLoops(const CaveGeneratorOptions& o, Rng& rng, CaveGraph& g) {
+  const std::vector<Node>& nodes = g.nodes;
+  std::vector<std::tuple<double, int, int>> cand;
+  for (size_t i = 0; i < nodes.size(); ++i)
+    for (size_t j = i + 1; j < nodes.size(); ++j) {
+      if (nodes[i].level != nodes[j].level || g.degree[i] < 2 || g.degree[j] < 2) continue;
+      if (g.Connected(static_cast<int>(i), static_cast<int>(j))) continue;
+      const double d = (nodes[i].p - nodes[j].p).norm();
+      if (d < 2.5 * o.min_node_spacing_m) cand.emplace_back(d, static_cast<int>(i), static_cast<int>(j));
     }
+  std::sort(cand.begin(), cand.end());
+  for (int k = 0; k < o.loop_edges && !cand.empty(); ++k) {
+    const int pick = rng.UniformInt(0, std::min<int>(2, static_cast<int>(cand.size()) - 1));
+    g.edges.push_back({std::get<1>(cand[pick]), std::get<2>(cand[pick])});
+    cand.erase(cand.begin() + pick);
   }
-  recount();
+  g.Recount();
+}
+
+// A level without a junction gets one: a spur grown from its first degree-2 node toward the
+// freest of 16 directions inside the box, so every level has at least one junction.
+void AddSpurs(const CaveGeneratorOptions& o, const CaveBox& box, Rng& rng, CaveGraph& g) {
+  const Vec3& size = box.size;
+  const double margin = box.margin;
+  std::vector<Node>& nodes = g.nodes;
   for (int l = 0; l < o.levels; ++l) {
     bool has_junction = false;
-    for (int i : level_nodes[l]) has_junction |= degree[i] >= 3;
+    for (int i : g.level_nodes[l]) has_junction |= g.degree[i] >= 3;
     if (has_junction) continue;
-    // Grow a spur from the first degree-2 node toward the freest direction inside the box.
-    for (int i : level_nodes[l]) {
-      if (degree[i] != 2) continue;
+    for (int i : g.level_nodes[l]) {
+      if (g.degree[i] != 2) continue;
       Vec3 best_p;
       double best_clear = -1;
       for (int k = 0; k < 16; ++k) {
@@ -308,167 +331,189 @@ GeneratedCave GenerateCave(const CaveGeneratorOptions& o) {
       n.level = l;
       n.radius_m = rng.Uniform(o.tunnel_radius_min_m, o.tunnel_radius_max_m);
       nodes.push_back(n);
-      level_nodes[l].push_back(static_cast<int>(nodes.size()) - 1);
-      edges.push_back({i, static_cast<int>(nodes.size()) - 1});
+      g.level_nodes[l].push_back(static_cast<int>(nodes.size()) - 1);
+      g.edges.push_back({i, static_cast<int>(nodes.size()) - 1});
       break;
     }
-    recount();
+    g.Recount();
   }
-  for (const auto& sp : shaft_pairs) {
+}
+
+// The vertical shafts joining consecutive levels become edges last, so no loop or spur rule
+// above counts them.
+void AddShafts(CaveGraph& g) {
+  for (const auto& sp : g.shaft_pairs) {
     Edge e{sp.first, sp.second};
     e.shaft = true;
-    edges.push_back(e);
+    g.edges.push_back(e);
   }
-  recount();
+  g.Recount();
+}
 
-  // ---- 3. Start: the level-0 dead end nearest the box's min corner. ---------------------------
+// Start: the level-0 dead end nearest the box's min corner (the first level-0 node if there is
+// none), widened so the vehicle starts with room around it.
+void PickStart(const CaveGeneratorOptions& o, const CaveBox& box, CaveGraph& g) {
+  const std::vector<Node>& nodes = g.nodes;
   int start_node = -1;
-  for (int i : level_nodes[0])
-    if (degree[i] == 1 && (start_node < 0 || nodes[i].p.x() + nodes[i].p.y() <
-                                                 nodes[start_node].p.x() + nodes[start_node].p.y()))
+  for (int i : g.level_nodes[0])
+    if (g.degree[i] == 1 && (start_node < 0 || nodes[i].p.x() + nodes[i].p.y() <
+                                                   nodes[start_node].p.x() + nodes[start_node].p.y()))
       start_node = i;
-  if (start_node < 0) start_node = level_nodes[0][0];
-  nodes[start_node].radius_m = std::max(o.tunnel_radius_max_m, 2.0 + amp);
-  auto is_shaft_end = [&](int i) {
-    for (const auto& sp : shaft_pairs)
-      if (sp.first == i || sp.second == i) return true;
-    return false;
+  if (start_node < 0) start_node = g.level_nodes[0][0];
+  g.nodes[start_node].radius_m = std::max(o.tunnel_radius_max_m, 2.0 + box.amp);
+  g.start_node = start_node;
+}
+
+// Chambers (the large voids): at interior nodes in random order, each with room around it inside
+// the box and apart from the chambers already placed, until `voids` are made.
+void PlaceChambers(const CaveGeneratorOptions& o, const CaveBox& box, Rng& rng, CaveGraph& g) {
+  const Vec3& size = box.size;
+  const double amp = box.amp;
+  std::vector<Node>& nodes = g.nodes;
+  std::vector<int> cand;
+  for (size_t i = 0; i < nodes.size(); ++i)
+    if (g.degree[i] >= 2 && static_cast<int>(i) != g.start_node && !g.IsShaftEnd(static_cast<int>(i)))
+      cand.push_back(static_cast<int>(i));
+  std::shuffle(cand.begin(), cand.end(), rng.engine());
+  int made = 0;
+  for (int i : cand) {
+    if (made >= o.voids) break;
+    Node& n = nodes[i];
+    const double room_xy = std::min({n.p.x(), n.p.y(), size.x() - n.p.x(), size.y() - n.p.y()}) - amp - 0.5;
+    const double room_z = std::min(n.p.z(), size.z() - n.p.z()) - amp - 0.5;
+    const double rxy = std::min(rng.Uniform(o.void_radius_min_m, o.void_radius_max_m), room_xy);
+    const double rz = std::min(0.55 * rxy, room_z);
+    if (rxy < 0.75 * o.void_radius_min_m || rz < 2.0) continue;
+    bool near_other = false;
+    for (const auto& m : nodes)
+      if (m.chamber && (m.p - n.p).norm() < m.chamber_r.x() + rxy + 2.0) near_other = true;
+    if (near_other) continue;
+    n.chamber = true;
+    n.chamber_r = Vec3(rxy, rxy * rng.Uniform(0.7, 1.0), rz);
+    ++made;
+  }
+}
+
+// Narrow openings and steep ramps: on tunnel edges away from the start, in random order, each on
+// an edge long enough (outside its end chambers) to hold it.
+void MarkNarrowAndSteep(const CaveGeneratorOptions& o, Rng& rng, CaveGraph& g) {
+  const std::vector<Node>& nodes = g.nodes;
+  std::vector<int> cand;
+  for (size_t k = 0; k < g.edges.size(); ++k) {
+    const Edge& e = g.edges[k];
+    if (e.shaft || e.a == g.start_node || e.b == g.start_node) continue;
+    cand.push_back(static_cast<int>(k));
+  }
+  std::shuffle(cand.begin(), cand.end(), rng.engine());
+  int narrow = 0, steep = 0;
+  const double run = o.steep_rise_m / std::tan(DegToRad(o.steep_slope_deg));
+  for (int k : cand) {
+    Edge& e = g.edges[k];
+    const double len = (nodes[e.a].p - nodes[e.b].p).head<2>().norm();
+    const double chamber_len = (nodes[e.a].chamber ? nodes[e.a].chamber_r.x() : 0) +
+                               (nodes[e.b].chamber ? nodes[e.b].chamber_r.x() : 0);
+    if (narrow < o.narrow_openings && len - chamber_len > 8.0) {
+      e.narrow = true;
+      ++narrow;
+    } else if (steep < o.steep_ramps && len - chamber_len > 2 * run + 6.0) {
+      e.steep = true;
+      ++steep;
+    }
+  }
+}
+
+// Where the vehicle starts: a point on a tunnel axis and the direction along it.
+struct StartAxis {
+  Vec3 p;
+  Vec3 dir;
+};
+
+// One edge's tube: its axis sampled every ~0.75 m along a wiggling polyline (a sideways meander, a
+// varying radius, the ramp's bump in z, the constriction's narrowing), clamped inside the box and
+// appended to `prims` as round-cone segments. Records the tube's length, slope, constriction and
+// shaft in `f`; on an edge of the start node, the start 2.5 m along the tube from the dead end.
+void AddTube(const CaveGeneratorOptions& o, const CaveBox& box, const CaveGraph& g, const Edge& e, Rng& rng,
+             std::vector<Prim>& prims, CaveFeatures& f, StartAxis& start) {
+  const Vec3 lo_clamp = Vec3::Constant(box.margin), hi_clamp = box.size - Vec3::Constant(box.margin);
+  const int start_node = g.start_node;
+  const Node& A = g.nodes[e.a];
+  const Node& B = g.nodes[e.b];
+  const Vec3 d = B.p - A.p;
+  const double len = d.norm();
+  const double len_xy = d.head<2>().norm();
+  const int n_samples = std::max(2, static_cast<int>(std::ceil(len / 0.75)));
+  Vec3 side = Vec3(-d.y(), d.x(), 0);
+  side = side.norm() > 1e-9 ? side.normalized() : Vec3::UnitX();
+  const double ph1 = rng.Uniform(0, 2 * kPi), ph2 = rng.Uniform(0, 2 * kPi), ph3 = rng.Uniform(0, 2 * kPi);
+  const double k1 = std::max(1.0, std::round(len / 25.0)), k2 = 2.0 * k1 + 1.0;
+  // Steep ramp: a trapezoidal bump in z along the edge, up when there is room, else down.
+  double rise = 0, run = 0, s1 = 0;
+  if (e.steep) {
+    rise = o.steep_rise_m;
+    run = rise / std::tan(DegToRad(o.steep_slope_deg));
+    s1 = 3.0 + (A.chamber ? A.chamber_r.x() : 0);
+    const double zmax = std::max(A.p.z(), B.p.z()), zmin = std::min(A.p.z(), B.p.z());
+    if (zmax + rise > hi_clamp.z()) rise = zmin - rise >= lo_clamp.z() ? -rise : hi_clamp.z() - zmax;
+  }
+  const double s_end = len_xy - 3.0 - (B.chamber ? B.chamber_r.x() : 0);
+  auto bump = [&](double s) {
+    if (rise == 0) return 0.0;
+    if (s < s1) return 0.0;
+    if (s < s1 + run) return rise * (s - s1) / run;
+    if (s < s_end - run) return rise;
+    if (s < s_end) return rise * (s_end - s) / run;
+    return 0.0;
   };
-
-  // ---- 4. Chambers at interior nodes with room around them. ----------------------------------
-  {
-    std::vector<int> cand;
-    for (size_t i = 0; i < nodes.size(); ++i)
-      if (degree[i] >= 2 && static_cast<int>(i) != start_node && !is_shaft_end(static_cast<int>(i)))
-        cand.push_back(static_cast<int>(i));
-    std::shuffle(cand.begin(), cand.end(), rng.engine());
-    int made = 0;
-    for (int i : cand) {
-      if (made >= o.voids) break;
-      Node& n = nodes[i];
-      const double room_xy = std::min({n.p.x(), n.p.y(), size.x() - n.p.x(), size.y() - n.p.y()}) - amp - 0.5;
-      const double room_z = std::min(n.p.z(), size.z() - n.p.z()) - amp - 0.5;
-      const double rxy = std::min(rng.Uniform(o.void_radius_min_m, o.void_radius_max_m), room_xy);
-      const double rz = std::min(0.55 * rxy, room_z);
-      if (rxy < 0.75 * o.void_radius_min_m || rz < 2.0) continue;
-      bool near_other = false;
-      for (const auto& m : nodes)
-        if (m.chamber && (m.p - n.p).norm() < m.chamber_r.x() + rxy + 2.0) near_other = true;
-      if (near_other) continue;
-      n.chamber = true;
-      n.chamber_r = Vec3(rxy, rxy * rng.Uniform(0.7, 1.0), rz);
-      ++made;
+  const double narrow_s = 0.5 * len;
+  std::vector<Vec3> pts(n_samples + 1);
+  std::vector<double> rad(n_samples + 1);
+  for (int i = 0; i <= n_samples; ++i) {
+    const double t = static_cast<double>(i) / n_samples;
+    Vec3 p = A.p + t * d;
+    double r = A.radius_m + t * (B.radius_m - A.radius_m);
+    if (!e.shaft) {
+      const double w = o.wiggle_m * std::sin(kPi * t) *
+                       (0.7 * std::sin(2 * kPi * k1 * t + ph1) + 0.3 * std::sin(2 * kPi * k2 * t + ph2));
+      p += w * side;
+      p.z() += bump(t * len_xy);
+      r *= 1.0 + 0.15 * std::sin(kPi * t) * std::sin(2 * kPi * (k1 + 1) * t + ph3);
     }
+    if (e.narrow) {
+      const double ds = std::abs(t * len - narrow_s);
+      r = o.narrow_radius_m + (r - o.narrow_radius_m) * Smooth((ds - 0.6) / 2.5);
+    }
+    pts[i] = p.cwiseMax(lo_clamp).cwiseMin(hi_clamp);
+    if (i == 0 || i == n_samples) pts[i] = (i == 0 ? A.p : B.p);
+    rad[i] = r;
   }
-
-  // ---- 5. Narrow openings and steep ramps on tunnel edges away from the start. ---------------
-  {
-    std::vector<int> cand;
-    for (size_t k = 0; k < edges.size(); ++k) {
-      const Edge& e = edges[k];
-      if (e.shaft || e.a == start_node || e.b == start_node) continue;
-      cand.push_back(static_cast<int>(k));
-    }
-    std::shuffle(cand.begin(), cand.end(), rng.engine());
-    int narrow = 0, steep = 0;
-    const double run = o.steep_rise_m / std::tan(DegToRad(o.steep_slope_deg));
-    for (int k : cand) {
-      Edge& e = edges[k];
-      const double len = (nodes[e.a].p - nodes[e.b].p).head<2>().norm();
-      const double chamber_len = (nodes[e.a].chamber ? nodes[e.a].chamber_r.x() : 0) +
-                                 (nodes[e.b].chamber ? nodes[e.b].chamber_r.x() : 0);
-      if (narrow < o.narrow_openings && len - chamber_len > 8.0) {
-        e.narrow = true;
-        ++narrow;
-      } else if (steep < o.steep_ramps && len - chamber_len > 2 * run + 6.0) {
-        e.steep = true;
-        ++steep;
-      }
-    }
+  for (int i = 0; i < n_samples; ++i) {
+    Prim pr;
+    pr.a = pts[i];
+    pr.b = pts[i + 1];
+    pr.ra = rad[i];
+    pr.rb = rad[i + 1];
+    pr.rough_r = std::min(rad[i], rad[i + 1]);
+    prims.push_back(pr);
+    const Vec3 seg = pts[i + 1] - pts[i];
+    f.tunnel_length_m += seg.norm();
+    const double hz = seg.head<2>().norm();
+    f.max_slope_deg = std::max(f.max_slope_deg, RadToDeg(std::atan2(std::abs(seg.z()), hz)));
   }
-
-  // ---- 6. Tube axes (polylines) and primitives. ------------------------------------------------
-  GeneratedCave out;
-  CaveFeatures& f = out.features;
-  std::vector<Prim> prims;
-  Vec3 start_p = nodes[start_node].p, start_dir = Vec3::UnitX();
-  const Vec3 lo_clamp = Vec3::Constant(margin), hi_clamp = size - Vec3::Constant(margin);
-  for (const Edge& e : edges) {
-    const Node& A = nodes[e.a];
-    const Node& B = nodes[e.b];
-    const Vec3 d = B.p - A.p;
-    const double len = d.norm();
-    const double len_xy = d.head<2>().norm();
-    const int n_samples = std::max(2, static_cast<int>(std::ceil(len / 0.75)));
-    Vec3 side = Vec3(-d.y(), d.x(), 0);
-    side = side.norm() > 1e-9 ? side.normalized() : Vec3::UnitX();
-    const double ph1 = rng.Uniform(0, 2 * kPi), ph2 = rng.Uniform(0, 2 * kPi), ph3 = rng.Uniform(0, 2 * kPi);
-    const double k1 = std::max(1.0, std::round(len / 25.0)), k2 = 2.0 * k1 + 1.0;
-    // Steep ramp: a trapezoidal bump in z along the edge, up when there is room, else down.
-    double rise = 0, run = 0, s1 = 0;
-    if (e.steep) {
-      rise = o.steep_rise_m;
-      run = rise / std::tan(DegToRad(o.steep_slope_deg));
-      s1 = 3.0 + (A.chamber ? A.chamber_r.x() : 0);
-      const double zmax = std::max(A.p.z(), B.p.z()), zmin = std::min(A.p.z(), B.p.z());
-      if (zmax + rise > hi_clamp.z()) rise = zmin - rise >= lo_clamp.z() ? -rise : hi_clamp.z() - zmax;
-    }
-    const double s_end = len_xy - 3.0 - (B.chamber ? B.chamber_r.x() : 0);
-    auto bump = [&](double s) {
-      if (rise == 0) return 0.0;
-      if (s < s1) return 0.0;
-      if (s < s1 + run) return rise * (s - s1) / run;
-      if (s < s_end - run) return rise;
-      if (s < s_end) return rise * (s_end - s) / run;
-      return 0.0;
-    };
-    const double narrow_s = 0.5 * len;
-    std::vector<Vec3> pts(n_samples + 1);
-    std::vector<double> rad(n_samples + 1);
-    for (int i = 0; i <= n_samples; ++i) {
-      const double t = static_cast<double>(i) / n_samples;
-      Vec3 p = A.p + t * d;
-      double r = A.radius_m + t * (B.radius_m - A.radius_m);
-      if (!e.shaft) {
-        const double w = o.wiggle_m * std::sin(kPi * t) *
-                         (0.7 * std::sin(2 * kPi * k1 * t + ph1) + 0.3 * std::sin(2 * kPi * k2 * t + ph2));
-        p += w * side;
-        p.z() += bump(t * len_xy);
-        r *= 1.0 + 0.15 * std::sin(kPi * t) * std::sin(2 * kPi * (k1 + 1) * t + ph3);
-      }
-      if (e.narrow) {
-        const double ds = std::abs(t * len - narrow_s);
-        r = o.narrow_radius_m + (r - o.narrow_radius_m) * Smooth((ds - 0.6) / 2.5);
-      }
-      pts[i] = p.cwiseMax(lo_clamp).cwiseMin(hi_clamp);
-      if (i == 0 || i == n_samples) pts[i] = (i == 0 ? A.p : B.p);
-      rad[i] = r;
-    }
-    for (int i = 0; i < n_samples; ++i) {
-      Prim pr;
-      pr.a = pts[i];
-      pr.b = pts[i + 1];
-      pr.ra = rad[i];
-      pr.rb = rad[i + 1];
-      pr.rough_r = std::min(rad[i], rad[i + 1]);
-      prims.push_back(pr);
-      const Vec3 seg = pts[i + 1] - pts[i];
-      f.tunnel_length_m += seg.norm();
-      const double hz = seg.head<2>().norm();
-      f.max_slope_deg = std::max(f.max_slope_deg, RadToDeg(std::atan2(std::abs(seg.z()), hz)));
-    }
-    if (e.narrow) f.narrow_openings.push_back(pts[n_samples / 2]), f.narrow_widths_m.push_back(2 * o.narrow_radius_m);
-    if (e.shaft) ++f.shafts;
-    if (e.a == start_node || e.b == start_node) {
-      // 2.5 m along the tube from the dead end, on its axis.
-      const bool fwd = e.a == start_node;
-      const int idx = std::min(n_samples, static_cast<int>(std::ceil(2.5 / (len / n_samples))));
-      start_p = fwd ? pts[idx] : pts[n_samples - idx];
-      const Vec3 next = fwd ? pts[std::min(n_samples, idx + 1)] : pts[n_samples - std::min(n_samples, idx + 1)];
-      if ((next - start_p).head<2>().norm() > 1e-6) start_dir = (next - start_p).normalized();
-    }
+  if (e.narrow) f.narrow_openings.push_back(pts[n_samples / 2]), f.narrow_widths_m.push_back(2 * o.narrow_radius_m);
+  if (e.shaft) ++f.shafts;
+  if (e.a == start_node || e.b == start_node) {
+    // 2.5 m along the tube from the dead end, on its axis.
+    const bool fwd = e.a == start_node;
+    const int idx = std::min(n_samples, static_cast<int>(std::ceil(2.5 / (len / n_samples))));
+    start.p = fwd ? pts[idx] : pts[n_samples - idx];
+    const Vec3 next = fwd ? pts[std::min(n_samples, idx + 1)] : pts[n_samples - std::min(n_samples, idx + 1)];
+    if ((next - start.p).head<2>().norm() > 1e-6) start.dir = (next - start.p).normalized();
   }
-  for (const Node& n : nodes) {
+}
+
+// Every chamber as a main ellipsoid plus three lumps at random offsets, recorded in `f`.
+void AddChambers(const CaveGraph& g, Rng& rng, std::vector<Prim>& prims, CaveFeatures& f) {
+  for (const Node& n : g.nodes) {
     if (!n.chamber) continue;
     Prim main;
     main.ellipsoid = true;
@@ -488,21 +533,47 @@ GeneratedCave GenerateCave(const CaveGeneratorOptions& o) {
     f.voids.push_back(n.p);
     f.void_radii_m.push_back(n.chamber_r);
   }
-  for (size_t i = 0; i < nodes.size(); ++i) {
-    if (degree[i] >= 3) f.junctions.push_back(nodes[i].p);
-    if (degree[i] == 1 && !nodes[i].chamber && !is_shaft_end(static_cast<int>(i))) f.dead_ends.push_back(nodes[i].p);
-  }
-  f.nodes = static_cast<int>(nodes.size());
-  f.edges = static_cast<int>(edges.size());
+}
 
-  // ---- 7. Sample the SDF on a dense grid (parallel over z slabs, disjoint writes). ------------
-  const double vs = o.voxel_size_m;
-  const double band = 3.0 * vs;
+// The graph's features: junctions, dead ends (not chambers or shaft ends), node and edge counts.
+void RecordGraphFeatures(const CaveGraph& g, CaveFeatures& f) {
+  for (size_t i = 0; i < g.nodes.size(); ++i) {
+    if (g.degree[i] >= 3) f.junctions.push_back(g.nodes[i].p);
+    if (g.degree[i] == 1 && !g.nodes[i].chamber && !g.IsShaftEnd(static_cast<int>(i)))
+      f.dead_ends.push_back(g.nodes[i].p);
+  }
+  f.nodes = static_cast<int>(g.nodes.size());
+  f.edges = static_cast<int>(g.edges.size());
+}
+
+// The free space's signed distance (negative inside), sampled at the corners of a voxel grid that
+// pads the box by the narrow band and two voxels; values are clamped to [-band, band].
+struct SdfGrid {
+  double vs = 0;    // voxel size (m)
+  double band = 0;  // half-width of the narrow band (m)
+  Vec3 origin = Vec3::Zero();
+  Eigen::Vector3i dims = Eigen::Vector3i::Zero();
+  std::vector<float> phi;
+
+  size_t Cell(int i, int j, int k) const { return (static_cast<size_t>(k) * dims.y() + j) * dims.x() + i; }
+};
+
+// Samples the union of the primitives on the grid (parallel over z slabs, disjoint writes),
+// displaces the field near the surface by fractal noise (rough walls, less in narrow tubes), keeps
+// the grid's faces in rock so the surface is closed, and records the free volume in `f`.
+SdfGrid SampleSdf(const CaveGeneratorOptions& o, const CaveBox& box, std::vector<Prim>& prims, CaveFeatures& f) {
+  const Vec3& size = box.size;
+  const double amp = box.amp;
+  SdfGrid grid;
+  const double vs = grid.vs = o.voxel_size_m;
+  const double band = grid.band = 3.0 * vs;
   const double pad = band + 2.0 * vs;
-  const Vec3 origin = Vec3::Constant(-pad);
-  const Eigen::Vector3i dims = ((size + 2.0 * Vec3::Constant(pad)) / vs).array().ceil().cast<int>() + 1;
+  const Vec3 origin = grid.origin = Vec3::Constant(-pad);
+  const Eigen::Vector3i dims = grid.dims =
+      ((size + 2.0 * Vec3::Constant(pad)) / vs).array().ceil().cast<int>() + 1;
   const size_t ncell = static_cast<size_t>(dims.x()) * dims.y() * dims.z();
-  std::vector<float> phi(ncell, static_cast<float>(band));
+  grid.phi.assign(ncell, static_cast<float>(band));
+  std::vector<float>& phi = grid.phi;
   std::vector<float> rough(ncell, 0.0f);
   const double reach = band + amp;
   for (auto& p : prims) {
@@ -510,7 +581,6 @@ GeneratedCave GenerateCave(const CaveGeneratorOptions& o) {
     p.lo = (p.ellipsoid ? p.a : p.a.cwiseMin(p.b)) - ext - Vec3::Constant(reach);
     p.hi = (p.ellipsoid ? p.a : p.a.cwiseMax(p.b)) + ext + Vec3::Constant(reach);
   }
-  auto cell = [&](int i, int j, int k) { return (static_cast<size_t>(k) * dims.y() + j) * dims.x() + i; };
   tbb::parallel_for(tbb::blocked_range<int>(0, dims.z()), [&](const tbb::blocked_range<int>& r) {
     for (int k = r.begin(); k < r.end(); ++k) {
       const double z = origin.z() + k * vs;
@@ -524,7 +594,7 @@ GeneratedCave GenerateCave(const CaveGeneratorOptions& o) {
           for (int i = i0; i <= i1; ++i) {
             const Vec3 x(origin.x() + i * vs, origin.y() + j * vs, z);
             const double dist = p.Distance(x);
-            const size_t c = cell(i, j, k);
+            const size_t c = grid.Cell(i, j, k);
             if (dist < phi[c]) phi[c] = static_cast<float>(dist), rough[c] = static_cast<float>(p.rough_r);
           }
       }
@@ -537,7 +607,7 @@ GeneratedCave GenerateCave(const CaveGeneratorOptions& o) {
     for (int k = r.begin(); k < r.end(); ++k)
       for (int j = 0; j < dims.y(); ++j)
         for (int i = 0; i < dims.x(); ++i) {
-          const size_t c = cell(i, j, k);
+          const size_t c = grid.Cell(i, j, k);
           if (amp > 0 && phi[c] < reach && phi[c] > -reach) {
             const double a = amp * std::clamp(rough[c] / 2.0, 0.25, 1.0);
             const Vec3 x(origin.x() + i * vs, origin.y() + j * vs, origin.z() + k * vs);
@@ -551,8 +621,17 @@ GeneratedCave GenerateCave(const CaveGeneratorOptions& o) {
         }
   });
   f.sdf_free_volume_m3 = std::accumulate(slab_free.begin(), slab_free.end(), int64_t{0}) * vs * vs * vs;
+  return grid;
+}
 
-  // ---- 8. OpenVDB level set and volumeToMesh. -------------------------------------------------
+// The zero level set of the field as a triangle mesh: an OpenVDB level set meshed by
+// volumeToMesh with its quads split into triangles, wound so the normals face the free space.
+// Frees the field once the level set holds it.
+TriangleMesh MeshSdf(SdfGrid&& sdf) {
+  const double vs = sdf.vs;
+  const double band = sdf.band;
+  const Vec3& origin = sdf.origin;
+  const Eigen::Vector3i& dims = sdf.dims;
   openvdb::initialize();
   auto grid = openvdb::FloatGrid::create(static_cast<float>(band));
   grid->setGridClass(openvdb::GRID_LEVEL_SET);
@@ -564,20 +643,18 @@ GeneratedCave GenerateCave(const CaveGeneratorOptions& o) {
     for (int k = 0; k < dims.z(); ++k)
       for (int j = 0; j < dims.y(); ++j)
         for (int i = 0; i < dims.x(); ++i) {
-          const float v = phi[cell(i, j, k)];
+          const float v = sdf.phi[sdf.Cell(i, j, k)];
           if (v < static_cast<float>(band)) acc.setValue(openvdb::Coord(i, j, k), v);
         }
   }
-  phi.clear();
-  phi.shrink_to_fit();
-  rough.clear();
-  rough.shrink_to_fit();
+  sdf.phi.clear();
+  sdf.phi.shrink_to_fit();
   std::vector<openvdb::Vec3s> points;
   std::vector<openvdb::Vec3I> tris;
   std::vector<openvdb::Vec4I> quads;
   openvdb::tools::volumeToMesh(*grid, points, tris, quads, 0.0, 0.0);
 
-  TriangleMesh& mesh = out.mesh;
+  TriangleMesh mesh;
   mesh.vertices.reserve(points.size());
   for (const auto& p : points) mesh.vertices.emplace_back(p.x(), p.y(), p.z());
   mesh.triangles.reserve(tris.size() + 2 * quads.size());
@@ -600,15 +677,57 @@ GeneratedCave GenerateCave(const CaveGeneratorOptions& o) {
   // Normals must face the free space: the enclosed (free) region then has negative signed volume.
   if (SignedVolume(mesh) > 0)
     for (auto& t : mesh.triangles) std::swap(t[1], t[2]);
+  return mesh;
+}
 
-  // ---- 9. Start pose and its clearance. ---------------------------------------------------------
-  out.bounds = Aabb{Vec3::Zero(), size};
-  out.start.x = start_p.x();
-  out.start.y = start_p.y();
-  out.start.z = start_p.z();
-  out.start.yaw = std::atan2(start_dir.y(), start_dir.x());
-  const EmbreeScene scene(mesh);
-  f.start_clearance_m = scene.ClosestDistance(start_p, 50.0);
+}  // namespace
+
+// The stages run in this order, and every random draw comes from one generator in it: the order
+// of the stages and of the draws inside them is what makes a seed give the same cave.
+GeneratedCave GenerateCave(const CaveGeneratorOptions& o) {
+  Require(o.tunnel_radius_min_m <= o.tunnel_radius_max_m, "tunnel_radius_min_m",
+          "expected tunnel_radius_min_m <= tunnel_radius_max_m");
+  Require(o.void_radius_min_m <= o.void_radius_max_m, "void_radius_min_m",
+          "expected void_radius_min_m <= void_radius_max_m");
+  Require((o.size_m.array() > 0).all(), "size_m", "expected a positive size");
+  Require(o.narrow_radius_m < 1.0, "narrow_radius_m", "expected a constriction radius < 1 m (width < 2 m)");
+
+  Rng rng(DeriveSeed(o.seed, 0xCA7E));
+  CaveBox box;
+  box.size = o.size_m;
+  box.amp = o.wall_roughness_m;
+  box.margin = o.tunnel_radius_max_m + box.amp + 2.0 * o.voxel_size_m + 0.3;
+  Require((box.size.array() > 2.0 * box.margin).all(), "size_m", "the box is too small for the tunnel radius");
+
+  // The tunnel graph, its start and its features.
+  CaveGraph g;
+  PlaceNodes(o, box, rng, g);
+  SpanLevels(g);
+  AddLoops(o, rng, g);
+  AddSpurs(o, box, rng, g);
+  AddShafts(g);
+  PickStart(o, box, g);
+  PlaceChambers(o, box, rng, g);
+  MarkNarrowAndSteep(o, rng, g);
+
+  // The free space as primitives: a tube per edge, ellipsoids per chamber.
+  GeneratedCave out;
+  CaveFeatures& f = out.features;
+  std::vector<Prim> prims;
+  StartAxis start{g.nodes[g.start_node].p, Vec3::UnitX()};
+  for (const Edge& e : g.edges) AddTube(o, box, g, e, rng, prims, f, start);
+  AddChambers(g, rng, prims, f);
+  RecordGraphFeatures(g, f);
+
+  // Field, mesh, and the start pose with its clearance to the mesh.
+  out.mesh = MeshSdf(SampleSdf(o, box, prims, f));
+  out.bounds = Aabb{Vec3::Zero(), box.size};
+  out.start.x = start.p.x();
+  out.start.y = start.p.y();
+  out.start.z = start.p.z();
+  out.start.yaw = std::atan2(start.dir.y(), start.dir.x());
+  const EmbreeScene scene(out.mesh);
+  f.start_clearance_m = scene.ClosestDistance(start.p, 50.0);
   return out;
 }
 
