@@ -323,23 +323,32 @@ void DStarPlus::ApplyChanges(const octomap::OcTree& tree, const std::vector<octo
   }
 }
 
-void DStarPlus::Rebuild(const octomap::OcTree& tree, const Vec3i& need_lo, const Vec3i& need_hi) {
-  // Neighbourhood: risk cube and clearance ball (centre distance < radius + res/2).
-  const int r = opt_.risk_voxels;
-  // Clearance (see the header): a cell at voxel offset d from an occupied cell is impassable when
-  // the gap between the two voxel boxes, res * |max(|d_i| - 1, 0)|, is below the radius.
-  const double body_vox = opt_.vehicle_radius_m / res_;
-  const int rb = static_cast<int>(std::ceil(body_vox));
-  auto in_body = [body_vox](int dx, int dy, int dz) {
-    auto gap = [](int d) { return std::max(std::abs(d) - 1, 0); };
-    const int g2 = gap(dx) * gap(dx) + gap(dy) * gap(dy) + gap(dz) * gap(dz);
-    return g2 < body_vox * body_vox;
-  };
-  const int reach = std::max(r, rb);
-  // unseen_surfaces: a changed cell decides whether cells up to two layers away are suspect, and
-  // a suspect cell marks its clearance ball: two more layers of border keep those in the window.
-  border_ = reach + 1 + (opt_.unseen_surfaces ? 2 : 0);
+namespace {
 
+// Clearance (see the header): a cell at voxel offset d from an occupied cell is impassable when
+// the gap between the two voxel boxes, res * |max(|d_i| - 1, 0)|, is below the radius (body_vox
+// voxels).
+bool InBody(double body_vox, int dx, int dy, int dz) {
+  auto gap = [](int d) { return std::max(std::abs(d) - 1, 0); };
+  const int g2 = gap(dx) * gap(dx) + gap(dy) * gap(dy) + gap(dz) * gap(dz);
+  return g2 < body_vox * body_vox;
+}
+
+}  // namespace
+
+// The window Rebuild replaces: its geometry and the arrays the search is carried over from.
+struct DStarPlus::OldWindow {
+  Vec3i lo, dims;
+  int64_t sy = 0, sz = 0;
+  std::vector<float> cost;
+  std::vector<double> g, rhs;
+  std::vector<uint8_t> state;
+  bool had_search = false;  // a search was under way over a window
+};
+
+// The new window (the needed keys plus the margin and the border, inside the key range) with every
+// per-cell array reset; the old window's arrays are moved out so the search can be remapped.
+DStarPlus::OldWindow DStarPlus::AllocateWindow(const Vec3i& need_lo, const Vec3i& need_hi) {
   const int margin = static_cast<int>(std::ceil(opt_.window_margin_m / res_));
   Vec3i lo, hi;
   for (int i = 0; i < 3; ++i) {
@@ -351,13 +360,16 @@ void DStarPlus::Rebuild(const octomap::OcTree& tree, const Vec3i& need_lo, const
   if (n >= std::numeric_limits<uint32_t>::max())
     throw std::invalid_argument("DStarPlus: planning window too large (" + std::to_string(n) + " cells)");
 
-  // Keep the old arrays for remapping the search.
-  const Vec3i old_lo = lo_, old_dims = dims_;
-  const int64_t old_sy = stride_y_, old_sz = stride_z_;
-  std::vector<float> old_cost = std::move(cost_);
-  std::vector<double> old_g = std::move(g_), old_rhs = std::move(rhs_);
-  std::vector<uint8_t> old_state = std::move(state_);
-  const bool had_search = searching_ && !old_cost.empty();
+  OldWindow old;
+  old.lo = lo_;
+  old.dims = dims_;
+  old.sy = stride_y_;
+  old.sz = stride_z_;
+  old.cost = std::move(cost_);
+  old.g = std::move(g_);
+  old.rhs = std::move(rhs_);
+  old.state = std::move(state_);
+  old.had_search = searching_ && !old.cost.empty();
 
   lo_ = lo;
   dims_ = dims;
@@ -379,8 +391,12 @@ void DStarPlus::Rebuild(const octomap::OcTree& tree, const Vec3i& need_lo, const
     aux_.clear();
     near_.clear();
   }
+  return old;
+}
 
-  // Offsets.
+// The index offsets of the window's strides: the risk cube (half-width r) and clearance ball
+// (body_vox) as offsets_, the 26 neighbours with their steps and half step lengths.
+void DStarPlus::BuildOffsets(int r, double body_vox, int reach) {
   offsets_.clear();
   for (int dz = -reach; dz <= reach; ++dz)
     for (int dy = -reach; dy <= reach; ++dy)
@@ -391,7 +407,7 @@ void DStarPlus::Rebuild(const octomap::OcTree& tree, const Vec3i& need_lo, const
         o.delta = dx + stride_y_ * dy + stride_z_ * dz;
         o.d2 = static_cast<uint8_t>(std::min(d2, 254));
         o.in_risk = std::abs(dx) <= r && std::abs(dy) <= r && std::abs(dz) <= r;
-        o.in_body = in_body(dx, dy, dz);
+        o.in_body = InBody(body_vox, dx, dy, dz);
         if (o.in_risk || o.in_body) offsets_.push_back(o);
       }
   int k = 0;
@@ -404,8 +420,13 @@ void DStarPlus::Rebuild(const octomap::OcTree& tree, const Vec3i& need_lo, const
         half_len_[k] = 0.5 * res_ * std::sqrt(double(dx * dx + dy * dy + dz * dz));
         ++k;
       }
+}
 
-  // Border sentinels.
+// Cell states: the outer border_ layers as sentinels, then known and occupied from the tree's
+// leaves over the window (a coarse leaf sets every cell it covers).
+void DStarPlus::ReadCellStates(const octomap::OcTree& tree) {
+  const Vec3i& dims = dims_;
+  const Vec3i lo = lo_, hi = lo_ + dims_ - Vec3i::Ones();
   for (int z = 0; z < dims.z(); ++z)
     for (int y = 0; y < dims.y(); ++y)
       for (int x = 0; x < dims.x(); ++x) {
@@ -414,7 +435,6 @@ void DStarPlus::Rebuild(const octomap::OcTree& tree, const Vec3i& need_lo, const
           state_[IndexOf({x, y, z})] |= kBorder;
       }
 
-  // Cell states from the tree's leaves over the window.
   const octomap::OcTreeKey kmin(lo.x(), lo.y(), lo.z()), kmax(hi.x(), hi.y(), hi.z());
   for (auto it = tree.begin_leafs_bbx(kmin, kmax), end = tree.end_leafs_bbx(); it != end; ++it) {
     const octomap::OcTreeKey key = it.getKey();
@@ -430,29 +450,34 @@ void DStarPlus::Rebuild(const octomap::OcTree& tree, const Vec3i& need_lo, const
       for (int y = a.y(); y <= b.y(); ++y)
         for (int x = a.x(); x <= b.x(); ++x) state_[IndexOf({x, y, z})] |= s;
   }
+}
 
-  if (opt_.unseen_surfaces) {
-    // Occupied neighbour counts, then the suspect cells (not in the first or last layer).
-    for (int z = 0; z < dims.z(); ++z)
-      for (int y = 0; y < dims.y(); ++y)
-        for (int x = 0; x < dims.x(); ++x) {
-          if (!(state_[IndexOf({x, y, z})] & kOccupied)) continue;
-          for (int j = 0; j < 26; ++j) {
-            const Vec3i q = Vec3i(x, y, z) + nbr_step_[j];
-            if ((q.array() < 0).any() || (q.array() >= dims.array()).any()) continue;
-            ++aux_[IndexOf(q)];
-          }
+// unseen_surfaces: occupied neighbour counts in aux_, then the suspect cells (not in the first or
+// last layer, which IsSuspect cannot look past).
+void DStarPlus::MarkSuspectCells() {
+  const Vec3i& dims = dims_;
+  for (int z = 0; z < dims.z(); ++z)
+    for (int y = 0; y < dims.y(); ++y)
+      for (int x = 0; x < dims.x(); ++x) {
+        if (!(state_[IndexOf({x, y, z})] & kOccupied)) continue;
+        for (int j = 0; j < 26; ++j) {
+          const Vec3i q = Vec3i(x, y, z) + nbr_step_[j];
+          if ((q.array() < 0).any() || (q.array() >= dims.array()).any()) continue;
+          ++aux_[IndexOf(q)];
         }
-    for (int z = 1; z + 1 < dims.z(); ++z)
-      for (int y = 0; y < dims.y(); ++y)
-        for (int x = 0; x < dims.x(); ++x) {
-          const uint32_t c = IndexOf({x, y, z});
-          if (IsSuspect(c)) aux_[c] |= kSuspect;
-        }
-  }
+      }
+  for (int z = 1; z + 1 < dims.z(); ++z)
+    for (int y = 0; y < dims.y(); ++y)
+      for (int x = 0; x < dims.x(); ++x) {
+        const uint32_t c = IndexOf({x, y, z});
+        if (IsSuspect(c)) aux_[c] |= kSuspect;
+      }
+}
 
-  // Risk and clearance from every occupied cell, near_ from every suspect one (bounds-checked
-  // near the array edge).
+// Risk (d2_) and clearance (body_) from every occupied cell, near_ from every suspect one. Cells
+// at least `reach` from the array's faces use offsets_; the others are bounds-checked per offset.
+void DStarPlus::SpreadRiskAndClearance(int r, double body_vox, int reach) {
+  const Vec3i& dims = dims_;
   for (int z = 0; z < dims.z(); ++z)
     for (int y = 0; y < dims.y(); ++y)
       for (int x = 0; x < dims.x(); ++x) {
@@ -483,23 +508,19 @@ void DStarPlus::Rebuild(const octomap::OcTree& tree, const Vec3i& need_lo, const
               const Vec3i q(x + dx, y + dy, z + dz);
               if ((q.array() < 0).any() || (q.array() >= dims.array()).any()) continue;
               const uint32_t m = IndexOf(q);
-              if (in_body(dx, dy, dz)) ++body_[m];
+              if (InBody(body_vox, dx, dy, dz)) ++body_[m];
               if (std::abs(dx) <= r && std::abs(dy) <= r && std::abs(dz) <= r && d2 < d2_[m])
                 d2_[m] = static_cast<uint8_t>(d2);
             }
       }
-  for (uint32_t c = 0; c < n; ++c) cost_[c] = ComputeCost(c);
+}
 
-  touched_.clear();  // state_ was cleared with the arrays: no kTouched flags
-  if (!had_search) {
-    heap_.clear();
-    dirty_.clear();
-    searching_ = false;
-    return;
-  }
-
-  // Carry the search over: g, rhs and the open list remapped; cells whose cost differs from the
-  // old window's (new cells: +inf before) become dirty, so the next Plan repairs around them.
+// Carries the search over: g, rhs and the open list remapped; cells whose cost differs from the
+// old window's (new cells: +inf before) become dirty, so the next Plan repairs around them.
+void DStarPlus::CarrySearchOver(const OldWindow& old) {
+  const Vec3i old_lo = old.lo, old_dims = old.dims;
+  const int64_t old_sy = old.sy, old_sz = old.sz;
+  const size_t n = num_cells_;
   auto remap = [&](uint32_t old_c) -> uint32_t {
     const int64_t z = old_c / old_sz, y = (old_c - z * old_sz) / old_sy, x = old_c - z * old_sz - y * old_sy;
     const Vec3i q = Vec3i(int(x), int(y), int(z)) + old_lo - lo_;
@@ -510,9 +531,9 @@ void DStarPlus::Rebuild(const octomap::OcTree& tree, const Vec3i& need_lo, const
       for (int x = 0; x < old_dims.x(); ++x) {
         const uint32_t oc = static_cast<uint32_t>(x + old_sy * y + old_sz * z);
         const uint32_t c = IndexOf(Vec3i(x, y, z) + old_lo - lo_);
-        g_[c] = old_g[oc];
-        rhs_[c] = old_rhs[oc];
-        if (old_cost[oc] != cost_[c] || (old_state[oc] & kDirty)) state_[c] |= kDirty;
+        g_[c] = old.g[oc];
+        rhs_[c] = old.rhs[oc];
+        if (old.cost[oc] != cost_[c] || (old.state[oc] & kDirty)) state_[c] |= kDirty;
       }
   dirty_.clear();
   for (uint32_t c = 0; c < n; ++c) {
@@ -530,6 +551,35 @@ void DStarPlus::Rebuild(const octomap::OcTree& tree, const Vec3i& need_lo, const
   for (size_t i = 0; i < heap_.size(); ++i) heap_pos_[heap_[i].cell] = static_cast<int32_t>(i);
   goal_ = remap(goal_);
   last_start_ = remap(last_start_);
+}
+
+// Re-reads the tree over a new window that covers [need_lo, need_hi] (keys): the neighbourhood
+// tables, the cell states, risk and clearance and every cost, then the search carried over.
+void DStarPlus::Rebuild(const octomap::OcTree& tree, const Vec3i& need_lo, const Vec3i& need_hi) {
+  // Neighbourhood: risk cube and clearance ball (centre distance < radius + res/2).
+  const int r = opt_.risk_voxels;
+  const double body_vox = opt_.vehicle_radius_m / res_;
+  const int rb = static_cast<int>(std::ceil(body_vox));
+  const int reach = std::max(r, rb);
+  // unseen_surfaces: a changed cell decides whether cells up to two layers away are suspect, and
+  // a suspect cell marks its clearance ball: two more layers of border keep those in the window.
+  border_ = reach + 1 + (opt_.unseen_surfaces ? 2 : 0);
+
+  const OldWindow old = AllocateWindow(need_lo, need_hi);
+  BuildOffsets(r, body_vox, reach);
+  ReadCellStates(tree);
+  if (opt_.unseen_surfaces) MarkSuspectCells();
+  SpreadRiskAndClearance(r, body_vox, reach);
+  for (uint32_t c = 0; c < num_cells_; ++c) cost_[c] = ComputeCost(c);
+
+  touched_.clear();  // state_ was cleared with the arrays: no kTouched flags
+  if (!old.had_search) {
+    heap_.clear();
+    dirty_.clear();
+    searching_ = false;
+    return;
+  }
+  CarrySearchOver(old);
 }
 
 // ------------------------------------------------------------------------------------------------

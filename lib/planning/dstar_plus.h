@@ -296,6 +296,14 @@ class DStarPlus {
 
   // Window and cost model.
   void Rebuild(const octomap::OcTree& tree, const Vec3i& need_lo, const Vec3i& need_hi);
+  // Rebuild's stages, in the order it calls them.
+  struct OldWindow;
+  OldWindow AllocateWindow(const Vec3i& need_lo, const Vec3i& need_hi);
+  void BuildOffsets(int r, double body_vox, int reach);
+  void ReadCellStates(const octomap::OcTree& tree);
+  void MarkSuspectCells();
+  void SpreadRiskAndClearance(int r, double body_vox, int reach);
+  void CarrySearchOver(const OldWindow& old);
   void ApplyChanges(const octomap::OcTree& tree, const std::vector<octomap::OcTreeKey>& changed);
   void RecomputeRisk(uint32_t c);
   float ComputeCost(uint32_t c) const;
