@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs every Debian package cavebench needs. Idempotent: when everything is present it only
 # checks (about a second) and installs nothing. Usage: scripts/setup.sh [--with-slurm]
-# clang and libclang-rt-dev (libclang_rt.fuzzer, not pulled in without recommends) are for the
+# clang-format is for the format check (scripts/format.sh). clang and libclang-rt-dev
+# (libclang_rt.fuzzer, not pulled in without recommends) are for the
 # libFuzzer targets (scripts/fuzz.sh).
 set -euo pipefail
 
@@ -12,7 +13,7 @@ packages=(
   liboctomap-dev libdynamicedt3d-dev libpcl-dev
   libnlopt-cxx-dev libosmesa6-dev libpng-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  clang libclang-rt-dev
+  clang libclang-rt-dev clang-format
   python3 python3-matplotlib python3-numpy python3-yaml
 )
 if [[ "${1:-}" == "--with-slurm" ]]; then

@@ -48,7 +48,14 @@ void MapStage::Update() {
   auto tally_known = [&] {
     Stopwatch w;
     for (const auto& key : changes_->newly_known)
-      if (truth_.At(map_.Center(key)) == world::GroundTruth::kReachable) ++known_reachable_;
+      if (truth_.At(map_.Center(key)) == world::GroundTruth::kReachable) {
+        ++known_reachable_;
+        if (map_.State(key) == mapping::VoxelState::kFree) ++free_reachable_;
+      }
+    // A known voxel that changed state went from occupied to free or back (the lists are disjoint).
+    for (const auto& key : changes_->state_changed)
+      if (truth_.At(map_.Center(key)) == world::GroundTruth::kReachable)
+        free_reachable_ += map_.State(key) == mapping::VoxelState::kFree ? 1 : -1;
     next_obstacles_ = mapping::NearbyOccupied(map_, state_.p, kObstacleHalfEdgeM);
     u.tally_s = w.ElapsedSeconds();
   };

@@ -2,7 +2,7 @@
 // in two groups of tasks that write only their own state:
 //  1. the occupancy update (filter, ray casting into the octree) | the surface-volume tally, which
 //     reads the scan only;
-//  2. with the updated map, read-only: the newly known reachable voxels and the controller's
+//  2. with the updated map, read-only: the reachable voxels newly known or free and the controller's
 //     obstacle points | the exploration planner's frontiers (ExplorationPlanner::OnMapUpdate) |
 //     the path planner's grid (DStarPlus::UpdateMap).
 // timing.parallel_stages runs each group side by side (the results are the same). Without
@@ -93,6 +93,8 @@ class MapStage {
   const mapping::SurfaceVolume& surface() const { return surface_; }
   /// Ground-truth reachable voxels the map knows (coverage_known).
   int64_t known_reachable() const { return known_reachable_; }
+  /// Ground-truth reachable voxels the map holds free (coverage).
+  int64_t free_reachable() const { return free_reachable_; }
   /// The controller's obstacle points: the map's occupied voxels near the vehicle at the last
   /// finished update, plus (with the pipeline) the newest scan's returns near it.
   const std::vector<Vec3>& obstacles() const { return obstacles_; }
@@ -112,6 +114,7 @@ class MapStage {
 
   PointScan scans_[2];
   int64_t known_reachable_ = 0;
+  int64_t free_reachable_ = 0;
   std::vector<Vec3> obstacles_, next_obstacles_;
   std::vector<Vec3> map_obstacles_;  // map_pipeline: the map's obstacle points after the last joined scan
   std::vector<uint64_t> scan_codes_;  // map_pipeline: the voxels of this scan's returns near the vehicle

@@ -37,7 +37,9 @@ void Recorder::FillRow(TimeseriesRow& r) {
   r.explored_volume_m3 = vol.explored_volume_m3;
   r.free_volume_m3 = vol.free_volume_m3;
   r.occupied_volume_m3 = vol.occupied_volume_m3;
-  r.coverage = truth_.volume_m3 > 0 ? vol.free_volume_m3 / truth_.volume_m3 : 0.0;
+  r.coverage = truth_.reachable_voxels > 0 ? static_cast<double>(map_.free_reachable()) /
+                                                 static_cast<double>(truth_.reachable_voxels)
+                                           : 0.0;
   r.frontiers = static_cast<double>(frontiers_);
   r.surface_volume_m3 = map_.surface().volume_m3();
   r.map_memory_mb = static_cast<double>(map.MemoryBytes()) / (1024.0 * 1024.0);

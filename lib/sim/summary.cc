@@ -62,7 +62,7 @@ RunSummary SummarizeMission(const LoadedScenario& loaded, const MissionComponent
   out.wall_time_s = wall_s;
   out.explored_volume_m3 = vol.explored_volume_m3;
   out.distance_m = plant.distance_m();
-  out.coverage = c.truth.volume_m3 > 0 ? vol.free_volume_m3 / c.truth.volume_m3 : 0.0;
+  out.coverage = recorder.series().back().coverage;  // the map at the end, as the last row holds it
   out.collisions = plant.collisions();
 
   nlohmann::json& j = out.json;
