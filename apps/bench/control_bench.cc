@@ -121,8 +121,14 @@ BENCHMARK(BM_NmpcFlight_LbfgsExact)->Unit(benchmark::kMillisecond)->Iterations(3
 BENCHMARK(BM_NmpcFlight_LbfgsFiniteDiff)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_NmpcFlight_SlsqpExact)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_NmpcFlight_MmaExact)->Unit(benchmark::kMillisecond)->Iterations(3);
-BENCHMARK(BM_NmpcFlight_LbfgsMemory)->ArgName("memory")->Arg(0)->Arg(20)->Arg(10)->Arg(5)
-    ->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_NmpcFlight_LbfgsMemory)
+    ->ArgName("memory")
+    ->Arg(0)
+    ->Arg(20)
+    ->Arg(10)
+    ->Arg(5)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(3);
 
 // Per-solve cost on a recorded flight: the default controller flies the tunnel on a path 0.8 m
 // off the axis (0.3 m of hull clearance to the wall and to the pillar, as tight as missions fly

@@ -114,7 +114,8 @@ struct Replay {
     auto sensor = sensor::MakeSensor(sc.sensor, *scene, DeriveSeed(sc.seed, kSensorStream));
     map = std::make_unique<mapping::OccupancyMap>(sc.map);
     map->SetTrackedBounds(world.bounds);
-    planner = std::make_unique<exploration::RefPlanner>("ref-paper", sc.planner.block<exploration::RefOptions>("ref"), sc.planner.goal_tolerance_m);
+    planner = std::make_unique<exploration::RefPlanner>("ref-paper", sc.planner.block<exploration::RefOptions>("ref"),
+                                                        sc.planner.goal_tolerance_m);
     frontier_options = planner->frontiers().options();
 
     const std::vector<PoseRow> poses = ReadPoses(src + "/apps/bench/data/paper_cave_ref_paper_600s.csv");
@@ -148,7 +149,8 @@ struct Replay {
         busiest.pop_back();
       }
     }
-    oracle_equal = planner->frontiers().SafeFrontiers() == exploration::FrontierSet::WholeMap(*map, frontier_options, true);
+    oracle_equal =
+        planner->frontiers().SafeFrontiers() == exploration::FrontierSet::WholeMap(*map, frontier_options, true);
   }
 };
 

@@ -124,7 +124,8 @@ const Recording& CaveScans() {
     const std::string scenario = std::string(CAVEBENCH_SOURCE_DIR) + "/scenarios/demo.yaml";
     const std::filesystem::path run_dir =
         std::filesystem::path(CAVEBENCH_BINARY_DIR) / "bench_cache" / "mapping_cave_ref_paper_s1";
-    const std::vector<std::string> overrides = {"planner.name=ref-paper", "seed=1", "mission.duration_s=60", "mission.checkpoints_s=[]",
+    const std::vector<std::string> overrides = {"planner.name=ref-paper", "seed=1",
+                                                "mission.duration_s=60",  "mission.checkpoints_s=[]",
                                                 "outputs.snapshots_s=[]", "outputs.save_map=false"};
     const sim::LoadedScenario loaded = sim::LoadScenario(scenario, overrides);
     if (!std::filesystem::exists(run_dir / "trajectory.csv")) {
@@ -146,8 +147,8 @@ const Recording& CaveScans() {
       out.scans.back().points_sensor = {};  // the map reads points_world only; halves the memory
     }
     std::ostringstream note;
-    note << out.scans.size() << " VLP-16 scans of " << world.name << " along the first " << kCaveSeconds
-         << " s of " << (run_dir / "trajectory.csv").string();
+    note << out.scans.size() << " VLP-16 scans of " << world.name << " along the first " << kCaveSeconds << " s of "
+         << (run_dir / "trajectory.csv").string();
     benchmark::AddCustomContext("cave_scans", note.str());
     return out;
   }();
@@ -261,9 +262,8 @@ void SetAgreementCounters(benchmark::State& state, const MapAgreement& agree) {
 }
 
 void SetPerScan(benchmark::State& state, size_t scans) {
-  state.counters["per_scan"] = benchmark::Counter(static_cast<double>(scans),
-                                                  benchmark::Counter::kIsIterationInvariantRate |
-                                                      benchmark::Counter::kInvert);
+  state.counters["per_scan"] = benchmark::Counter(
+      static_cast<double>(scans), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 
 // ------------------------------------------------------------------------------------------------
@@ -530,8 +530,7 @@ void BM_Distance_DynamicEDT3D(benchmark::State& state) {
       state.ResumeTiming();
       edt.update();
       tree->resetChangeDetection();
-      for (const Vec3& p : q)
-        benchmark::DoNotOptimize(edt.getDistance(octomap::point3d(p.x(), p.y(), p.z())));
+      for (const Vec3& p : q) benchmark::DoNotOptimize(edt.getDistance(octomap::point3d(p.x(), p.y(), p.z())));
     }
   }
   SetPerScan(state, scans.size());

@@ -74,8 +74,8 @@ Cave BuildCave(double res) {
   cave.res = res;
   cave.tree = std::make_unique<octomap::OcTree>(res);
   // Main tunnel: winding through the 33 x 102 m footprint, z between 5 and 20 m.
-  cave.main_line = {{4, 4, 8},   {12, 14, 10}, {26, 22, 12}, {28, 36, 15}, {16, 46, 13}, {8, 58, 11},
-                    {14, 70, 14}, {26, 78, 17}, {28, 92, 16}, {18, 98, 12}};
+  cave.main_line = {{4, 4, 8},   {12, 14, 10}, {26, 22, 12}, {28, 36, 15}, {16, 46, 13},
+                    {8, 58, 11}, {14, 70, 14}, {26, 78, 17}, {28, 92, 16}, {18, 98, 12}};
   std::vector<Capsule> caps;
   for (size_t i = 1; i < cave.main_line.size(); ++i) caps.push_back({cave.main_line[i - 1], cave.main_line[i], 2.0});
   // Branches and dead ends.
@@ -102,8 +102,10 @@ Cave BuildCave(double res) {
           const auto key = std::make_tuple(int(k[0]), int(k[1]), int(k[2]));
           const bool free = d < c.radius_m;
           auto it = cells.find(key);
-          if (it == cells.end()) cells[key] = !free;
-          else if (free) it->second = false;  // free wins over another capsule's wall
+          if (it == cells.end())
+            cells[key] = !free;
+          else if (free)
+            it->second = false;  // free wins over another capsule's wall
         }
   }
   for (const auto& [key, occ] : cells) {
@@ -178,8 +180,7 @@ std::vector<octomap::OcTreeKey> BoulderKeys(const Cave& cave, const PlanResult& 
     for (double y = -rad; y <= rad; y += res)
       for (double x = -rad; x <= rad; x += res)
         if (x * x + y * y + z * z <= rad * rad)
-          keys.push_back(cave.tree->coordToKey(
-              octomap::point3d(float(c.x() + x), float(c.y() + y), float(c.z() + z))));
+          keys.push_back(cave.tree->coordToKey(octomap::point3d(float(c.x() + x), float(c.y() + y), float(c.z() + z))));
   std::sort(keys.begin(), keys.end(), [](const octomap::OcTreeKey& a, const octomap::OcTreeKey& b) {
     return std::tie(a[0], a[1], a[2]) < std::tie(b[0], b[1], b[2]);
   });
@@ -219,9 +220,12 @@ void ChangeLoop(benchmark::State& state, double ahead_m, bool scratch,
     state.PauseTiming();  // the map update is the mapping module's cost, not the planner's
     present = !present;
     for (size_t i = 0; i < keys.size(); ++i) {
-      if (present) cave.tree->setNodeValue(keys[i], 2.0f);
-      else if (existed[i]) cave.tree->setNodeValue(keys[i], saved[i]);
-      else cave.tree->deleteNode(keys[i]);
+      if (present)
+        cave.tree->setNodeValue(keys[i], 2.0f);
+      else if (existed[i])
+        cave.tree->setNodeValue(keys[i], saved[i]);
+      else
+        cave.tree->deleteNode(keys[i]);
     }
     state.ResumeTiming();
     planner.UpdateMap(*cave.tree, keys);
@@ -325,7 +329,8 @@ CaveRecording RecordCave(double res) {
         for (int dk = -er; dk <= er && ok; ++dk)
           for (int dj = -er; dj <= er && ok; ++dj)
             for (int di = -er; di <= er && ok; ++di)
-              ok = inside(i + di, j + dj, k + dk) && truth.cells[truth.Index(i + di, j + dj, k + dk)] != w::GroundTruth::kSolid;
+              ok = inside(i + di, j + dj, k + dk) &&
+                   truth.cells[truth.Index(i + di, j + dj, k + dk)] != w::GroundTruth::kSolid;
         open[truth.Index(i, j, k)] = ok;
       }
   // Nearest open voxel to the start, then a BFS over open voxels (26-connected) from it.
@@ -404,7 +409,8 @@ CaveRecording RecordCave(double res) {
     // Leaves may be pruned (inner) nodes: expand them to finest keys.
     const int size = 1 << (map.tree().getTreeDepth() - it.getDepth());
     const octomap::OcTreeKey k0 = it.getKey();
-    const auto st = map.tree().isNodeOccupied(*it) ? cb::mapping::VoxelState::kOccupied : cb::mapping::VoxelState::kFree;
+    const auto st =
+        map.tree().isNodeOccupied(*it) ? cb::mapping::VoxelState::kOccupied : cb::mapping::VoxelState::kFree;
     const int lo = size == 1 ? 0 : -size / 2, hi = size == 1 ? 0 : size / 2 - 1;
     for (int dz = lo; dz <= hi; ++dz)
       for (int dy = lo; dy <= hi; ++dy)
@@ -431,8 +437,10 @@ const CaveRecording& GetRecording(int res_mm) {
 }
 
 void SetVoxel(octomap::OcTree& tree, const octomap::OcTreeKey& k, cb::mapping::VoxelState s) {
-  if (s == cb::mapping::VoxelState::kUnknown) tree.deleteNode(k);
-  else tree.setNodeValue(k, s == cb::mapping::VoxelState::kOccupied ? 2.0f : -2.0f, true);
+  if (s == cb::mapping::VoxelState::kUnknown)
+    tree.deleteNode(k);
+  else
+    tree.setNodeValue(k, s == cb::mapping::VoxelState::kOccupied ? 2.0f : -2.0f, true);
 }
 
 constexpr int kReturnScans = 120;  // the first 120 return scans: 18 m of the route flown back
@@ -515,8 +523,8 @@ struct MappedCave {
   double res = 0;
   std::unique_ptr<octomap::OcTree> tree;
   Vec3 start = Vec3::Zero();
-  std::vector<Vec3> goals;       // at 20, 40, 60, 80, 100 m
-  std::vector<double> route_m;   // their Dijkstra distances
+  std::vector<Vec3> goals;      // at 20, 40, 60, 80, 100 m
+  std::vector<double> route_m;  // their Dijkstra distances
 };
 
 MappedCave BuildMappedCave(double res) {
@@ -563,9 +571,7 @@ MappedCave BuildMappedCave(double res) {
   mc.tree->prune();
   // Dijkstra over the safe voxels from the one nearest the world's start.
   const size_t src = NearestMarkedVoxel(truth, safe, world.start.position(), 0);
-  auto coords = [&](size_t u) {
-    return Eigen::Vector3i(int(u % dims.x()), int(u / dims.x() % dims.y()), int(u / sz));
-  };
+  auto coords = [&](size_t u) { return Eigen::Vector3i(int(u % dims.x()), int(u / dims.x() % dims.y()), int(u / sz)); };
   std::vector<double> dist(truth.cells.size(), std::numeric_limits<double>::infinity());
   using Item = std::pair<double, size_t>;
   std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;

@@ -119,9 +119,8 @@ void PlainLoopBench(benchmark::State& state, const SensorOptions& options) {
 void RegisterAll() {
   // Context printed in the header (the world itself is loaded lazily, by the first LiDAR run).
   const std::string paper = std::string(CAVEBENCH_SOURCE_DIR) + "/worlds/paper_cave.yaml";
-  benchmark::AddCustomContext("lidar_world", std::filesystem::exists(paper)
-                                                 ? paper
-                                                 : "synthetic rough tunnel (no worlds/paper_cave.yaml)");
+  benchmark::AddCustomContext(
+      "lidar_world", std::filesystem::exists(paper) ? paper : "synthetic rough tunnel (no worlds/paper_cave.yaml)");
   benchmark::AddCustomContext("lidar_note",
                               "2-core machine shared with other builds; CPU column = whole-process "
                               "CPU time, so CPU/Time = cores actually used");
@@ -136,18 +135,16 @@ void RegisterAll() {
   for (const M& m : models) {
     const std::string base = std::string("Lidar/") + m.name;
     for (int threads : {1, 2})
-      benchmark::RegisterBenchmark((base + "/packet16/threads:" + std::to_string(threads)).c_str(),
-                                   [o = m.options, threads](benchmark::State& s) {
-                                     ScanBench(s, o, CastMode::kPacket16, threads);
-                                   })
+      benchmark::RegisterBenchmark(
+          (base + "/packet16/threads:" + std::to_string(threads)).c_str(),
+          [o = m.options, threads](benchmark::State& s) { ScanBench(s, o, CastMode::kPacket16, threads); })
           ->UseRealTime()
           ->MeasureProcessCPUTime()
           ->Unit(benchmark::kMillisecond);
     for (int threads : {1, 2})
-      benchmark::RegisterBenchmark((base + "/single_rays/threads:" + std::to_string(threads)).c_str(),
-                                   [o = m.options, threads](benchmark::State& s) {
-                                     ScanBench(s, o, CastMode::kSingle, threads);
-                                   })
+      benchmark::RegisterBenchmark(
+          (base + "/single_rays/threads:" + std::to_string(threads)).c_str(),
+          [o = m.options, threads](benchmark::State& s) { ScanBench(s, o, CastMode::kSingle, threads); })
           ->UseRealTime()
           ->MeasureProcessCPUTime()
           ->Unit(benchmark::kMillisecond);

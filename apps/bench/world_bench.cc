@@ -31,7 +31,8 @@ void BM_GroundTruthPaper(benchmark::State& state) {
     voxels = static_cast<int64_t>(gt.cells.size());
     benchmark::DoNotOptimize(gt.volume_m3);
   }
-  state.counters["voxels/s"] = benchmark::Counter(static_cast<double>(voxels), benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["voxels/s"] =
+      benchmark::Counter(static_cast<double>(voxels), benchmark::Counter::kIsIterationInvariantRate);
 }
 BENCHMARK(BM_GroundTruthPaper)->Arg(5)->Arg(3)->Unit(benchmark::kMillisecond)->UseRealTime();
 
@@ -60,7 +61,8 @@ void BM_PerVoxelParitySlab(benchmark::State& state) {
       }
     benchmark::DoNotOptimize(inside);
   }
-  state.counters["voxels/s"] = benchmark::Counter(static_cast<double>(nx) * ny, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["voxels/s"] =
+      benchmark::Counter(static_cast<double>(nx) * ny, benchmark::Counter::kIsIterationInvariantRate);
 }
 BENCHMARK(BM_PerVoxelParitySlab)->Arg(5)->Arg(3)->Unit(benchmark::kMillisecond)->UseRealTime();
 

@@ -28,8 +28,7 @@ void RegisterBenchLidarCommand(CLI::App& app) {
   cmd->add_option("--scans", args->scans, "timed scans per row (the median is reported)")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
-  cmd->add_option("--models", args->models,
-                  "sensor models: vlp16, os1-64:<azimuth steps>, depth-camera, ...")
+  cmd->add_option("--models", args->models, "sensor models: vlp16, os1-64:<azimuth steps>, depth-camera, ...")
       ->capture_default_str();
   cmd->add_option("--max-range", args->max_range_m, "sensor.max_range_m (m)")
       ->capture_default_str()

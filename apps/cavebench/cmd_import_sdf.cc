@@ -48,8 +48,8 @@ void RunImportSdf(const ImportSdfArgs& args) {
     if (args.start.size() == 4) start.yaw = args.start[3];
   }
   const std::string header =
-      "Imported from the Gazebo world '" + fs::path(args.sdf).filename().string() +
-      "' by cavebench import-sdf.\n" + (args.start.empty() ? "The start is the bounds' centre: set it (cavebench world-info checks it).\n" : "");
+      "Imported from the Gazebo world '" + fs::path(args.sdf).filename().string() + "' by cavebench import-sdf.\n" +
+      (args.start.empty() ? "The start is the bounds' centre: set it (cavebench world-info checks it).\n" : "");
   const world::SdfWriteReport report =
       world::WriteImportedWorld(w, args.out, args.start.empty() ? nullptr : &start, header);
 

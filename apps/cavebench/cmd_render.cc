@@ -86,20 +86,18 @@ void RunRender(const RenderArgs& args) {
     if (r.map && !args.no_map) {
       scene.occupied = render::OccupiedVoxels(*r.map);
       if (std::isfinite(args.time_s) && args.time_s < r.end_s)
-        std::cerr << "cavebench render: note: " << r.map_file.string()
-                  << " is the map at the end of the run (" << r.end_s
-                  << " s), not at --time; pass --no-map to hide it\n";
+        std::cerr << "cavebench render: note: " << r.map_file.string() << " is the map at the end of the run ("
+                  << r.end_s << " s), not at --time; pass --no-map to hide it\n";
     }
     if (r.trajectory.empty())
-      std::cerr << "cavebench render: note: " << r.dir.string() << ": no trajectory rows up to "
-                << args.time_s << " s\n";
+      std::cerr << "cavebench render: note: " << r.dir.string() << ": no trajectory rows up to " << args.time_s
+                << " s\n";
     const auto d0 = std::chrono::steady_clock::now();
     panels.push_back(renderer.RenderViews(scene, options));
     draw_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - d0).count();
   }
   // Runs side by side; with "both" (a run's two views already side by side), one row per run.
-  const render::Image image =
-      render::Tile(panels, options.view == "both" ? 1 : static_cast<int>(panels.size()));
+  const render::Image image = render::Tile(panels, options.view == "both" ? 1 : static_cast<int>(panels.size()));
 
   std::string out = args.out;
   if (out.empty()) {
@@ -107,19 +105,19 @@ void RunRender(const RenderArgs& args) {
   }
   render::WritePng(image, out);
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::printf("%s: %dx%d, %zu run(s), %s view, %.2f s (drawing %.3f s, the rest loading)\n",
-              out.c_str(), image.width, image.height, runs.size(), options.view.c_str(), s, draw_s);
+  std::printf("%s: %dx%d, %zu run(s), %s view, %.2f s (drawing %.3f s, the rest loading)\n", out.c_str(), image.width,
+              image.height, runs.size(), options.view.c_str(), s, draw_s);
 }
 
 }  // namespace
 
 void RegisterRenderCommand(CLI::App& app) {
   auto args = std::make_shared<RenderArgs>();
-  CLI::App* cmd = app.add_subcommand(
-      "render", "render a run directory (and optionally a second one beside it) to PNG, off-screen");
-  cmd->add_option("run_dir", args->run_dir, "run directory (summary.json, trajectory.csv, map.bt)")
-      ->required();
-  cmd->add_option("--other", args->other_dir, "a second run directory, drawn beside the first (below it with --view both)");
+  CLI::App* cmd =
+      app.add_subcommand("render", "render a run directory (and optionally a second one beside it) to PNG, off-screen");
+  cmd->add_option("run_dir", args->run_dir, "run directory (summary.json, trajectory.csv, map.bt)")->required();
+  cmd->add_option("--other", args->other_dir,
+                  "a second run directory, drawn beside the first (below it with --view both)");
   cmd->add_option("--time", args->time_s, "draw the trajectory up to this time (s; default: all)");
   cmd->add_option("--view", args->view, "top, perspective or both")
       ->check(CLI::IsMember({"top", "perspective", "both"}));
@@ -128,8 +126,7 @@ void RegisterRenderCommand(CLI::App& app) {
   cmd->add_flag("--no-map", args->no_map, "do not draw map.bt's occupied voxels");
   cmd->add_option("--set", args->sets, "a render option, KEY=VALUE (repeatable; see the list below)")
       ->type_name("KEY=VALUE");
-  cmd->footer("render options (--set KEY=VALUE):\n" +
-              FormatOptionDocs(OptionLister::List(render::RenderOptions{})));
+  cmd->footer("render options (--set KEY=VALUE):\n" + FormatOptionDocs(OptionLister::List(render::RenderOptions{})));
   cmd->callback([args] { RunRender(*args); });
 }
 

@@ -77,11 +77,11 @@ void RegisterRunCommand(CLI::App& app) {
       throw;
     }
     sim::FinishRunDir(ro.out_dir, loaded.scenario.outputs);
-    std::printf("%s: %s (%s) after %.1f s: explored %.1f m3, distance %.1f m, coverage %.3f, "
-                "collisions %d, real-time factor %.1f\n",
-                ro.out_dir.c_str(), sim::ToString(s.status), s.status_reason.c_str(), s.sim_time_s,
-                s.explored_volume_m3, s.distance_m, s.coverage, s.collisions,
-                s.wall_time_s > 0 ? s.sim_time_s / s.wall_time_s : 0.0);
+    std::printf(
+        "%s: %s (%s) after %.1f s: explored %.1f m3, distance %.1f m, coverage %.3f, "
+        "collisions %d, real-time factor %.1f\n",
+        ro.out_dir.c_str(), sim::ToString(s.status), s.status_reason.c_str(), s.sim_time_s, s.explored_volume_m3,
+        s.distance_m, s.coverage, s.collisions, s.wall_time_s > 0 ? s.sim_time_s / s.wall_time_s : 0.0);
     if (s.status == sim::EndStatus::kInterrupted) throw CLI::RuntimeError(130);
   });
 

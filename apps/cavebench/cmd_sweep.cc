@@ -118,8 +118,8 @@ class Progress {
     const int filled = total_ ? static_cast<int>(kWidth * done_ / total_) : kWidth;
     std::string bar(static_cast<size_t>(filled), '#');
     bar.resize(kWidth, '.');
-    std::fprintf(stderr, "\r\033[K[%s] %zu/%zu cells, %zu running, %zu failed, elapsed %s, ETA %s", bar.c_str(),
-                 done_, total_, running_, failed_, Clock(elapsed).c_str(), Clock(eta).c_str());
+    std::fprintf(stderr, "\r\033[K[%s] %zu/%zu cells, %zu running, %zu failed, elapsed %s, ETA %s", bar.c_str(), done_,
+                 total_, running_, failed_, Clock(elapsed).c_str(), Clock(eta).c_str());
     std::fflush(stderr);
   }
 
@@ -128,16 +128,15 @@ class Progress {
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
 };
 
-pid_t SpawnCell(const std::string& self, const fs::path& plan_file, const sim::SweepCell& cell,
-                const fs::path& log) {
+pid_t SpawnCell(const std::string& self, const fs::path& plan_file, const sim::SweepCell& cell, const fs::path& log) {
   fs::create_directories(log.parent_path());
   posix_spawn_file_actions_t fa;
   posix_spawn_file_actions_init(&fa);
   posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   posix_spawn_file_actions_adddup2(&fa, 1, 2);
   posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
-  std::vector<std::string> args = {self, "run-cell", plan_file.string(), std::to_string(cell.index),
-                                   "--parent-pid", std::to_string(::getpid())};
+  std::vector<std::string> args = {
+      self, "run-cell", plan_file.string(), std::to_string(cell.index), "--parent-pid", std::to_string(::getpid())};
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
@@ -185,9 +184,8 @@ void RunSweep(const SweepArgs& a) {
     if (old.scenario_file != plan.scenario_file || old.scenario_hash != plan.scenario_hash || old.sets != plan.sets)
       throw InputError(plan_file.string(), "scenario_file",
                        "this directory holds a sweep of " + old.scenario_file + " (hash " + old.scenario_hash +
-                           ") and cannot be resumed with " + plan.scenario_file + " (hash " + plan.scenario_hash +
-                           ")" + (old.sets != plan.sets ? " and different --set overrides" : "") +
-                           "; use another --out");
+                           ") and cannot be resumed with " + plan.scenario_file + " (hash " + plan.scenario_hash + ")" +
+                           (old.sets != plan.sets ? " and different --set overrides" : "") + "; use another --out");
   }
   WriteFileAtomic(plan_file, sim::PlanToJson(plan).dump(2) + "\n");
 
@@ -306,8 +304,8 @@ void RunSweep(const SweepArgs& a) {
 
 void RegisterSweepCommand(CLI::App& app) {
   auto a = std::make_shared<SweepArgs>();
-  auto* sweep = app.add_subcommand(
-      "sweep", "Run the grid of cells named by a scenario's sweep block (one process per cell)");
+  auto* sweep =
+      app.add_subcommand("sweep", "Run the grid of cells named by a scenario's sweep block (one process per cell)");
   sweep->add_option("scenario", a->scenario, "scenario file (YAML) with a sweep: block")->required();
   sweep->add_option("--out", a->out, "sweep directory (default: results/sweeps/<scenario name>)");
   sweep->add_option("-j,--jobs", a->jobs, "cells run in parallel processes (default 1)")->check(CLI::Range(1, 4096));
@@ -319,9 +317,10 @@ void RegisterSweepCommand(CLI::App& app) {
   sweep->add_flag("--plan", a->plan_only,
                   "only write DIR/plan.json (for `cavebench run-cell`, e.g. a Slurm array) and print how to submit it");
   sweep->add_flag("--quiet", a->quiet, "no progress output");
-  sweep->add_option("--set", a->sets,
-                    "override a scenario key for every cell (repeatable); a key the sweep block sets in its cells "
-                    "is refused (change it in the sweep block)")
+  sweep
+      ->add_option("--set", a->sets,
+                   "override a scenario key for every cell (repeatable); a key the sweep block sets in its cells "
+                   "is refused (change it in the sweep block)")
       ->type_name("KEY=VALUE");
   sweep->callback([a] { RunSweep(*a); });
 
@@ -382,7 +381,8 @@ void RegisterSweepCommand(CLI::App& app) {
   table->add_option("dir", t->dir, "sweep directory, or any directory of run directories")->required();
   table->add_option("--format", t->format, "md or csv (default md; printed, or written to --out)")
       ->check(CLI::IsMember({"md", "csv"}));
-  table->add_option("--out", t->out, "write only this format to FILE (default: DIR/table.md, DIR/table.csv and DIR/table_runs.csv)");
+  table->add_option("--out", t->out,
+                    "write only this format to FILE (default: DIR/table.md, DIR/table.csv and DIR/table_runs.csv)");
   table->callback([t] {
     const sim::PaperTable pt = sim::BuildPaperTable(t->dir);
     std::string format = t->format;

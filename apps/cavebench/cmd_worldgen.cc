@@ -47,11 +47,10 @@ void GenerateOne(const std::string& preset, const WorldgenArgs& args) {
       "  nodes %d, edges %d, junctions %zu, dead ends %zu, narrow openings %zu, voids %zu, shafts %d,\n"
       "  max slope %.1f deg, tunnel length %.0f m, SDF free volume %.0f m^3,\n"
       "  start (%.2f, %.2f, %.2f) yaw %.2f, clearance %.2f m\n",
-      name.c_str(), static_cast<unsigned long long>(args.seed), cave.mesh.num_triangles(),
-      cave.mesh.vertices.size(), fs::file_size(ply) / 1e6, cave.bounds.max.x(), cave.bounds.max.y(),
-      cave.bounds.max.z(), gen_s, f.nodes, f.edges, f.junctions.size(), f.dead_ends.size(),
-      f.narrow_openings.size(), f.voids.size(), f.shafts, f.max_slope_deg, f.tunnel_length_m,
-      f.sdf_free_volume_m3, cave.start.x, cave.start.y, cave.start.z, cave.start.yaw,
+      name.c_str(), static_cast<unsigned long long>(args.seed), cave.mesh.num_triangles(), cave.mesh.vertices.size(),
+      fs::file_size(ply) / 1e6, cave.bounds.max.x(), cave.bounds.max.y(), cave.bounds.max.z(), gen_s, f.nodes, f.edges,
+      f.junctions.size(), f.dead_ends.size(), f.narrow_openings.size(), f.voids.size(), f.shafts, f.max_slope_deg,
+      f.tunnel_length_m, f.sdf_free_volume_m3, cave.start.x, cave.start.y, cave.start.z, cave.start.yaw,
       f.start_clearance_m);
 }
 

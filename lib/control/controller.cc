@@ -17,8 +17,7 @@ vehicle::Command Controller::Compute(const vehicle::State& state, const Referenc
     const double dt = t_s - last_t_s_;
     const vehicle::Command& c = last_command_;
     const double roll_rate = (vehicle_.roll_gain * c.roll_ref_rad - state.roll) / vehicle_.roll_time_constant_s;
-    const double pitch_rate =
-        (vehicle_.pitch_gain * c.pitch_ref_rad - state.pitch) / vehicle_.pitch_time_constant_s;
+    const double pitch_rate = (vehicle_.pitch_gain * c.pitch_ref_rad - state.pitch) / vehicle_.pitch_time_constant_s;
     if (std::isfinite(roll_rate) && std::isfinite(pitch_rate)) {
       effort_.thrust_dev_sq += dt * (c.thrust_mps2 - kGravity) * (c.thrust_mps2 - kGravity);
       effort_.tilt_rate_sq += dt * (roll_rate * roll_rate + pitch_rate * pitch_rate);
@@ -69,8 +68,7 @@ double Controller::YawRate(const YawOptions& o, const vehicle::State& state, con
   return std::clamp(rate, -vehicle_.max_yaw_rate_rad_s, vehicle_.max_yaw_rate_rad_s);
 }
 
-std::unique_ptr<Controller> MakeController(const ControllerOptions& options,
-                                           const vehicle::VehicleOptions& vehicle) {
+std::unique_ptr<Controller> MakeController(const ControllerOptions& options, const vehicle::VehicleOptions& vehicle) {
   if (vehicle.min_thrust_mps2 >= kGravity || vehicle.max_thrust_mps2 <= kGravity)
     throw InputError("", "vehicle.min_thrust_mps2", "the thrust range must contain g = 9.81 (hover)");
   if (options.name == "pd") return std::make_unique<PdController>(options, vehicle);

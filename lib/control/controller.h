@@ -101,8 +101,7 @@ struct ApfOptions {
     v("margin_m", margin_m, "hull distance measured from vehicle radius + margin (m)", Check::NonNegative());
     v("repulsion_weight", repulsion_weight, "repulsive potential weight", Check::NonNegative());
     v("epsilon_m", epsilon_m, "barrier linearised below this hull distance (m)", Check::Positive());
-    v("attraction_weight", attraction_weight, "attraction to the next waypoint weight",
-      Check::NonNegative());
+    v("attraction_weight", attraction_weight, "attraction to the next waypoint weight", Check::NonNegative());
     v("max_points", max_points, "nearest obstacle points used per solve", Check::AtLeast(0));
   }
 };
@@ -166,8 +165,7 @@ struct NmpcOptions {
     v("thrust_rate_weight", thrust_rate_weight, "thrust change weight", Check::NonNegative());
     v("tilt_rate_weight", tilt_rate_weight, "roll/pitch reference change weight", Check::NonNegative());
     v("speed_limit_weight", speed_limit_weight, "soft speed limit weight", Check::NonNegative());
-    v("brake_accel_mps2", brake_accel_mps2, "reference deceleration at the path end (m/s^2)",
-      Check::Positive());
+    v("brake_accel_mps2", brake_accel_mps2, "reference deceleration at the path end (m/s^2)", Check::Positive());
   }
 };
 
@@ -206,8 +204,8 @@ class Controller {
   /// The command to hold from t_s until the next call. Calls must come with non-decreasing t_s.
   /// Never throws for bad numbers: non-finite inputs end in a fallback command within the input
   /// bounds. Not thread safe (keeps its warm start).
-  vehicle::Command Compute(const vehicle::State& state, const Reference& reference,
-                           const std::vector<Vec3>& obstacles, double t_s);
+  vehicle::Command Compute(const vehicle::State& state, const Reference& reference, const std::vector<Vec3>& obstacles,
+                           double t_s);
 
   virtual std::string name() const = 0;
   /// Forgets warm starts and held points (a new mission); keeps the accumulators.
@@ -259,7 +257,6 @@ class Controller {
 
 /// Makes the controller named by options.name. Throws InputError for an unknown name or
 /// inconsistent options (for example a vehicle that cannot hover within its thrust range).
-std::unique_ptr<Controller> MakeController(const ControllerOptions& options,
-                                           const vehicle::VehicleOptions& vehicle);
+std::unique_ptr<Controller> MakeController(const ControllerOptions& options, const vehicle::VehicleOptions& vehicle);
 
 }  // namespace cb::control

@@ -45,8 +45,7 @@ double Barrier(double x, double rho, double eps, double* dudx) {
 // ------------------------------------------------------------------------------------------------
 // NmpcProblem
 
-NmpcProblem::NmpcProblem(const vehicle::VehicleOptions& vehicle, const NmpcOptions& nmpc,
-                         const ApfOptions& apf)
+NmpcProblem::NmpcProblem(const vehicle::VehicleOptions& vehicle, const NmpcOptions& nmpc, const ApfOptions& apf)
     : vehicle_(vehicle), options_(nmpc), apf_(apf) {
   const double h = options_.step_s;
   a_roll_ = std::exp(-h / vehicle_.roll_time_constant_s);
@@ -519,8 +518,7 @@ NmpcController::NmpcController(const ControllerOptions& options, const vehicle::
   nlopt_set_min_objective(opt, &NmpcController::Objective, this);
   nlopt_set_maxeval(opt, options_.nmpc.max_iterations);
   nlopt_set_ftol_rel(opt, options_.nmpc.relative_tolerance);
-  if (options_.nmpc.lbfgs_memory > 0)
-    nlopt_set_vector_storage(opt, static_cast<unsigned>(options_.nmpc.lbfgs_memory));
+  if (options_.nmpc.lbfgs_memory > 0) nlopt_set_vector_storage(opt, static_cast<unsigned>(options_.nmpc.lbfgs_memory));
   if (options_.nmpc.max_time_s > 0.0) nlopt_set_maxtime(opt, options_.nmpc.max_time_s);
   Reset();
 }
@@ -538,8 +536,7 @@ void NmpcController::Reset() {
 double NmpcController::Objective(unsigned /*n*/, const double* x, double* grad, void* data) {
   auto* self = static_cast<NmpcController*>(data);
   ++self->evaluations_;
-  if (grad && self->finite_difference_)
-    return self->problem_.CostWithFiniteDifferences(x, grad);
+  if (grad && self->finite_difference_) return self->problem_.CostWithFiniteDifferences(x, grad);
   return self->problem_.Cost(x, grad);
 }
 
@@ -581,8 +578,8 @@ vehicle::Command NmpcController::DoCompute(const vehicle::State& s, const Refere
   const double yaw_rate = YawRate(options_.yaw, s, reference, &target_yaw);
   double psi = s.yaw;
   for (int k = 0; k < N; ++k) {
-    const double r = std::clamp(options_.yaw.gain_per_s * WrapAngle(target_yaw - psi),
-                                -vehicle_.max_yaw_rate_rad_s, vehicle_.max_yaw_rate_rad_s);
+    const double r = std::clamp(options_.yaw.gain_per_s * WrapAngle(target_yaw - psi), -vehicle_.max_yaw_rate_rad_s,
+                                vehicle_.max_yaw_rate_rad_s);
     setup.yaw.push_back(std::isfinite(psi + 0.5 * h * r) ? psi + 0.5 * h * r : 0.0);
     psi += h * (std::isfinite(r) ? r : 0.0);
   }
@@ -653,9 +650,8 @@ vehicle::Command NmpcController::DoCompute(const vehicle::State& s, const Refere
       c = vehicle::Command::Hover();
     }
     if (fallbacks() == 0 || (fallbacks() + 1) % 100 == 0)
-      CB_WARN("nmpc: solve failed (NLopt status " << static_cast<int>(r) << ", cost " << cost << ") at t="
-                                                  << t_s << " s; fallback to "
-                                                  << (plan_left ? "the last valid plan" : "hover")
+      CB_WARN("nmpc: solve failed (NLopt status " << static_cast<int>(r) << ", cost " << cost << ") at t=" << t_s
+                                                  << " s; fallback to " << (plan_left ? "the last valid plan" : "hover")
                                                   << " (fallback #" << fallbacks() + 1 << ")");
   }
   last_input_ = {c.thrust_mps2, c.roll_ref_rad, c.pitch_ref_rad};

@@ -62,7 +62,7 @@ class NmpcProblem {
     Vec3 attractor = Vec3::Zero();   // next waypoint
     double max_speed_mps = 1.5;
     std::array<double, 3> previous_input{kGravity, 0.0, 0.0};
-    std::vector<Vec3> obstacles;     // already filtered
+    std::vector<Vec3> obstacles;  // already filtered
   };
   /// Takes the setup and buckets its obstacle points (see ObstacleGrid below).
   void Set(Setup setup);
@@ -123,9 +123,9 @@ class NmpcProblem {
     Vec3 origin = Vec3::Zero();
     double cell_m = 1.0;
     int nx = 0, ny = 0, nz = 0;
-    std::vector<int> cell_start;  // nx·ny·nz + 1 offsets into points (counting sort)
-    std::vector<Vec3> points;     // finite points, sorted by cell
-    std::vector<Vec3> unbucketed; // non-finite points
+    std::vector<int> cell_start;   // nx·ny·nz + 1 offsets into points (counting sort)
+    std::vector<Vec3> points;      // finite points, sorted by cell
+    std::vector<Vec3> unbucketed;  // non-finite points
   };
   ObstacleGrid grid_;
   bool bucket_obstacles_ = true;
@@ -163,8 +163,8 @@ class NmpcController : public Controller {
 
   ControllerOptions options_;
   NmpcProblem problem_;
-  bool finite_difference_;  // options_.nmpc.gradient == "finite-difference"
-  void* opt_ = nullptr;  // nlopt_opt (kept opaque so nlopt.h stays out of this header)
+  bool finite_difference_;    // options_.nmpc.gradient == "finite-difference"
+  void* opt_ = nullptr;       // nlopt_opt (kept opaque so nlopt.h stays out of this header)
   std::vector<double> plan_;  // last valid plan
   double plan_t_s_ = 0.0;
   bool have_plan_ = false;

@@ -10,8 +10,8 @@ namespace cb::control {
 PdController::PdController(const ControllerOptions& options, const vehicle::VehicleOptions& vehicle)
     : Controller(vehicle), options_(options) {}
 
-vehicle::Command InvertAcceleration(const vehicle::VehicleOptions& vehicle, const Vec3& accel_mps2,
-                                    double yaw, double roll, double pitch) {
+vehicle::Command InvertAcceleration(const vehicle::VehicleOptions& vehicle, const Vec3& accel_mps2, double yaw,
+                                    double roll, double pitch) {
   const Vec3 f = accel_mps2 + Vec3(0, 0, kGravity);
   // Into the yaw frame: f_b = Rz(−ψ) f. The body z axis there is [sθ cφ, −sφ, cθ cφ].
   const double cy = std::cos(yaw), sy = std::sin(yaw);
@@ -70,8 +70,7 @@ vehicle::Command PdController::DoCompute(const vehicle::State& s, const Referenc
   // current tilt has acted for one attitude time constant (phase lead on the lagged loop).
   const Vec3 z_body = RotationRPY(s.roll, s.pitch, s.yaw).col(2);
   const double t_hover = kGravity / std::max(z_body.z(), 0.5);
-  const Vec3 drag(vehicle_.drag_x_per_s * s.v.x(), vehicle_.drag_y_per_s * s.v.y(),
-                  vehicle_.drag_z_per_s * s.v.z());
+  const Vec3 drag(vehicle_.drag_x_per_s * s.v.x(), vehicle_.drag_y_per_s * s.v.y(), vehicle_.drag_z_per_s * s.v.z());
   Vec3 a_now = t_hover * z_body - Vec3(0, 0, kGravity) - drag;
   a_now.z() = 0.0;  // thrust acts at once: no lag vertically
   const Vec3 v_pred = s.v + tau * a_now;

@@ -29,7 +29,7 @@ class PdController : public Controller {
 /// Inverts a desired world-frame acceleration (m/s², gravity not included) at heading yaw into a
 /// command (thrust, roll and pitch references; yaw rate left 0), using the tilt the vehicle has
 /// now (roll, pitch) for the thrust so the vertical component is right while the attitude lags.
-vehicle::Command InvertAcceleration(const vehicle::VehicleOptions& vehicle, const Vec3& accel_mps2,
-                                    double yaw, double roll, double pitch);
+vehicle::Command InvertAcceleration(const vehicle::VehicleOptions& vehicle, const Vec3& accel_mps2, double yaw,
+                                    double roll, double pitch);
 
 }  // namespace cb::control

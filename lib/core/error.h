@@ -24,8 +24,7 @@ class InputError : public std::runtime_error {
   const std::string& message() const { return message_; }
 
  private:
-  static std::string Format(const std::string& file, const std::string& key,
-                            const std::string& message) {
+  static std::string Format(const std::string& file, const std::string& key, const std::string& message) {
     std::string out;
     if (!file.empty()) out += file + ": ";
     if (!key.empty()) out += "key '" + key + "': ";

@@ -65,9 +65,7 @@ struct Aabb {
   Vec3 min = Vec3::Constant(0.0);
   Vec3 max = Vec3::Constant(0.0);
 
-  bool Contains(const Vec3& p) const {
-    return (p.array() >= min.array()).all() && (p.array() <= max.array()).all();
-  }
+  bool Contains(const Vec3& p) const { return (p.array() >= min.array()).all() && (p.array() <= max.array()).all(); }
   Vec3 Size() const { return max - min; }
   double Volume() const {
     const Vec3 s = Size().cwiseMax(0.0);

@@ -14,13 +14,13 @@ LogLevel& GlobalLogLevel();
 
 void LogLine(LogLevel level, const std::string& message);
 
-#define CB_LOG(level, expr)                                   \
-  do {                                                        \
+#define CB_LOG(level, expr)                                                    \
+  do {                                                                         \
     if (static_cast<int>(level) >= static_cast<int>(::cb::GlobalLogLevel())) { \
-      std::ostringstream cb_log_os_;                          \
-      cb_log_os_ << expr;                                     \
-      ::cb::LogLine(level, cb_log_os_.str());                 \
-    }                                                         \
+      std::ostringstream cb_log_os_;                                           \
+      cb_log_os_ << expr;                                                      \
+      ::cb::LogLine(level, cb_log_os_.str());                                  \
+    }                                                                          \
   } while (0)
 
 #define CB_INFO(expr) CB_LOG(::cb::LogLevel::kInfo, expr)

@@ -43,8 +43,7 @@ std::string Check::Describe() const {
   if (min_size > 0) return "a list of at least " + std::to_string(min_size) + " entries";
   const bool lo = !std::isinf(min), hi = !std::isinf(max);
   if (lo && hi)
-    return "a number in " + std::string(min_open ? "(" : "[") + Num(min) + ", " + Num(max) +
-           (max_open ? ")" : "]");
+    return "a number in " + std::string(min_open ? "(" : "[") + Num(min) + ", " + Num(max) + (max_open ? ")" : "]");
   if (lo) return std::string("a number ") + (min_open ? "> " : ">= ") + Num(min);
   if (hi) return std::string("a number ") + (max_open ? "< " : "<= ") + Num(max);
   return "a value";
@@ -115,8 +114,7 @@ class TreeChecker {
                            " nodes (aliases nested inside aliases?); expected a plain scenario");
     if (!node.IsMap() && !node.IsSequence()) return;
     if (depth >= kMaxYamlDepth)
-      throw InputError(file_, key,
-                       "nested deeper than " + std::to_string(kMaxYamlDepth) + " levels" + At(node.Mark()));
+      throw InputError(file_, key, "nested deeper than " + std::to_string(kMaxYamlDepth) + " levels" + At(node.Mark()));
     for (const YAML::Node& a : ancestors_)
       if (a.is(node))
         throw InputError(file_, key,
@@ -132,8 +130,8 @@ class TreeChecker {
         const std::string& name = kv.first.Scalar();
         const std::string sub = key.empty() ? name : key + "." + name;
         if (!seen.insert(name).second)
-          throw InputError(file_, sub, "key given twice in the same mapping" + At(kv.first.Mark()) +
-                                           "; expected each key once");
+          throw InputError(file_, sub,
+                           "key given twice in the same mapping" + At(kv.first.Mark()) + "; expected each key once");
         Walk(kv.second, sub, depth + 1);
       }
     } else {
@@ -158,8 +156,7 @@ YAML::Node LoadYamlFile(const std::string& path) {
   namespace fs = std::filesystem;
   std::error_code ec;
   const fs::file_status st = fs::status(path, ec);
-  if (ec && ec != std::errc::no_such_file_or_directory)
-    throw InputError(path, "", "cannot open file: " + ec.message());
+  if (ec && ec != std::errc::no_such_file_or_directory) throw InputError(path, "", "cannot open file: " + ec.message());
   if (fs::is_directory(st)) throw InputError(path, "", "is a directory; expected a YAML file");
   std::ifstream in(path);
   if (!in) throw InputError(path, "", "cannot open file (missing or unreadable)");
@@ -167,9 +164,11 @@ YAML::Node LoadYamlFile(const std::string& path) {
     const auto size = fs::file_size(path, ec);
     if (!ec && size > kMaxYamlFileBytes)
       throw InputError(path, "",
-                       "file of " + std::to_string(size / (1024 * 1024)) + " MB; scenario and world files are read "
-                       "whole into memory and limited to " + std::to_string(kMaxYamlFileBytes / (1024 * 1024)) +
-                       " MB (a sweep of that many cells is better split)");
+                       "file of " + std::to_string(size / (1024 * 1024)) +
+                           " MB; scenario and world files are read "
+                           "whole into memory and limited to " +
+                           std::to_string(kMaxYamlFileBytes / (1024 * 1024)) +
+                           " MB (a sweep of that many cells is better split)");
   }
   try {
     std::vector<YAML::Node> docs = YAML::LoadAll(in);
@@ -226,8 +225,7 @@ void ApplyOverride(YAML::Node& root, const std::string& assignment, const std::s
     chain.push_back(next);
   }
   YAML::Node last = chain.back();
-  if (last.IsDefined() && !last.IsNull() && !last.IsMap())
-    throw InputError(origin, key, "parent is not a mapping");
+  if (last.IsDefined() && !last.IsNull() && !last.IsMap()) throw InputError(origin, key, "parent is not a mapping");
   last[parts.back()] = value;
 }
 

@@ -105,7 +105,9 @@ struct VisitProbe {
 };
 
 template <class T>
-concept Visitable = requires(T& t, VisitProbe& probe) { t.Visit(probe); };
+concept Visitable = requires(T& t, VisitProbe& probe) {
+  t.Visit(probe);
+};
 
 // ------------------------------------------------------------------------------------------------
 // Reading
@@ -133,8 +135,7 @@ class YamlReader {
   /// Throws on keys present in the YAML that the struct did not declare.
   void RejectUnknownKeys() const {
     if (!node_.IsDefined() || node_.IsNull()) return;
-    if (!node_.IsMap())
-      throw InputError(file_, prefix_, "expected a mapping of keys to values");
+    if (!node_.IsMap()) throw InputError(file_, prefix_, "expected a mapping of keys to values");
     for (const auto& kv : node_) {
       const std::string k = kv.first.as<std::string>();
       if (!declared_.count(k)) {
@@ -147,8 +148,7 @@ class YamlReader {
 
   /// Reads a whole struct from a node (top-level entry point).
   template <Visitable T>
-  static void ReadInto(const YAML::Node& node, const std::string& file, const std::string& prefix,
-                       T& out) {
+  static void ReadInto(const YAML::Node& node, const std::string& file, const std::string& prefix, T& out) {
     if (node.IsDefined() && !node.IsNull() && !node.IsMap())
       throw InputError(file, prefix, "expected a mapping of keys to values");
     YamlReader r(node, file, prefix);
@@ -157,9 +157,7 @@ class YamlReader {
   }
 
  private:
-  std::string Join(const std::string& key) const {
-    return prefix_.empty() ? key : prefix_ + "." + key;
-  }
+  std::string Join(const std::string& key) const { return prefix_.empty() ? key : prefix_ + "." + key; }
 
   static std::string Show(const YAML::Node& n) {
     YAML::Emitter e;
@@ -180,13 +178,11 @@ class YamlReader {
   // Every option is a finite quantity: .inf and .nan are refused whatever the field's Check (a
   // .inf duration flew a 0 s mission, .inf bounds reached Embree).
   void CheckFinite(double x, const std::string& path, const YAML::Node& n) const {
-    if (!std::isfinite(x))
-      throw InputError(file_, path, "expected a finite number (got " + Show(n) + ")");
+    if (!std::isfinite(x)) throw InputError(file_, path, "expected a finite number (got " + Show(n) + ")");
   }
 
   void CheckNumber(double x, const std::string& path, const Check& c, const YAML::Node& n) const {
-    if (!c.Accepts(x))
-      throw InputError(file_, path, "expected " + c.Describe() + " (got " + Show(n) + ")");
+    if (!c.Accepts(x)) throw InputError(file_, path, "expected " + c.Describe() + " (got " + Show(n) + ")");
   }
 
   void Read(const YAML::Node& n, const std::string& path, bool& v, const Check&) const {
@@ -198,8 +194,7 @@ class YamlReader {
     CheckNumber(v, path, c, n);
   }
   template <std::integral I>
-    requires(!std::same_as<I, bool>)
-  void Read(const YAML::Node& n, const std::string& path, I& v, const Check& c) const {
+  requires(!std::same_as<I, bool>) void Read(const YAML::Node& n, const std::string& path, I& v, const Check& c) const {
     // Read through int64 so "1.5" is refused rather than truncated, and range-check before the cast.
     const auto wide = Scalar<long long>(n, path, "an integer");
     if (std::is_unsigned_v<I> && wide < 0)
@@ -213,8 +208,7 @@ class YamlReader {
   }
   void Read(const YAML::Node& n, const std::string& path, std::string& v, const Check& c) const {
     v = Scalar<std::string>(n, path, "a string");
-    if (!c.Accepts(v))
-      throw InputError(file_, path, "expected " + c.Describe() + " (got '" + v + "')");
+    if (!c.Accepts(v)) throw InputError(file_, path, "expected " + c.Describe() + " (got '" + v + "')");
   }
   void Read(const YAML::Node& n, const std::string& path, Eigen::Vector3d& v, const Check& c) const {
     if (!n.IsSequence() || n.size() != 3)
@@ -229,8 +223,9 @@ class YamlReader {
   void Read(const YAML::Node& n, const std::string& path, std::vector<T>& v, const Check& c) const {
     if (!n.IsSequence()) throw InputError(file_, path, "expected a list (got " + Show(n) + ")");
     if (n.size() < c.min_size)
-      throw InputError(file_, path, "expected a list of at least " + std::to_string(c.min_size) +
-                                        " entries (got " + std::to_string(n.size()) + ")");
+      throw InputError(file_, path,
+                       "expected a list of at least " + std::to_string(c.min_size) + " entries (got " +
+                           std::to_string(n.size()) + ")");
     std::vector<T> out(n.size());
     for (size_t i = 0; i < n.size(); ++i) {
       const std::string p = path + "[" + std::to_string(i) + "]";
@@ -283,7 +278,11 @@ class YamlWriter {
       for (int i = 0; i < 3; ++i) n.push_back(v[i]);
       n.SetStyle(YAML::EmitterStyle::Flow);
       return n;
-    } else if constexpr (requires { v.begin(); v.end(); typename T::value_type; } &&
+    } else if constexpr (requires {
+                           v.begin();
+                           v.end();
+                           typename T::value_type;
+                         } &&
                          !std::is_same_v<T, std::string>) {
       YAML::Node n(YAML::NodeType::Sequence);
       for (const auto& e : v) n.push_back(ToNode(e));

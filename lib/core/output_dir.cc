@@ -35,8 +35,8 @@ DirLock::DirLock(const fs::path& dir, const std::string& command) : path_(dir / 
   for (int attempt = 0; attempt < 100; ++attempt) {
     const int fd = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
     if (fd < 0)
-      throw InputError(dir.string(), "", std::string("cannot create the lock file ") + path_.string() + ": " +
-                                             std::strerror(errno));
+      throw InputError(dir.string(), "",
+                       std::string("cannot create the lock file ") + path_.string() + ": " + std::strerror(errno));
     if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
       const int err = errno;
       ::close(fd);
@@ -58,8 +58,7 @@ DirLock::DirLock(const fs::path& dir, const std::string& command) : path_(dir / 
         open_st.st_dev == path_st.st_dev) {
       char host[256] = {0};
       ::gethostname(host, sizeof host - 1);
-      const std::string text =
-          "pid " + std::to_string(::getpid()) + ", host " + host + ", command: " + command + "\n";
+      const std::string text = "pid " + std::to_string(::getpid()) + ", host " + host + ", command: " + command + "\n";
       if (::ftruncate(fd, 0) == 0) {
         ssize_t n = ::pwrite(fd, text.data(), text.size(), 0);
         (void)n;

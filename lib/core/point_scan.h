@@ -10,7 +10,7 @@
 namespace cb {
 
 struct PointScan {
-  double t_s = 0.0;          // simulated time of the sweep (s)
+  double t_s = 0.0;  // simulated time of the sweep (s)
   Iso3 T_world_sensor = Iso3::Identity();
   float max_range_m = 0.0f;  // range at which a ray without return was cut off (m)
   // One entry per ray, in the sensor's fixed ray order (deterministic, whatever the thread count).

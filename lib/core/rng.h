@@ -26,9 +26,7 @@ constexpr uint64_t DeriveSeed(uint64_t seed, uint64_t stream) { return Mix64(see
 class Rng {
  public:
   explicit Rng(uint64_t seed) : engine_(seed) {}
-  double Uniform(double lo = 0.0, double hi = 1.0) {
-    return std::uniform_real_distribution<double>(lo, hi)(engine_);
-  }
+  double Uniform(double lo = 0.0, double hi = 1.0) { return std::uniform_real_distribution<double>(lo, hi)(engine_); }
   double Normal(double mean = 0.0, double stddev = 1.0) {
     return std::normal_distribution<double>(mean, stddev)(engine_);
   }
@@ -44,9 +42,7 @@ class CounterRng {
  public:
   explicit CounterRng(uint64_t seed) : seed_(seed) {}
 
-  uint64_t Bits(uint64_t a, uint64_t b = 0, uint64_t c = 0) const {
-    return Mix64(Mix64(Mix64(seed_ ^ a) ^ b) ^ c);
-  }
+  uint64_t Bits(uint64_t a, uint64_t b = 0, uint64_t c = 0) const { return Mix64(Mix64(Mix64(seed_ ^ a) ^ b) ^ c); }
   /// Uniform in [0, 1) with 53 bits.
   double Uniform(uint64_t a, uint64_t b = 0, uint64_t c = 0) const {
     return static_cast<double>(Bits(a, b, c) >> 11) * 0x1.0p-53;

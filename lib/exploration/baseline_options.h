@@ -48,13 +48,13 @@ struct MbplannerOptions {
   bool allow_unknown = false;
 
   /// Gain model: LiDAR ray set from each vertex.
-  double gain_range_m = 10.0;  // our choice: the map's insertion range (the cave config: 20 m)
+  double gain_range_m = 10.0;              // our choice: the map's insertion range (the cave config: 20 m)
   double gain_horizontal_step_deg = 10.0;  // our choice (cave config 5°), for planning time
   double gain_vertical_fov_deg = 30.0;     // the VLP-16's (the cave config models 10°)
   double gain_vertical_step_deg = 7.5;     // our choice (cave config 3°)
-  double unknown_voxel_gain = 50.0;  // `unknown_voxel_gain`
-  double free_voxel_gain = 1.0;      // `free_voxel_gain`
-  double occupied_voxel_gain = 0.0;  // `occupied_voxel_gain`
+  double unknown_voxel_gain = 50.0;        // `unknown_voxel_gain`
+  double free_voxel_gain = 1.0;            // `free_voxel_gain`
+  double occupied_voxel_gain = 0.0;        // `occupied_voxel_gain`
   /// λ of gain × exp(−λ·path length) (1/m) (`path_length_penalty`); 0.
   double path_length_penalty_per_m = 0.0;
 
@@ -83,19 +83,16 @@ struct MbplannerOptions {
     v("dt_s", dt_s, "primitive integration step (s)", Check::Positive());
     v("max_speed_mps", max_speed_mps, "primitive speed limit (m/s)", Check::Positive());
     v("max_accel_mps2", max_accel_mps2, "horizontal acceleration bound (m/s^2)", Check::Positive());
-    v("max_vertical_accel_mps2", max_vertical_accel_mps2, "vertical acceleration bound (m/s^2)",
-      Check::NonNegative());
+    v("max_vertical_accel_mps2", max_vertical_accel_mps2, "vertical acceleration bound (m/s^2)", Check::NonNegative());
     v("accel_cone_rad", accel_cone_rad, "direction cone around the parent's acceleration (rad)",
       Check::Range(0.0, kPi));
-    v("min_edge_steps", min_edge_steps, "primitive blocked before this many steps is rejected",
-      Check::Range(1, 1000));
+    v("min_edge_steps", min_edge_steps, "primitive blocked before this many steps is rejected", Check::Range(1, 1000));
     v("max_attempts_per_vertex", max_attempts_per_vertex, "rejected samples allowed per vertex",
       Check::Range(1, 100000));
     v("min_vertex_separation_m", min_vertex_separation_m, "minimum distance between vertices (m)",
       Check::NonNegative());
     v("max_vertices", max_vertices, "cap on tree vertices", Check::Range(1, 1000000));
-    v("safety_distance_m", safety_distance_m, "no occupied voxel closer to a primitive (m)",
-      Check::Positive());
+    v("safety_distance_m", safety_distance_m, "no occupied voxel closer to a primitive (m)", Check::Positive());
     v("allow_unknown", allow_unknown, "let primitives enter unknown voxels");
     v("gain_range_m", gain_range_m, "gain ray length (m)", Check::Positive());
     v("gain_horizontal_step_deg", gain_horizontal_step_deg, "gain ray azimuth step (deg)",
@@ -116,8 +113,7 @@ struct MbplannerOptions {
     v("archive_spacing_m", archive_spacing_m, "archive thinning distance (m)", Check::NonNegative());
     v("reposition_penalty_per_m", reposition_penalty_per_m, "lambda of the reposition choice (1/m)",
       Check::NonNegative());
-    v("home_path_factor", home_path_factor, "path length home / straight-line distance estimate",
-      Check::AtLeast(1.0));
+    v("home_path_factor", home_path_factor, "path length home / straight-line distance estimate", Check::AtLeast(1.0));
     v("home_margin_s", home_margin_s, "time reserve when deciding to go home (s)", Check::NonNegative());
   }
 };

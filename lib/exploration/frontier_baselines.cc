@@ -156,9 +156,9 @@ Decision FrontierBaseline::GoTo(const PlannerInput& in, uint64_t key, const std:
     homing_ = true;
     have_goal_ = false;
     d.kind = Decision::Kind::kHome;
-    d.reason = name() + ": no reachable safe frontier (" + std::to_string(frontiers_.num_safe()) +
-               " safe frontiers, " + std::to_string(blacklist_.size()) + " unreachable, " +
-               std::to_string(dijkstra_.settled()) + " free voxels searched): exploration over";
+    d.reason = name() + ": no reachable safe frontier (" + std::to_string(frontiers_.num_safe()) + " safe frontiers, " +
+               std::to_string(blacklist_.size()) + " unreachable, " + std::to_string(dijkstra_.settled()) +
+               " free voxels searched): exploration over";
     return d;
   }
   have_goal_ = true;
@@ -223,8 +223,9 @@ uint64_t RapidFrontierPlanner::InViewFrontier(const PlannerInput& in) {
   Cand bc{0, 0, 0};
   for (const Cand& c : in_view) {
     if (!std::isfinite(local.Cost(c.key))) continue;
-    const bool better = best == kNone || c.angle < bc.angle - 1e-12 ||
-                        (std::abs(c.angle - bc.angle) <= 1e-12 && (c.dist < bc.dist || (c.dist == bc.dist && c.key < bc.key)));
+    const bool better =
+        best == kNone || c.angle < bc.angle - 1e-12 ||
+        (std::abs(c.angle - bc.angle) <= 1e-12 && (c.dist < bc.dist || (c.dist == bc.dist && c.key < bc.key)));
     if (better) {
       best = c.key;
       bc = c;
@@ -273,7 +274,8 @@ const RegisterPlanner kNearestFrontier({
 
 const RegisterPlanner kRapidFrontier({
     .name = "rapid-frontier",
-    .description = "the frontier in view that needs the least change of velocity, else the nearest (Cieslewski et al. 2017)",
+    .description =
+        "the frontier in view that needs the least change of velocity, else the nearest (Cieslewski et al. 2017)",
     .options_key = "frontier",
     .make = [](const PlannerOptions& o, const PlannerContext&) -> std::unique_ptr<ExplorationPlanner> {
       return std::make_unique<RapidFrontierPlanner>(o.block<FrontierBaselineOptions>("frontier"), o.goal_tolerance_m);

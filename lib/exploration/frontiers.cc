@@ -43,7 +43,7 @@ inline bool InRange(int x, int y, int z) {
 
 struct FrontierSet::Cache {
   struct Block {
-    int x0 = 0, y0 = 0, z0 = 0;  // key of voxel index 0
+    int x0 = 0, y0 = 0, z0 = 0;                 // key of voxel index 0
     std::array<uint8_t, kBlockVoxels> state{};  // VoxelState
     std::array<uint64_t, kWords> frontier{}, safe{}, dirty_frontier{}, dirty_safety{};
     bool touched = false;
@@ -130,8 +130,7 @@ bool IsSafeAt(const StateFn& state, int x, int y, int z, int m) {
 
 }  // namespace
 
-FrontierSet::FrontierSet(const FrontierOptions& options)
-    : options_(options), cache_(std::make_unique<Cache>()) {}
+FrontierSet::FrontierSet(const FrontierOptions& options) : options_(options), cache_(std::make_unique<Cache>()) {}
 FrontierSet::~FrontierSet() = default;
 FrontierSet::FrontierSet(FrontierSet&&) noexcept = default;
 FrontierSet& FrontierSet::operator=(FrontierSet&&) noexcept = default;
@@ -252,8 +251,8 @@ void FrontierSet::ForEachSafeImpl(void (*fn)(void*, const OcTreeKey&), void* ctx
     ForEachBit(b->safe, b->x0, b->y0, b->z0, [&](const OcTreeKey& k) { fn(ctx, k); });
 }
 
-void FrontierSet::ForEachSafeInBoxImpl(const OcTreeKey& lo, const OcTreeKey& hi,
-                                       void (*fn)(void*, const OcTreeKey&), void* ctx) const {
+void FrontierSet::ForEachSafeInBoxImpl(const OcTreeKey& lo, const OcTreeKey& hi, void (*fn)(void*, const OcTreeKey&),
+                                       void* ctx) const {
   for (int bz = lo[2] >> kBlockBits; bz <= hi[2] >> kBlockBits; ++bz)
     for (int by = lo[1] >> kBlockBits; by <= hi[1] >> kBlockBits; ++by)
       for (int bx = lo[0] >> kBlockBits; bx <= hi[0] >> kBlockBits; ++bx) {

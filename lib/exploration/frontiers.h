@@ -58,10 +58,8 @@ struct FrontierOptions {
 
   template <class V>
   void Visit(V& v) {
-    v("min_unknown_neighbors", min_unknown_neighbors, "k: unknown voxels among 26 neighbours",
-      Check::Range(1, 26));
-    v("risk_margin_voxels", risk_margin_voxels, "m: no occupied voxel within this many voxels",
-      Check::Range(0, 16));
+    v("min_unknown_neighbors", min_unknown_neighbors, "k: unknown voxels among 26 neighbours", Check::Range(1, 26));
+    v("risk_margin_voxels", risk_margin_voxels, "m: no occupied voxel within this many voxels", Check::Range(0, 16));
   }
 };
 
@@ -105,8 +103,9 @@ class FrontierSet {
   template <class Fn>
   void ForEachSafeInBox(const octomap::OcTreeKey& lo, const octomap::OcTreeKey& hi, Fn&& fn) const {
     using F = std::remove_reference_t<Fn>;
-    ForEachSafeInBoxImpl(lo, hi, [](void* ctx, const octomap::OcTreeKey& k) { (*static_cast<F*>(ctx))(k); },
-                         const_cast<void*>(static_cast<const void*>(&fn)));
+    ForEachSafeInBoxImpl(
+        lo, hi, [](void* ctx, const octomap::OcTreeKey& k) { (*static_cast<F*>(ctx))(k); },
+        const_cast<void*>(static_cast<const void*>(&fn)));
   }
 
   const FrontierOptions& options() const { return options_; }

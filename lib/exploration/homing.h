@@ -14,7 +14,9 @@ struct BudgetHoming {
   double reserve_s = 0.0;    // reserve on top (s)
 
   /// The time needed to fly home from p (s): path_factor * |p - home| / speed + reserve.
-  double NeededS(const Vec3& p, const Vec3& home) const { return path_factor * (p - home).norm() / speed_mps + reserve_s; }
+  double NeededS(const Vec3& p, const Vec3& home) const {
+    return path_factor * (p - home).norm() / speed_mps + reserve_s;
+  }
   /// Whether the time left is below what flying home from p needs; *needed_s gets that time.
   bool Due(const Vec3& p, const Vec3& home, double time_left_s, double* needed_s) const {
     *needed_s = NeededS(p, home);

@@ -13,9 +13,7 @@
 namespace cb::exploration {
 namespace {
 
-uint64_t Pack(const octomap::OcTreeKey& k) {
-  return uint64_t{k[0]} | (uint64_t{k[1]} << 16) | (uint64_t{k[2]} << 32);
-}
+uint64_t Pack(const octomap::OcTreeKey& k) { return uint64_t{k[0]} | (uint64_t{k[1]} << 16) | (uint64_t{k[2]} << 32); }
 
 std::string Fmt(const Vec3& p) {
   std::ostringstream os;
@@ -41,8 +39,7 @@ MbPlanner::MbPlanner(const MbplannerOptions& options, double goal_tolerance_m, u
   }
 }
 
-uint8_t MbPlanner::CachedState(const mapping::OccupancyMap& map, uint64_t packed,
-                               const octomap::OcTreeKey& k) {
+uint8_t MbPlanner::CachedState(const mapping::OccupancyMap& map, uint64_t packed, const octomap::OcTreeKey& k) {
   auto [it, inserted] = state_cache_.try_emplace(packed, uint8_t{0});
   if (inserted) it->second = static_cast<uint8_t>(map.State(k));
   return it->second;
@@ -60,9 +57,9 @@ ViewGain MbPlanner::Gain(const mapping::OccupancyMap& map, const Aabb& bounds, c
   const octomap::point3d origin(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()));
   for (const Vec3& d : rays_) {
     const Vec3 e = p + d * opt_.gain_range_m;
-    if (!tree.computeRayKeys(origin, octomap::point3d(static_cast<float>(e.x()), static_cast<float>(e.y()),
-                                                      static_cast<float>(e.z())),
-                             ray))
+    if (!tree.computeRayKeys(
+            origin, octomap::point3d(static_cast<float>(e.x()), static_cast<float>(e.y()), static_cast<float>(e.z())),
+            ray))
       continue;
     for (const octomap::OcTreeKey& k : ray) {
       const uint64_t packed = Pack(k);
@@ -77,16 +74,24 @@ ViewGain MbPlanner::Gain(const mapping::OccupancyMap& map, const Aabb& bounds, c
   scratch_keys_.erase(std::unique(scratch_keys_.begin(), scratch_keys_.end()), scratch_keys_.end());
   for (uint64_t pk : scratch_keys_) {
     const uint64_t key_bits = pk & ((uint64_t{1} << 48) - 1);
-    const octomap::OcTreeKey k(static_cast<uint16_t>(key_bits & 0xFFFF), static_cast<uint16_t>((key_bits >> 16) & 0xFFFF),
+    const octomap::OcTreeKey k(static_cast<uint16_t>(key_bits & 0xFFFF),
+                               static_cast<uint16_t>((key_bits >> 16) & 0xFFFF),
                                static_cast<uint16_t>((key_bits >> 32) & 0xFFFF));
     if (!bounds.Contains(map.Center(k))) continue;
     switch (static_cast<mapping::VoxelState>(pk >> 56)) {
-      case mapping::VoxelState::kUnknown: ++g.unknown; break;
-      case mapping::VoxelState::kFree: ++g.free; break;
-      case mapping::VoxelState::kOccupied: ++g.occupied; break;
+      case mapping::VoxelState::kUnknown:
+        ++g.unknown;
+        break;
+      case mapping::VoxelState::kFree:
+        ++g.free;
+        break;
+      case mapping::VoxelState::kOccupied:
+        ++g.occupied;
+        break;
     }
   }
-  g.gain = opt_.unknown_voxel_gain * static_cast<double>(g.unknown) + opt_.free_voxel_gain * static_cast<double>(g.free) +
+  g.gain = opt_.unknown_voxel_gain * static_cast<double>(g.unknown) +
+           opt_.free_voxel_gain * static_cast<double>(g.free) +
            opt_.occupied_voxel_gain * static_cast<double>(g.occupied);
   return g;
 }
@@ -119,15 +124,16 @@ std::vector<MbVertex> MbPlanner::BuildTree(const mapping::OccupancyMap& map, con
       if (static_cast<int>(tree.size()) >= opt_.max_vertices) break;
       const int wanted = level == 1 ? opt_.samples : (level <= opt_.branch_limit ? opt_.later_samples : 1);
       int good = 0;
-      for (int attempt = 0; good < wanted && attempt < opt_.max_attempts_per_vertex &&
-                            static_cast<int>(tree.size()) < opt_.max_vertices;
+      for (int attempt = 0;
+           good < wanted && attempt < opt_.max_attempts_per_vertex && static_cast<int>(tree.size()) < opt_.max_vertices;
            ++attempt) {
         const MbVertex par = tree[parent];  // copy: tree may grow
         Vec3 a;
         if (level == 1) {
           double theta, mag;
           if (attempt < directed) {
-            theta = heading_rad - directed_half + (directed > 1 ? 2.0 * directed_half * attempt / (directed - 1) : directed_half);
+            theta = heading_rad - directed_half +
+                    (directed > 1 ? 2.0 * directed_half * attempt / (directed - 1) : directed_half);
             mag = opt_.max_accel_mps2;
           } else {
             theta = rng_.Uniform(0.0, 2.0 * kPi);
@@ -243,7 +249,8 @@ bool MbPlanner::Reposition(const PlannerInput& in, Decision* d) {
   for (size_t i = 0; i < order.size(); ++i) order[i] = i;
   std::vector<double> bound(archive_.size());
   for (size_t i = 0; i < archive_.size(); ++i) bound[i] = archive_[i].gain * discount(archive_[i].p);
-  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return bound[a] != bound[b] ? bound[a] > bound[b] : a < b; });
+  std::sort(order.begin(), order.end(),
+            [&](size_t a, size_t b) { return bound[a] != bound[b] ? bound[a] > bound[b] : a < b; });
   int best = -1;
   double best_score = -1.0;
   size_t evaluated = 0;
@@ -267,9 +274,8 @@ bool MbPlanner::Reposition(const PlannerInput& in, Decision* d) {
   d->kind = Decision::Kind::kGoal;
   d->goal = chosen;
   std::ostringstream os;
-  os << "mbplanner: local gain low for " << low_gain_count_ << " trees; repositioning to archived place "
-     << Fmt(chosen) << " gain " << chosen_gain << " (" << evaluated << " of " << order.size()
-     << " places re-evaluated)";
+  os << "mbplanner: local gain low for " << low_gain_count_ << " trees; repositioning to archived place " << Fmt(chosen)
+     << " gain " << chosen_gain << " (" << evaluated << " of " << order.size() << " places re-evaluated)";
   d->reason = os.str();
   goal_ = chosen;
   have_goal_ = true;

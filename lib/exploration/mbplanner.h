@@ -82,12 +82,12 @@ struct ViewGain {
 struct MbVertex {
   Vec3 p = Vec3::Zero();
   Vec3 v = Vec3::Zero();
-  Vec3 a = Vec3::Zero();    // acceleration of the edge into this vertex
+  Vec3 a = Vec3::Zero();  // acceleration of the edge into this vertex
   int parent = -1;
   int level = 0;
   double path_length_m = 0.0;  // along the primitives from the root
-  double gain = 0.0;          // weighted sum of the voxels seen
-  double unknown_gain = 0.0;  // its unknown-voxel part (unknown count × unknown_voxel_gain)
+  double gain = 0.0;           // weighted sum of the voxels seen
+  double unknown_gain = 0.0;   // its unknown-voxel part (unknown count × unknown_voxel_gain)
   int children = 0;
 };
 
@@ -99,8 +99,8 @@ class MbPlanner final : public ExplorationPlanner {
 
   /// Builds the motion primitive tree from (p, v) over `map` within `bounds` and computes every
   /// vertex's gain. Vertex 0 is the root. Used by Plan(); public for the tests.
-  std::vector<MbVertex> BuildTree(const mapping::OccupancyMap& map, const Aabb& bounds, const Vec3& p,
-                                  const Vec3& v, double heading_rad);
+  std::vector<MbVertex> BuildTree(const mapping::OccupancyMap& map, const Aabb& bounds, const Vec3& p, const Vec3& v,
+                                  double heading_rad);
   /// Index of the best leaf of a tree (max path score), -1 if the tree has no edge.
   int BestLeaf(const std::vector<MbVertex>& tree) const;
   /// Path score of vertex i: Σ over its root path of gain × exp(−λ·path length).

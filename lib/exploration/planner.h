@@ -35,14 +35,14 @@ struct SensorFov {
 
 /// What a planner sees at a planning call.
 struct PlannerInput {
-  double t_s = 0.0;                       // simulated time (s)
-  vehicle::State state;                   // current vehicle state
-  Vec3 home = Vec3::Zero();               // mission start (m)
-  Aabb bounds;                            // exploration bounds (m)
+  double t_s = 0.0;                            // simulated time (s)
+  vehicle::State state;                        // current vehicle state
+  Vec3 home = Vec3::Zero();                    // mission start (m)
+  Aabb bounds;                                 // exploration bounds (m)
   const mapping::OccupancyMap* map = nullptr;  // the current map (null when the mission maps nothing)
-  double time_left_s = 0.0;               // mission budget left (s)
-  bool return_home = true;                // mission.return_home: fly home before the budget ends
-  bool goal_reached = false;              // the previous goal was reached since the last call
+  double time_left_s = 0.0;                    // mission budget left (s)
+  bool return_home = true;                     // mission.return_home: fly home before the budget ends
+  bool goal_reached = false;                   // the previous goal was reached since the last call
   // The path planner found no path to the previous goal (unreachable, blocked): the planner should
   // choose another one. last_goal is that goal.
   bool goal_unreachable = false;
@@ -61,7 +61,7 @@ struct Decision {
   Vec3 goal = Vec3::Zero();
   double goal_yaw_rad = 0.0;
   bool has_yaw = false;
-  std::string reason;  // human-readable: why this goal (logged in the planner diagnostics)
+  std::string reason;    // human-readable: why this goal (logged in the planner diagnostics)
   size_t frontiers = 0;  // size of the frontier set the decision was taken over (timeseries.csv)
 };
 

@@ -122,8 +122,10 @@ struct RefOptions {
   void Visit(V& v) {
     v("min_unknown_neighbors", min_unknown_neighbors, "k: unknown neighbours of 26 (-1: ref-paper 9, ref-code 10)",
       Check::Range(1, 26).OrUnset());
-    v("risk_margin_voxels", risk_margin_voxels, "m: risk margin in voxels (-1: ref-paper 1, ref-code 1)", Check::Range(0, 16).OrUnset());
-    v("cleaning_radius_m", cleaning_radius_m, "r: cleaning radius (m) (-1: ref-paper 5, ref-code 8)", Check::NonNegative().OrUnset());
+    v("risk_margin_voxels", risk_margin_voxels, "m: risk margin in voxels (-1: ref-paper 1, ref-code 1)",
+      Check::Range(0, 16).OrUnset());
+    v("cleaning_radius_m", cleaning_radius_m, "r: cleaning radius (m) (-1: ref-paper 5, ref-code 8)",
+      Check::NonNegative().OrUnset());
     v("forget_seen", forget_seen, "frontiers seen within r are deleted for good");
     v("seen_in_fov", seen_in_fov, "seen = within r and inside the sensor's field of view; reached goals deleted");
     v("horizontal_fov_deg", horizontal_fov_deg, "H_theta: Local horizontal FOV (deg) (-1: preset 80/80)",
@@ -152,8 +154,7 @@ struct RefOptions {
     v("blacklist_duration_s", blacklist_duration_s, "for this long (s)", Check::NonNegative());
     v("budget_home", budget_home, "go home when the time left nearly covers the way home");
     v("home_speed_mps", home_speed_mps, "speed of the homing estimate (m/s)", Check::Positive());
-    v("home_path_factor", home_path_factor, "path length / straight distance of the estimate",
-      Check::AtLeast(1.0));
+    v("home_path_factor", home_path_factor, "path length / straight distance of the estimate", Check::AtLeast(1.0));
     v("home_reserve_s", home_reserve_s, "homing margin (s)", Check::NonNegative());
   }
 

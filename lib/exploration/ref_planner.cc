@@ -64,10 +64,9 @@ RefPlanner::RefPlanner(const std::string& preset, const RefOptions& options, dou
 void RefPlanner::OnMapUpdate(const mapping::OccupancyMap& map, const mapping::ChangeSet& changes,
                              const vehicle::State& state) {
   if (map.num_scans() == 1 && options_.cleaning_radius_m >= map.options().insert_range_m)
-    CB_WARN("planner.ref.cleaning_radius_m = " << options_.cleaning_radius_m
-                                               << " m is not below the map's insertion range ("
-                                               << map.options().insert_range_m
-                                               << " m): the paper requires r < R; few frontiers will survive");
+    CB_WARN("planner.ref.cleaning_radius_m = "
+            << options_.cleaning_radius_m << " m is not below the map's insertion range ("
+            << map.options().insert_range_m << " m): the paper requires r < R; few frontiers will survive");
   map_ = &map;
   frontiers_.Update(map, changes);
   if (!options_.forget_seen || options_.cleaning_radius_m <= 0.0) return;
@@ -97,9 +96,8 @@ std::vector<Vec3> RefPlanner::FrontierPositions() const {
   return out;
 }
 
-bool RefPlanner::IsCandidate(const mapping::OccupancyMap& map, uint64_t key, const Vec3& p,
-                             const vehicle::State& state, const Aabb& bounds, double t_s,
-                             SelectionStats* stats) const {
+bool RefPlanner::IsCandidate(const mapping::OccupancyMap& map, uint64_t key, const Vec3& p, const vehicle::State& state,
+                             const Aabb& bounds, double t_s, SelectionStats* stats) const {
   if (bounds.Volume() > 0.0 && !bounds.Contains(p)) return false;
   if (Sees(p, state) || (options_.forget_seen && seen_.count(key)) || reached_.count(key)) {
     if (stats) ++stats->seen;
@@ -139,8 +137,8 @@ SelectionStats RefPlanner::SelectFrom(const mapping::OccupancyMap& map, const st
 }
 
 template <class ForEach>
-SelectionStats RefPlanner::SelectImpl(const mapping::OccupancyMap& map, ForEach&& for_each,
-                                      const vehicle::State& state, const Aabb& bounds, double t_s) const {
+SelectionStats RefPlanner::SelectImpl(const mapping::OccupancyMap& map, ForEach&& for_each, const vehicle::State& state,
+                                      const Aabb& bounds, double t_s) const {
   SelectionStats st;
   const Vec3 c = state.p;
   const double half_h = 0.5 * DegToRad(options_.horizontal_fov_deg);
@@ -221,8 +219,8 @@ SelectionStats RefPlanner::SelectImpl(const mapping::OccupancyMap& map, ForEach&
         s.cost = s.distance_m + (dz > options_.z_band_low_m ? options_.z_band_penalty_m : 0.0) +
                  (dz > options_.z_band_high_m ? options_.z_band_penalty_m : 0.0);
       } else {
-        s.cost = options_.w_heading * std::abs(s.alpha_rad) + options_.w_height * dz +
-                 options_.w_distance * s.distance_m;
+        s.cost =
+            options_.w_heading * std::abs(s.alpha_rad) + options_.w_height * dz + options_.w_distance * s.distance_m;
       }
       if (Better(s.cost, s.key, best, best_key)) {
         best = s.cost;
@@ -290,19 +288,23 @@ Decision RefPlanner::Plan(const PlannerInput& in) {
     std::string why;
     if (options_.goal_acceptance_m > 0.0) {
       keep = dist >= options_.goal_acceptance_m && !in.goal_reached;
-      why = keep ? Fmt("%.1f m to the goal, a new one within %.1f m", dist, options_.goal_acceptance_m)
-                 : "goal accepted";
+      why =
+          keep ? Fmt("%.1f m to the goal, a new one within %.1f m", dist, options_.goal_acceptance_m) : "goal accepted";
     } else {
       const bool reached = in.goal_reached || dist < goal_tolerance_m_;
       const bool safe = frontiers_.IsSafe(gk);
       const bool valid = safe && IsCandidate(map, goal_key_, goal_, in.state, in.bounds, in.t_s, nullptr);
       keep = !reached && valid;
-      why = reached ? "goal reached" : !safe ? "goal no longer a safe frontier" : !valid ? "goal seen (within r) or blacklisted" : "";
+      why = reached  ? "goal reached"
+            : !safe  ? "goal no longer a safe frontier"
+            : !valid ? "goal seen (within r) or blacklisted"
+                     : "";
       if (keep) why = Fmt("goal still a valid frontier, %.1f m away", dist);
     }
     // A reached (or accepted) goal frontier is deleted: if the sensor could not resolve it from
     // there, it must not draw the MAV back (seen_in_fov).
-    if (!keep && options_.seen_in_fov && (in.goal_reached || dist < std::max(goal_tolerance_m_, options_.goal_acceptance_m)))
+    if (!keep && options_.seen_in_fov &&
+        (in.goal_reached || dist < std::max(goal_tolerance_m_, options_.goal_acceptance_m)))
       reached_.insert(goal_key_);
     if (keep) {
       d.kind = Decision::Kind::kKeep;
@@ -320,7 +322,8 @@ Decision RefPlanner::Plan(const PlannerInput& in) {
     homing_ = true;
     d.kind = Decision::Kind::kHome;
     d.goal = in.home;
-    d.reason = preset_ + ": " + d.reason + "no candidate frontier (L and G empty): exploration finished, returning home; " + sizes;
+    d.reason = preset_ + ": " + d.reason +
+               "no candidate frontier (L and G empty): exploration finished, returning home; " + sizes;
     return d;
   }
   const FrontierScore& c = st.chosen;
@@ -339,7 +342,8 @@ Decision RefPlanner::Plan(const PlannerInput& in) {
 
 namespace {
 
-const RegisterOptionBlock<RefOptions> kRefBlock("ref", "REF parameters (ref-paper, ref-code); -1 or empty: the preset's value");
+const RegisterOptionBlock<RefOptions> kRefBlock(
+    "ref", "REF parameters (ref-paper, ref-code); -1 or empty: the preset's value");
 
 std::unique_ptr<ExplorationPlanner> MakeRef(const char* preset, const PlannerOptions& o, const PlannerContext& c) {
   return std::make_unique<RefPlanner>(preset, o.block<RefOptions>("ref"), o.goal_tolerance_m, c.sensor_fov);

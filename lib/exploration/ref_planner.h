@@ -48,13 +48,13 @@ struct FrontierScore {
 
 /// Sizes and the choice of one selection (Decision.reason prints it).
 struct SelectionStats {
-  size_t frontiers = 0;      // |F|
-  size_t safe = 0;           // |SF|
-  size_t candidates = 0;     // |C|
-  size_t local = 0;          // |L|
-  size_t global = 0;         // |G|
-  size_t seen = 0;           // safe frontiers excluded as seen
-  size_t blacklisted = 0;    // excluded near unreachable goals
+  size_t frontiers = 0;    // |F|
+  size_t safe = 0;         // |SF|
+  size_t candidates = 0;   // |C|
+  size_t local = 0;        // |L|
+  size_t global = 0;       // |G|
+  size_t seen = 0;         // safe frontiers excluded as seen
+  size_t blacklisted = 0;  // excluded near unreachable goals
   bool found = false;
   FrontierScore chosen;
 };
@@ -114,8 +114,8 @@ class RefPlanner final : public ExplorationPlanner {
   SensorFov fov_;
   FrontierSet frontiers_;
   const mapping::OccupancyMap* map_ = nullptr;  // the map of the last OnMapUpdate
-  std::unordered_set<uint64_t> seen_;     // forget_seen: frontiers once seen (Sees)
-  std::unordered_set<uint64_t> reached_;  // seen_in_fov: goal frontiers the MAV reached
+  std::unordered_set<uint64_t> seen_;           // forget_seen: frontiers once seen (Sees)
+  std::unordered_set<uint64_t> reached_;        // seen_in_fov: goal frontiers the MAV reached
   std::vector<Blacklisted> blacklist_;
   bool have_goal_ = false;
   uint64_t goal_key_ = 0;

@@ -21,8 +21,7 @@ Decision WaypointPlanner::Plan(const PlannerInput& in) {
   if (next_ < waypoints_.size()) {
     d.kind = Decision::Kind::kGoal;
     d.goal = waypoints_[next_];
-    d.reason = "scripted waypoint " + std::to_string(next_ + 1) + " of " +
-               std::to_string(waypoints_.size());
+    d.reason = "scripted waypoint " + std::to_string(next_ + 1) + " of " + std::to_string(waypoints_.size());
     if (!skipped_.empty()) d.reason += " (" + std::to_string(skipped_.size()) + " skipped: no path)";
     return d;
   }

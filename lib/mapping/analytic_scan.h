@@ -32,8 +32,8 @@ inline std::vector<Vec3> RayDirections(const LidarPattern& p) {
     const double az = 2.0 * kPi * a / p.azimuth_steps;
     for (int c = 0; c < p.channels; ++c) {
       const double el = DegToRad(p.channels == 1 ? p.min_elevation_deg
-                                                 : p.min_elevation_deg + (p.max_elevation_deg - p.min_elevation_deg) * c /
-                                                                             (p.channels - 1));
+                                                 : p.min_elevation_deg + (p.max_elevation_deg - p.min_elevation_deg) *
+                                                                             c / (p.channels - 1));
       dirs.emplace_back(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
     }
   }
@@ -65,8 +65,8 @@ inline double RayTunnelInside(const Vec3& o, const Vec3& d, double y0, double z0
 
 /// Builds a scan from a range function range(origin_world, dir_world) -> distance (inf: no hit).
 template <class RangeFn>
-PointScan MakeScan(const Iso3& T_world_sensor, const std::vector<Vec3>& dirs_sensor, double max_range_m,
-                   RangeFn range, double t_s = 0.0) {
+PointScan MakeScan(const Iso3& T_world_sensor, const std::vector<Vec3>& dirs_sensor, double max_range_m, RangeFn range,
+                   double t_s = 0.0) {
   PointScan s;
   s.t_s = t_s;
   s.T_world_sensor = T_world_sensor;
@@ -95,9 +95,8 @@ inline PointScan ScanBox(const Aabb& room, const Iso3& T_world_sensor, const std
 
 inline PointScan ScanTunnel(double y0, double z0, double radius_m, const Iso3& T_world_sensor,
                             const std::vector<Vec3>& dirs, double max_range_m) {
-  return MakeScan(T_world_sensor, dirs, max_range_m, [&](const Vec3& o, const Vec3& d) {
-    return RayTunnelInside(o, d, y0, z0, radius_m);
-  });
+  return MakeScan(T_world_sensor, dirs, max_range_m,
+                  [&](const Vec3& o, const Vec3& d) { return RayTunnelInside(o, d, y0, z0, radius_m); });
 }
 
 }  // namespace cb::mapping::analytic

@@ -62,20 +62,16 @@ struct MapOptions {
     v("resolution_m", resolution_m, "leaf voxel edge (m); the paper uses 0.3, 0.5, 0.7, 0.9",
       Check::OpenClosed(0.0, 10.0));
     v("insert_range_m", insert_range_m,
-      "returns within it mark occupied; misses and farther returns clear up to it (m)",
-      Check::Positive());
+      "returns within it mark occupied; misses and farther returns clear up to it (m)", Check::Positive());
     v("crop_min_range_m", crop_min_range_m, "drop points closer than this (m)", Check::NonNegative());
     v("crop_max_range_m", crop_max_range_m, "drop points farther than this (m)", Check::Positive());
     v("voxel_filter", voxel_filter, "PCL VoxelGrid the scan before ray casting (discretised update)");
-    v("voxel_filter_leaf_m", voxel_filter_leaf_m, "VoxelGrid leaf edge (m); 0 = resolution_m",
-      Check::NonNegative());
+    v("voxel_filter_leaf_m", voxel_filter_leaf_m, "VoxelGrid leaf edge (m); 0 = resolution_m", Check::NonNegative());
     v("ray_tail_voxels", ray_tail_voxels,
-      "with the voxel filter, every ray still clears this many voxel edges before its end",
-      Check::NonNegative());
+      "with the voxel filter, every ray still clears this many voxel edges before its end", Check::NonNegative());
     v("threads", threads, "worker threads of a scan update (1 = serial, 0 = every core); same map for any value",
       Check::NonNegative());
-    v("prob_hit", prob_hit, "occupancy probability of a voxel holding a return",
-      Check::Interval(0.5, 1.0, true, true));
+    v("prob_hit", prob_hit, "occupancy probability of a voxel holding a return", Check::Interval(0.5, 1.0, true, true));
     v("prob_miss", prob_miss, "occupancy probability of a voxel a ray passes through",
       Check::Interval(0.0, 0.5, true, true));
     v("clamp_min", clamp_min, "lower clamping bound of the occupancy probability",

@@ -52,8 +52,7 @@ void AppendScanObstacles(const OccupancyMap& map, const std::vector<uint64_t>& c
   for (const uint64_t code : codes) {
     const octomap::OcTreeKey key = UnpackKeyXMajor(code);
     const Vec3 c = map.Center(key);
-    if ((c - map_box_center).cwiseAbs().maxCoeff() <= half_edge_m && map.State(key) == VoxelState::kOccupied)
-      continue;
+    if ((c - map_box_center).cwiseAbs().maxCoeff() <= half_edge_m && map.State(key) == VoxelState::kOccupied) continue;
     out->push_back(c);
   }
 }

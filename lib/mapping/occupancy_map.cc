@@ -27,9 +27,12 @@ using octomap::OcTreeNode;
 
 const char* ToString(VoxelState s) {
   switch (s) {
-    case VoxelState::kUnknown: return "unknown";
-    case VoxelState::kFree: return "free";
-    case VoxelState::kOccupied: return "occupied";
+    case VoxelState::kUnknown:
+      return "unknown";
+    case VoxelState::kFree:
+      return "free";
+    case VoxelState::kOccupied:
+      return "occupied";
   }
   return "?";
 }
@@ -107,8 +110,8 @@ class OccupancyMap::Tree : public octomap::OcTree {
   static uint64_t MortonCode(const OcTreeKey& key) {
     uint64_t code = 0;
     for (int level = 15; level >= 0; --level) {
-      const uint64_t idx = ((key.k[0] >> level) & 1u) | (((key.k[1] >> level) & 1u) << 1) |
-                           (((key.k[2] >> level) & 1u) << 2);
+      const uint64_t idx =
+          ((key.k[0] >> level) & 1u) | (((key.k[1] >> level) & 1u) << 1) | (((key.k[2] >> level) & 1u) << 2);
       code |= idx << (3 * level);
     }
     return code;
@@ -144,7 +147,7 @@ class OccupancyMap::Tree : public octomap::OcTree {
   /// changes the map makes to its tree). Equal to memoryUsage() (tests/mapping).
   size_t MemoryUsageCounted() const {
     return sizeof(octomap::OcTreeBaseImpl<OcTreeNode, octomap::AbstractOccupancyOcTree>) +
-           memoryUsageNode() * tree_size + inner_nodes_ * sizeof(OcTreeNode * [8]);
+           memoryUsageNode() * tree_size + inner_nodes_ * sizeof(OcTreeNode* [8]);
   }
 
  private:
@@ -508,8 +511,7 @@ const ChangeSet& OccupancyMap::Integrate(const PointScan& scan) {
   // occupied = the voxel of every return within the insertion range (of the raw returns, not of
   // the filter's centroids, which lie in the same leaves but may round across a leaf border);
   // free = every voxel a ray crosses before its end voxel, minus the occupied ones.
-  const octomap::point3d origin(static_cast<float>(s.filtered.origin.x()),
-                                static_cast<float>(s.filtered.origin.y()),
+  const octomap::point3d origin(static_cast<float>(s.filtered.origin.x()), static_cast<float>(s.filtered.origin.y()),
                                 static_cast<float>(s.filtered.origin.z()));
   OcTreeKey key;
   if (!tree.coordToKeyChecked(origin, key)) return changes_;  // outside the tree: nothing to cast
@@ -579,8 +581,8 @@ const ChangeSet& OccupancyMap::Integrate(const PointScan& scan) {
       WalkTails(
           rays, s.marks, 0, rays.size(), &s.outside, [grid](ptrdiff_t index) { return grid[index] != 0; },
           [grid, &s](ptrdiff_t index) {
-        if (grid[index] == 0) s.marks.MarkUnmarkedDenseFree(index);
-      });
+            if (grid[index] == 0) s.marks.MarkUnmarkedDenseFree(index);
+          });
     } else {
       // In parallel, by fixed blocks of rays. A block reads the grid as it was before the tails
       // (written only by the merge below) and lists the cells it is first to visit, unmarked
@@ -601,14 +603,14 @@ const ChangeSet& OccupancyMap::Integrate(const PointScan& scan) {
                 std::vector<int32_t>& cells = s.block_cells[blk];
                 cells.clear();
                 s.block_outside[blk].clear();
-                WalkTails(rays, s.marks, blk * kTailBlock, std::min(rays.size(), (blk + 1) * kTailBlock),
-                          &s.block_outside[blk],
-                          [&](ptrdiff_t index) { return grid[index] != 0 || visited[index] != 0; },
-                          [&](ptrdiff_t index) {
-                            if (grid[index] != 0 || visited[index] != 0) return;
-                            visited[index] = 1;
-                            cells.push_back(static_cast<int32_t>(index));
-                          });
+                WalkTails(
+                    rays, s.marks, blk * kTailBlock, std::min(rays.size(), (blk + 1) * kTailBlock),
+                    &s.block_outside[blk], [&](ptrdiff_t index) { return grid[index] != 0 || visited[index] != 0; },
+                    [&](ptrdiff_t index) {
+                      if (grid[index] != 0 || visited[index] != 0) return;
+                      visited[index] = 1;
+                      cells.push_back(static_cast<int32_t>(index));
+                    });
                 for (const int32_t c : cells) visited[c] = 0;
               }
             },
@@ -635,8 +637,7 @@ const ChangeSet& OccupancyMap::Integrate(const PointScan& scan) {
   const float hit = tree.getProbHitLog(), miss = tree.getProbMissLog();
   const float clamp_lo = tree.getClampingThresMinLog(), clamp_hi = tree.getClampingThresMaxLog();
   auto state_of = [&](const OcTreeNode* n) {
-    return n == nullptr ? VoxelState::kUnknown
-                        : (tree.isNodeOccupied(n) ? VoxelState::kOccupied : VoxelState::kFree);
+    return n == nullptr ? VoxelState::kUnknown : (tree.isNodeOccupied(n) ? VoxelState::kOccupied : VoxelState::kFree);
   };
   auto update = [&](const OcTreeKey& k, float log_odds) {
     // OctoMap's early abort: a voxel already clamped in the direction of the update is left
@@ -671,9 +672,8 @@ void OccupancyMap::ApplyChange(const OcTreeKey& key, VoxelState before, VoxelSta
   // Incremental volumes, in the tracked bounds.
   const double res = options_.resolution_m;
   const Vec3 c = Center(key);
-  const bool full = tracked_everything_ ||
-                    ((c.array() - 0.5 * res >= tracked_bounds_.min.array()).all() &&
-                     (c.array() + 0.5 * res <= tracked_bounds_.max.array()).all());
+  const bool full = tracked_everything_ || ((c.array() - 0.5 * res >= tracked_bounds_.min.array()).all() &&
+                                            (c.array() + 0.5 * res <= tracked_bounds_.max.array()).all());
   auto add = [&](VoxelState st, int sign) {
     if (st == VoxelState::kUnknown) return;
     if (full) {
@@ -760,10 +760,9 @@ VolumeStats OccupancyMap::TrackedVolumes() const {
 }
 
 VolumeStats OccupancyMap::Volumes(const Aabb& bounds) const {
-  const bool same = tracked_everything_
-                        ? (bounds.min.array() == -std::numeric_limits<double>::infinity()).all() &&
-                              (bounds.max.array() == std::numeric_limits<double>::infinity()).all()
-                        : bounds.min == tracked_bounds_.min && bounds.max == tracked_bounds_.max;
+  const bool same = tracked_everything_ ? (bounds.min.array() == -std::numeric_limits<double>::infinity()).all() &&
+                                              (bounds.max.array() == std::numeric_limits<double>::infinity()).all()
+                                        : bounds.min == tracked_bounds_.min && bounds.max == tracked_bounds_.max;
   return same ? TrackedVolumes() : VolumesByTreeWalk(bounds);
 }
 

@@ -50,13 +50,13 @@ struct ChangeSet {
   std::vector<octomap::OcTreeKey> state_changed;
 
   // What the scan was reduced to on its way in (for logs and the benchmark).
-  size_t points_in = 0;        // rays in the PointScan
-  size_t points_cropped = 0;   // dropped by the range crop, not finite, or no return (kNoReturn)
-  size_t endpoints = 0;        // occupied endpoints after the voxel filter (rays cast to them)
-  size_t clear_rays = 0;       // clearing rays (misses, far returns) after the voxel filter
-  size_t free_updates = 0;     // distinct voxels updated as free
-  size_t occupied_updates = 0; // distinct voxels updated as occupied
-  double filter_s = 0.0;       // wall time of the crop and voxel filter (for --profile; not a result)
+  size_t points_in = 0;         // rays in the PointScan
+  size_t points_cropped = 0;    // dropped by the range crop, not finite, or no return (kNoReturn)
+  size_t endpoints = 0;         // occupied endpoints after the voxel filter (rays cast to them)
+  size_t clear_rays = 0;        // clearing rays (misses, far returns) after the voxel filter
+  size_t free_updates = 0;      // distinct voxels updated as free
+  size_t occupied_updates = 0;  // distinct voxels updated as occupied
+  double filter_s = 0.0;        // wall time of the crop and voxel filter (for --profile; not a result)
 
   size_t size() const { return newly_known.size() + state_changed.size(); }
   bool empty() const { return size() == 0; }

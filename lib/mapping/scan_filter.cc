@@ -181,8 +181,7 @@ void FilterScan(const PointScan& scan, const MapOptions& options, FilteredScan* 
     // OctoMap's stock update exactly.
     const Vec3f d = scan.points_world[i] - o;
     const double r = std::sqrt(static_cast<double>(d.x() * d.x() + d.y() * d.y() + d.z() * d.z()));
-    if (!std::isfinite(r) || r < options.crop_min_range_m || r > options.crop_max_range_m ||
-        r <= 0.0) {
+    if (!std::isfinite(r) || r < options.crop_min_range_m || r > options.crop_max_range_m || r <= 0.0) {
       ++out->cropped;
       continue;
     }

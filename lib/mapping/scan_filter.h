@@ -15,16 +15,16 @@ namespace cb::mapping {
 
 /// Buffers of VoxelGridCentroids, kept between scans.
 struct VoxelGridScratch {
-  std::vector<uint32_t> leaf;       // each point's leaf index (PCL's idx)
-  std::vector<int32_t> slot;        // dense path: leaf index -> its slot in `sums`, -1 if none
+  std::vector<uint32_t> leaf;  // each point's leaf index (PCL's idx)
+  std::vector<int32_t> slot;   // dense path: leaf index -> its slot in `sums`, -1 if none
   struct Sum {
     double x, y, z;
     uint32_t count;
     uint32_t leaf;
   };
-  std::vector<Sum> sums;            // one per occupied leaf, in order of first point
-  std::vector<uint64_t> order;      // (leaf index << 32 | slot), sorted: the output order
-  std::vector<uint64_t> keyed;      // sorted path: (leaf index << 32 | point index)
+  std::vector<Sum> sums;        // one per occupied leaf, in order of first point
+  std::vector<uint64_t> order;  // (leaf index << 32 | slot), sorted: the output order
+  std::vector<uint64_t> keyed;  // sorted path: (leaf index << 32 | point index)
   std::vector<Vec3f> out;
 };
 

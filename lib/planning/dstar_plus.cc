@@ -17,10 +17,10 @@ enum : uint8_t {
   kKnown = 1,
   kOccupied = 2,
   kBorder = 4,
-  kDirty = 8,   // in dirty_ (cost changed since the last Plan)
-  kMark = 16,   // scratch: in a local work list
-  kRisk = 32,   // scratch: d2 needs recomputing
-  kProbe = 64,  // scratch: visited by the isolation probe
+  kDirty = 8,      // in dirty_ (cost changed since the last Plan)
+  kMark = 16,      // scratch: in a local work list
+  kRisk = 32,      // scratch: d2 needs recomputing
+  kProbe = 64,     // scratch: visited by the isolation probe
   kTouched = 128,  // in touched_: g or rhs may be finite
 };
 constexpr uint8_t kNoRisk = 255;
@@ -32,11 +32,16 @@ constexpr uint8_t kSuspect = 128;
 
 const char* ToString(PlanResult::Status s) {
   switch (s) {
-    case PlanResult::kFound: return "found";
-    case PlanResult::kUnreachable: return "unreachable";
-    case PlanResult::kStartBlocked: return "start_blocked";
-    case PlanResult::kGoalBlocked: return "goal_blocked";
-    case PlanResult::kExpansionLimit: return "expansion_limit";
+    case PlanResult::kFound:
+      return "found";
+    case PlanResult::kUnreachable:
+      return "unreachable";
+    case PlanResult::kStartBlocked:
+      return "start_blocked";
+    case PlanResult::kGoalBlocked:
+      return "goal_blocked";
+    case PlanResult::kExpansionLimit:
+      return "expansion_limit";
   }
   return "?";
 }
@@ -429,8 +434,8 @@ void DStarPlus::ReadCellStates(const octomap::OcTree& tree) {
   for (int z = 0; z < dims.z(); ++z)
     for (int y = 0; y < dims.y(); ++y)
       for (int x = 0; x < dims.x(); ++x) {
-        if (x < border_ || y < border_ || z < border_ || x >= dims.x() - border_ ||
-            y >= dims.y() - border_ || z >= dims.z() - border_)
+        if (x < border_ || y < border_ || z < border_ || x >= dims.x() - border_ || y >= dims.y() - border_ ||
+            z >= dims.z() - border_)
           state_[IndexOf({x, y, z})] |= kBorder;
       }
 
@@ -483,8 +488,8 @@ void DStarPlus::SpreadRiskAndClearance(int r, double body_vox, int reach) {
         const uint32_t c = IndexOf({x, y, z});
         const bool occupied = state_[c] & kOccupied;
         if (!occupied && (aux_.empty() || !(aux_[c] & kSuspect))) continue;
-        const bool inner = x >= reach && y >= reach && z >= reach && x < dims.x() - reach &&
-                           y < dims.y() - reach && z < dims.z() - reach;
+        const bool inner = x >= reach && y >= reach && z >= reach && x < dims.x() - reach && y < dims.y() - reach &&
+                           z < dims.z() - reach;
         if (!occupied) {  // suspect: itself and its clearance ball, inside the array (no border cell)
           ++near_[c];
           for (const Offset& o : offsets_)
@@ -620,8 +625,10 @@ void DStarPlus::HeapUpdate(uint32_t cell, double k1, double k2) {
   const HeapEntry old = heap_[i];
   heap_[i].k1 = k1;
   heap_[i].k2 = k2;
-  if (Less(heap_[i], old)) HeapSiftUp(i);
-  else HeapSiftDown(i);
+  if (Less(heap_[i], old))
+    HeapSiftUp(i);
+  else
+    HeapSiftDown(i);
 }
 
 void DStarPlus::HeapRemove(uint32_t cell) {
@@ -632,8 +639,10 @@ void DStarPlus::HeapRemove(uint32_t cell) {
   if (i == heap_.size()) return;
   const HeapEntry old = heap_[i];
   HeapSet(i, last);
-  if (Less(last, old)) HeapSiftUp(i);
-  else HeapSiftDown(i);
+  if (Less(last, old))
+    HeapSiftUp(i);
+  else
+    HeapSiftDown(i);
 }
 
 // ------------------------------------------------------------------------------------------------
@@ -662,8 +671,10 @@ void DStarPlus::UpdateVertex(uint32_t u) {
   if (g_[u] != rhs_[u]) {
     double k1, k2;
     Key(u, &k1, &k2);
-    if (in_heap) HeapUpdate(u, k1, k2);
-    else HeapPush(u, k1, k2);
+    if (in_heap)
+      HeapUpdate(u, k1, k2);
+    else
+      HeapPush(u, k1, k2);
   } else if (in_heap) {
     HeapRemove(u);
   }

@@ -157,15 +157,14 @@ struct DStarPlusOptions {
 
   template <class V>
   void Visit(V& v) {
-    v("risk_voxels", risk_voxels, "half-width (voxels) of the risk cube around occupied cells",
-      Check::Range(0, 8));
+    v("risk_voxels", risk_voxels, "half-width (voxels) of the risk cube around occupied cells", Check::Range(0, 8));
     v("risk_cost", risk_cost, "numerator of the risk cost risk_cost/(d^2+2)", Check::NonNegative());
     v("unknown_cost", unknown_cost, "cost per metre through unknown cells", Check::NonNegative());
     v("unknown_passable", unknown_passable, "whether unknown cells may be traversed at all");
-    v("vehicle_radius_m", vehicle_radius_m, "vehicle radius kept clear of occupied cells (m)",
-      Check::Range(0.0, 5.0));
+    v("vehicle_radius_m", vehicle_radius_m, "vehicle radius kept clear of occupied cells (m)", Check::Range(0.0, 5.0));
     v("unseen_surfaces", unseen_surfaces,
-      "paths keep clear of free cells over or under unknown cells beside rock where they can (unseen floors, ceilings)");
+      "paths keep clear of free cells over or under unknown cells beside rock where they can (unseen floors, "
+      "ceilings)");
     v("unseen_surface_cost", unseen_surface_cost,
       "least cost per metre of a known cell within the vehicle radius of an unseen floor or ceiling",
       Check::NonNegative());
@@ -179,10 +178,8 @@ struct DStarPlusOptions {
     v("lazy_reset", lazy_reset,
       "on a restart reset only the cells the last search touched (false: fill the whole window)");
     v("shortcut", shortcut, "shortcut the grid path where that does not raise its cost");
-    v("waypoint_spacing_m", waypoint_spacing_m, "spacing of waypoints for the controller (m)",
-      Check::Positive());
-    v("window_margin_m", window_margin_m, "margin around the known map when the grid grows (m)",
-      Check::NonNegative());
+    v("waypoint_spacing_m", waypoint_spacing_m, "spacing of waypoints for the controller (m)", Check::Positive());
+    v("window_margin_m", window_margin_m, "margin around the known map when the grid grows (m)", Check::NonNegative());
     v("initial_window_min_m", initial_window_min_m, "initial window lower corner (m), optional");
     v("initial_window_max_m", initial_window_max_m, "initial window upper corner (m), optional");
   }
@@ -310,9 +307,7 @@ class DStarPlus {
 
   // D* Lite.
   double Heuristic(uint32_t a, uint32_t b) const;
-  double EdgeCost(uint32_t u, int k) const {
-    return half_len_[k] * (double(cost_[u]) + double(cost_[u + nbr_[k]]));
-  }
+  double EdgeCost(uint32_t u, int k) const { return half_len_[k] * (double(cost_[u]) + double(cost_[u + nbr_[k]])); }
   void InitSearch(uint32_t start, uint32_t goal);
   void ClearSearchValues();
   void Touch(uint32_t c);
@@ -357,12 +352,12 @@ class DStarPlus {
   Vec3i need_lo_ = Vec3i::Zero(), need_hi_ = Vec3i::Zero();  // known extent so far (keys)
 
   // Per-cell arrays.
-  std::vector<float> cost_;      // +inf = impassable
-  std::vector<double> g_, rhs_;  // D* Lite (double: see the header)
+  std::vector<float> cost_;        // +inf = impassable
+  std::vector<double> g_, rhs_;    // D* Lite (double: see the header)
   std::vector<int32_t> heap_pos_;  // -1: not in the open list
-  std::vector<uint8_t> state_;   // kKnown | kOccupied | kBorder | kDirty | kMark
-  std::vector<uint8_t> d2_;      // min d² to an occupied cell in the risk cube, 255 = none
-  std::vector<uint16_t> body_;   // number of occupied cells in the clearance ball
+  std::vector<uint8_t> state_;     // kKnown | kOccupied | kBorder | kDirty | kMark
+  std::vector<uint8_t> d2_;        // min d² to an occupied cell in the risk cube, 255 = none
+  std::vector<uint16_t> body_;     // number of occupied cells in the clearance ball
   // unseen_surfaces: occupied cells among the 26 neighbours (bits 0-4) and kSuspect (bit 7).
   std::vector<uint8_t> aux_;
   // unseen_surfaces: number of suspect cells whose clearance ball (or self) holds the cell (16 bits
@@ -372,16 +367,16 @@ class DStarPlus {
   std::vector<Offset> offsets_;  // neighbourhood for risk and clearance, d² > 0
   int64_t nbr_[26] = {};         // 26-neighbour index offsets
   Vec3i nbr_step_[26];
-  double half_len_[26] = {};     // half the step length (m)
-  double h_scale_ = 1.0;         // lowest cell cost: keeps the heuristic admissible
+  double half_len_[26] = {};  // half the step length (m)
+  double h_scale_ = 1.0;      // lowest cell cost: keeps the heuristic admissible
 
   // Search state.
   bool searching_ = false;
   uint32_t goal_ = 0, last_start_ = 0;
   double km_ = 0.0;
   std::vector<HeapEntry> heap_;
-  std::vector<uint32_t> dirty_;  // cells whose cost changed since the last Plan()
-  std::vector<uint32_t> probe_;  // scratch of the isolation probe
+  std::vector<uint32_t> dirty_;    // cells whose cost changed since the last Plan()
+  std::vector<uint32_t> probe_;    // scratch of the isolation probe
   std::vector<uint32_t> touched_;  // cells whose rhs (and so g) may be finite (flag kTouched)
 
   bool has_home_ = false;

@@ -84,8 +84,8 @@ Camera TopCamera(const Aabb& bounds, int width_px, int height_px) {
   return cam;
 }
 
-Camera PerspectiveCamera(const Aabb& bounds, int width_px, int height_px, double azimuth_deg,
-                         double elevation_deg, double fov_deg) {
+Camera PerspectiveCamera(const Aabb& bounds, int width_px, int height_px, double azimuth_deg, double elevation_deg,
+                         double fov_deg) {
   Camera cam;
   cam.width_px = width_px;
   cam.height_px = height_px;
@@ -99,8 +99,7 @@ Camera PerspectiveCamera(const Aabb& bounds, int width_px, int height_px, double
   const Eigen::Matrix4d axes = LookAt(c + dir, c, Vec3::UnitZ());
   double dist = 0.0, near_extent = 0.0, far_extent = 0.0;
   for (int k = 0; k < 8; ++k) {
-    const Vec3 corner((k & 1) ? bounds.max.x() : bounds.min.x(),
-                      (k & 2) ? bounds.max.y() : bounds.min.y(),
+    const Vec3 corner((k & 1) ? bounds.max.x() : bounds.min.x(), (k & 2) ? bounds.max.y() : bounds.min.y(),
                       (k & 4) ? bounds.max.z() : bounds.min.z());
     const Vec3 q = axes.block<3, 3>(0, 0) * (corner - c);  // camera-frame offset from the centre
     // Depth of the corner in front of an eye at distance d along dir is d - q.z().
@@ -110,8 +109,8 @@ Camera PerspectiveCamera(const Aabb& bounds, int width_px, int height_px, double
   }
   dist = std::max(dist * 1.04, 1e-3);
   cam.view = LookAt(c + dist * dir, c, Vec3::UnitZ());
-  cam.projection = Perspective(2.0 * std::atan(tan_v), aspect,
-                               std::max(dist - near_extent - 1.0, 0.05), dist + far_extent + 1.0);
+  cam.projection =
+      Perspective(2.0 * std::atan(tan_v), aspect, std::max(dist - near_extent - 1.0, 0.05), dist + far_extent + 1.0);
   return cam;
 }
 

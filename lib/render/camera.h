@@ -36,7 +36,7 @@ Camera TopCamera(const Aabb& bounds, int width_px, int height_px);
 /// Perspective of the bounds' centre from azimuth `azimuth_deg` (from +x, counter-clockwise) and
 /// elevation `elevation_deg` above the horizon, vertical field of view `fov_deg`, at the smallest
 /// distance at which the whole box is in view (plus a small margin).
-Camera PerspectiveCamera(const Aabb& bounds, int width_px, int height_px, double azimuth_deg,
-                         double elevation_deg, double fov_deg);
+Camera PerspectiveCamera(const Aabb& bounds, int width_px, int height_px, double azimuth_deg, double elevation_deg,
+                         double fov_deg);
 
 }  // namespace cb::render

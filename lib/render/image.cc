@@ -69,8 +69,7 @@ Image Tile(const std::vector<Image>& images, int columns, int gap_px, uint32_t g
     const int x0 = static_cast<int>(n % columns) * (cw + gap_px);
     const int y0 = static_cast<int>(n / columns) * (ch + gap_px);
     const Image& im = images[n];
-    for (int y = 0; y < im.height; ++y)
-      std::memcpy(out.at(x0, y0 + y), im.at(0, y), static_cast<size_t>(im.width) * 4);
+    for (int y = 0; y < im.height; ++y) std::memcpy(out.at(x0, y0 + y), im.at(0, y), static_cast<size_t>(im.width) * 4);
   }
   return out;
 }

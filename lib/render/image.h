@@ -20,9 +20,7 @@ struct Image {
   bool empty() const { return width == 0 || height == 0; }
   const uint8_t* at(int x, int y) const { return &rgba[(static_cast<size_t>(y) * width + x) * 4]; }
   uint8_t* at(int x, int y) { return &rgba[(static_cast<size_t>(y) * width + x) * 4]; }
-  bool operator==(const Image& o) const {
-    return width == o.width && height == o.height && rgba == o.rgba;
-  }
+  bool operator==(const Image& o) const { return width == o.width && height == o.height && rgba == o.rgba; }
 };
 
 /// Writes an 8-bit RGBA PNG, atomically (temporary beside it, then renamed). Throws InputError
@@ -34,7 +32,6 @@ Image ReadPng(const std::string& path);
 
 /// Places images in a grid, row by row (`columns` per row), separated by `gap_px` of `gap_rgba`.
 /// Cells are as large as the largest image; smaller images sit at their cell's top left.
-Image Tile(const std::vector<Image>& images, int columns, int gap_px = 4,
-           uint32_t gap_rgba = 0x404040ffu);
+Image Tile(const std::vector<Image>& images, int columns, int gap_px = 4, uint32_t gap_rgba = 0x404040ffu);
 
 }  // namespace cb::render

@@ -47,8 +47,7 @@ struct RenderOptions {
     v("width_px", width_px, "image width of one view (px)", Check::Range(16, 8192));
     v("height_px", height_px, "image height of one view (px)", Check::Range(16, 8192));
     v("view", view, "which view", Check::OneOf({"top", "perspective", "both"}));
-    v("ceiling_margin_m", ceiling_margin_m, "cut height above the trajectory's top (m)",
-      Check::Any());
+    v("ceiling_margin_m", ceiling_margin_m, "cut height above the trajectory's top (m)", Check::Any());
     v("cut_ceiling", cut_ceiling, "clip everything above the cut height");
     v("cull_back_faces", cull_back_faces, "skip triangles seen from behind");
     v("show_mesh", show_mesh, "draw the cave mesh");

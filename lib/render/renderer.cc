@@ -24,13 +24,10 @@ struct Vertex {
 };
 static_assert(sizeof(Vertex) == 16);
 
-uint8_t ToByte(float v) {
-  return static_cast<uint8_t>(std::lround(std::clamp(v, 0.0f, 1.0f) * 255.0f));
-}
+uint8_t ToByte(float v) { return static_cast<uint8_t>(std::lround(std::clamp(v, 0.0f, 1.0f) * 255.0f)); }
 
 Vertex MakeVertex(const Vec3f& p, const Rgb& rgb, float shade) {
-  return {{p.x(), p.y(), p.z()},
-          {ToByte(rgb[0] * shade), ToByte(rgb[1] * shade), ToByte(rgb[2] * shade), 255}};
+  return {{p.x(), p.y(), p.z()}, {ToByte(rgb[0] * shade), ToByte(rgb[1] * shade), ToByte(rgb[2] * shade), 255}};
 }
 
 // Fixed light direction (world frame): mostly from above, so floors are bright and walls darker.
@@ -104,9 +101,17 @@ struct Renderer::Impl {
 };
 
 Renderer::Renderer() : impl_(std::make_unique<Impl>()) {
-  const int attribs[] = {OSMESA_FORMAT,       OSMESA_RGBA, OSMESA_DEPTH_BITS, 24,
-                         OSMESA_STENCIL_BITS, 0,           OSMESA_ACCUM_BITS, 0,
-                         OSMESA_PROFILE,      OSMESA_COMPAT_PROFILE, 0};
+  const int attribs[] = {OSMESA_FORMAT,
+                         OSMESA_RGBA,
+                         OSMESA_DEPTH_BITS,
+                         24,
+                         OSMESA_STENCIL_BITS,
+                         0,
+                         OSMESA_ACCUM_BITS,
+                         0,
+                         OSMESA_PROFILE,
+                         OSMESA_COMPAT_PROFILE,
+                         0};
   impl_->ctx = OSMesaCreateContextAttribs(attribs, nullptr);
   if (!impl_->ctx) impl_->ctx = OSMesaCreateContextExt(OSMESA_RGBA, 24, 0, 0, nullptr);
   if (!impl_->ctx) throw std::runtime_error("render: OSMesa could not create a context");
@@ -116,8 +121,7 @@ Renderer::Renderer() : impl_(std::make_unique<Impl>()) {
 Renderer::~Renderer() {
   if (!impl_ || !impl_->ctx) return;
   if (impl_->mesh_vbo) {
-    OSMesaMakeCurrent(impl_->ctx, impl_->buffer.data(), GL_UNSIGNED_BYTE, impl_->width,
-                      impl_->height);
+    OSMesaMakeCurrent(impl_->ctx, impl_->buffer.data(), GL_UNSIGNED_BYTE, impl_->width, impl_->height);
     glDeleteBuffers(1, &impl_->mesh_vbo);
   }
   OSMesaDestroyContext(impl_->ctx);
@@ -150,22 +154,20 @@ void Renderer::SetMesh(const world::TriangleMesh& mesh, const Aabb& bounds) {
   }
   if (!impl_->mesh_vbo) glGenBuffers(1, &impl_->mesh_vbo);
   glBindBuffer(GL_ARRAY_BUFFER, impl_->mesh_vbo);
-  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(v.size() * sizeof(Vertex)), v.data(),
-               GL_STATIC_DRAW);
+  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(v.size() * sizeof(Vertex)), v.data(), GL_STATIC_DRAW);
   glBindBuffer(GL_ARRAY_BUFFER, 0);
   impl_->mesh_vertices = static_cast<GLsizei>(v.size());
   if (const GLenum err = glGetError(); err != GL_NO_ERROR)
-    throw std::runtime_error("render: uploading the mesh failed (GL error " + std::to_string(err) +
-                             ")");
+    throw std::runtime_error("render: uploading the mesh failed (GL error " + std::to_string(err) + ")");
 }
 
 Image Renderer::Render(const Scene& scene, View view, const RenderOptions& options) {
   const int w = options.width_px, h = options.height_px;
   impl_->MakeCurrent(w, h);
   const Aabb bounds = bounds_.IsEmpty() ? Aabb{Vec3(-10, -10, -5), Vec3(10, 10, 5)} : bounds_;
-  last_camera_ = view == View::kTop ? TopCamera(bounds, w, h)
-                                    : PerspectiveCamera(bounds, w, h, options.azimuth_deg,
-                                                        options.elevation_deg, options.fov_deg);
+  last_camera_ = view == View::kTop
+                     ? TopCamera(bounds, w, h)
+                     : PerspectiveCamera(bounds, w, h, options.azimuth_deg, options.elevation_deg, options.fov_deg);
   const Camera& cam = last_camera_;
   const Vec3 eye = cam.view.inverse().block<3, 1>(0, 3);
 
@@ -204,8 +206,7 @@ Image Renderer::Render(const Scene& scene, View view, const RenderOptions& optio
     glEnableClientState(GL_VERTEX_ARRAY);
     glEnableClientState(GL_COLOR_ARRAY);
     glVertexPointer(3, GL_FLOAT, sizeof(Vertex), reinterpret_cast<const void*>(0));
-    glColorPointer(4, GL_UNSIGNED_BYTE, sizeof(Vertex),
-                   reinterpret_cast<const void*>(offsetof(Vertex, c)));
+    glColorPointer(4, GL_UNSIGNED_BYTE, sizeof(Vertex), reinterpret_cast<const void*>(offsetof(Vertex, c)));
     glDrawArrays(GL_TRIANGLES, 0, impl_->mesh_vertices);
     glDisableClientState(GL_COLOR_ARRAY);
     glDisableClientState(GL_VERTEX_ARRAY);
@@ -262,8 +263,7 @@ Image Renderer::Render(const Scene& scene, View view, const RenderOptions& optio
   if (options.show_trajectory && n >= 1) {
     const bool timed = scene.times_s.size() == n;
     const double t0 = timed ? scene.times_s.front() : 0.0;
-    const double t1 = std::isfinite(scene.colour_end_s) ? scene.colour_end_s
-                                                        : (timed ? scene.times_s.back() : n - 1.0);
+    const double t1 = std::isfinite(scene.colour_end_s) ? scene.colour_end_s : (timed ? scene.times_s.back() : n - 1.0);
     const double span = std::max(t1 - t0, 1e-9);
     std::vector<Vertex> outline, line;
     outline.reserve(n);
@@ -305,8 +305,7 @@ Image Renderer::Render(const Scene& scene, View view, const RenderOptions& optio
   Image img(w, h);
   const size_t row = static_cast<size_t>(w) * 4;
   for (int y = 0; y < h; ++y)
-    std::memcpy(&img.rgba[static_cast<size_t>(y) * row],
-                &impl_->buffer[static_cast<size_t>(h - 1 - y) * row], row);
+    std::memcpy(&img.rgba[static_cast<size_t>(y) * row], &impl_->buffer[static_cast<size_t>(h - 1 - y) * row], row);
   return img;
 }
 
@@ -329,10 +328,9 @@ void Renderer::Snapshot(const octomap::OcTree* map, const std::vector<Vec3>& tra
   WritePng(RenderViews(scene, options), png_path);
 }
 
-void RenderSnapshot(const world::World& world, const octomap::OcTree* map,
-                    const std::vector<Vec3>& trajectory, const std::vector<double>& times_s,
-                    const std::vector<Vec3>& frontiers, const RenderOptions& options,
-                    const std::string& png_path) {
+void RenderSnapshot(const world::World& world, const octomap::OcTree* map, const std::vector<Vec3>& trajectory,
+                    const std::vector<double>& times_s, const std::vector<Vec3>& frontiers,
+                    const RenderOptions& options, const std::string& png_path) {
   Renderer renderer;
   renderer.SetWorld(world);
   renderer.Snapshot(map, trajectory, times_s, frontiers, options, png_path);

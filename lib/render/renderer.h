@@ -78,9 +78,8 @@ class Renderer {
 
   /// A snapshot during a run: the map's occupied voxels (map may be null), the trajectory so far,
   /// the current frontiers; writes options.view to png_path. The world must have been set.
-  void Snapshot(const octomap::OcTree* map, const std::vector<Vec3>& trajectory,
-                const std::vector<double>& times_s, const std::vector<Vec3>& frontiers,
-                const RenderOptions& options, const std::string& png_path);
+  void Snapshot(const octomap::OcTree* map, const std::vector<Vec3>& trajectory, const std::vector<double>& times_s,
+                const std::vector<Vec3>& frontiers, const RenderOptions& options, const std::string& png_path);
 
   /// The camera of the last Render() call (its matrices are those loaded into OpenGL).
   const Camera& last_camera() const { return last_camera_; }
@@ -97,9 +96,8 @@ class Renderer {
 
 /// One-shot snapshot: creates a Renderer, uploads the world's mesh and writes options.view to
 /// png_path. For repeated snapshots keep a Renderer instead (the upload is the expensive part).
-void RenderSnapshot(const world::World& world, const octomap::OcTree* map,
-                    const std::vector<Vec3>& trajectory, const std::vector<double>& times_s,
-                    const std::vector<Vec3>& frontiers, const RenderOptions& options,
-                    const std::string& png_path);
+void RenderSnapshot(const world::World& world, const octomap::OcTree* map, const std::vector<Vec3>& trajectory,
+                    const std::vector<double>& times_s, const std::vector<Vec3>& frontiers,
+                    const RenderOptions& options, const std::string& png_path);
 
 }  // namespace cb::render

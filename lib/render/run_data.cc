@@ -36,8 +36,7 @@ double ParseNumber(const std::string& s, const fs::path& file, int line_no, cons
   const auto [p, ec] = std::from_chars(b, e, v);
   if (ec != std::errc() || p == b)
     throw InputError(file.string(), "",
-                     "line " + std::to_string(line_no) + ": column " + col +
-                         ": expected a number (got '" + s + "')");
+                     "line " + std::to_string(line_no) + ": column " + col + ": expected a number (got '" + s + "')");
   return v;
 }
 
@@ -57,8 +56,7 @@ fs::path ResolveWorldFile(const std::string& world_file, const fs::path& run_dir
 
 }  // namespace
 
-void ReadTrajectoryCsv(const fs::path& path, std::vector<double>* times_s,
-                       std::vector<Vec3>* positions) {
+void ReadTrajectoryCsv(const fs::path& path, std::vector<double>* times_s, std::vector<Vec3>* positions) {
   std::ifstream in(path);
   if (!in) throw InputError(path.string(), "", "cannot open the trajectory file");
   std::string line;
@@ -72,8 +70,7 @@ void ReadTrajectoryCsv(const fs::path& path, std::vector<double>* times_s,
       if (header[i] == names[k]) col[k] = static_cast<int>(i);
   for (int k = 0; k < 4; ++k)
     if (col[k] < 0)
-      throw InputError(path.string(), "", std::string("header lacks column ") + names[k] +
-                                              " (expected t_s,x,y,z,...)");
+      throw InputError(path.string(), "", std::string("header lacks column ") + names[k] + " (expected t_s,x,y,z,...)");
   int line_no = 1;
   while (std::getline(in, line)) {
     ++line_no;
@@ -111,8 +108,7 @@ RunData LoadRunData(const fs::path& dir, double until_s) {
   run.world = summary.value("world", std::string());
   run.world_file = ResolveWorldFile(get_string("world_file"), dir);
   if (!fs::exists(run.world_file))
-    throw InputError(summary_path.string(), "world_file",
-                     "world file not found (got " + run.world_file.string() + ")");
+    throw InputError(summary_path.string(), "world_file", "world file not found (got " + run.world_file.string() + ")");
 
   std::vector<double> t;
   std::vector<Vec3> p;

@@ -36,12 +36,8 @@ struct RayCaster::Arena {
   tbb::task_arena arena;
 };
 
-RayCaster::RayCaster(const world::EmbreeScene& scene, RayPattern pattern,
-                     const SensorOptions& resolved, uint64_t seed)
-    : scene_(scene),
-      pattern_(std::move(pattern)),
-      options_(resolved),
-      rng_(DeriveSeed(seed, kSensorStream)) {
+RayCaster::RayCaster(const world::EmbreeScene& scene, RayPattern pattern, const SensorOptions& resolved, uint64_t seed)
+    : scene_(scene), pattern_(std::move(pattern)), options_(resolved), rng_(DeriveSeed(seed, kSensorStream)) {
   assert(options_.IsValid());
   tile_ = ChooseTile(pattern_);
   packets_ = MakePackets(pattern_, tile_.first, tile_.second);
@@ -63,8 +59,7 @@ void RayCaster::set_tile(int tile_rows, int tile_cols) {
   packets_ = MakePackets(pattern_, tile_rows, tile_cols);
 }
 
-void RayCaster::Cast(const Iso3& T_world_sensor, double t_s, uint64_t scan_index,
-                     PointScan* out) const {
+void RayCaster::Cast(const Iso3& T_world_sensor, double t_s, uint64_t scan_index, PointScan* out) const {
   const size_t n = pattern_.size();
   out->t_s = t_s;
   out->T_world_sensor = T_world_sensor;
@@ -98,8 +93,8 @@ void RayCaster::Cast(const Iso3& T_world_sensor, double t_s, uint64_t scan_index
     run();
 }
 
-void RayCaster::CastBlock(size_t first, size_t last, const Eigen::Matrix3f& R, const Vec3f& o,
-                          uint64_t scan_index, PointScan* out) const {
+void RayCaster::CastBlock(size_t first, size_t last, const Eigen::Matrix3f& R, const Vec3f& o, uint64_t scan_index,
+                          PointScan* out) const {
   const RTCScene scene = scene_.handle();
   const float t_far = static_cast<float>(options_.max_range_m);
   if (mode_ == CastMode::kPacket16) {
@@ -151,8 +146,7 @@ void RayCaster::CastBlock(size_t first, size_t last, const Eigen::Matrix3f& R, c
         rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
         rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
         rtcIntersect1(scene, &ctx, &rh);
-        Finish(k.index[l], rh.hit.geomID != RTC_INVALID_GEOMETRY_ID, rh.ray.tfar, dir_world, o,
-               scan_index, out);
+        Finish(k.index[l], rh.hit.geomID != RTC_INVALID_GEOMETRY_ID, rh.ray.tfar, dir_world, o, scan_index, out);
       }
     }
   }
@@ -165,11 +159,12 @@ void RayCaster::DropoutAndNoise(uint32_t i, uint64_t scan_index, uint8_t* code, 
     return;
   }
   if (options_.noise_std_m > 0.0)
-    *r = std::max(0.0f, *r + static_cast<float>(options_.noise_std_m) * UnitNormal(rng_.Bits(scan_index, i, kNoiseKey)));
+    *r =
+        std::max(0.0f, *r + static_cast<float>(options_.noise_std_m) * UnitNormal(rng_.Bits(scan_index, i, kNoiseKey)));
 }
 
-void RayCaster::Finish(uint32_t i, bool hit, float t, const Vec3f& dir_world, const Vec3f& origin,
-                       uint64_t scan_index, PointScan* out) const {
+void RayCaster::Finish(uint32_t i, bool hit, float t, const Vec3f& dir_world, const Vec3f& origin, uint64_t scan_index,
+                       PointScan* out) const {
   // A return closer than the minimum range is discarded, as the receiver would, and so is a
   // dropout: both are kNoReturn (no information), unlike a miss (no surface within range).
   uint8_t code = hit ? PointScan::kReturn : PointScan::kMiss;
@@ -212,8 +207,7 @@ void RayCaster::FinishPacket(const RayPacket16& k, const RTCRayHit16& rh, const 
   }
   if (sensor_frame_points_) {
     Vec3f* sensor = out->points_sensor.data();
-    for (int l = 0; l < k.count; ++l)
-      sensor[k.index[l]] = Vec3f(k.dx[l] * r[l], k.dy[l] * r[l], k.dz[l] * r[l]);
+    for (int l = 0; l < k.count; ++l) sensor[k.index[l]] = Vec3f(k.dx[l] * r[l], k.dy[l] * r[l], k.dz[l] * r[l]);
   }
 }
 

@@ -39,8 +39,7 @@ class RayCaster {
  public:
   /// `resolved` must be valid and resolved (SensorOptions::Resolved()). The scene must outlive the
   /// caster. `seed` is the run's seed; the caster derives its own sub-stream from it.
-  RayCaster(const world::EmbreeScene& scene, RayPattern pattern, const SensorOptions& resolved,
-            uint64_t seed);
+  RayCaster(const world::EmbreeScene& scene, RayPattern pattern, const SensorOptions& resolved, uint64_t seed);
   ~RayCaster();
   RayCaster(const RayCaster&) = delete;
   RayCaster& operator=(const RayCaster&) = delete;
@@ -63,7 +62,8 @@ class RayCaster {
 
   /// Whether Cast fills PointScan::points_sensor (true by default). The mission reads only the
   /// world-frame points, so it turns them off: 12 bytes a ray that nobody reads, written in
-  /// the raycast, which lies on the flight's critical path. Off, points_sensor is left empty; the rest of the scan is the same.
+  /// the raycast, which lies on the flight's critical path. Off, points_sensor is left empty; the rest of the scan is
+  /// the same.
   void set_sensor_frame_points(bool on) { sensor_frame_points_ = on; }
   bool sensor_frame_points() const { return sensor_frame_points_; }
 
@@ -75,13 +75,13 @@ class RayCaster {
   size_t num_packets() const { return packets_.size(); }
 
  private:
-  void CastBlock(size_t first_packet, size_t last_packet, const Eigen::Matrix3f& R,
-                 const Vec3f& origin, uint64_t scan_index, PointScan* out) const;
+  void CastBlock(size_t first_packet, size_t last_packet, const Eigen::Matrix3f& R, const Vec3f& origin,
+                 uint64_t scan_index, PointScan* out) const;
   // A return's dropout (then kNoReturn at max range) or range noise, keyed by (scan_index, ray i).
   void DropoutAndNoise(uint32_t i, uint64_t scan_index, uint8_t* code, float* r) const;
   // Turns one ray's raw Embree answer into its output slot.
-  void Finish(uint32_t i, bool hit, float t, const Vec3f& dir_world, const Vec3f& origin,
-              uint64_t scan_index, PointScan* out) const;
+  void Finish(uint32_t i, bool hit, float t, const Vec3f& dir_world, const Vec3f& origin, uint64_t scan_index,
+              PointScan* out) const;
   // The same for every lane of a packet that rtcIntersect16 has answered.
   void FinishPacket(const RayPacket16& k, const RTCRayHit16& rh, const Vec3f& origin, uint64_t scan_index,
                     PointScan* out) const;

@@ -16,8 +16,7 @@ RayPattern MakeLidarPattern(const SensorOptions& r) {
   const double vfov = DegToRad(r.vertical_fov_deg);
   const double hfov = DegToRad(r.horizontal_fov_deg);
   p.elevations_rad.resize(p.rows);
-  for (int j = 0; j < p.rows; ++j)
-    p.elevations_rad[j] = p.rows == 1 ? 0.0 : -0.5 * vfov + j * vfov / (p.rows - 1);
+  for (int j = 0; j < p.rows; ++j) p.elevations_rad[j] = p.rows == 1 ? 0.0 : -0.5 * vfov + j * vfov / (p.rows - 1);
   p.azimuths_rad.resize(p.cols);
   for (int i = 0; i < p.cols; ++i) p.azimuths_rad[i] = -0.5 * hfov + (i + 0.5) * hfov / p.cols;
   p.directions_sensor.resize(static_cast<size_t>(p.rows) * p.cols);
@@ -120,8 +119,8 @@ std::pair<int, int> ChooseTile(const RayPattern& p) {
       const Vec3f& b = p.directions_sensor[p.Index(r1, c1)];
       const Vec3f& c = p.directions_sensor[p.Index(r0, c1)];
       const Vec3f& d = p.directions_sensor[p.Index(r1, c0)];
-      const double diag = std::max(std::acos(std::clamp(a.dot(b), -1.f, 1.f)),
-                                   std::acos(std::clamp(c.dot(d), -1.f, 1.f)));
+      const double diag =
+          std::max(std::acos(std::clamp(a.dot(b), -1.f, 1.f)), std::acos(std::clamp(c.dot(d), -1.f, 1.f)));
       const double used = static_cast<double>(r1 - r0 + 1) * (c1 - c0 + 1);
       sum += diag * 16.0 / used;  // cost per useful ray
       ++n;

@@ -21,9 +21,9 @@ namespace cb::sensor {
 /// (index = col * rows + row: all channels of the first azimuth, then the next azimuth); for the
 /// depth camera it is row-major image order (index = row * cols + col, top row first).
 struct RayPattern {
-  int rows = 0;               // LiDAR channels (lowest elevation first) or image rows (top first)
-  int cols = 0;               // LiDAR azimuth steps or image columns (left first)
-  bool column_major = true;   // ray order, see above
+  int rows = 0;                          // LiDAR channels (lowest elevation first) or image rows (top first)
+  int cols = 0;                          // LiDAR azimuth steps or image columns (left first)
+  bool column_major = true;              // ray order, see above
   std::vector<Vec3f> directions_sensor;  // unit vectors, one per ray, in ray order
   // LiDAR only (empty for the camera): the elevation of each channel and the azimuth of each
   // column (rad). Channel j sits at -vfov/2 + j * vfov / (channels - 1) (0 for one channel);
@@ -50,8 +50,8 @@ struct alignas(64) RayPacket16 {
   float dx[16];
   float dy[16];
   float dz[16];
-  int valid[16];        // -1 for a ray, 0 for padding (Embree's convention)
-  uint32_t index[16];   // ray index of each lane
+  int valid[16];       // -1 for a ray, 0 for padding (Embree's convention)
+  uint32_t index[16];  // ray index of each lane
   int count = 0;
 };
 

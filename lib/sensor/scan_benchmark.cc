@@ -13,8 +13,8 @@
 
 namespace cb::sensor {
 
-size_t CastOneRayAtATime(const world::EmbreeScene& scene, const RayPattern& pattern,
-                         const Iso3& T_world_sensor, float max_range_m, std::vector<float>* range_m) {
+size_t CastOneRayAtATime(const world::EmbreeScene& scene, const RayPattern& pattern, const Iso3& T_world_sensor,
+                         float max_range_m, std::vector<float>* range_m) {
   range_m->resize(pattern.size());
   const Eigen::Matrix3f R = T_world_sensor.linear().cast<float>();
   const Vec3f o = T_world_sensor.translation().cast<float>();
@@ -60,8 +60,7 @@ world::TriangleMesh SyntheticTunnelMesh() {
       // Roughness at wavelengths from about 7 m down to 0.5 m.
       const double r = kRadius + 0.35 * std::sin(0.9 * x + 3 * a) + 0.2 * std::sin(2.3 * x - 5 * a + 1.0) +
                        0.08 * std::sin(7.1 * x + 11 * a) + 0.05 * std::cos(13.0 * x - 17 * a);
-      m.vertices.push_back(
-          (SyntheticTunnelCentre(x) + Vec3(0, r * std::cos(a), 1.2 * r * std::sin(a))).cast<float>());
+      m.vertices.push_back((SyntheticTunnelCentre(x) + Vec3(0, r * std::cos(a), 1.2 * r * std::sin(a))).cast<float>());
     }
   }
   for (int i = 0; i + 1 < kRings; ++i)
@@ -74,8 +73,7 @@ world::TriangleMesh SyntheticTunnelMesh() {
     const int ring = end == 0 ? 0 : kRings - 1;
     const int centre = static_cast<int>(m.vertices.size());
     m.vertices.push_back(SyntheticTunnelCentre(end == 0 ? 0.0 : kLength).cast<float>());
-    for (int j = 0; j < kSegs; ++j)
-      m.triangles.emplace_back(centre, ring * kSegs + j, ring * kSegs + (j + 1) % kSegs);
+    for (int j = 0; j < kSegs; ++j) m.triangles.emplace_back(centre, ring * kSegs + j, ring * kSegs + (j + 1) % kSegs);
   }
   return m;
 }
@@ -144,12 +142,12 @@ std::vector<ScanBenchRow> RunScanBenchmark(const world::EmbreeScene& scene, cons
 std::string FormatScanBenchmark(const std::vector<ScanBenchRow>& rows) {
   std::ostringstream out;
   char line[256];
-  std::snprintf(line, sizeof line, "%-42s %8s %7s %10s %10s %10s %8s\n", "scan", "rays", "threads",
-                "median_ms", "min_ms", "Mrays/s", "hits");
+  std::snprintf(line, sizeof line, "%-42s %8s %7s %10s %10s %10s %8s\n", "scan", "rays", "threads", "median_ms",
+                "min_ms", "Mrays/s", "hits");
   out << line;
   for (const auto& r : rows) {
-    std::snprintf(line, sizeof line, "%-42s %8zu %7d %10.3f %10.3f %10.2f %8.3f\n", r.label.c_str(), r.rays,
-                  r.threads, r.median_ms, r.min_ms, r.mrays_per_s(), r.hit_fraction);
+    std::snprintf(line, sizeof line, "%-42s %8zu %7d %10.3f %10.3f %10.2f %8.3f\n", r.label.c_str(), r.rays, r.threads,
+                  r.median_ms, r.min_ms, r.mrays_per_s(), r.hit_fraction);
     out << line;
   }
   // Per model: packet16 at 1 and 2 threads, then the plain loop (the order RunScanBenchmark uses).

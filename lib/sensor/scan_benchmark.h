@@ -20,8 +20,8 @@ namespace cb::sensor {
 /// The plain alternative: casts every ray of the pattern from T_world_sensor with one
 /// rtcIntersect1 call each, serially, writing the range (max_range_m for a miss). Returns the
 /// number of hits.
-size_t CastOneRayAtATime(const world::EmbreeScene& scene, const RayPattern& pattern,
-                         const Iso3& T_world_sensor, float max_range_m, std::vector<float>* range_m);
+size_t CastOneRayAtATime(const world::EmbreeScene& scene, const RayPattern& pattern, const Iso3& T_world_sensor,
+                         float max_range_m, std::vector<float>* range_m);
 
 /// A meandering 120 m tunnel of radius about 3 m with rough walls, closed at both ends, finely
 /// tessellated (201,768 triangles): a cave-like benchmark world. Its centre line at x is
@@ -30,7 +30,7 @@ world::TriangleMesh SyntheticTunnelMesh();
 Vec3 SyntheticTunnelCentre(double x);
 
 struct ScanBenchRow {
-  std::string label;     // model and method, e.g. "vlp16 packet16"
+  std::string label;  // model and method, e.g. "vlp16 packet16"
   size_t rays = 0;
   int threads = 0;
   double median_ms = 0;  // per scan

@@ -2,8 +2,7 @@
 
 namespace cb::sensor {
 
-std::unique_ptr<Sensor> MakeSensor(const SensorOptions& options, const world::EmbreeScene& scene,
-                                   uint64_t seed) {
+std::unique_ptr<Sensor> MakeSensor(const SensorOptions& options, const world::EmbreeScene& scene, uint64_t seed) {
   options.Validate();
   const SensorOptions resolved = options.Resolved();
   if (resolved.is_lidar()) return std::make_unique<SpinningLidar>(scene, resolved, seed);

@@ -34,8 +34,7 @@ class Sensor {
   virtual PointScan Scan(const Iso3& T_world_sensor, double t_s, uint64_t scan_index) const = 0;
 
   /// As Scan, into a reused PointScan (no allocation once sized).
-  virtual void ScanInto(const Iso3& T_world_sensor, double t_s, uint64_t scan_index,
-                        PointScan* out) const = 0;
+  virtual void ScanInto(const Iso3& T_world_sensor, double t_s, uint64_t scan_index, PointScan* out) const = 0;
 
   /// Sweeps or frames per simulated second (Hz).
   virtual double rate_hz() const = 0;
@@ -64,8 +63,7 @@ class Sensor {
 /// benchmarks.
 class RaycastSensor : public Sensor {
  public:
-  RaycastSensor(const world::EmbreeScene& scene, RayPattern pattern, const SensorOptions& resolved,
-                uint64_t seed)
+  RaycastSensor(const world::EmbreeScene& scene, RayPattern pattern, const SensorOptions& resolved, uint64_t seed)
       : caster_(scene, std::move(pattern), resolved, seed) {}
 
   PointScan Scan(const Iso3& T_world_sensor, double t_s, uint64_t scan_index) const override {
@@ -73,8 +71,7 @@ class RaycastSensor : public Sensor {
     caster_.Cast(T_world_sensor, t_s, scan_index, &scan);
     return scan;
   }
-  void ScanInto(const Iso3& T_world_sensor, double t_s, uint64_t scan_index,
-                PointScan* out) const override {
+  void ScanInto(const Iso3& T_world_sensor, double t_s, uint64_t scan_index, PointScan* out) const override {
     caster_.Cast(T_world_sensor, t_s, scan_index, out);
   }
   double rate_hz() const override { return caster_.options().rate_hz; }
@@ -109,7 +106,6 @@ class DepthCamera final : public RaycastSensor {
 
 /// Validates the options (throws InputError with key "sensor.<key>"), resolves the model's
 /// defaults and builds the sensor. The scene must outlive the sensor; `seed` is the run's seed.
-std::unique_ptr<Sensor> MakeSensor(const SensorOptions& options, const world::EmbreeScene& scene,
-                                   uint64_t seed);
+std::unique_ptr<Sensor> MakeSensor(const SensorOptions& options, const world::EmbreeScene& scene, uint64_t seed);
 
 }  // namespace cb::sensor

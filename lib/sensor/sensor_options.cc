@@ -28,8 +28,8 @@ bool SensorOptions::IsValid(std::string* key, std::string* error) const {
   // Single-field checks, repeated here so that options built in code (not read from YAML) are
   // held to the same rules.
   if (!Check::OneOf(SensorModelNames()).Accepts(model))
-    return Fail(key, error, "model", "expected " + Check::OneOf(SensorModelNames()).Describe() +
-                                         " (got '" + model + "')");
+    return Fail(key, error, "model",
+                "expected " + Check::OneOf(SensorModelNames()).Describe() + " (got '" + model + "')");
   if (!(max_range_m > 0.0) || !std::isfinite(max_range_m))
     return Fail(key, error, "max_range_m", "expected a finite number > 0 (got " + Num(max_range_m) + ")");
   if (!(min_range_m >= 0.0))
@@ -47,11 +47,9 @@ bool SensorOptions::IsValid(std::string* key, std::string* error) const {
   if (azimuth_steps < 0)
     return Fail(key, error, "azimuth_steps", "expected an integer >= 0 (got " + Num(azimuth_steps) + ")");
   if (width_px < 0) return Fail(key, error, "width_px", "expected an integer >= 0 (got " + Num(width_px) + ")");
-  if (height_px < 0)
-    return Fail(key, error, "height_px", "expected an integer >= 0 (got " + Num(height_px) + ")");
+  if (height_px < 0) return Fail(key, error, "height_px", "expected an integer >= 0 (got " + Num(height_px) + ")");
   if (!(vertical_fov_deg >= 0.0 && vertical_fov_deg <= 180.0))
-    return Fail(key, error, "vertical_fov_deg",
-                "expected a number in [0, 180] (got " + Num(vertical_fov_deg) + ")");
+    return Fail(key, error, "vertical_fov_deg", "expected a number in [0, 180] (got " + Num(vertical_fov_deg) + ")");
   if (!(horizontal_fov_deg >= 0.0 && horizontal_fov_deg <= 360.0))
     return Fail(key, error, "horizontal_fov_deg",
                 "expected a number in [0, 360] (got " + Num(horizontal_fov_deg) + ")");
@@ -67,8 +65,7 @@ bool SensorOptions::IsValid(std::string* key, std::string* error) const {
                       Num(azimuth_steps) + "); use model custom for other resolutions");
     if (model == "custom") {
       if (channels < 1)
-        return Fail(key, error, "channels",
-                    "expected an integer >= 1 for model custom (got " + Num(channels) + ")");
+        return Fail(key, error, "channels", "expected an integer >= 1 for model custom (got " + Num(channels) + ")");
       if (azimuth_steps < 1)
         return Fail(key, error, "azimuth_steps",
                     "expected an integer >= 1 for model custom (got " + Num(azimuth_steps) + ")");
@@ -81,8 +78,7 @@ bool SensorOptions::IsValid(std::string* key, std::string* error) const {
                         Num(vertical_fov_deg) + ")");
     }
     const SensorOptions r = Resolved();
-    if (r.vertical_fov_deg > 180.0)
-      return Fail(key, error, "vertical_fov_deg", "expected a number in (0, 180]");
+    if (r.vertical_fov_deg > 180.0) return Fail(key, error, "vertical_fov_deg", "expected a number in (0, 180]");
   } else {
     if (channels != 0 || azimuth_steps != 0)
       return Fail(key, error, channels != 0 ? "channels" : "azimuth_steps",
@@ -90,12 +86,10 @@ bool SensorOptions::IsValid(std::string* key, std::string* error) const {
     // A pinhole camera sees less than a half-space.
     if (horizontal_fov_deg >= 180.0)
       return Fail(key, error, "horizontal_fov_deg",
-                  "expected a number in (0, 180) for a pinhole depth camera (got " +
-                      Num(horizontal_fov_deg) + ")");
+                  "expected a number in (0, 180) for a pinhole depth camera (got " + Num(horizontal_fov_deg) + ")");
     if (vertical_fov_deg >= 180.0)
       return Fail(key, error, "vertical_fov_deg",
-                  "expected a number in [0, 180) for a pinhole depth camera (got " +
-                      Num(vertical_fov_deg) + ")");
+                  "expected a number in [0, 180) for a pinhole depth camera (got " + Num(vertical_fov_deg) + ")");
   }
   return true;
 }

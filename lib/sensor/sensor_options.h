@@ -63,24 +63,17 @@ struct SensorOptions {
   template <class V>
   void Visit(V& v) {
     v("model", model, "sensor model", Check::OneOf(SensorModelNames()));
-    v("max_range_m", max_range_m, "farthest return; misses are placed at this range (m)",
-      Check::Positive());
-    v("min_range_m", min_range_m, "returns closer than this are discarded (m)",
-      Check::NonNegative());
+    v("max_range_m", max_range_m, "farthest return; misses are placed at this range (m)", Check::Positive());
+    v("min_range_m", min_range_m, "returns closer than this are discarded (m)", Check::NonNegative());
     v("rate_hz", rate_hz, "sweeps per simulated second (Hz)", Check::Positive());
-    v("noise_std_m", noise_std_m, "Gaussian range noise, standard deviation (m)",
-      Check::NonNegative());
-    v("dropout_prob", dropout_prob, "probability that a ray returns nothing",
-      Check::Interval(0.0, 1.0, false, true));
-    v("channels", channels, "LiDAR channels; 0 = the model's (vlp16 16, os1-64 64)",
-      Check::NonNegative());
+    v("noise_std_m", noise_std_m, "Gaussian range noise, standard deviation (m)", Check::NonNegative());
+    v("dropout_prob", dropout_prob, "probability that a ray returns nothing", Check::Interval(0.0, 1.0, false, true));
+    v("channels", channels, "LiDAR channels; 0 = the model's (vlp16 16, os1-64 64)", Check::NonNegative());
     v("vertical_fov_deg", vertical_fov_deg,
-      "vertical FOV (deg); 0 = the model's (vlp16 30, os1-64 33.2, camera: square pixels)",
-      Check::Range(0.0, 180.0));
-    v("horizontal_fov_deg", horizontal_fov_deg,
-      "horizontal FOV (deg); 0 = the model's (LiDAR 360, camera 87)", Check::Range(0.0, 360.0));
-    v("azimuth_steps", azimuth_steps, "LiDAR columns per sweep; 0 = the model's (1800, 1024)",
-      Check::NonNegative());
+      "vertical FOV (deg); 0 = the model's (vlp16 30, os1-64 33.2, camera: square pixels)", Check::Range(0.0, 180.0));
+    v("horizontal_fov_deg", horizontal_fov_deg, "horizontal FOV (deg); 0 = the model's (LiDAR 360, camera 87)",
+      Check::Range(0.0, 360.0));
+    v("azimuth_steps", azimuth_steps, "LiDAR columns per sweep; 0 = the model's (1800, 1024)", Check::NonNegative());
     v("width_px", width_px, "depth camera width (pixels); 0 = 320", Check::NonNegative());
     v("height_px", height_px, "depth camera height (pixels); 0 = 240", Check::NonNegative());
   }

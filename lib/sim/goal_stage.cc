@@ -9,8 +9,7 @@
 namespace cb::sim {
 
 GoalStage::GoalStage(const Options& options, exploration::ExplorationPlanner* planner, MapStage* map,
-                     Navigator* navigator, Recorder* recorder, Profiler* profiler, const Vec3& home,
-                     const Aabb& bounds)
+                     Navigator* navigator, Recorder* recorder, Profiler* profiler, const Vec3& home, const Aabb& bounds)
     : options_(options),
       planner_(planner),
       map_(map),

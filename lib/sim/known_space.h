@@ -21,8 +21,7 @@ inline bool SuspectedRock(const mapping::OccupancyMap& map, const Vec3& q) {
   for (int dz = -1; dz <= 1; ++dz)
     for (int dy = -1; dy <= 1; ++dy)
       for (int dx = -1; dx <= 1; ++dx)
-        if ((dx | dy | dz) != 0 && map.State(q + res * Vec3(dx, dy, dz)) == mapping::VoxelState::kOccupied)
-          return true;
+        if ((dx | dy | dz) != 0 && map.State(q + res * Vec3(dx, dy, dz)) == mapping::VoxelState::kOccupied) return true;
   return false;
 }
 

@@ -65,8 +65,8 @@ class MapStage {
 
   /// The planner, the path planner and the ground truth must outlive the stage.
   MapStage(const Options& options, const mapping::MapOptions& map_options, const Aabb& tracked_bounds,
-           const world::GroundTruth& truth, exploration::ExplorationPlanner* planner,
-           planning::DStarPlus* path_planner, Profiler* profiler);
+           const world::GroundTruth& truth, exploration::ExplorationPlanner* planner, planning::DStarPlus* path_planner,
+           Profiler* profiler);
   /// Waits for an update still running (an exception that leaves the loop must not destroy the
   /// state it works on under it).
   ~MapStage();
@@ -100,7 +100,7 @@ class MapStage {
   const std::vector<Vec3>& obstacles() const { return obstacles_; }
 
  private:
-  void Update();                          // the two groups of tasks
+  void Update();                         // the two groups of tasks
   void Finish(double t, double main_s);  // applies what they found
 
   Options options_;
@@ -116,7 +116,7 @@ class MapStage {
   int64_t known_reachable_ = 0;
   int64_t free_reachable_ = 0;
   std::vector<Vec3> obstacles_, next_obstacles_;
-  std::vector<Vec3> map_obstacles_;  // map_pipeline: the map's obstacle points after the last joined scan
+  std::vector<Vec3> map_obstacles_;   // map_pipeline: the map's obstacle points after the last joined scan
   std::vector<uint64_t> scan_codes_;  // map_pipeline: the voxels of this scan's returns near the vehicle
   std::vector<octomap::OcTreeKey> changed_keys_;
   // The update in flight: its scan, the vehicle at the scan (a copy: with the pipeline the flight

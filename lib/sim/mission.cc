@@ -14,11 +14,16 @@ namespace cb::sim {
 
 const char* ToString(EndStatus s) {
   switch (s) {
-    case EndStatus::kCompleted: return "completed";
-    case EndStatus::kTimeLimit: return "time_limit";
-    case EndStatus::kStuck: return "stuck";
-    case EndStatus::kCollision: return "collision";
-    case EndStatus::kInterrupted: return "interrupted";
+    case EndStatus::kCompleted:
+      return "completed";
+    case EndStatus::kTimeLimit:
+      return "time_limit";
+    case EndStatus::kStuck:
+      return "stuck";
+    case EndStatus::kCollision:
+      return "collision";
+    case EndStatus::kInterrupted:
+      return "interrupted";
   }
   return "unknown";
 }

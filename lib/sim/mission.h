@@ -37,9 +37,9 @@ struct SnapshotContext {
   const mapping::OccupancyMap* map = nullptr;
   const std::vector<Vec3>* trajectory = nullptr;  // positions so far, one per trajectory row
   const std::vector<double>* trajectory_t_s = nullptr;
-  std::vector<Vec3> frontiers;                    // the planner's goal candidates, if it exposes them
-  std::filesystem::path png_path;                 // where the snapshot should go
-  const OutputOptions* outputs = nullptr;         // the scenario's outputs block (image size, view)
+  std::vector<Vec3> frontiers;             // the planner's goal candidates, if it exposes them
+  std::filesystem::path png_path;          // where the snapshot should go
+  const OutputOptions* outputs = nullptr;  // the scenario's outputs block (image size, view)
 };
 
 using SnapshotHook = std::function<void(const SnapshotContext&)>;

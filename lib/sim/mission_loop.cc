@@ -155,8 +155,8 @@ MissionLoop::StepEnd MissionLoop::Fly(double t) {
     if (scenario_.mission.stop_on_collision) {
       end_.status = EndStatus::kCollision;
       char buf[160];
-      std::snprintf(buf, sizeof buf, "collision at t=%.2f s, (%.2f, %.2f, %.2f), clearance %.3f m", t + dt,
-                    after.p.x(), after.p.y(), after.p.z(), r.clearance_m);
+      std::snprintf(buf, sizeof buf, "collision at t=%.2f s, (%.2f, %.2f, %.2f), clearance %.3f m", t + dt, after.p.x(),
+                    after.p.y(), after.p.z(), r.clearance_m);
       end_.reason = buf;
       return StepEnd::kEndAfterStep;
     }
@@ -186,14 +186,14 @@ void MissionLoop::TraceContact(double t_after, double clearance_m) const {
   const double elevation_deg = std::atan2(d.z(), d.head<2>().norm()) * 180.0 / M_PI;
   const char* state = map_.pending() ? "(map update pending)" : mapping::ToString(map_.map().State(rock));
   const control::Reference& reference = navigator_.reference();
-  const Vec3 first = reference.path.empty() ? Vec3::Constant(std::numeric_limits<double>::quiet_NaN())
-                                            : reference.path.front();
+  const Vec3 first =
+      reference.path.empty() ? Vec3::Constant(std::numeric_limits<double>::quiet_NaN()) : reference.path.front();
   CB_DEBUG("t=" << t_after << " s: collision at (" << after.p.transpose() << ") v=(" << after.v.transpose()
                 << "), clearance " << clearance_m << " m; rock (" << rock.transpose() << ") at elevation "
-                << elevation_deg << " deg, its voxel " << state << "; nearest controller point ("
-                << near_o.transpose() << ") at " << near_m << " m of " << obstacles.size() << "; reference "
-                << reference.path.size() << " points from (" << first.transpose() << "), goal "
-                << (navigator_.has_goal() ? "yes" : "no") << (navigator_.going_home() ? " (home)" : ""));
+                << elevation_deg << " deg, its voxel " << state << "; nearest controller point (" << near_o.transpose()
+                << ") at " << near_m << " m of " << obstacles.size() << "; reference " << reference.path.size()
+                << " points from (" << first.transpose() << "), goal " << (navigator_.has_goal() ? "yes" : "no")
+                << (navigator_.going_home() ? " (home)" : ""));
 }
 
 }  // namespace cb::sim

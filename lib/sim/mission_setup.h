@@ -32,7 +32,7 @@ struct MissionComponents {
   exploration::SensorFov sensor_fov;  // the sensor's, in the vehicle's level frame (SensorFovOf)
   std::unique_ptr<exploration::ExplorationPlanner> planner;
   std::unique_ptr<planning::DStarPlus> path_planner;  // its home set to the start
-  vehicle::State initial;  // at the world's start pose, at rest
+  vehicle::State initial;                             // at the world's start pose, at rest
 };
 
 /// Builds the components of `loaded`'s mission; set-up and ground-truth wall times go to `st`.

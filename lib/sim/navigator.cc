@@ -81,8 +81,7 @@ void Navigator::OnScanFinished(double t, const vehicle::State& s, const mapping:
   //  - the vehicle's own climb over the next kClimbLookaheadS: its tracking error can take the
   //    body off the path, cutting a corner of a zig-zag climb into rock its path's own probes
   //    passed clear of. The vehicle stops there.
-  if (!options_.known_space_only || !have_goal_ || replan_path_ || retrace_end_.allFinite() ||
-      reference_.path.empty())
+  if (!options_.known_space_only || !have_goal_ || replan_path_ || retrace_end_.allFinite() || reference_.path.empty())
     return;
   const double radius = options_.body_radius_m;
   const double vfov = options_.vertical_half_fov_rad;
@@ -99,10 +98,8 @@ void Navigator::OnScanFinished(double t, const vehicle::State& s, const mapping:
       reference_.path = rest;
     }
   }
-  if (!edge.allFinite() &&
-      ClimbMeetsSuspectedRock(map, s.p, s.v, radius, vfov, kMinClimbMps, kClimbLookaheadS)) {
-    CB_DEBUG("t=" << t << " s: climbing into an unknown voxel beside rock; stopping at (" << s.p.transpose()
-                  << ")");
+  if (!edge.allFinite() && ClimbMeetsSuspectedRock(map, s.p, s.v, radius, vfov, kMinClimbMps, kClimbLookaheadS)) {
+    CB_DEBUG("t=" << t << " s: climbing into an unknown voxel beside rock; stopping at (" << s.p.transpose() << ")");
     edge = s.p;
     reference_.path = {s.p};
   }
@@ -139,8 +136,7 @@ bool Navigator::BlindRetrace(double t, const vehicle::State& s) {
     const Vec3 to = path_goal_.allFinite() ? path_goal_ : goal_;
     planning::PlanResult r = going_home_ ? path_planner_->PlanHome(b) : path_planner_->Plan(b, to);
     std::vector<Vec3> wp = r.waypoints;
-    if (r.found() &&
-        CutAtUnknown(map, &wp, options_.body_radius_m, options_.vertical_half_fov_rad).allFinite()) {
+    if (r.found() && CutAtUnknown(map, &wp, options_.body_radius_m, options_.vertical_half_fov_rad).allFinite()) {
       r.status = planning::PlanResult::kUnreachable;  // blind from there too: walk on back
       r.start_isolated = true;
     }
@@ -248,24 +244,25 @@ void Navigator::Plan(double t, const vehicle::State& s) {
   if ((plan.start_isolated || plan.status == planning::PlanResult::kStartBlocked) &&
       trail_.Retrace(
           map, s.p, [&](const Vec3& b) { return PlanFrom(b); }, kRetraceTries, &plan, &retrace)) {
-    CB_DEBUG("t=" << t << " s: the way to (" << goal_.transpose() << ") is cut off here; flying back "
-                  << retrace.size() << " breadcrumbs along the trail first");
+    CB_DEBUG("t=" << t << " s: the way to (" << goal_.transpose() << ") is cut off here; flying back " << retrace.size()
+                  << " breadcrumbs along the trail first");
     ++counters_.retraces;
   } else {
     retrace.clear();
   }
   CB_DEBUG("t=" << t << " s: path plan " << (going_home_ ? "home" : "to goal") << ": "
                 << planning::ToString(plan.status) << ", " << plan.expansions << " expansions, "
-                << (plan.repaired ? "repaired" : plan.policy_restart ? "restarted by policy" : "new search") << ", "
-                << w.ElapsedSeconds() * 1e3 << " ms");
+                << (plan.repaired         ? "repaired"
+                    : plan.policy_restart ? "restarted by policy"
+                                          : "new search")
+                << ", " << w.ElapsedSeconds() * 1e3 << " ms");
   bool dead_edge = false;  // the path stops at an edge already waited at (dead_edges_)
   Vec3 dead_edge_at;
   if (plan.found()) {
     reference_.path = plan.waypoints;
     // The cut applies to the planned part only: the retrace is the flown trail, safe as flown.
     if (options_.known_space_only) {
-      const Vec3 edge =
-          CutAtUnknown(map, &reference_.path, options_.body_radius_m, options_.vertical_half_fov_rad);
+      const Vec3 edge = CutAtUnknown(map, &reference_.path, options_.body_radius_m, options_.vertical_half_fov_rad);
       if (edge.allFinite()) {
         dead_edge = AtDeadEdge(edge);
         if (dead_edge)

@@ -52,12 +52,12 @@ struct NavigatorCounters {
 class Navigator {
  public:
   struct Options {
-    bool known_space_only = true;   // mission.known_space_only
-    double blind_timeout_s = 5.0;   // mission.blind_timeout_s
-    double blind_repeat_m = 1.0;    // mission.blind_repeat_m
-    bool unseen_surfaces = true;    // path_planner.unseen_surfaces
-    double body_radius_m = 0.4;     // vehicle.radius_m
-    double max_speed_mps = 1.5;     // vehicle.max_speed_mps
+    bool known_space_only = true;  // mission.known_space_only
+    double blind_timeout_s = 5.0;  // mission.blind_timeout_s
+    double blind_repeat_m = 1.0;   // mission.blind_repeat_m
+    bool unseen_surfaces = true;   // path_planner.unseen_surfaces
+    double body_radius_m = 0.4;    // vehicle.radius_m
+    double max_speed_mps = 1.5;    // vehicle.max_speed_mps
     // The sensor's vertical half field of view: a path segment steeper than this climbs or
     // descends into its blind cone (the smaller of the two elevation limits).
     double vertical_half_fov_rad = 0.2617993877991494;

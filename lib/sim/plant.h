@@ -28,9 +28,9 @@ class Plant {
         double stuck_timeout_s);
 
   struct StepResult {
-    bool collision = false;  // the body touches rock after the step
+    bool collision = false;                                         // the body touches rock after the step
     double clearance_m = std::numeric_limits<double>::quiet_NaN();  // at a collision: the exact clearance
-    bool stuck = false;      // no progress for stuck_timeout_s
+    bool stuck = false;                                             // no progress for stuck_timeout_s
   };
   /// One dynamics step of dt from simulated time t.
   StepResult Step(const vehicle::Command& command, double t, double dt);

@@ -21,8 +21,8 @@ enum class JoinSite { kAtScan, kAtPlanning, kAtPathPlan, kElsewhere };
 /// Per-stage wall-time totals (s).
 struct StageTimes {
   // mapping includes filter (the range crop and the voxel grid inside OccupancyMap::Integrate).
-  double setup = 0, ground_truth = 0, sensor = 0, filter = 0, mapping = 0, frontiers = 0, path_map = 0,
-         planner = 0, path_planning = 0, control = 0, dynamics = 0, logging = 0, rendering = 0;
+  double setup = 0, ground_truth = 0, sensor = 0, filter = 0, mapping = 0, frontiers = 0, path_map = 0, planner = 0,
+         path_planning = 0, control = 0, dynamics = 0, logging = 0, rendering = 0;
   // Stage time that ran beside other stages (timing.parallel_stages): the stages' sum less the
   // wall time of the groups they ran in.
   double overlap = 0;

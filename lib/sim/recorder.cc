@@ -37,15 +37,15 @@ void Recorder::FillRow(TimeseriesRow& r) {
   r.explored_volume_m3 = vol.explored_volume_m3;
   r.free_volume_m3 = vol.free_volume_m3;
   r.occupied_volume_m3 = vol.occupied_volume_m3;
-  r.coverage = truth_.reachable_voxels > 0 ? static_cast<double>(map_.free_reachable()) /
-                                                 static_cast<double>(truth_.reachable_voxels)
-                                           : 0.0;
+  r.coverage = truth_.reachable_voxels > 0
+                   ? static_cast<double>(map_.free_reachable()) / static_cast<double>(truth_.reachable_voxels)
+                   : 0.0;
   r.frontiers = static_cast<double>(frontiers_);
   r.surface_volume_m3 = map_.surface().volume_m3();
   r.map_memory_mb = static_cast<double>(map.MemoryBytes()) / (1024.0 * 1024.0);
-  r.coverage_known = truth_.reachable_voxels > 0 ? static_cast<double>(map_.known_reachable()) /
-                                                       static_cast<double>(truth_.reachable_voxels)
-                                                 : 0.0;
+  r.coverage_known = truth_.reachable_voxels > 0
+                         ? static_cast<double>(map_.known_reachable()) / static_cast<double>(truth_.reachable_voxels)
+                         : 0.0;
   const std::vector<double>& checkpoints = scenario_.mission.checkpoints_s;
   while (next_checkpoint_ < checkpoints.size() && checkpoints[next_checkpoint_] <= r.t_s + 1e-9) {
     checkpoints_.push_back({{"t_s", checkpoints[next_checkpoint_]},
@@ -56,8 +56,7 @@ void Recorder::FillRow(TimeseriesRow& r) {
     ++next_checkpoint_;
   }
   if (row_info_s_ >= 0)
-    CB_INFO("t=" << row_info_s_ << " s, explored " << r.explored_volume_m3 << " m3, distance " << r.distance_m
-                 << " m");
+    CB_INFO("t=" << row_info_s_ << " s, explored " << r.explored_volume_m3 << " m3, distance " << r.distance_m << " m");
   row_info_s_ = -1;
 }
 

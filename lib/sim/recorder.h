@@ -90,7 +90,7 @@ class Recorder {
   nlohmann::json checkpoints_ = nlohmann::json::array();
   size_t next_checkpoint_ = 0;
   bool row_pending_ = false;
-  int64_t row_info_s_ = -1;  // the row's progress line, printed once the row is filled (-1: none)
+  int64_t row_info_s_ = -1;             // the row's progress line, printed once the row is filled (-1: none)
   std::vector<double> snapshot_times_;  // outputs.snapshots_s, sorted
   size_t next_snapshot_ = 0;
   nlohmann::json snapshots_ = nlohmann::json::array();

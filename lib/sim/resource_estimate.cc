@@ -52,9 +52,10 @@ ResourceEstimate EstimateResources(const Scenario& s, const Aabb& b) {
   // a mission that explores the whole world makes it the bounds plus the margin on every side.
   const double m = s.path_planner.window_margin_m + r;
   const double w_cells = GridCells(b.min - Vec3::Constant(m), b.max + Vec3::Constant(m), r);
-  e.items.push_back({"D*+ window", Sci(w_cells) + " cells of " + FormatShortest(r) +
-                                       " m over the world bounds and path_planner.window_margin_m",
-                     "map.resolution_m", w_cells * kDStarBytesPerCell});
+  e.items.push_back(
+      {"D*+ window",
+       Sci(w_cells) + " cells of " + FormatShortest(r) + " m over the world bounds and path_planner.window_margin_m",
+       "map.resolution_m", w_cells * kDStarBytesPerCell});
   // One scan: the ray pattern's directions, the points in two frames, the hit flags, the filter's
   // and the map update's copies.
   const sensor::SensorOptions so = s.sensor.Resolved();
@@ -93,8 +94,8 @@ void CheckResources(const Scenario& s, const Aabb& world_bounds, const std::stri
   std::string parts;
   for (const auto& i : e.items)
     parts += (parts.empty() ? "" : "; ") + i.what + " " + FormatBytes(i.bytes) + ": " + i.detail;
-  std::string advice = big.key == "map.resolution_m" ? "raise map.resolution_m or shrink the world's bounds"
-                                                     : "lower " + big.key;
+  std::string advice =
+      big.key == "map.resolution_m" ? "raise map.resolution_m or shrink the world's bounds" : "lower " + big.key;
   throw InputError(file, big.key,
                    "this configuration would need about " + FormatBytes(e.total_bytes) + " of memory (" + parts +
                        "), more than the " + FormatBytes(budget_bytes) + " a run may use here; " + advice);

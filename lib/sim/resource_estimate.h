@@ -21,9 +21,9 @@ namespace cb::sim {
 
 /// One structure of the estimate.
 struct ResourceItem {
-  std::string what;     // "ground-truth grid"
-  std::string detail;   // "1.2e+08 cells of 0.05 m over the world bounds"
-  std::string key;      // the scenario key that sizes it ("map.resolution_m")
+  std::string what;    // "ground-truth grid"
+  std::string detail;  // "1.2e+08 cells of 0.05 m over the world bounds"
+  std::string key;     // the scenario key that sizes it ("map.resolution_m")
   double bytes = 0.0;
 };
 

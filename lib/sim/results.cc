@@ -148,8 +148,7 @@ std::vector<TimeseriesRow> ReadTimeseriesCsv(const std::filesystem::path& path) 
     std::string cell;
     size_t i = 0;
     for (; std::getline(ss, cell, ','); ++i) {
-      if (i >= header.size())
-        throw InputError(path.string(), "", LineMessage(line_no, "more fields than the header"));
+      if (i >= header.size()) throw InputError(path.string(), "", LineMessage(line_no, "more fields than the header"));
       if (!map[i]) continue;
       if (cell.empty()) {
         r.*(map[i]->field) = std::nan("");

@@ -76,13 +76,13 @@ void CheckScenarioInWorld(const Scenario& s, const Aabb& bounds, const std::stri
     throw InputError(file, "map.resolution_m",
                      "the world's bounds reach " + FormatShortest(reach) + " m from the origin, beyond the " +
                          FormatShortest(octree_half_m) + " m the octree covers at " +
-                         FormatShortest(s.map.resolution_m) + " m (32768 voxels each way); raise map.resolution_m "
+                         FormatShortest(s.map.resolution_m) +
+                         " m (32768 voxels each way); raise map.resolution_m "
                          "or move the world nearer the origin");
   CheckResources(s, bounds, file);
 }
 
-LoadedScenario LoadScenarioFromNode(YAML::Node root, const std::string& origin,
-                                    const std::filesystem::path& base_dir,
+LoadedScenario LoadScenarioFromNode(YAML::Node root, const std::string& origin, const std::filesystem::path& base_dir,
                                     const std::vector<std::string>& overrides) {
   if (!root.IsDefined() || root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
   if (!root.IsMap()) throw InputError(origin, "", "expected a scenario: a mapping of blocks");
@@ -94,7 +94,8 @@ LoadedScenario LoadScenarioFromNode(YAML::Node root, const std::string& origin,
   // `sweep:` is not an option of one run; keep it raw for `cavebench sweep` and read the rest.
   YAML::Node options(YAML::NodeType::Map);
   for (const auto& kv : root) {
-    if (!kv.first.IsScalar()) throw InputError(origin, "", "expected block names as keys (got a list or mapping as a key)");
+    if (!kv.first.IsScalar())
+      throw InputError(origin, "", "expected block names as keys (got a list or mapping as a key)");
     const std::string key = kv.first.Scalar();
     if (key == "sweep")
       out.sweep = YAML::Clone(kv.second);

@@ -72,8 +72,8 @@ struct MissionOptions {
     v("stuck_timeout_s", stuck_timeout_s, "no goal or no progress for this long ends the mission (s)",
       Check::Positive());
     v("known_space_only", known_space_only, "the path flown stops where it enters unknown space");
-    v("blind_timeout_s", blind_timeout_s, "a path stopped at the same edge of known space this long: goal unreachable (s)",
-      Check::Positive());
+    v("blind_timeout_s", blind_timeout_s,
+      "a path stopped at the same edge of known space this long: goal unreachable (s)", Check::Positive());
     v("blind_repeat_m", blind_repeat_m,
       "a path stopping this close to an edge where a goal was given up: goal unreachable at once (m; 0: off)",
       Check::Range(0.0, 100.0));
@@ -119,13 +119,13 @@ struct TimingOptions {
   template <class V>
   void Visit(V& v) {
     v("mode", mode, "planning latency model", Check::OneOf({"fixed", "measured"}));
-    v("planner_latency_s", planner_latency_s, "latency of a planning call in fixed mode (s)",
-      Check::NonNegative());
+    v("planner_latency_s", planner_latency_s, "latency of a planning call in fixed mode (s)", Check::NonNegative());
     v("parallel_stages", parallel_stages, "run the independent parts of a scan step side by side (same results)");
     v("control_beside_map", control_beside_map,
       "the control solve at a scan step runs beside the map update, on the previous scan's obstacles and path");
     v("map_pipeline", map_pipeline,
-      "the map update runs beside the flight until the map is next read; the controller sees the new scan's returns at once");
+      "the map update runs beside the flight until the map is next read; the controller sees the new scan's returns at "
+      "once");
   }
 };
 
@@ -207,8 +207,7 @@ struct LoadedScenario {
 LoadedScenario LoadScenario(const std::string& path, const std::vector<std::string>& overrides = {});
 
 /// Same from YAML text (tests); `origin` names it in errors, `base_dir` resolves the world path.
-LoadedScenario LoadScenarioFromNode(YAML::Node root, const std::string& origin,
-                                    const std::filesystem::path& base_dir,
+LoadedScenario LoadScenarioFromNode(YAML::Node root, const std::string& origin, const std::filesystem::path& base_dir,
                                     const std::vector<std::string>& overrides = {});
 
 /// Cross-field validation done once at the CLI boundary (module Validate functions included).

@@ -46,10 +46,14 @@ std::string JsonCsv(const nlohmann::json& v) {
 
 const char* ToString(CellState s) {
   switch (s) {
-    case CellState::kPending: return "pending";
-    case CellState::kFinished: return "finished";
-    case CellState::kFailed: return "failed";
-    case CellState::kIncomplete: return "incomplete";
+    case CellState::kPending:
+      return "pending";
+    case CellState::kFinished:
+      return "finished";
+    case CellState::kFailed:
+      return "failed";
+    case CellState::kIncomplete:
+      return "incomplete";
   }
   return "?";
 }
@@ -83,8 +87,8 @@ CellState ReadCellState(const fs::path& cell_dir, nlohmann::json* failure) {
   return CellState::kPending;
 }
 
-void WriteCellFailure(const fs::path& cell_dir, const SweepCell& cell, const std::string& reason,
-                      int exit_code, bool interrupted, const std::string& log_tail) {
+void WriteCellFailure(const fs::path& cell_dir, const SweepCell& cell, const std::string& reason, int exit_code,
+                      bool interrupted, const std::string& log_tail) {
   fs::create_directories(cell_dir);
   nlohmann::json j;
   j["id"] = cell.id;
@@ -114,10 +118,9 @@ CellRunResult RunCell(const SweepPlan& plan, const SweepCell& cell, const std::s
     RemoveStaleTemporaries(dir);
     char host[256] = {0};
     ::gethostname(host, sizeof host - 1);
-    WriteFileAtomic(dir / "started.json",
-                    nlohmann::json{{"id", cell.id}, {"index", cell.index}, {"host", host}, {"pid", ::getpid()}}
-                            .dump(2) +
-                        "\n");
+    WriteFileAtomic(
+        dir / "started.json",
+        nlohmann::json{{"id", cell.id}, {"index", cell.index}, {"host", host}, {"pid", ::getpid()}}.dump(2) + "\n");
     const LoadedScenario loaded = LoadCell(plan, cell, plan_file);
     RunOptions ro;
     ro.out_dir = dir;

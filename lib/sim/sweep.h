@@ -48,8 +48,8 @@ struct SweepCell {
 };
 
 struct SweepPlan {
-  std::string scenario_file;  // absolute path
-  std::string scenario_hash;  // ContentHash of the scenario file when planned
+  std::string scenario_file;      // absolute path
+  std::string scenario_hash;      // ContentHash of the scenario file when planned
   std::vector<std::string> sets;  // --set assignments given to the sweep, applied to every cell first
   /// Every overridden key across the cells, in order of first appearance (the results.csv columns).
   std::vector<std::string> keys;
@@ -104,16 +104,14 @@ const char* ToString(CellState s);
 std::filesystem::path CellDir(const std::filesystem::path& sweep_dir, const SweepCell& cell);
 
 /// Finished when summary.json exists and is a complete summary (ReadRunSummary; a truncated or
-/// empty one makes the cell incomplete, its problem in `failure`'s reason); failed when failed.json exists (and says the cell did not
-/// merely get interrupted, which counts as pending); incomplete when only started.json exists;
-/// pending otherwise. `failure` receives
-/// failed.json when there is one.
+/// empty one makes the cell incomplete, its problem in `failure`'s reason); failed when failed.json exists (and says
+/// the cell did not merely get interrupted, which counts as pending); incomplete when only started.json exists; pending
+/// otherwise. `failure` receives failed.json when there is one.
 CellState ReadCellState(const std::filesystem::path& cell_dir, nlohmann::json* failure = nullptr);
 
 /// Writes cell_dir/failed.json atomically: {id, index, reason, exit_code, interrupted, log_tail}.
-void WriteCellFailure(const std::filesystem::path& cell_dir, const SweepCell& cell,
-                      const std::string& reason, int exit_code, bool interrupted,
-                      const std::string& log_tail = "");
+void WriteCellFailure(const std::filesystem::path& cell_dir, const SweepCell& cell, const std::string& reason,
+                      int exit_code, bool interrupted, const std::string& log_tail = "");
 
 /// Removes the temporaries of atomic writes (`*.tmp.*`, core/atomic_file.h) left in dir (not
 /// below it) by a process killed mid-write (SIGKILL, a crash). Only for a directory no other
@@ -134,8 +132,7 @@ struct CellRunResult {
 /// is not taken for finished.
 /// `snapshot` renders outputs.snapshots_s (the CLI passes the OSMesa renderer; empty: none).
 CellRunResult RunCell(const SweepPlan& plan, const SweepCell& cell, const std::string& plan_file,
-                      const std::filesystem::path& sweep_dir, bool quiet,
-                      const std::atomic<bool>* stop_flag,
+                      const std::filesystem::path& sweep_dir, bool quiet, const std::atomic<bool>* stop_flag,
                       SnapshotHook snapshot = {});
 
 // ------------------------------------------------------------------------------------------------

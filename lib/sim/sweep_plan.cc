@@ -43,18 +43,16 @@ const std::set<std::string>& SweepableKeys() {
 }
 
 void CheckSweepKey(const std::string& key, const std::string& file, const std::string& where) {
-  if (key == "sweep")
-    throw InputError(file, where, "a sweep cannot override the sweep block itself");
+  if (key == "sweep") throw InputError(file, where, "a sweep cannot override the sweep block itself");
   if (!SweepableKeys().count(key))
-    throw InputError(file, where,
-                     "unknown scenario key '" + key + "' (`cavebench options` lists every key)");
+    throw InputError(file, where, "unknown scenario key '" + key + "' (`cavebench options` lists every key)");
 }
 
 std::string Sanitize(const std::string& s) {
   std::string out;
   for (char c : s) {
-    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
-                    c == '.' || c == '-' || c == '+';
+    const bool ok =
+        (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '.' || c == '-' || c == '+';
     out += ok ? c : '_';
   }
   return out;
@@ -84,8 +82,8 @@ std::string ShortKey(const std::string& key) {
     }
   }
   static const std::map<std::string, std::string> abbrev = {
-      {"resolution", "res"}, {"duration", "dur"}, {"noise_std", "noise"}, {"max_speed", "vmax"},
-      {"max_range", "range"}, {"world", "world"}, {"insert_range", "ins"}};
+      {"resolution", "res"},  {"duration", "dur"}, {"noise_std", "noise"}, {"max_speed", "vmax"},
+      {"max_range", "range"}, {"world", "world"},  {"insert_range", "ins"}};
   const auto it = abbrev.find(last);
   return it == abbrev.end() ? last : it->second;
 }
@@ -121,8 +119,7 @@ YAML::Node CellBase(const YAML::Node& file_root, const std::string& file, const 
 /// (a missing world is the cell's failure, found when it runs).
 Scenario ReadCellScenario(const YAML::Node& base, const std::string& file, const SweepCell& cell) {
   YAML::Node options = YAML::Clone(base);
-  for (const auto& [key, value] : cell.overrides.items())
-    ApplyOverride(options, Assignment(key, value), file);
+  for (const auto& [key, value] : cell.overrides.items()) ApplyOverride(options, Assignment(key, value), file);
   Scenario s;
   try {
     YamlReader::ReadInto(options, file, "", s);
@@ -131,8 +128,7 @@ Scenario ReadCellScenario(const YAML::Node& base, const std::string& file, const
     // Name the sweep entry that brought the bad value in, when it was one.
     for (const auto& [key, value] : cell.overrides.items()) {
       if (e.key() == key || e.key().rfind(key + ".", 0) == 0 || e.key().rfind(key + "[", 0) == 0) {
-        const std::string where =
-            cell.origin == "grid" ? "sweep." + key : "sweep." + cell.origin + "." + key;
+        const std::string where = cell.origin == "grid" ? "sweep." + key : "sweep." + cell.origin + "." + key;
         throw InputError(file, where, "value " + value.dump() + ": " + e.message());
       }
     }
@@ -176,8 +172,7 @@ SweepPlan PlanSweep(const std::string& scenario_path, const std::vector<std::str
   std::vector<std::pair<std::string, std::vector<ojson>>> axes;
   std::vector<ojson> extra;
   if (sweep.IsDefined() && !sweep.IsNull()) {
-    if (!sweep.IsMap())
-      throw InputError(file, "sweep", "expected a mapping of dotted keys to lists of values");
+    if (!sweep.IsMap()) throw InputError(file, "sweep", "expected a mapping of dotted keys to lists of values");
     for (const auto& kv : sweep) {
       const std::string key = kv.first.as<std::string>();
       const std::string where = "sweep." + key;
@@ -216,8 +211,8 @@ SweepPlan PlanSweep(const std::string& scenario_path, const std::vector<std::str
   if (grid + static_cast<double>(extra.size()) > static_cast<double>(kMaxSweepCells))
     throw InputError(file, "sweep",
                      "the sweep has " + FormatShortest(grid + static_cast<double>(extra.size())) +
-                         " cells (the axes' product and the extra cells), more than " +
-                         std::to_string(kMaxSweepCells) + "; split it into several sweeps");
+                         " cells (the axes' product and the extra cells), more than " + std::to_string(kMaxSweepCells) +
+                         "; split it into several sweeps");
 
   // The grid, first axis outermost; then the extra cells.
   std::vector<SweepCell> cells;
@@ -251,8 +246,9 @@ SweepPlan PlanSweep(const std::string& scenario_path, const std::vector<std::str
     for (const auto& k : swept)
       if (k == key || k.rfind(key + ".", 0) == 0 || key.rfind(k + ".", 0) == 0)
         throw InputError(file + " (--set)", key,
-                         "the sweep block sets '" + k + "' in its cells, and a --set cannot override a key the "
-                         "sweep varies; change it in the sweep block, or leave the --set out");
+                         "the sweep block sets '" + k +
+                             "' in its cells, and a --set cannot override a key the "
+                             "sweep varies; change it in the sweep block, or leave the --set out");
   }
 
   const YAML::Node base = CellBase(file_root, file, sets);
@@ -309,8 +305,7 @@ SweepPlan ReadPlan(const fs::path& plan_file) {
       throw InputError(file, key, "missing: this is not a plan written by `cavebench sweep --plan`");
     return j[key];
   };
-  if (need("format") != kPlanFormat)
-    throw InputError(file, "format", std::string("expected ") + kPlanFormat);
+  if (need("format") != kPlanFormat) throw InputError(file, "format", std::string("expected ") + kPlanFormat);
   SweepPlan plan;
   try {
     plan.scenario_file = need("scenario_file").get<std::string>();

@@ -131,8 +131,7 @@ PaperTable BuildPaperTable(const fs::path& dir) {
       Run r;
       r.values.push_back(s.value("planner", "?"));
       for (size_t k = 1; k < all_keys.size(); ++k)
-        r.values.push_back(c.overrides.contains(all_keys[k]) ? Text(json::parse(c.overrides[all_keys[k]].dump()))
-                                                             : "");
+        r.values.push_back(c.overrides.contains(all_keys[k]) ? Text(json::parse(c.overrides[all_keys[k]].dump())) : "");
       r.seed = Text(s.value("seed", json()));
       r.checkpoints = s.value("checkpoints", json::array());
       r.outcome = outcome_of(s);
@@ -155,8 +154,7 @@ PaperTable BuildPaperTable(const fs::path& dir) {
       runs.push_back(std::move(r));
     }
   }
-  if (runs.empty())
-    throw InputError(dir.string(), "", "no finished runs (summary.json) found to tabulate");
+  if (runs.empty()) throw InputError(dir.string(), "", "no finished runs (summary.json) found to tabulate");
 
   // Keep the planner and the keys that differ between runs.
   std::vector<size_t> shown = {0};
@@ -213,8 +211,9 @@ PaperTable BuildPaperTable(const fs::path& dir) {
 
 std::string FormatTableMarkdown(const PaperTable& t) {
   std::string out;
-  out += "Explored volume (m³) and distance flown (m) at each checkpoint; mean ± sample standard "
-         "deviation over the seeds where a group has several runs.\n\n";
+  out +=
+      "Explored volume (m³) and distance flown (m) at each checkpoint; mean ± sample standard "
+      "deviation over the seeds where a group has several runs.\n\n";
   for (const auto& g : t.groups) {
     Append(out, "- ", g.label, ": ", std::to_string(g.seeds.size()), " run(s), seed(s) ");
     for (size_t i = 0; i < g.seeds.size(); ++i) Append(out, i ? ", " : "", g.seeds[i]);
@@ -236,10 +235,12 @@ std::string FormatTableMarkdown(const PaperTable& t) {
   for (const auto& g : t.groups)
     for (const auto& o : g.outcomes) any_failure |= IsFailure(o.status);
   if (any_failure)
-    out += "\n† includes a run that had already ended by a collision, stuck or interruption: its values "
-           "are frozen at the end of that run.\n";
-  out += "\nHow each run ended:\n\n| run | seed | status | end (s) | volume (m³) | distance (m) | homed | reason |\n"
-         "|---|---:|---|---:|---:|---:|---|---|\n";
+    out +=
+        "\n† includes a run that had already ended by a collision, stuck or interruption: its values "
+        "are frozen at the end of that run.\n";
+  out +=
+      "\nHow each run ended:\n\n| run | seed | status | end (s) | volume (m³) | distance (m) | homed | reason |\n"
+      "|---|---:|---|---:|---:|---:|---|---|\n";
   for (const auto& g : t.groups)
     for (const auto& o : g.outcomes) {
       char nums[128];
@@ -264,16 +265,15 @@ std::string FormatTableCsv(const PaperTable& t) {
     for (const auto& g : t.groups) {
       Append(out, Num(t.times[ti]), ",", CsvField(g.label));
       for (const auto& v : g.key_values) Append(out, ",", CsvField(v));
-      Append(out, ",", std::to_string(g.volume[ti].n), ",", num(g.volume[ti].mean), ",", num(g.volume[ti].stddev),
-             ",", num(g.distance[ti].mean), ",", num(g.distance[ti].stddev), ",",
-             std::to_string(g.ended_by_failure[ti]), "\n");
+      Append(out, ",", std::to_string(g.volume[ti].n), ",", num(g.volume[ti].mean), ",", num(g.volume[ti].stddev), ",",
+             num(g.distance[ti].mean), ",", num(g.distance[ti].stddev), ",", std::to_string(g.ended_by_failure[ti]),
+             "\n");
     }
   return out;
 }
 
 std::string FormatRunsCsv(const PaperTable& t) {
-  std::string out =
-      "group,seed,status,status_reason,duration_s,explored_volume_m3,distance_m,collisions,homed\n";
+  std::string out = "group,seed,status,status_reason,duration_s,explored_volume_m3,distance_m,collisions,homed\n";
   for (const auto& g : t.groups)
     for (const auto& o : g.outcomes)
       Append(out, CsvField(g.label), ",", CsvField(o.seed), ",", CsvField(o.status), ",", CsvField(o.status_reason),

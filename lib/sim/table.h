@@ -9,8 +9,8 @@
 // there is one; otherwise by planner, world, voxel resolution and mission duration), and only the
 // keys that differ between groups label them. Each run's outcome (completed, time limit, stuck,
 // collision, interrupted) is kept beside the averages, and a checkpoint value taken after a run had
-// already failed is marked, so a collision never hides behind a frozen volume. This is not a plotting or regression tool: it only
-// averages what the summaries recorded.
+// already failed is marked, so a collision never hides behind a frozen volume. This is not a plotting or regression
+// tool: it only averages what the summaries recorded.
 #pragma once
 
 #include <filesystem>

@@ -16,9 +16,7 @@ double CollisionChecker::Clearance(const Vec3& p, double max_m) const {
   return std::isfinite(d) ? std::min(d, max_m) : max_m;
 }
 
-bool CollisionChecker::InCollision(const Vec3& p) const {
-  return scene_.ClosestDistance(p, radius_m_) < radius_m_;
-}
+bool CollisionChecker::InCollision(const Vec3& p) const { return scene_.ClosestDistance(p, radius_m_) < radius_m_; }
 
 bool CollisionChecker::SegmentInCollision(const Vec3& a, const Vec3& b) const {
   const double len = (b - a).norm();

@@ -73,7 +73,7 @@ class ClearanceMonitor {
   const CollisionChecker& checker_;
   double max_m_;
   Vec3 p_ = Vec3::Constant(std::numeric_limits<double>::quiet_NaN());  // the last step's position
-  bool exact_ = true;  // clearance_ is the clearance at p_
+  bool exact_ = true;                                                  // clearance_ is the clearance at p_
   double clearance_;
   Vec3 anchor_ = Vec3::Constant(std::numeric_limits<double>::quiet_NaN());  // the last query's point
   double anchor_clearance_ = 0.0;

@@ -32,8 +32,7 @@ Command ClampCommand(const VehicleOptions& o, const Command& c) {
   out.thrust_mps2 = ClampFinite(c.thrust_mps2, o.min_thrust_mps2, o.max_thrust_mps2, kGravity);
   out.roll_ref_rad = ClampFinite(c.roll_ref_rad, -o.max_tilt_rad, o.max_tilt_rad, 0.0);
   out.pitch_ref_rad = ClampFinite(c.pitch_ref_rad, -o.max_tilt_rad, o.max_tilt_rad, 0.0);
-  out.yaw_rate_ref_rad_s =
-      ClampFinite(c.yaw_rate_ref_rad_s, -o.max_yaw_rate_rad_s, o.max_yaw_rate_rad_s, 0.0);
+  out.yaw_rate_ref_rad_s = ClampFinite(c.yaw_rate_ref_rad_s, -o.max_yaw_rate_rad_s, o.max_yaw_rate_rad_s, 0.0);
   return out;
 }
 
@@ -54,8 +53,7 @@ State Derivative(const VehicleOptions& o, const State& s, const Command& c) {
   return d;
 }
 
-Quadrotor::Quadrotor(const VehicleOptions& options, const State& initial)
-    : options_(options), state_(initial) {
+Quadrotor::Quadrotor(const VehicleOptions& options, const State& initial) : options_(options), state_(initial) {
   if (options_.min_thrust_mps2 >= kGravity)
     throw InputError("", "vehicle.min_thrust_mps2", "must be below g = 9.81 so the vehicle can hover");
   if (options_.max_thrust_mps2 <= options_.min_thrust_mps2)

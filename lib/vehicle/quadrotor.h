@@ -57,20 +57,15 @@ struct VehicleOptions {
     v("drag_x_per_s", drag_x_per_s, "linear drag A_x (1/s)", Check::NonNegative());
     v("drag_y_per_s", drag_y_per_s, "linear drag A_y (1/s)", Check::NonNegative());
     v("drag_z_per_s", drag_z_per_s, "linear drag A_z (1/s)", Check::NonNegative());
-    v("roll_time_constant_s", roll_time_constant_s, "roll response time constant tau_phi (s)",
-      Check::Positive());
-    v("pitch_time_constant_s", pitch_time_constant_s, "pitch response time constant tau_theta (s)",
-      Check::Positive());
+    v("roll_time_constant_s", roll_time_constant_s, "roll response time constant tau_phi (s)", Check::Positive());
+    v("pitch_time_constant_s", pitch_time_constant_s, "pitch response time constant tau_theta (s)", Check::Positive());
     v("roll_gain", roll_gain, "roll response static gain K_phi", Check::Positive());
     v("pitch_gain", pitch_gain, "pitch response static gain K_theta", Check::Positive());
-    v("max_tilt_rad", max_tilt_rad, "bound on |roll_ref|, |pitch_ref| (rad)",
-      Check::Interval(0.0, 1.2, true, false));
-    v("min_thrust_mps2", min_thrust_mps2, "minimum mass-normalised thrust (m/s^2)",
-      Check::NonNegative());
+    v("max_tilt_rad", max_tilt_rad, "bound on |roll_ref|, |pitch_ref| (rad)", Check::Interval(0.0, 1.2, true, false));
+    v("min_thrust_mps2", min_thrust_mps2, "minimum mass-normalised thrust (m/s^2)", Check::NonNegative());
     v("max_thrust_mps2", max_thrust_mps2, "maximum mass-normalised thrust (m/s^2), above g",
       Check::Interval(kGravity, 100.0, true, false));
-    v("max_yaw_rate_rad_s", max_yaw_rate_rad_s, "bound on the commanded yaw rate (rad/s)",
-      Check::Positive());
+    v("max_yaw_rate_rad_s", max_yaw_rate_rad_s, "bound on the commanded yaw rate (rad/s)", Check::Positive());
     v("integration_step_s", integration_step_s, "RK4 step (s)", Check::Range(1e-4, 0.1));
   }
 };
@@ -87,7 +82,7 @@ struct State {
 
 /// One input to the vehicle, held constant between controller updates.
 struct Command {
-  double thrust_mps2 = kGravity;   // mass-normalised thrust along body z (m/s²)
+  double thrust_mps2 = kGravity;  // mass-normalised thrust along body z (m/s²)
   double roll_ref_rad = 0.0;
   double pitch_ref_rad = 0.0;
   double yaw_rate_ref_rad_s = 0.0;
@@ -107,9 +102,9 @@ State Derivative(const VehicleOptions& o, const State& s, const Command& c);
 /// actuation_effort = ∫ (T − g)² + φ̇² + θ̇² dt, yaw_effort = ∫ ψ̇² dt; the thrust part and the
 /// attitude-rate part are also kept apart.
 struct EffortIntegrals {
-  double thrust_dev_sq = 0.0;    // ∫ (T − g)² dt  (m²/s³)
-  double tilt_rate_sq = 0.0;     // ∫ φ̇² + θ̇² dt  (rad²/s)
-  double yaw_effort = 0.0;       // ∫ ψ̇² dt        (rad²/s)
+  double thrust_dev_sq = 0.0;  // ∫ (T − g)² dt  (m²/s³)
+  double tilt_rate_sq = 0.0;   // ∫ φ̇² + θ̇² dt  (rad²/s)
+  double yaw_effort = 0.0;     // ∫ ψ̇² dt        (rad²/s)
   double actuation_effort() const { return thrust_dev_sq + tilt_rate_sq; }
 };
 

@@ -97,8 +97,8 @@ struct Prim {
   bool ellipsoid = false;
   Vec3 a = Vec3::Zero(), b = Vec3::Zero();  // capsule ends, or ellipsoid centre in a
   double ra = 0, rb = 0;
-  Vec3 radii = Vec3::Zero();  // ellipsoid semi-axes
-  double rough_r = 0; // local size, sets the noise amplitude
+  Vec3 radii = Vec3::Zero();                  // ellipsoid semi-axes
+  double rough_r = 0;                         // local size, sets the noise amplitude
   Vec3 lo = Vec3::Zero(), hi = Vec3::Zero();  // box of influence
 
   double Distance(const Vec3& p) const {
@@ -207,10 +207,8 @@ void PlaceNodes(const CaveGeneratorOptions& o, const CaveBox& box, Rng& rng, Cav
   const double margin = box.margin;
   std::vector<double> level_z(o.levels);
   for (int l = 0; l < o.levels; ++l)
-    level_z[l] = o.levels == 1 ? size.z() / 2
-                               : margin + 0.5 + l * (size.z() - 2 * margin - 1.0) / (o.levels - 1);
-  const double zjit = o.levels == 1 ? o.node_z_jitter_m
-                                    : std::min(o.node_z_jitter_m, 0.15 * (level_z[1] - level_z[0]));
+    level_z[l] = o.levels == 1 ? size.z() / 2 : margin + 0.5 + l * (size.z() - 2 * margin - 1.0) / (o.levels - 1);
+  const double zjit = o.levels == 1 ? o.node_z_jitter_m : std::min(o.node_z_jitter_m, 0.15 * (level_z[1] - level_z[0]));
   std::vector<Node>& nodes = g.nodes;
   std::vector<std::vector<int>>& level_nodes = g.level_nodes;
   std::vector<std::pair<int, int>>& shaft_pairs = g.shaft_pairs;
@@ -319,8 +317,7 @@ void AddSpurs(const CaveGeneratorOptions& o, const CaveBox& box, Rng& rng, CaveG
       for (int k = 0; k < 16; ++k) {
         const double az = 2 * kPi * k / 16;
         const Vec3 p = nodes[i].p + 0.8 * o.min_node_spacing_m * Vec3(std::cos(az), std::sin(az), 0);
-        if ((p.head<2>().array() < margin).any() || p.x() > size.x() - margin || p.y() > size.y() - margin)
-          continue;
+        if ((p.head<2>().array() < margin).any() || p.x() > size.x() - margin || p.y() > size.y() - margin) continue;
         double clear = std::numeric_limits<double>::infinity();
         for (const auto& n : nodes) clear = std::min(clear, (n.p - p).norm());
         if (clear > best_clear) best_clear = clear, best_p = p;
@@ -356,8 +353,8 @@ void PickStart(const CaveGeneratorOptions& o, const CaveBox& box, CaveGraph& g) 
   const std::vector<Node>& nodes = g.nodes;
   int start_node = -1;
   for (int i : g.level_nodes[0])
-    if (g.degree[i] == 1 && (start_node < 0 || nodes[i].p.x() + nodes[i].p.y() <
-                                                   nodes[start_node].p.x() + nodes[start_node].p.y()))
+    if (g.degree[i] == 1 &&
+        (start_node < 0 || nodes[i].p.x() + nodes[i].p.y() < nodes[start_node].p.x() + nodes[start_node].p.y()))
       start_node = i;
   if (start_node < 0) start_node = g.level_nodes[0][0];
   g.nodes[start_node].radius_m = std::max(o.tunnel_radius_max_m, 2.0 + box.amp);
@@ -410,8 +407,8 @@ void MarkNarrowAndSteep(const CaveGeneratorOptions& o, Rng& rng, CaveGraph& g) {
   for (int k : cand) {
     Edge& e = g.edges[k];
     const double len = (nodes[e.a].p - nodes[e.b].p).head<2>().norm();
-    const double chamber_len = (nodes[e.a].chamber ? nodes[e.a].chamber_r.x() : 0) +
-                               (nodes[e.b].chamber ? nodes[e.b].chamber_r.x() : 0);
+    const double chamber_len =
+        (nodes[e.a].chamber ? nodes[e.a].chamber_r.x() : 0) + (nodes[e.b].chamber ? nodes[e.b].chamber_r.x() : 0);
     if (narrow < o.narrow_openings && len - chamber_len > 8.0) {
       e.narrow = true;
       ++narrow;
@@ -569,8 +566,7 @@ SdfGrid SampleSdf(const CaveGeneratorOptions& o, const CaveBox& box, std::vector
   const double band = grid.band = 3.0 * vs;
   const double pad = band + 2.0 * vs;
   const Vec3 origin = grid.origin = Vec3::Constant(-pad);
-  const Eigen::Vector3i dims = grid.dims =
-      ((size + 2.0 * Vec3::Constant(pad)) / vs).array().ceil().cast<int>() + 1;
+  const Eigen::Vector3i dims = grid.dims = ((size + 2.0 * Vec3::Constant(pad)) / vs).array().ceil().cast<int>() + 1;
   const size_t ncell = static_cast<size_t>(dims.x()) * dims.y() * dims.z();
   grid.phi.assign(ncell, static_cast<float>(band));
   std::vector<float>& phi = grid.phi;

@@ -28,28 +28,28 @@
 namespace cb::world {
 
 struct CaveGeneratorOptions {
-  uint64_t seed = 1;                       // everything random derives from it
-  Vec3 size_m = Vec3(40, 30, 10);          // the cave fits in [0, size_m] (m)
-  int levels = 1;                          // > 1: stacked levels joined by vertical shafts
-  int nodes_per_level = 7;                 // tunnel-graph nodes per level
-  double min_node_spacing_m = 8.0;         // Poisson-disc radius between nodes (m)
-  double node_z_jitter_m = 1.0;            // node height spread around its level (m)
-  int loop_edges = 1;                      // edges added to the spanning tree (loops, junctions)
-  int shafts_per_level_pair = 2;           // vertical shafts between consecutive levels
-  double tunnel_radius_min_m = 1.4;        // tube radius range (m)
+  uint64_t seed = 1;                 // everything random derives from it
+  Vec3 size_m = Vec3(40, 30, 10);    // the cave fits in [0, size_m] (m)
+  int levels = 1;                    // > 1: stacked levels joined by vertical shafts
+  int nodes_per_level = 7;           // tunnel-graph nodes per level
+  double min_node_spacing_m = 8.0;   // Poisson-disc radius between nodes (m)
+  double node_z_jitter_m = 1.0;      // node height spread around its level (m)
+  int loop_edges = 1;                // edges added to the spanning tree (loops, junctions)
+  int shafts_per_level_pair = 2;     // vertical shafts between consecutive levels
+  double tunnel_radius_min_m = 1.4;  // tube radius range (m)
   double tunnel_radius_max_m = 2.2;
-  int voids = 1;                           // large chambers placed at nodes
-  double void_radius_min_m = 4.0;          // horizontal semi-axis range of a chamber (m)
+  int voids = 1;                   // large chambers placed at nodes
+  double void_radius_min_m = 4.0;  // horizontal semi-axis range of a chamber (m)
   double void_radius_max_m = 6.0;
-  int narrow_openings = 1;                 // edges with a constriction
-  double narrow_radius_m = 0.85;           // constriction radius (m): width 2r < 2 m
-  int steep_ramps = 1;                     // edges with a steep up/down ramp
-  double steep_slope_deg = 45.0;           // ramp slope (deg)
-  double steep_rise_m = 3.0;               // ramp height (m)
-  double wiggle_m = 1.5;                   // lateral meander amplitude of tunnels (m)
-  double wall_roughness_m = 0.3;           // noise displacement amplitude of walls (m)
-  double roughness_wavelength_m = 1.6;     // finest noise wavelength (m)
-  double voxel_size_m = 0.25;              // SDF voxel size; sets mesh resolution and triangle count
+  int narrow_openings = 1;              // edges with a constriction
+  double narrow_radius_m = 0.85;        // constriction radius (m): width 2r < 2 m
+  int steep_ramps = 1;                  // edges with a steep up/down ramp
+  double steep_slope_deg = 45.0;        // ramp slope (deg)
+  double steep_rise_m = 3.0;            // ramp height (m)
+  double wiggle_m = 1.5;                // lateral meander amplitude of tunnels (m)
+  double wall_roughness_m = 0.3;        // noise displacement amplitude of walls (m)
+  double roughness_wavelength_m = 1.6;  // finest noise wavelength (m)
+  double voxel_size_m = 0.25;           // SDF voxel size; sets mesh resolution and triangle count
 
   template <class V>
   void Visit(V& v) {
@@ -89,17 +89,17 @@ std::vector<std::string> CavePresetNames();
 struct CaveFeatures {
   int nodes = 0;
   int edges = 0;
-  std::vector<Vec3> junctions;            // nodes of degree >= 3
-  std::vector<Vec3> dead_ends;            // tunnel ends (degree-1 nodes that are not chambers)
-  std::vector<Vec3> narrow_openings;      // centre of each constriction
-  std::vector<double> narrow_widths_m;    // designed width 2r of each constriction (before noise)
-  std::vector<Vec3> voids;                // chamber centres
-  std::vector<Vec3> void_radii_m;         // chamber semi-axes
-  int shafts = 0;                         // vertical shafts (multi-level)
-  double max_slope_deg = 0.0;             // steepest tunnel-axis segment
-  double tunnel_length_m = 0.0;           // total axis length
-  double sdf_free_volume_m3 = 0.0;        // voxels with negative SDF times voxel volume
-  double start_clearance_m = 0.0;         // distance from the start to the mesh (exact, Embree)
+  std::vector<Vec3> junctions;          // nodes of degree >= 3
+  std::vector<Vec3> dead_ends;          // tunnel ends (degree-1 nodes that are not chambers)
+  std::vector<Vec3> narrow_openings;    // centre of each constriction
+  std::vector<double> narrow_widths_m;  // designed width 2r of each constriction (before noise)
+  std::vector<Vec3> voids;              // chamber centres
+  std::vector<Vec3> void_radii_m;       // chamber semi-axes
+  int shafts = 0;                       // vertical shafts (multi-level)
+  double max_slope_deg = 0.0;           // steepest tunnel-axis segment
+  double tunnel_length_m = 0.0;         // total axis length
+  double sdf_free_volume_m3 = 0.0;      // voxels with negative SDF times voxel volume
+  double start_clearance_m = 0.0;       // distance from the start to the mesh (exact, Embree)
 };
 
 struct GeneratedCave {

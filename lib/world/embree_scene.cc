@@ -20,8 +20,9 @@ void EmbreeErrorCallback(void* /*user*/, RTCError code, const char* message) {
 void ThrowIfError(RTCDevice device, const char* what) {
   const RTCError e = rtcGetDeviceError(device);
   if (e != RTC_ERROR_NONE)
-    throw InputError("", "", std::string("Embree failed while ") + what + " (error code " +
-                                 std::to_string(static_cast<int>(e)) + ")");
+    throw InputError(
+        "", "",
+        std::string("Embree failed while ") + what + " (error code " + std::to_string(static_cast<int>(e)) + ")");
 }
 
 // Closest point on triangle abc to p (Ericson, Real-Time Collision Detection, 5.1.5).
@@ -40,8 +41,7 @@ Vec3f ClosestPointOnTriangle(const Vec3f& p, const Vec3f& a, const Vec3f& b, con
   const float vb = d5 * d2 - d1 * d6;
   if (vb <= 0.f && d2 >= 0.f && d6 <= 0.f) return a + ac * (d2 / (d2 - d6));
   const float va = d3 * d6 - d5 * d4;
-  if (va <= 0.f && (d4 - d3) >= 0.f && (d5 - d6) >= 0.f)
-    return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
+  if (va <= 0.f && (d4 - d3) >= 0.f && (d5 - d6) >= 0.f) return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
   const float denom = 1.f / (va + vb + vc);
   return a + ab * (vb * denom) + ac * (vc * denom);
 }
@@ -83,12 +83,10 @@ EmbreeScene::EmbreeScene(const TriangleMesh& mesh) : mesh_(mesh) {
   RTCGeometry geom = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
   // Embree reads vertex buffers 16 bytes at a time, so the buffers it allocates are padded; copy
   // into them rather than sharing the std::vector storage.
-  auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0,
-                                                         RTC_FORMAT_FLOAT3, 3 * sizeof(float),
-                                                         mesh_.vertices.size()));
-  auto* ib = static_cast<unsigned*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0,
-                                                            RTC_FORMAT_UINT3, 3 * sizeof(unsigned),
-                                                            mesh_.triangles.size()));
+  auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                                         3 * sizeof(float), mesh_.vertices.size()));
+  auto* ib = static_cast<unsigned*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                                            3 * sizeof(unsigned), mesh_.triangles.size()));
   ThrowIfError(device_, "allocating the mesh buffers");
   for (size_t i = 0; i < mesh_.vertices.size(); ++i)
     for (int k = 0; k < 3; ++k) vb[3 * i + k] = mesh_.vertices[i][k];
@@ -98,8 +96,9 @@ EmbreeScene::EmbreeScene(const TriangleMesh& mesh) : mesh_(mesh) {
       const int idx = mesh_.triangles[i][k];
       if (idx < 0 || idx >= nv) {
         rtcReleaseGeometry(geom);
-        throw InputError("", "", "mesh triangle " + std::to_string(i) + " references vertex " +
-                                     std::to_string(idx) + " of " + std::to_string(nv));
+        throw InputError("", "",
+                         "mesh triangle " + std::to_string(i) + " references vertex " + std::to_string(idx) + " of " +
+                             std::to_string(nv));
       }
       ib[3 * i + k] = static_cast<unsigned>(idx);
     }
@@ -152,13 +151,11 @@ double EmbreeScene::ClosestDistance(const Vec3& p, double max_radius_m, Vec3* cl
   query.z = static_cast<float>(p.z());
   query.radius = static_cast<float>(max_radius_m);
   query.time = 0.f;
-  ClosestQueryData data{&mesh_, p.cast<float>(),
-                        static_cast<float>(max_radius_m * max_radius_m), Vec3f::Zero()};
+  ClosestQueryData data{&mesh_, p.cast<float>(), static_cast<float>(max_radius_m * max_radius_m), Vec3f::Zero()};
   RTCPointQueryContext ctx;
   rtcInitPointQueryContext(&ctx);
   rtcPointQuery(scene_, &query, &ctx, ClosestPointCallback, &data);
-  if (data.best_d2 >= static_cast<float>(max_radius_m * max_radius_m))
-    return std::numeric_limits<double>::infinity();
+  if (data.best_d2 >= static_cast<float>(max_radius_m * max_radius_m)) return std::numeric_limits<double>::infinity();
   if (closest) *closest = data.best_point.cast<double>();
   return std::sqrt(static_cast<double>(data.best_d2));
 }

@@ -17,8 +17,8 @@ namespace cb::world {
 
 struct RayHit {
   bool hit = false;
-  float distance_m = 0.0f;      // along the (unit) direction
-  Vec3f normal = Vec3f::Zero(); // geometric normal, unit, as Embree reports it (not oriented)
+  float distance_m = 0.0f;       // along the (unit) direction
+  Vec3f normal = Vec3f::Zero();  // geometric normal, unit, as Embree reports it (not oriented)
   unsigned triangle = 0;
 };
 

@@ -33,8 +33,7 @@ namespace {
 // All hit distances along a ray (origin outside the grid, direction unit), in increasing order.
 // After each hit the ray restarts just past it; a restart margin of 1e-4 m merges the duplicate
 // hits Embree may report on an edge shared by two triangles.
-void AllHits(const EmbreeScene& scene, const Vec3f& org, const Vec3f& dir, float t_max,
-             std::vector<float>* hits) {
+void AllHits(const EmbreeScene& scene, const Vec3f& org, const Vec3f& dir, float t_max, std::vector<float>* hits) {
   hits->clear();
   float t = 0.0f;
   for (int guard = 0; guard < 100000; ++guard) {
@@ -205,8 +204,7 @@ GroundTruth ComputeGroundTruth(const World& world, const EmbreeScene& scene, dou
   // centre it sees (a straight segment that crosses no triangle).
   const Vec3 sp = world.start.position();
   Eigen::Vector3i s;
-  if (!gt.VoxelOf(sp, &s))
-    throw InputError(world.file, "start", "the start is outside the ground-truth grid");
+  if (!gt.VoxelOf(sp, &s)) throw InputError(world.file, "start", "the start is outside the ground-truth grid");
   if (IsClosed(mesh) && !ParityInside(scene, Aabb{mb.min.cwiseMin(lo), mb.max.cwiseMax(hi)}, sp))
     throw InputError(world.file, "start", "the start is not inside the cave's free space (it lies in rock)");
   const int64_t sx = d.x(), sxy = static_cast<int64_t>(d.x()) * d.y();

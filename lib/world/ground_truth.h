@@ -32,19 +32,15 @@ struct GroundTruth {
   enum Cell : uint8_t { kSolid = 0, kFree = 1, kReachable = 2 };  // kReachable implies free
 
   double resolution_m = 0.0;
-  Vec3 origin = Vec3::Zero();              // min corner of voxel (0, 0, 0) (m)
+  Vec3 origin = Vec3::Zero();  // min corner of voxel (0, 0, 0) (m)
   Eigen::Vector3i dims = Eigen::Vector3i::Zero();
-  std::vector<uint8_t> cells;              // x fastest, then y, then z
-  int64_t free_voxels = 0;                 // reachable, or inside by parity (see above)
+  std::vector<uint8_t> cells;  // x fastest, then y, then z
+  int64_t free_voxels = 0;     // reachable, or inside by parity (see above)
   int64_t reachable_voxels = 0;
-  double volume_m3 = 0.0;                  // reachable_voxels * resolution^3
+  double volume_m3 = 0.0;  // reachable_voxels * resolution^3
 
-  size_t Index(int i, int j, int k) const {
-    return (static_cast<size_t>(k) * dims.y() + j) * dims.x() + i;
-  }
-  Vec3 Centre(int i, int j, int k) const {
-    return origin + resolution_m * Vec3(i + 0.5, j + 0.5, k + 0.5);
-  }
+  size_t Index(int i, int j, int k) const { return (static_cast<size_t>(k) * dims.y() + j) * dims.x() + i; }
+  Vec3 Centre(int i, int j, int k) const { return origin + resolution_m * Vec3(i + 0.5, j + 0.5, k + 0.5); }
   /// Voxel containing p; false when p is outside the grid.
   bool VoxelOf(const Vec3& p, Eigen::Vector3i* ijk) const;
   /// The cell containing p (kSolid outside the grid).

@@ -12,8 +12,8 @@
 namespace cb::world {
 
 struct TriangleMesh {
-  std::vector<Vec3f> vertices;                 // m, world frame
-  std::vector<Eigen::Vector3i> triangles;      // indices into vertices, counter-clockwise outward
+  std::vector<Vec3f> vertices;             // m, world frame
+  std::vector<Eigen::Vector3i> triangles;  // indices into vertices, counter-clockwise outward
 
   size_t num_triangles() const { return triangles.size(); }
   bool empty() const { return triangles.empty(); }

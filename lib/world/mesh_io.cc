@@ -47,7 +47,7 @@ void ValidateDae(const std::string& path) {
       if (c == std::string::npos)
         throw InputError(path, "", "COLLADA " + name + " element without its count attribute");
       if (close == std::string::npos) break;  // not XML: assimp's parser refuses it
-      const size_t q = c + 7;  // the quote after count=
+      const size_t q = c + 7;                 // the quote after count=
       const size_t q_end = q < open.size() ? open.find(open[q], q + 1) : std::string::npos;
       const std::string value = q_end == std::string::npos ? "" : open.substr(q + 1, q_end - q - 1);
       const bool digits = !value.empty() && value.size() < 10 &&
@@ -59,8 +59,9 @@ void ValidateDae(const std::string& path) {
         for (std::string v; text >> v;) ++values;
       }
       if (!digits || std::stoul(value) != values || values == 0)
-        throw InputError(path, "", "COLLADA " + name + ": expected count to be the number of values (" +
-                                       std::to_string(values) + "), got count=\"" + value + "\"");
+        throw InputError(path, "",
+                         "COLLADA " + name + ": expected count to be the number of values (" + std::to_string(values) +
+                             "), got count=\"" + value + "\"");
     }
   }
   {
@@ -85,7 +86,7 @@ void ValidateDae(const std::string& path) {
     if (c != '>' && c != ' ' && c != '\t' && c != '\n' && c != '\r' && c != '/') continue;  // <param>, <polylist>...
     ++index_list;
     const size_t open_end = data.find('>', after);
-    if (open_end == std::string::npos) break;   // not XML: assimp's parser refuses it
+    if (open_end == std::string::npos) break;  // not XML: assimp's parser refuses it
     if (data[open_end - 1] == '/') continue;   // <p/>: no indices
     const size_t close = data.find("</p>", open_end + 1);
     const size_t stop = close == std::string::npos ? data.size() : close;
@@ -93,9 +94,10 @@ void ValidateDae(const std::string& path) {
       const unsigned char ch = static_cast<unsigned char>(data[i]);
       if (std::isdigit(ch) || ch == '-' || ch == '+' || ch == ' ' || ch == '\t' || ch == '\n' || ch == '\r') continue;
       const std::string shown = std::isprint(ch) ? std::string(1, static_cast<char>(ch)) : "byte " + std::to_string(ch);
-      throw InputError(path, "", "COLLADA <p> element " + std::to_string(index_list) +
-                                     ": expected vertex indices (integers separated by whitespace), got '" + shown +
-                                     "' at byte " + std::to_string(i));
+      throw InputError(path, "",
+                       "COLLADA <p> element " + std::to_string(index_list) +
+                           ": expected vertex indices (integers separated by whitespace), got '" + shown +
+                           "' at byte " + std::to_string(i));
     }
   }
 }
@@ -108,8 +110,9 @@ void ValidateDae(const std::string& path) {
 void ValidateObj(const std::string& path, const std::string& data) {
   if (data.empty()) throw InputError(path, "", "empty OBJ file");
   if (data.back() != '\n')
-    throw InputError(path, "", "OBJ file truncated: its last line has no line end (the file was cut in the middle "
-                               "of a line; an OBJ file ends with a newline)");
+    throw InputError(path, "",
+                     "OBJ file truncated: its last line has no line end (the file was cut in the middle "
+                     "of a line; an OBJ file ends with a newline)");
   // Faces: at least three vertex references, each naming a vertex defined before it (OBJ indices
   // are 1-based; negative ones count back from the last vertex).
   long long vertices = 0, line_no = 0;
@@ -124,14 +127,15 @@ void ValidateObj(const std::string& path, const std::string& data) {
       long long idx = 0;
       const auto r = std::from_chars(ref.data(), ref.data() + ref.size(), idx);
       if (r.ec != std::errc() || idx == 0 || (idx > 0 && idx > vertices) || (idx < 0 && -idx > vertices))
-        throw InputError(path, "", "OBJ line " + std::to_string(line_no) + ": face vertex '" + ref +
-                                       "' does not name one of the " + std::to_string(vertices) +
-                                       " vertices defined before it");
+        throw InputError(path, "",
+                         "OBJ line " + std::to_string(line_no) + ": face vertex '" + ref +
+                             "' does not name one of the " + std::to_string(vertices) + " vertices defined before it");
       ++refs;
     }
     if (refs < 3)
-      throw InputError(path, "", "OBJ line " + std::to_string(line_no) + ": a face of " + std::to_string(refs) +
-                                     " vertices, expected at least 3");
+      throw InputError(path, "",
+                       "OBJ line " + std::to_string(line_no) + ": a face of " + std::to_string(refs) +
+                           " vertices, expected at least 3");
   }
 }
 
@@ -147,9 +151,10 @@ void ValidateStl(const std::string& path, const std::string& data) {
     const uint64_t have = data.size() >= 84 ? (data.size() - 84) / 50 : 0;
     uint32_t count = 0;
     if (data.size() >= 84) std::memcpy(&count, data.data() + 80, 4);
-    throw InputError(path, "", "binary STL file truncated or padded: " + std::to_string(data.size()) +
-                                   " bytes, expected 84 + 50 x " + std::to_string(count) +
-                                   " triangles (room for " + std::to_string(have) + ")");
+    throw InputError(path, "",
+                     "binary STL file truncated or padded: " + std::to_string(data.size()) +
+                         " bytes, expected 84 + 50 x " + std::to_string(count) + " triangles (room for " +
+                         std::to_string(have) + ")");
   }
   const size_t last = data.rfind("endsolid");
   const size_t last_facet = data.rfind("endfacet");
@@ -266,26 +271,30 @@ void ValidatePly(const std::string& path) {
   if (!face || std::none_of(face->props.begin(), face->props.end(), [](const Prop& p) {
         return p.count_size > 0 && (p.name == "vertex_indices" || p.name == "vertex_index");
       }))
-    throw InputError(path, "", "mesh file contains no triangles (expected a PLY face element with a list "
-                               "property named vertex_indices or vertex_index)");
+    throw InputError(path, "",
+                     "mesh file contains no triangles (expected a PLY face element with a list "
+                     "property named vertex_indices or vertex_index)");
   uint64_t num_vertices = 0;
   for (const Element& e : elements)
     if (e.name == "vertex") num_vertices = e.count;
   auto check_face_size = [&](uint64_t items, uint64_t record) {
     if (items < 3)
-      throw InputError(path, "", "PLY face " + std::to_string(record) + " has " + std::to_string(items) +
-                                     " vertex indices, expected at least 3");
+      throw InputError(path, "",
+                       "PLY face " + std::to_string(record) + " has " + std::to_string(items) +
+                           " vertex indices, expected at least 3");
   };
   auto check_index = [&](int64_t idx, uint64_t record) {
     if (idx < 0 || static_cast<uint64_t>(idx) >= num_vertices)
-      throw InputError(path, "", "PLY face " + std::to_string(record) + " references vertex " +
-                                     std::to_string(idx) + " of " + std::to_string(num_vertices));
+      throw InputError(path, "",
+                       "PLY face " + std::to_string(record) + " references vertex " + std::to_string(idx) + " of " +
+                           std::to_string(num_vertices));
   };
   if (!binary) {
     // Cut in the middle of its last number, an ASCII file still parses (index 12 read as 1).
     if (data.back() != '\n')
-      throw InputError(path, "", "PLY file truncated: its last line has no line end (the file was cut in the middle "
-                                 "of a line)");
+      throw InputError(path, "",
+                       "PLY file truncated: its last line has no line end (the file was cut in the middle "
+                       "of a line)");
     std::istringstream in(data.substr(body + 1));
     for (const Element& e : elements)
       for (uint64_t r = 0; r < e.count; ++r)
@@ -296,8 +305,9 @@ void ValidatePly(const std::string& path) {
           // A list length or an index that is not a whole number in range is refused before any
           // conversion to an integer (out of range, that conversion is undefined behaviour).
           if (!(v >= 0 && v <= (1 << 20) && v == std::floor(v)))
-            throw InputError(path, "", "PLY element '" + e.name + "' record " + std::to_string(r) +
-                                           ": list length is not an integer in [0, 1048576]");
+            throw InputError(path, "",
+                             "PLY element '" + e.name + "' record " + std::to_string(r) +
+                                 ": list length is not an integer in [0, 1048576]");
           const auto items = static_cast<int64_t>(v);
           if (e.name == "face") check_face_size(static_cast<uint64_t>(items), r);
           for (int64_t i = 0; i < items; ++i) {
@@ -305,8 +315,9 @@ void ValidatePly(const std::string& path) {
             if (!(in >> idx)) throw InputError(path, "", "PLY data truncated in element '" + e.name + "'");
             if (e.name != "face") continue;
             if (!(idx >= 0 && idx < static_cast<double>(num_vertices) && idx == std::floor(idx)))
-              throw InputError(path, "", "PLY face " + std::to_string(r) + " references vertex " +
-                                             std::to_string(idx) + " of " + std::to_string(num_vertices));
+              throw InputError(path, "",
+                               "PLY face " + std::to_string(r) + " references vertex " + std::to_string(idx) + " of " +
+                                   std::to_string(num_vertices));
           }
         }
     return;
@@ -334,8 +345,8 @@ void ValidatePly(const std::string& path) {
             if (e.name != "face") continue;
             const uint64_t raw = read_count(p.size);
             // Sign-extend: index types are int or uint; a negative int is out of range either way.
-            const int64_t idx = p.size == 4 ? static_cast<int64_t>(static_cast<int32_t>(raw))
-                                            : static_cast<int64_t>(raw);
+            const int64_t idx =
+                p.size == 4 ? static_cast<int64_t>(static_cast<int32_t>(raw)) : static_cast<int64_t>(raw);
             check_index(idx, r);
           }
         } else {
@@ -376,8 +387,7 @@ void Weld(TriangleMesh* m) {
 
 TriangleMesh LoadMesh(const std::string& path, const MeshLoadOptions& options) {
   std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec))
-    throw InputError(path, "", "mesh file not found");
+  if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path, "", "mesh file not found");
   if (!(options.scale > 0.0))
     throw InputError(path, "scale", "expected a number > 0 (got " + std::to_string(options.scale) + ")");
   if (options.up_axis != "z" && options.up_axis != "y")
@@ -395,8 +405,10 @@ TriangleMesh LoadMesh(const std::string& path, const MeshLoadOptions& options) {
       } catch (const InputError&) {
         throw InputError(path, "", "cannot read mesh file");
       }
-      if (ext == ".obj") ValidateObj(path, data);
-      else ValidateStl(path, data);
+      if (ext == ".obj")
+        ValidateObj(path, data);
+      else
+        ValidateStl(path, data);
     }
   }
   Assimp::Importer importer;
@@ -404,8 +416,8 @@ TriangleMesh LoadMesh(const std::string& path, const MeshLoadOptions& options) {
   importer.SetPropertyBool(AI_CONFIG_IMPORT_COLLADA_IGNORE_UP_DIRECTION, true);
   // Drop points and lines after triangulation (SortByPType with this mask removes them).
   importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
-  const unsigned flags = aiProcess_Triangulate | aiProcess_JoinIdenticalVertices |
-                         aiProcess_SortByPType | aiProcess_PreTransformVertices;
+  const unsigned flags =
+      aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_SortByPType | aiProcess_PreTransformVertices;
   const aiScene* scene = importer.ReadFile(path, flags);
   if (!scene || !scene->mRootNode || (scene->mFlags & AI_SCENE_FLAGS_INCOMPLETE))
     throw InputError(path, "", std::string("cannot read mesh: ") + importer.GetErrorString());
@@ -429,11 +441,10 @@ TriangleMesh LoadMesh(const std::string& path, const MeshLoadOptions& options) {
       if (face.mNumIndices != 3) continue;
       for (int k = 0; k < 3; ++k)
         if (face.mIndices[k] >= mesh->mNumVertices)
-          throw InputError(path, "", "face " + std::to_string(f) + " references vertex " +
-                                         std::to_string(face.mIndices[k]) + " of " +
-                                         std::to_string(mesh->mNumVertices));
-      out.triangles.emplace_back(base + static_cast<int>(face.mIndices[0]),
-                                 base + static_cast<int>(face.mIndices[1]),
+          throw InputError(path, "",
+                           "face " + std::to_string(f) + " references vertex " + std::to_string(face.mIndices[k]) +
+                               " of " + std::to_string(mesh->mNumVertices));
+      out.triangles.emplace_back(base + static_cast<int>(face.mIndices[0]), base + static_cast<int>(face.mIndices[1]),
                                  base + static_cast<int>(face.mIndices[2]));
     }
   }

@@ -27,8 +27,7 @@ struct MeshLoadOptions {
   template <class V>
   void Visit(V& v) {
     v("scale", scale, "uniform factor from file units to metres", Check::Positive());
-    v("up_axis", up_axis, "file axis that points up: z (world) or y (converted to Z-up)",
-      Check::OneOf({"z", "y"}));
+    v("up_axis", up_axis, "file axis that points up: z (world) or y (converted to Z-up)", Check::OneOf({"z", "y"}));
   }
 };
 

@@ -107,8 +107,8 @@ std::unique_ptr<Doc> LoadDoc(const std::string& path) {
     throw InputError(path, "", "cannot read the SDF file");
   }
   if (doc->xml.Parse(text.data(), text.size()) != tinyxml2::XML_SUCCESS)
-    throw InputError(path, "", "malformed XML at line " + std::to_string(doc->xml.ErrorLineNum()) + ": " +
-                                   doc->xml.ErrorStr());
+    throw InputError(path, "",
+                     "malformed XML at line " + std::to_string(doc->xml.ErrorLineNum()) + ": " + doc->xml.ErrorStr());
   const XMLElement* root = doc->xml.RootElement();
   if (!root || std::string(root->Name()) != "sdf")
     throw InputError(path, root ? Where(root) : "", "expected an <sdf> root element");
@@ -265,13 +265,12 @@ class Importer {
     for (const XMLElement* e = link->FirstChildElement(); e; e = e->NextSiblingElement()) {
       const std::string tag = e->Name();
       if (tag == "light") Skip("model '" + model + "' link '" + name + "': light '" + Attr(e, "name") + "'");
-      if (tag == "plugin")
-        Skip("model '" + model + "' link '" + name + "': plugin '" + Attr(e, "name") + "'");
+      if (tag == "plugin") Skip("model '" + model + "' link '" + name + "': plugin '" + Attr(e, "name") + "'");
     }
   }
 
-  void Geometry(const Doc& doc, const XMLElement* c, const Iso3& T, const std::string& model,
-                const std::string& link, const std::string& element) {
+  void Geometry(const Doc& doc, const XMLElement* c, const Iso3& T, const std::string& model, const std::string& link,
+                const std::string& element) {
     const XMLElement* g = c->FirstChildElement("geometry");
     if (!g) return;
     const XMLElement* shape = g->FirstChildElement();
@@ -359,8 +358,7 @@ class Importer {
       const size_t slash = rest.find('/');
       *model = rest.substr(0, slash);
       for (const auto& dir : options_.model_paths)
-        if (fs::is_directory(fs::path(dir) / *model))
-          return (fs::path(dir) / rest).lexically_normal().string();
+        if (fs::is_directory(fs::path(dir) / *model)) return (fs::path(dir) / rest).lexically_normal().string();
       return "";
     }
     std::string path = uri;
@@ -413,10 +411,11 @@ TriangleMesh PrimitiveMesh(const SdfGeometry& g, double plane_side_m, const Vec3
     case SdfGeometry::Kind::kBox: {
       const Vec3 h = 0.5 * g.size;
       for (int i = 0; i < 8; ++i)
-        m.vertices.emplace_back(Vec3((i & 1) ? h.x() : -h.x(), (i & 2) ? h.y() : -h.y(), (i & 4) ? h.z() : -h.z()).cast<float>());
+        m.vertices.emplace_back(
+            Vec3((i & 1) ? h.x() : -h.x(), (i & 2) ? h.y() : -h.y(), (i & 4) ? h.z() : -h.z()).cast<float>());
       // Faces wound counter-clockwise seen from outside.
-      tri(0, 2, 1), tri(1, 2, 3), tri(4, 5, 6), tri(5, 7, 6), tri(0, 1, 4), tri(1, 5, 4),
-          tri(2, 6, 3), tri(3, 6, 7), tri(0, 4, 2), tri(2, 4, 6), tri(1, 3, 5), tri(3, 7, 5);
+      tri(0, 2, 1), tri(1, 2, 3), tri(4, 5, 6), tri(5, 7, 6), tri(0, 1, 4), tri(1, 5, 4), tri(2, 6, 3), tri(3, 6, 7),
+          tri(0, 4, 2), tri(2, 4, 6), tri(1, 3, 5), tri(3, 7, 5);
       break;
     }
     case SdfGeometry::Kind::kCylinder: {
@@ -440,12 +439,12 @@ TriangleMesh PrimitiveMesh(const SdfGeometry& g, double plane_side_m, const Vec3
     case SdfGeometry::Kind::kSphere: {
       // Icosahedron subdivided three times, vertices pushed onto the sphere.
       const double t = (1.0 + std::sqrt(5.0)) / 2.0;
-      std::vector<Vec3> v = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
-                             {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
-      std::vector<Eigen::Vector3i> f = {{0, 11, 5}, {0, 5, 1}, {0, 1, 7}, {0, 7, 10}, {0, 10, 11},
-                                        {1, 5, 9}, {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
-                                        {3, 9, 4}, {3, 4, 2}, {3, 2, 6}, {3, 6, 8}, {3, 8, 9},
-                                        {4, 9, 5}, {2, 4, 11}, {6, 2, 10}, {8, 6, 7}, {9, 8, 1}};
+      std::vector<Vec3> v = {{-1, t, 0},  {1, t, 0},  {-1, -t, 0}, {1, -t, 0}, {0, -1, t},  {0, 1, t},
+                             {0, -1, -t}, {0, 1, -t}, {t, 0, -1},  {t, 0, 1},  {-t, 0, -1}, {-t, 0, 1}};
+      std::vector<Eigen::Vector3i> f = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
+                                        {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
+                                        {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
+                                        {4, 9, 5},  {2, 4, 11}, {6, 2, 10},  {8, 6, 7},  {9, 8, 1}};
       for (auto& p : v) p.normalize();
       for (int level = 0; level < 3; ++level) {
         std::map<std::pair<int, int>, int> mid;
@@ -497,9 +496,9 @@ SdfWriteReport WriteImportedWorld(const SdfWorld& world, const std::string& out_
 
   // Plan every file and load every mesh before writing anything.
   struct Planned {
-    std::string rel;          // relative to the world file's directory
-    std::string copy_from;    // a file copied as it is
-    TriangleMesh ply;         // or a mesh written as PLY
+    std::string rel;        // relative to the world file's directory
+    std::string copy_from;  // a file copied as it is
+    TriangleMesh ply;       // or a mesh written as PLY
   };
   std::vector<Planned> planned;
   std::map<std::string, std::string> copied;  // source file -> relative path
@@ -507,7 +506,8 @@ SdfWriteReport WriteImportedWorld(const SdfWorld& world, const std::string& out_
   const auto unique_rel = [&](const std::string& sub, const std::string& file) {
     fs::path rel = fs::path(stem) / sub / file;
     for (int i = 2; used.count(rel.generic_string()); ++i)
-      rel = fs::path(stem) / sub / (fs::path(file).stem().string() + "_" + std::to_string(i) + fs::path(file).extension().string());
+      rel = fs::path(stem) / sub /
+            (fs::path(file).stem().string() + "_" + std::to_string(i) + fs::path(file).extension().string());
     used.insert(rel.generic_string());
     return rel.generic_string();
   };
@@ -544,7 +544,8 @@ SdfWriteReport WriteImportedWorld(const SdfWorld& world, const std::string& out_
           // Meshes of one model are shared by its instances: one copy under the first model's name,
           // or under the model directory's name for model:// URIs.
           std::string folder_name = sub;
-          if (g.mesh_uri.rfind("model://", 0) == 0) folder_name = safe(g.mesh_uri.substr(8, g.mesh_uri.find('/', 8) - 8));
+          if (g.mesh_uri.rfind("model://", 0) == 0)
+            folder_name = safe(g.mesh_uri.substr(8, g.mesh_uri.find('/', 8) - 8));
           Planned p;
           p.rel = unique_rel(folder_name, fs::path(g.mesh_file).filename().string());
           p.copy_from = g.mesh_file;
@@ -569,7 +570,7 @@ SdfWriteReport WriteImportedWorld(const SdfWorld& world, const std::string& out_
       }
     } else {
       mesh = PrimitiveMesh(g);
-      const char* kind = g.kind == SdfGeometry::Kind::kBox      ? "box"
+      const char* kind = g.kind == SdfGeometry::Kind::kBox        ? "box"
                          : g.kind == SdfGeometry::Kind::kCylinder ? "cylinder"
                                                                   : "sphere";
       Planned p;

@@ -12,7 +12,8 @@
 // with its `<scale>` and `<uri>` (model://, file:// or relative to the SDF file), and box, cylinder
 // and sphere primitives, which are meshed. Everything else is skipped and reported with the model's
 // name: lights, plugins, actors, plane geometry (ground planes, unless asked to mesh them),
-// heightmaps and other geometry kinds. A mesh whose model cannot be found is an error naming the model unless skip_missing.
+// heightmaps and other geometry kinds. A mesh whose model cannot be found is an error naming the model unless
+// skip_missing.
 //
 // This is not an SDF implementation: no frames other than the parent (`relative_to`/`frame`
 // naming another frame is refused), no joints, physics, sensors or materials; `<submesh>` is
@@ -41,14 +42,14 @@ struct SdfImportOptions {
 struct SdfGeometry {
   enum class Kind { kMesh, kBox, kCylinder, kSphere, kPlane };
   Kind kind = Kind::kMesh;
-  std::string model;       // scoped model name ("outer::inner")
-  std::string link;        // link name
-  std::string element;     // "collision 'NAME'" or "visual 'NAME'"
-  std::string mesh_file;   // kMesh: the resolved file (absolute or as the model paths give it)
-  std::string mesh_uri;    // kMesh: the URI as written
-  Vec3 scale = Vec3::Ones();   // kMesh: <mesh><scale>
-  Vec3 size = Vec3::Zero();    // kBox: edge lengths; kCylinder: (radius, radius, length); kSphere: (r, r, r)
-  Vec3 normal = Vec3::UnitZ(); // kPlane: the plane's normal in the geometry frame
+  std::string model;            // scoped model name ("outer::inner")
+  std::string link;             // link name
+  std::string element;          // "collision 'NAME'" or "visual 'NAME'"
+  std::string mesh_file;        // kMesh: the resolved file (absolute or as the model paths give it)
+  std::string mesh_uri;         // kMesh: the URI as written
+  Vec3 scale = Vec3::Ones();    // kMesh: <mesh><scale>
+  Vec3 size = Vec3::Zero();     // kBox: edge lengths; kCylinder: (radius, radius, length); kSphere: (r, r, r)
+  Vec3 normal = Vec3::UnitZ();  // kPlane: the plane's normal in the geometry frame
   Iso3 T_world_geometry = Iso3::Identity();
 };
 
@@ -73,8 +74,8 @@ TriangleMesh PrimitiveMesh(const SdfGeometry& geometry, double plane_side_m = 0.
 
 /// What WriteImportedWorld did.
 struct SdfWriteReport {
-  WorldFile world;                     // as written
-  std::vector<std::string> files;      // mesh files written, relative to the world file
+  WorldFile world;                 // as written
+  std::vector<std::string> files;  // mesh files written, relative to the world file
 };
 
 /// Writes `out_yaml` and, in a folder named after its stem beside it, every mesh the world uses:

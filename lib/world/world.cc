@@ -105,17 +105,15 @@ void SaveWorldFile(const WorldFile& world, const std::string& path, const std::s
     out << YAML::Key << "scale" << YAML::Value << m.load.scale;
     out << YAML::Key << "up_axis" << YAML::Value << m.load.up_axis;
     out << YAML::Key << "pose" << YAML::Value << YAML::Flow << YAML::BeginMap;
-    out << YAML::Key << "x" << YAML::Value << m.pose.x << YAML::Key << "y" << YAML::Value << m.pose.y
-        << YAML::Key << "z" << YAML::Value << m.pose.z << YAML::Key << "roll" << YAML::Value << m.pose.roll
-        << YAML::Key << "pitch" << YAML::Value << m.pose.pitch << YAML::Key << "yaw" << YAML::Value
-        << m.pose.yaw;
+    out << YAML::Key << "x" << YAML::Value << m.pose.x << YAML::Key << "y" << YAML::Value << m.pose.y << YAML::Key
+        << "z" << YAML::Value << m.pose.z << YAML::Key << "roll" << YAML::Value << m.pose.roll << YAML::Key << "pitch"
+        << YAML::Value << m.pose.pitch << YAML::Key << "yaw" << YAML::Value << m.pose.yaw;
     out << YAML::EndMap << YAML::EndMap;
   }
   out << YAML::EndSeq;
   out << YAML::Key << "start" << YAML::Value << YAML::Flow << YAML::BeginMap;
-  out << YAML::Key << "x" << YAML::Value << world.start.x << YAML::Key << "y" << YAML::Value
-      << world.start.y << YAML::Key << "z" << YAML::Value << world.start.z << YAML::Key << "yaw"
-      << YAML::Value << world.start.yaw;
+  out << YAML::Key << "x" << YAML::Value << world.start.x << YAML::Key << "y" << YAML::Value << world.start.y
+      << YAML::Key << "z" << YAML::Value << world.start.z << YAML::Key << "yaw" << YAML::Value << world.start.yaw;
   out << YAML::EndMap;
   out << YAML::Key << "bounds" << YAML::Value << YAML::Flow << YAML::BeginMap;
   out << YAML::Key << "min" << YAML::Value << YAML::Flow << YAML::BeginSeq << world.bounds.min.x()

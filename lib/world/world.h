@@ -24,9 +24,9 @@ namespace cb::world {
 
 /// One entry of `meshes:`: a mesh file placed in the world by a pose (T_world_mesh).
 struct MeshInstance {
-  std::string file;          // relative to the world file's directory (or absolute)
-  MeshLoadOptions load;      // scale, up_axis (flattened into the entry, see Visit)
-  Pose pose;                 // T_world_mesh, applied after scale and up-axis conversion
+  std::string file;      // relative to the world file's directory (or absolute)
+  MeshLoadOptions load;  // scale, up_axis (flattened into the entry, see Visit)
+  Pose pose;             // T_world_mesh, applied after scale and up-axis conversion
 
   template <class V>
   void Visit(V& v) {
@@ -55,7 +55,7 @@ struct WorldFile {
 /// A loaded world: every mesh instance transformed and merged into one mesh (world frame, m, Z up).
 struct World {
   std::string name;
-  std::string file;   // the world YAML it was loaded from
+  std::string file;  // the world YAML it was loaded from
   TriangleMesh mesh;
   Pose start;
   Aabb bounds;

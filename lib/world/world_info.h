@@ -22,10 +22,10 @@ struct OpenEdgeGroup {
 };
 
 struct EdgeReport {
-  int64_t edges = 0;            // distinct undirected edges, vertices joined by exact position
-  int64_t open_edges = 0;       // used by one triangle
-  int64_t nonmanifold_edges = 0;  // used by more than two triangles (overlaps, duplicate faces)
-  int64_t degenerate_triangles = 0;  // two or more corners at the same position (ignored)
+  int64_t edges = 0;                  // distinct undirected edges, vertices joined by exact position
+  int64_t open_edges = 0;             // used by one triangle
+  int64_t nonmanifold_edges = 0;      // used by more than two triangles (overlaps, duplicate faces)
+  int64_t degenerate_triangles = 0;   // two or more corners at the same position (ignored)
   std::vector<OpenEdgeGroup> groups;  // largest (by edge count) first
 };
 
@@ -36,10 +36,10 @@ EdgeReport AnalyseEdges(const TriangleMesh& mesh);
 /// A DAE file's <up_axis> tag against its geometry.
 struct UpAxisCheck {
   bool is_dae = false;
-  std::string tag;              // "Y_UP", "Z_UP", "X_UP", or empty when the file has none
-  int shortest_axis = -1;       // of the file's raw coordinates (0 x, 1 y, 2 z)
-  Vec3 extent = Vec3::Zero();   // raw coordinates' extent
-  bool disagrees = false;       // the tag names an axis other than the shortest extent's
+  std::string tag;             // "Y_UP", "Z_UP", "X_UP", or empty when the file has none
+  int shortest_axis = -1;      // of the file's raw coordinates (0 x, 1 y, 2 z)
+  Vec3 extent = Vec3::Zero();  // raw coordinates' extent
+  bool disagrees = false;      // the tag names an axis other than the shortest extent's
 };
 
 /// Reads the tag from the file's text and the extent from the mesh loaded without any axis

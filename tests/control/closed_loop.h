@@ -12,7 +12,7 @@
 namespace cb::control::testing {
 
 struct Flight {
-  std::vector<vehicle::State> states;     // at the controller rate, before each command
+  std::vector<vehicle::State> states;  // at the controller rate, before each command
   std::vector<vehicle::Command> commands;
   double max_speed = 0.0;
 };

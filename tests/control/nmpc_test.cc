@@ -71,58 +71,59 @@ TEST(NmpcProblem, ExactGradientMatchesFiniteDifferences) {
 // With apf.margin_m the hull distances are measured from radius + margin (a second pass).
 TEST(NmpcProblem, RepulsionEqualsBruteForceSumOverAllPoints) {
   for (const double margin : {0.0, 0.15}) {
-  SCOPED_TRACE("margin_m " + std::to_string(margin));
-  vehicle::VehicleOptions vo;
-  ControllerOptions co = Nmpc();
-  co.apf.margin_m = margin;
-  ControllerOptions off = co;
-  off.apf.repulsion_weight = 0.0;
-  NmpcProblem with(vo, co.nmpc, co.apf), without(vo, off.nmpc, off.apf), plain(vo, co.nmpc, co.apf);
-  plain.set_bucket_obstacles(false);
-  const double r = vo.radius_m + margin, rho = co.apf.influence_m, eps = co.apf.epsilon_m, w = co.apf.repulsion_weight;
-  auto barrier = [&](double x) {
-    if (x >= rho) return 0.0;
-    const double xe = std::max(x, eps);
-    const double a = 1.0 / xe - 1.0 / rho;
-    return x >= eps ? a * a : a * a + (-2.0 * a / (xe * xe)) * (x - eps);
-  };
-  std::mt19937 rng(5);
-  std::uniform_real_distribution<double> uni(-1.0, 1.0);
-  for (double spread : {0.3, 2.0, 6.0, 20.0}) {
-    NmpcProblem::Setup s = RandomSetup(co.nmpc, rng);
-    s.obstacles.clear();
-    for (int i = 0; i < 400; ++i)
-      s.obstacles.emplace_back(1.5 + spread * uni(rng), spread * uni(rng), 1.0 + 0.5 * spread * uni(rng));
-    s.obstacles.emplace_back(500.0, -300.0, 40.0);
-    with.Set(s);
-    without.Set(s);
-    plain.Set(s);
-    std::vector<double> u(with.num_variables());
-    for (int k = 0; k < with.horizon(); ++k) {
-      u[3 * k] = kGravity + 2.0 * uni(rng);
-      u[3 * k + 1] = 0.2 * uni(rng);
-      u[3 * k + 2] = 0.2 * uni(rng);
-    }
-    const auto xs = with.Rollout(u.data());
-    double brute = 0.0;
-    size_t active = 0;
-    for (int k = 1; k <= with.horizon(); ++k)
-      for (const Vec3& o : s.obstacles) {
-        const double x = (Vec3(xs[k][0], xs[k][1], xs[k][2]) - o).norm() - r;
-        brute += barrier(x);
-        active += x < rho;
+    SCOPED_TRACE("margin_m " + std::to_string(margin));
+    vehicle::VehicleOptions vo;
+    ControllerOptions co = Nmpc();
+    co.apf.margin_m = margin;
+    ControllerOptions off = co;
+    off.apf.repulsion_weight = 0.0;
+    NmpcProblem with(vo, co.nmpc, co.apf), without(vo, off.nmpc, off.apf), plain(vo, co.nmpc, co.apf);
+    plain.set_bucket_obstacles(false);
+    const double r = vo.radius_m + margin, rho = co.apf.influence_m, eps = co.apf.epsilon_m,
+                 w = co.apf.repulsion_weight;
+    auto barrier = [&](double x) {
+      if (x >= rho) return 0.0;
+      const double xe = std::max(x, eps);
+      const double a = 1.0 / xe - 1.0 / rho;
+      return x >= eps ? a * a : a * a + (-2.0 * a / (xe * xe)) * (x - eps);
+    };
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> uni(-1.0, 1.0);
+    for (double spread : {0.3, 2.0, 6.0, 20.0}) {
+      NmpcProblem::Setup s = RandomSetup(co.nmpc, rng);
+      s.obstacles.clear();
+      for (int i = 0; i < 400; ++i)
+        s.obstacles.emplace_back(1.5 + spread * uni(rng), spread * uni(rng), 1.0 + 0.5 * spread * uni(rng));
+      s.obstacles.emplace_back(500.0, -300.0, 40.0);
+      with.Set(s);
+      without.Set(s);
+      plain.Set(s);
+      std::vector<double> u(with.num_variables());
+      for (int k = 0; k < with.horizon(); ++k) {
+        u[3 * k] = kGravity + 2.0 * uni(rng);
+        u[3 * k + 1] = 0.2 * uni(rng);
+        u[3 * k + 2] = 0.2 * uni(rng);
       }
-    const double diff = with.Cost(u.data(), nullptr) - without.Cost(u.data(), nullptr);
-    EXPECT_NEAR(diff, w * brute, 1e-9 * std::max(1.0, w * brute)) << "spread " << spread;
-    // And the gradient equals the one over every point in one cell.
-    std::vector<double> g(u.size()), gp(u.size());
-    const double Jb = with.Cost(u.data(), g.data()), Jp = plain.Cost(u.data(), gp.data());
-    EXPECT_NEAR(Jb, Jp, 1e-9 * std::abs(Jp));
-    for (size_t i = 0; i < g.size(); ++i) EXPECT_NEAR(g[i], gp[i], 1e-9 * (1.0 + std::abs(gp[i])));
-    if (spread <= 6.0) {
-      EXPECT_GT(active, 0u) << "spread " << spread;  // the case is not vacuous
+      const auto xs = with.Rollout(u.data());
+      double brute = 0.0;
+      size_t active = 0;
+      for (int k = 1; k <= with.horizon(); ++k)
+        for (const Vec3& o : s.obstacles) {
+          const double x = (Vec3(xs[k][0], xs[k][1], xs[k][2]) - o).norm() - r;
+          brute += barrier(x);
+          active += x < rho;
+        }
+      const double diff = with.Cost(u.data(), nullptr) - without.Cost(u.data(), nullptr);
+      EXPECT_NEAR(diff, w * brute, 1e-9 * std::max(1.0, w * brute)) << "spread " << spread;
+      // And the gradient equals the one over every point in one cell.
+      std::vector<double> g(u.size()), gp(u.size());
+      const double Jb = with.Cost(u.data(), g.data()), Jp = plain.Cost(u.data(), gp.data());
+      EXPECT_NEAR(Jb, Jp, 1e-9 * std::abs(Jp));
+      for (size_t i = 0; i < g.size(); ++i) EXPECT_NEAR(g[i], gp[i], 1e-9 * (1.0 + std::abs(gp[i])));
+      if (spread <= 6.0) {
+        EXPECT_GT(active, 0u) << "spread " << spread;  // the case is not vacuous
+      }
     }
-  }
   }
 }
 
@@ -153,7 +154,7 @@ TEST(NmpcProblem, RolloutAgreesWithTheVehicleModel) {
   for (int k = 0; k < problem.horizon(); ++k) {
     q.Step({u[3 * k], u[3 * k + 1], u[3 * k + 2], 0.0}, co.nmpc.step_s);
     const auto& x = xs[k + 1];
-    ASSERT_NEAR(x[6], q.state().roll, 1e-9);   // the attitude discretisation is exact
+    ASSERT_NEAR(x[6], q.state().roll, 1e-9);  // the attitude discretisation is exact
     ASSERT_NEAR(x[7], q.state().pitch, 1e-9);
     ASSERT_LT((Vec3(x[0], x[1], x[2]) - q.state().p).norm(), 0.05) << "step " << k;
     ASSERT_LT((Vec3(x[3], x[4], x[5]) - q.state().v).norm(), 0.05) << "step " << k;
@@ -457,8 +458,7 @@ TEST(NmpcController, LbfgsMemoryIsUsedAndShortMemoryStillFlies) {
   EXPECT_LT((fb.states.back().p - goal).norm(), 0.2);
   EXPECT_EQ(b.fallbacks(), 0);
   ControllerOptions bad;
-  EXPECT_THROW(YamlReader::ReadInto(YAML::Load("{nmpc: {lbfgs_memory: -1}}"), "s.yaml", "controller", bad),
-               InputError);
+  EXPECT_THROW(YamlReader::ReadInto(YAML::Load("{nmpc: {lbfgs_memory: -1}}"), "s.yaml", "controller", bad), InputError);
 }
 
 TEST(ControllerOptions, ReadsYamlBlock) {

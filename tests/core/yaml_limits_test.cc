@@ -71,8 +71,8 @@ std::string ReadError(const std::string& yaml) {
 }
 
 TEST(YamlLimits, RecursiveAliasesAreRefusedNotFollowedForever) {
-  for (const char* text : {"a: &a {b: *a}\n", "foo: &a [*a]\n", "x: &a {y: [1, {z: *a}]}\n",
-                           "mission: &m {duration_s: 5, world: *m}\n"}) {
+  for (const char* text :
+       {"a: &a {b: *a}\n", "foo: &a [*a]\n", "x: &a {y: [1, {z: *a}]}\n", "mission: &m {duration_s: 5, world: *m}\n"}) {
     const std::string e = LoadError("recursive.yaml", text);
     EXPECT_NE(e.find("recursive alias"), std::string::npos) << text << " -> " << e;
   }
@@ -184,8 +184,7 @@ TEST(YamlLimits, NonFiniteNumbersAreRefusedWhateverTheCheck) {
     EXPECT_NE(ReadError(std::string("mission: {duration_s: ") + v + "}\n").find("expected a finite number"),
               std::string::npos)
         << v;
-    EXPECT_NE(ReadError(std::string("mission: {p: [0, ") + v + ", 1]}\n").find("key 'mission.p[1]'"),
-              std::string::npos)
+    EXPECT_NE(ReadError(std::string("mission: {p: [0, ") + v + ", 1]}\n").find("key 'mission.p[1]'"), std::string::npos)
         << v;
   }
   EXPECT_EQ(ReadError("mission: {duration_s: 1e300, p: [-1e9, 0, 1]}\n"), "");

@@ -49,9 +49,7 @@ mapping::MapOptions MapOpts() {
   return o;
 }
 
-uint64_t PackK(const octomap::OcTreeKey& k) {
-  return uint64_t{k[0]} | (uint64_t{k[1]} << 16) | (uint64_t{k[2]} << 32);
-}
+uint64_t PackK(const octomap::OcTreeKey& k) { return uint64_t{k[0]} | (uint64_t{k[1]} << 16) | (uint64_t{k[2]} << 32); }
 
 // ---- mbplanner -------------------------------------------------------------------------------
 
@@ -404,8 +402,10 @@ TEST(NearestFrontier, AnUnreachableGoalRulesOutTheFrontiersAroundIt) {
     EXPECT_NEAR(all.Cost(PackKey(gk)), best, 1e-4) << "radius " << radius;
     EXPECT_GE((second.goal - first.goal).norm(), radius) << "radius " << radius;
     // The world has a frontier cluster there: the radius does rule out more than the goal.
-    if (radius > 0.0) EXPECT_GT(ruled_out, 1u);
-    else EXPECT_EQ(ruled_out, 1u);
+    if (radius > 0.0)
+      EXPECT_GT(ruled_out, 1u);
+    else
+      EXPECT_EQ(ruled_out, 1u);
   }
 }
 

@@ -170,8 +170,9 @@ TEST(RefPlanner, LocalCostIsTheBruteForceArgminAndAvoidsWalls) {
   OccupancyMap map(SmallMapOptions());
   // Two fans ahead at +-20 deg; the left one has wall returns beside its tip.
   const Vec3 o(0.1, 0.1, 0.1);
-  map.Integrate(Fan(o, Vec3(std::cos(0.35), std::sin(0.35), 0), 6.0,
-                    {o + 4.5 * Vec3(std::cos(0.55), std::sin(0.55), 0), o + 5.5 * Vec3(std::cos(0.55), std::sin(0.55), 0.1)}));
+  map.Integrate(
+      Fan(o, Vec3(std::cos(0.35), std::sin(0.35), 0), 6.0,
+          {o + 4.5 * Vec3(std::cos(0.55), std::sin(0.55), 0), o + 5.5 * Vec3(std::cos(0.55), std::sin(0.55), 0.1)}));
   map.Integrate(Fan(o, Vec3(std::cos(-0.35), std::sin(-0.35), 0), 6.0));
   RefOptions opt = Base();
   opt.w_heading = 0.0;  // the avoidance term alone
@@ -210,7 +211,7 @@ TEST(RefPlanner, GlobalCostDistanceAndHeightTerms) {
   // Nothing ahead (the fans point behind, outside H_theta): the global cost decides.
   OccupancyMap map(SmallMapOptions());
   const Vec3 o(0.1, 0.1, 0.1);
-  map.Integrate(Fan(o, Vec3(-1, 0.0, 0.0), 5.0));             // level, behind
+  map.Integrate(Fan(o, Vec3(-1, 0.0, 0.0), 5.0));              // level, behind
   map.Integrate(Fan(o + Vec3(0, 0, 0), Vec3(-1, 0, 1), 5.0));  // 45 deg up, behind: same distance
   vehicle::State s;
   s.p = o;
@@ -427,8 +428,8 @@ TEST(RefPlanner, UnreachableGoalIsBlacklisted) {
 
 TEST(RefMission, BothPresetsExploreTheSmallCaveWithoutCollision) {
   for (const std::string preset : {"ref-paper", "ref-code"}) {
-    const sim::LoadedScenario sc = sim::LoadScenario(std::string(CAVEBENCH_SOURCE_DIR) + "/scenarios/smoke_ref.yaml",
-                                                     {"planner.name=" + preset});
+    const sim::LoadedScenario sc =
+        sim::LoadScenario(std::string(CAVEBENCH_SOURCE_DIR) + "/scenarios/smoke_ref.yaml", {"planner.name=" + preset});
     sim::RunOptions ro;
     ro.out_dir = std::filesystem::path(CAVEBENCH_BINARY_DIR) / "test_tmp" / "exploration" / preset;
     ro.quiet = true;

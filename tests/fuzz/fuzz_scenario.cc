@@ -21,8 +21,9 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
   // World files with bounds (and a mesh that is never loaded: the bounds come from the file) so
   // that the checks against the world's bounds (waypoints, the memory estimate) run too.
   for (const char* name : {"small_cave.yaml", "paper_cave.yaml", "multilevel_cave.yaml"})
-    std::ofstream(dir / "worlds" / name) << "name: w\nmeshes:\n  - {file: never_loaded.ply}\n"
-                                            "start: {x: 5, y: 10, z: 4}\nbounds: {min: [0, 0, 0], max: [150, 100, 30]}\n";
+    std::ofstream(dir / "worlds" / name)
+        << "name: w\nmeshes:\n  - {file: never_loaded.ply}\n"
+           "start: {x: 5, y: 10, z: 4}\nbounds: {min: [0, 0, 0], max: [150, 100, 30]}\n";
   return 0;
 }
 

@@ -45,9 +45,7 @@ double RayBoxEntry(const Vec3& p, const Vec3& d, const Aabb& box) {
 
 using octomap::OcTreeKey;
 
-uint64_t Pack(const OcTreeKey& k) {
-  return (uint64_t{k[0]} << 32) | (uint64_t{k[1]} << 16) | uint64_t{k[2]};
-}
+uint64_t Pack(const OcTreeKey& k) { return (uint64_t{k[0]} << 32) | (uint64_t{k[1]} << 16) | uint64_t{k[2]}; }
 
 // Every known fine voxel of a tree with its state; pruned leaves expanded into their fine voxels.
 std::map<uint64_t, VoxelState> ExpandLeaves(const octomap::OcTree& tree) {
@@ -580,8 +578,8 @@ INSTANTIATE_TEST_SUITE_P(PaperResolutions, StockOracle, ::testing::Values(0.3, 0
 // parameter) may be; no other may.
 
 struct SegmentVoxels {
-  std::set<uint64_t> crossed;   // positive-length overlap
-  std::set<uint64_t> touched;   // crossed, or overlap within the tolerance
+  std::set<uint64_t> crossed;  // positive-length overlap
+  std::set<uint64_t> touched;  // crossed, or overlap within the tolerance
 };
 
 SegmentVoxels BruteForceSegment(const double a[3], const double b[3], double res) {
@@ -661,8 +659,8 @@ std::vector<Vec3f> BruteForceCentroids(const std::vector<Vec3f>& pts, float leaf
   if (got.size() != pcl.size()) return ::testing::AssertionFailure() << got.size() << " centroids, PCL " << pcl.size();
   for (size_t i = 0; i < got.size(); ++i)
     if ((got[i] - pcl[i]).cwiseAbs().maxCoeff() > 0.25f * leaf)
-      return ::testing::AssertionFailure() << "centroid " << i << ": (" << got[i].transpose() << "), PCL ("
-                                           << pcl[i].transpose() << ")";
+      return ::testing::AssertionFailure()
+             << "centroid " << i << ": (" << got[i].transpose() << "), PCL (" << pcl[i].transpose() << ")";
   return ::testing::AssertionSuccess();
 }
 
@@ -699,8 +697,8 @@ TEST(VoxelGridCentroids, ExactMeansOfPclsLeavesInPclsOrder) {
   EXPECT_EQ(cases, 5u * 8u * 3u * 2u);
   EXPECT_GT(merged, 100000u);  // the leaves do merge points
   // Non-finite points are skipped; the box and leaves are those of the finite ones.
-  std::vector<Vec3f> pts = {{0.1f, 0.1f, 0.1f}, {NAN, 0.0f, 0.0f}, {0.2f, 0.3f, 0.1f}, {0.0f, INFINITY, 0.0f},
-                            {3.1f, -2.0f, 0.4f}};
+  std::vector<Vec3f> pts = {
+      {0.1f, 0.1f, 0.1f}, {NAN, 0.0f, 0.0f}, {0.2f, 0.3f, 0.1f}, {0.0f, INFINITY, 0.0f}, {3.1f, -2.0f, 0.4f}};
   std::vector<Vec3f> ours = pts;
   VoxelGridCentroids(&ours, 0.5f, &scratch);
   EXPECT_TRUE(WithinAnUlp(ours, BruteForceCentroids(pts, 0.5f)));
@@ -728,7 +726,8 @@ TEST(VoxelWalk, KeyOfIsOctomapsCoordToKeyChecked) {
   octomap::OcTree tree(0.3);
   std::mt19937 rng(7);
   std::uniform_real_distribution<float> u(-50.0f, 50.0f);
-  std::vector<float> xs = {0.0f, -0.0f, 0.3f, -0.3f, 0.6f, -0.6f, 1e-30f, -1e-30f, 9830.0f, -9830.4f, 9830.39f, 1e9f, -1e9f};
+  std::vector<float> xs = {0.0f,    -0.0f,   0.3f,     -0.3f,    0.6f, -0.6f, 1e-30f,
+                           -1e-30f, 9830.0f, -9830.4f, 9830.39f, 1e9f, -1e9f};
   for (int i = 0; i < 20000; ++i) xs.push_back(u(rng));
   for (int i = -100; i <= 100; ++i) xs.push_back(static_cast<float>(0.3 * i));  // on voxel borders
   for (const float x : xs) {
@@ -921,8 +920,8 @@ TEST(DistanceToObstacle, MatchesBruteForce) {
   std::vector<Vec3> occupied;
   for (const auto& [k, st] : ExpandLeaves(map.tree()))
     if (st == VoxelState::kOccupied)
-      occupied.push_back(map.Center(OcTreeKey(static_cast<uint16_t>(k >> 32), static_cast<uint16_t>(k >> 16),
-                                              static_cast<uint16_t>(k))));
+      occupied.push_back(map.Center(
+          OcTreeKey(static_cast<uint16_t>(k >> 32), static_cast<uint16_t>(k >> 16), static_cast<uint16_t>(k))));
   ASSERT_GT(occupied.size(), 100u);
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> u(-5.0, 5.0);
@@ -981,12 +980,12 @@ TEST(SurfaceVolume, HandCount) {
     s.points_sensor.push_back(s.points_world.back());
     s.hit.push_back(hit ? 1 : 0);
   };
-  add(0.1, 0.1, 0.1, true);    // voxel (0, 0, 0)
-  add(0.2, 0.4, 0.3, true);    // same voxel
-  add(0.6, 0.0, 0.0, true);    // (1, 0, 0)
-  add(-0.1, 0.0, 0.0, true);   // (-1, 0, 0): floor, not truncation
-  add(-0.1, -0.4, 0.49, true); // (-1, -1, 0)
-  add(5.0, 5.0, 5.0, false);   // a miss: not a surface
+  add(0.1, 0.1, 0.1, true);     // voxel (0, 0, 0)
+  add(0.2, 0.4, 0.3, true);     // same voxel
+  add(0.6, 0.0, 0.0, true);     // (1, 0, 0)
+  add(-0.1, 0.0, 0.0, true);    // (-1, 0, 0): floor, not truncation
+  add(-0.1, -0.4, 0.49, true);  // (-1, -1, 0)
+  add(5.0, 5.0, 5.0, false);    // a miss: not a surface
   sv.Add(s);
   EXPECT_EQ(sv.num_voxels(), 4u);
   EXPECT_DOUBLE_EQ(sv.volume_m3(), 4 * 0.125);

@@ -25,8 +25,7 @@ void ExpectCostNear(double actual, double expected, const std::string& what) {
 
 /// The grid path is a chain of 26-neighbours through passable cells, and its edge costs summed by
 /// the oracle's cost model give grid_cost.
-void ExpectValidGridPath(const GridWorld& w, const DStarPlusOptions& o, const PlanResult& r,
-                         const std::string& what) {
+void ExpectValidGridPath(const GridWorld& w, const DStarPlusOptions& o, const PlanResult& r, const std::string& what) {
   ASSERT_FALSE(r.grid_path.empty()) << what;
   const auto costs = w.Costs(o);
   double sum = 0.0;
@@ -171,8 +170,8 @@ TEST(DStarPlusTest, RepairAfterRandomChangesEqualsFreshPlanAndOracle) {
     Vec3i start = RandomCell(rng, w), goal = RandomCell(rng, w);
     w.At(start.x(), start.y(), start.z()) = kFree;
     w.At(goal.x(), goal.y(), goal.z()) = kFree;
-    planner.UpdateMap(tree, {w.Write(tree, start.x(), start.y(), start.z()),
-                             w.Write(tree, goal.x(), goal.y(), goal.z())});
+    planner.UpdateMap(tree,
+                      {w.Write(tree, start.x(), start.y(), start.z()), w.Write(tree, goal.x(), goal.y(), goal.z())});
     PlanResult prev = planner.Plan(w.Center(start.x(), start.y(), start.z()), w.Center(goal.x(), goal.y(), goal.z()));
     // A plan turned away before any search (start or goal blocked) leaves nothing to repair; the
     // first search after it is a new one.
@@ -200,9 +199,10 @@ TEST(DStarPlusTest, RepairAfterRandomChangesEqualsFreshPlanAndOracle) {
       fresh.UpdateMap(tree, {});
       const PlanResult f = fresh.Plan(s, g);
       const auto costs = w.Costs(c.opt);
-      const double oracle = std::isfinite(costs[w.Index(start.x(), start.y(), start.z())])
-                                ? w.Dijkstra(costs, start.x(), start.y(), start.z())[w.Index(goal.x(), goal.y(), goal.z())]
-                                : kInf;
+      const double oracle =
+          std::isfinite(costs[w.Index(start.x(), start.y(), start.z())])
+              ? w.Dijkstra(costs, start.x(), start.y(), start.z())[w.Index(goal.x(), goal.y(), goal.z())]
+              : kInf;
       ASSERT_EQ(r.status, f.status) << what << ": " << r.message << " / " << f.message;
       if (r.found()) {
         if (searched) {
@@ -415,8 +415,8 @@ TEST(DStarPlusTest, RepairedSearchAgreesWithFreshPlanOverRandomMissions) {
       ASSERT_EQ(fresh.window_m().min, win.min) << what;
       ASSERT_EQ(fresh.window_m().max, win.max) << what;
       const PlanResult f = fresh.Plan(s, g);
-      ASSERT_EQ(r.status, f.status) << what << (r.repaired ? " (repaired): " : " (fresh): ") << r.message
-                                    << " / " << f.message;
+      ASSERT_EQ(r.status, f.status) << what << (r.repaired ? " (repaired): " : " (fresh): ") << r.message << " / "
+                                    << f.message;
       if (r.found()) {
         ++found;
         if (r.repaired) ++repaired;
@@ -516,9 +516,8 @@ TEST(DStarPlusTest, ClearanceKeepsEveryPointOfAPassableCellARadiusFromOccupiedVo
                 best = std::min(best, (pa - pb).norm());
               }
             const bool passable = std::isfinite(planner.CellCostAt(w.Center(x, y, z)));
-            EXPECT_EQ(passable, best >= radius - 1e-12)
-                << "res " << res << " radius " << radius << " cell " << x - 7 << "," << y - 7 << "," << z - 7
-                << " gap " << best;
+            EXPECT_EQ(passable, best >= radius - 1e-12) << "res " << res << " radius " << radius << " cell " << x - 7
+                                                        << "," << y - 7 << "," << z - 7 << " gap " << best;
             blocked += !passable;
           }
       // At 0.5 m and 0.4 m exactly the 26 neighbours are blocked; at 0.3 m also the cells two away
@@ -846,15 +845,13 @@ TEST(DStarPlusTest, Deterministic) {
 
 TEST(DStarPlusTest, OptionsAreTheYamlSchema) {
   DStarPlusOptions o;
-  YamlReader::ReadInto(YAML::Load("{risk_voxels: 3, unknown_cost: 500, shortcut: false}"), "s.yaml",
-                       "path_planner", o);
+  YamlReader::ReadInto(YAML::Load("{risk_voxels: 3, unknown_cost: 500, shortcut: false}"), "s.yaml", "path_planner", o);
   EXPECT_EQ(o.risk_voxels, 3);
   EXPECT_EQ(o.unknown_cost, 500.0);
   EXPECT_FALSE(o.shortcut);
   DStarPlusOptions bad;
   EXPECT_THROW(YamlReader::ReadInto(YAML::Load("{risk_voxels: -1}"), "s.yaml", "path_planner", bad), InputError);
-  EXPECT_THROW(YamlReader::ReadInto(YAML::Load("{waypoint_spacing_m: 0}"), "s.yaml", "path_planner", bad),
-               InputError);
+  EXPECT_THROW(YamlReader::ReadInto(YAML::Load("{waypoint_spacing_m: 0}"), "s.yaml", "path_planner", bad), InputError);
   EXPECT_THROW(YamlReader::ReadInto(YAML::Load("{risk: 2}"), "s.yaml", "path_planner", bad), InputError);
 }
 

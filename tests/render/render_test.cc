@@ -173,8 +173,7 @@ TEST_P(RenderTest, IdenticalInputRendersIdenticalImage) {
 }
 
 std::string ViewTestName(const ::testing::TestParamInfo<View>& p) { return ViewName(p.param); }
-INSTANTIATE_TEST_SUITE_P(Views, RenderTest, ::testing::Values(View::kTop, View::kPerspective),
-                         ViewTestName);
+INSTANTIATE_TEST_SUITE_P(Views, RenderTest, ::testing::Values(View::kTop, View::kPerspective), ViewTestName);
 
 TEST(Render, VoxelsBelowTheCutAreDrawnAndAboveItAreNot) {
   Renderer r;
@@ -192,8 +191,7 @@ TEST(Render, VoxelsBelowTheCutAreDrawnAndAboveItAreNot) {
   tree.updateNode(octomap::point3d(30.1f, 20.1f, 9.1f), true);  // above it
   scene.occupied = OccupiedVoxels(tree);
   ASSERT_EQ(scene.occupied.size(), 2u);
-  if (scene.occupied[0].centre.z() > scene.occupied[1].centre.z())
-    std::swap(scene.occupied[0], scene.occupied[1]);
+  if (scene.occupied[0].centre.z() > scene.occupied[1].centre.z()) std::swap(scene.occupied[0], scene.occupied[1]);
   const Vec3 lo = scene.occupied[0].centre, hi = scene.occupied[1].centre;
   ASSERT_LT(lo.z(), 8.0);
   ASSERT_GT(hi.z() - 0.25, 8.0);
@@ -225,8 +223,8 @@ TEST(RunData, BadInputIsAnInputErrorNamingTheFile) {
   EXPECT_THROW(LoadRunData("/nonexistent/run"), InputError);
   const fs::path d = TempDir("rundata");
   {
-    std::ofstream(d / "summary.json") << "{\"planner\": \"x\", \"world_file\": \""
-                                      << CAVEBENCH_SOURCE_DIR << "/worlds/small_cave.yaml\"}";
+    std::ofstream(d / "summary.json") << "{\"planner\": \"x\", \"world_file\": \"" << CAVEBENCH_SOURCE_DIR
+                                      << "/worlds/small_cave.yaml\"}";
     std::ofstream(d / "trajectory.csv") << "t_s,x,y,z\n0,1,2,3\n0.1,1,2,oops\n";
   }
   try {

@@ -57,8 +57,7 @@ TEST(RayPattern, Os1_64) {
   const RayPattern p1024 = MakeLidarPattern(Preset("os1-64"));
   ExpectLidarLayout(p1024, 64, 33.2, 1024, 360.0);
   EXPECT_EQ(p1024.size(), 65536u);
-  EXPECT_NEAR(RadToDeg(Elevation(p1024.directions_sensor[63]) - Elevation(p1024.directions_sensor[0])),
-              33.2, 1e-4);
+  EXPECT_NEAR(RadToDeg(Elevation(p1024.directions_sensor[63]) - Elevation(p1024.directions_sensor[0])), 33.2, 1e-4);
   const RayPattern p2048 = MakeLidarPattern(Preset("os1-64", 2048));
   ExpectLidarLayout(p2048, 64, 33.2, 2048, 360.0);
   EXPECT_EQ(p2048.size(), 131072u);

@@ -28,8 +28,8 @@ TEST(SensorNoise, GaussianRangeNoiseStatistics) {
     for (size_t i = 0; i < scan.size(); ++i) {
       ASSERT_EQ(scan.hit[i], 1);
       const Vec3 d = (T.linear() * sensor->pattern().directions_sensor[i].cast<double>()).normalized();
-      const double e = scan.points_sensor[i].cast<double>().norm() -
-                       testing::BoxExitDistance(kLo, kHi, T.translation(), d);
+      const double e =
+          scan.points_sensor[i].cast<double>().norm() - testing::BoxExitDistance(kLo, kHi, T.translation(), d);
       sum += e;
       sum2 += e * e;
       if (std::abs(e) < 0.05) ++within_1sigma;

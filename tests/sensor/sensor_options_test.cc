@@ -113,8 +113,7 @@ TEST(SensorOptions, ValidateRejectsInconsistentOptions) {
   EXPECT_EQ(ValidateErrorKey("{model: vlp16, width_px: 640}"), "sensor.width_px");
   EXPECT_EQ(ValidateErrorKey("{model: depth-camera, channels: 16}"), "sensor.channels");
   EXPECT_EQ(ValidateErrorKey("{model: depth-camera, azimuth_steps: 16}"), "sensor.azimuth_steps");
-  EXPECT_EQ(ValidateErrorKey("{model: depth-camera, horizontal_fov_deg: 180}"),
-            "sensor.horizontal_fov_deg");
+  EXPECT_EQ(ValidateErrorKey("{model: depth-camera, horizontal_fov_deg: 180}"), "sensor.horizontal_fov_deg");
   // Options built in code are held to the same rules as options read from YAML.
   SensorOptions o;
   o.channels = -4;
@@ -129,8 +128,9 @@ TEST(SensorOptions, ValidateRejectsInconsistentOptions) {
 
 TEST(SensorOptions, ErrorMessageNamesFileKeyAndExpectation) {
   try {
-    FromYaml("{model: custom, channels: 0, vertical_fov_deg: 30, horizontal_fov_deg: 360, "
-             "azimuth_steps: 100}")
+    FromYaml(
+        "{model: custom, channels: 0, vertical_fov_deg: 30, horizontal_fov_deg: 360, "
+        "azimuth_steps: 100}")
         .Validate("scenario.yaml");
     FAIL() << "expected an InputError";
   } catch (const InputError& e) {

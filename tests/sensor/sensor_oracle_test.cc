@@ -122,9 +122,9 @@ TEST(SensorOracle, TessellatedSphere) {
   // ray from inside exits it between its exits from the two spheres.
   double rho_max = 0.0;
   for (const auto& t : mesh.triangles)
-    rho_max = std::max(rho_max, testing::Circumradius(mesh.vertices[t[0]].cast<double>(),
-                                                      mesh.vertices[t[1]].cast<double>(),
-                                                      mesh.vertices[t[2]].cast<double>()));
+    rho_max =
+        std::max(rho_max, testing::Circumradius(mesh.vertices[t[0]].cast<double>(), mesh.vertices[t[1]].cast<double>(),
+                                                mesh.vertices[t[2]].cast<double>()));
   const double r_in = std::sqrt(kR * kR - rho_max * rho_max);
   const double sagitta = kR - r_in;
   ASSERT_LT(sagitta, kTolM) << "tessellation too coarse for a 1 mm analytic check";

@@ -18,11 +18,9 @@ namespace cb::sensor::testing {
 inline world::TriangleMesh BoxMesh(const Vec3& lo, const Vec3& hi) {
   world::TriangleMesh m;
   for (int i = 0; i < 8; ++i)
-    m.vertices.emplace_back(Vec3((i & 1) ? hi.x() : lo.x(), (i & 2) ? hi.y() : lo.y(),
-                                 (i & 4) ? hi.z() : lo.z())
-                                .cast<float>());
-  const int q[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4},
-                       {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+    m.vertices.emplace_back(
+        Vec3((i & 1) ? hi.x() : lo.x(), (i & 2) ? hi.y() : lo.y(), (i & 4) ? hi.z() : lo.z()).cast<float>());
+  const int q[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
   for (const auto& f : q) {
     m.triangles.emplace_back(f[0], f[1], f[2]);
     m.triangles.emplace_back(f[0], f[2], f[3]);
@@ -45,13 +43,13 @@ inline world::TriangleMesh IcoSphere(double r, int level) {
   std::vector<Vec3> v;
   std::vector<std::array<int, 3>> f;
   const double p = (1.0 + std::sqrt(5.0)) / 2.0;
-  for (const Vec3& c : {Vec3(-1, p, 0), Vec3(1, p, 0), Vec3(-1, -p, 0), Vec3(1, -p, 0),
-                        Vec3(0, -1, p), Vec3(0, 1, p), Vec3(0, -1, -p), Vec3(0, 1, -p),
-                        Vec3(p, 0, -1), Vec3(p, 0, 1), Vec3(-p, 0, -1), Vec3(-p, 0, 1)})
+  for (const Vec3& c :
+       {Vec3(-1, p, 0), Vec3(1, p, 0), Vec3(-1, -p, 0), Vec3(1, -p, 0), Vec3(0, -1, p), Vec3(0, 1, p), Vec3(0, -1, -p),
+        Vec3(0, 1, -p), Vec3(p, 0, -1), Vec3(p, 0, 1), Vec3(-p, 0, -1), Vec3(-p, 0, 1)})
     v.push_back(c.normalized());
-  f = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
-       {11, 10, 2}, {10, 7, 6}, {7, 1, 8},   {3, 9, 4},  {3, 4, 2},   {3, 2, 6}, {3, 6, 8},
-       {3, 8, 9},  {4, 9, 5},  {2, 4, 11},  {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
+  f = {{0, 11, 5},  {0, 5, 1},  {0, 1, 7},  {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
+       {11, 10, 2}, {10, 7, 6}, {7, 1, 8},  {3, 9, 4},  {3, 4, 2},   {3, 2, 6}, {3, 6, 8},
+       {3, 8, 9},   {4, 9, 5},  {2, 4, 11}, {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
   for (int l = 0; l < level; ++l) {
     std::map<std::pair<int, int>, int> mid;
     auto midpoint = [&](int a, int b) {
@@ -92,8 +90,7 @@ inline double SphereExitDistance(double r, const Vec3& o, const Vec3& d) {
 }
 
 /// Möller–Trumbore in double: the distance to triangle abc along o + t d, or +inf.
-inline double MollerTrumbore(const Vec3& o, const Vec3& d, const Vec3& a, const Vec3& b,
-                             const Vec3& c) {
+inline double MollerTrumbore(const Vec3& o, const Vec3& d, const Vec3& a, const Vec3& b, const Vec3& c) {
   constexpr double kInf = std::numeric_limits<double>::infinity();
   const Vec3 e1 = b - a, e2 = c - a;
   const Vec3 p = d.cross(e2);
@@ -114,8 +111,7 @@ inline double MollerTrumbore(const Vec3& o, const Vec3& d, const Vec3& a, const 
 inline double BruteForceHit(const world::TriangleMesh& m, const Vec3& o, const Vec3& d) {
   double best = std::numeric_limits<double>::infinity();
   for (const auto& t : m.triangles)
-    best = std::min(best, MollerTrumbore(o, d, m.vertices[t[0]].cast<double>(),
-                                         m.vertices[t[1]].cast<double>(),
+    best = std::min(best, MollerTrumbore(o, d, m.vertices[t[0]].cast<double>(), m.vertices[t[1]].cast<double>(),
                                          m.vertices[t[2]].cast<double>()));
   return best;
 }

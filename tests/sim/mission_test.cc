@@ -58,10 +58,9 @@ TEST_P(RoomMissionTest, FliesTheRouteHomeWithoutCollisionAndWritesItsFiles) {
   EXPECT_GT(s.distance_m, route - 3.0);
   EXPECT_LT(s.distance_m, route * 1.3);
   const nlohmann::json j = nlohmann::json::parse(ReadFile(m.dir / "run" / "summary.json"));
-  for (const char* key : {"planner", "world", "seed", "voxel_res_m", "duration_s", "explored_volume_m3",
-                          "distance_m", "coverage", "collisions", "min_clearance_m", "completed",
-                          "completion_time_s", "homed", "real_time_factor", "checkpoints",
-                          "stage_times", "config", "provenance"})
+  for (const char* key : {"planner", "world", "seed", "voxel_res_m", "duration_s", "explored_volume_m3", "distance_m",
+                          "coverage", "collisions", "min_clearance_m", "completed", "completion_time_s", "homed",
+                          "real_time_factor", "checkpoints", "stage_times", "config", "provenance"})
     EXPECT_TRUE(j.contains(key)) << key;
   EXPECT_TRUE(j["homed"].get<bool>());
   // Both checkpoints are reported; a mission that ended before one carries its final values there.
@@ -126,7 +125,8 @@ TEST(SensorFov, FromTheRayPatternOfEachModel) {
 
 TEST(RoomMission, UnreachableWaypointIsSkippedAndTheMissionEndsHome) {
   // (25, 5, 2) lies beyond the wall at x = 20: D*+ finds no path once the wall is mapped.
-  const RoomMission m = MakeRoomMission("unreachable", {"controller.name=pd", "planner.waypoints=[[25, 5, 2], [10, 5, 2]]"});
+  const RoomMission m =
+      MakeRoomMission("unreachable", {"controller.name=pd", "planner.waypoints=[[25, 5, 2], [10, 5, 2]]"});
   const RunSummary s = RunRoom(m);
   EXPECT_EQ(s.collisions, 0);
   const nlohmann::json j = nlohmann::json::parse(ReadFile(m.dir / "run" / "summary.json"));
@@ -138,8 +138,8 @@ TEST(RoomMission, UnreachableWaypointIsSkippedAndTheMissionEndsHome) {
 // explore sends it home at once. The home is the mission start from the first step (left to
 // D*+'s first Plan(), this mission would have no home and end "no path home").
 TEST(RoomMission, HomingFromTheStartIsHomedAtOnce) {
-  const RoomMission m = MakeRoomMission(
-      "home_first", {"planner.name=ref-paper", "mission.duration_s=5", "mission.checkpoints_s=[5]"});
+  const RoomMission m =
+      MakeRoomMission("home_first", {"planner.name=ref-paper", "mission.duration_s=5", "mission.checkpoints_s=[5]"});
   const RunSummary s = RunRoom(m);
   EXPECT_EQ(s.status, EndStatus::kCompleted) << s.status_reason;
   const nlohmann::json j = nlohmann::json::parse(ReadFile(m.dir / "run" / "summary.json"));
@@ -184,8 +184,7 @@ TEST(RoomMission, MapWaitIsWithinTheWallTimeAndOnlyInThePipeline) {
 // case has a scan every 4 s and a planning call every 10 s, so that two rows fall beside one
 // update (the first must not be left unfilled).
 TEST(RoomMission, PipelinedRowsAreTheSerialLoopsOnTheSameFlight) {
-  const std::vector<std::vector<std::string>> cases = {
-      {}, {"sensor.rate_hz=0.25", "planner.replan_period_s=10"}};
+  const std::vector<std::vector<std::string>> cases = {{}, {"sensor.rate_hz=0.25", "planner.replan_period_s=10"}};
   for (size_t c = 0; c < cases.size(); ++c) {
     std::string files[2][2];
     for (const bool pipeline : {true, false}) {
@@ -208,9 +207,9 @@ TEST(RoomMission, PipelinedRowsAreTheSerialLoopsOnTheSameFlight) {
 TEST(RoomMission, BodyWiderThanThePlannerThinksCollides) {
   // The planner keeps 0.2 m clear, the body has a 1.8 m radius: the start (2 m from the floor) is
   // clear, a goal 1 m from the wall y = 10 is not.
-  const RoomMission m = MakeRoomMission("collision", {"controller.name=pd", "vehicle.radius_m=1.8",
-                                                       "path_planner.vehicle_radius_m=0.2",
-                                                       "planner.waypoints=[[15, 9, 2]]"});
+  const RoomMission m =
+      MakeRoomMission("collision", {"controller.name=pd", "vehicle.radius_m=1.8", "path_planner.vehicle_radius_m=0.2",
+                                    "planner.waypoints=[[15, 9, 2]]"});
   const RunSummary s = RunRoom(m);
   EXPECT_EQ(s.status, EndStatus::kCollision) << s.status_reason;
   EXPECT_GE(s.collisions, 1);
@@ -225,9 +224,9 @@ TEST(RoomMission, BodyWiderThanThePlannerThinksCollides) {
 // back, and its known leaves clipped to the room hold the summary's final explored volume.
 TEST(RoomMission, SaveMapWritesTheFinalMapInBothFormats) {
   for (const std::string format : {"bt", "ot"}) {
-    const RoomMission m = MakeRoomMission("save_map_" + format, {"controller.name=pd", "mission.duration_s=8",
-                                                                  "mission.checkpoints_s=[]", "outputs.save_map=true",
-                                                                  "outputs.map_format=" + format});
+    const RoomMission m =
+        MakeRoomMission("save_map_" + format, {"controller.name=pd", "mission.duration_s=8", "mission.checkpoints_s=[]",
+                                               "outputs.save_map=true", "outputs.map_format=" + format});
     const RunSummary s = RunRoom(m);
     const std::filesystem::path file = m.dir / "run" / ("map." + format);
     ASSERT_TRUE(std::filesystem::exists(file)) << file;
@@ -246,7 +245,8 @@ TEST(RoomMission, SaveMapWritesTheFinalMapInBothFormats) {
       const octomap::point3d c = it.getCoordinate();
       const double lo[3] = {0, 0, 0}, hi[3] = {20, 10, 6};
       double v = 1;
-      for (int a = 0; a < 3; ++a) v *= std::max(0.0, std::min<double>(c(a) + h, hi[a]) - std::max<double>(c(a) - h, lo[a]));
+      for (int a = 0; a < 3; ++a)
+        v *= std::max(0.0, std::min<double>(c(a) + h, hi[a]) - std::max<double>(c(a) - h, lo[a]));
       known += v;
     }
     EXPECT_GT(known, 100.0);
@@ -304,8 +304,8 @@ TEST(Timeseries, WithoutWallClockColumnsOnlyThoseFieldsAreEmpty) {
 }
 
 TEST(RoomMission, WallClockColumnsAreMeasuredByDefault) {
-  const RoomMission m = MakeRoomMission("wall_clock_default", {"controller.name=pd", "mission.duration_s=5",
-                                                               "mission.checkpoints_s=[]"});
+  const RoomMission m =
+      MakeRoomMission("wall_clock_default", {"controller.name=pd", "mission.duration_s=5", "mission.checkpoints_s=[]"});
   RunRoom(m);
   const auto rows = ReadTimeseriesCsv(m.dir / "run" / "timeseries.csv");
   ASSERT_GE(rows.size(), 3u);

@@ -114,12 +114,13 @@ TEST(ParallelStages, SameFilesAsTheSerialLoop) {
     const bool beside = planner.find(' ') != std::string::npos;
     std::string files[2][2];
     for (int parallel = 0; parallel < 2; ++parallel) {
-      const auto dir = testing::FreshDir("parallel_stages_" + std::to_string(beside) + planner.substr(0, planner.find(' ')) +
-                                         std::to_string(parallel));
+      const auto dir = testing::FreshDir("parallel_stages_" + std::to_string(beside) +
+                                         planner.substr(0, planner.find(' ')) + std::to_string(parallel));
       const LoadedScenario s = LoadScenario(
           std::string(CAVEBENCH_SOURCE_DIR) + "/scenarios/smoke_ref.yaml",
-          {"planner.name=" + planner.substr(0, planner.find(' ')), "mission.duration_s=30", "mission.checkpoints_s=[30]",
-           "outputs.wall_clock_columns=false", std::string("timing.parallel_stages=") + (parallel ? "true" : "false"),
+          {"planner.name=" + planner.substr(0, planner.find(' ')), "mission.duration_s=30",
+           "mission.checkpoints_s=[30]", "outputs.wall_clock_columns=false",
+           std::string("timing.parallel_stages=") + (parallel ? "true" : "false"),
            // the serial loop: control_beside_map has no effect with the map pipeline
            "timing.map_pipeline=false", std::string("timing.control_beside_map=") + (beside ? "true" : "false")});
       RunOptions ro;
@@ -215,7 +216,8 @@ TEST(BlindRepeats, NoSecondWaitAtAnEdgeWhereAGoalWasGivenUp) {
       for (const Vec3& w : waits) nearest = std::min(nearest, (w - edge).norm());
       if (e.at("repeat").get<bool>()) {
         ++repeats;
-        EXPECT_LE(nearest, repeat_m + 1e-9) << "a goal given up at once at t=" << t << " s, away from every earlier wait";
+        EXPECT_LE(nearest, repeat_m + 1e-9)
+            << "a goal given up at once at t=" << t << " s, away from every earlier wait";
       } else {
         // It waited there: within 1 m of the edge (the wait's condition), give or take a row's flight.
         EXPECT_LT((position_at(t) - edge).norm(), 1.0 + 0.1) << "t=" << t;

@@ -34,8 +34,7 @@ inline world::TriangleMesh Room(const Vec3& lo, const Vec3& hi) {
 }
 
 /// Writes room.ply and room.yaml (start inside) into dir and returns the world file path.
-inline std::string WriteRoomWorld(const std::filesystem::path& dir, const Vec3& lo, const Vec3& hi,
-                                  const Vec3& start) {
+inline std::string WriteRoomWorld(const std::filesystem::path& dir, const Vec3& lo, const Vec3& hi, const Vec3& start) {
   world::SaveMeshPly(Room(lo, hi), (dir / "room.ply").string());
   std::ofstream w(dir / "room.yaml");
   w << "name: room\nmeshes:\n  - {file: room.ply}\n"

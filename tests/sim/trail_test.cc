@@ -64,12 +64,12 @@ TEST(CutAtUnknown, StopsAtTheLastKnownSampleBeforeUnknownSpace) {
   // A level detour through unknown space with known space on both sides: flown through when the
   // unknown stretch is at most two voxels (1 m here) of path, cut before it when longer. The
   // corridor's free voxels are y in [0, 0.5); the detours leave it sideways and come back.
-  std::vector<Vec3> short_hop = {Vec3(1.1, 0.1, 0.1), Vec3(1.1, 0.7, 0.1), Vec3(1.35, 0.7, 0.1),
-                                 Vec3(1.35, 0.1, 0.1), Vec3(2.1, 0.1, 0.1)};  // ~0.65 m unknown
+  std::vector<Vec3> short_hop = {Vec3(1.1, 0.1, 0.1), Vec3(1.1, 0.7, 0.1), Vec3(1.35, 0.7, 0.1), Vec3(1.35, 0.1, 0.1),
+                                 Vec3(2.1, 0.1, 0.1)};  // ~0.65 m unknown
   EXPECT_FALSE(CutAtUnknown(map, &short_hop).allFinite());
   EXPECT_EQ(short_hop.size(), 5u);
-  std::vector<Vec3> long_hop = {Vec3(1.1, 0.1, 0.1), Vec3(1.1, 0.9, 0.1), Vec3(1.6, 0.9, 0.1),
-                                Vec3(1.6, 0.1, 0.1), Vec3(2.1, 0.1, 0.1)};  // ~1.3 m unknown
+  std::vector<Vec3> long_hop = {Vec3(1.1, 0.1, 0.1), Vec3(1.1, 0.9, 0.1), Vec3(1.6, 0.9, 0.1), Vec3(1.6, 0.1, 0.1),
+                                Vec3(2.1, 0.1, 0.1)};  // ~1.3 m unknown
   const Vec3 hop_edge = CutAtUnknown(map, &long_hop);
   ASSERT_TRUE(hop_edge.allFinite());
   EXPECT_EQ(long_hop.size(), 2u);  // the start, then the edge on the first (sideways) segment
@@ -257,7 +257,6 @@ TEST(Trail, RetraceGoesBackToTheLatestBreadcrumbOutsideThePocketAndCutsLoops) {
   EXPECT_FALSE(trail.Retrace(map, here, never, 3, &plan, &retrace));
   EXPECT_EQ(calls, 3);
 }
-
 
 // The goal shift of path_planner.unseen_surfaces: a goal over an unseen floor beside rock goes to
 // the nearest cell that is passable, known free and out of every unseen surface's clearance ball.

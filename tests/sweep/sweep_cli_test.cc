@@ -34,9 +34,9 @@ const std::string kExe = CAVEBENCH_EXE;
 
 TEST(SweepCli, AFailingCellDoesNotStopTheSweepAndIsListedWithItsReason) {
   const auto dir = FreshDir("failing");
-  const std::string scenario = WriteText(
-      dir / "s.yaml", ShortScenario("sweep: {world: [" + testing::SmallCave() + ", " + (dir / "missing.yaml").string() +
-                                    "], seed: [1]}"));
+  const std::string scenario =
+      WriteText(dir / "s.yaml", ShortScenario("sweep: {world: [" + testing::SmallCave() + ", " +
+                                              (dir / "missing.yaml").string() + "], seed: [1]}"));
   const fs::path out = dir / "out";
   EXPECT_EQ(Shell(kExe + " sweep " + scenario + " --out " + out.string() + " -j 2", dir / "sweep.log"), 1)
       << Slurp(dir / "sweep.log");
@@ -129,7 +129,8 @@ TEST(SweepCli, ResumeAfterAnInterruptionEqualsAnUninterruptedSweep) {
   ASSERT_EQ(Shell(kExe + " table " + ref.string(), dir / "table.log"), 0) << Slurp(dir / "table.log");
   EXPECT_TRUE(fs::is_regular_file(ref / "table.md"));
   EXPECT_EQ(ReadCsv(ref / "table.csv").rows.size(), 2u * 2u);  // 2 checkpoints × 2 noise levels
-  ASSERT_EQ(Shell(kExe + " table " + ref.string() + " --format csv --out " + (dir / "t.csv").string(), dir / "t.log"), 0);
+  ASSERT_EQ(Shell(kExe + " table " + ref.string() + " --format csv --out " + (dir / "t.csv").string(), dir / "t.log"),
+            0);
   EXPECT_EQ(Slurp(dir / "t.csv"), Slurp(ref / "table.csv"));
 }
 
@@ -170,9 +171,9 @@ TEST(SweepCli, SigkillMidwayThenResumeLosesNoFinishedCellAndEqualsAnUninterrupte
   // the OOM killer, a node failure or `kill -9` of the job), so no handler runs. The cells write
   // timeseries.csv without the wall-clock columns, so each cell's files can be compared byte for byte.
   const auto dir = FreshDir("sigkill");
-  const std::string scenario = WriteText(
-      dir / "s.yaml", ShortScenario("outputs: {wall_clock_columns: false}\n"
-                                    "sweep: {seed: [1, 2, 3], sensor.noise_std_m: [0.0, 0.02]}"));
+  const std::string scenario =
+      WriteText(dir / "s.yaml", ShortScenario("outputs: {wall_clock_columns: false}\n"
+                                              "sweep: {seed: [1, 2, 3], sensor.noise_std_m: [0.0, 0.02]}"));
   const fs::path ref = dir / "ref", part = dir / "part";
   ASSERT_EQ(Shell(kExe + " sweep " + scenario + " --out " + ref.string() + " -j 2 --quiet", dir / "ref.log"), 0)
       << Slurp(dir / "ref.log");
@@ -310,15 +311,15 @@ TEST(SweepCli, RunCellRefusesABadIndexAndAChangedScenario) {
       << Slurp(dir / "plan.log");
   const std::string plan = (dir / "out" / "plan.json").string();
   EXPECT_EQ(Shell(kExe + " run-cell " + plan + " 2", dir / "range.log"), 2);
-  EXPECT_NE(Slurp(dir / "range.log").find("cell index 2 out of range: the plan has 2 cells (0..1)"),
-            std::string::npos)
+  EXPECT_NE(Slurp(dir / "range.log").find("cell index 2 out of range: the plan has 2 cells (0..1)"), std::string::npos)
       << Slurp(dir / "range.log");
   WriteText(scenario, ShortScenario("sweep: {seed: [1, 3]}"));
   EXPECT_EQ(Shell(kExe + " run-cell " + plan + " 0", dir / "changed.log"), 2);
   EXPECT_NE(Slurp(dir / "changed.log").find("changed since this plan was made"), std::string::npos)
       << Slurp(dir / "changed.log");
   // Resuming a directory planned from another scenario version is refused too.
-  EXPECT_EQ(Shell(kExe + " sweep " + scenario + " --out " + (dir / "out").string() + " --resume", dir / "other.log"), 2);
+  EXPECT_EQ(Shell(kExe + " sweep " + scenario + " --out " + (dir / "out").string() + " --resume", dir / "other.log"),
+            2);
   EXPECT_NE(Slurp(dir / "other.log").find("cannot be resumed"), std::string::npos) << Slurp(dir / "other.log");
   // An unknown sweep key fails before anything runs, naming the file and the key.
   const std::string bad = WriteText(dir / "bad.yaml", ShortScenario("sweep: {map.resolutoin_m: [0.3]}"));

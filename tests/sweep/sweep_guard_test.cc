@@ -43,8 +43,8 @@ TEST(SweepGuards, PlanningManyCellsIsNotQuadratic) {
 
 TEST(SweepGuards, ASetOnASweptKeyIsRefusedAndOthersApplyToEveryCell) {
   const auto dir = FreshDir("set_conflict");
-  const std::string scenario = WriteText(
-      dir / "s.yaml", ShortScenario("sweep:\n  seed: [1, 2]\n  cells:\n    - {map.resolution_m: 0.7}\n"));
+  const std::string scenario =
+      WriteText(dir / "s.yaml", ShortScenario("sweep:\n  seed: [1, 2]\n  cells:\n    - {map.resolution_m: 0.7}\n"));
   for (const char* set : {"seed=3", "map.resolution_m=0.4", "map={resolution_m: 0.4}"}) {
     try {
       PlanSweep(scenario, {set});

@@ -29,9 +29,10 @@ InputError PlanError(const std::string& path) {
 
 TEST(SweepPlan, GridIsTheCartesianProductFirstAxisOutermostThenExtraCells) {
   const auto dir = FreshDir("grid");
-  const std::string path = WriteText(dir / "s.yaml", ShortScenario(
-      "sweep:\n  map.resolution_m: [0.5, 0.7]\n  seed: [1, 2, 3]\n"
-      "  cells:\n    - {map.resolution_m: 0.9, mission.duration_s: 4, mission.checkpoints_s: [4]}\n"));
+  const std::string path = WriteText(
+      dir / "s.yaml",
+      ShortScenario("sweep:\n  map.resolution_m: [0.5, 0.7]\n  seed: [1, 2, 3]\n"
+                    "  cells:\n    - {map.resolution_m: 0.9, mission.duration_s: 4, mission.checkpoints_s: [4]}\n"));
   const SweepPlan plan = PlanSweep(path);
   ASSERT_EQ(plan.cells.size(), 7u);
   const double res[] = {0.5, 0.5, 0.5, 0.7, 0.7, 0.7};
@@ -55,7 +56,8 @@ TEST(SweepPlan, GridIsTheCartesianProductFirstAxisOutermostThenExtraCells) {
 
 TEST(SweepPlan, IdIsTheHashOfTheResolvedConfigurationAsLoadScenarioReadsIt) {
   const auto dir = FreshDir("ids");
-  const std::string path = WriteText(dir / "s.yaml", ShortScenario("sweep: {seed: [1, 2], controller.name: [pd, nmpc]}"));
+  const std::string path =
+      WriteText(dir / "s.yaml", ShortScenario("sweep: {seed: [1, 2], controller.name: [pd, nmpc]}"));
   const SweepPlan a = PlanSweep(path), b = PlanSweep(path);
   ASSERT_EQ(a.cells.size(), 4u);
   for (size_t i = 0; i < a.cells.size(); ++i) {
@@ -67,8 +69,8 @@ TEST(SweepPlan, IdIsTheHashOfTheResolvedConfigurationAsLoadScenarioReadsIt) {
   EXPECT_EQ(a.cells[0].id.rfind("seed1-pd-", 0), 0u) << a.cells[0].id;
 
   // The same values written differently give the same ids.
-  const std::string same = WriteText(dir / "same.yaml",
-                                     ShortScenario("sweep: {seed: [1, 2], controller.name: ['pd', \"nmpc\"]}"));
+  const std::string same =
+      WriteText(dir / "same.yaml", ShortScenario("sweep: {seed: [1, 2], controller.name: ['pd', \"nmpc\"]}"));
   const SweepPlan c = PlanSweep(same);
   for (size_t i = 0; i < a.cells.size(); ++i) EXPECT_EQ(a.cells[i].id, c.cells[i].id);
 
@@ -77,8 +79,8 @@ TEST(SweepPlan, IdIsTheHashOfTheResolvedConfigurationAsLoadScenarioReadsIt) {
   text.replace(text.find("max_range_m: 30"), 15, "max_range_m: 25");
   const SweepPlan d = PlanSweep(WriteText(dir / "range.yaml", text));
   for (size_t i = 0; i < a.cells.size(); ++i) EXPECT_NE(a.cells[i].id, d.cells[i].id);
-  const SweepPlan e = PlanSweep(WriteText(dir / "seed.yaml",
-                                          ShortScenario("sweep: {seed: [1, 7], controller.name: [pd, nmpc]}")));
+  const SweepPlan e =
+      PlanSweep(WriteText(dir / "seed.yaml", ShortScenario("sweep: {seed: [1, 7], controller.name: [pd, nmpc]}")));
   EXPECT_EQ(a.cells[0].id, e.cells[0].id);
   EXPECT_EQ(a.cells[1].id, e.cells[1].id);
   EXPECT_NE(a.cells[2].id, e.cells[2].id);
@@ -190,12 +192,11 @@ TEST(SweepCollect, ResultsAndManifestFromHandMadeCells) {
   EXPECT_EQ(n.pending, 1u);
 
   const auto csv = ReadCsv(dir / "results.csv");
-  EXPECT_EQ(csv.header,
-            (std::vector<std::string>{"index", "id", "seed", "status", "status_reason", "planner", "voxel_res_m",
-                                      "duration_s", "explored_volume_m3", "distance_m", "coverage", "collisions",
-                                      "min_clearance_m", "explored_volume_m3_at_2s", "distance_m_at_2s",
-                                      "explored_volume_m3_at_5s", "distance_m_at_5s", "wall_time_s",
-                                      "real_time_factor"}));
+  EXPECT_EQ(csv.header, (std::vector<std::string>{
+                            "index", "id", "seed", "status", "status_reason", "planner", "voxel_res_m", "duration_s",
+                            "explored_volume_m3", "distance_m", "coverage", "collisions", "min_clearance_m",
+                            "explored_volume_m3_at_2s", "distance_m_at_2s", "explored_volume_m3_at_5s",
+                            "distance_m_at_5s", "wall_time_s", "real_time_factor"}));
   ASSERT_EQ(csv.rows.size(), 3u);
   EXPECT_EQ(csv.rows[0].at("id"), p.cells[0].id);
   EXPECT_EQ(csv.rows[0].at("seed"), "1");

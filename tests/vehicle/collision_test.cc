@@ -18,8 +18,7 @@ world::TriangleMesh BoxRoom(const Vec3& lo, const Vec3& hi) {
     m.vertices.emplace_back(static_cast<float>((i & 1) ? hi.x() : lo.x()),
                             static_cast<float>((i & 2) ? hi.y() : lo.y()),
                             static_cast<float>((i & 4) ? hi.z() : lo.z()));
-  const int quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4},
-                           {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+  const int quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
   for (const auto& q : quads) {
     m.triangles.emplace_back(q[0], q[1], q[2]);
     m.triangles.emplace_back(q[0], q[2], q[3]);
@@ -33,9 +32,7 @@ class BoxRoomTest : public ::testing::Test {
   world::EmbreeScene scene{BoxRoom(lo, hi)};
   CollisionChecker checker{scene, 0.4};
 
-  double WallDistance(const Vec3& p) const {
-    return std::min((p - lo).minCoeff(), (hi - p).minCoeff());
-  }
+  double WallDistance(const Vec3& p) const { return std::min((p - lo).minCoeff(), (hi - p).minCoeff()); }
 };
 
 TEST_F(BoxRoomTest, FarFromWallsNoCollision) {
@@ -66,9 +63,7 @@ TEST_F(BoxRoomTest, ClearanceEqualsAnalyticWallDistance) {
   }
 }
 
-TEST_F(BoxRoomTest, ClearanceSaturatesAtMax) {
-  EXPECT_EQ(checker.Clearance(Vec3(5, 4, 2), 1.0), 1.0);
-}
+TEST_F(BoxRoomTest, ClearanceSaturatesAtMax) { EXPECT_EQ(checker.Clearance(Vec3(5, 4, 2), 1.0), 1.0); }
 
 TEST_F(BoxRoomTest, SegmentCheckCatchesAPassThroughTheWall) {
   // Both endpoints are clear (one inside, one outside the room), the segment crosses the wall.

@@ -28,8 +28,8 @@ TEST(Quadrotor, HoverHoldsAltitudeExactly) {
 //   v(t) = c/A (1 − e^{−At}) − c (e^{−t/τ} − e^{−At}) / (A − 1/τ),  c = g K θr.
 TEST(Quadrotor, PitchStepMatchesLinearAnalyticSolution) {
   VehicleOptions o;
-  const double theta_ref = 0.01, A = o.drag_x_per_s, tau = o.pitch_time_constant_s,
-               K = o.pitch_gain, b = 1.0 / tau, c = kGravity * K * theta_ref;
+  const double theta_ref = 0.01, A = o.drag_x_per_s, tau = o.pitch_time_constant_s, K = o.pitch_gain, b = 1.0 / tau,
+               c = kGravity * K * theta_ref;
   Quadrotor q(o, State{});
   Command cmd;
   cmd.pitch_ref_rad = theta_ref;
@@ -113,9 +113,8 @@ TEST(Quadrotor, Rk4IsFourthOrder) {
     return s;
   };
   auto error = [](const State& a, const State& b) {
-    return std::sqrt((a.p - b.p).squaredNorm() + (a.v - b.v).squaredNorm() +
-                     std::pow(a.roll - b.roll, 2) + std::pow(a.pitch - b.pitch, 2) +
-                     std::pow(a.yaw - b.yaw, 2));
+    return std::sqrt((a.p - b.p).squaredNorm() + (a.v - b.v).squaredNorm() + std::pow(a.roll - b.roll, 2) +
+                     std::pow(a.pitch - b.pitch, 2) + std::pow(a.yaw - b.yaw, 2));
   };
   const State ref = integrate(4096);
   const double e1 = error(integrate(16), ref);

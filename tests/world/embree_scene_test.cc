@@ -20,8 +20,8 @@ double SegmentDistance(const Vec3& p, const Vec3& a, const Vec3& b) {
 double TriangleDistance(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
   const Vec3 n = (b - a).cross(c - a);
   const Vec3 q = p - n.dot(p - a) / n.squaredNorm() * n;  // projection on the plane
-  const bool inside = n.dot((b - a).cross(q - a)) >= 0 && n.dot((c - b).cross(q - b)) >= 0 &&
-                      n.dot((a - c).cross(q - c)) >= 0;
+  const bool inside =
+      n.dot((b - a).cross(q - a)) >= 0 && n.dot((c - b).cross(q - b)) >= 0 && n.dot((a - c).cross(q - c)) >= 0;
   if (inside) return (p - q).norm();
   return std::min({SegmentDistance(p, a, b), SegmentDistance(p, b, c), SegmentDistance(p, c, a)});
 }
@@ -37,8 +37,7 @@ TEST(EmbreeScene, ClosestDistanceMatchesBruteForce) {
     double brute = std::numeric_limits<double>::infinity();
     for (const auto& t : mesh.triangles)
       brute = std::min(brute, TriangleDistance(p, mesh.vertices[t[0]].cast<double>(),
-                                               mesh.vertices[t[1]].cast<double>(),
-                                               mesh.vertices[t[2]].cast<double>()));
+                                               mesh.vertices[t[1]].cast<double>(), mesh.vertices[t[2]].cast<double>()));
     Vec3 closest;
     const double d = scene.ClosestDistance(p, 100.0, &closest);
     EXPECT_NEAR(d, brute, 1e-4) << p.transpose();

@@ -69,7 +69,8 @@ TEST(GroundTruth, SphereVolumeWithinVoxelisationError) {
   const double volume = SignedVolume(sphere);  // the polyhedron's exact volume
   double area = 0;
   for (const auto& t : sphere.triangles)
-    area += 0.5 * (sphere.vertices[t[1]] - sphere.vertices[t[0]]).cross(sphere.vertices[t[2]] - sphere.vertices[t[0]]).norm();
+    area += 0.5 *
+            (sphere.vertices[t[1]] - sphere.vertices[t[0]]).cross(sphere.vertices[t[2]] - sphere.vertices[t[0]]).norm();
   World w = MakeWorld(sphere, Vec3(0.1, 0.1, 0.1));
   const EmbreeScene scene(w.mesh);
   double last_err = 1e9;

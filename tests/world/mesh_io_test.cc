@@ -59,8 +59,7 @@ TEST_P(LoaderTest, YUpFileLoadsZUp) {
   WriteText(path, GetParam().write(BoxMesh(kLo, kHi)));
   MeshLoadOptions o;
   o.up_axis = "y";
-  ExpectBox(LoadMesh(path.string(), o), Vec3(kLo.x(), -kHi.z(), kLo.y()), Vec3(kHi.x(), -kLo.z(), kHi.y()),
-            kVolume);
+  ExpectBox(LoadMesh(path.string(), o), Vec3(kLo.x(), -kHi.z(), kLo.y()), Vec3(kHi.x(), -kLo.z(), kHi.y()), kVolume);
 }
 
 INSTANTIATE_TEST_SUITE_P(Formats, LoaderTest,
@@ -99,16 +98,18 @@ TEST(LoadMeshErrors, MissingFileNamesIt) {
 TEST(LoadMeshErrors, MalformedFilesNameThemAndWrapAssimp) {
   const auto dir = TestDir();
   // A PLY header promising more data than there is, an STL with a broken facet, a DAE that is not XML.
-  WriteText(dir / "trunc.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 100\nproperty float x\n"
-                               "property float y\nproperty float z\nelement face 10\n"
-                               "property list uchar int vertex_indices\nend_header\n\x01\x02");
+  WriteText(dir / "trunc.ply",
+            "ply\nformat binary_little_endian 1.0\nelement vertex 100\nproperty float x\n"
+            "property float y\nproperty float z\nelement face 10\n"
+            "property list uchar int vertex_indices\nend_header\n\x01\x02");
   WriteText(dir / "bad.dae", "<COLLADA><library_geometries><geometry>");
   WriteText(dir / "noise.stl", "this is not a mesh at all");
   WriteText(dir / "empty.obj", "# no faces\nv 0 0 0\nv 1 0 0\n");
   // Faces referencing vertices that do not exist (assimp passes these through for PLY).
-  WriteText(dir / "index.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
-                               "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
-                               "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n");
+  WriteText(dir / "index.ply",
+            "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+            "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
+            "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n");
   WriteText(dir / "index.obj", "v 0 0 0\nv 1 0 0\nf 1 2 9\n");
   for (const char* name : {"trunc.ply", "bad.dae", "noise.stl", "empty.obj", "index.ply", "index.obj"}) {
     const std::string path = (dir / name).string();
@@ -227,8 +228,7 @@ TEST(LoadMeshErrors, EveryTruncationOfEveryFormatIsRefused) {
       WriteText(cut, k.text.substr(0, len));
       try {
         LoadMesh(cut.string());
-        ADD_FAILURE() << k.ext << " case " << c << ": a cut to " << len << " of " << k.text.size()
-                      << " bytes loaded";
+        ADD_FAILURE() << k.ext << " case " << c << ": a cut to " << len << " of " << k.text.size() << " bytes loaded";
         break;
       } catch (const InputError& e) {
         EXPECT_EQ(e.file(), cut.string());

@@ -29,10 +29,9 @@ std::string Sdf(const std::string& world_body) {
 
 std::string MeshLink(const std::string& uri, const std::string& link_pose = "", const std::string& coll_pose = "",
                      const std::string& scale = "") {
-  return "<link name='link'>" + (link_pose.empty() ? "" : "<pose>" + link_pose + "</pose>") +
-         "<collision name='c'>" + (coll_pose.empty() ? "" : "<pose>" + coll_pose + "</pose>") +
-         "<geometry><mesh><uri>" + uri + "</uri>" + (scale.empty() ? "" : "<scale>" + scale + "</scale>") +
-         "</mesh></geometry></collision></link>";
+  return "<link name='link'>" + (link_pose.empty() ? "" : "<pose>" + link_pose + "</pose>") + "<collision name='c'>" +
+         (coll_pose.empty() ? "" : "<pose>" + coll_pose + "</pose>") + "<geometry><mesh><uri>" + uri + "</uri>" +
+         (scale.empty() ? "" : "<scale>" + scale + "</scale>") + "</mesh></geometry></collision></link>";
 }
 
 // Every vertex of `got` is one of `want` (within tol) and every one of `want` is among `got`'s.
@@ -60,10 +59,9 @@ TEST(SdfImport, NestedPosesComposeWorldModelLinkCollision) {
   const Vec3 lo(0, 0, 0), hi(1, 2, 3);  // asymmetric: its placed corners identify the transform
   WriteText(dir / "box.obj", ToObj(BoxMesh(lo, hi)));
   // A at (1 2 3) yawed 90 deg; B inside A at (1 0 0); link at (0 0 1) rolled 90 deg; collision at (0 1 0).
-  WriteText(dir / "w.sdf", Sdf("<model name='A'><pose>1 2 3 0 0 " + kHalfPiText +
-                               "</pose><model name='B'><pose>1 0 0 0 0 0</pose>" +
-                               MeshLink("box.obj", "0 0 1 " + kHalfPiText + " 0 0", "0 1 0 0 0 0") +
-                               "</model></model>"));
+  WriteText(dir / "w.sdf",
+            Sdf("<model name='A'><pose>1 2 3 0 0 " + kHalfPiText + "</pose><model name='B'><pose>1 0 0 0 0 0</pose>" +
+                MeshLink("box.obj", "0 0 1 " + kHalfPiText + " 0 0", "0 1 0 0 0 0") + "</model></model>"));
   const SdfWorld w = ParseSdfWorld((dir / "w.sdf").string(), {});
   ASSERT_EQ(w.geometries.size(), 1u);
   EXPECT_EQ(w.geometries[0].model, "A::B");
@@ -93,11 +91,10 @@ TEST(SdfImport, StatePoseReplacesModelPose) {
   WriteText(dir / "box.obj", ToObj(BoxMesh(Vec3(0, 0, 0), Vec3(1, 1, 1))));
   // The model's own pose says (10 0 0); the state (written after the model, as Gazebo saves it)
   // says (-3 4 2.5) yawed 90 deg; the link keeps its own offset (0 0 1) relative to the model.
-  WriteText(dir / "w.sdf",
-            Sdf("<model name='m'><pose>10 0 0 0 0 0</pose>" + MeshLink("box.obj", "0 0 1 0 0 0") + "</model>" +
-                "<model name='n'><pose>0 0 7 0 0 0</pose>" + MeshLink("box.obj") + "</model>" +
-                "<state world_name='w'><model name='m'><pose>-3 4 2.5 0 0 " + kHalfPiText +
-                "</pose><link name='link'><pose>99 99 99 0 0 0</pose></link></model></state>"));
+  WriteText(dir / "w.sdf", Sdf("<model name='m'><pose>10 0 0 0 0 0</pose>" + MeshLink("box.obj", "0 0 1 0 0 0") +
+                               "</model>" + "<model name='n'><pose>0 0 7 0 0 0</pose>" + MeshLink("box.obj") +
+                               "</model>" + "<state world_name='w'><model name='m'><pose>-3 4 2.5 0 0 " + kHalfPiText +
+                               "</pose><link name='link'><pose>99 99 99 0 0 0</pose></link></model></state>"));
   const SdfWorld w = ParseSdfWorld((dir / "w.sdf").string(), {});
   ASSERT_EQ(w.geometries.size(), 2u);
   EXPECT_LT((w.geometries[0].T_world_geometry.translation() - Vec3(-3, 4, 3.5)).norm(), 1e-9);
@@ -163,8 +160,10 @@ TEST(SdfImport, PrimitivesAreMeshed) {
   WriteText(dir / "w.sdf",
             Sdf("<model name='p'><pose>1 2 3 0 0 0</pose><link name='l'>"
                 "<collision name='b'><geometry><box><size>2 4 6</size></box></geometry></collision>"
-                "<collision name='s'><pose>10 0 0 0 0 0</pose><geometry><sphere><radius>0.5</radius></sphere></geometry></collision>"
-                "<collision name='c'><pose>-10 0 0 0 0 0</pose><geometry><cylinder><radius>1</radius><length>2</length></cylinder></geometry></collision>"
+                "<collision name='s'><pose>10 0 0 0 0 "
+                "0</pose><geometry><sphere><radius>0.5</radius></sphere></geometry></collision>"
+                "<collision name='c'><pose>-10 0 0 0 0 "
+                "0</pose><geometry><cylinder><radius>1</radius><length>2</length></cylinder></geometry></collision>"
                 "</link></model>"));
   const SdfWorld w = ParseSdfWorld((dir / "w.sdf").string(), {});
   ASSERT_EQ(w.geometries.size(), 3u);
@@ -195,7 +194,8 @@ TEST(SdfImport, ReportsWhatItSkips) {
                 "<actor name='walker'/>"
                 "<model name='ground_plane'><link name='link'><collision name='collision'><geometry><plane>"
                 "<normal>0 0 1</normal></plane></geometry></collision></link></model>"
-                "<model name='m'><plugin name='p2' filename='liby.so'/>" + MeshLink("box.obj") + "</model>"));
+                "<model name='m'><plugin name='p2' filename='liby.so'/>" +
+                MeshLink("box.obj") + "</model>"));
   const SdfWorld w = ParseSdfWorld((dir / "w.sdf").string(), {});
   EXPECT_EQ(w.geometries.size(), 1u);
   std::string all;
@@ -211,8 +211,11 @@ TEST(SdfImport, GroundPlaneMeshedOnRequestUnderTheWholeWorld) {
   WriteText(dir / "w.sdf",
             Sdf("<model name='ground_plane'><pose>0 0 -0.5 0 0 0</pose><link name='link'><collision name='collision'>"
                 "<geometry><plane><normal>0 0 1</normal><size>1 1</size></plane></geometry></collision></link></model>"
-                "<model name='a'><pose>10 -20 0 0 0 0</pose>" + MeshLink("box.obj") + "</model>"
-                "<model name='b'><pose>-30 5 2 0 0 0</pose>" + MeshLink("box.obj") + "</model>"));
+                "<model name='a'><pose>10 -20 0 0 0 0</pose>" +
+                MeshLink("box.obj") +
+                "</model>"
+                "<model name='b'><pose>-30 5 2 0 0 0</pose>" +
+                MeshLink("box.obj") + "</model>"));
   SdfImportOptions opt;
   opt.ground_planes = true;
   const SdfWorld w = ParseSdfWorld((dir / "w.sdf").string(), opt);
@@ -236,8 +239,8 @@ TEST(SdfImport, GroundPlaneMeshedOnRequestUnderTheWholeWorld) {
 TEST(SdfImport, MissingModelIsAnErrorNamingItUnlessSkipped) {
   const fs::path dir = TestDir();
   WriteText(dir / "box.obj", ToObj(BoxMesh(Vec3(0, 0, 0), Vec3(1, 1, 1))));
-  WriteText(dir / "w.sdf", Sdf("<model name='ok'>" + MeshLink("box.obj") + "</model>" +
-                               "<model name='tile_x_1'>" + MeshLink("model://tile_x/meshes/t.obj") + "</model>" +
+  WriteText(dir / "w.sdf", Sdf("<model name='ok'>" + MeshLink("box.obj") + "</model>" + "<model name='tile_x_1'>" +
+                               MeshLink("model://tile_x/meshes/t.obj") + "</model>" +
                                "<include><uri>model://nowhere</uri></include>"));
   try {
     ParseSdfWorld((dir / "w.sdf").string(), {});
@@ -261,7 +264,9 @@ TEST(SdfImport, MissingModelIsAnErrorNamingItUnlessSkipped) {
 TEST(SdfImport, MalformedXmlNamesFileAndLine) {
   const fs::path dir = TestDir();
   // Line 4 opens <model>, line 5 closes another element: tinyxml2 names the unclosed element's line.
-  WriteText(dir / "bad.sdf", "<?xml version='1.0'?>\n<sdf version='1.6'>\n<world name='w'>\n<model name='m'>\n</link>\n</world></sdf>\n");
+  WriteText(
+      dir / "bad.sdf",
+      "<?xml version='1.0'?>\n<sdf version='1.6'>\n<world name='w'>\n<model name='m'>\n</link>\n</world></sdf>\n");
   try {
     ParseSdfWorld((dir / "bad.sdf").string(), {});
     FAIL() << "expected an InputError";
@@ -271,7 +276,9 @@ TEST(SdfImport, MalformedXmlNamesFileAndLine) {
     EXPECT_NE(e.message().find("model"), std::string::npos) << e.what();
   }
   // A malformed pose names the element and its line.
-  WriteText(dir / "pose.sdf", "<sdf version='1.6'>\n<world name='w'>\n<model name='m'>\n<pose>1 2 three 0 0 0</pose>\n</model></world></sdf>\n");
+  WriteText(dir / "pose.sdf",
+            "<sdf version='1.6'>\n<world name='w'>\n<model name='m'>\n<pose>1 2 three 0 0 "
+            "0</pose>\n</model></world></sdf>\n");
   try {
     ParseSdfWorld((dir / "pose.sdf").string(), {});
     FAIL() << "expected an InputError";

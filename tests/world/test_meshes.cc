@@ -37,13 +37,12 @@ TriangleMesh BoxMesh(const Vec3& lo, const Vec3& hi) {
 
 TriangleMesh IcoSphere(const Vec3& centre, double r, int levels) {
   const double t = (1.0 + std::sqrt(5.0)) / 2.0;
-  std::vector<Vec3> v = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
-                         {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
+  std::vector<Vec3> v = {{-1, t, 0},  {1, t, 0},  {-1, -t, 0}, {1, -t, 0}, {0, -1, t},  {0, 1, t},
+                         {0, -1, -t}, {0, 1, -t}, {t, 0, -1},  {t, 0, 1},  {-t, 0, -1}, {-t, 0, 1}};
   for (auto& p : v) p.normalize();
-  std::vector<Eigen::Vector3i> f = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
-                                    {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
-                                    {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
-                                    {4, 9, 5},  {2, 4, 11}, {6, 2, 10},  {8, 6, 7},  {9, 8, 1}};
+  std::vector<Eigen::Vector3i> f = {{0, 11, 5},  {0, 5, 1},  {0, 1, 7},  {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
+                                    {11, 10, 2}, {10, 7, 6}, {7, 1, 8},  {3, 9, 4},  {3, 4, 2},   {3, 2, 6}, {3, 6, 8},
+                                    {3, 8, 9},   {4, 9, 5},  {2, 4, 11}, {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
   for (int l = 0; l < levels; ++l) {
     std::map<std::pair<int, int>, int> mid;
     auto midpoint = [&](int a, int b) {
@@ -117,7 +116,8 @@ std::string ToDae(const TriangleMesh& m, const std::string& up_axis_tag) {
     << "\" stride=\"3\"><param name=\"X\" type=\"float\"/><param name=\"Y\" type=\"float\"/>"
     << "<param name=\"Z\" type=\"float\"/></accessor></technique_common></source>\n"
     << "  <vertices id=\"g-vtx\"><input semantic=\"POSITION\" source=\"#g-pos\"/></vertices>\n"
-    << "  <triangles count=\"" << m.triangles.size() << "\"><input semantic=\"VERTEX\" source=\"#g-vtx\" offset=\"0\"/><p>";
+    << "  <triangles count=\"" << m.triangles.size()
+    << "\"><input semantic=\"VERTEX\" source=\"#g-vtx\" offset=\"0\"/><p>";
   for (const auto& t : m.triangles) s << t[0] << " " << t[1] << " " << t[2] << " ";
   s << "</p></triangles>\n </mesh></geometry></library_geometries>\n"
     << " <library_visual_scenes><visual_scene id=\"S\" name=\"S\"><node id=\"n\" name=\"n\">"

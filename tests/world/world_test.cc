@@ -67,8 +67,9 @@ start: {x: 1, y: 1, z: 6, yaw: 0.5}
 
 TEST(LoadWorld, ExplicitBoundsAndDefaultName) {
   const auto dir = WriteTiles();
-  WriteText(dir / "cave_a.yaml", "meshes: [{file: tiles/box.obj}]\nstart: {x: 1, y: 0.5, z: 0.5}\n"
-                                 "bounds: {min: [-1, -1, -1], max: [3, 2, 2]}\n");
+  WriteText(dir / "cave_a.yaml",
+            "meshes: [{file: tiles/box.obj}]\nstart: {x: 1, y: 0.5, z: 0.5}\n"
+            "bounds: {min: [-1, -1, -1], max: [3, 2, 2]}\n");
   const World w = LoadWorld((dir / "cave_a.yaml").string());
   EXPECT_EQ(w.name, "cave_a");
   EXPECT_EQ(w.bounds.min, Vec3(-1, -1, -1));
@@ -99,18 +100,32 @@ TEST_P(BadWorldTest, NamesFileAndKey) {
 INSTANTIATE_TEST_SUITE_P(
     Cases, BadWorldTest,
     ::testing::Values(
-        BadWorld{"unknown_top_key", "meshes: [{file: tiles/box.obj}]\nstart: {x: 1, y: 0.5, z: 0.5}\ncolour: red\n", "colour"},
-        BadWorld{"unknown_mesh_key", "meshes: [{file: tiles/box.obj, colour: red}]\nstart: {x: 1, y: 0.5, z: 0.5}\n", "meshes[0].colour"},
-        BadWorld{"wrong_type", "meshes: [{file: tiles/box.obj, scale: big}]\nstart: {x: 1, y: 0.5, z: 0.5}\n", "meshes[0].scale"},
-        BadWorld{"negative_scale", "meshes: [{file: tiles/box.obj, scale: -1}]\nstart: {x: 1, y: 0.5, z: 0.5}\n", "meshes[0].scale"},
-        BadWorld{"bad_up_axis", "meshes: [{file: tiles/box.obj, up_axis: x}]\nstart: {x: 1, y: 0.5, z: 0.5}\n", "meshes[0].up_axis"},
-        BadWorld{"bad_pose_type", "meshes: [{file: tiles/box.obj, pose: {yaw: north}}]\nstart: {x: 1, y: 0.5, z: 0.5}\n", "meshes[0].pose.yaw"},
-        BadWorld{"missing_mesh", "meshes: [{file: tiles/box.obj}, {file: tiles/nope.ply}]\nstart: {x: 1, y: 0.5, z: 0.5}\n", "meshes[1].file"},
+        BadWorld{"unknown_top_key", "meshes: [{file: tiles/box.obj}]\nstart: {x: 1, y: 0.5, z: 0.5}\ncolour: red\n",
+                 "colour"},
+        BadWorld{"unknown_mesh_key", "meshes: [{file: tiles/box.obj, colour: red}]\nstart: {x: 1, y: 0.5, z: 0.5}\n",
+                 "meshes[0].colour"},
+        BadWorld{"wrong_type", "meshes: [{file: tiles/box.obj, scale: big}]\nstart: {x: 1, y: 0.5, z: 0.5}\n",
+                 "meshes[0].scale"},
+        BadWorld{"negative_scale", "meshes: [{file: tiles/box.obj, scale: -1}]\nstart: {x: 1, y: 0.5, z: 0.5}\n",
+                 "meshes[0].scale"},
+        BadWorld{"bad_up_axis", "meshes: [{file: tiles/box.obj, up_axis: x}]\nstart: {x: 1, y: 0.5, z: 0.5}\n",
+                 "meshes[0].up_axis"},
+        BadWorld{"bad_pose_type",
+                 "meshes: [{file: tiles/box.obj, pose: {yaw: north}}]\nstart: {x: 1, y: 0.5, z: 0.5}\n",
+                 "meshes[0].pose.yaw"},
+        BadWorld{"missing_mesh",
+                 "meshes: [{file: tiles/box.obj}, {file: tiles/nope.ply}]\nstart: {x: 1, y: 0.5, z: 0.5}\n",
+                 "meshes[1].file"},
         BadWorld{"no_meshes", "name: x\nstart: {x: 1, y: 0.5, z: 0.5}\n", "meshes"},
         BadWorld{"empty_meshes", "meshes: []\nstart: {x: 1, y: 0.5, z: 0.5}\n", "meshes"},
         BadWorld{"start_outside", "meshes: [{file: tiles/box.obj}]\nstart: {x: 5, y: 0.5, z: 0.5}\n", "start"},
-        BadWorld{"inverted_bounds", "meshes: [{file: tiles/box.obj}]\nstart: {x: 1, y: 0.5, z: 0.5}\nbounds: {min: [0, 0, 0], max: [-1, 1, 1]}\n", "bounds"},
-        BadWorld{"bounds_not_list", "meshes: [{file: tiles/box.obj}]\nstart: {x: 1, y: 0.5, z: 0.5}\nbounds: {min: 0, max: [1, 1, 1]}\n", "bounds.min"},
+        BadWorld{"inverted_bounds",
+                 "meshes: [{file: tiles/box.obj}]\nstart: {x: 1, y: 0.5, z: 0.5}\nbounds: {min: [0, 0, 0], max: [-1, "
+                 "1, 1]}\n",
+                 "bounds"},
+        BadWorld{"bounds_not_list",
+                 "meshes: [{file: tiles/box.obj}]\nstart: {x: 1, y: 0.5, z: 0.5}\nbounds: {min: 0, max: [1, 1, 1]}\n",
+                 "bounds.min"},
         BadWorld{"not_yaml", "meshes: [{file: tiles/box.obj\nstart: {{{\n", ""}),
     [](const auto& p) { return std::string(p.param.name); });
 
