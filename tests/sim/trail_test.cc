@@ -222,7 +222,7 @@ TEST(Trail, RetraceGoesBackToTheLatestBreadcrumbOutsideThePocketAndCutsLoops) {
   for (size_t i = trail.points.size(); i-- > 0;) {
     octomap::OcTreeKey k;
     ASSERT_TRUE(map.Key(trail.points[i], &k));
-    if (exploration::PackKey(k) != last) ++changes, last = exploration::PackKey(k);
+    if (mapping::PackKey(k) != last) ++changes, last = mapping::PackKey(k);
     if (trail.points[i].x() < 2.0) break;
   }
   EXPECT_EQ(calls, changes);

@@ -1,0 +1,736 @@
+// The mission loop's stages, each alone (sim/mission_loop.h): the navigator's blind-edge rules on
+// a hand-built map, the schedule's step counts, the plant's distance, yaw rate, stuck and collision
+// measurements, the map stage's three update modes and its listener, and the goal stage's latency
+// and end. The oracles are the maps and worlds built here (voxel faces, box walls), closed-form
+// motion and hand-counted steps; nothing is compared with the output of an earlier run.
+#include <gtest/gtest.h>
+
+#include <octomap/OcTree.h>
+
+#include <cmath>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "core/point_scan.h"
+#include "core/timer.h"
+#include "exploration/planner_registry.h"
+#include "exploration/waypoint_planner.h"
+#include "mapping/analytic_scan.h"
+#include "mapping/occupancy_map.h"
+#include "planning/dstar_plus.h"
+#include "sim/goal_stage.h"
+#include "sim/map_stage.h"
+#include "sim/navigator.h"
+#include "sim/plant.h"
+#include "sim/recorder.h"
+#include "sim/schedule.h"
+#include "sim_test_util.h"
+#include "world/embree_scene.h"
+#include "world/ground_truth.h"
+#include "world/world.h"
+
+namespace cb::sim {
+namespace {
+
+// ---- Navigator: the blind-edge rules ---------------------------------------------------------
+
+// A corridor one voxel wide along +x, the only known space: one clearing ray (a miss) from the
+// centre of voxel (0, 0, 0), cast through a serial MapStage, which also feeds the D*+ grid. Misses
+// clear free space up to the insertion range (5 m), so the free voxels are the row y, z in
+// [0, 0.5) from x = 0 to about x = 5.25; all else is unknown and nothing is occupied (no wall
+// margin, no unseen surface). The exploration planner the map stage needs is a waypoint planner.
+constexpr double kRes = 0.5;
+const Vec3 kStart(0.25, 0.25, 0.25);
+
+mapping::MapOptions CorridorMapOptions() {
+  mapping::MapOptions o;
+  o.resolution_m = kRes;
+  o.insert_range_m = 5.0;
+  return o;
+}
+
+std::unique_ptr<exploration::ExplorationPlanner> AWaypointPlanner() {
+  exploration::PlannerOptions po;
+  po.name = "waypoints";
+  po.mutable_block<exploration::Waypoints>("waypoints") = {Vec3(4.0, 0.25, 0.25)};
+  return exploration::MakePlanner(po);
+}
+
+vehicle::State At(const Vec3& p) {
+  vehicle::State s;
+  s.p = p;
+  return s;
+}
+
+struct Corridor {
+  Profiler profiler;
+  world::GroundTruth truth;  // empty: no reachable voxel to tally
+  std::unique_ptr<exploration::ExplorationPlanner> planner = AWaypointPlanner();
+  planning::DStarPlus dsp{planning::DStarPlusOptions{}};
+  MapStage map{MapStage::Options{.pipeline = false, .parallel_stages = false, .resolution_m = kRes},
+               CorridorMapOptions(),
+               Aabb{Vec3(-10, -10, -10), Vec3(20, 10, 10)},
+               truth,
+               planner.get(),
+               &dsp,
+               &profiler};
+  double end_x = 0.0;  // the centre x of the corridor's last free voxel
+
+  Corridor() {
+    PointScan& scan = map.ScanBuffer(0);
+    scan.T_world_sensor = Iso3::Identity();
+    scan.T_world_sensor.translation() = kStart;
+    scan.max_range_m = 30.0f;
+    scan.points_sensor.push_back(Vec3f(30.0f, 0.0f, 0.0f));
+    scan.points_world.push_back((kStart + Vec3(30.0, 0.0, 0.0)).cast<float>());
+    scan.hit.push_back(PointScan::kMiss);
+    map.Submit(scan, At(kStart), 0.0, {});
+    // The free run, by direct lookup of the voxels' centres.
+    const mapping::OccupancyMap& m = map.map();
+    for (double x = kStart.x(); m.State(Vec3(x, 0.25, 0.25)) == mapping::VoxelState::kFree; x += kRes) end_x = x;
+  }
+};
+
+Navigator::Options BlindOptions() {
+  Navigator::Options o;
+  o.known_space_only = true;
+  o.blind_timeout_s = 2.0;
+  o.blind_repeat_m = 1.0;
+  return o;
+}
+
+// A goal 3 m sideways (+y) of the corridor voxel at x: the cheapest D*+ path follows the corridor
+// to x (1 per metre) and leaves it straight up the y axis there (the least length through
+// unknown cells, 10000 per metre), so it stops at the face y = 0.5 of the corridor voxel at x.
+// The cut keeps the last sample known: within a quarter voxel (0.125 m) before that face.
+Vec3 SidewaysGoal(double x) { return Vec3(x, 3.25, 0.25); }
+void ExpectEdgeBeside(const Vec3& edge, double x) {
+  ASSERT_TRUE(edge.allFinite());
+  EXPECT_NEAR(edge.x(), x, 1e-9);
+  EXPECT_NEAR(edge.z(), 0.25, 1e-9);
+  EXPECT_GE(edge.y(), 0.5 - 0.125 - 1e-9);
+  EXPECT_LT(edge.y(), 0.5);
+}
+
+// The mission loop's order at a step (blind-edge rules, then the path plan); true when the goal
+// was given up in either.
+bool NavigatorStep(Navigator& nav, double t, const vehicle::State& s) {
+  nav.SuperviseBlindEdge(t, s);
+  bool dropped = nav.TakeGoalDropped();
+  nav.PlanIfNeeded(t, s);
+  dropped = nav.TakeGoalDropped() || dropped;
+  return dropped;
+}
+
+// Rule (a) on a fresh navigator: flies the corridor to the edge of the goal sideways of its end,
+// waits there and gives the goal up. Steps of 0.25 s (exact in binary). Returns when it was
+// given up (-1: never within 10 s).
+double GiveUpAtTheCorridorEnd(const Corridor& c, Navigator& nav) {
+  nav.SetGoal(SidewaysGoal(c.end_x), /*homing=*/false, false, 0.0);
+  double dropped_at = -1.0;
+  Vec3 last = kStart;
+  for (int k = 0; k <= 40 && dropped_at < 0.0; ++k) {
+    const double t = 0.25 * k;
+    // Until t = 1 s the vehicle flies the corridor (its trail); from t = 1 s it is at the edge.
+    const double x = std::min(c.end_x, kStart.x() + (c.end_x - kStart.x()) * t);
+    const Vec3 p = t < 1.0 ? Vec3(x, 0.25, 0.25) : Vec3(c.end_x, 0.4, 0.25);
+    for (int j = 1; j <= 50; ++j) nav.AddToTrail(last + (p - last) * (j / 50.0));  // the flown line
+    last = p;
+    if (NavigatorStep(nav, t, At(p))) dropped_at = t;
+  }
+  return dropped_at;
+}
+
+TEST(NavigatorBlindEdge, TheCorridorIsTheOnlyKnownSpace) {
+  const Corridor c;
+  // The clearing ray ends 5 m from its origin, at x = 5.25 in the voxel [5, 5.5): whether that
+  // last voxel is cleared is the ray caster's convention, so the run ends at its centre or the
+  // one before.
+  EXPECT_GE(c.end_x, 4.75 - 1e-9);
+  EXPECT_LE(c.end_x, 5.25 + 1e-9);
+  const mapping::OccupancyMap& m = c.map.map();
+  EXPECT_EQ(m.State(Vec3(c.end_x + kRes, 0.25, 0.25)), mapping::VoxelState::kUnknown);
+  for (const Vec3& off : {Vec3(0, kRes, 0), Vec3(0, -kRes, 0), Vec3(0, 0, kRes), Vec3(0, 0, -kRes)})
+    for (double x = kStart.x(); x <= c.end_x; x += kRes)
+      EXPECT_EQ(m.State(Vec3(x, 0.25, 0.25) + off), mapping::VoxelState::kUnknown) << x;
+  EXPECT_FALSE(c.map.pending());
+}
+
+// (a) A goal whose path stops at unknown space: the path is cut at the edge, the vehicle at the
+// edge waits blind_timeout_s and then the goal is given up, the edge recorded as dead.
+TEST(NavigatorBlindEdge, AtTheEdgeTheVehicleWaitsTheTimeoutThenGivesTheGoalUp) {
+  Corridor c;
+  Navigator nav(BlindOptions(), &c.dsp, &c.map, &c.profiler, kStart);
+  // The path is planned at t = 0 and stops at the edge beside the corridor's last voxel.
+  nav.SetGoal(SidewaysGoal(c.end_x), false, false, 0.0);
+  EXPECT_FALSE(NavigatorStep(nav, 0.0, At(kStart)));
+  ExpectEdgeBeside(nav.blind_edge(), c.end_x);
+  ASSERT_FALSE(nav.reference().path.empty());
+  EXPECT_EQ(nav.reference().path.back(), nav.blind_edge());  // the path flown ends there
+  EXPECT_TRUE(nav.has_goal());
+
+  Navigator flown(BlindOptions(), &c.dsp, &c.map, &c.profiler, kStart);
+  // The vehicle reaches the edge (within 1 m) at t = 1 s; 2 s of waiting end at t = 3 s, and the
+  // first step after that, t = 3.25 s, gives the goal up.
+  EXPECT_DOUBLE_EQ(GiveUpAtTheCorridorEnd(c, flown), 3.25);
+  const NavigatorCounters& n = flown.counters();
+  EXPECT_EQ(n.blind_stops, 1);
+  EXPECT_EQ(n.unreachable_goals, 1);
+  EXPECT_EQ(n.blind_repeats, 0);
+  EXPECT_EQ(n.retraces, 0);  // no breadcrumb of the corridor has a path clear of unknown space
+  ASSERT_EQ(flown.dead_edges().size(), 1u);
+  ExpectEdgeBeside(flown.dead_edges()[0], c.end_x);
+  ASSERT_EQ(n.blind_stop_events.size(), 1u);
+  EXPECT_DOUBLE_EQ(n.blind_stop_events[0]["t_s"].get<double>(), 3.25);
+  EXPECT_FALSE(n.blind_stop_events[0]["repeat"].get<bool>());
+  EXPECT_FALSE(n.blind_stop_events[0]["homing"].get<bool>());
+  EXPECT_FALSE(flown.has_goal());
+  EXPECT_TRUE(flown.TakeGoalUnreachable());  // told to the planner once
+  EXPECT_FALSE(flown.TakeGoalUnreachable());
+  EXPECT_FALSE(flown.TakeGoalDropped());  // taken by the step that gave it up
+  ASSERT_EQ(flown.reference().path.size(), 1u);  // holds position
+  EXPECT_EQ(flown.reference().path[0], Vec3(c.end_x, 0.4, 0.25));
+  EXPECT_FALSE(flown.blind_edge().allFinite());
+}
+
+TEST(NavigatorBlindEdge, TheWaitStartsOnlyWithinAMetreOfTheEdge) {
+  Corridor c;
+  Navigator nav(BlindOptions(), &c.dsp, &c.map, &c.profiler, kStart);
+  nav.SetGoal(SidewaysGoal(c.end_x), false, false, 0.0);
+  // 1.5 m short of the edge (along the corridor) for 10 s: never given up.
+  const Vec3 short_of_edge(c.end_x - 1.5, 0.25, 0.25);
+  for (int k = 0; k <= 40; ++k) ASSERT_FALSE(NavigatorStep(nav, 0.25 * k, At(short_of_edge))) << k;
+  EXPECT_EQ(nav.counters().blind_stops, 0);
+  EXPECT_TRUE(nav.has_goal());
+  // Then about 0.5 m from it, from t = 10.25 s: given up at the first step more than 2 s later,
+  // 12.5 s.
+  const Vec3 near_edge(c.end_x - 0.5, 0.25, 0.25);
+  double dropped_at = -1.0;
+  for (int k = 41; k <= 60 && dropped_at < 0.0; ++k)
+    if (NavigatorStep(nav, 0.25 * k, At(near_edge))) dropped_at = 0.25 * k;
+  EXPECT_DOUBLE_EQ(dropped_at, 12.5);
+  EXPECT_EQ(nav.counters().blind_stops, 1);
+}
+
+// (b) A later goal whose path stops within blind_repeat_m of the dead edge is given up at once,
+// where it is planned (the vehicle at the start, far from the edge); one stopping beyond
+// blind_repeat_m is planned and flown as usual.
+TEST(NavigatorBlindEdge, ALaterGoalStoppingNearTheDeadEdgeIsGivenUpAtOnce) {
+  Corridor c;
+  Navigator nav(BlindOptions(), &c.dsp, &c.map, &c.profiler, kStart);
+  ASSERT_DOUBLE_EQ(GiveUpAtTheCorridorEnd(c, nav), 3.25);
+  const Vec3 dead = nav.dead_edges().at(0);
+  // Sideways of the voxel 0.5 m back: its edge is 0.5 m from the dead one (same y, same z).
+  nav.SetGoal(SidewaysGoal(c.end_x - 0.5), false, false, 0.0);
+  EXPECT_TRUE(NavigatorStep(nav, 5.0, At(kStart)));
+  const NavigatorCounters& n = nav.counters();
+  EXPECT_EQ(n.blind_stops, 2);
+  EXPECT_EQ(n.blind_repeats, 1);
+  EXPECT_EQ(n.unreachable_goals, 2);
+  EXPECT_EQ(nav.dead_edges().size(), 1u);  // a repeat adds no dead edge
+  ASSERT_EQ(n.blind_stop_events.size(), 2u);
+  EXPECT_TRUE(n.blind_stop_events[1]["repeat"].get<bool>());
+  EXPECT_DOUBLE_EQ(n.blind_stop_events[1]["t_s"].get<double>(), 5.0);
+  const std::vector<double> e = n.blind_stop_events[1]["edge"].get<std::vector<double>>();
+  ExpectEdgeBeside(Vec3(e[0], e[1], e[2]), c.end_x - 0.5);
+  EXPECT_NEAR((Vec3(e[0], e[1], e[2]) - dead).norm(), 0.5, 1e-9);
+  EXPECT_FALSE(nav.has_goal());
+  EXPECT_TRUE(nav.TakeGoalUnreachable());
+
+  // Sideways of the voxel 1.5 m back: its edge is 1.5 m from the dead one, beyond 1 m.
+  nav.SetGoal(SidewaysGoal(c.end_x - 1.5), false, false, 0.0);
+  EXPECT_FALSE(NavigatorStep(nav, 5.25, At(kStart)));
+  EXPECT_TRUE(nav.has_goal());
+  ExpectEdgeBeside(nav.blind_edge(), c.end_x - 1.5);
+  EXPECT_NEAR((nav.blind_edge() - dead).norm(), 1.5, 1e-9);
+  EXPECT_EQ(nav.reference().path.back(), nav.blind_edge());
+  EXPECT_EQ(n.blind_stops, 2);
+  EXPECT_EQ(n.blind_repeats, 1);
+  EXPECT_EQ(n.unreachable_goals, 2);
+}
+
+// blind_repeat_m is the radius of the rule: the same 1.5 m edge counts as a repeat with 2 m.
+TEST(NavigatorBlindEdge, TheRepeatRadiusIsBlindRepeatM) {
+  Corridor c;
+  Navigator::Options o = BlindOptions();
+  o.blind_repeat_m = 2.0;
+  Navigator nav(o, &c.dsp, &c.map, &c.profiler, kStart);
+  ASSERT_DOUBLE_EQ(GiveUpAtTheCorridorEnd(c, nav), 3.25);
+  nav.SetGoal(SidewaysGoal(c.end_x - 1.5), false, false, 0.0);
+  EXPECT_TRUE(NavigatorStep(nav, 5.0, At(kStart)));
+  EXPECT_EQ(nav.counters().blind_repeats, 1);
+  // 0 switches the rule off: a later goal at the dead edge itself is flown to and waited at.
+  Corridor c0;
+  o.blind_repeat_m = 0.0;
+  Navigator off(o, &c0.dsp, &c0.map, &c0.profiler, kStart);
+  ASSERT_DOUBLE_EQ(GiveUpAtTheCorridorEnd(c0, off), 3.25);
+  off.SetGoal(SidewaysGoal(c0.end_x), false, false, 0.0);
+  EXPECT_FALSE(NavigatorStep(off, 5.0, At(kStart)));
+  ExpectEdgeBeside(off.blind_edge(), c0.end_x);
+  EXPECT_EQ(off.counters().blind_repeats, 0);
+}
+
+// (c) Homing is exempt: the way home stopping at the dead edge is flown to and waited at, and
+// given up after the timeout without a new dead edge.
+TEST(NavigatorBlindEdge, HomingIsExemptFromTheDeadEdgeRule) {
+  Corridor c;
+  Navigator nav(BlindOptions(), &c.dsp, &c.map, &c.profiler, kStart);
+  ASSERT_DOUBLE_EQ(GiveUpAtTheCorridorEnd(c, nav), 3.25);
+  // Home (as the path planner knows it) lies where the non-homing goal above was given up at
+  // once: sideways of the voxel 0.5 m back, its path stopping 0.5 m from the dead edge.
+  const Vec3 home = SidewaysGoal(c.end_x - 0.5);
+  c.dsp.SetHome(home);
+  nav.SetGoal(home, /*homing=*/true, false, 0.0);
+  EXPECT_FALSE(NavigatorStep(nav, 5.0, At(kStart)));
+  EXPECT_TRUE(nav.has_goal());
+  EXPECT_TRUE(nav.going_home());
+  ExpectEdgeBeside(nav.blind_edge(), c.end_x - 0.5);
+  EXPECT_EQ(nav.counters().blind_stops, 1);
+  EXPECT_EQ(nav.counters().blind_repeats, 0);
+  // At the edge from t = 6 s: the wait ends at 8 s, the way home is given up at 8.25 s, and its
+  // edge is not recorded as dead.
+  const Vec3 at_edge(c.end_x - 0.5, 0.4, 0.25);
+  double dropped_at = -1.0;
+  for (int k = 24; k <= 60 && dropped_at < 0.0; ++k)
+    if (NavigatorStep(nav, 0.25 * k, At(at_edge))) dropped_at = 0.25 * k;
+  EXPECT_DOUBLE_EQ(dropped_at, 8.25);
+  const NavigatorCounters& n = nav.counters();
+  EXPECT_EQ(n.blind_stops, 2);
+  EXPECT_EQ(n.blind_repeats, 0);
+  ASSERT_EQ(n.blind_stop_events.size(), 2u);
+  EXPECT_TRUE(n.blind_stop_events[1]["homing"].get<bool>());
+  EXPECT_FALSE(n.blind_stop_events[1]["repeat"].get<bool>());
+  EXPECT_EQ(nav.dead_edges().size(), 1u);
+  EXPECT_FALSE(nav.going_home());
+}
+
+// ---- Schedule --------------------------------------------------------------------------------
+
+TEST(Schedule, StepsPerRoundsToTheNearestWholeStepAndAtLeastOne) {
+  EXPECT_EQ(StepsPer(0.1, 0.01), 10);
+  EXPECT_EQ(StepsPer(1.0 / 3.0, 0.01), 33);      // 33.3
+  EXPECT_EQ(StepsPer(1.0 / 15.0, 0.004), 17);    // 16.7
+  EXPECT_EQ(StepsPer(0.625, 0.25), 3);           // 2.5 exactly: half away from zero
+  EXPECT_EQ(StepsPer(0.375, 0.25), 2);           // 1.5 exactly
+  EXPECT_EQ(StepsPer(0.001, 0.01), 1);           // 0.1 rounds to 0: at least one
+  EXPECT_EQ(StepsPer(0.0, 0.01), 1);
+}
+
+TEST(Schedule, RatesOfAFewStepSizes) {
+  // 100 Hz dynamics, a 10 Hz sensor, 20 Hz control, 10 Hz trajectory, 90 s.
+  Schedule s = Schedule::Of(0.01, 10.0, 20.0, 10.0, 90.0);
+  EXPECT_EQ(s.sensor_every, 10);
+  EXPECT_EQ(s.control_every, 5);
+  EXPECT_EQ(s.log_every, 100);
+  EXPECT_EQ(s.traj_every, 10);
+  EXPECT_EQ(s.total_steps, 9000);
+  // 250 Hz dynamics: a 15 Hz sensor every 16.7 -> 17 steps, 50 Hz control every 5, 25 Hz
+  // trajectory every 10, a row every 250 steps; 60 s are 15000 steps.
+  s = Schedule::Of(0.004, 15.0, 50.0, 25.0, 60.0);
+  EXPECT_EQ(s.sensor_every, 17);
+  EXPECT_EQ(s.control_every, 5);
+  EXPECT_EQ(s.log_every, 250);
+  EXPECT_EQ(s.traj_every, 10);
+  EXPECT_EQ(s.total_steps, 15000);
+  // 4 Hz dynamics: a 10 Hz sensor and 20 Hz control run every step (at least one), a 1.5 Hz
+  // trajectory every 2.67 -> 3 steps; 10.125 s are 40.5 -> 41 steps (half away from zero).
+  s = Schedule::Of(0.25, 10.0, 20.0, 1.5, 10.125);
+  EXPECT_EQ(s.sensor_every, 1);
+  EXPECT_EQ(s.control_every, 1);
+  EXPECT_EQ(s.log_every, 4);
+  EXPECT_EQ(s.traj_every, 3);
+  EXPECT_EQ(s.total_steps, 41);
+  // Time is k * dt, not a running sum (9000 additions of 0.01 drift off 90 s by rounding);
+  // Due is every n-th step from step 0.
+  EXPECT_EQ(s.TimeOf(41), 10.25);
+  EXPECT_EQ(Schedule::Of(0.01, 10, 20, 10, 90).TimeOf(9000), 90.0);
+  EXPECT_TRUE(Schedule::Due(0, 3));
+  EXPECT_FALSE(Schedule::Due(1, 3));
+  EXPECT_FALSE(Schedule::Due(2, 3));
+  EXPECT_TRUE(Schedule::Due(3, 3));
+}
+
+// ---- Plant -----------------------------------------------------------------------------------
+
+// A closed box room as the true rock.
+struct BoxRoom {
+  Vec3 lo, hi;
+  world::EmbreeScene scene;
+  BoxRoom(const Vec3& l, const Vec3& h) : lo(l), hi(h), scene(testing::Room(l, h)) {}
+  // The distance from an inside point to the nearest wall, in closed form.
+  double Clearance(const Vec3& p) const { return std::min((p - lo).minCoeff(), (hi - p).minCoeff()); }
+};
+
+vehicle::Command Thrust(double t_mps2) {
+  vehicle::Command c = vehicle::Command::Hover();
+  c.thrust_mps2 = t_mps2;
+  return c;
+}
+
+// Level, from rest, thrust g + a: v̇z = a − Az·vz, so z(t) = z0 + (a/Az)·t − (a/Az²)·(1 − e^(−Az·t)).
+double ClimbOf(double a, double drag, double t) {
+  return a / drag * t - a / (drag * drag) * (1.0 - std::exp(-drag * t));
+}
+
+TEST(Plant, DistanceIsTheSumOfTheStepLengths) {
+  const BoxRoom room(Vec3(-10, -10, 0), Vec3(10, 10, 30));
+  vehicle::VehicleOptions vo;
+  const double dt = 0.01;
+  // Hovering from rest: the vehicle does not move.
+  {
+    Plant plant(vo, At(Vec3(0, 0, 5)), room.scene, 100.0);
+    for (int k = 0; k < 200; ++k) plant.Step(vehicle::Command::Hover(), k * dt, dt);
+    EXPECT_EQ(plant.distance_m(), 0.0);
+    EXPECT_EQ(plant.state().p, Vec3(0, 0, 5));
+  }
+  // A constant thrust of g + 1 for 4 s: a straight climb of z(4) − z0 (closed form), which is
+  // also the sum of the steps' lengths.
+  Plant plant(vo, At(Vec3(0, 0, 5)), room.scene, 100.0);
+  double sum = 0.0;
+  Vec3 before = plant.state().p;
+  for (int k = 0; k < 400; ++k) {
+    plant.Step(Thrust(kGravity + 1.0), k * dt, dt);
+    sum += (plant.state().p - before).norm();
+    before = plant.state().p;
+  }
+  const double climb = ClimbOf(1.0, vo.drag_z_per_s, 4.0);
+  EXPECT_NEAR(plant.state().p.z() - 5.0, climb, 1e-6);
+  EXPECT_NEAR(plant.distance_m(), climb, 1e-6);
+  EXPECT_NEAR(plant.distance_m(), sum, 1e-12);
+  EXPECT_EQ(plant.collisions(), 0);
+}
+
+TEST(Plant, MeanYawRateOverTheStepsSinceTheLastCall) {
+  const BoxRoom room(Vec3(-10, -10, 0), Vec3(10, 10, 30));
+  vehicle::VehicleOptions vo;  // max_yaw_rate_rad_s = 1
+  vehicle::State s = At(Vec3(0, 0, 5));
+  s.yaw = 3.0;  // turning through +-pi on the way
+  Plant plant(vo, s, room.scene, 100.0);
+  EXPECT_EQ(plant.TakeMeanYawRate(), 0.0);  // no steps yet
+  vehicle::Command turn = vehicle::Command::Hover();
+  turn.yaw_rate_ref_rad_s = 0.5;
+  for (int k = 0; k < 100; ++k) plant.Step(turn, k * 0.01, 0.01);
+  EXPECT_NEAR(plant.TakeMeanYawRate(), 0.5, 1e-9);
+  turn.yaw_rate_ref_rad_s = -2.0;  // clamped to 1 rad/s
+  for (int k = 100; k < 150; ++k) plant.Step(turn, k * 0.01, 0.01);
+  EXPECT_NEAR(plant.TakeMeanYawRate(), 1.0, 1e-9);
+  EXPECT_EQ(plant.TakeMeanYawRate(), 0.0);
+}
+
+TEST(Plant, StuckAfterTheTimeoutWithoutProgressNotWithIt) {
+  const BoxRoom room(Vec3(-10, -10, 0), Vec3(10, 10, 30));
+  vehicle::VehicleOptions vo;
+  // Hovering with a 0.5 s timeout and steps of 1/64 s: the step from t = 32/64 = 0.5 s has not
+  // yet exceeded it; the next one, from 33/64 s, is stuck, and so is every one after.
+  const double dt = 1.0 / 64.0;
+  Plant hover(vo, At(Vec3(0, 0, 5)), room.scene, 0.5);
+  int first_stuck = -1;
+  for (int k = 0; k < 64; ++k) {
+    const bool stuck = hover.Step(vehicle::Command::Hover(), k * dt, dt).stuck;
+    if (stuck && first_stuck < 0) first_stuck = k;
+    if (first_stuck >= 0) {
+      EXPECT_TRUE(stuck) << k;
+    }
+  }
+  EXPECT_EQ(first_stuck, 33);
+  // Climbing at g + 1 with a 2 s timeout: the first 0.5 m take about 1.03 s (z(t) above), each
+  // later 0.5 m less; never stuck in 6 s.
+  ASSERT_GT(ClimbOf(1.0, vo.drag_z_per_s, 1.5), 0.5);
+  Plant climb(vo, At(Vec3(0, 0, 5)), room.scene, 2.0);
+  for (int k = 0; k < 600; ++k) ASSERT_FALSE(climb.Step(Thrust(kGravity + 1.0), k * 0.01, 0.01).stuck) << k;
+  EXPECT_NEAR(climb.state().p.z(), 5.0 + ClimbOf(1.0, vo.drag_z_per_s, 6.0), 1e-6);
+}
+
+TEST(Plant, ACollisionIsFlaggedWithinTheRadiusOfAWall) {
+  const BoxRoom room(Vec3(0, 0, 0), Vec3(6, 6, 6));
+  vehicle::VehicleOptions vo;  // radius 0.4 m
+  ASSERT_EQ(vo.radius_m, 0.4);
+  // 0.3 m from the wall x = 0: in collision at the first step, clearance 0.3 m.
+  {
+    Plant plant(vo, At(Vec3(0.3, 3, 3)), room.scene, 100.0);
+    const Plant::StepResult r = plant.Step(vehicle::Command::Hover(), 0.0, 0.01);
+    EXPECT_TRUE(r.collision);
+    EXPECT_NEAR(r.clearance_m, 0.3, 1e-5);
+    EXPECT_EQ(plant.collisions(), 1);
+  }
+  // 0.5 m from it: clear.
+  {
+    Plant plant(vo, At(Vec3(0.5, 3, 3)), room.scene, 100.0);
+    EXPECT_FALSE(plant.Step(vehicle::Command::Hover(), 0.0, 0.01).collision);
+    EXPECT_EQ(plant.collisions(), 0);
+    EXPECT_NEAR(plant.Clearance(), 0.5, 1e-5);
+  }
+  // Climbing at g + 1 from 1.4 m under the ceiling: the body reaches within 0.4 m of it when the
+  // climb reaches 1 m, at t* (closed form, by Newton here); the first step ending after t* is the
+  // first collision, and every step after it collides too.
+  double t_star = 1.5;
+  for (int i = 0; i < 50; ++i) {
+    const double f = ClimbOf(1.0, vo.drag_z_per_s, t_star) - 1.0;
+    const double df = 5.0 * (1.0 - std::exp(-vo.drag_z_per_s * t_star));  // vz(t*)
+    t_star -= f / df;
+  }
+  const double dt = 0.01;
+  const int first_expected = static_cast<int>(std::ceil(t_star / dt)) - 1;  // the step ending past t*
+  ASSERT_GT(t_star / dt - std::floor(t_star / dt), 1e-3);  // t* not at a step's end
+  Plant plant(vo, At(Vec3(3, 3, 4.6)), room.scene, 100.0);
+  int first = -1, flagged = 0;
+  for (int k = 0; k < first_expected + 20; ++k) {
+    const Plant::StepResult r = plant.Step(Thrust(kGravity + 1.0), k * dt, dt);
+    const double truth = room.Clearance(plant.state().p);
+    EXPECT_EQ(r.collision, truth < vo.radius_m) << k;
+    if (r.collision) {
+      ++flagged;
+      if (first < 0) first = k;
+      EXPECT_NEAR(r.clearance_m, truth, 1e-5) << k;
+      EXPECT_LT(r.clearance_m, vo.radius_m);
+    }
+  }
+  EXPECT_EQ(first, first_expected);
+  EXPECT_EQ(flagged, 20);
+  EXPECT_EQ(plant.collisions(), 20);
+  EXPECT_NEAR(plant.min_clearance(), room.Clearance(plant.state().p), 1e-5);
+}
+
+// ---- MapStage --------------------------------------------------------------------------------
+
+// Scans of a box room from three poses (analytic ray casting), through a map stage in each mode.
+const Aabb kRoom{Vec3(0, 0, 0), Vec3(8, 6, 4)};
+
+world::GroundTruth RoomTruth() {
+  // The room voxelised at the map's resolution, every voxel reachable.
+  world::GroundTruth gt;
+  gt.resolution_m = kRes;
+  gt.dims = Eigen::Vector3i(16, 12, 8);
+  gt.cells.assign(16 * 12 * 8, world::GroundTruth::kReachable);
+  gt.free_voxels = gt.reachable_voxels = 16 * 12 * 8;
+  gt.volume_m3 = gt.reachable_voxels * kRes * kRes * kRes;
+  return gt;
+}
+
+Iso3 SensorPose(const Vec3& p, double yaw) {
+  Iso3 T = Iso3::Identity();
+  T.linear() = RotationRPY(0.0, 0.0, yaw);
+  T.translation() = p;
+  return T;
+}
+
+struct RoomRun {
+  std::vector<double> listener_t;          // the join time of each finished update
+  std::vector<size_t> listener_scans;      // the scans in the map at each
+  std::vector<int64_t> listener_known;     // known_reachable at each
+  int beside_calls = 0;
+  std::string tree;                        // the final tree, OctoMap's full format
+  int64_t known_reachable = 0;
+  int64_t known_by_lookup = 0;             // the room's voxels the final map knows, looked up
+  size_t surface_voxels = 0;
+  std::vector<double> costs;               // the D*+ cell costs over the room
+  double map_wait_after_end = -1;
+  int listener_calls_after_extra_join = -1;
+  std::string tree_after_extra_join;
+};
+
+RoomRun FlyRoomScans(bool pipeline, bool parallel) {
+  RoomRun out;
+  Profiler profiler;
+  const world::GroundTruth truth = RoomTruth();
+  auto planner = AWaypointPlanner();
+  planning::DStarPlus dsp{planning::DStarPlusOptions{}};
+  mapping::MapOptions mo;
+  mo.resolution_m = kRes;
+  MapStage map({.pipeline = pipeline, .parallel_stages = parallel, .resolution_m = kRes}, mo, kRoom, truth,
+               planner.get(), &dsp, &profiler);
+  map.set_listener([&](double t, const MapUpdateTimes&) {
+    out.listener_t.push_back(t);
+    out.listener_scans.push_back(map.map().num_scans());
+    out.listener_known.push_back(map.known_reachable());
+  });
+  mapping::analytic::LidarPattern pattern;
+  pattern.azimuth_steps = 360;
+  const std::vector<Vec3> dirs = mapping::analytic::RayDirections(pattern);
+  const Vec3 poses[3] = {Vec3(2, 3, 2), Vec3(4.2, 2.5, 1.6), Vec3(6.1, 3.7, 2.4)};
+  for (uint64_t i = 0; i < 3; ++i) {
+    PointScan& scan = map.ScanBuffer(i);
+    scan = mapping::analytic::ScanBox(kRoom, SensorPose(poses[i], 0.4 * i), dirs, pattern.max_range_m);
+    map.Submit(scan, At(poses[i]), 1.0 + i, [&] { ++out.beside_calls; });
+    // Without the pipeline the update is finished before Submit returns.
+    EXPECT_EQ(map.pending(), pipeline);
+  }
+  map.Join(3.5);
+  EXPECT_FALSE(map.pending());
+  std::ostringstream tree;
+  map.map().tree().write(tree);
+  out.tree = tree.str();
+  out.known_reachable = map.known_reachable();
+  out.surface_voxels = map.surface().num_voxels();
+  for (double z = 0.25; z < 4; z += kRes)
+    for (double y = 0.25; y < 6; y += kRes)
+      for (double x = 0.25; x < 8; x += kRes) {
+        out.costs.push_back(dsp.CellCostAt(Vec3(x, y, z)));
+        out.known_by_lookup += map.map().State(Vec3(x, y, z)) != mapping::VoxelState::kUnknown;
+      }
+  // Nothing pending: a join does nothing (no listener call, no wait, the same map).
+  out.map_wait_after_end = profiler.stages.map_wait;
+  map.Join(4.0);
+  out.listener_calls_after_extra_join = static_cast<int>(out.listener_t.size());
+  std::ostringstream again;
+  map.map().tree().write(again);
+  out.tree_after_extra_join = again.str();
+  EXPECT_EQ(profiler.stages.map_wait, out.map_wait_after_end);
+  return out;
+}
+
+TEST(MapStage, SerialParallelAndPipelinedGiveTheSameMap) {
+  const RoomRun serial = FlyRoomScans(false, false);
+  const RoomRun parallel = FlyRoomScans(false, true);
+  const RoomRun pipelined = FlyRoomScans(true, true);
+  const RoomRun pipelined_serial = FlyRoomScans(true, false);
+  ASSERT_FALSE(serial.tree.empty());
+  // The tally against its oracle: the voxels of the room (all reachable) the final map knows.
+  EXPECT_EQ(serial.known_reachable, serial.known_by_lookup);
+  EXPECT_GT(serial.known_by_lookup, 16 * 12 * 8 / 2);  // three scans from inside see most of the room
+  for (const RoomRun* r : {&parallel, &pipelined, &pipelined_serial}) {
+    EXPECT_EQ(r->tree, serial.tree);
+    EXPECT_EQ(r->known_reachable, serial.known_reachable);
+    EXPECT_EQ(r->surface_voxels, serial.surface_voxels);
+    EXPECT_EQ(r->costs, serial.costs);
+    EXPECT_EQ(r->listener_known, serial.listener_known);
+  }
+}
+
+TEST(MapStage, TheListenerHearsEachFinishedUpdateOnceInOrder) {
+  // Without the pipeline each update finishes within its own Submit, at the scan's time, with
+  // `beside` run once beside it; with it, at the next scan's Submit, the last at the final Join.
+  const RoomRun serial = FlyRoomScans(false, false);
+  const RoomRun parallel = FlyRoomScans(false, true);
+  const RoomRun pipelined = FlyRoomScans(true, true);
+  const RoomRun pipelined_serial = FlyRoomScans(true, false);
+  for (const RoomRun* r : {&serial, &parallel}) {
+    EXPECT_EQ(r->listener_t, (std::vector<double>{1.0, 2.0, 3.0}));
+    EXPECT_EQ(r->beside_calls, 3);
+  }
+  for (const RoomRun* r : {&pipelined, &pipelined_serial}) {
+    EXPECT_EQ(r->listener_t, (std::vector<double>{2.0, 3.0, 3.5}));
+    EXPECT_EQ(r->beside_calls, 0);  // the pipeline's control does not run beside the update
+  }
+  for (const RoomRun* r : {&serial, &parallel, &pipelined, &pipelined_serial}) {
+    EXPECT_EQ(r->listener_scans, (std::vector<size_t>{1, 2, 3}));
+    // The tally only grows.
+    ASSERT_EQ(r->listener_known.size(), 3u);
+    EXPECT_LE(r->listener_known[0], r->listener_known[1]);
+    EXPECT_LE(r->listener_known[1], r->listener_known[2]);
+    // A join with nothing pending calls nobody and changes nothing.
+    EXPECT_EQ(r->listener_calls_after_extra_join, 3);
+    EXPECT_EQ(r->tree_after_extra_join, r->tree);
+  }
+}
+
+// ---- GoalStage -------------------------------------------------------------------------------
+
+// A planner that answers a fixed script of decisions, one per call, and notes when it was called.
+class ScriptedPlanner final : public exploration::ExplorationPlanner {
+ public:
+  explicit ScriptedPlanner(std::vector<exploration::Decision> script) : script_(std::move(script)) {}
+  exploration::Decision Plan(const exploration::PlannerInput& in) override {
+    calls.push_back(in.t_s);
+    return next_ < script_.size() ? script_[next_++] : exploration::Decision{};
+  }
+  std::string name() const override { return "scripted"; }
+  std::vector<double> calls;
+
+ private:
+  std::vector<exploration::Decision> script_;
+  size_t next_ = 0;
+};
+
+exploration::Decision GoalAt(const Vec3& g) {
+  exploration::Decision d;
+  d.kind = exploration::Decision::Kind::kGoal;
+  d.goal = g;
+  d.reason = "scripted goal";
+  return d;
+}
+exploration::Decision Finished() {
+  exploration::Decision d;
+  d.kind = exploration::Decision::Kind::kFinished;
+  d.reason = "scripted finish";
+  return d;
+}
+
+// The goal stage with everything it talks to: an empty map stage, a navigator, a recorder.
+struct GoalRig {
+  Scenario scenario;
+  world::World world;
+  world::GroundTruth truth;
+  Profiler profiler;
+  Stopwatch wall;
+  ScriptedPlanner planner;
+  planning::DStarPlus dsp{planning::DStarPlusOptions{}};
+  MapStage map;
+  Navigator navigator;
+  Recorder recorder;
+  GoalStage goals;
+  GoalRig(std::vector<exploration::Decision> script, const GoalStage::Options& o, const Vec3& home)
+      : planner(std::move(script)),
+        map({.pipeline = false, .parallel_stages = false, .resolution_m = kRes}, CorridorMapOptions(), kRoom, truth,
+            &planner, &dsp, &profiler),
+        navigator(Navigator::Options{}, &dsp, &map, &profiler, home),
+        recorder(scenario, world, truth, map, planner, &profiler, wall, testing::FreshDir("goal_stage"), {}),
+        goals(o, &planner, &map, &navigator, &recorder, &profiler, home, kRoom) {}
+};
+
+// Steps of 1/16 s (exact in binary); the vehicle stays where it is. The first step at which the
+// navigator has a goal, and the end.
+TEST(GoalStage, AFixedLatencyDelaysTheDecisionByPlannerLatencyS) {
+  for (const double latency : {0.25, 0.5}) {
+    GoalStage::Options o;
+    o.planner_latency_s = latency;
+    o.measured_latency = false;
+    o.replan_period_s = 1.0;
+    const Vec3 home(1, 1, 1);
+    GoalRig rig({GoalAt(Vec3(7, 5, 2))}, o, home);
+    const double dt = 1.0 / 16.0;
+    int first_goal = -1;
+    MissionEnd end;
+    for (int k = 0; k <= 12 && first_goal < 0; ++k) {
+      ASSERT_FALSE(rig.goals.Tick(k * dt, At(home), &end));
+      if (rig.navigator.has_goal()) first_goal = k;
+    }
+    EXPECT_EQ(first_goal, static_cast<int>(latency / dt)) << latency;  // 4 and 8 steps
+    EXPECT_EQ(rig.navigator.goal(), Vec3(7, 5, 2));
+    EXPECT_FALSE(rig.navigator.going_home());
+    EXPECT_EQ(rig.planner.calls, std::vector<double>{0.0});  // one call, at t = 0
+  }
+}
+
+TEST(GoalStage, AFinishedDecisionEndsTheMissionCompleted) {
+  GoalStage::Options o;
+  o.planner_latency_s = 0.25;
+  o.replan_period_s = 1.0;
+  const Vec3 home(1, 1, 1);
+  GoalRig rig({GoalAt(Vec3(7, 5, 2)), Finished()}, o, home);
+  // Called at 0 (no goal) and at 1 s (the replanning period); the finish takes effect at 1.25 s.
+  const double dt = 1.0 / 16.0;
+  MissionEnd end;
+  double ended_at = -1.0;
+  for (int k = 0; k <= 40 && ended_at < 0.0; ++k)
+    if (rig.goals.Tick(k * dt, At(home), &end)) ended_at = k * dt;
+  EXPECT_DOUBLE_EQ(ended_at, 1.25);
+  EXPECT_EQ(rig.planner.calls, (std::vector<double>{0.0, 1.0}));
+  EXPECT_EQ(end.status, EndStatus::kCompleted);
+  EXPECT_EQ(end.reason, "scripted finish");
+  EXPECT_DOUBLE_EQ(end.completion_time_s, 1.25);
+  EXPECT_TRUE(end.homed);  // the vehicle never left home
+  // Away from home: completed, not homed.
+  GoalRig away({Finished()}, o, home);
+  MissionEnd end2;
+  EXPECT_FALSE(away.goals.Tick(0.0, At(Vec3(5, 4, 2)), &end2));
+  EXPECT_TRUE(away.goals.Tick(0.25, At(Vec3(5, 4, 2)), &end2));
+  EXPECT_EQ(end2.status, EndStatus::kCompleted);
+  EXPECT_FALSE(end2.homed);
+  EXPECT_DOUBLE_EQ(end2.completion_time_s, 0.25);
+}
+
+}  // namespace
+}  // namespace cb::sim
