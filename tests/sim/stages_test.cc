@@ -39,7 +39,8 @@ namespace {
 // A corridor one voxel wide along +x, the only known space: one clearing ray (a miss) from the
 // centre of voxel (0, 0, 0), cast through a serial MapStage, which also feeds the D*+ grid. Misses
 // clear free space up to the insertion range (5 m), so the free voxels are the row y, z in
-// [0, 0.5) from x = 0 to about x = 5.25; all else is unknown and nothing is occupied (no wall
+// [0, 0.5) from x = 0 to x = 5 or 5.5 (whether the voxel holding the ray's end, x = 5.25, is
+// cleared is the ray caster's convention); all else is unknown and nothing is occupied (no wall
 // margin, no unseen surface). The exploration planner the map stage needs is a waypoint planner.
 constexpr double kRes = 0.5;
 const Vec3 kStart(0.25, 0.25, 0.25);
@@ -133,7 +134,8 @@ double GiveUpAtTheCorridorEnd(const Corridor& c, Navigator& nav) {
   Vec3 last = kStart;
   for (int k = 0; k <= 40 && dropped_at < 0.0; ++k) {
     const double t = 0.25 * k;
-    // Until t = 1 s the vehicle flies the corridor (its trail); from t = 1 s it is at the edge.
+    // Until t = 1 s the vehicle flies the corridor (its trail), more than 1 m from the edge; from
+    // t = 1 s it is at the edge.
     const double x = std::min(c.end_x, kStart.x() + (c.end_x - kStart.x()) * t);
     const Vec3 p = t < 1.0 ? Vec3(x, 0.25, 0.25) : Vec3(c.end_x, 0.4, 0.25);
     for (int j = 1; j <= 50; ++j) nav.AddToTrail(last + (p - last) * (j / 50.0));  // the flown line
@@ -189,7 +191,8 @@ TEST(NavigatorBlindEdge, AtTheEdgeTheVehicleWaitsTheTimeoutThenGivesTheGoalUp) {
   EXPECT_FALSE(flown.has_goal());
   EXPECT_TRUE(flown.TakeGoalUnreachable());  // told to the planner once
   EXPECT_FALSE(flown.TakeGoalUnreachable());
-  EXPECT_FALSE(flown.TakeGoalDropped());  // taken by the step that gave it up
+  // The drop was taken by the step that gave the goal up.
+  EXPECT_FALSE(flown.TakeGoalDropped());
   ASSERT_EQ(flown.reference().path.size(), 1u);  // holds position
   EXPECT_EQ(flown.reference().path[0], Vec3(c.end_x, 0.4, 0.25));
   EXPECT_FALSE(flown.blind_edge().allFinite());
@@ -310,11 +313,11 @@ TEST(NavigatorBlindEdge, HomingIsExemptFromTheDeadEdgeRule) {
 
 TEST(Schedule, StepsPerRoundsToTheNearestWholeStepAndAtLeastOne) {
   EXPECT_EQ(StepsPer(0.1, 0.01), 10);
-  EXPECT_EQ(StepsPer(1.0 / 3.0, 0.01), 33);      // 33.3
-  EXPECT_EQ(StepsPer(1.0 / 15.0, 0.004), 17);    // 16.7
-  EXPECT_EQ(StepsPer(0.625, 0.25), 3);           // 2.5 exactly: half away from zero
-  EXPECT_EQ(StepsPer(0.375, 0.25), 2);           // 1.5 exactly
-  EXPECT_EQ(StepsPer(0.001, 0.01), 1);           // 0.1 rounds to 0: at least one
+  EXPECT_EQ(StepsPer(1.0 / 3.0, 0.01), 33);    // 33.3
+  EXPECT_EQ(StepsPer(1.0 / 15.0, 0.004), 17);  // 16.7
+  EXPECT_EQ(StepsPer(0.625, 0.25), 3);         // 2.5 exactly: half away from zero
+  EXPECT_EQ(StepsPer(0.375, 0.25), 2);         // 1.5 exactly
+  EXPECT_EQ(StepsPer(0.001, 0.01), 1);         // 0.1 rounds to 0: at least one
   EXPECT_EQ(StepsPer(0.0, 0.01), 1);
 }
 
@@ -473,7 +476,8 @@ TEST(Plant, ACollisionIsFlaggedWithinTheRadiusOfAWall) {
   }
   const double dt = 0.01;
   const int first_expected = static_cast<int>(std::ceil(t_star / dt)) - 1;  // the step ending past t*
-  ASSERT_GT(t_star / dt - std::floor(t_star / dt), 1e-3);  // t* not at a step's end
+  // t* is not at a step's end, where the float mesh could tip the comparison either way.
+  ASSERT_GT(t_star / dt - std::floor(t_star / dt), 1e-3);
   Plant plant(vo, At(Vec3(3, 3, 4.6)), room.scene, 100.0);
   int first = -1, flagged = 0;
   for (int k = 0; k < first_expected + 20; ++k) {
@@ -517,15 +521,15 @@ Iso3 SensorPose(const Vec3& p, double yaw) {
 }
 
 struct RoomRun {
-  std::vector<double> listener_t;          // the join time of each finished update
-  std::vector<size_t> listener_scans;      // the scans in the map at each
-  std::vector<int64_t> listener_known;     // known_reachable at each
+  std::vector<double> listener_t;       // the join time of each finished update
+  std::vector<size_t> listener_scans;   // the scans in the map at each
+  std::vector<int64_t> listener_known;  // known_reachable at each
   int beside_calls = 0;
-  std::string tree;                        // the final tree, OctoMap's full format
+  std::string tree;  // the final tree, OctoMap's full format
   int64_t known_reachable = 0;
-  int64_t known_by_lookup = 0;             // the room's voxels the final map knows, looked up
+  int64_t known_by_lookup = 0;  // the room's voxels the final map knows, looked up
   size_t surface_voxels = 0;
-  std::vector<double> costs;               // the D*+ cell costs over the room
+  std::vector<double> costs;  // the D*+ cell costs over the room
   double map_wait_after_end = -1;
   int listener_calls_after_extra_join = -1;
   std::string tree_after_extra_join;
