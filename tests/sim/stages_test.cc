@@ -630,6 +630,109 @@ TEST(MapStage, TheListenerHearsEachFinishedUpdateOnceInOrder) {
   }
 }
 
+// ---- Recorder --------------------------------------------------------------------------------
+
+// The recorder beside a map stage of the room, as the loop wires them: finished updates reach the
+// recorder's pending row through the listener.
+struct RecorderRig {
+  Scenario scenario;
+  world::World world;
+  world::GroundTruth truth = RoomTruth();
+  Profiler profiler;
+  Stopwatch wall;
+  std::unique_ptr<exploration::ExplorationPlanner> planner = AWaypointPlanner();
+  planning::DStarPlus dsp{planning::DStarPlusOptions{}};
+  MapStage map;
+  Recorder recorder;
+  explicit RecorderRig(bool pipeline)
+      : map({.pipeline = pipeline, .parallel_stages = pipeline, .resolution_m = kRes}, RoomMapOptions(), kRoom, truth,
+            planner.get(), &dsp, &profiler),
+        recorder(scenario, world, truth, map, *planner, &profiler, wall,
+                 testing::FreshDir(pipeline ? "recorder_pipelined" : "recorder_serial"), {}) {
+    scenario.mission.checkpoints_s = {1.0, 5.0};
+    map.set_listener([this](double, const MapUpdateTimes& times) { recorder.OnMapFinished(times); });
+  }
+  static mapping::MapOptions RoomMapOptions() {
+    mapping::MapOptions o;
+    o.resolution_m = kRes;
+    return o;
+  }
+  void Scan(uint64_t i, const Vec3& p, double t) {
+    mapping::analytic::LidarPattern pattern;
+    pattern.azimuth_steps = 360;
+    PointScan& scan = map.ScanBuffer(i);
+    scan = mapping::analytic::ScanBox(kRoom, SensorPose(p, 0.0), mapping::analytic::RayDirections(pattern),
+                                      pattern.max_range_m);
+    map.Submit(scan, At(p), t, {});
+  }
+};
+
+// The map columns of a row, from the map and the truth as they are now (coverage: the mapped
+// free volume over the reachable volume; coverage_known: the known reachable voxels over all).
+void ExpectMapColumnsOfNow(const TimeseriesRow& r, const RecorderRig& rig) {
+  const mapping::VolumeStats v = rig.map.map().TrackedVolumes();
+  EXPECT_EQ(r.explored_volume_m3, v.explored_volume_m3);
+  EXPECT_EQ(r.free_volume_m3, v.free_volume_m3);
+  EXPECT_EQ(r.occupied_volume_m3, v.occupied_volume_m3);
+  EXPECT_DOUBLE_EQ(r.coverage, v.free_volume_m3 / (16 * 12 * 8 * kRes * kRes * kRes));
+  EXPECT_DOUBLE_EQ(r.coverage_known, static_cast<double>(rig.map.known_reachable()) / (16 * 12 * 8));
+  EXPECT_EQ(r.surface_volume_m3, rig.map.surface().volume_m3());
+}
+
+// A row logged while its scan's update runs beside the flight (map_pipeline) waits, and is filled
+// at the next join with the map of the scans up to the row: the row the serial loop logs. The
+// checkpoint at 1 s is taken from that row; the one at 5 s, after the mission's end at 2 s, keeps
+// the final row's values, marked not reached.
+TEST(Recorder, APendingRowIsFilledAtTheJoinWithTheMapAtTheRow) {
+  const BoxRoom room(kRoom.min, kRoom.max);
+  vehicle::VehicleOptions vo;
+  TimeseriesRow rows[2][2];
+  for (const bool pipeline : {false, true}) {
+    RecorderRig rig(pipeline);
+    Plant plant(vo, At(Vec3(2, 3, 2)), room.scene, 100.0);
+    rig.Scan(0, Vec3(2, 3, 2), 0.0);
+    for (int k = 0; k < 100; ++k) plant.Step(vehicle::Command::Hover(), k * 0.01, 0.01);
+    rig.recorder.LogRow(1.0, false, plant);
+    EXPECT_EQ(rig.recorder.row_pending(), pipeline);
+    EXPECT_EQ(rig.recorder.checkpoints().size(), pipeline ? 0u : 1u);
+    if (!pipeline) ExpectMapColumnsOfNow(rig.recorder.series().back(), rig);
+    // The next scan's Submit joins the pending update first: the row is filled before scan 1
+    // enters the map.
+    rig.Scan(1, Vec3(6, 2, 1.5), 1.5);
+    EXPECT_FALSE(rig.recorder.row_pending());
+    rows[pipeline][0] = rig.recorder.series().back();
+    ASSERT_EQ(rig.recorder.checkpoints().size(), 1u);
+    const nlohmann::json& c1 = rig.recorder.checkpoints()[0];
+    EXPECT_EQ(c1["t_s"].get<double>(), 1.0);
+    EXPECT_TRUE(c1["reached"].get<bool>());
+    EXPECT_EQ(c1["explored_volume_m3"].get<double>(), rows[pipeline][0].explored_volume_m3);
+    // The end at 2 s (after the final join, as the loop does): a last row then, the 5 s checkpoint
+    // not reached, with that row's values.
+    rig.map.Join(2.0);
+    rig.recorder.Finish(2.0, plant);
+    ASSERT_EQ(rig.recorder.series().size(), 2u);
+    rows[pipeline][1] = rig.recorder.series().back();
+    EXPECT_EQ(rows[pipeline][1].t_s, 2.0);
+    ExpectMapColumnsOfNow(rows[pipeline][1], rig);
+    ASSERT_EQ(rig.recorder.checkpoints().size(), 2u);
+    const nlohmann::json& c5 = rig.recorder.checkpoints()[1];
+    EXPECT_EQ(c5["t_s"].get<double>(), 5.0);
+    EXPECT_FALSE(c5["reached"].get<bool>());
+    EXPECT_EQ(c5["explored_volume_m3"].get<double>(), rows[pipeline][1].explored_volume_m3);
+    EXPECT_EQ(rows[pipeline][0].distance_m, 0.0);  // hovering
+  }
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_EQ(rows[1][i].explored_volume_m3, rows[0][i].explored_volume_m3) << i;
+    EXPECT_EQ(rows[1][i].free_volume_m3, rows[0][i].free_volume_m3) << i;
+    EXPECT_EQ(rows[1][i].coverage, rows[0][i].coverage) << i;
+    EXPECT_EQ(rows[1][i].coverage_known, rows[0][i].coverage_known) << i;
+    EXPECT_EQ(rows[1][i].surface_volume_m3, rows[0][i].surface_volume_m3) << i;
+    EXPECT_EQ(rows[1][i].map_memory_mb, rows[0][i].map_memory_mb) << i;
+  }
+  // The second scan mapped more of the room.
+  EXPECT_GT(rows[0][1].explored_volume_m3, rows[0][0].explored_volume_m3);
+}
+
 // ---- GoalStage -------------------------------------------------------------------------------
 
 // A planner that answers a fixed script of decisions, one per call, and notes when it was called.
