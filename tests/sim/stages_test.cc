@@ -217,6 +217,47 @@ TEST(NavigatorBlindEdge, TheWaitStartsOnlyWithinAMetreOfTheEdge) {
   EXPECT_EQ(nav.counters().blind_stops, 1);
 }
 
+// The wait belongs to the edge: a re-plan whose path stops at the same edge (within 1 m) keeps
+// it; a new goal whose path stops at an edge more than 1 m away starts it again, from when the
+// vehicle comes within 1 m of that edge.
+TEST(NavigatorBlindEdge, AReplanToTheSameEdgeKeepsTheWaitANewEdgeStartsItAgain) {
+  Corridor c;
+  Navigator nav(BlindOptions(), &c.dsp, &c.map, &c.profiler, kStart);
+  nav.SetGoal(SidewaysGoal(c.end_x), false, false, 0.0);
+  ASSERT_FALSE(NavigatorStep(nav, 0.0, At(kStart)));
+  const Vec3 at_edge(c.end_x, 0.4, 0.25);
+  // At the edge from t = 1 s; a planning call at t = 2 s re-plans the path from there.
+  for (int k = 4; k <= 7; ++k) ASSERT_FALSE(NavigatorStep(nav, 0.25 * k, At(at_edge))) << k;
+  nav.RequestReplanAfterPlanning();
+  ASSERT_FALSE(NavigatorStep(nav, 2.0, At(at_edge)));
+  ExpectEdgeBeside(nav.blind_edge(), c.end_x);
+  // Still the wait from t = 1 s: given up at 3.25 s.
+  double dropped_at = -1.0;
+  for (int k = 9; k <= 20 && dropped_at < 0.0; ++k)
+    if (NavigatorStep(nav, 0.25 * k, At(at_edge))) dropped_at = 0.25 * k;
+  EXPECT_DOUBLE_EQ(dropped_at, 3.25);
+
+  // A fresh navigator waiting at the same edge from t = 1 s gets, at t = 2 s, a goal sideways of
+  // the voxel 1.5 m back: its edge is 1.5 m away, the wait there starts when the vehicle arrives,
+  // at t = 4 s, and the goal is given up at the first step more than 2 s later, 6.25 s.
+  Corridor c2;
+  Navigator moved(BlindOptions(), &c2.dsp, &c2.map, &c2.profiler, kStart);
+  moved.SetGoal(SidewaysGoal(c2.end_x), false, false, 0.0);
+  ASSERT_FALSE(NavigatorStep(moved, 0.0, At(kStart)));
+  for (int k = 4; k <= 7; ++k) ASSERT_FALSE(NavigatorStep(moved, 0.25 * k, At(at_edge))) << k;
+  moved.SetGoal(SidewaysGoal(c2.end_x - 1.5), false, false, 0.0);
+  ASSERT_FALSE(NavigatorStep(moved, 2.0, At(at_edge)));
+  ExpectEdgeBeside(moved.blind_edge(), c2.end_x - 1.5);
+  const Vec3 at_new_edge(c2.end_x - 1.5, 0.4, 0.25);
+  dropped_at = -1.0;
+  for (int k = 9; k <= 40 && dropped_at < 0.0; ++k)
+    if (NavigatorStep(moved, 0.25 * k, At(k < 16 ? at_edge : at_new_edge))) dropped_at = 0.25 * k;
+  EXPECT_DOUBLE_EQ(dropped_at, 6.25);
+  EXPECT_EQ(moved.counters().blind_stops, 1);
+  ASSERT_EQ(moved.dead_edges().size(), 1u);
+  ExpectEdgeBeside(moved.dead_edges()[0], c2.end_x - 1.5);
+}
+
 // (b) A later goal whose path stops within blind_repeat_m of the dead edge is given up at once,
 // where it is planned (the vehicle at the start, far from the edge); one stopping beyond
 // blind_repeat_m is planned and flown as usual.
