@@ -413,7 +413,8 @@ vehicle::Command Thrust(double t_mps2) {
   return c;
 }
 
-// Level, from rest, thrust g + a: v̇z = a − Az·vz, so z(t) = z0 + (a/Az)·t − (a/Az²)·(1 − e^(−Az·t)).
+// Level, from rest, thrust g + a: v̇z = a − Az·vz, so the climb is
+// z(t) − z0 = (a/Az)·t − (a/Az²)·(1 − e^(−Az·t)), and vz(t) = (a/Az)·(1 − e^(−Az·t)).
 double ClimbOf(double a, double drag, double t) {
   return a / drag * t - a / (drag * drag) * (1.0 - std::exp(-drag * t));
 }
@@ -512,7 +513,7 @@ TEST(Plant, ACollisionIsFlaggedWithinTheRadiusOfAWall) {
   double t_star = 1.5;
   for (int i = 0; i < 50; ++i) {
     const double f = ClimbOf(1.0, vo.drag_z_per_s, t_star) - 1.0;
-    const double df = 5.0 * (1.0 - std::exp(-vo.drag_z_per_s * t_star));  // vz(t*)
+    const double df = (1.0 - std::exp(-vo.drag_z_per_s * t_star)) / vo.drag_z_per_s;  // vz(t*)
     t_star -= f / df;
   }
   const double dt = 0.01;
