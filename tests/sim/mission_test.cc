@@ -26,10 +26,13 @@ struct RoomMission {
   LoadedScenario scenario;
 };
 
-RoomMission MakeRoomMission(const std::string& name, const std::vector<std::string>& sets) {
+// `world_extra`: more keys of the world file (for example bounds larger than the room).
+RoomMission MakeRoomMission(const std::string& name, const std::vector<std::string>& sets,
+                            const std::string& world_extra = "") {
   RoomMission m;
   m.dir = testing::FreshDir(name);
   const std::string world = testing::WriteRoomWorld(m.dir, Vec3(0, 0, 0), Vec3(20, 10, 6), Vec3(3, 5, 2));
+  if (!world_extra.empty()) std::ofstream(world, std::ios::app) << world_extra << "\n";
   std::ofstream(m.dir / "s.yaml") << "world: " << world << "\n"
                                   << "mission: {duration_s: 60, checkpoints_s: [10, 30]}\n"
                                   << "planner: {name: waypoints, waypoints: [[15, 5, 2], [15, 7, 3]]}\n";
@@ -124,9 +127,11 @@ TEST(SensorFov, FromTheRayPatternOfEachModel) {
 }
 
 TEST(RoomMission, UnreachableWaypointIsSkippedAndTheMissionEndsHome) {
-  // (25, 5, 2) lies beyond the wall at x = 20: D*+ finds no path once the wall is mapped.
+  // (25, 5, 2) lies inside the world's bounds but beyond the room's wall at x = 20: D*+ finds no
+  // path once the wall is mapped.
   const RoomMission m =
-      MakeRoomMission("unreachable", {"controller.name=pd", "planner.waypoints=[[25, 5, 2], [10, 5, 2]]"});
+      MakeRoomMission("unreachable", {"controller.name=pd", "planner.waypoints=[[25, 5, 2], [10, 5, 2]]"},
+                      "bounds: {min: [0, 0, 0], max: [30, 10, 6]}");
   const RunSummary s = RunRoom(m);
   EXPECT_EQ(s.collisions, 0);
   const nlohmann::json j = nlohmann::json::parse(ReadFile(m.dir / "run" / "summary.json"));
