@@ -122,7 +122,6 @@ class Navigator {
   void AddToTrail(const Vec3& p) { trail_.Add(p); }
 
   const control::Reference& reference() const { return reference_; }
-  control::Reference& mutable_reference() { return reference_; }
   const NavigatorCounters& counters() const { return counters_; }
   /// The edge of the known space the current path stops at (NaN: none).
   const Vec3& blind_edge() const { return blind_edge_; }
