@@ -31,4 +31,10 @@ if(TARGET cavebench_sim)
                              CAVEBENCH_BINARY_DIR="${CMAKE_BINARY_DIR}" CAVEBENCH_EXE="$<TARGET_FILE:cavebench>")
   add_dependencies(sweep_guard_test cavebench)
   gtest_discover_tests(sweep_guard_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  # asan_slow (left out by scripts/sanitize.sh): planning 8,000 cells is YAML work on the main
+  # thread, many times slower under ASan, and what it checks (planning cost linear in the cells)
+  # is a property of the Release build; the suite runs it there.
+  file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/asan_slow.cmake
+       "set_tests_properties([=[SweepGuards.PlanningManyCellsIsNotQuadratic]=] PROPERTIES LABELS asan_slow)\n")
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_BINARY_DIR}/asan_slow.cmake)
 endif()
