@@ -1,18 +1,19 @@
 #!/usr/bin/env bash
 # Installs every Debian package cavebench needs. Idempotent: when everything is present it only
 # checks (about a second) and installs nothing. Usage: scripts/setup.sh [--with-slurm]
-# clang and libclang-rt-dev (libclang_rt.fuzzer, not pulled in without recommends) are for the
+# clang-format is for the format check (scripts/format.sh). clang and libclang-rt-dev
+# (libclang_rt.fuzzer, not pulled in without recommends) are for the
 # libFuzzer targets (scripts/fuzz.sh).
 set -euo pipefail
 
 packages=(
   build-essential cmake pkg-config git
   libeigen3-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libtbb-dev
-  libassimp-dev libembree-dev libopenvdb-dev
+  libassimp-dev libembree-dev libopenvdb-dev libtinyxml2-dev
   liboctomap-dev libdynamicedt3d-dev libpcl-dev
   libnlopt-cxx-dev libosmesa6-dev libpng-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  clang libclang-rt-dev
+  clang libclang-rt-dev clang-format
   python3 python3-matplotlib python3-numpy python3-yaml
 )
 if [[ "${1:-}" == "--with-slurm" ]]; then

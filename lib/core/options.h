@@ -94,6 +94,10 @@ struct Check {
   std::string Describe() const;
 };
 
+/// The shortest decimal text that reads back as exactly x (std::to_chars); .inf, -.inf, .nan as
+/// YAML spells them.
+std::string FormatShortest(double x);
+
 /// A free-form YAML value that cavebench passes on without knowing its keys (a planner plugin's own
 /// options, which the plugin checks). Held as YAML text in flow style, so that it copies as a value
 /// (copies of a YAML::Node share one node) and hashes by its content. The readers take any YAML
@@ -111,7 +115,9 @@ struct VisitProbe {
 };
 
 template <class T>
-concept Visitable = requires(T& t, VisitProbe& probe) { t.Visit(probe); };
+concept Visitable = requires(T& t, VisitProbe& probe) {
+  t.Visit(probe);
+};
 
 // ------------------------------------------------------------------------------------------------
 // Reading
@@ -128,15 +134,18 @@ class YamlReader {
     declared_.insert(key);
     if (!node_.IsMap()) return;
     const YAML::Node child = node_[key];
-    if (!child.IsDefined() || child.IsNull()) return;
+    if (!child.IsDefined()) return;
+    // `key:` with nothing after it (or null, ~) is a value left out, not "use the default": an
+    // empty `world:` would otherwise fly the default world.
+    if (child.IsNull())
+      throw InputError(file_, Join(key), "empty value; give a value or leave the key out for its default");
     Read(child, Join(key), value, check);
   }
 
   /// Throws on keys present in the YAML that the struct did not declare.
   void RejectUnknownKeys() const {
     if (!node_.IsDefined() || node_.IsNull()) return;
-    if (!node_.IsMap())
-      throw InputError(file_, prefix_, "expected a mapping of keys to values");
+    if (!node_.IsMap()) throw InputError(file_, prefix_, "expected a mapping of keys to values");
     for (const auto& kv : node_) {
       const std::string k = kv.first.as<std::string>();
       if (!declared_.count(k)) {
@@ -149,8 +158,7 @@ class YamlReader {
 
   /// Reads a whole struct from a node (top-level entry point).
   template <Visitable T>
-  static void ReadInto(const YAML::Node& node, const std::string& file, const std::string& prefix,
-                       T& out) {
+  static void ReadInto(const YAML::Node& node, const std::string& file, const std::string& prefix, T& out) {
     if (node.IsDefined() && !node.IsNull() && !node.IsMap())
       throw InputError(file, prefix, "expected a mapping of keys to values");
     YamlReader r(node, file, prefix);
@@ -159,9 +167,7 @@ class YamlReader {
   }
 
  private:
-  std::string Join(const std::string& key) const {
-    return prefix_.empty() ? key : prefix_ + "." + key;
-  }
+  std::string Join(const std::string& key) const { return prefix_.empty() ? key : prefix_ + "." + key; }
 
   static std::string Show(const YAML::Node& n) {
     YAML::Emitter e;
@@ -179,9 +185,14 @@ class YamlReader {
     }
   }
 
+  // Every option is a finite quantity: .inf and .nan are refused whatever the field's Check (a
+  // .inf duration flew a 0 s mission, .inf bounds reached Embree).
+  void CheckFinite(double x, const std::string& path, const YAML::Node& n) const {
+    if (!std::isfinite(x)) throw InputError(file_, path, "expected a finite number (got " + Show(n) + ")");
+  }
+
   void CheckNumber(double x, const std::string& path, const Check& c, const YAML::Node& n) const {
-    if (!c.Accepts(x))
-      throw InputError(file_, path, "expected " + c.Describe() + " (got " + Show(n) + ")");
+    if (!c.Accepts(x)) throw InputError(file_, path, "expected " + c.Describe() + " (got " + Show(n) + ")");
   }
 
   void Read(const YAML::Node& n, const std::string& path, bool& v, const Check&) const {
@@ -189,11 +200,11 @@ class YamlReader {
   }
   void Read(const YAML::Node& n, const std::string& path, double& v, const Check& c) const {
     v = Scalar<double>(n, path, "a number");
+    CheckFinite(v, path, n);
     CheckNumber(v, path, c, n);
   }
   template <std::integral I>
-    requires(!std::same_as<I, bool>)
-  void Read(const YAML::Node& n, const std::string& path, I& v, const Check& c) const {
+  requires(!std::same_as<I, bool>) void Read(const YAML::Node& n, const std::string& path, I& v, const Check& c) const {
     // Read through int64 so "1.5" is refused rather than truncated, and range-check before the cast.
     const auto wide = Scalar<long long>(n, path, "an integer");
     if (std::is_unsigned_v<I> && wide < 0)
@@ -207,14 +218,14 @@ class YamlReader {
   }
   void Read(const YAML::Node& n, const std::string& path, std::string& v, const Check& c) const {
     v = Scalar<std::string>(n, path, "a string");
-    if (!c.Accepts(v))
-      throw InputError(file_, path, "expected " + c.Describe() + " (got '" + v + "')");
+    if (!c.Accepts(v)) throw InputError(file_, path, "expected " + c.Describe() + " (got '" + v + "')");
   }
   void Read(const YAML::Node& n, const std::string& path, Eigen::Vector3d& v, const Check& c) const {
     if (!n.IsSequence() || n.size() != 3)
       throw InputError(file_, path, "expected a list of three numbers [x, y, z] (got " + Show(n) + ")");
     for (int i = 0; i < 3; ++i) {
       v[i] = Scalar<double>(n[i], path + "[" + std::to_string(i) + "]", "a number");
+      CheckFinite(v[i], path + "[" + std::to_string(i) + "]", n[i]);
       CheckNumber(v[i], path, c, n);
     }
   }
@@ -228,8 +239,9 @@ class YamlReader {
   void Read(const YAML::Node& n, const std::string& path, std::vector<T>& v, const Check& c) const {
     if (!n.IsSequence()) throw InputError(file_, path, "expected a list (got " + Show(n) + ")");
     if (n.size() < c.min_size)
-      throw InputError(file_, path, "expected a list of at least " + std::to_string(c.min_size) +
-                                        " entries (got " + std::to_string(n.size()) + ")");
+      throw InputError(file_, path,
+                       "expected a list of at least " + std::to_string(c.min_size) + " entries (got " +
+                           std::to_string(n.size()) + ")");
     std::vector<T> out(n.size());
     for (size_t i = 0; i < n.size(); ++i) {
       const std::string p = path + "[" + std::to_string(i) + "]";
@@ -284,7 +296,11 @@ class YamlWriter {
       for (int i = 0; i < 3; ++i) n.push_back(v[i]);
       n.SetStyle(YAML::EmitterStyle::Flow);
       return n;
-    } else if constexpr (requires { v.begin(); v.end(); typename T::value_type; } &&
+    } else if constexpr (requires {
+                           v.begin();
+                           v.end();
+                           typename T::value_type;
+                         } &&
                          !std::is_same_v<T, std::string>) {
       YAML::Node n(YAML::NodeType::Sequence);
       for (const auto& e : v) n.push_back(ToNode(e));
@@ -320,12 +336,9 @@ class OptionLister {
       const_cast<T&>(value).Visit(sub);
       docs_.insert(docs_.end(), sub.docs_.begin(), sub.docs_.end());
     } else {
-      YAML::Node n = YamlWriter::Write(Wrap<T>{value});
-      YAML::Emitter e;
-      e << YAML::Flow << n["v"];
       const Check& c = check;
       const bool trivial = c.one_of.empty() && std::isinf(c.min) && std::isinf(c.max) && c.min_size == 0;
-      docs_.push_back({path, e.c_str(), doc, trivial ? "" : c.Describe()});
+      docs_.push_back({path, DefaultText(value), doc, trivial ? "" : c.Describe()});
     }
   }
 
@@ -337,6 +350,27 @@ class OptionLister {
   }
 
  private:
+  // Numbers in the shortest form that reads back as the same double (0.1, not the emitter's
+  // 0.10000000000000001); everything else as flow YAML.
+  template <class T>
+  static std::string DefaultText(const T& value) {
+    if constexpr (std::is_floating_point_v<T>) {
+      return FormatShortest(static_cast<double>(value));
+    } else if constexpr (std::is_same_v<T, Eigen::Vector3d>) {
+      return "[" + FormatShortest(value[0]) + ", " + FormatShortest(value[1]) + ", " + FormatShortest(value[2]) + "]";
+    } else if constexpr (requires { typename T::value_type; } && !std::is_same_v<T, std::string>) {
+      if constexpr (std::is_floating_point_v<typename T::value_type>) {
+        std::string out = "[";
+        for (size_t i = 0; i < value.size(); ++i) out += (i ? ", " : "") + FormatShortest(value[i]);
+        return out + "]";
+      }
+    }
+    YAML::Node n = YamlWriter::Write(Wrap<T>{value});
+    YAML::Emitter e;
+    e << YAML::Flow << n["v"];
+    return e.c_str();
+  }
+
   template <class T>
   struct Wrap {
     T v;
@@ -359,7 +393,20 @@ YAML::Node DiffNodes(const YAML::Node& resolved, const YAML::Node& defaults);
 /// Emits a node as block YAML text.
 std::string ToYamlString(const YAML::Node& node);
 
-/// Loads a YAML file; a missing or unparsable file is an InputError naming it (and the line).
+/// Limits of a YAML tree (CheckYamlTree) and of a YAML file (LoadYamlFile).
+inline constexpr int kMaxYamlDepth = 64;
+inline constexpr size_t kMaxYamlNodes = 2'000'000;
+inline constexpr uintmax_t kMaxYamlFileBytes = 32ull * 1024 * 1024;
+
+/// Refuses, as an InputError naming `file` and the dotted key: a recursive alias, nesting deeper
+/// than kMaxYamlDepth, more than kMaxYamlNodes nodes once aliases are expanded, a list or mapping
+/// used as a key, a key given twice in one mapping. Every file and --set value passes here before
+/// a reader walks it.
+void CheckYamlTree(const YAML::Node& node, const std::string& file, const std::string& key = "");
+
+/// Loads a YAML file and checks its tree (CheckYamlTree); a missing, unreadable or unparsable file,
+/// a directory, a file over kMaxYamlFileBytes or a file of more than one YAML document is an
+/// InputError naming it (and the line).
 YAML::Node LoadYamlFile(const std::string& path);
 
 /// Applies a command-line override "a.b.c=value" to a YAML tree: the value is parsed as YAML

@@ -2,7 +2,7 @@
 // in two groups of tasks that write only their own state:
 //  1. the occupancy update (filter, ray casting into the octree) | the surface-volume tally, which
 //     reads the scan only;
-//  2. with the updated map, read-only: the newly known reachable voxels and the controller's
+//  2. with the updated map, read-only: the reachable voxels newly known or free and the controller's
 //     obstacle points | the exploration planner's frontiers (ExplorationPlanner::OnMapUpdate) |
 //     the path planner's grid (DStarPlus::UpdateMap).
 // timing.parallel_stages runs each group side by side (the results are the same). Without
@@ -65,8 +65,8 @@ class MapStage {
 
   /// The planner, the path planner and the ground truth must outlive the stage.
   MapStage(const Options& options, const mapping::MapOptions& map_options, const Aabb& tracked_bounds,
-           const world::GroundTruth& truth, exploration::ExplorationPlanner* planner,
-           planning::DStarPlus* path_planner, Profiler* profiler);
+           const world::GroundTruth& truth, exploration::ExplorationPlanner* planner, planning::DStarPlus* path_planner,
+           Profiler* profiler);
   /// Waits for an update still running (an exception that leaves the loop must not destroy the
   /// state it works on under it).
   ~MapStage();
@@ -93,12 +93,14 @@ class MapStage {
   const mapping::SurfaceVolume& surface() const { return surface_; }
   /// Ground-truth reachable voxels the map knows (coverage_known).
   int64_t known_reachable() const { return known_reachable_; }
+  /// Ground-truth reachable voxels the map holds free (coverage).
+  int64_t free_reachable() const { return free_reachable_; }
   /// The controller's obstacle points: the map's occupied voxels near the vehicle at the last
   /// finished update, plus (with the pipeline) the newest scan's returns near it.
   const std::vector<Vec3>& obstacles() const { return obstacles_; }
 
  private:
-  void Update();                          // the two groups of tasks
+  void Update();                         // the two groups of tasks
   void Finish(double t, double main_s);  // applies what they found
 
   Options options_;
@@ -112,8 +114,9 @@ class MapStage {
 
   PointScan scans_[2];
   int64_t known_reachable_ = 0;
+  int64_t free_reachable_ = 0;
   std::vector<Vec3> obstacles_, next_obstacles_;
-  std::vector<Vec3> map_obstacles_;  // map_pipeline: the map's obstacle points after the last joined scan
+  std::vector<Vec3> map_obstacles_;   // map_pipeline: the map's obstacle points after the last joined scan
   std::vector<uint64_t> scan_codes_;  // map_pipeline: the voxels of this scan's returns near the vehicle
   std::vector<octomap::OcTreeKey> changed_keys_;
   // The update in flight: its scan, the vehicle at the scan (a copy: with the pipeline the flight

@@ -1,4 +1,4 @@
-// The mission loop (DESIGN.md, Timing model): simulated time is the clock. Dynamics step at
+// The mission loop (docs/architecture.md): simulated time is the clock. Dynamics step at
 // 1/vehicle.integration_step_s (100 Hz), the controller at mission.control_rate_hz (20 Hz), the
 // sensor and mapping at sensor.rate_hz (10 Hz); the exploration planner is event-driven (goal
 // reached, no goal) and called at least every planner.replan_period_s, and its answer takes effect
@@ -37,9 +37,9 @@ struct SnapshotContext {
   const mapping::OccupancyMap* map = nullptr;
   const std::vector<Vec3>* trajectory = nullptr;  // positions so far, one per trajectory row
   const std::vector<double>* trajectory_t_s = nullptr;
-  std::vector<Vec3> frontiers;                    // the planner's goal candidates, if it exposes them
-  std::filesystem::path png_path;                 // where the snapshot should go
-  const OutputOptions* outputs = nullptr;         // the scenario's outputs block (image size, view)
+  std::vector<Vec3> frontiers;             // the planner's goal candidates, if it exposes them
+  std::filesystem::path png_path;          // where the snapshot should go
+  const OutputOptions* outputs = nullptr;  // the scenario's outputs block (image size, view)
 };
 
 using SnapshotHook = std::function<void(const SnapshotContext&)>;

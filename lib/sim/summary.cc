@@ -46,7 +46,8 @@ nlohmann::json ControllerJson(const control::Controller& controller) {
 }  // namespace
 
 RunSummary SummarizeMission(const LoadedScenario& loaded, const MissionComponents& c, MissionLoop& loop,
-                            const StageTimes& st, double sim_time, double wall_s, bool snapshots_rendered) {
+                            const StageTimes& st, double sim_time, double wall_s, bool snapshots_rendered,
+                            const std::filesystem::path& out_dir) {
   const Scenario& sc = loaded.scenario;
   const MissionEnd& end = loop.end();
   const mapping::OccupancyMap& map = loop.map_stage().map();
@@ -61,14 +62,14 @@ RunSummary SummarizeMission(const LoadedScenario& loaded, const MissionComponent
   out.wall_time_s = wall_s;
   out.explored_volume_m3 = vol.explored_volume_m3;
   out.distance_m = plant.distance_m();
-  out.coverage = c.truth.volume_m3 > 0 ? vol.free_volume_m3 / c.truth.volume_m3 : 0.0;
+  out.coverage = recorder.series().back().coverage;  // the map at the end, as the last row holds it
   out.collisions = plant.collisions();
 
   nlohmann::json& j = out.json;
   // The planner's own name: planner.name for the bundled planners, the plugin's name for a plugin.
   j["planner"] = c.planner->name();
   j["world"] = c.world.name;
-  j["world_file"] = loaded.world_path.string();
+  j["world_file"] = SummaryWorldFile(loaded.world_path, out_dir);
   j["scenario_file"] = loaded.file;
   j["seed"] = sc.seed;
   j["voxel_res_m"] = sc.map.resolution_m;

@@ -24,9 +24,9 @@ namespace cb::world {
 
 /// One entry of `meshes:`: a mesh file placed in the world by a pose (T_world_mesh).
 struct MeshInstance {
-  std::string file;          // relative to the world file's directory (or absolute)
-  MeshLoadOptions load;      // scale, up_axis (flattened into the entry, see Visit)
-  Pose pose;                 // T_world_mesh, applied after scale and up-axis conversion
+  std::string file;      // relative to the world file's directory (or absolute)
+  MeshLoadOptions load;  // scale, up_axis (flattened into the entry, see Visit)
+  Pose pose;             // T_world_mesh, applied after scale and up-axis conversion
 
   template <class V>
   void Visit(V& v) {
@@ -55,18 +55,27 @@ struct WorldFile {
 /// A loaded world: every mesh instance transformed and merged into one mesh (world frame, m, Z up).
 struct World {
   std::string name;
-  std::string file;   // the world YAML it was loaded from
+  std::string file;  // the world YAML it was loaded from
   TriangleMesh mesh;
   Pose start;
   Aabb bounds;
 };
+
+/// Largest coordinate magnitude (m) a world's bounds may reach: beyond it single-precision rays
+/// (Embree) lose centimetres and no cave is that large.
+inline constexpr double kMaxWorldCoordinateM = 1e6;
+
+/// The exploration bounds of a world file, checked as LoadWorld checks them (given bounds are read
+/// without loading the meshes; derived ones load them). InputError naming the file and key.
+Aabb ReadWorldBounds(const std::string& world_yaml_path);
 
 /// Loads and validates a world file. Throws InputError naming the file and the dotted key on an
 /// unknown key, a wrong type, an empty `meshes`, a missing or malformed mesh file, empty or inverted
 /// bounds, or a start outside the bounds.
 World LoadWorld(const std::string& world_yaml_path);
 
-/// Writes a world file (used by `cavebench worldgen`), atomically.
-void SaveWorldFile(const WorldFile& world, const std::string& path);
+/// Writes a world file (used by `cavebench worldgen` and `import-sdf`), atomically. A non-empty
+/// `header` is written first as comment lines ("# " prepended to each of its lines).
+void SaveWorldFile(const WorldFile& world, const std::string& path, const std::string& header = "");
 
 }  // namespace cb::world

@@ -21,3 +21,20 @@ if(TARGET cavebench_sim AND COMMAND cavebench_test)
   set_tests_properties(sweep_slurm_roundtrip PROPERTIES TIMEOUT 900 LABELS "slurm"
                        ENVIRONMENT "CAVEBENCH_SOURCE_DIR=${CAVEBENCH_SOURCE_DIR}")
 endif()
+
+# Sweep and output-folder guards, under a time limit per test (planning cost, lock, rerun).
+if(TARGET cavebench_sim)
+  add_executable(sweep_guard_test ${CMAKE_CURRENT_LIST_DIR}/sweep_guard_test.cc)
+  target_link_libraries(sweep_guard_test PRIVATE cavebench::sim GTest::gtest GTest::gtest_main)
+  target_compile_options(sweep_guard_test PRIVATE ${CAVEBENCH_WARNINGS})
+  target_compile_definitions(sweep_guard_test PRIVATE CAVEBENCH_SOURCE_DIR="${CAVEBENCH_SOURCE_DIR}"
+                             CAVEBENCH_BINARY_DIR="${CMAKE_BINARY_DIR}" CAVEBENCH_EXE="$<TARGET_FILE:cavebench>")
+  add_dependencies(sweep_guard_test cavebench)
+  gtest_discover_tests(sweep_guard_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  # asan_slow (left out by scripts/sanitize.sh): planning 8,000 cells is YAML work on the main
+  # thread, many times slower under ASan, and what it checks (planning cost linear in the cells)
+  # is a property of the Release build; the suite runs it there.
+  file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/asan_slow.cmake
+       "set_tests_properties([=[SweepGuards.PlanningManyCellsIsNotQuadratic]=] PROPERTIES LABELS asan_slow)\n")
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_BINARY_DIR}/asan_slow.cmake)
+endif()
