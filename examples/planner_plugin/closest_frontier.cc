@@ -28,9 +28,7 @@ using cavebench::Vec3;
 using cavebench::Voxel;
 using cavebench::VoxelKey;
 
-uint64_t Pack(const VoxelKey& k) {
-  return (uint64_t{k.k[0]} << 32) | (uint64_t{k.k[1]} << 16) | uint64_t{k.k[2]};
-}
+uint64_t Pack(const VoxelKey& k) { return (uint64_t{k.k[0]} << 32) | (uint64_t{k.k[1]} << 16) | uint64_t{k.k[2]}; }
 VoxelKey Offset(const VoxelKey& k, int dx, int dy, int dz) {
   return {{static_cast<uint16_t>(k.k[0] + dx), static_cast<uint16_t>(k.k[1] + dy), static_cast<uint16_t>(k.k[2] + dz)}};
 }
@@ -50,7 +48,7 @@ double PositiveOption(const cavebench::PlannerSetup& setup, const std::string& k
 class ClosestFrontier final : public cavebench::Planner {
  public:
   explicit ClosestFrontier(const cavebench::PlannerSetup& setup) {
-    static const char* const kKnown[] = {"tie_tolerance_m", "gain_radius_m", "min_gain",      "ban_radius_m",
+    static const char* const kKnown[] = {"tie_tolerance_m", "gain_radius_m",  "min_gain",     "ban_radius_m",
                                          "min_distance_m",  "home_speed_mps", "home_margin_s"};
     for (const auto& [key, value] : setup.options) {
       if (std::find_if(std::begin(kKnown), std::end(kKnown), [&](const char* k) { return key == k; }) ==

@@ -118,14 +118,14 @@ struct ScanUpdate {
 
 /// At a planning call.
 struct PlanRequest {
-  double t_s = 0.0;           // simulated time (s)
+  double t_s = 0.0;  // simulated time (s)
   VehicleState vehicle;
-  Vec3 home;                  // the mission's start (m)
-  Box bounds;                 // exploration bounds: every goal must lie inside (m)
+  Vec3 home;                     // the mission's start (m)
+  Box bounds;                    // exploration bounds: every goal must lie inside (m)
   const MapView* map = nullptr;  // null when the mission maps nothing
-  double time_left_s = 0.0;   // mission budget left (s)
-  bool return_home = true;    // the mission flies home at the end (answer kHome when done)
-  bool goal_reached = false;  // the previous goal was reached since the last call
+  double time_left_s = 0.0;      // mission budget left (s)
+  bool return_home = true;       // the mission flies home at the end (answer kHome when done)
+  bool goal_reached = false;     // the previous goal was reached since the last call
   /// The path planner found no way to the previous goal (last_goal), or the vehicle could not see
   /// its way there: choose another one.
   bool goal_unreachable = false;
@@ -183,8 +183,7 @@ struct PlannerSetup {
 /// and exits with code 2.
 class OptionError : public std::runtime_error {
  public:
-  OptionError(std::string key, const std::string& message)
-      : std::runtime_error(message), key_(std::move(key)) {}
+  OptionError(std::string key, const std::string& message) : std::runtime_error(message), key_(std::move(key)) {}
   const std::string& key() const { return key_; }
 
  private:
@@ -209,8 +208,8 @@ class Planner {
 /// cavebench can read it from a plugin of any version.
 struct PluginInfo {
   int api_version;
-  const char* name;         // the planner's name in summary.json and tables
-  const char* description;  // one line
+  const char* name;                               // the planner's name in summary.json and tables
+  const char* description;                        // one line
   Planner* (*create)(const PlannerSetup& setup);  // may throw OptionError
   void (*destroy)(Planner* planner);
 };
@@ -221,12 +220,11 @@ struct PluginInfo {
 #define CAVEBENCH_PLANNER_ENTRY_POINT "cavebench_planner_plugin"
 
 /// Defines the entry point for planner class `Class` (constructed from a const PlannerSetup&).
-#define CAVEBENCH_PLANNER_PLUGIN(Class, name, description)                                        \
-  extern "C" __attribute__((visibility("default"))) const ::cavebench::PluginInfo*             \
-  cavebench_planner_plugin() {                                                                 \
-    static const ::cavebench::PluginInfo info{                                                 \
-        CAVEBENCH_PLANNER_API_VERSION, name, description,                                      \
-        [](const ::cavebench::PlannerSetup& setup) -> ::cavebench::Planner* { return new Class(setup); }, \
-        [](::cavebench::Planner* planner) { delete planner; }};                                \
-    return &info;                                                                              \
+#define CAVEBENCH_PLANNER_PLUGIN(Class, name, description)                                                      \
+  extern "C" __attribute__((visibility("default"))) const ::cavebench::PluginInfo* cavebench_planner_plugin() { \
+    static const ::cavebench::PluginInfo info{                                                                  \
+        CAVEBENCH_PLANNER_API_VERSION, name, description,                                                       \
+        [](const ::cavebench::PlannerSetup& setup) -> ::cavebench::Planner* { return new Class(setup); },       \
+        [](::cavebench::Planner* planner) { delete planner; }};                                                 \
+    return &info;                                                                                               \
   }

@@ -25,9 +25,12 @@ api::VoxelKey ToApi(const octomap::OcTreeKey& k) { return {{k[0], k[1], k[2]}}; 
 octomap::OcTreeKey FromApi(const api::VoxelKey& k) { return octomap::OcTreeKey(k.k[0], k.k[1], k.k[2]); }
 api::Voxel ToApi(mapping::VoxelState s) {
   switch (s) {
-    case mapping::VoxelState::kFree: return api::Voxel::kFree;
-    case mapping::VoxelState::kOccupied: return api::Voxel::kOccupied;
-    default: return api::Voxel::kUnknown;
+    case mapping::VoxelState::kFree:
+      return api::Voxel::kFree;
+    case mapping::VoxelState::kOccupied:
+      return api::Voxel::kOccupied;
+    default:
+      return api::Voxel::kUnknown;
   }
 }
 api::VehicleState ToApi(const vehicle::State& s) {
@@ -71,8 +74,7 @@ class PluginLibrary {
   /// Opens `path` and checks its entry point and API version; InputErrors name `file`, `key` and
   /// the library.
   PluginLibrary(const std::string& path, const std::string& file, const std::string& key) : path_(path) {
-    if (!std::filesystem::exists(path))
-      throw InputError(file, key, "planner plugin '" + path + "': no such file");
+    if (!std::filesystem::exists(path)) throw InputError(file, key, "planner plugin '" + path + "': no such file");
     if (!std::filesystem::is_regular_file(path))
       throw InputError(file, key, "planner plugin '" + path + "': not a regular file");
     // RTLD_NOW: an unresolved symbol is an error here, not a crash in the middle of a flight.
@@ -81,16 +83,18 @@ class PluginLibrary {
     handle_ = ::dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
     if (handle_ == nullptr) {
       const char* err = ::dlerror();
-      throw InputError(file, key, "planner plugin '" + path + "' cannot be loaded as a shared library: " +
-                                      (err != nullptr ? err : "unknown dlopen error"));
+      throw InputError(file, key,
+                       "planner plugin '" + path + "' cannot be loaded as a shared library: " +
+                           (err != nullptr ? err : "unknown dlopen error"));
     }
     ::dlerror();
     void* entry = ::dlsym(handle_, CAVEBENCH_PLANNER_ENTRY_POINT);
     if (entry == nullptr) {
       ::dlclose(handle_);
       throw InputError(file, key,
-                       "planner plugin '" + path + "' has no entry point " CAVEBENCH_PLANNER_ENTRY_POINT
-                       "() (define it with CAVEBENCH_PLANNER_PLUGIN(Class, name, description))");
+                       "planner plugin '" + path +
+                           "' has no entry point " CAVEBENCH_PLANNER_ENTRY_POINT
+                           "() (define it with CAVEBENCH_PLANNER_PLUGIN(Class, name, description))");
     }
     using Entry = const api::PluginInfo* (*)();
     const api::PluginInfo* info = nullptr;
@@ -141,8 +145,8 @@ std::map<std::string, std::string> OptionMap(const RawYaml& raw, const std::stri
   std::map<std::string, std::string> out;
   if (!node.IsDefined() || node.IsNull()) return out;
   if (!node.IsMap())
-    throw InputError(file, "planner.plugin.options", "expected a mapping of the plugin's option names to values (got " +
-                                                         raw.text + ")");
+    throw InputError(file, "planner.plugin.options",
+                     "expected a mapping of the plugin's option names to values (got " + raw.text + ")");
   for (const auto& kv : node) {
     const std::string key = kv.first.Scalar();
     if (kv.second.IsScalar()) {
@@ -195,15 +199,23 @@ class PluginPlanner final : public ExplorationPlanner {
     d.reason = a.reason;
     d.frontiers = a.frontiers;
     switch (a.kind) {
-      case api::PlanAnswer::Kind::kGoal: d.kind = Decision::Kind::kGoal; break;
-      case api::PlanAnswer::Kind::kHome: d.kind = Decision::Kind::kHome; return d;
-      case api::PlanAnswer::Kind::kFinished: d.kind = Decision::Kind::kFinished; return d;
-      case api::PlanAnswer::Kind::kKeep: d.kind = Decision::Kind::kKeep; return d;
-      default: Fail(in.t_s, "Plan() answered an unknown kind " + std::to_string(static_cast<int>(a.kind)));
+      case api::PlanAnswer::Kind::kGoal:
+        d.kind = Decision::Kind::kGoal;
+        break;
+      case api::PlanAnswer::Kind::kHome:
+        d.kind = Decision::Kind::kHome;
+        return d;
+      case api::PlanAnswer::Kind::kFinished:
+        d.kind = Decision::Kind::kFinished;
+        return d;
+      case api::PlanAnswer::Kind::kKeep:
+        d.kind = Decision::Kind::kKeep;
+        return d;
+      default:
+        Fail(in.t_s, "Plan() answered an unknown kind " + std::to_string(static_cast<int>(a.kind)));
     }
     d.goal = FromApi(a.goal);
-    if (!d.goal.allFinite())
-      Fail(in.t_s, "Plan() answered the goal " + Show(d.goal) + ", which is not a finite point");
+    if (!d.goal.allFinite()) Fail(in.t_s, "Plan() answered the goal " + Show(d.goal) + ", which is not a finite point");
     if (!in.bounds.Contains(d.goal))
       Fail(in.t_s, "Plan() answered the goal " + Show(d.goal) + ", outside the exploration bounds " +
                        Show(in.bounds.min) + " .. " + Show(in.bounds.max));
@@ -224,7 +236,8 @@ class PluginPlanner final : public ExplorationPlanner {
     changes_.clear();
     changes_.reserve(changes.size());
     for (const auto* list : {&changes.newly_known, &changes.state_changed})
-      for (const octomap::OcTreeKey& k : *list) changes_.push_back({ToApi(k), ToApi(map.Center(k)), ToApi(map.State(k))});
+      for (const octomap::OcTreeKey& k : *list)
+        changes_.push_back({ToApi(k), ToApi(map.Center(k)), ToApi(map.State(k))});
     const MapAdapter view(map);
     api::ScanUpdate u;
     u.map = &view;
@@ -281,7 +294,8 @@ const RegisterPlanner kPlugin(
     {.name = "plugin",
      .description = "a planner loaded from a shared library (planner.plugin.path; docs/own-planner.md)",
      .options_key = "plugin",
-     .make = [](const PlannerOptions& o, const PlannerContext& c) { return MakePluginPlanner(o.block<PluginOptions>("plugin"), c); },
+     .make = [](const PlannerOptions& o,
+                const PlannerContext& c) { return MakePluginPlanner(o.block<PluginOptions>("plugin"), c); },
      .validate = ValidatePlugin});
 
 }  // namespace
@@ -298,8 +312,7 @@ std::unique_ptr<ExplorationPlanner> MakePluginPlanner(const PluginOptions& optio
   const std::string& file = context.scenario_file;
   if (options.path.empty())
     throw InputError(file, "planner.plugin.path", "planner.name is plugin: expected the plugin's shared library here");
-  auto library =
-      std::make_shared<PluginLibrary>(ResolvePluginPath(options.path, file), file, "planner.plugin.path");
+  auto library = std::make_shared<PluginLibrary>(ResolvePluginPath(options.path, file), file, "planner.plugin.path");
   api::PlannerSetup setup;
   setup.options = OptionMap(options.options, file);
   setup.seed = context.seed;

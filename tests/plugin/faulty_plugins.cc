@@ -54,8 +54,8 @@ class Faulty final : public cavebench::Planner {
 
 #if FAULT == FAULT_BAD_VERSION
 extern "C" __attribute__((visibility("default"))) const cavebench::PluginInfo* cavebench_planner_plugin() {
-  static const cavebench::PluginInfo info{CAVEBENCH_PLANNER_API_VERSION + 1, "from-the-future", "a newer API",
-                                          nullptr, nullptr};
+  static const cavebench::PluginInfo info{CAVEBENCH_PLANNER_API_VERSION + 1, "from-the-future", "a newer API", nullptr,
+                                          nullptr};
   return &info;
 }
 #elif FAULT == FAULT_NO_ENTRY

@@ -108,7 +108,8 @@ TEST(PluginPlanner, AGoalOnTheBoundsIsInsideANanGoalIsAnError) {
     FAIL() << "a goal outside the bounds was taken";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("planner plugin 'probe'"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("(10.5, 0, 0), outside the exploration bounds"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("(10.5, 0, 0), outside the exploration bounds"), std::string::npos)
+        << e.what();
   }
   auto nan = MakePluginPlanner(Probe("{goal: nan}"), {});
   EXPECT_THROW(nan->Plan(in), InputError);

@@ -15,9 +15,12 @@ class Probe final : public cavebench::Planner {
  public:
   explicit Probe(const cavebench::PlannerSetup& setup) : setup_(setup) {
     for (const auto& [key, value] : setup.options) {
-      if (key == "step") step_ = std::stod(value);
-      else if (key == "goal") nan_goal_ = value == "nan";
-      else if (key == "bad") throw cavebench::OptionError("bad", "this option is refused");
+      if (key == "step")
+        step_ = std::stod(value);
+      else if (key == "goal")
+        nan_goal_ = value == "nan";
+      else if (key == "bad")
+        throw cavebench::OptionError("bad", "this option is refused");
     }
   }
 
