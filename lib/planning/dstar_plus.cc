@@ -125,6 +125,7 @@ float DStarPlus::ComputeCost(uint32_t c) const {
   const uint8_t s = state_[c];
   if (s & (kBorder | kOccupied)) return kInfF;
   if (body_[c] > 0) return kInfF;
+  if (!near_return_.empty() && near_return_[c]) return kInfF;
   // unseen_surfaces: a suspect cell costs what it would if it were unknown (it may hold rock as an
   // unknown voxel may), and every other known cell of its clearance ball at least
   // unseen_surface_cost.
@@ -172,6 +173,55 @@ void DStarPlus::RecomputeRisk(uint32_t c) {
         if (state_[IndexOf(n)] & kOccupied) best = d2;
       }
   d2_[c] = static_cast<uint8_t>(best);
+}
+
+// The cells of the window's interior (border cells are impassable anyway) any point of which is
+// closer than the radius to `box`: the same box-to-box gap as the occupied-cell clearance, with the
+// return box in place of the voxel's.
+void DStarPlus::MarkReturnBox(const ReturnBox& box) {
+  if (near_return_.empty()) return;
+  const double r = opt_.vehicle_radius_m;
+  const Vec3 lo = box.lo.cast<double>(), hi = box.hi.cast<double>();
+  // Cell coordinates: key k covers [(k - 32768) res, (k - 32767) res).
+  auto cell_lo = [&](double x, int i) { return static_cast<int>(std::floor(x / res_)) + kKeyCenter - lo_[i]; };
+  Vec3i a, b;
+  for (int i = 0; i < 3; ++i) {
+    a[i] = std::max(border_, cell_lo(lo[i] - r, i));
+    b[i] = std::min(dims_[i] - 1 - border_, cell_lo(hi[i] + r, i));
+  }
+  for (int z = a.z(); z <= b.z(); ++z)
+    for (int y = a.y(); y <= b.y(); ++y)
+      for (int x = a.x(); x <= b.x(); ++x) {
+        const Vec3i q(x, y, z);
+        double g2 = 0.0;
+        for (int i = 0; i < 3; ++i) {
+          const double c0 = (q[i] + lo_[i] - kKeyCenter) * res_, c1 = c0 + res_;
+          const double gap = std::max({0.0, c0 - hi[i], lo[i] - c1});
+          g2 += gap * gap;
+        }
+        if (g2 >= r * r) continue;
+        const uint32_t c = IndexOf(q);
+        if (near_return_[c]) continue;
+        near_return_[c] = 1;
+        SetCost(c, ComputeCost(c));
+      }
+}
+
+void DStarPlus::AddReturns(const octomap::OcTree& tree, const std::vector<Vec3f>& returns) {
+  if (!opt_.return_clearance) return;
+  for (const Vec3f& p : returns) {
+    octomap::OcTreeKey k;
+    if (!tree.coordToKeyChecked(octomap::point3d(p.x(), p.y(), p.z()), k)) continue;
+    const uint64_t code = uint64_t(k[0]) | uint64_t(k[1]) << 16 | uint64_t(k[2]) << 32;
+    auto [it, inserted] = return_boxes_.try_emplace(code, ReturnBox{p, p});
+    ReturnBox& box = it->second;
+    if (!inserted) {
+      if ((p.array() >= box.lo.array()).all() && (p.array() <= box.hi.array()).all()) continue;
+      box.lo = box.lo.cwiseMin(p);
+      box.hi = box.hi.cwiseMax(p);
+    }
+    if (num_cells_ > 0) MarkReturnBox(box);
+  }
 }
 
 void DStarPlus::UpdateMap(const octomap::OcTree& tree, const std::vector<octomap::OcTreeKey>& changed) {
@@ -388,6 +438,10 @@ DStarPlus::OldWindow DStarPlus::AllocateWindow(const Vec3i& need_lo, const Vec3i
   state_.assign(n, 0);
   d2_.assign(n, kNoRisk);
   body_.assign(n, 0);
+  if (opt_.return_clearance)
+    near_return_.assign(n, 0);
+  else
+    near_return_.clear();
   if (opt_.unseen_surfaces) {
     aux_.assign(n, 0);
     near_.assign(n, 0);
@@ -574,6 +628,7 @@ void DStarPlus::Rebuild(const octomap::OcTree& tree, const Vec3i& need_lo, const
   ReadCellStates(tree);
   if (opt_.unseen_surfaces) MarkSuspectCells();
   SpreadRiskAndClearance(r, body_vox, reach);
+  for (const auto& [code, box] : return_boxes_) MarkReturnBox(box);
   for (uint32_t c = 0; c < num_cells_; ++c) cost_[c] = ComputeCost(c);
 
   touched_.clear();  // state_ was cleared with the arrays: no kTouched flags

@@ -21,6 +21,17 @@
 // cell edge-adjacent to an occupied voxel be passable at 0.5 m although its centre is 0.35 m from
 // that voxel: thinner than the vehicle.)
 //
+// Returns in free voxels (return_clearance, on by default; this implementation's addition): OctoMap
+// carves a voxel free when more rays pass through it than end in it, so a voxel holding the top of
+// a floor grazed by rays from afar (or a wall's face, or the rim of a ledge) can be called free
+// although the LiDAR's returns lie in it: rock in a free voxel, which the occupied-box clearance
+// cannot see. AddReturns keeps, for every voxel that ever held a return, the bounding box of its
+// returns (measured points, noise included), and a cell any point of which is closer than
+// vehicle_radius_m to that box is impassable, for the rest of the mission (rock does not move).
+// The box of a voxel's returns lies inside the voxel, so for an occupied voxel the occupied-box
+// rule already covers it; it matters once the voxel turns free. Only returns are evidence: free
+// space carved by a ray never clears it.
+//
 // Unseen floors and ceilings (unseen_surfaces, on by default, see the option; this implementation's
 // addition): a "suspect" cell is a free cell right over or under an unknown cell that has an
 // occupied 26-neighbour. The VLP-16 sees +-15 deg, so the floor right below the vehicle (and the
@@ -72,6 +83,7 @@
 #include <cstdint>
 #include <limits>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "core/geometry.h"
@@ -95,6 +107,11 @@ struct DStarPlusOptions {
   /// an occupied voxel is impassable (box-to-box clearance, see the header). 0.4 m by default,
   /// as vehicle.radius_m.
   double vehicle_radius_m = 0.4;
+  /// The body keeps vehicle_radius_m from the returns (AddReturns) of every voxel that ever held one,
+  /// whatever the map calls the voxel now: a cell within the radius of the bounding box of a
+  /// voxel's returns is impassable (see the header). This implementation's rule; false is its
+  /// ablation (clearance from occupied voxels only).
+  bool return_clearance = true;
   /// Unseen floors and ceilings are kept clear where there is another way: a free cell right over
   /// (or under) an unknown cell that has an occupied cell among its 26 neighbours costs as if it
   /// were unknown, and every other known cell within vehicle_radius_m of its box costs at least
@@ -162,6 +179,9 @@ struct DStarPlusOptions {
     v("unknown_cost", unknown_cost, "cost per metre through unknown cells", Check::NonNegative());
     v("unknown_passable", unknown_passable, "whether unknown cells may be traversed at all");
     v("vehicle_radius_m", vehicle_radius_m, "vehicle radius kept clear of occupied cells (m)", Check::Range(0.0, 5.0));
+    v("return_clearance", return_clearance,
+      "the body keeps vehicle_radius_m from every return the map was given, in voxels the map calls free too "
+      "(false: from occupied voxels only; an ablation)");
     v("unseen_surfaces", unseen_surfaces,
       "paths keep clear of free cells over or under unknown cells beside rock where they can (unseen floors, "
       "ceilings)");
@@ -226,6 +246,13 @@ class DStarPlus {
   /// only the `changed` keys (every voxel whose state changed: unknown→known or free↔occupied) and
   /// grow the window (re-reading the tree over it) when a changed key lies outside it.
   void UpdateMap(const octomap::OcTree& tree, const std::vector<octomap::OcTreeKey>& changed);
+
+  /// return_clearance: the scan's returns (world frame) that the map inserted as hits, after the
+  /// UpdateMap of the same scan. Each grows the bounding box of its voxel's returns; the cells the
+  /// grown box brings within vehicle_radius_m become impassable. Keyed as `tree` keys points.
+  void AddReturns(const octomap::OcTree& tree, const std::vector<Vec3f>& returns);
+  /// Voxels with returns (AddReturns).
+  size_t return_voxels() const { return return_boxes_.size(); }
 
   /// A path from `start` to `goal` (world frame, m). Repairs the previous search when the goal cell
   /// is unchanged, restarts it otherwise. The first start ever planned from becomes the home
@@ -294,6 +321,11 @@ class DStarPlus {
   void CarrySearchOver(const OldWindow& old);
   void ApplyChanges(const octomap::OcTree& tree, const std::vector<octomap::OcTreeKey>& changed);
   void RecomputeRisk(uint32_t c);
+  // return_clearance: marks the cells within the radius of a voxel's return box.
+  struct ReturnBox {
+    Vec3f lo, hi;
+  };
+  void MarkReturnBox(const ReturnBox& box);
   float ComputeCost(uint32_t c) const;
   // unseen_surfaces: whether free cell c lies right over or under an unknown cell beside rock
   // (c must not be in the first or last layer of the window).
@@ -363,6 +395,10 @@ class DStarPlus {
   // unseen_surfaces: number of suspect cells whose clearance ball (or self) holds the cell (16 bits
   // as body_: at fine resolutions a ball holds hundreds of cells).
   std::vector<uint16_t> near_;
+  // return_clearance: 1 where a return box lies within the radius (never cleared).
+  std::vector<uint8_t> near_return_;
+  // return_clearance: the bounding box of each voxel's returns, by packed key (k0 | k1 << 16 | k2 << 32).
+  std::unordered_map<uint64_t, ReturnBox> return_boxes_;
 
   std::vector<Offset> offsets_;  // neighbourhood for risk and clearance, d² > 0
   int64_t nbr_[26] = {};         // 26-neighbour index offsets

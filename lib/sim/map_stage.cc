@@ -71,6 +71,18 @@ void MapStage::Update() {
     changed_keys_.insert(changed_keys_.end(), changes_->newly_known.begin(), changes_->newly_known.end());
     changed_keys_.insert(changed_keys_.end(), changes_->state_changed.begin(), changes_->state_changed.end());
     path_planner_->UpdateMap(map_.tree(), changed_keys_);
+    // The returns the map inserted as hits (those within the insertion range), for the path
+    // planner's clearance from returns in voxels the map calls free.
+    returns_.clear();
+    const double range = std::min(map_.options().insert_range_m, map_.options().crop_max_range_m);
+    const double min_range = map_.options().crop_min_range_m;
+    const Vec3f origin = scan_->origin_world().cast<float>();
+    for (size_t i = 0; i < scan_->size(); ++i) {
+      if (scan_->hit[i] != PointScan::kReturn) continue;
+      const double d2 = (scan_->points_world[i] - origin).squaredNorm();
+      if (d2 <= range * range && d2 >= min_range * min_range) returns_.push_back(scan_->points_world[i]);
+    }
+    path_planner_->AddReturns(map_.tree(), returns_);
     u.path_map_s = w.ElapsedSeconds();
   };
   if (options_.parallel_stages) {

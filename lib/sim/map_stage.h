@@ -119,6 +119,7 @@ class MapStage {
   std::vector<Vec3> map_obstacles_;   // map_pipeline: the map's obstacle points after the last joined scan
   std::vector<uint64_t> scan_codes_;  // map_pipeline: the voxels of this scan's returns near the vehicle
   std::vector<octomap::OcTreeKey> changed_keys_;
+  std::vector<Vec3f> returns_;  // the scan's returns within the insertion range
   // The update in flight: its scan, the vehicle at the scan (a copy: with the pipeline the flight
   // goes on), its change set and its parts' times.
   const PointScan* scan_ = nullptr;

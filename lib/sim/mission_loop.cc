@@ -20,7 +20,7 @@ MapStage::Options MapStageOptions(const Scenario& sc) {
   return o;
 }
 
-Navigator::Options NavigatorOptions(const Scenario& sc, const exploration::SensorFov& fov) {
+Navigator::Options NavigatorOptions(const Scenario& sc) {
   Navigator::Options o;
   o.known_space_only = sc.mission.known_space_only;
   o.blind_timeout_s = sc.mission.blind_timeout_s;
@@ -28,7 +28,6 @@ Navigator::Options NavigatorOptions(const Scenario& sc, const exploration::Senso
   o.unseen_surfaces = sc.path_planner.unseen_surfaces;
   o.body_radius_m = sc.vehicle.radius_m;
   o.max_speed_mps = sc.vehicle.max_speed_mps;
-  o.vertical_half_fov_rad = std::min(-fov.min_elevation_rad, fov.max_elevation_rad);
   return o;
 }
 
@@ -56,8 +55,9 @@ MissionLoop::MissionLoop(const LoadedScenario& loaded, MissionComponents& c, con
                              scenario_.mission.duration_s)),
       map_(MapStageOptions(scenario_), scenario_.map, c.world.bounds, c.truth, c.planner.get(), c.path_planner.get(),
            profiler),
-      navigator_(NavigatorOptions(scenario_, c.sensor_fov), c.path_planner.get(), &map_, profiler, c.initial.p),
-      plant_(scenario_.vehicle, c.initial, *c.scene, scenario_.mission.stuck_timeout_s),
+      navigator_(NavigatorOptions(scenario_), c.path_planner.get(), &map_, profiler, c.initial.p),
+      plant_(scenario_.vehicle, c.initial, *c.scene, scenario_.mission.stuck_timeout_s,
+             !scenario_.mission.stop_on_collision),
       recorder_(scenario_, c.world, c.truth, map_, *c.planner, profiler, wall, ro.out_dir, ro.snapshot),
       goals_(GoalStageOptions(scenario_), c.planner.get(), &map_, &navigator_, &recorder_, profiler, c.initial.p,
              c.world.bounds) {
@@ -152,6 +152,7 @@ MissionLoop::StepEnd MissionLoop::Fly(double t) {
   navigator_.AddToTrail(after.p);
   if (r.collision) {
     if (GlobalLogLevel() == LogLevel::kDebug) TraceContact(t + dt, r.clearance_m);
+    if (r.contact_began) RecordContact(t + dt);
     if (scenario_.mission.stop_on_collision) {
       end_.status = EndStatus::kCollision;
       char buf[160];
@@ -167,6 +168,48 @@ MissionLoop::StepEnd MissionLoop::Fly(double t) {
     return StepEnd::kEndAfterStep;
   }
   return StepEnd::kContinue;
+}
+
+// A contact's record for summary.json: the plant's Contact, and what the map held around it (the
+// pending update is finished first, so the record shows the map the vehicle flew on next): the
+// state of the rock point's voxel and of the vehicle's, the states of the 27 voxels around the rock
+// point, whether the path planner called the vehicle's cell passable, the rock's elevation seen
+// from the body (the sensor's vertical view is limited) and the nearest controller obstacle point.
+void MissionLoop::RecordContact(double t_after) {
+  const Contact& contact = plant_.contacts().back();
+  map_.Join(t_after);
+  const mapping::OccupancyMap& map = map_.map();
+  const double res = map.resolution_m();
+  int free = 0, occupied = 0, unknown = 0;
+  for (int dz = -1; dz <= 1; ++dz)
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) {
+        switch (map.State(contact.rock + res * Vec3(dx, dy, dz))) {
+          case mapping::VoxelState::kFree: ++free; break;
+          case mapping::VoxelState::kOccupied: ++occupied; break;
+          default: ++unknown; break;
+        }
+      }
+  double near_m = std::numeric_limits<double>::infinity();
+  for (const Vec3& o : map_.obstacles()) near_m = std::min(near_m, (o - contact.p).norm());
+  const Vec3 d = contact.rock - contact.p;
+  auto vec = [](const Vec3& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); };
+  nlohmann::json j;
+  j["t_s"] = contact.t_s;
+  j["position"] = vec(contact.p);
+  j["velocity"] = vec(contact.v);
+  j["clearance_m"] = contact.clearance_m;
+  j["rock_point"] = vec(contact.rock);
+  j["normal"] = vec(contact.normal);
+  j["surface"] = contact.surface;
+  j["rock_elevation_deg"] = std::atan2(d.z(), d.head<2>().norm()) * 180.0 / M_PI;
+  j["rock_voxel"] = mapping::ToString(map.State(contact.rock));
+  j["vehicle_voxel"] = mapping::ToString(map.State(contact.p));
+  j["voxels_around_rock"] = {{"free", free}, {"occupied", occupied}, {"unknown", unknown}};
+  j["path_cell_passable"] = std::isfinite(c_.path_planner->CellCostAt(contact.p));
+  j["nearest_obstacle_point_m"] = std::isfinite(near_m) ? nlohmann::json(near_m) : nlohmann::json(nullptr);
+  j["goal"] = navigator_.has_goal() ? (navigator_.going_home() ? "home" : "goal") : "none";
+  contact_records_.push_back(j);
 }
 
 // What the vehicle touched and what it knew of it (--verbose): the nearest rock point and its

@@ -14,6 +14,8 @@
 // step" completes it (trajectory, snapshots, row) and the mission lasts t + dt.
 #pragma once
 
+#include <nlohmann/json.hpp>
+
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -46,6 +48,8 @@ class MissionLoop {
   Plant& plant() { return plant_; }
   const Recorder& recorder() const { return recorder_; }
   uint64_t scans() const { return scan_index_; }
+  /// Every contact with the rock and what the mission knew around it (summary.json "contacts").
+  const nlohmann::json& contact_records() const { return contact_records_; }
   /// Every scan's pose and time (with RunOptions::profile), to cast them again.
   const std::vector<ScanPose>& scan_poses() const { return scan_poses_; }
 
@@ -55,6 +59,7 @@ class MissionLoop {
   void Sense(int64_t k, double t, const vehicle::State& s);
   StepEnd Fly(double t);
   void TraceContact(double t_after, double clearance_m) const;
+  void RecordContact(double t_after);
 
   const Scenario& scenario_;
   MissionComponents& c_;
@@ -71,6 +76,7 @@ class MissionLoop {
   bool control_now_ = false;  // this step's control solve ran beside the map update
   uint64_t scan_index_ = 0;
   std::vector<ScanPose> scan_poses_;
+  nlohmann::json contact_records_ = nlohmann::json::array();
 };
 
 }  // namespace cb::sim

@@ -1,9 +1,10 @@
 // The navigator: from the exploration planner's goal to the path the controller flies. It owns the
 // goal being flown, the D*+ path to it and the navigation policy of the mission layer, which is the
 // project's own (the REF paper hands the D*+ path to the controller as it is):
-//  - the known-space cut (mission.known_space_only): the path flown stops where it enters unknown
-//    space, and after every scan the next metres of it and the vehicle's own climb are checked
-//    again (sim/known_space.h);
+//  - the body's reach in known space (mission.known_space_only, the unknown-space half of the
+//    safety rule, docs/safety.md): the path flown stops where the body's ball would first reach
+//    unknown space that it has not flown through, and after every scan the next metres of it and
+//    the vehicle's own motion are checked again (sim/known_space.h);
 //  - blind edges: a goal whose path stays stopped at the same edge of the known space for
 //    mission.blind_timeout_s is given up, and a later goal stopping near such a dead edge
 //    (mission.blind_repeat_m) is given up at once;
@@ -26,6 +27,7 @@
 #include "control/controller.h"
 #include "core/geometry.h"
 #include "planning/dstar_plus.h"
+#include "sim/known_space.h"
 #include "sim/profiler.h"
 #include "sim/trail.h"
 #include "vehicle/quadrotor.h"
@@ -58,22 +60,18 @@ class Navigator {
     bool unseen_surfaces = true;   // path_planner.unseen_surfaces
     double body_radius_m = 0.4;    // vehicle.radius_m
     double max_speed_mps = 1.5;    // vehicle.max_speed_mps
-    // The sensor's vertical half field of view: a path segment steeper than this climbs or
-    // descends into its blind cone (the smaller of the two elevation limits).
-    double vertical_half_fov_rad = 0.2617993877991494;
   };
 
   // Distinct trail cells tried when leaving a pocket.
   static constexpr int kRetraceTries = 200;
   // A retrace is done this close to its last breadcrumb (m).
   static constexpr double kRetraceDoneM = 0.75;
-  // How far ahead along its path the vehicle re-checks, after each scan, that its climb does not
-  // enter an unknown voxel beside mapped rock (m): more than the stopping distance at 1.5 m/s.
+  // How far ahead along its path the vehicle re-checks, after each scan, that the body's reach
+  // stays in known space (m): more than the stopping distance at 1.5 m/s.
   static constexpr double kRecheckHorizonM = 4.0;
-  // The vehicle's own climb is checked this far ahead in time (s), when it climbs or descends
-  // faster than kMinClimbMps (m/s) and steeper than the sensor's vertical field of view.
-  static constexpr double kClimbLookaheadS = 0.5;
-  static constexpr double kMinClimbMps = 0.2;
+  // The vehicle's own straight-line motion is checked this far ahead in time (s): more than it
+  // takes to stop from 1.5 m/s.
+  static constexpr double kStopLookaheadS = 0.5;
   // A goal in a cell the path planner keeps clear is moved to the nearest passable cell within
   // this distance (m): two cells at 0.5 m, enough to step off an unseen floor's cell and its
   // clearance.
@@ -118,8 +116,9 @@ class Navigator {
   void SuperviseBlindEdge(double t, const vehicle::State& s);
   /// Plans the path to the goal when it is new, blocked, or due after a planning call.
   void PlanIfNeeded(double t, const vehicle::State& s);
-  /// The flown trajectory, one breadcrumb per kSpacingM.
-  void AddToTrail(const Vec3& p) { trail_.Add(p); }
+  /// The flown trajectory (one breadcrumb per kSpacingM) and the flown space (FlownSpace), after
+  /// every dynamics step.
+  void AddToTrail(const Vec3& p);
 
   const control::Reference& reference() const { return reference_; }
   const NavigatorCounters& counters() const { return counters_; }
@@ -165,6 +164,7 @@ class Navigator {
   // which the planner's margin may call impassable (that is why it is flown).
   Vec3 retrace_end_;
   Trail trail_;
+  FlownSpace flown_;  // known_space_only: the space the body has flown through
   NavigatorCounters counters_;
 };
 

@@ -87,6 +87,13 @@ RunSummary SummarizeMission(const LoadedScenario& loaded, const MissionComponent
   j["coverage_known"] = recorder.series().back().coverage_known;
   j["collisions"] = plant.collisions();
   j["min_clearance_m"] = plant.min_clearance();
+  // Each contact: what the loop recorded when it began, and how deep and long it went.
+  nlohmann::json contacts = loop.contact_records();
+  for (size_t i = 0; i < contacts.size() && i < plant.contacts().size(); ++i) {
+    contacts[i]["min_clearance_m"] = plant.contacts()[i].min_clearance_m;
+    contacts[i]["duration_s"] = plant.contacts()[i].duration_s;
+  }
+  j["contacts"] = contacts;
   j["completed"] = end.status == EndStatus::kCompleted;
   j["completion_time_s"] =
       std::isnan(end.completion_time_s) ? nlohmann::json(nullptr) : nlohmann::json(end.completion_time_s);

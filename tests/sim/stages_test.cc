@@ -94,9 +94,12 @@ struct Corridor {
   }
 };
 
+// The blind-edge rules on the centre-only known-space cut (a body of radius 0): the flown space is
+// then the corridor's own voxels, and every edge lies at the corridor's side.
 Navigator::Options BlindOptions() {
   Navigator::Options o;
   o.known_space_only = true;
+  o.body_radius_m = 0.0;
   o.blind_timeout_s = 2.0;
   o.blind_repeat_m = 1.0;
   return o;
@@ -137,7 +140,7 @@ double GiveUpAtTheCorridorEnd(const Corridor& c, Navigator& nav) {
     // Until t = 1 s the vehicle flies the corridor (its trail), more than 1 m from the edge; from
     // t = 1 s it is at the edge.
     const double x = std::min(c.end_x, kStart.x() + (c.end_x - kStart.x()) * t);
-    const Vec3 p = t < 1.0 ? Vec3(x, 0.25, 0.25) : Vec3(c.end_x, 0.4, 0.25);
+    const Vec3 p = t < 1.0 ? Vec3(x, 0.25, 0.25) : Vec3(c.end_x, 0.3, 0.25);
     for (int j = 1; j <= 50; ++j) nav.AddToTrail(last + (p - last) * (j / 50.0));  // the flown line
     last = p;
     if (NavigatorStep(nav, t, At(p))) dropped_at = t;
@@ -194,7 +197,7 @@ TEST(NavigatorBlindEdge, AtTheEdgeTheVehicleWaitsTheTimeoutThenGivesTheGoalUp) {
   // The drop was taken by the step that gave the goal up.
   EXPECT_FALSE(flown.TakeGoalDropped());
   ASSERT_EQ(flown.reference().path.size(), 1u);  // holds position
-  EXPECT_EQ(flown.reference().path[0], Vec3(c.end_x, 0.4, 0.25));
+  EXPECT_EQ(flown.reference().path[0], Vec3(c.end_x, 0.3, 0.25));
   EXPECT_FALSE(flown.blind_edge().allFinite());
 }
 
@@ -225,7 +228,7 @@ TEST(NavigatorBlindEdge, AReplanToTheSameEdgeKeepsTheWaitANewEdgeStartsItAgain) 
   Navigator nav(BlindOptions(), &c.dsp, &c.map, &c.profiler, kStart);
   nav.SetGoal(SidewaysGoal(c.end_x), false, false, 0.0);
   ASSERT_FALSE(NavigatorStep(nav, 0.0, At(kStart)));
-  const Vec3 at_edge(c.end_x, 0.4, 0.25);
+  const Vec3 at_edge(c.end_x, 0.3, 0.25);
   // At the edge from t = 1 s; a planning call at t = 2 s re-plans the path from there.
   for (int k = 4; k <= 7; ++k) ASSERT_FALSE(NavigatorStep(nav, 0.25 * k, At(at_edge))) << k;
   nav.RequestReplanAfterPlanning();
@@ -248,7 +251,7 @@ TEST(NavigatorBlindEdge, AReplanToTheSameEdgeKeepsTheWaitANewEdgeStartsItAgain) 
   moved.SetGoal(SidewaysGoal(c2.end_x - 1.5), false, false, 0.0);
   ASSERT_FALSE(NavigatorStep(moved, 2.0, At(at_edge)));
   ExpectEdgeBeside(moved.blind_edge(), c2.end_x - 1.5);
-  const Vec3 at_new_edge(c2.end_x - 1.5, 0.4, 0.25);
+  const Vec3 at_new_edge(c2.end_x - 1.5, 0.3, 0.25);
   dropped_at = -1.0;
   for (int k = 9; k <= 40 && dropped_at < 0.0; ++k)
     if (NavigatorStep(moved, 0.25 * k, At(k < 16 ? at_edge : at_new_edge))) dropped_at = 0.25 * k;
@@ -335,7 +338,7 @@ TEST(NavigatorBlindEdge, HomingIsExemptFromTheDeadEdgeRule) {
   EXPECT_EQ(nav.counters().blind_repeats, 0);
   // At the edge from t = 6 s: the wait ends at 8 s, the way home is given up at 8.25 s, and its
   // edge is not recorded as dead.
-  const Vec3 at_edge(c.end_x - 0.5, 0.4, 0.25);
+  const Vec3 at_edge(c.end_x - 0.5, 0.3, 0.25);
   double dropped_at = -1.0;
   for (int k = 24; k <= 60 && dropped_at < 0.0; ++k)
     if (NavigatorStep(nav, 0.25 * k, At(at_edge))) dropped_at = 0.25 * k;
