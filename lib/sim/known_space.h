@@ -1,13 +1,14 @@
 // The body's reach (mission.known_space_only), the unknown-space half of the mission's safety rule
-// (docs/safety.md). Every point the vehicle is sent to must
+// (docs/safety.md). Every point q the vehicle is sent to must
 //  - lie in space the map knows, or that the body has flown through (FlownSpace): the path flown
-//    stops where it would enter unknown space, and
-//  - hold no suspected rock within the body's radius: an unknown voxel (not flown through) with an
-//    occupied voxel among its 26 neighbours. Rock surfaces are continuous, so an unknown voxel can
-//    hold rock where it borders rock the map has seen; one with no mapped rock beside it is taken
-//    for free space the sensor has not crossed yet. A VLP-16 sees +-15 deg, so a floor or ceiling
-//    close above or below the vehicle, and whatever a climb or descent steeper than that moves
-//    into, stays unknown until it is seen from farther away: this is where the rule bites.
+//    stops where it would enter unknown space; and
+//  - hold no unknown voxel (not flown through) within its reach, the body's radius plus the
+//    safety margin, that the sensor will not see before the body gets there: one outside the
+//    sensor's vertical view from q (the elevation of its box's nearest point beyond the view's
+//    half angle: above or below the body, where a VLP-16's +-15 deg never look from close by), or
+//    one beside mapped rock (an occupied voxel among its 26 neighbours: rock surfaces are
+//    continuous, so it may hold the unmapped rest of that surface). An unknown voxel in view and
+//    away from mapped rock is seen as the vehicle comes closer, and the path is cut again then.
 // The rock half of the rule (the body's clearance from occupied voxels and from every return) is
 // the path planner's (planning/dstar_plus.h). The navigator (sim/navigator.h) cuts every path it
 // hands the controller where the rule first fails, re-checks the path ahead and the vehicle's own
@@ -59,6 +60,10 @@ class FlownSpace {
     ForEachVoxelInBall(map, p, radius_m_ + 0.25 * map.resolution_m(),
                        [&](const octomap::OcTreeKey& k) { keys_.insert(mapping::PackKey(k)); });
   }
+  /// Takes every voxel within radius_m of p for flown space (the start's surroundings).
+  void AddBall(const mapping::OccupancyMap& map, const Vec3& p, double radius_m) {
+    ForEachVoxelInBall(map, p, radius_m, [&](const octomap::OcTreeKey& k) { keys_.insert(mapping::PackKey(k)); });
+  }
   bool Contains(const octomap::OcTreeKey& k) const { return keys_.count(mapping::PackKey(k)) != 0; }
   size_t size() const { return keys_.size(); }
 
@@ -68,9 +73,8 @@ class FlownSpace {
   std::unordered_set<uint64_t> keys_;
 };
 
-// An unknown voxel beside mapped rock (one of its 26 neighbours occupied), not flown through.
-inline bool SuspectedRock(const mapping::OccupancyMap& map, const FlownSpace* flown, const octomap::OcTreeKey& k) {
-  if (map.State(k) != mapping::VoxelState::kUnknown || (flown && flown->Contains(k))) return false;
+// An unknown voxel beside mapped rock (one of its 26 neighbours occupied).
+inline bool BesideRock(const mapping::OccupancyMap& map, const octomap::OcTreeKey& k) {
   for (int dz = -1; dz <= 1; ++dz)
     for (int dy = -1; dy <= 1; ++dy)
       for (int dx = -1; dx <= 1; ++dx) {
@@ -82,27 +86,39 @@ inline bool SuspectedRock(const mapping::OccupancyMap& map, const FlownSpace* fl
   return false;
 }
 
-// Whether a body of radius r at q keeps the rule: q known or flown, no suspected rock within r.
-inline bool ReachClear(const mapping::OccupancyMap& map, const FlownSpace* flown, const Vec3& q, double r) {
+/// What the rule needs of the body and the sensor.
+struct Reach {
+  double radius_m = 0.5;                              // vehicle.radius_m + mission.safety_margin_m
+  double vertical_half_fov_rad = 0.2617993877991494;  // the sensor's (the smaller of its two limits)
+};
+
+// Whether a body at q keeps the rule (see the header).
+inline bool ReachClear(const mapping::OccupancyMap& map, const FlownSpace* flown, const Vec3& q, const Reach& reach) {
+  auto unknown = [&](const octomap::OcTreeKey& k) {
+    return map.State(k) == mapping::VoxelState::kUnknown && !(flown && flown->Contains(k));
+  };
   octomap::OcTreeKey c;
-  if (!map.Key(q, &c)) return false;
-  if (map.State(c) == mapping::VoxelState::kUnknown && !(flown && flown->Contains(c))) return false;
+  if (!map.Key(q, &c) || unknown(c)) return false;
+  if (reach.radius_m <= 0.0) return true;
+  const double res = map.resolution_m();
+  const double tan_fov = std::tan(reach.vertical_half_fov_rad);
   bool clear = true;
-  if (r > 0.0)
-    ForEachVoxelInBall(map, q, r, [&](const octomap::OcTreeKey& k) {
-      if (clear && SuspectedRock(map, flown, k)) clear = false;
-    });
+  ForEachVoxelInBall(map, q, reach.radius_m, [&](const octomap::OcTreeKey& k) {
+    if (!clear || !unknown(k)) return;
+    const Vec3 lo = map.Center(k) - Vec3::Constant(0.5 * res);
+    const Vec3 d = q.cwiseMax(lo).cwiseMin(lo + Vec3::Constant(res)) - q;  // to the box's nearest point
+    if (std::abs(d.z()) > tan_fov * d.head<2>().norm() || BesideRock(map, k)) clear = false;
+  });
   return clear;
 }
 
 // known_space_only: cuts `path` (a polyline, its first point where the vehicle is), sampled every
 // quarter voxel, at the first sample that breaks the rule (ReachClear), keeping the polyline up to
 // the last sample before it; a path whose first sample fails is cut to its start (the vehicle
-// holds where it is: its own place is flown space). body_radius_m = 0 checks the centre only. Only the first horizon_m of path are examined. Returns the last point
+// holds where it is: its own place is flown space). A reach radius of 0 checks the centre only. Only the first horizon_m of path are examined. Returns the last point
 // kept, or NaN when nothing was cut.
 inline Vec3 CutAtUnknownReach(const mapping::OccupancyMap& map, const FlownSpace* flown, std::vector<Vec3>* path,
-                              double body_radius_m,
-                              double horizon_m = std::numeric_limits<double>::infinity()) {
+                              const Reach& reach, double horizon_m = std::numeric_limits<double>::infinity()) {
   const Vec3 nan = Vec3::Constant(std::numeric_limits<double>::quiet_NaN());
   if (path->empty()) return nan;
   const double step = 0.25 * map.resolution_m();
@@ -117,7 +133,7 @@ inline Vec3 CutAtUnknownReach(const mapping::OccupancyMap& map, const FlownSpace
       along_m += len / n;
       if (along_m > horizon_m) return nan;
       const Vec3 q = a + (b - a) * (double(j) / n);
-      if (!ReachClear(map, flown, q, body_radius_m)) {
+      if (!ReachClear(map, flown, q, reach)) {
         path->resize(last_segment);
         if ((path->back() - last).norm() > 1e-9) path->push_back(last);
         return last;

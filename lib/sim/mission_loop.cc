@@ -20,7 +20,7 @@ MapStage::Options MapStageOptions(const Scenario& sc) {
   return o;
 }
 
-Navigator::Options NavigatorOptions(const Scenario& sc) {
+Navigator::Options NavigatorOptions(const Scenario& sc, const exploration::SensorFov& fov) {
   Navigator::Options o;
   o.known_space_only = sc.mission.known_space_only;
   o.blind_timeout_s = sc.mission.blind_timeout_s;
@@ -28,6 +28,9 @@ Navigator::Options NavigatorOptions(const Scenario& sc) {
   o.unseen_surfaces = sc.path_planner.unseen_surfaces;
   o.body_radius_m = sc.vehicle.radius_m;
   o.max_speed_mps = sc.vehicle.max_speed_mps;
+  o.safety_margin_m = sc.mission.safety_margin_m;
+  o.start_clear_m = sc.mission.start_clear_m;
+  o.vertical_half_fov_rad = std::min(-fov.min_elevation_rad, fov.max_elevation_rad);
   return o;
 }
 
@@ -55,7 +58,7 @@ MissionLoop::MissionLoop(const LoadedScenario& loaded, MissionComponents& c, con
                              scenario_.mission.duration_s)),
       map_(MapStageOptions(scenario_), scenario_.map, c.world.bounds, c.truth, c.planner.get(), c.path_planner.get(),
            profiler),
-      navigator_(NavigatorOptions(scenario_), c.path_planner.get(), &map_, profiler, c.initial.p),
+      navigator_(NavigatorOptions(scenario_, c.sensor_fov), c.path_planner.get(), &map_, profiler, c.initial.p),
       plant_(scenario_.vehicle, c.initial, *c.scene, scenario_.mission.stuck_timeout_s,
              !scenario_.mission.stop_on_collision),
       recorder_(scenario_, c.world, c.truth, map_, *c.planner, profiler, wall, ro.out_dir, ro.snapshot),

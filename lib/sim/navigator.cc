@@ -30,7 +30,12 @@ Navigator::Navigator(const Options& options, planning::DStarPlus* path_planner, 
       blind_edge_(kNowhere),
       retrace_end_(kNowhere),
       flown_(options.body_radius_m) {
-  if (options_.known_space_only) flown_.Add(map_->map(), start);
+  reach_.radius_m = options_.body_radius_m + options_.safety_margin_m;
+  reach_.vertical_half_fov_rad = options_.vertical_half_fov_rad;
+  if (options_.known_space_only) {
+    flown_.Add(map_->map(), start);
+    flown_.AddBall(map_->map(), start, options_.start_clear_m);
+  }
 }
 
 void Navigator::SetGoal(const Vec3& goal, bool homing, bool has_yaw, double yaw_rad) {
@@ -88,14 +93,13 @@ void Navigator::OnScanFinished(double t, const vehicle::State& s, const mapping:
   //    its ball would reach unknown space, it stops where it is.
   if (!options_.known_space_only || !have_goal_ || replan_path_ || retrace_end_.allFinite() || reference_.path.empty())
     return;
-  const double radius = options_.body_radius_m;
   Vec3 edge = kNowhere;
   if (reference_.path.size() >= 2) {
     const control::Polyline line(reference_.path);
     const double at = line.Project(s.p);
     std::vector<Vec3> rest = {line.PointAt(at)};
     for (size_t i = line.NextVertex(at); i < line.points().size(); ++i) rest.push_back(line.points()[i]);
-    edge = CutAtUnknownReach(map, &flown_, &rest, radius, kRecheckHorizonM);
+    edge = CutAtUnknownReach(map, &flown_, &rest, reach_, kRecheckHorizonM);
     if (edge.allFinite()) {
       CB_DEBUG("t=" << t << " s: the body's reach ahead meets unknown space or suspected rock; path cut at ("
                     << edge.transpose()
@@ -105,7 +109,7 @@ void Navigator::OnScanFinished(double t, const vehicle::State& s, const mapping:
   }
   if (!edge.allFinite()) {
     for (int i = 1; i <= static_cast<int>(std::lround(kStopLookaheadS / 0.1)); ++i) {
-      if (ReachClear(map, &flown_, s.p + (0.1 * i) * s.v, radius)) continue;
+      if (ReachClear(map, &flown_, s.p + (0.1 * i) * s.v, reach_)) continue;
       CB_DEBUG("t=" << t << " s: the vehicle's own motion meets unknown space or suspected rock; stopping at ("
                     << s.p.transpose()
                     << ")");
@@ -147,7 +151,7 @@ bool Navigator::BlindRetrace(double t, const vehicle::State& s) {
     const Vec3 to = path_goal_.allFinite() ? path_goal_ : goal_;
     planning::PlanResult r = going_home_ ? path_planner_->PlanHome(b) : path_planner_->Plan(b, to);
     std::vector<Vec3> wp = r.waypoints;
-    if (r.found() && CutAtUnknownReach(map, &flown_, &wp, options_.body_radius_m).allFinite()) {
+    if (r.found() && CutAtUnknownReach(map, &flown_, &wp, reach_).allFinite()) {
       r.status = planning::PlanResult::kUnreachable;  // blind from there too: walk on back
       r.start_isolated = true;
     }
@@ -273,7 +277,7 @@ void Navigator::Plan(double t, const vehicle::State& s) {
     reference_.path = plan.waypoints;
     // The cut applies to the planned part only: the retrace is the flown trail, safe as flown.
     if (options_.known_space_only) {
-      const Vec3 edge = CutAtUnknownReach(map, &flown_, &reference_.path, options_.body_radius_m);
+      const Vec3 edge = CutAtUnknownReach(map, &flown_, &reference_.path, reach_);
       if (edge.allFinite()) {
         dead_edge = AtDeadEdge(edge);
         if (dead_edge)

@@ -59,6 +59,12 @@ class Navigator {
     double blind_repeat_m = 1.0;   // mission.blind_repeat_m
     bool unseen_surfaces = true;   // path_planner.unseen_surfaces
     double body_radius_m = 0.4;    // vehicle.radius_m
+    double safety_margin_m = 0.1;  // mission.safety_margin_m
+    // The sensor's vertical half field of view (the smaller of its two elevation limits).
+    double vertical_half_fov_rad = 0.2617993877991494;
+    // mission.start_clear_m: the unknown space within this distance of the start is taken for
+    // free (flown) space.
+    double start_clear_m = 1.5;
     double max_speed_mps = 1.5;    // vehicle.max_speed_mps
   };
 
@@ -165,6 +171,7 @@ class Navigator {
   Vec3 retrace_end_;
   Trail trail_;
   FlownSpace flown_;  // known_space_only: the space the body has flown through
+  Reach reach_;       // known_space_only: the body's reach
   NavigatorCounters counters_;
 };
 

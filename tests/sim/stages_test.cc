@@ -100,6 +100,8 @@ Navigator::Options BlindOptions() {
   Navigator::Options o;
   o.known_space_only = true;
   o.body_radius_m = 0.0;
+  o.safety_margin_m = 0.0;
+  o.start_clear_m = 0.0;
   o.blind_timeout_s = 2.0;
   o.blind_repeat_m = 1.0;
   return o;

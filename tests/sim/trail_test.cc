@@ -101,9 +101,10 @@ std::unique_ptr<mapping::OccupancyMap> Fan(const Vec3& origin, double max_elevat
   return map;
 }
 
-// The rule by brute force: q's voxel known or flown, and no voxel of the brute-force ball unknown,
-// not flown and with an occupied voxel among the 26 around it.
-bool BreaksRule(const mapping::OccupancyMap& map, const FlownSpace* flown, const Vec3& q, double r) {
+// The rule by brute force: q's voxel known or flown, and no voxel of the brute-force ball unknown
+// and not flown with either its nearest point steeper than the view's half angle from q or an
+// occupied voxel among the 26 around it.
+bool BreaksRule(const mapping::OccupancyMap& map, const FlownSpace* flown, const Vec3& q, const Reach& reach) {
   const double res = map.resolution_m();
   auto unknown = [&](const octomap::OcTreeKey& k) {
     return map.State(k) == mapping::VoxelState::kUnknown && !(flown && flown->Contains(k));
@@ -111,10 +112,14 @@ bool BreaksRule(const mapping::OccupancyMap& map, const FlownSpace* flown, const
   octomap::OcTreeKey c;
   EXPECT_TRUE(map.Key(q, &c));
   if (unknown(c)) return true;
-  for (uint64_t code : BallByClamping(map, q, r)) {
+  if (reach.radius_m <= 0.0) return false;
+  for (uint64_t code : BallByClamping(map, q, reach.radius_m)) {
     const octomap::OcTreeKey k = mapping::UnpackKey(code);
     if (!unknown(k)) continue;
     const Vec3 centre = map.Center(k);
+    const Vec3 nearest = q.cwiseMax(centre - Vec3::Constant(0.5 * res)).cwiseMin(centre + Vec3::Constant(0.5 * res));
+    const double elevation = std::atan2(std::abs(nearest.z() - q.z()), (nearest - q).head<2>().norm());
+    if (elevation > reach.vertical_half_fov_rad) return true;
     for (int dz = -1; dz <= 1; ++dz)
       for (int dy = -1; dy <= 1; ++dy)
         for (int dx = -1; dx <= 1; ++dx)
@@ -126,7 +131,7 @@ bool BreaksRule(const mapping::OccupancyMap& map, const FlownSpace* flown, const
 
 // Checks a cut against the brute-force rule: every sample kept keeps it, the next one breaks it.
 void ExpectCutByTheRule(const mapping::OccupancyMap& map, const FlownSpace* flown, const std::vector<Vec3>& original,
-                        const std::vector<Vec3>& cut, const Vec3& edge, double r) {
+                        const std::vector<Vec3>& cut, const Vec3& edge, const Reach& r) {
   ASSERT_TRUE(edge.allFinite());
   EXPECT_EQ(cut.back(), edge);
   const double step = 0.25 * map.resolution_m();
@@ -149,22 +154,49 @@ void ExpectCutByTheRule(const mapping::OccupancyMap& map, const FlownSpace* flow
   EXPECT_TRUE(past || edge == original.front());
 }
 
+const Reach kReach{0.5, 15.0 * M_PI / 180.0};
+
 TEST(KnownReach, APathStopsWhereItWouldLeaveKnownSpace) {
   // A sphere of free space of radius 4 m around the origin, no rock: a path out of it is cut where
-  // its centre would leave the known space; the body's ball may reach past it (no rock beside).
+  // the body would first reach unknown space above or below it, or its centre would leave the
+  // known space.
   const Vec3 o(0.1, 0.2, 0.3);
   const auto fan = Fan(o, 90.0, 4.0, 20000);
   const mapping::OccupancyMap& map = *fan;
-  const double r = 0.4;
   const std::vector<Vec3> original = {o, o + Vec3(2.0, 0.0, 0.0), o + Vec3(2.0, 6.0, 0.0)};
   std::vector<Vec3> path = original;
-  const Vec3 edge = CutAtUnknownReach(map, nullptr, &path, r);
-  ExpectCutByTheRule(map, nullptr, original, path, edge, r);
-  EXPECT_GT((edge - original[1]).norm(), 3.0);
+  const Vec3 edge = CutAtUnknownReach(map, nullptr, &path, kReach);
+  ExpectCutByTheRule(map, nullptr, original, path, edge, kReach);
+  EXPECT_GT((edge - original[1]).norm(), 2.0);
   // Only the first horizon_m of path are examined.
   std::vector<Vec3> near_only = original;
-  EXPECT_FALSE(CutAtUnknownReach(map, nullptr, &near_only, r, 2.5).allFinite());
+  EXPECT_FALSE(CutAtUnknownReach(map, nullptr, &near_only, kReach, 2.5).allFinite());
   EXPECT_EQ(near_only, original);
+}
+
+TEST(KnownReach, ALevelPathInTheSensorsViewIsNotCutNearTheStart) {
+  // A VLP-16's view (+-15 deg) from a hover: unknown space above and below the body, taken for
+  // free within start_clear_m as the navigator does at the start; a level path is then kept to
+  // the end of the view's range, a climb is cut where it leaves the start's space.
+  const Vec3 o(0.1, 0.2, 0.3);
+  const auto fan = Fan(o, 15.0, 8.0);
+  const mapping::OccupancyMap& map = *fan;
+  FlownSpace start(0.4);
+  start.AddBall(map, o, 1.5);
+  std::vector<Vec3> level = {o, o + Vec3(12.0, 0.0, 0.0)};
+  const std::vector<Vec3> level0 = level;
+  const Vec3 far = CutAtUnknownReach(map, &start, &level, kReach);
+  ExpectCutByTheRule(map, &start, level0, level, far, kReach);
+  EXPECT_GT(far.x() - o.x(), 5.0);
+  const std::vector<Vec3> climb = {o, o + Vec3(0.0, 0.0, 3.0)};
+  std::vector<Vec3> up = climb;
+  const Vec3 top = CutAtUnknownReach(map, &start, &up, kReach);
+  ExpectCutByTheRule(map, &start, climb, up, top, kReach);
+  EXPECT_LT(top.z() - o.z(), 1.5);
+  // Nothing taken for free: the hover itself breaks the rule (the voxels above it are unseen).
+  std::vector<Vec3> unflown = level0;
+  EXPECT_EQ(CutAtUnknownReach(map, nullptr, &unflown, kReach), o);
+  EXPECT_EQ(unflown.size(), 1u);
 }
 
 // A vertical shaft: free voxels straight up from the origin to z = 5 m (x, y in [0, 0.5)). With
@@ -180,28 +212,28 @@ struct Shaft {
   }
 };
 
-TEST(KnownReach, AClimbStopsBeforeTheBodyReachesUnknownSpaceBesideRock) {
+TEST(KnownReach, AClimbUpAShaftGoesOnlyWhereTheBodyHasBeen) {
   const Shaft plain, rocky(true);
   ASSERT_EQ(rocky.map.State(Vec3(0.75, 0.25, 5.25)), mapping::VoxelState::kOccupied);
-  const double r = 0.4;
   const std::vector<Vec3> climb = {Vec3(0.1, 0.1, 0.1), Vec3(0.1, 0.1, 4.9)};
-  // No rock: the climb stays in the known column and is not cut.
+  // The shaft's walls above the body are unseen: a climb is cut at its start.
   std::vector<Vec3> up = climb;
-  EXPECT_FALSE(CutAtUnknownReach(plain.map, nullptr, &up, r).allFinite());
-  // Rock beside the unknown voxels at the top: cut where the body would first reach one.
-  std::vector<Vec3> stopped = climb;
-  const Vec3 edge = CutAtUnknownReach(rocky.map, nullptr, &stopped, r);
-  ExpectCutByTheRule(rocky.map, nullptr, climb, stopped, edge, r);
-  EXPECT_LT(edge.z(), 4.9);
-  EXPECT_GT(edge.z(), 4.5 - r - 0.125);
-  // The centre only (no body): not cut, the column is known.
+  EXPECT_EQ(CutAtUnknownReach(plain.map, nullptr, &up, kReach), climb.front());
+  // The centre only (no reach): the column is known, the climb is not cut.
   std::vector<Vec3> centre = climb;
-  EXPECT_FALSE(CutAtUnknownReach(rocky.map, nullptr, &centre, 0.0).allFinite());
-  // The body has flown up there before: its own space is no longer suspected.
-  FlownSpace flown(r);
-  for (double z = 0.1; z <= 4.9; z += 0.05) flown.Add(rocky.map, Vec3(0.1, 0.1, z));
+  EXPECT_FALSE(CutAtUnknownReach(rocky.map, nullptr, &centre, Reach{0.0, kReach.vertical_half_fov_rad}).allFinite());
+  // Flown up to z = 3 before: cut where the body would first reach beyond the flown space.
+  FlownSpace flown(0.4);
+  for (double z = 0.1; z <= 3.0; z += 0.05) flown.Add(rocky.map, Vec3(0.1, 0.1, z));
   std::vector<Vec3> again = climb;
-  EXPECT_FALSE(CutAtUnknownReach(rocky.map, &flown, &again, r).allFinite());
+  const Vec3 edge = CutAtUnknownReach(rocky.map, &flown, &again, kReach);
+  ExpectCutByTheRule(rocky.map, &flown, climb, again, edge, kReach);
+  EXPECT_GT(edge.z(), 2.5);
+  EXPECT_LT(edge.z(), 3.5);
+  // Flown all the way: not cut.
+  for (double z = 3.0; z <= 4.9; z += 0.05) flown.Add(rocky.map, Vec3(0.1, 0.1, z));
+  std::vector<Vec3> all = climb;
+  EXPECT_FALSE(CutAtUnknownReach(rocky.map, &flown, &all, kReach).allFinite());
 }
 
 TEST(KnownReach, FlownSpaceHoldsEveryVoxelTheBodyCameWithinItsRadiusOf) {
