@@ -1,0 +1,18 @@
+# The waypoints planner on the stress world boundary_tunnel (worlds/stress/boundary_tunnel.yaml: its header says which
+# collision class it provokes), with 3 cm range noise, counting every contact instead of ending
+# at the first. The waypoints are where the class bites. tests/sim/stress_worlds_test.cc flies
+# it and asserts no contact; --set map.resolution_m=0.3 flies it on the finer map.
+world: ../../worlds/stress/boundary_tunnel.yaml
+seed: 1
+mission: {duration_s: 90, checkpoints_s: [90], return_home: false, stop_on_collision: false}
+vehicle: {max_speed_mps: 1.5, radius_m: 0.4}
+sensor: {model: vlp16, max_range_m: 30, rate_hz: 10, noise_std_m: 0.03}
+map: {resolution_m: 0.5, insert_range_m: 10}
+# The planning window covers the world from the start, so a waypoint beyond the map's
+# reach is planned towards (through unknown space, cut where the known space ends) rather
+# than given up as outside the window.
+path_planner: {initial_window_min_m: [-1, -1, -1], initial_window_max_m: [21, 4, 4]}
+planner:
+  name: waypoints
+  waypoints: [[18.5, 1.5, 0.75], [18.5, 1.5, 2.25], [1.5, 1.5, 2.25], [1.5, 1.5, 0.75]]
+controller: {name: nmpc}
