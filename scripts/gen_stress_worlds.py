@@ -190,7 +190,7 @@ doorway 2.0 m wide (y 3.1..5.1) and 2.2 m high. Rays flying along the wall on on
 wall's voxel in its empty part and carve it free while the other side's returns mark it; the route
 flies along the wall on both sides (x 5.25 and x 7.0, the nearest passable cells at both
 resolutions) and through the doorway twice."""
-    way = [(5.25, 1.0, 1.5), (5.25, 7.0, 1.5), (7.0, 4.1, 1.2), (7.0, 1.0, 1.5), (7.0, 7.0, 1.5), (5.25, 4.1, 1.2)]
+    way = [(5.25, 1.0, 1.5), (5.25, 7.0, 1.5), (7.0, 4.1, 1.2), (7.0, 1.0, 1.5), (7.0, 7.0, 1.5), (3.0, 4.1, 1.5)]
     return mesh, vol, desc, (2.0, 4.0, 1.5), way, 90, boxes
 
 

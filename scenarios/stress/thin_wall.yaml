@@ -14,5 +14,5 @@ map: {resolution_m: 0.5, insert_range_m: 10}
 path_planner: {initial_window_min_m: [-1, -1, -1], initial_window_max_m: [13, 9, 4]}
 planner:
   name: waypoints
-  waypoints: [[5.25, 1, 1.5], [5.25, 7, 1.5], [7, 4.1, 1.2], [7, 1, 1.5], [7, 7, 1.5], [5.25, 4.1, 1.2]]
+  waypoints: [[5.25, 1, 1.5], [5.25, 7, 1.5], [7, 4.1, 1.2], [7, 1, 1.5], [7, 7, 1.5], [3, 4.1, 1.5]]
 controller: {name: nmpc}

@@ -10,6 +10,9 @@ if(TARGET cavebench_sim)
   cavebench_test(planners_e2e_test
     SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/planners_e2e_test.cc
     DEPS cavebench::sim)
+  cavebench_test(stress_worlds_test
+    SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/stress_worlds_test.cc
+    DEPS cavebench::sim)
 endif()
 if(TARGET cavebench)
   # scripts/profile.sh's repeat and A/B modes on 3 s missions (a few seconds).
@@ -36,6 +39,14 @@ if(TARGET cavebench_sim)
     string(REPLACE "-" "_" _id ${p})
     string(APPEND _slow "set_tests_properties([=[AllExplorationPlanners/PlannerOnSmokeWorld."
            "ExploresWithoutCollisionAndEndsCleanly/${_id}  # GetParam() = \"${p}\"]=] PROPERTIES LABELS asan_slow)\n")
+  endforeach()
+  # The stress-world missions (stress_worlds_test.cc, StressMission.*: 60-120 s each, a few seconds
+  # each in Release) are labelled `stress`, and asan_slow as well: they are mission logic on real
+  # flights, a minute or more each under ASan. `ctest -L stress` runs them alone.
+  foreach(t FloorAndCeilingOnVoxelBoundariesAt05 FloorAndCeilingOnVoxelBoundariesAt03 DISABLED_BoundaryHeadroomAt05
+          DISABLED_BoundaryHeadroomAt03 WallThinnerThanAVoxel WallThinnerThanAVoxelAt03 TilesOverlappingAtASeam
+          OverhangAboveAClimb DISABLED_LowPassageClosedAt05 DISABLED_LowPassageAt03 VerticalShaft FlatFloorUnderAWideVoid)
+    string(APPEND _slow "set_tests_properties([=[StressMission.${t}]=] PROPERTIES LABELS \"stress;asan_slow\")\n")
   endforeach()
   file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/asan_slow.cmake "${_slow}")
   set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_BINARY_DIR}/asan_slow.cmake)
