@@ -1,8 +1,8 @@
 // The body's reach (mission.known_space_only), the unknown-space half of the mission's safety rule
 // (docs/safety.md). Every point q the vehicle is sent to must
-//  - lie in space the map knows, or that the body has flown through (FlownSpace): the path flown
-//    stops where it would enter unknown space; and
-//  - hold no unknown voxel (not flown through) within its reach, the body's radius plus the
+//  - lie in space the map knows (or taken for free: the start's surroundings, AssumedFree): the
+//    path flown stops where it would enter unknown space; and
+//  - hold no unknown voxel (not taken for free) within its reach, the body's radius plus the
 //    safety margin, that the sensor will not see before the body gets there: one outside the
 //    sensor's vertical view from q (the elevation of its box's nearest point beyond the view's
 //    half angle: above or below the body, where a VLP-16's +-15 deg never look from close by), or
@@ -47,29 +47,38 @@ void ForEachVoxelInBall(const mapping::OccupancyMap& map, const Vec3& q, double 
       }
 }
 
-// The voxels the body has occupied: every voxel whose box came within the radius of the vehicle's
-// centre along its flight (marked every quarter voxel of travel, and at the start). The vehicle was
-// there without touching rock, so this space is free whatever the map says of it.
-class FlownSpace {
+// Unknown voxels taken for free space: the start's surroundings (mission.start_clear_m). A
+// vehicle is set down where it can move level, and the sensor cannot see the space right above and
+// below it before it moves; without this the rule would hold it at the start for good. Taken for
+// free is the space within start_clear_m horizontally and within the body's reach vertically of
+// the start: a ceiling or floor just beyond the reach above or below stays unknown, so a climb or
+// descent from the start is still held to what the sensor has seen. Nothing else is taken for
+// free: not even the space the vehicle has flown through, which would make any place the vehicle
+// drifts to clear by its being there.
+class AssumedFree {
  public:
-  explicit FlownSpace(double radius_m) : radius_m_(radius_m) {}
-  void Add(const mapping::OccupancyMap& map, const Vec3& p) {
-    if (last_.allFinite() && (p - last_).norm() < 0.25 * map.resolution_m()) return;
-    last_ = p;
-    // The ball grown by the step between marks, so the marks' union covers the swept body.
-    ForEachVoxelInBall(map, p, radius_m_ + 0.25 * map.resolution_m(),
-                       [&](const octomap::OcTreeKey& k) { keys_.insert(mapping::PackKey(k)); });
-  }
-  /// Takes every voxel within radius_m of p for flown space (the start's surroundings).
-  void AddBall(const mapping::OccupancyMap& map, const Vec3& p, double radius_m) {
-    ForEachVoxelInBall(map, p, radius_m, [&](const octomap::OcTreeKey& k) { keys_.insert(mapping::PackKey(k)); });
+  /// Takes for free every voxel whose box meets the vertical cylinder around p of the given radius
+  /// and half height.
+  void AddCylinder(const mapping::OccupancyMap& map, const Vec3& p, double radius_m, double half_height_m) {
+    const double res = map.resolution_m();
+    octomap::OcTreeKey lo, hi;
+    const Vec3 half(radius_m, radius_m, half_height_m);
+    if (!map.Key(p - half, &lo) || !map.Key(p + half, &hi)) return;
+    for (int z = lo[2]; z <= hi[2]; ++z)
+      for (int y = lo[1]; y <= hi[1]; ++y)
+        for (int x = lo[0]; x <= hi[0]; ++x) {
+          const octomap::OcTreeKey k(static_cast<uint16_t>(x), static_cast<uint16_t>(y), static_cast<uint16_t>(z));
+          const Vec3 c = map.Center(k);
+          const double gx = std::max(0.0, std::abs(p.x() - c.x()) - 0.5 * res);
+          const double gy = std::max(0.0, std::abs(p.y() - c.y()) - 0.5 * res);
+          const double gz = std::abs(p.z() - c.z()) - 0.5 * res;
+          if (gx * gx + gy * gy < radius_m * radius_m && gz < half_height_m) keys_.insert(mapping::PackKey(k));
+        }
   }
   bool Contains(const octomap::OcTreeKey& k) const { return keys_.count(mapping::PackKey(k)) != 0; }
   size_t size() const { return keys_.size(); }
 
  private:
-  double radius_m_;
-  Vec3 last_ = Vec3::Constant(std::numeric_limits<double>::quiet_NaN());
   std::unordered_set<uint64_t> keys_;
 };
 
@@ -93,9 +102,9 @@ struct Reach {
 };
 
 // Whether a body at q keeps the rule (see the header).
-inline bool ReachClear(const mapping::OccupancyMap& map, const FlownSpace* flown, const Vec3& q, const Reach& reach) {
+inline bool ReachClear(const mapping::OccupancyMap& map, const AssumedFree* free, const Vec3& q, const Reach& reach) {
   auto unknown = [&](const octomap::OcTreeKey& k) {
-    return map.State(k) == mapping::VoxelState::kUnknown && !(flown && flown->Contains(k));
+    return map.State(k) == mapping::VoxelState::kUnknown && !(free && free->Contains(k));
   };
   octomap::OcTreeKey c;
   if (!map.Key(q, &c) || unknown(c)) return false;
@@ -115,9 +124,9 @@ inline bool ReachClear(const mapping::OccupancyMap& map, const FlownSpace* flown
 // known_space_only: cuts `path` (a polyline, its first point where the vehicle is), sampled every
 // quarter voxel, at the first sample that breaks the rule (ReachClear), keeping the polyline up to
 // the last sample before it; a path whose first sample fails is cut to its start (the vehicle
-// holds where it is: its own place is flown space). A reach radius of 0 checks the centre only. Only the first horizon_m of path are examined. Returns the last point
+// holds where it is, or backs off). A reach radius of 0 checks the centre only. Only the first horizon_m of path are examined. Returns the last point
 // kept, or NaN when nothing was cut.
-inline Vec3 CutAtUnknownReach(const mapping::OccupancyMap& map, const FlownSpace* flown, std::vector<Vec3>* path,
+inline Vec3 CutAtUnknownReach(const mapping::OccupancyMap& map, const AssumedFree* free, std::vector<Vec3>* path,
                               const Reach& reach, double horizon_m = std::numeric_limits<double>::infinity()) {
   const Vec3 nan = Vec3::Constant(std::numeric_limits<double>::quiet_NaN());
   if (path->empty()) return nan;
@@ -133,7 +142,7 @@ inline Vec3 CutAtUnknownReach(const mapping::OccupancyMap& map, const FlownSpace
       along_m += len / n;
       if (along_m > horizon_m) return nan;
       const Vec3 q = a + (b - a) * (double(j) / n);
-      if (!ReachClear(map, flown, q, reach)) {
+      if (!ReachClear(map, free, q, reach)) {
         path->resize(last_segment);
         if ((path->back() - last).norm() > 1e-9) path->push_back(last);
         return last;

@@ -2,9 +2,10 @@
 // goal being flown, the D*+ path to it and the navigation policy of the mission layer, which is the
 // project's own (the REF paper hands the D*+ path to the controller as it is):
 //  - the body's reach in known space (mission.known_space_only, the unknown-space half of the
-//    safety rule, docs/safety.md): the path flown stops where the body's ball would first reach
-//    unknown space that it has not flown through, and after every scan the next metres of it and
-//    the vehicle's own motion are checked again (sim/known_space.h);
+//    safety rule, docs/safety.md): the path flown stops where the body's reach would first hold
+//    unknown space the sensor will not see before it gets there, and after every scan the next
+//    metres of it and the vehicle's own motion are checked again; when the vehicle itself is
+//    about to break the rule it holds, or backs off along its trail (sim/known_space.h);
 //  - blind edges: a goal whose path stays stopped at the same edge of the known space for
 //    mission.blind_timeout_s is given up, and a later goal stopping near such a dead edge
 //    (mission.blind_repeat_m) is given up at once;
@@ -63,7 +64,7 @@ class Navigator {
     // The sensor's vertical half field of view (the smaller of its two elevation limits).
     double vertical_half_fov_rad = 0.2617993877991494;
     // mission.start_clear_m: the unknown space within this distance of the start is taken for
-    // free (flown) space.
+    // free.
     double start_clear_m = 1.5;
     double max_speed_mps = 1.5;    // vehicle.max_speed_mps
   };
@@ -122,9 +123,8 @@ class Navigator {
   void SuperviseBlindEdge(double t, const vehicle::State& s);
   /// Plans the path to the goal when it is new, blocked, or due after a planning call.
   void PlanIfNeeded(double t, const vehicle::State& s);
-  /// The flown trajectory (one breadcrumb per kSpacingM) and the flown space (FlownSpace), after
-  /// every dynamics step.
-  void AddToTrail(const Vec3& p);
+  /// The flown trajectory, one breadcrumb per kSpacingM.
+  void AddToTrail(const Vec3& p) { trail_.Add(p); }
 
   const control::Reference& reference() const { return reference_; }
   const NavigatorCounters& counters() const { return counters_; }
@@ -135,6 +135,7 @@ class Navigator {
  private:
   planning::PlanResult PlanFrom(const Vec3& from) const;
   bool BlindRetrace(double t, const vehicle::State& s);
+  Vec3 HoldOrBackOff(double t, const vehicle::State& s, const mapping::OccupancyMap& map);
   bool AtDeadEdge(const Vec3& edge) const;
   void GiveUpAtDeadEdge(double t, const vehicle::State& s, const Vec3& edge);
   void SetBlindEdge(const Vec3& edge);
@@ -170,8 +171,9 @@ class Navigator {
   // which the planner's margin may call impassable (that is why it is flown).
   Vec3 retrace_end_;
   Trail trail_;
-  FlownSpace flown_;  // known_space_only: the space the body has flown through
-  Reach reach_;       // known_space_only: the body's reach
+  AssumedFree assumed_free_;  // known_space_only: the start's surroundings
+  Reach reach_;               // known_space_only: the body's reach, for paths (radius + margin)
+  Reach body_reach_;          // and for the vehicle's own motion (radius)
   NavigatorCounters counters_;
 };
 

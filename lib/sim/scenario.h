@@ -50,10 +50,11 @@ struct MissionOptions {
   /// With known_space_only: what the body's reach adds to vehicle.radius_m (m), for the
   /// controller's tracking error (it flies a path point within a few centimetres, not exactly).
   double safety_margin_m = 0.1;
-  /// With known_space_only: the unknown space within this distance of the start (m) is taken for
-  /// free, as the space a vehicle is set down in is: the sensor cannot see the space right above
-  /// and below it before it moves. 1.5 m by default, about vehicle.radius_m / tan(15 deg), where
-  /// a VLP-16's view first covers the body's height.
+  /// With known_space_only: the unknown space within this distance of the start horizontally (m),
+  /// and within the body's reach vertically, is taken for free: a vehicle is set down where it can
+  /// move level, and the sensor cannot see the space right above and below it before it moves.
+  /// 1.5 m by default, about vehicle.radius_m / tan(15 deg), where a VLP-16's view first covers
+  /// the body's height.
   double start_clear_m = 1.5;
   /// With known_space_only: a goal whose path has stopped at the same edge of the known space
   /// (within 1 m) for this long (s) while the vehicle waited there is reported unreachable to the
@@ -83,7 +84,7 @@ struct MissionOptions {
     v("safety_margin_m", safety_margin_m, "with known_space_only: the body's reach beyond vehicle.radius_m (m)",
       Check::Range(0.0, 2.0));
     v("start_clear_m", start_clear_m,
-      "with known_space_only: unknown space within this distance of the start is taken for free (m)",
+      "with known_space_only: unknown space within this distance of the start (horizontally; the body's reach vertically) is taken for free (m)",
       Check::Range(0.0, 10.0));
     v("blind_timeout_s", blind_timeout_s,
       "a path stopped at the same edge of known space this long: goal unreachable (s)", Check::Positive());

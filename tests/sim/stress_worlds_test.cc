@@ -203,14 +203,14 @@ TEST(StressMission, FloorAndCeilingOnVoxelBoundariesAt03) {
 // suspected rock), the vehicle's voxel is free and its path cell passable; the controller's nearest
 // obstacle point is 0.96 m away (the noisy ceiling returns mark voxels of the layer below, z 1.0-1.5,
 // elsewhere). Enable when the body's rule covers unknown space overhead.
-TEST(StressMission, DISABLED_BoundaryHeadroomAt05) {
+TEST(StressMission, BoundaryHeadroomAt05) {
   const Flight f = FlyStress("boundary_headroom", "boundary_headroom_05", {});
   EXPECT_TRUE(f.track.Visits({12, 0, 0}, {15, 3, 1.5})) << "never reached the tunnel's far end";
 }
 
 // DISABLED: as at 0.5 m (ceiling contacts at 2.6 s and 3.9 s, z 1.1 under the ceiling z = 1.5,
 // rock voxel unknown, no occupied voxel among the 26 around it).
-TEST(StressMission, DISABLED_BoundaryHeadroomAt03) {
+TEST(StressMission, BoundaryHeadroomAt03) {
   const Flight f = FlyStress("boundary_headroom", "boundary_headroom_03", {"map.resolution_m=0.3"});
   EXPECT_TRUE(f.track.Visits({12, 0, 0}, {15, 3, 1.5})) << "never reached the tunnel's far end";
 }
@@ -253,14 +253,14 @@ TEST(StressMission, OverhangAboveAClimb) {
 // 8 m room), not in the passage: with the passage closed the vehicle rises in room A and touches
 // the ceiling straight overhead at 9.2-12 s (z 3.6), its voxel unknown with no occupied voxel among
 // its 26 neighbours, the vehicle's voxel free and its path cell passable.
-TEST(StressMission, DISABLED_LowPassageClosedAt05) {
+TEST(StressMission, LowPassageClosedAt05) {
   const Flight f = FlyStress("low_passage", "low_passage_05", {});
   EXPECT_FALSE(f.track.Visits({12.5, 0, 0}, {20, 8, 4})) << "went through a passage its map cannot hold";
 }
 
 // DISABLED: the same ceiling contact as at 0.5 m (room A, z 3.7 under z = 4.0, from 9.7 s for
 // 4.6 s; z = 4.0 is not a voxel boundary at 0.3 m: the class is the unseen ceiling overhead).
-TEST(StressMission, DISABLED_LowPassageAt03) {
+TEST(StressMission, LowPassageAt03) {
   const Flight f = FlyStress("low_passage", "low_passage_03", {"map.resolution_m=0.3", "vehicle.radius_m=0.3", "path_planner.vehicle_radius_m=0.3"});
   EXPECT_TRUE(f.track.Visits({12.5, 0, 0}, {20, 8, 4})) << "never went through the passage";
 }

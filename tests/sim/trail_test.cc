@@ -104,7 +104,7 @@ std::unique_ptr<mapping::OccupancyMap> Fan(const Vec3& origin, double max_elevat
 // The rule by brute force: q's voxel known or flown, and no voxel of the brute-force ball unknown
 // and not flown with either its nearest point steeper than the view's half angle from q or an
 // occupied voxel among the 26 around it.
-bool BreaksRule(const mapping::OccupancyMap& map, const FlownSpace* flown, const Vec3& q, const Reach& reach) {
+bool BreaksRule(const mapping::OccupancyMap& map, const AssumedFree* flown, const Vec3& q, const Reach& reach) {
   const double res = map.resolution_m();
   auto unknown = [&](const octomap::OcTreeKey& k) {
     return map.State(k) == mapping::VoxelState::kUnknown && !(flown && flown->Contains(k));
@@ -130,7 +130,7 @@ bool BreaksRule(const mapping::OccupancyMap& map, const FlownSpace* flown, const
 }
 
 // Checks a cut against the brute-force rule: every sample kept keeps it, the next one breaks it.
-void ExpectCutByTheRule(const mapping::OccupancyMap& map, const FlownSpace* flown, const std::vector<Vec3>& original,
+void ExpectCutByTheRule(const mapping::OccupancyMap& map, const AssumedFree* flown, const std::vector<Vec3>& original,
                         const std::vector<Vec3>& cut, const Vec3& edge, const Reach& r) {
   ASSERT_TRUE(edge.allFinite());
   EXPECT_EQ(cut.back(), edge);
@@ -181,8 +181,8 @@ TEST(KnownReach, ALevelPathInTheSensorsViewIsNotCutNearTheStart) {
   const Vec3 o(0.1, 0.2, 0.3);
   const auto fan = Fan(o, 15.0, 8.0);
   const mapping::OccupancyMap& map = *fan;
-  FlownSpace start(0.4);
-  start.AddBall(map, o, 1.5);
+  AssumedFree start;
+  start.AddCylinder(map, o, 1.5, kReach.radius_m);
   std::vector<Vec3> level = {o, o + Vec3(12.0, 0.0, 0.0)};
   const std::vector<Vec3> level0 = level;
   const Vec3 far = CutAtUnknownReach(map, &start, &level, kReach);
@@ -212,7 +212,7 @@ struct Shaft {
   }
 };
 
-TEST(KnownReach, AClimbUpAShaftGoesOnlyWhereTheBodyHasBeen) {
+TEST(KnownReach, AClimbUpAShaftStopsBelowUnseenSpace) {
   const Shaft plain, rocky(true);
   ASSERT_EQ(rocky.map.State(Vec3(0.75, 0.25, 5.25)), mapping::VoxelState::kOccupied);
   const std::vector<Vec3> climb = {Vec3(0.1, 0.1, 0.1), Vec3(0.1, 0.1, 4.9)};
@@ -222,35 +222,39 @@ TEST(KnownReach, AClimbUpAShaftGoesOnlyWhereTheBodyHasBeen) {
   // The centre only (no reach): the column is known, the climb is not cut.
   std::vector<Vec3> centre = climb;
   EXPECT_FALSE(CutAtUnknownReach(rocky.map, nullptr, &centre, Reach{0.0, kReach.vertical_half_fov_rad}).allFinite());
-  // Flown up to z = 3 before: cut where the body would first reach beyond the flown space.
-  FlownSpace flown(0.4);
-  for (double z = 0.1; z <= 3.0; z += 0.05) flown.Add(rocky.map, Vec3(0.1, 0.1, z));
+  // The space up to z = 3 taken for free: cut where the body would first reach beyond it.
+  AssumedFree lower;
+  lower.AddCylinder(rocky.map, Vec3(0.1, 0.1, 1.5), 0.6, 1.5);
   std::vector<Vec3> again = climb;
-  const Vec3 edge = CutAtUnknownReach(rocky.map, &flown, &again, kReach);
-  ExpectCutByTheRule(rocky.map, &flown, climb, again, edge, kReach);
+  const Vec3 edge = CutAtUnknownReach(rocky.map, &lower, &again, kReach);
+  ExpectCutByTheRule(rocky.map, &lower, climb, again, edge, kReach);
   EXPECT_GT(edge.z(), 2.5);
   EXPECT_LT(edge.z(), 3.5);
-  // Flown all the way: not cut.
-  for (double z = 3.0; z <= 4.9; z += 0.05) flown.Add(rocky.map, Vec3(0.1, 0.1, z));
-  std::vector<Vec3> all = climb;
-  EXPECT_FALSE(CutAtUnknownReach(rocky.map, &flown, &all, kReach).allFinite());
 }
 
-TEST(KnownReach, FlownSpaceHoldsEveryVoxelTheBodyCameWithinItsRadiusOf) {
+TEST(KnownReach, AssumedFreeHoldsTheVoxelsMeetingItsCylinder) {
   mapping::MapOptions o;
   o.resolution_m = 0.3;
   const mapping::OccupancyMap map(o);
-  FlownSpace flown(0.4);
-  const Vec3 a(0.05, 0.1, 0.2), b(3.05, 1.1, 0.7);
-  for (int i = 0; i <= 400; ++i) flown.Add(map, a + (b - a) * (i / 400.0));
-  // Every voxel within the radius of any point of the segment (dense brute force) is flown.
-  for (int i = 0; i <= 2000; ++i)
-    for (uint64_t code : BallByClamping(map, a + (b - a) * (i / 2000.0), 0.4))
-      EXPECT_TRUE(flown.Contains(mapping::UnpackKey(code)));
-  // And nothing farther than the radius plus the marking step's slack.
-  octomap::OcTreeKey far;
-  ASSERT_TRUE(map.Key(a + Vec3(0.0, 0.0, 1.5), &far));
-  EXPECT_FALSE(flown.Contains(far));
+  AssumedFree free;
+  const Vec3 p(0.05, 0.1, 0.2);
+  free.AddCylinder(map, p, 1.5, 0.5);
+  // Brute force: a voxel's box meets the cylinder when its nearest point in the horizontal lies
+  // within the radius and its vertical extent overlaps (p.z - 0.5, p.z + 0.5).
+  octomap::OcTreeKey c;
+  ASSERT_TRUE(map.Key(p, &c));
+  size_t expected = 0;
+  for (int dz = -4; dz <= 4; ++dz)
+    for (int dy = -8; dy <= 8; ++dy)
+      for (int dx = -8; dx <= 8; ++dx) {
+        const octomap::OcTreeKey k(c[0] + dx, c[1] + dy, c[2] + dz);
+        const Vec3 lo = map.Center(k) - Vec3::Constant(0.15), hi = lo + Vec3::Constant(0.3);
+        const Vec3 nearest = p.cwiseMax(lo).cwiseMin(hi);
+        const bool in = (nearest - p).head<2>().norm() < 1.5 && hi.z() > p.z() - 0.5 && lo.z() < p.z() + 0.5;
+        EXPECT_EQ(free.Contains(k), in) << dx << " " << dy << " " << dz;
+        expected += in;
+      }
+  EXPECT_EQ(free.size(), expected);
 }
 
 planning::PlanResult Found(const Vec3& from) {
