@@ -21,7 +21,7 @@
 // cell edge-adjacent to an occupied voxel be passable at 0.5 m although its centre is 0.35 m from
 // that voxel: thinner than the vehicle.)
 //
-// Returns in free voxels (return_clearance, on by default; this implementation's addition): OctoMap
+// Returns in free voxels (return_clearance, off by default; this implementation's addition): OctoMap
 // carves a voxel free when more rays pass through it than end in it, so a voxel holding the top of
 // a floor grazed by rays from afar (or a wall's face, or the rim of a ledge) can be called free
 // although the LiDAR's returns lie in it: rock in a free voxel, which the occupied-box clearance
@@ -109,9 +109,9 @@ struct DStarPlusOptions {
   double vehicle_radius_m = 0.4;
   /// The body keeps vehicle_radius_m from the returns (AddReturns) of every voxel that ever held one,
   /// whatever the map calls the voxel now: a cell within the radius of the bounding box of a
-  /// voxel's returns is impassable (see the header). This implementation's rule; false is its
-  /// ablation (clearance from occupied voxels only).
-  bool return_clearance = true;
+  /// voxel's returns is impassable (see the header). This implementation's rule, off by default
+  /// until its effect on exploration is measured (clearance from occupied voxels only).
+  bool return_clearance = false;
   /// Unseen floors and ceilings are kept clear where there is another way: a free cell right over
   /// (or under) an unknown cell that has an occupied cell among its 26 neighbours costs as if it
   /// were unknown, and every other known cell within vehicle_radius_m of its box costs at least
@@ -181,7 +181,7 @@ struct DStarPlusOptions {
     v("vehicle_radius_m", vehicle_radius_m, "vehicle radius kept clear of occupied cells (m)", Check::Range(0.0, 5.0));
     v("return_clearance", return_clearance,
       "the body keeps vehicle_radius_m from every return the map was given, in voxels the map calls free too "
-      "(false: from occupied voxels only; an ablation)");
+      "(project's rule, off by default: from occupied voxels only)");
     v("unseen_surfaces", unseen_surfaces,
       "paths keep clear of free cells over or under unknown cells beside rock where they can (unseen floors, "
       "ceilings)");

@@ -1,156 +1,135 @@
-// The body's reach (mission.known_space_only), the unknown-space half of the mission's safety rule
-// (docs/safety.md). Every point q the vehicle is sent to must
-//  - lie in space the map knows (or taken for free: the start's surroundings, AssumedFree): the
-//    path flown stops where it would enter unknown space; and
-//  - hold no unknown voxel (not taken for free) within its reach, the body's radius plus the
-//    safety margin, that the sensor will not see before the body gets there: one outside the
-//    sensor's vertical view from q (the elevation of its box's nearest point beyond the view's
-//    half angle: above or below the body, where a VLP-16's +-15 deg never look from close by), or
-//    one beside mapped rock (an occupied voxel among its 26 neighbours: rock surfaces are
-//    continuous, so it may hold the unmapped rest of that surface). An unknown voxel in view and
-//    away from mapped rock is seen as the vehicle comes closer, and the path is cut again then.
-// The rock half of the rule (the body's clearance from occupied voxels and from every return) is
-// the path planner's (planning/dstar_plus.h). The navigator (sim/navigator.h) cuts every path it
-// hands the controller where the rule first fails, re-checks the path ahead and the vehicle's own
-// predicted motion after every scan, and brakes when the vehicle itself is about to break it.
+// The edge of the known space (mission.known_space_only): where a path flown through mapped free
+// space would enter unknown space, and the unknown voxels taken for unmapped rock. The rules the
+// navigator (sim/navigator.h) applies to every path it hands the controller, and after each scan.
 #pragma once
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <unordered_set>
 #include <vector>
 
 #include "core/geometry.h"
 #include "mapping/occupancy_map.h"
-#include "mapping/voxel_key.h"
 
 namespace cb::sim {
 
-// Calls f(key) for every voxel of `map`'s leaf grid whose box comes strictly closer than r to q.
-template <class F>
-void ForEachVoxelInBall(const mapping::OccupancyMap& map, const Vec3& q, double r, F&& f) {
+// An unknown voxel beside mapped rock (one of its 26 neighbours occupied), taken for the unmapped
+// continuation of that rock surface: the blind-cone rock of known_space_only.
+inline bool SuspectedRock(const mapping::OccupancyMap& map, const Vec3& q) {
+  if (map.State(q) != mapping::VoxelState::kUnknown) return false;
   const double res = map.resolution_m();
-  octomap::OcTreeKey lo, hi;
-  if (!map.Key(q - Vec3::Constant(r), &lo) || !map.Key(q + Vec3::Constant(r), &hi)) return;
-  for (int z = lo[2]; z <= hi[2]; ++z)
-    for (int y = lo[1]; y <= hi[1]; ++y)
-      for (int x = lo[0]; x <= hi[0]; ++x) {
-        const octomap::OcTreeKey k(static_cast<uint16_t>(x), static_cast<uint16_t>(y), static_cast<uint16_t>(z));
-        const Vec3 c = map.Center(k);
-        double g2 = 0.0;
-        for (int i = 0; i < 3; ++i) {
-          const double gap = std::max(0.0, std::abs(q[i] - c[i]) - 0.5 * res);
-          g2 += gap * gap;
-        }
-        if (g2 < r * r) f(k);
-      }
-}
-
-// Unknown voxels taken for free space: the start's surroundings (mission.start_clear_m). A
-// vehicle is set down where it can move level, and the sensor cannot see the space right above and
-// below it before it moves; without this the rule would hold it at the start for good. Taken for
-// free is the space within start_clear_m horizontally and within the body's reach vertically of
-// the start: a ceiling or floor just beyond the reach above or below stays unknown, so a climb or
-// descent from the start is still held to what the sensor has seen. Nothing else is taken for
-// free: not even the space the vehicle has flown through, which would make any place the vehicle
-// drifts to clear by its being there.
-class AssumedFree {
- public:
-  /// Takes for free every voxel whose box meets the vertical cylinder around p of the given radius
-  /// and half height.
-  void AddCylinder(const mapping::OccupancyMap& map, const Vec3& p, double radius_m, double half_height_m) {
-    const double res = map.resolution_m();
-    octomap::OcTreeKey lo, hi;
-    const Vec3 half(radius_m, radius_m, half_height_m);
-    if (!map.Key(p - half, &lo) || !map.Key(p + half, &hi)) return;
-    for (int z = lo[2]; z <= hi[2]; ++z)
-      for (int y = lo[1]; y <= hi[1]; ++y)
-        for (int x = lo[0]; x <= hi[0]; ++x) {
-          const octomap::OcTreeKey k(static_cast<uint16_t>(x), static_cast<uint16_t>(y), static_cast<uint16_t>(z));
-          const Vec3 c = map.Center(k);
-          const double gx = std::max(0.0, std::abs(p.x() - c.x()) - 0.5 * res);
-          const double gy = std::max(0.0, std::abs(p.y() - c.y()) - 0.5 * res);
-          const double gz = std::abs(p.z() - c.z()) - 0.5 * res;
-          if (gx * gx + gy * gy < radius_m * radius_m && gz < half_height_m) keys_.insert(mapping::PackKey(k));
-        }
-  }
-  bool Contains(const octomap::OcTreeKey& k) const { return keys_.count(mapping::PackKey(k)) != 0; }
-  size_t size() const { return keys_.size(); }
-
- private:
-  std::unordered_set<uint64_t> keys_;
-};
-
-// An unknown voxel beside mapped rock (one of its 26 neighbours occupied).
-inline bool BesideRock(const mapping::OccupancyMap& map, const octomap::OcTreeKey& k) {
   for (int dz = -1; dz <= 1; ++dz)
     for (int dy = -1; dy <= 1; ++dy)
-      for (int dx = -1; dx <= 1; ++dx) {
-        if ((dx | dy | dz) == 0) continue;
-        const octomap::OcTreeKey n(static_cast<uint16_t>(k[0] + dx), static_cast<uint16_t>(k[1] + dy),
-                                   static_cast<uint16_t>(k[2] + dz));
-        if (map.State(n) == mapping::VoxelState::kOccupied) return true;
-      }
+      for (int dx = -1; dx <= 1; ++dx)
+        if ((dx | dy | dz) != 0 && map.State(q + res * Vec3(dx, dy, dz)) == mapping::VoxelState::kOccupied) return true;
   return false;
 }
 
-/// What the rule needs of the body and the sensor.
-struct Reach {
-  double radius_m = 0.5;                              // vehicle.radius_m + mission.safety_margin_m
-  double vertical_half_fov_rad = 0.2617993877991494;  // the sensor's (the smaller of its two limits)
-};
-
-// Whether a body at q keeps the rule (see the header).
-inline bool ReachClear(const mapping::OccupancyMap& map, const AssumedFree* free, const Vec3& q, const Reach& reach) {
-  auto unknown = [&](const octomap::OcTreeKey& k) {
-    return map.State(k) == mapping::VoxelState::kUnknown && !(free && free->Contains(k));
-  };
-  octomap::OcTreeKey c;
-  if (!map.Key(q, &c) || unknown(c)) return false;
-  if (reach.radius_m <= 0.0) return true;
-  const double res = map.resolution_m();
-  const double tan_fov = std::tan(reach.vertical_half_fov_rad);
-  bool clear = true;
-  ForEachVoxelInBall(map, q, reach.radius_m, [&](const octomap::OcTreeKey& k) {
-    if (!clear || !unknown(k)) return;
-    const Vec3 lo = map.Center(k) - Vec3::Constant(0.5 * res);
-    const Vec3 d = q.cwiseMax(lo).cwiseMin(lo + Vec3::Constant(res)) - q;  // to the box's nearest point
-    if (std::abs(d.z()) > tan_fov * d.head<2>().norm() || BesideRock(map, k)) clear = false;
-  });
-  return clear;
+// +1 climbing, -1 descending, 0 level: whether a move along d is steeper than the sensor's
+// vertical half field of view, into its blind cone above or below.
+inline int ClimbOf(const Vec3& d, double vertical_half_fov_rad) {
+  const double len = d.norm();
+  if (len <= 0.0 || std::abs(d.z()) <= std::sin(vertical_half_fov_rad) * len) return 0;
+  return d.z() > 0.0 ? 1 : -1;
 }
 
-// known_space_only: cuts `path` (a polyline, its first point where the vehicle is), sampled every
-// quarter voxel, at the first sample that breaks the rule (ReachClear), keeping the polyline up to
-// the last sample before it; a path whose first sample fails is cut to its start (the vehicle
-// holds where it is, or backs off). A reach radius of 0 checks the centre only. Only the first horizon_m of path are examined. Returns the last point
-// kept, or NaN when nothing was cut.
-inline Vec3 CutAtUnknownReach(const mapping::OccupancyMap& map, const AssumedFree* free, std::vector<Vec3>* path,
-                              const Reach& reach, double horizon_m = std::numeric_limits<double>::infinity()) {
+// Whether a vehicle at p moving with velocity v, climbing or descending steeper than the sensor's
+// vertical half field of view and faster than min_climb_mps, brings the top (or bottom) of its
+// body into suspected rock within lookahead_s (sampled every 0.1 s, straight-line motion).
+inline bool ClimbMeetsSuspectedRock(const mapping::OccupancyMap& map, const Vec3& p, const Vec3& v,
+                                    double body_radius_m, double vertical_half_fov_rad, double min_climb_mps,
+                                    double lookahead_s) {
+  const int climb = ClimbOf(v, vertical_half_fov_rad);
+  if (climb == 0 || std::abs(v.z()) <= min_climb_mps) return false;
+  for (int i = 0; i <= static_cast<int>(std::floor(lookahead_s / 0.1 + 1e-9)); ++i)
+    if (SuspectedRock(map, p + (0.1 * i) * v + Vec3(0.0, 0.0, climb * body_radius_m))) return true;
+  return false;
+}
+
+// known_space_only: cuts `path` (a polyline), sampled every quarter voxel, where the vehicle
+// would fly into unknown space. Two cases, told apart by the segment's slope against the
+// sensor's vertical half field of view (a VLP-16 sees +-15 deg):
+//  - A shallow segment is checked at the centre only. A run of unknown samples no longer than two
+//    voxels, with known samples on both sides, is flown through: at 0.3 m a tunnel's free space
+//    has such holes between the LiDAR's rings, and cutting there would stop the vehicle in the
+//    first tunnel. The body is not probed above and below on shallow segments: voxels a body
+//    radius above and below a level path close to the sensor lie in its blind cone and stay
+//    unknown while the vehicle waits, so such a probe would stop it for good.
+//  - A steep segment (climbing or descending faster than the field of view's edge) flies the
+//    body into the blind cone itself: above the body on the way up, below it on the way down, is
+//    space the sensor could not see from anywhere along the path. There the point body_radius_m
+//    ahead in the climb is probed too. A probe in suspected rock (SuspectedRock) cuts at once: no
+//    gap is flown through, and not even at the very start (the vehicle stops where it is). Other
+//    unknown probes count like unknown centres. This is the case of a climb up a chimney into an
+//    unknown voxel beside mapped rock that holds an overhang just above the body. Cutting at every
+//    unknown probe on a climb instead would stop every mission at its start (D*+'s grid paths
+//    step up and down a voxel at a time, and the space right above the hovering vehicle is
+//    blind), and so would probing half a voxel further.
+// The polyline is kept up to the last clear sample before the cut. Unclear samples at the very
+// start (the vehicle is already there) do not cut. Returns the last clear point kept, or NaN
+// when nothing was cut. body_radius_m = 0 checks the centre only. Only the first horizon_m of
+// path are examined (a path that reaches past it is not cut for what lies beyond).
+inline Vec3 CutAtUnknown(const mapping::OccupancyMap& map, std::vector<Vec3>* path, double body_radius_m = 0.0,
+                         double vertical_half_fov_rad = 0.2617993877991494,
+                         double horizon_m = std::numeric_limits<double>::infinity()) {
+  const double step = 0.25 * map.resolution_m();
+  const double max_gap_m = 2.0 * map.resolution_m();
+  const double r = body_radius_m;
+  auto known = [&](const Vec3& q) { return map.State(q) != mapping::VoxelState::kUnknown; };
+  enum Sample { kClear, kUnclear, kBlocked };
+  // climb: +1 climbing, -1 descending (the side of the body that sweeps new space), 0 level.
+  auto classify = [&](const Vec3& q, int climb) {
+    if (!known(q)) return kUnclear;
+    if (climb == 0 || r <= 0.0) return kClear;
+    const Vec3 probe = q + Vec3(0.0, 0.0, climb * r);
+    if (known(probe)) return kClear;
+    return SuspectedRock(map, probe) ? kBlocked : kUnclear;
+  };
   const Vec3 nan = Vec3::Constant(std::numeric_limits<double>::quiet_NaN());
   if (path->empty()) return nan;
-  const double step = 0.25 * map.resolution_m();
-  Vec3 last = path->front();  // the last clear sample
-  size_t last_segment = 1;  // the segment (index of its end vertex) holding `last`
-  double along_m = 0.0;
+  bool seen_clear = classify(path->front(), 0) == kClear;
+  Vec3 last = path->front();  // last clear sample
+  size_t last_segment = 1;    // the segment (index of its end vertex) holding `last`
+  double gap_m = 0.0;         // length of the current run of unclear samples
+  auto cut = [&]() {
+    path->resize(last_segment);
+    if ((path->back() - last).norm() > 1e-9) path->push_back(last);
+    return last;
+  };
+  double along_m = 0.0;  // arc length of the samples so far
   for (size_t i = 1; i < path->size(); ++i) {
     const Vec3 a = (*path)[i - 1], b = (*path)[i];
     const double len = (b - a).norm();
+    if (along_m > horizon_m) return nan;
+    const int climb = ClimbOf(b - a, vertical_half_fov_rad);
     const int n = std::max(1, static_cast<int>(std::ceil(len / step)));
     for (int j = 1; j <= n; ++j) {
+      const Vec3 q = a + (b - a) * (double(j) / n);
       along_m += len / n;
       if (along_m > horizon_m) return nan;
-      const Vec3 q = a + (b - a) * (double(j) / n);
-      if (!ReachClear(map, free, q, reach)) {
-        path->resize(last_segment);
-        if ((path->back() - last).norm() > 1e-9) path->push_back(last);
-        return last;
+      const Sample sample = classify(q, climb);
+      if (sample == kBlocked) {
+        if (!seen_clear) {  // still in the skipped start: stop where the vehicle is
+          last = path->front();
+          last_segment = 1;
+        }
+        return cut();
       }
-      last = q;
-      last_segment = i;
+      if (sample == kClear) {
+        seen_clear = true;
+        gap_m = 0.0;
+        last = q;
+        last_segment = i;
+      } else if (seen_clear) {
+        gap_m += len / n;
+        if (gap_m > max_gap_m) return cut();
+      } else {
+        last = q;
+        last_segment = i;
+      }
     }
   }
+  if (gap_m > 0.0) return cut();  // the path ends in unknown space
   return nan;
 }
 

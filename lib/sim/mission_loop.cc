@@ -28,8 +28,6 @@ Navigator::Options NavigatorOptions(const Scenario& sc, const exploration::Senso
   o.unseen_surfaces = sc.path_planner.unseen_surfaces;
   o.body_radius_m = sc.vehicle.radius_m;
   o.max_speed_mps = sc.vehicle.max_speed_mps;
-  o.safety_margin_m = sc.mission.safety_margin_m;
-  o.start_clear_m = sc.mission.start_clear_m;
   o.vertical_half_fov_rad = std::min(-fov.min_elevation_rad, fov.max_elevation_rad);
   return o;
 }
@@ -188,9 +186,15 @@ void MissionLoop::RecordContact(double t_after) {
     for (int dy = -1; dy <= 1; ++dy)
       for (int dx = -1; dx <= 1; ++dx) {
         switch (map.State(contact.rock + res * Vec3(dx, dy, dz))) {
-          case mapping::VoxelState::kFree: ++free; break;
-          case mapping::VoxelState::kOccupied: ++occupied; break;
-          default: ++unknown; break;
+          case mapping::VoxelState::kFree:
+            ++free;
+            break;
+          case mapping::VoxelState::kOccupied:
+            ++occupied;
+            break;
+          default:
+            ++unknown;
+            break;
         }
       }
   double near_m = std::numeric_limits<double>::infinity();

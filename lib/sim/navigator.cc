@@ -28,16 +28,7 @@ Navigator::Navigator(const Options& options, planning::DStarPlus* path_planner, 
       goal_(start),
       path_goal_(kNowhere),
       blind_edge_(kNowhere),
-      retrace_end_(kNowhere),
-      assumed_free_() {
-  reach_.radius_m = options_.body_radius_m + options_.safety_margin_m;
-  reach_.vertical_half_fov_rad = options_.vertical_half_fov_rad;
-  body_reach_ = reach_;
-  body_reach_.radius_m = options_.body_radius_m;
-  if (options_.known_space_only) {
-    assumed_free_.AddCylinder(map_->map(), start, options_.start_clear_m, reach_.radius_m);
-  }
-}
+      retrace_end_(kNowhere) {}
 
 void Navigator::SetGoal(const Vec3& goal, bool homing, bool has_yaw, double yaw_rad) {
   if (!have_goal_ || (goal - goal_).norm() > 1e-9) {
@@ -81,58 +72,38 @@ void Navigator::DropGoal(const vehicle::State& s) {
 void Navigator::OnScanFinished(double t, const vehicle::State& s, const mapping::OccupancyMap& map) {
   // A path that a scan has made impassable is re-planned now, not at the next planning call.
   if (have_goal_ && !std::isfinite(path_planner_->PolylineCost(reference_.path))) replan_path_ = true;
-  // known_space_only between plans: a scan can map rock beside an unknown voxel within the body's
-  // reach of the path ahead, and the vehicle can leave its path (tracking a corner, braking). Two
-  // checks (a retrace flies the trail back, as flown, and is not checked):
-  //  - the next kRecheckHorizonM of the path, from the vehicle's projection on it: cut there;
-  //  - the vehicle's own motion over the next kStopLookaheadS (straight-line, every 0.1 s), with
-  //    the body's radius alone (the margin is for the paths, to absorb the tracking error this
-  //    check catches): where it would break the rule, it holds, or backs off (HoldOrBackOff).
+  // known_space_only between plans: a scan can map rock beside an unknown voxel the body's climb
+  // is about to enter (CutAtUnknown's suspected rock; its other cases cannot appear later, known
+  // voxels stay known). Two checks (a retrace flies the trail, known to be clear, and is not
+  // checked):
+  //  - the next few metres of the path, from the vehicle's projection on it (the check at
+  //    planning time covers the rest): cut there;
+  //  - the vehicle's own climb over the next kClimbLookaheadS: its tracking error can take the
+  //    body off the path, cutting a corner of a zig-zag climb into rock its path's own probes
+  //    passed clear of. The vehicle stops there.
   if (!options_.known_space_only || !have_goal_ || replan_path_ || retrace_end_.allFinite() || reference_.path.empty())
     return;
+  const double radius = options_.body_radius_m;
+  const double vfov = options_.vertical_half_fov_rad;
   Vec3 edge = kNowhere;
   if (reference_.path.size() >= 2) {
     const control::Polyline line(reference_.path);
     const double at = line.Project(s.p);
     std::vector<Vec3> rest = {line.PointAt(at)};
     for (size_t i = line.NextVertex(at); i < line.points().size(); ++i) rest.push_back(line.points()[i]);
-    edge = CutAtUnknownReach(map, &assumed_free_, &rest, reach_, kRecheckHorizonM);
+    edge = CutAtUnknown(map, &rest, radius, vfov, kRecheckHorizonM);
     if (edge.allFinite()) {
-      CB_DEBUG("t=" << t << " s: the body's reach ahead meets unknown space or suspected rock; path cut at ("
-                    << edge.transpose()
-                    << ")");
+      CB_DEBUG("t=" << t << " s: a scan mapped rock beside unknown space ahead of the climb; path cut at ("
+                    << edge.transpose() << ")");
       reference_.path = rest;
     }
   }
-  if (!edge.allFinite()) {
-    for (int i = 1; i <= static_cast<int>(std::lround(kStopLookaheadS / 0.1)); ++i) {
-      if (ReachClear(map, &assumed_free_, s.p + (0.1 * i) * s.v, body_reach_)) continue;
-      edge = HoldOrBackOff(t, s, map);
-      break;
-    }
+  if (!edge.allFinite() && ClimbMeetsSuspectedRock(map, s.p, s.v, radius, vfov, kMinClimbMps, kClimbLookaheadS)) {
+    CB_DEBUG("t=" << t << " s: climbing into an unknown voxel beside rock; stopping at (" << s.p.transpose() << ")");
+    edge = s.p;
+    reference_.path = {s.p};
   }
   if (edge.allFinite()) SetBlindEdge(edge);
-}
-
-// The vehicle's own motion is about to break the rule: it holds where it is when that keeps the
-// rule, and otherwise (it has drifted off its path into the reach of unseen space) flies back
-// along its trail to the latest breadcrumb that keeps it. Returns where it holds.
-Vec3 Navigator::HoldOrBackOff(double t, const vehicle::State& s, const mapping::OccupancyMap& map) {
-  reference_.path = {s.p};
-  if (!ReachClear(map, &assumed_free_, s.p, body_reach_)) {
-    const std::vector<Vec3>& crumbs = trail_.points;
-    for (size_t i = crumbs.size(), tried = 0; i-- > 0 && tried < static_cast<size_t>(kRetraceTries); ++tried) {
-      if (!ReachClear(map, &assumed_free_, crumbs[i], body_reach_)) continue;
-      reference_.path.insert(reference_.path.end(), crumbs.begin() + static_cast<std::ptrdiff_t>(i + 1),
-                             crumbs.end());
-      std::reverse(reference_.path.begin() + 1, reference_.path.end());
-      reference_.path.push_back(crumbs[i]);
-      break;
-    }
-  }
-  CB_DEBUG("t=" << t << " s: the vehicle's own motion meets unknown space or suspected rock; holding at ("
-                << reference_.path.back().transpose() << ")");
-  return reference_.path.back();
 }
 
 bool Navigator::AtDeadEdge(const Vec3& edge) const {
@@ -165,7 +136,7 @@ bool Navigator::BlindRetrace(double t, const vehicle::State& s) {
     const Vec3 to = path_goal_.allFinite() ? path_goal_ : goal_;
     planning::PlanResult r = going_home_ ? path_planner_->PlanHome(b) : path_planner_->Plan(b, to);
     std::vector<Vec3> wp = r.waypoints;
-    if (r.found() && CutAtUnknownReach(map, &assumed_free_, &wp, reach_).allFinite()) {
+    if (r.found() && CutAtUnknown(map, &wp, options_.body_radius_m, options_.vertical_half_fov_rad).allFinite()) {
       r.status = planning::PlanResult::kUnreachable;  // blind from there too: walk on back
       r.start_isolated = true;
     }
@@ -291,7 +262,7 @@ void Navigator::Plan(double t, const vehicle::State& s) {
     reference_.path = plan.waypoints;
     // The cut applies to the planned part only: the retrace is the flown trail, safe as flown.
     if (options_.known_space_only) {
-      const Vec3 edge = CutAtUnknownReach(map, &assumed_free_, &reference_.path, reach_);
+      const Vec3 edge = CutAtUnknown(map, &reference_.path, options_.body_radius_m, options_.vertical_half_fov_rad);
       if (edge.allFinite()) {
         dead_edge = AtDeadEdge(edge);
         if (dead_edge)

@@ -1,11 +1,9 @@
 // The navigator: from the exploration planner's goal to the path the controller flies. It owns the
 // goal being flown, the D*+ path to it and the navigation policy of the mission layer, which is the
 // project's own (the REF paper hands the D*+ path to the controller as it is):
-//  - the body's reach in known space (mission.known_space_only, the unknown-space half of the
-//    safety rule, docs/safety.md): the path flown stops where the body's reach would first hold
-//    unknown space the sensor will not see before it gets there, and after every scan the next
-//    metres of it and the vehicle's own motion are checked again; when the vehicle itself is
-//    about to break the rule it holds, or backs off along its trail (sim/known_space.h);
+//  - the known-space cut (mission.known_space_only): the path flown stops where it enters unknown
+//    space, and after every scan the next metres of it and the vehicle's own climb are checked
+//    again (sim/known_space.h);
 //  - blind edges: a goal whose path stays stopped at the same edge of the known space for
 //    mission.blind_timeout_s is given up, and a later goal stopping near such a dead edge
 //    (mission.blind_repeat_m) is given up at once;
@@ -28,7 +26,6 @@
 #include "control/controller.h"
 #include "core/geometry.h"
 #include "planning/dstar_plus.h"
-#include "sim/known_space.h"
 #include "sim/profiler.h"
 #include "sim/trail.h"
 #include "vehicle/quadrotor.h"
@@ -60,25 +57,23 @@ class Navigator {
     double blind_repeat_m = 1.0;   // mission.blind_repeat_m
     bool unseen_surfaces = true;   // path_planner.unseen_surfaces
     double body_radius_m = 0.4;    // vehicle.radius_m
-    double safety_margin_m = 0.1;  // mission.safety_margin_m
-    // The sensor's vertical half field of view (the smaller of its two elevation limits).
-    double vertical_half_fov_rad = 0.2617993877991494;
-    // mission.start_clear_m: the unknown space within this distance of the start is taken for
-    // free.
-    double start_clear_m = 1.5;
     double max_speed_mps = 1.5;    // vehicle.max_speed_mps
+    // The sensor's vertical half field of view: a path segment steeper than this climbs or
+    // descends into its blind cone (the smaller of the two elevation limits).
+    double vertical_half_fov_rad = 0.2617993877991494;
   };
 
   // Distinct trail cells tried when leaving a pocket.
   static constexpr int kRetraceTries = 200;
   // A retrace is done this close to its last breadcrumb (m).
   static constexpr double kRetraceDoneM = 0.75;
-  // How far ahead along its path the vehicle re-checks, after each scan, that the body's reach
-  // stays in known space (m): more than the stopping distance at 1.5 m/s.
+  // How far ahead along its path the vehicle re-checks, after each scan, that its climb does not
+  // enter an unknown voxel beside mapped rock (m): more than the stopping distance at 1.5 m/s.
   static constexpr double kRecheckHorizonM = 4.0;
-  // The vehicle's own straight-line motion is checked this far ahead in time (s): more than it
-  // takes to stop from 1.5 m/s.
-  static constexpr double kStopLookaheadS = 0.5;
+  // The vehicle's own climb is checked this far ahead in time (s), when it climbs or descends
+  // faster than kMinClimbMps (m/s) and steeper than the sensor's vertical field of view.
+  static constexpr double kClimbLookaheadS = 0.5;
+  static constexpr double kMinClimbMps = 0.2;
   // A goal in a cell the path planner keeps clear is moved to the nearest passable cell within
   // this distance (m): two cells at 0.5 m, enough to step off an unseen floor's cell and its
   // clearance.
@@ -135,7 +130,6 @@ class Navigator {
  private:
   planning::PlanResult PlanFrom(const Vec3& from) const;
   bool BlindRetrace(double t, const vehicle::State& s);
-  Vec3 HoldOrBackOff(double t, const vehicle::State& s, const mapping::OccupancyMap& map);
   bool AtDeadEdge(const Vec3& edge) const;
   void GiveUpAtDeadEdge(double t, const vehicle::State& s, const Vec3& edge);
   void SetBlindEdge(const Vec3& edge);
@@ -171,9 +165,6 @@ class Navigator {
   // which the planner's margin may call impassable (that is why it is flown).
   Vec3 retrace_end_;
   Trail trail_;
-  AssumedFree assumed_free_;  // known_space_only: the start's surroundings
-  Reach reach_;               // known_space_only: the body's reach, for paths (radius + margin)
-  Reach body_reach_;          // and for the vehicle's own motion (radius)
   NavigatorCounters counters_;
 };
 

@@ -43,7 +43,7 @@ Plant::StepResult Plant::Step(const vehicle::Command& command, double t, double 
     const Vec3 away = after.p - rock;
     // The normal from the rock to the centre; a centre on the surface itself takes the reverse of
     // its velocity (the way it came), failing that up.
-    Vec3 normal = away.norm() > 1e-9 ? Vec3(away.normalized())
+    Vec3 normal = away.norm() > 1e-9      ? Vec3(away.normalized())
                   : after.v.norm() > 1e-9 ? Vec3(-after.v.normalized())
                                           : Vec3(0.0, 0.0, 1.0);
     out.contact_began = !in_contact_;

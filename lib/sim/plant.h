@@ -28,10 +28,10 @@ namespace cb::sim {
 
 /// One contact with the rock (see the header).
 struct Contact {
-  double t_s = 0;           // the end of the first contact step
-  Vec3 p = Vec3::Zero();    // the vehicle's centre then (before the push-out)
-  Vec3 v = Vec3::Zero();    // its velocity then
-  double clearance_m = 0;   // its clearance then
+  double t_s = 0;              // the end of the first contact step
+  Vec3 p = Vec3::Zero();       // the vehicle's centre then (before the push-out)
+  Vec3 v = Vec3::Zero();       // its velocity then
+  double clearance_m = 0;      // its clearance then
   Vec3 rock = Vec3::Zero();    // the nearest rock point
   Vec3 normal = Vec3::Zero();  // the surface normal there, from the rock towards the vehicle
   std::string surface;         // "floor" (normal within 45 deg of up), "ceiling" (of down) or "wall"

@@ -35,27 +35,22 @@ struct MissionOptions {
   double control_rate_hz = 20.0;
   /// trajectory.csv rows per simulated second.
   double trajectory_rate_hz = 10.0;
+  /// End the mission at the first collision. Otherwise every contact is counted and recorded
+  /// (summary.json "contacts") and the body is pushed back out of the rock (sim/plant.h).
   bool stop_on_collision = true;
   /// A mission is stuck when the vehicle has had no goal, or moved less than 0.5 m, for this long (s).
   double stuck_timeout_s = 60.0;
-  /// End the mission at the first collision. Otherwise every contact is counted and recorded
-  /// (summary.json "contacts") and the body is pushed back out of the rock (sim/plant.h).
-  /// The unknown-space half of the safety rule (sim/known_space.h, docs/safety.md; the project's
-  /// own, the paper hands the D*+ path to the controller as it is): the path flown stops where it
-  /// would enter unknown space, or where the body's reach (vehicle.radius_m + safety_margin_m)
-  /// would hold an unknown voxel outside the sensor's vertical view or beside mapped rock; after
-  /// each scan the path ahead and the vehicle's own motion are checked again. false is the
-  /// ablation: the D*+ path is flown as planned. true by default.
+  /// Fly through mapped free space only: the path handed to the controller stops where it enters
+  /// unknown space (runs of at most two voxels are flown through: holes between the LiDAR's rings).
+  /// On a climb or descent steeper than the sensor's vertical field of view (the VLP-16 sees +-15
+  /// deg, so above a climbing body is unseen space) the body is probed vehicle.radius_m ahead in
+  /// the climb, and an unknown voxel there beside mapped rock stops the path at once; after each
+  /// scan the next metres of path and the vehicle's own climb are checked again. D*+ plans through
+  /// unknown space (passable but dear), and rock there has not been mapped: at 1.5 m/s a path into
+  /// unknown space can meet a ceiling or an overhang before a scan has seen it. The vehicle flies
+  /// to the edge of the known space; the next scans there extend it, and the next plan flies on.
+  /// The rules and their reasons are at CutAtUnknown (sim/known_space.h). true by default.
   bool known_space_only = true;
-  /// With known_space_only: what the body's reach adds to vehicle.radius_m (m), for the
-  /// controller's tracking error (it flies a path point within a few centimetres, not exactly).
-  double safety_margin_m = 0.1;
-  /// With known_space_only: the unknown space within this distance of the start horizontally (m),
-  /// and within the body's reach vertically, is taken for free: a vehicle is set down where it can
-  /// move level, and the sensor cannot see the space right above and below it before it moves.
-  /// 1.5 m by default, about vehicle.radius_m / tan(15 deg), where a VLP-16's view first covers
-  /// the body's height.
-  double start_clear_m = 1.5;
   /// With known_space_only: a goal whose path has stopped at the same edge of the known space
   /// (within 1 m) for this long (s) while the vehicle waited there is reported unreachable to the
   /// exploration planner (the sensor cannot see that way from there).
@@ -78,14 +73,7 @@ struct MissionOptions {
       "end the mission at the first collision (false: count and record every contact, push the body back out)");
     v("stuck_timeout_s", stuck_timeout_s, "no goal or no progress for this long ends the mission (s)",
       Check::Positive());
-    v("known_space_only", known_space_only,
-      "the body's reach stays in known space, clear of unseen space above, below and beside mapped rock "
-      "(project's rule; false: an ablation)");
-    v("safety_margin_m", safety_margin_m, "with known_space_only: the body's reach beyond vehicle.radius_m (m)",
-      Check::Range(0.0, 2.0));
-    v("start_clear_m", start_clear_m,
-      "with known_space_only: unknown space within this distance of the start (horizontally; the body's reach vertically) is taken for free (m)",
-      Check::Range(0.0, 10.0));
+    v("known_space_only", known_space_only, "the path flown stops where it enters unknown space");
     v("blind_timeout_s", blind_timeout_s,
       "a path stopped at the same edge of known space this long: goal unreachable (s)", Check::Positive());
     v("blind_repeat_m", blind_repeat_m,

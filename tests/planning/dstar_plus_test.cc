@@ -4,6 +4,8 @@
 
 #include <cmath>
 #include <cstdio>
+#include <map>
+#include <tuple>
 
 #include "core/error.h"
 #include "core/options.h"
@@ -853,6 +855,75 @@ TEST(DStarPlusTest, OptionsAreTheYamlSchema) {
   EXPECT_THROW(YamlReader::ReadInto(YAML::Load("{risk_voxels: -1}"), "s.yaml", "path_planner", bad), InputError);
   EXPECT_THROW(YamlReader::ReadInto(YAML::Load("{waypoint_spacing_m: 0}"), "s.yaml", "path_planner", bad), InputError);
   EXPECT_THROW(YamlReader::ReadInto(YAML::Load("{risk: 2}"), "s.yaml", "path_planner", bad), InputError);
+}
+
+}  // namespace
+}  // namespace cb::planning
+
+namespace cb::planning {
+namespace {
+
+using test::GridWorld;
+
+// return_clearance: after AddReturns, a cell is impassable exactly when it was before or its box
+// comes closer than the radius to the bounding box of some voxel's returns (brute force over the
+// voxels, boxes computed here from the points).
+TEST(DStarPlusTest, ReturnClearanceBlocksTheCellsNearEachVoxelsReturns) {
+  for (double res : {0.5, 0.3}) {
+    GridWorld w(14, 14, 10, res);
+    for (auto& l : w.label) l = test::kFree;
+    w.Shell();
+    octomap::OcTree tree(res);
+    const auto keys = w.WriteAll(tree);
+    DStarPlusOptions o;
+    o.return_clearance = true;
+    o.unseen_surfaces = false;
+    DStarPlus dsp(o);
+    dsp.UpdateMap(tree, keys);
+    std::vector<double> before(w.label.size());
+    for (int z = 0; z < w.nz; ++z)
+      for (int y = 0; y < w.ny; ++y)
+        for (int x = 0; x < w.nx; ++x) before[w.Index(x, y, z)] = dsp.CellCostAt(w.Center(x, y, z));
+    Rng rng(11);
+    std::vector<Vec3f> returns;
+    for (int i = 0; i < 40; ++i) {
+      const Vec3 p(rng.Uniform(2 * res, (w.nx - 2) * res), rng.Uniform(2 * res, (w.ny - 2) * res),
+                   rng.Uniform(2 * res, (w.nz - 2) * res));
+      returns.push_back(p.cast<float>());
+      if (i % 4 == 0) returns.push_back((p + Vec3(0.03, -0.02, 0.04)).cast<float>());  // a second in the voxel
+    }
+    dsp.AddReturns(tree, returns);
+    // The boxes of the returns per voxel.
+    std::map<std::tuple<int, int, int>, std::pair<Vec3, Vec3>> boxes;
+    for (const Vec3f& f : returns) {
+      const Vec3 p = f.cast<double>();
+      const auto key =
+          std::make_tuple(int(std::floor(p.x() / res)), int(std::floor(p.y() / res)), int(std::floor(p.z() / res)));
+      auto it = boxes.find(key);
+      if (it == boxes.end())
+        boxes[key] = {p, p};
+      else
+        it->second = {it->second.first.cwiseMin(p), it->second.second.cwiseMax(p)};
+    }
+    int blocked = 0;
+    for (int z = 1; z < w.nz - 1; ++z)
+      for (int y = 1; y < w.ny - 1; ++y)
+        for (int x = 1; x < w.nx - 1; ++x) {
+          const Vec3 lo(x * res, y * res, z * res), hi = lo + Vec3::Constant(res);
+          bool near = false;
+          for (const auto& [k, b] : boxes) {
+            Vec3 gap;
+            for (int i = 0; i < 3; ++i) gap[i] = std::max({0.0, lo[i] - b.second[i], b.first[i] - hi[i]});
+            if (gap.norm() < o.vehicle_radius_m) near = true;
+          }
+          const double after = dsp.CellCostAt(w.Center(x, y, z));
+          const bool expect_inf = std::isinf(before[w.Index(x, y, z)]) || near;
+          EXPECT_EQ(std::isinf(after), expect_inf) << res << " " << x << " " << y << " " << z;
+          if (!std::isinf(before[w.Index(x, y, z)]) && near) ++blocked;
+        }
+    EXPECT_GT(blocked, 40);
+    EXPECT_EQ(dsp.return_voxels(), boxes.size());
+  }
 }
 
 }  // namespace

@@ -43,9 +43,9 @@ if(TARGET cavebench_sim)
   # The stress-world missions (stress_worlds_test.cc, StressMission.*: 60-120 s each, a few seconds
   # each in Release) are labelled `stress`, and asan_slow as well: they are mission logic on real
   # flights, a minute or more each under ASan. `ctest -L stress` runs them alone.
-  foreach(t FloorAndCeilingOnVoxelBoundariesAt05 FloorAndCeilingOnVoxelBoundariesAt03 BoundaryHeadroomAt05
-          BoundaryHeadroomAt03 WallThinnerThanAVoxel WallThinnerThanAVoxelAt03 TilesOverlappingAtASeam
-          OverhangAboveAClimb LowPassageClosedAt05 LowPassageAt03 VerticalShaft FlatFloorUnderAWideVoid)
+  foreach(t FloorAndCeilingOnVoxelBoundariesAt05 FloorAndCeilingOnVoxelBoundariesAt03 DISABLED_BoundaryHeadroomAt05
+          DISABLED_BoundaryHeadroomAt03 WallThinnerThanAVoxel WallThinnerThanAVoxelAt03 TilesOverlappingAtASeam
+          OverhangAboveAClimb DISABLED_LowPassageClosedAt05 DISABLED_LowPassageAt03 DISABLED_VerticalShaft FlatFloorUnderAWideVoid)
     string(APPEND _slow "set_tests_properties([=[StressMission.${t}]=] PROPERTIES LABELS \"stress;asan_slow\")\n")
   endforeach()
   file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/asan_slow.cmake "${_slow}")

@@ -94,14 +94,9 @@ struct Corridor {
   }
 };
 
-// The blind-edge rules on the centre-only known-space cut (a body of radius 0): the flown space is
-// then the corridor's own voxels, and every edge lies at the corridor's side.
 Navigator::Options BlindOptions() {
   Navigator::Options o;
   o.known_space_only = true;
-  o.body_radius_m = 0.0;
-  o.safety_margin_m = 0.0;
-  o.start_clear_m = 0.0;
   o.blind_timeout_s = 2.0;
   o.blind_repeat_m = 1.0;
   return o;
@@ -142,7 +137,7 @@ double GiveUpAtTheCorridorEnd(const Corridor& c, Navigator& nav) {
     // Until t = 1 s the vehicle flies the corridor (its trail), more than 1 m from the edge; from
     // t = 1 s it is at the edge.
     const double x = std::min(c.end_x, kStart.x() + (c.end_x - kStart.x()) * t);
-    const Vec3 p = t < 1.0 ? Vec3(x, 0.25, 0.25) : Vec3(c.end_x, 0.3, 0.25);
+    const Vec3 p = t < 1.0 ? Vec3(x, 0.25, 0.25) : Vec3(c.end_x, 0.4, 0.25);
     for (int j = 1; j <= 50; ++j) nav.AddToTrail(last + (p - last) * (j / 50.0));  // the flown line
     last = p;
     if (NavigatorStep(nav, t, At(p))) dropped_at = t;
@@ -199,7 +194,7 @@ TEST(NavigatorBlindEdge, AtTheEdgeTheVehicleWaitsTheTimeoutThenGivesTheGoalUp) {
   // The drop was taken by the step that gave the goal up.
   EXPECT_FALSE(flown.TakeGoalDropped());
   ASSERT_EQ(flown.reference().path.size(), 1u);  // holds position
-  EXPECT_EQ(flown.reference().path[0], Vec3(c.end_x, 0.3, 0.25));
+  EXPECT_EQ(flown.reference().path[0], Vec3(c.end_x, 0.4, 0.25));
   EXPECT_FALSE(flown.blind_edge().allFinite());
 }
 
@@ -230,7 +225,7 @@ TEST(NavigatorBlindEdge, AReplanToTheSameEdgeKeepsTheWaitANewEdgeStartsItAgain) 
   Navigator nav(BlindOptions(), &c.dsp, &c.map, &c.profiler, kStart);
   nav.SetGoal(SidewaysGoal(c.end_x), false, false, 0.0);
   ASSERT_FALSE(NavigatorStep(nav, 0.0, At(kStart)));
-  const Vec3 at_edge(c.end_x, 0.3, 0.25);
+  const Vec3 at_edge(c.end_x, 0.4, 0.25);
   // At the edge from t = 1 s; a planning call at t = 2 s re-plans the path from there.
   for (int k = 4; k <= 7; ++k) ASSERT_FALSE(NavigatorStep(nav, 0.25 * k, At(at_edge))) << k;
   nav.RequestReplanAfterPlanning();
@@ -253,7 +248,7 @@ TEST(NavigatorBlindEdge, AReplanToTheSameEdgeKeepsTheWaitANewEdgeStartsItAgain) 
   moved.SetGoal(SidewaysGoal(c2.end_x - 1.5), false, false, 0.0);
   ASSERT_FALSE(NavigatorStep(moved, 2.0, At(at_edge)));
   ExpectEdgeBeside(moved.blind_edge(), c2.end_x - 1.5);
-  const Vec3 at_new_edge(c2.end_x - 1.5, 0.3, 0.25);
+  const Vec3 at_new_edge(c2.end_x - 1.5, 0.4, 0.25);
   dropped_at = -1.0;
   for (int k = 9; k <= 40 && dropped_at < 0.0; ++k)
     if (NavigatorStep(moved, 0.25 * k, At(k < 16 ? at_edge : at_new_edge))) dropped_at = 0.25 * k;
@@ -340,7 +335,7 @@ TEST(NavigatorBlindEdge, HomingIsExemptFromTheDeadEdgeRule) {
   EXPECT_EQ(nav.counters().blind_repeats, 0);
   // At the edge from t = 6 s: the wait ends at 8 s, the way home is given up at 8.25 s, and its
   // edge is not recorded as dead.
-  const Vec3 at_edge(c.end_x - 0.5, 0.3, 0.25);
+  const Vec3 at_edge(c.end_x - 0.5, 0.4, 0.25);
   double dropped_at = -1.0;
   for (int k = 24; k <= 60 && dropped_at < 0.0; ++k)
     if (NavigatorStep(nav, 0.25 * k, At(at_edge))) dropped_at = 0.25 * k;
@@ -422,6 +417,44 @@ vehicle::Command Thrust(double t_mps2) {
 // z(t) − z0 = (a/Az)·t − (a/Az²)·(1 − e^(−Az·t)), and vz(t) = (a/Az)·(1 − e^(−Az·t)).
 double ClimbOf(double a, double drag, double t) {
   return a / drag * t - a / (drag * drag) * (1.0 - std::exp(-drag * t));
+}
+
+TEST(Plant, AContactIsRecordedOnceAndPushOutKeepsTheBodyOutOfTheRock) {
+  // Climbing at full thrust into the ceiling z = 30 of a box room from z = 28: the contact is a
+  // ceiling (the normal from the rock to the body points down), recorded once with its depth and
+  // length. Pushed out, the body never gets closer than its radius less one step's travel, and
+  // stays under the ceiling; without the push-out it passes through.
+  const BoxRoom room(Vec3(-10, -10, 0), Vec3(10, 10, 30));
+  vehicle::VehicleOptions vo;
+  const double dt = 0.01;
+  for (bool push : {true, false}) {
+    Plant plant(vo, At(Vec3(0, 0, 28)), room.scene, 100.0, push);
+    int began = 0;
+    double top = 0.0;
+    for (int k = 0; k < 600; ++k) {
+      const Plant::StepResult r = plant.Step(Thrust(2.0 * kGravity), k * dt, dt);
+      began += r.contact_began;
+      top = std::max(top, plant.state().p.z());
+    }
+    if (push) {
+      EXPECT_EQ(began, 1);
+      ASSERT_EQ(plant.contacts().size(), 1u);
+      const Contact& c = plant.contacts()[0];
+      EXPECT_EQ(c.surface, "ceiling");
+      EXPECT_NEAR(c.normal.z(), -1.0, 1e-6);
+      EXPECT_NEAR(c.rock.z(), 30.0, 1e-4);
+      EXPECT_LT(c.clearance_m, vo.radius_m);
+      EXPECT_LE(c.min_clearance_m, c.clearance_m);
+      EXPECT_NEAR(c.duration_s, plant.collisions() * dt, 1e-9);
+      EXPECT_LE(top, 30.0 - vo.radius_m + 0.1);  // one step of travel past the push-out point at most
+      EXPECT_LE(plant.state().p.z(), 30.0 - vo.radius_m + 1e-9);
+    } else {
+      EXPECT_GT(top, 30.0);  // flown through the ceiling
+    }
+  }
+  EXPECT_STREQ(SurfaceKind(Vec3(0, 0, 1)), "floor");
+  EXPECT_STREQ(SurfaceKind(Vec3(1, 0, 0)), "wall");
+  EXPECT_STREQ(SurfaceKind(Vec3(0, 0.6, -0.8)), "ceiling");
 }
 
 TEST(Plant, DistanceIsTheSumOfTheStepLengths) {

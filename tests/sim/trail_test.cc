@@ -8,11 +8,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <memory>
-#include <set>
 
 #include "../planning/grid_world.h"
-#include "core/rng.h"
 #include "mapping/occupancy_map.h"
 
 namespace cb::sim {
@@ -42,166 +39,58 @@ struct Corridor {
   Corridor() { map.Integrate(OneRay(Vec3(0.1, 0.1, 0.1), Vec3(30.0, 0.0, 0.0), PointScan::kMiss)); }
 };
 
-// Voxel boxes within r of q by brute force: the closest point of each box in a wide cube, clamped
-// coordinate by coordinate.
-std::set<uint64_t> BallByClamping(const mapping::OccupancyMap& map, const Vec3& q, double r) {
-  std::set<uint64_t> out;
-  const double res = map.resolution_m();
-  octomap::OcTreeKey c;
-  EXPECT_TRUE(map.Key(q, &c));
-  const int n = static_cast<int>(std::ceil(r / res)) + 2;
-  for (int dz = -n; dz <= n; ++dz)
-    for (int dy = -n; dy <= n; ++dy)
-      for (int dx = -n; dx <= n; ++dx) {
-        const octomap::OcTreeKey k(c[0] + dx, c[1] + dy, c[2] + dz);
-        const Vec3 lo = map.Center(k) - Vec3::Constant(0.5 * res), hi = lo + Vec3::Constant(res);
-        const Vec3 closest = q.cwiseMax(lo).cwiseMin(hi);
-        if ((closest - q).norm() < r) out.insert(mapping::PackKey(k));
-      }
-  return out;
-}
-
-TEST(KnownReach, BallVoxelsAreTheVoxelsWhoseBoxIsWithinTheRadius) {
-  for (double res : {0.3, 0.5, 0.7}) {
-    mapping::MapOptions o;
-    o.resolution_m = res;
-    const mapping::OccupancyMap map(o);
-    Rng rng(7);
-    for (int i = 0; i < 50; ++i) {
-      const Vec3 q(rng.Uniform(-3, 3), rng.Uniform(-3, 3), rng.Uniform(-3, 3));
-      const double r = rng.Uniform(0.05, 1.2);
-      std::set<uint64_t> got;
-      ForEachVoxelInBall(map, q, r, [&](const octomap::OcTreeKey& k) { got.insert(mapping::PackKey(k)); });
-      EXPECT_EQ(got, BallByClamping(map, q, r)) << "res " << res << " q " << q.transpose() << " r " << r;
-    }
-  }
-}
-
-// Free space carved by a fan of rays from `origin`: `n` directions spread evenly over elevations
-// within +-max_elevation_deg (a LiDAR's vertical view), misses cleared up to the insertion range.
-std::unique_ptr<mapping::OccupancyMap> Fan(const Vec3& origin, double max_elevation_deg, double range_m,
-                                           int n = 4000) {
-  mapping::MapOptions o;
-  o.resolution_m = 0.5;
-  o.insert_range_m = range_m;
-  auto map = std::make_unique<mapping::OccupancyMap>(o);
-  PointScan s;
-  s.T_world_sensor.translation() = origin;
-  s.max_range_m = 30.0f;
-  const double golden = M_PI * (3.0 - std::sqrt(5.0));
-  const double zmax = std::sin(max_elevation_deg * M_PI / 180.0);
-  for (int i = 0; i < n; ++i) {
-    const double z = -zmax + 2.0 * zmax * (i + 0.5) / n, rho = std::sqrt(1.0 - z * z), a = golden * i;
-    const Vec3 d(rho * std::cos(a), rho * std::sin(a), z);
-    s.points_world.push_back((origin + 30.0 * d).cast<float>());
-    s.points_sensor.push_back((30.0 * d).cast<float>());
-    s.hit.push_back(PointScan::kMiss);
-  }
-  map->Integrate(s);
-  return map;
-}
-
-// The rule by brute force: q's voxel known or flown, and no voxel of the brute-force ball unknown
-// and not flown with either its nearest point steeper than the view's half angle from q or an
-// occupied voxel among the 26 around it.
-bool BreaksRule(const mapping::OccupancyMap& map, const AssumedFree* flown, const Vec3& q, const Reach& reach) {
-  const double res = map.resolution_m();
-  auto unknown = [&](const octomap::OcTreeKey& k) {
-    return map.State(k) == mapping::VoxelState::kUnknown && !(flown && flown->Contains(k));
-  };
-  octomap::OcTreeKey c;
-  EXPECT_TRUE(map.Key(q, &c));
-  if (unknown(c)) return true;
-  if (reach.radius_m <= 0.0) return false;
-  for (uint64_t code : BallByClamping(map, q, reach.radius_m)) {
-    const octomap::OcTreeKey k = mapping::UnpackKey(code);
-    if (!unknown(k)) continue;
-    const Vec3 centre = map.Center(k);
-    const Vec3 nearest = q.cwiseMax(centre - Vec3::Constant(0.5 * res)).cwiseMin(centre + Vec3::Constant(0.5 * res));
-    const double elevation = std::atan2(std::abs(nearest.z() - q.z()), (nearest - q).head<2>().norm());
-    if (elevation > reach.vertical_half_fov_rad) return true;
-    for (int dz = -1; dz <= 1; ++dz)
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx)
-          if ((dx || dy || dz) && map.State(centre + res * Vec3(dx, dy, dz)) == mapping::VoxelState::kOccupied)
-            return true;
-  }
-  return false;
-}
-
-// Checks a cut against the brute-force rule: every sample kept keeps it, the next one breaks it.
-void ExpectCutByTheRule(const mapping::OccupancyMap& map, const AssumedFree* flown, const std::vector<Vec3>& original,
-                        const std::vector<Vec3>& cut, const Vec3& edge, const Reach& r) {
+TEST(CutAtUnknown, StopsAtTheLastKnownSampleBeforeUnknownSpace) {
+  const Corridor corridor;
+  const mapping::OccupancyMap& map = corridor.map;
+  // Where the free run ends, by direct lookup along the ray.
+  double end_x = 0.1;
+  while (map.State(Vec3(end_x + 0.01, 0.1, 0.1)) == mapping::VoxelState::kFree) end_x += 0.01;
+  ASSERT_GT(end_x, 3.0);
+  // An L-shaped path: along the corridor, then up into unknown space.
+  std::vector<Vec3> path = {Vec3(0.1, 0.1, 0.1), Vec3(2.1, 0.1, 0.1), Vec3(2.1, 0.1, 3.1)};
+  const Vec3 edge = CutAtUnknown(map, &path);
   ASSERT_TRUE(edge.allFinite());
-  EXPECT_EQ(cut.back(), edge);
-  const double step = 0.25 * map.resolution_m();
-  bool past = false;
-  for (size_t i = 1; i < original.size() && !past; ++i) {
-    const Vec3 a = original[i - 1], b = original[i];
-    const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / step)));
-    for (int j = 1; j <= n; ++j) {
-      const Vec3 q = a + (b - a) * (double(j) / n);
-      if (past) break;
-      if ((q - edge).norm() < 1e-9) {
-        past = true;
-        const Vec3 next = j < n ? Vec3(a + (b - a) * (double(j + 1) / n)) : original[std::min(i + 1, original.size() - 1)];
-        EXPECT_TRUE(BreaksRule(map, flown, next, r)) << next.transpose();
-        break;
-      }
-      EXPECT_FALSE(BreaksRule(map, flown, q, r)) << q.transpose();
-    }
-  }
-  EXPECT_TRUE(past || edge == original.front());
-}
-
-const Reach kReach{0.5, 15.0 * M_PI / 180.0};
-
-TEST(KnownReach, APathStopsWhereItWouldLeaveKnownSpace) {
-  // A sphere of free space of radius 4 m around the origin, no rock: a path out of it is cut where
-  // the body would first reach unknown space above or below it, or its centre would leave the
-  // known space.
-  const Vec3 o(0.1, 0.2, 0.3);
-  const auto fan = Fan(o, 90.0, 4.0, 20000);
-  const mapping::OccupancyMap& map = *fan;
-  const std::vector<Vec3> original = {o, o + Vec3(2.0, 0.0, 0.0), o + Vec3(2.0, 6.0, 0.0)};
-  std::vector<Vec3> path = original;
-  const Vec3 edge = CutAtUnknownReach(map, nullptr, &path, kReach);
-  ExpectCutByTheRule(map, nullptr, original, path, edge, kReach);
-  EXPECT_GT((edge - original[1]).norm(), 2.0);
-  // Only the first horizon_m of path are examined.
-  std::vector<Vec3> near_only = original;
-  EXPECT_FALSE(CutAtUnknownReach(map, nullptr, &near_only, kReach, 2.5).allFinite());
-  EXPECT_EQ(near_only, original);
-}
-
-TEST(KnownReach, ALevelPathInTheSensorsViewIsNotCutNearTheStart) {
-  // A VLP-16's view (+-15 deg) from a hover: unknown space above and below the body, taken for
-  // free within start_clear_m as the navigator does at the start; a level path is then kept to
-  // the end of the view's range, a climb is cut where it leaves the start's space.
-  const Vec3 o(0.1, 0.2, 0.3);
-  const auto fan = Fan(o, 15.0, 8.0);
-  const mapping::OccupancyMap& map = *fan;
-  AssumedFree start;
-  start.AddCylinder(map, o, 1.5, kReach.radius_m);
-  std::vector<Vec3> level = {o, o + Vec3(12.0, 0.0, 0.0)};
-  const std::vector<Vec3> level0 = level;
-  const Vec3 far = CutAtUnknownReach(map, &start, &level, kReach);
-  ExpectCutByTheRule(map, &start, level0, level, far, kReach);
-  EXPECT_GT(far.x() - o.x(), 5.0);
-  const std::vector<Vec3> climb = {o, o + Vec3(0.0, 0.0, 3.0)};
-  std::vector<Vec3> up = climb;
-  const Vec3 top = CutAtUnknownReach(map, &start, &up, kReach);
-  ExpectCutByTheRule(map, &start, climb, up, top, kReach);
-  EXPECT_LT(top.z() - o.z(), 1.5);
-  // Nothing taken for free: the hover itself breaks the rule (the voxels above it are unseen).
-  std::vector<Vec3> unflown = level0;
-  EXPECT_EQ(CutAtUnknownReach(map, nullptr, &unflown, kReach), o);
-  EXPECT_EQ(unflown.size(), 1u);
+  ASSERT_EQ(path.size(), 3u);
+  EXPECT_EQ(path[1], Vec3(2.1, 0.1, 0.1));
+  EXPECT_EQ(path.back(), edge);
+  // Every point kept is known, and the next sample up (a quarter voxel on) is unknown.
+  for (double z = 0.1; z <= edge.z() + 1e-9; z += 0.01)
+    EXPECT_NE(map.State(Vec3(2.1, 0.1, z)), mapping::VoxelState::kUnknown) << z;
+  EXPECT_EQ(map.State(edge + Vec3(0, 0, 0.125 + 1e-6)), mapping::VoxelState::kUnknown);
+  // A path that stays in the corridor is left alone.
+  std::vector<Vec3> inside = {Vec3(0.1, 0.1, 0.1), Vec3(end_x - 0.3, 0.1, 0.1)};
+  EXPECT_FALSE(CutAtUnknown(map, &inside).allFinite());
+  EXPECT_EQ(inside.size(), 2u);
+  // A level detour through unknown space with known space on both sides: flown through when the
+  // unknown stretch is at most two voxels (1 m here) of path, cut before it when longer. The
+  // corridor's free voxels are y in [0, 0.5); the detours leave it sideways and come back.
+  std::vector<Vec3> short_hop = {Vec3(1.1, 0.1, 0.1), Vec3(1.1, 0.7, 0.1), Vec3(1.35, 0.7, 0.1), Vec3(1.35, 0.1, 0.1),
+                                 Vec3(2.1, 0.1, 0.1)};  // ~0.65 m unknown
+  EXPECT_FALSE(CutAtUnknown(map, &short_hop).allFinite());
+  EXPECT_EQ(short_hop.size(), 5u);
+  std::vector<Vec3> long_hop = {Vec3(1.1, 0.1, 0.1), Vec3(1.1, 0.9, 0.1), Vec3(1.6, 0.9, 0.1), Vec3(1.6, 0.1, 0.1),
+                                Vec3(2.1, 0.1, 0.1)};  // ~1.3 m unknown
+  const Vec3 hop_edge = CutAtUnknown(map, &long_hop);
+  ASSERT_TRUE(hop_edge.allFinite());
+  EXPECT_EQ(long_hop.size(), 2u);  // the start, then the edge on the first (sideways) segment
+  EXPECT_NEAR(hop_edge.x(), 1.1, 1e-9);
+  EXPECT_LT(hop_edge.y(), 0.5);
+  // A level path along the corridor with a body radius: a level segment is not probed above and
+  // below (the corridor is one voxel high, so both probes are unknown everywhere).
+  std::vector<Vec3> level = {Vec3(0.1, 0.1, 0.1), Vec3(end_x - 0.3, 0.1, 0.1)};
+  ASSERT_EQ(map.State(Vec3(1.0, 0.1, 0.5)), mapping::VoxelState::kUnknown);
+  EXPECT_FALSE(CutAtUnknown(map, &level, 0.4).allFinite());
+  // Along the corridor past its end: cut within a quarter voxel of the end of the free run.
+  std::vector<Vec3> beyond = {Vec3(0.1, 0.1, 0.1), Vec3(9.1, 0.1, 0.1)};
+  const Vec3 e2 = CutAtUnknown(map, &beyond);
+  ASSERT_TRUE(e2.allFinite());
+  EXPECT_LE(e2.x(), end_x + 1e-9);
+  EXPECT_GT(e2.x(), end_x - 0.125 - 1e-9);
 }
 
 // A vertical shaft: free voxels straight up from the origin to z = 5 m (x, y in [0, 0.5)). With
 // `rock`, a second ray up the column beside it (x in [0.5, 1)) ends on a hit at z = 5.1: that
-// column is free up to z = 5 and occupied in [5, 5.5), beside the unknown voxels atop the shaft.
+// column is free up to z = 5 and occupied in [5, 5.5), beside the unknown voxel atop the shaft.
 struct Shaft {
   mapping::OccupancyMap map{CorridorOptions()};
   explicit Shaft(bool rock = false) {
@@ -212,49 +101,77 @@ struct Shaft {
   }
 };
 
-TEST(KnownReach, AClimbUpAShaftStopsBelowUnseenSpace) {
-  const Shaft plain, rocky(true);
+TEST(CutAtUnknown, AClimbStopsWhereTheBodyWouldReachUnknownSpaceAbove) {
+  const Shaft shaft;
+  const mapping::OccupancyMap& map = shaft.map;
+  double top = 0.1;  // where the free column ends, by direct lookup
+  while (map.State(Vec3(0.1, 0.1, top + 0.01)) == mapping::VoxelState::kFree) top += 0.01;
+  ASSERT_GT(top, 4.5);
+  // On a climb the probe reaches the body radius ahead (above).
+  const double reach = 0.4;
+  // The centre stays in the shaft all the way; the probe leaves it at top - reach.
+  std::vector<Vec3> climb = {Vec3(0.1, 0.1, 0.1), Vec3(0.1, 0.1, top - 0.05)};
+  std::vector<Vec3> centre_only = climb;
+  EXPECT_FALSE(CutAtUnknown(map, &centre_only, 0.0).allFinite());
+  const Vec3 edge = CutAtUnknown(map, &climb, 0.4);
+  ASSERT_TRUE(edge.allFinite());
+  EXPECT_LE(edge.z() + reach, top + 1e-9);
+  EXPECT_GT(edge.z() + reach, top - 0.125 - 1e-9);
+  EXPECT_EQ(map.State(edge + Vec3(0.0, 0.0, reach)), mapping::VoxelState::kFree);
+  // Descending the shaft: the probe below leaves the known column at its floor, z = 0.
+  std::vector<Vec3> descent = {Vec3(0.1, 0.1, top - 0.05), Vec3(0.1, 0.1, 0.1)};
+  const Vec3 low = CutAtUnknown(map, &descent, 0.4);
+  ASSERT_TRUE(low.allFinite());
+  EXPECT_NE(map.State(low - Vec3(0.0, 0.0, reach)), mapping::VoxelState::kUnknown);
+  EXPECT_EQ(map.State(low - Vec3(0.0, 0.0, reach + 0.125 + 1e-6)), mapping::VoxelState::kUnknown);
+  // A climb into the unknown top with a way back down: up to z = 4.9, then down again. The probe
+  // above is unknown for z > top - reach, about 0.3 m of path, within the two-voxel gap
+  // allowance: flown through in the plain shaft. With mapped rock beside the unknown voxel above,
+  // the probe's unknown voxel is taken for rock and the path is cut at the last clear sample.
+  const std::vector<Vec3> up_and_down = {Vec3(0.1, 0.1, 4.0), Vec3(0.1, 0.1, 4.9), Vec3(0.1, 0.1, 3.8)};
+  std::vector<Vec3> plain = up_and_down;
+  EXPECT_FALSE(CutAtUnknown(map, &plain, 0.4).allFinite());
+  const Shaft rocky(true);
   ASSERT_EQ(rocky.map.State(Vec3(0.75, 0.25, 5.25)), mapping::VoxelState::kOccupied);
-  const std::vector<Vec3> climb = {Vec3(0.1, 0.1, 0.1), Vec3(0.1, 0.1, 4.9)};
-  // The shaft's walls above the body are unseen: a climb is cut at its start.
-  std::vector<Vec3> up = climb;
-  EXPECT_EQ(CutAtUnknownReach(plain.map, nullptr, &up, kReach), climb.front());
-  // The centre only (no reach): the column is known, the climb is not cut.
-  std::vector<Vec3> centre = climb;
-  EXPECT_FALSE(CutAtUnknownReach(rocky.map, nullptr, &centre, Reach{0.0, kReach.vertical_half_fov_rad}).allFinite());
-  // The space up to z = 3 taken for free: cut where the body would first reach beyond it.
-  AssumedFree lower;
-  lower.AddCylinder(rocky.map, Vec3(0.1, 0.1, 1.5), 0.6, 1.5);
-  std::vector<Vec3> again = climb;
-  const Vec3 edge = CutAtUnknownReach(rocky.map, &lower, &again, kReach);
-  ExpectCutByTheRule(rocky.map, &lower, climb, again, edge, kReach);
-  EXPECT_GT(edge.z(), 2.5);
-  EXPECT_LT(edge.z(), 3.5);
+  ASSERT_EQ(rocky.map.State(Vec3(0.25, 0.25, 5.25)), mapping::VoxelState::kUnknown);
+  std::vector<Vec3> blocked = up_and_down;
+  const Vec3 stop = CutAtUnknown(rocky.map, &blocked, 0.4);
+  ASSERT_TRUE(stop.allFinite());
+  ASSERT_EQ(blocked.size(), 2u);
+  EXPECT_LE(stop.z() + reach, top + 1e-9);
+  EXPECT_GT(stop.z() + reach, top - 0.125 - 1e-9);
+  // Already under the rock (the probe unknown from the first sample on): stopped where it is.
+  std::vector<Vec3> under = {Vec3(0.1, 0.1, 4.7), Vec3(0.1, 0.1, 4.9), Vec3(0.1, 0.1, 4.0)};
+  std::vector<Vec3> under_plain = under;
+  EXPECT_FALSE(CutAtUnknown(map, &under_plain, 0.4).allFinite());
+  const Vec3 here = CutAtUnknown(rocky.map, &under, 0.4);
+  ASSERT_TRUE(here.allFinite());
+  EXPECT_EQ(under.size(), 1u);
+  EXPECT_EQ(here, Vec3(0.1, 0.1, 4.7));
+  // Only the first horizon_m of path is examined: the rock beyond 0.2 m of path is not seen.
+  std::vector<Vec3> near_only = up_and_down;
+  EXPECT_FALSE(CutAtUnknown(rocky.map, &near_only, 0.4, 15.0 * M_PI / 180.0, 0.2).allFinite());
+  // A sensor that sees the whole vertical (half field of view 90 deg) has no blind cone: no
+  // segment counts as steep, the body is not probed, the climb is not cut.
+  std::vector<Vec3> all_round = {Vec3(0.1, 0.1, 0.1), Vec3(0.1, 0.1, top - 0.05)};
+  EXPECT_FALSE(CutAtUnknown(map, &all_round, 0.4, M_PI / 2.0).allFinite());
 }
 
-TEST(KnownReach, AssumedFreeHoldsTheVoxelsMeetingItsCylinder) {
-  mapping::MapOptions o;
-  o.resolution_m = 0.3;
-  const mapping::OccupancyMap map(o);
-  AssumedFree free;
-  const Vec3 p(0.05, 0.1, 0.2);
-  free.AddCylinder(map, p, 1.5, 0.5);
-  // Brute force: a voxel's box meets the cylinder when its nearest point in the horizontal lies
-  // within the radius and its vertical extent overlaps (p.z - 0.5, p.z + 0.5).
-  octomap::OcTreeKey c;
-  ASSERT_TRUE(map.Key(p, &c));
-  size_t expected = 0;
-  for (int dz = -4; dz <= 4; ++dz)
-    for (int dy = -8; dy <= 8; ++dy)
-      for (int dx = -8; dx <= 8; ++dx) {
-        const octomap::OcTreeKey k(c[0] + dx, c[1] + dy, c[2] + dz);
-        const Vec3 lo = map.Center(k) - Vec3::Constant(0.15), hi = lo + Vec3::Constant(0.3);
-        const Vec3 nearest = p.cwiseMax(lo).cwiseMin(hi);
-        const bool in = (nearest - p).head<2>().norm() < 1.5 && hi.z() > p.z() - 0.5 && lo.z() < p.z() + 0.5;
-        EXPECT_EQ(free.Contains(k), in) << dx << " " << dy << " " << dz;
-        expected += in;
-      }
-  EXPECT_EQ(free.size(), expected);
+TEST(ClimbMeetsSuspectedRock, TheBodyTopAheadInTimeAgainstTheRockyShaft) {
+  const Shaft plain;
+  const Shaft rocky(true);
+  const double fov = 15.0 * M_PI / 180.0;
+  // Climbing at 0.8 m/s from z = 4.3: the body top (0.4 m up) reaches the unknown voxel above
+  // the shaft (z >= 5) after (5 - 4.7) / 0.8 = 0.375 s.
+  const Vec3 p(0.1, 0.1, 4.3), up(0.0, 0.0, 0.8);
+  EXPECT_TRUE(ClimbMeetsSuspectedRock(rocky.map, p, up, 0.4, fov, 0.2, 0.5));
+  EXPECT_FALSE(ClimbMeetsSuspectedRock(rocky.map, p, up, 0.4, fov, 0.2, 0.3));  // not yet within 0.3 s
+  EXPECT_FALSE(ClimbMeetsSuspectedRock(plain.map, p, up, 0.4, fov, 0.2, 0.5));  // unknown, no rock beside
+  // Descending, level flight, a slow or shallow climb: the top of the body sweeps nothing new.
+  EXPECT_FALSE(ClimbMeetsSuspectedRock(rocky.map, p, -up, 0.4, fov, 0.2, 0.5));
+  EXPECT_FALSE(ClimbMeetsSuspectedRock(rocky.map, p, Vec3(0.8, 0.0, 0.0), 0.4, fov, 0.2, 0.5));
+  EXPECT_FALSE(ClimbMeetsSuspectedRock(rocky.map, Vec3(0.1, 0.1, 4.55), Vec3(0.0, 0.0, 0.15), 0.4, fov, 0.2, 0.5));
+  EXPECT_FALSE(ClimbMeetsSuspectedRock(rocky.map, p, Vec3(3.0, 0.0, 0.6), 0.4, fov, 0.2, 0.5));  // 11 deg
 }
 
 planning::PlanResult Found(const Vec3& from) {
