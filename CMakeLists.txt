@@ -109,7 +109,7 @@ target_compile_features(cavebench_planner_api INTERFACE cxx_std_17)
 set_target_properties(cavebench_planner_api PROPERTIES EXPORT_NAME planner_api)
 
 # Modules, lowest first; a module may only depend on the ones listed before it.
-set(CAVEBENCH_MODULES core world sensor vehicle mapping planning control exploration sim render)
+set(CAVEBENCH_MODULES core world sensor vehicle mapping planning control exploration sim batch render)
 foreach(m ${CAVEBENCH_MODULES})
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/lib/${m}/CMakeLists.txt)
     add_subdirectory(lib/${m})
@@ -119,7 +119,7 @@ endforeach()
 add_subdirectory(apps)
 
 if(CAVEBENCH_BUILD_TESTS)
-  foreach(m ${CAVEBENCH_MODULES} e2e sweep docs plugin)
+  foreach(m ${CAVEBENCH_MODULES} e2e docs plugin)
     if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tests/${m}/CMakeLists.txt)
       add_subdirectory(tests/${m})
     endif()

@@ -25,8 +25,8 @@
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/output_dir.h"
-#include "sim/sweep.h"
-#include "sim/table.h"
+#include "batch/sweep.h"
+#include "batch/table.h"
 
 extern char** environ;
 
@@ -89,7 +89,7 @@ class Progress {
  public:
   Progress(size_t total, bool quiet) : total_(total), quiet_(quiet), tty_(::isatty(2) == 1) {}
 
-  void Finished(const sim::SweepCell& cell, bool ok, const std::string& what, double wall_s) {
+  void Finished(const batch::SweepCell& cell, bool ok, const std::string& what, double wall_s) {
     ++done_;
     if (!ok) ++failed_;
     if (running_ > 0) --running_;
@@ -128,7 +128,7 @@ class Progress {
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
 };
 
-pid_t SpawnCell(const std::string& self, const fs::path& plan_file, const sim::SweepCell& cell, const fs::path& log) {
+pid_t SpawnCell(const std::string& self, const fs::path& plan_file, const batch::SweepCell& cell, const fs::path& log) {
   fs::create_directories(log.parent_path());
   posix_spawn_file_actions_t fa;
   posix_spawn_file_actions_init(&fa);
@@ -160,7 +160,7 @@ struct SweepArgs {
 };
 
 void RunSweep(const SweepArgs& a) {
-  const sim::SweepPlan plan = sim::PlanSweep(a.scenario, a.sets);
+  const batch::SweepPlan plan = batch::PlanSweep(a.scenario, a.sets);
   const fs::path dir = a.out.empty() ? fs::path("results/sweeps") / fs::path(a.scenario).stem() : fs::path(a.out);
   EnsureWritableDir(dir, "--out");
   const DirLock lock(dir, "cavebench sweep " + a.scenario);
@@ -170,8 +170,8 @@ void RunSweep(const SweepArgs& a) {
     // Running again from scratch would delete the results of this plan's cells already run.
     size_t done = 0;
     for (const auto& c : plan.cells) {
-      const sim::CellState st = sim::ReadCellState(sim::CellDir(dir, c));
-      done += st == sim::CellState::kFinished || st == sim::CellState::kFailed;
+      const batch::CellState st = batch::ReadCellState(batch::CellDir(dir, c));
+      done += st == batch::CellState::kFinished || st == batch::CellState::kFailed;
     }
     if (done > 0)
       throw InputError(dir.string(), "--out",
@@ -180,25 +180,25 @@ void RunSweep(const SweepArgs& a) {
                            "--retry-failed reruns the failed ones too, --force runs every cell again");
   }
   if (fs::is_regular_file(plan_file) && resume) {
-    const sim::SweepPlan old = sim::ReadPlan(plan_file);
+    const batch::SweepPlan old = batch::ReadPlan(plan_file);
     if (old.scenario_file != plan.scenario_file || old.scenario_hash != plan.scenario_hash || old.sets != plan.sets)
       throw InputError(plan_file.string(), "scenario_file",
                        "this directory holds a sweep of " + old.scenario_file + " (hash " + old.scenario_hash +
                            ") and cannot be resumed with " + plan.scenario_file + " (hash " + plan.scenario_hash + ")" +
                            (old.sets != plan.sets ? " and different --set overrides" : "") + "; use another --out");
   }
-  WriteFileAtomic(plan_file, sim::PlanToJson(plan).dump(2) + "\n");
+  WriteFileAtomic(plan_file, batch::PlanToJson(plan).dump(2) + "\n");
 
   // Which cells to run.
   std::vector<size_t> todo;
   size_t skipped_finished = 0, skipped_failed = 0;
   for (const auto& c : plan.cells) {
-    const sim::CellState st = sim::ReadCellState(sim::CellDir(dir, c));
-    if (resume && st == sim::CellState::kFinished) {
+    const batch::CellState st = batch::ReadCellState(batch::CellDir(dir, c));
+    if (resume && st == batch::CellState::kFinished) {
       ++skipped_finished;
       continue;
     }
-    if (resume && st == sim::CellState::kFailed && !a.retry_failed) {
+    if (resume && st == batch::CellState::kFailed && !a.retry_failed) {
       ++skipped_failed;
       continue;
     }
@@ -230,9 +230,9 @@ void RunSweep(const SweepArgs& a) {
   const size_t jobs = static_cast<size_t>(std::max(1, a.jobs));
   while (!queue.empty() || !running.empty()) {
     while (!g_sweep_stop.load() && running.size() < jobs && !queue.empty()) {
-      const sim::SweepCell& c = plan.cells[queue.front()];
+      const batch::SweepCell& c = plan.cells[queue.front()];
       queue.pop_front();
-      const fs::path cell_dir = sim::CellDir(dir, c);
+      const fs::path cell_dir = batch::CellDir(dir, c);
       fs::create_directories(cell_dir);
       running[SpawnCell(self, plan_file, c, cell_dir / "cell.log")] = {c.index, std::chrono::steady_clock::now()};
       progress.Running(running.size());
@@ -251,15 +251,15 @@ void RunSweep(const SweepArgs& a) {
     }
     const auto it = running.find(pid);
     if (it == running.end()) continue;
-    const sim::SweepCell& c = plan.cells[it->second.index];
+    const batch::SweepCell& c = plan.cells[it->second.index];
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - it->second.start).count();
     running.erase(it);
-    const fs::path cell_dir = sim::CellDir(dir, c);
+    const fs::path cell_dir = batch::CellDir(dir, c);
     nlohmann::json failure;
-    const sim::CellState st = sim::ReadCellState(cell_dir, &failure);
+    const batch::CellState st = batch::ReadCellState(cell_dir, &failure);
     const std::string tail = FileTail(cell_dir / "cell.log", 2000);
     const int code = WIFEXITED(wstatus) ? WEXITSTATUS(wstatus) : 128 + WTERMSIG(wstatus);
-    if (st == sim::CellState::kFinished) {
+    if (st == batch::CellState::kFinished) {
       std::string what = "finished";
       try {
         const auto s = nlohmann::json::parse(ReadFile(cell_dir / "summary.json"));
@@ -282,14 +282,14 @@ void RunSweep(const SweepArgs& a) {
         interrupted = stop_signal && g_sweep_stop.load();
         if (interrupted) reason = "interrupted (" + reason + ")";
       }
-      sim::WriteCellFailure(cell_dir, c, reason, code, interrupted, tail);
+      batch::WriteCellFailure(cell_dir, c, reason, code, interrupted, tail);
       progress.Finished(c, false, interrupted ? "interrupted (stays pending)" : reason, wall);
     }
     progress.Running(running.size());
   }
   progress.End();
 
-  const sim::CollectCounts counts = sim::CollectSweep(dir);
+  const batch::CollectCounts counts = batch::CollectSweep(dir);
   std::printf("%s: %zu cells: %zu finished, %zu failed, %zu pending (results.csv, manifest.json)\n", dir.c_str(),
               plan.cells.size(), counts.finished, counts.failed, counts.pending);
   if (g_sweep_stop.load()) {
@@ -341,11 +341,11 @@ void RegisterSweepCommand(CLI::App& app) {
       ->group("");
   cell->callback([c] {
     const fs::path plan_file = fs::absolute(c->plan);
-    const sim::SweepPlan plan = sim::ReadPlan(plan_file);
-    const sim::SweepCell& sc = sim::PlanCell(plan, c->index, c->plan);
-    sim::CheckPlanCurrent(plan, c->plan);
+    const batch::SweepPlan plan = batch::ReadPlan(plan_file);
+    const batch::SweepCell& sc = batch::PlanCell(plan, c->index, c->plan);
+    batch::CheckPlanCurrent(plan, c->plan);
     // Two processes running the same cell (a Slurm task and a local sweep) would race on its files.
-    const fs::path cell_dir = sim::CellDir(plan_file.parent_path(), sc);
+    const fs::path cell_dir = batch::CellDir(plan_file.parent_path(), sc);
     EnsureWritableDir(cell_dir, "cell folder");
     const DirLock lock(cell_dir, "cavebench run-cell " + plan_file.string() + " " + std::to_string(sc.index));
     InstallStopHandlers();
@@ -353,8 +353,8 @@ void RegisterSweepCommand(CLI::App& app) {
       ::prctl(PR_SET_PDEATHSIG, SIGTERM);
       if (::getppid() != static_cast<pid_t>(c->parent_pid)) g_sweep_stop.store(true);  // died before prctl
     }
-    const sim::CellRunResult r =
-        sim::RunCell(plan, sc, c->plan, plan_file.parent_path(), c->quiet, &g_sweep_stop, MakeSnapshotHook());
+    const batch::CellRunResult r =
+        batch::RunCell(plan, sc, c->plan, plan_file.parent_path(), c->quiet, &g_sweep_stop, MakeSnapshotHook());
     if (r.ok) {
       std::printf("cell %zu %s: %s (%.1f s wall)\n", sc.index, sc.id.c_str(), r.reason.c_str(), r.wall_time_s);
       return;
@@ -367,7 +367,7 @@ void RegisterSweepCommand(CLI::App& app) {
   auto* collect = app.add_subcommand("collect", "Merge a sweep directory's cells into results.csv and manifest.json");
   collect->add_option("dir", *dir, "sweep directory (holds plan.json)")->required();
   collect->callback([dir] {
-    const sim::CollectCounts n = sim::CollectSweep(*dir);
+    const batch::CollectCounts n = batch::CollectSweep(*dir);
     std::printf("%s/results.csv: %zu finished, %zu failed, %zu pending\n", dir->c_str(), n.finished, n.failed,
                 n.pending);
   });
@@ -384,18 +384,18 @@ void RegisterSweepCommand(CLI::App& app) {
   table->add_option("--out", t->out,
                     "write only this format to FILE (default: DIR/table.md, DIR/table.csv and DIR/table_runs.csv)");
   table->callback([t] {
-    const sim::PaperTable pt = sim::BuildPaperTable(t->dir);
+    const batch::PaperTable pt = batch::BuildPaperTable(t->dir);
     std::string format = t->format;
     if (format.empty()) format = fs::path(t->out).extension() == ".csv" ? "csv" : "md";
-    const std::string text = format == "csv" ? sim::FormatTableCsv(pt) : sim::FormatTableMarkdown(pt);
+    const std::string text = format == "csv" ? batch::FormatTableCsv(pt) : batch::FormatTableMarkdown(pt);
     if (!t->out.empty()) {
       WriteFileAtomic(t->out, text);
       std::printf("wrote %s\n", t->out.c_str());
       return;
     }
-    WriteFileAtomic(fs::path(t->dir) / "table.md", sim::FormatTableMarkdown(pt));
-    WriteFileAtomic(fs::path(t->dir) / "table.csv", sim::FormatTableCsv(pt));
-    WriteFileAtomic(fs::path(t->dir) / "table_runs.csv", sim::FormatRunsCsv(pt));
+    WriteFileAtomic(fs::path(t->dir) / "table.md", batch::FormatTableMarkdown(pt));
+    WriteFileAtomic(fs::path(t->dir) / "table.csv", batch::FormatTableCsv(pt));
+    WriteFileAtomic(fs::path(t->dir) / "table_runs.csv", batch::FormatRunsCsv(pt));
     std::cout << text;
   });
 }

@@ -35,10 +35,7 @@ cavebench_module(sim
     ${CMAKE_CURRENT_SOURCE_DIR}/summary.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/results.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/resource_estimate.cc
-    ${CMAKE_CURRENT_SOURCE_DIR}/sweep.cc
-    ${CMAKE_CURRENT_SOURCE_DIR}/sweep_plan.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/json_io.cc
-    ${CMAKE_CURRENT_SOURCE_DIR}/table.cc
     ${CAVEBENCH_PROVENANCE_CC}
   PUBLIC_DEPS cavebench::core cavebench::world cavebench::sensor cavebench::vehicle
               cavebench::mapping cavebench::planning cavebench::control cavebench::exploration nlohmann_json::nlohmann_json

@@ -62,13 +62,6 @@ std::vector<TimeseriesRow> ReadTimeseriesCsv(const std::filesystem::path& path);
 /// preference (YAML 1.2 core schema spellings).
 nlohmann::json YamlToJson(const YAML::Node& node);
 
-/// Reads a run's summary.json and checks what the readers of summaries (`table`, `collect`, a
-/// sweep's finished cells) take from it: valid JSON, an object with planner, status and a
-/// checkpoints list of {t_s, explored_volume_m3, distance_m}, and every other key they read of its
-/// type when present. InputError naming the file and the key otherwise: a truncated or empty ({})
-/// summary is not a finished run.
-nlohmann::json ReadRunSummary(const std::filesystem::path& path);
-
 /// Tidies a run directory after a mission wrote it: removes a map file (map.bt, map.ot) that this
 /// run did not write (an earlier run's, which `render` would draw beside the new trajectory).
 void FinishRunDir(const std::filesystem::path& out_dir, const OutputOptions& outputs);

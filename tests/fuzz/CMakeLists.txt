@@ -54,8 +54,8 @@ cavebench_fuzzer(fuzz_world SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_world.cc
 # (world.cc, which is in cavebench_fuzz_world).
 cavebench_fuzzer(fuzz_scenario SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_scenario.cc
                  OBJECTS cavebench_fuzz_scenario cavebench_fuzz_world cavebench_fuzz_core)
-cavebench_fuzz_objects(cavebench_fuzz_sweep SOURCES ${CAVEBENCH_SOURCE_DIR}/lib/sim/sweep_plan.cc
-                       ${CAVEBENCH_SOURCE_DIR}/lib/sim/json_io.cc DEPS nlohmann_json::nlohmann_json)
+cavebench_fuzz_objects(cavebench_fuzz_sweep SOURCES ${CAVEBENCH_SOURCE_DIR}/lib/batch/sweep_plan.cc
+                       ${CAVEBENCH_SOURCE_DIR}/lib/batch/run_summary.cc ${CAVEBENCH_SOURCE_DIR}/lib/sim/json_io.cc DEPS nlohmann_json::nlohmann_json)
 cavebench_fuzzer(fuzz_sweep SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_sweep.cc
                  OBJECTS cavebench_fuzz_sweep cavebench_fuzz_scenario cavebench_fuzz_world cavebench_fuzz_core)
 cavebench_fuzzer(fuzz_summary SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_summary.cc

@@ -1,4 +1,4 @@
-// libFuzzer target: a run's summary.json as `table` and `collect` read it (sim/results.h
+// libFuzzer target: a run's summary.json as `table` and `collect` read it (batch/run_summary.h
 // ReadRunSummary). Contract: a bad summary throws cb::InputError naming the file (nothing else
 // escapes). Oracle for an accepted summary: every read `table` and `collect` make of it (typed
 // lookups with defaults, the checkpoints' fields) succeeds without a JSON type error.
@@ -8,14 +8,14 @@
 
 #include "core/error.h"
 #include "fuzz_util.h"
-#include "sim/results.h"
+#include "batch/run_summary.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   static const std::string path = (cb::fuzz::ScratchDir() / "summary.json").string();
   cb::fuzz::WriteInput(path, data, size);
   nlohmann::json s;
   try {
-    s = cb::sim::ReadRunSummary(path);
+    s = cb::batch::ReadRunSummary(path);
   } catch (const cb::InputError& e) {
     if (e.file() != path) {
       std::fprintf(stderr, "error does not name the file: %s\n", e.what());

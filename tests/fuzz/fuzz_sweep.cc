@@ -1,4 +1,4 @@
-// libFuzzer target: a scenario's sweep block (sim/sweep.h PlanSweep): axes, extra cells, the
+// libFuzzer target: a scenario's sweep block (batch/sweep.h PlanSweep): axes, extra cells, the
 // scenario they vary. The scenario is written to scratch/s.yaml; worlds are not resolved when
 // planning (a missing world is a cell's failure when it runs).
 // Contract: bad input throws cb::InputError (nothing else escapes; no hang on huge grids).
@@ -11,15 +11,15 @@
 
 #include "core/error.h"
 #include "fuzz_util.h"
-#include "sim/sweep.h"
+#include "batch/sweep.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   static const std::string path = (cb::fuzz::ScratchDir() / "s.yaml").string();
   static const std::string plan_path = (cb::fuzz::ScratchDir() / "plan.json").string();
   cb::fuzz::WriteInput(path, data, size);
-  cb::sim::SweepPlan plan;
+  cb::batch::SweepPlan plan;
   try {
-    plan = cb::sim::PlanSweep(path);
+    plan = cb::batch::PlanSweep(path);
   } catch (const cb::InputError&) {
     return 0;
   }
@@ -31,10 +31,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       std::abort();
     }
   }
-  const std::string text = cb::sim::PlanToJson(plan).dump(2);
+  const std::string text = cb::batch::PlanToJson(plan).dump(2);
   cb::fuzz::WriteInput(plan_path, reinterpret_cast<const uint8_t*>(text.data()), text.size());
   try {
-    if (cb::sim::PlanToJson(cb::sim::ReadPlan(plan_path)).dump(2) != text) {
+    if (cb::batch::PlanToJson(cb::batch::ReadPlan(plan_path)).dump(2) != text) {
       std::fprintf(stderr, "plan.json does not read back to the same plan\n");
       std::abort();
     }

@@ -1,4 +1,4 @@
-#include "sim/sweep.h"
+#include "batch/sweep.h"
 
 #include <unistd.h>
 
@@ -12,10 +12,17 @@
 #include "core/error.h"
 #include "core/options.h"
 #include "core/rng.h"
+#include "batch/run_summary.h"
 #include "sim/mission.h"
 #include "sim/results.h"
 
-namespace cb::sim {
+namespace cb::batch {
+
+using sim::EndStatus;
+using sim::LoadedScenario;
+using sim::RunOptions;
+using sim::RunSummary;
+using sim::SnapshotHook;
 
 namespace fs = std::filesystem;
 using ojson = nlohmann::ordered_json;
@@ -127,8 +134,8 @@ CellRunResult RunCell(const SweepPlan& plan, const SweepCell& cell, const std::s
     ro.quiet = quiet;
     ro.stop_flag = stop_flag;
     ro.snapshot = std::move(snapshot);
-    const RunSummary s = RunMission(loaded, ro);
-    FinishRunDir(dir, loaded.scenario.outputs);
+    const RunSummary s = sim::RunMission(loaded, ro);
+    sim::FinishRunDir(dir, loaded.scenario.outputs);
     r.wall_time_s = s.wall_time_s;
     r.reason = std::string(ToString(s.status)) + ": " + s.status_reason;
     if (s.status == EndStatus::kInterrupted) {
@@ -286,11 +293,11 @@ CollectCounts CollectSweep(const fs::path& sweep_dir) {
                  {"by_status", by_status}};
   m["cells"] = std::move(manifest_cells);
   m["failures"] = std::move(failures);
-  ojson prov = ojson::parse(Provenance().dump());
+  ojson prov = ojson::parse(sim::Provenance().dump());
   prov["cell_git_revisions"] = std::vector<std::string>(revisions.begin(), revisions.end());
   m["provenance"] = std::move(prov);
   WriteFileAtomic(sweep_dir / "manifest.json", m.dump(2) + "\n");
   return counts;
 }
 
-}  // namespace cb::sim
+}  // namespace cb::batch

@@ -1,5 +1,5 @@
 // The paper's table against hand-made summaries with known means and standard deviations.
-#include "sim/table.h"
+#include "batch/table.h"
 
 #include <gtest/gtest.h>
 
@@ -7,10 +7,10 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
-#include "sim/sweep.h"
+#include "batch/sweep.h"
 #include "sweep_test_util.h"
 
-namespace cb::sim {
+namespace cb::batch {
 namespace {
 
 using testing::FreshDir;
@@ -178,4 +178,4 @@ TEST(PaperTable, NoSummariesIsAnInputError) {
 }
 
 }  // namespace
-}  // namespace cb::sim
+}  // namespace cb::batch

@@ -13,12 +13,12 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
-#include "sim/sweep.h"
+#include "batch/sweep.h"
 #include "sweep_test_util.h"
 
 extern char** environ;
 
-namespace cb::sim {
+namespace cb::batch {
 namespace {
 
 namespace fs = std::filesystem;
@@ -330,4 +330,4 @@ TEST(SweepCli, RunCellRefusesABadIndexAndAChangedScenario) {
 }
 
 }  // namespace
-}  // namespace cb::sim
+}  // namespace cb::batch

@@ -1,13 +1,13 @@
 # Sweeps: plan expansion and ids, bad input, collection, the paper's table, end-to-end
 # sweeps through the cavebench binary (failing cell, resume after an interruption), and a Slurm
 # round trip on a one-node cluster started by the test itself.
-if(TARGET cavebench_sim AND COMMAND cavebench_test)
+if(TARGET cavebench_batch AND COMMAND cavebench_test)
   cavebench_test(sweep_test
     SOURCES
       ${CMAKE_CURRENT_LIST_DIR}/sweep_test.cc
       ${CMAKE_CURRENT_LIST_DIR}/table_test.cc
       ${CMAKE_CURRENT_LIST_DIR}/sweep_cli_test.cc
-    DEPS cavebench::sim)
+    DEPS cavebench::batch)
   # The end-to-end tests run the binary itself.
   add_dependencies(sweep_test cavebench)
   target_compile_definitions(sweep_test PRIVATE CAVEBENCH_EXE="$<TARGET_FILE:cavebench>")
@@ -23,9 +23,9 @@ if(TARGET cavebench_sim AND COMMAND cavebench_test)
 endif()
 
 # Sweep and output-folder guards, under a time limit per test (planning cost, lock, rerun).
-if(TARGET cavebench_sim)
+if(TARGET cavebench_batch)
   add_executable(sweep_guard_test ${CMAKE_CURRENT_LIST_DIR}/sweep_guard_test.cc)
-  target_link_libraries(sweep_guard_test PRIVATE cavebench::sim GTest::gtest GTest::gtest_main)
+  target_link_libraries(sweep_guard_test PRIVATE cavebench::batch GTest::gtest GTest::gtest_main)
   target_compile_options(sweep_guard_test PRIVATE ${CAVEBENCH_WARNINGS})
   target_compile_definitions(sweep_guard_test PRIVATE CAVEBENCH_SOURCE_DIR="${CAVEBENCH_SOURCE_DIR}"
                              CAVEBENCH_BINARY_DIR="${CMAKE_BINARY_DIR}" CAVEBENCH_EXE="$<TARGET_FILE:cavebench>")

@@ -1,5 +1,5 @@
 // Sweep plans: grid expansion, ids, bad input, plans on disk, collection against hand-made cells.
-#include "sim/sweep.h"
+#include "batch/sweep.h"
 
 #include <gtest/gtest.h>
 
@@ -9,7 +9,7 @@
 #include "core/error.h"
 #include "sweep_test_util.h"
 
-namespace cb::sim {
+namespace cb::batch {
 namespace {
 
 using testing::FreshDir;
@@ -63,7 +63,7 @@ TEST(SweepPlan, IdIsTheHashOfTheResolvedConfigurationAsLoadScenarioReadsIt) {
   for (size_t i = 0; i < a.cells.size(); ++i) {
     EXPECT_EQ(a.cells[i].id, b.cells[i].id);  // stable across runs
     // Oracle: the scenario loaded by the ordinary path with the same overrides as --set.
-    const LoadedScenario l = LoadScenario(path, CellAssignments(a, a.cells[i]));
+    const sim::LoadedScenario l = sim::LoadScenario(path, CellAssignments(a, a.cells[i]));
     EXPECT_EQ(a.cells[i].id.substr(a.cells[i].id.size() - 16), ConfigHash(l.scenario));
   }
   EXPECT_EQ(a.cells[0].id.rfind("seed1-pd-", 0), 0u) << a.cells[0].id;
@@ -221,4 +221,4 @@ TEST(SweepCollect, ResultsAndManifestFromHandMadeCells) {
 }
 
 }  // namespace
-}  // namespace cb::sim
+}  // namespace cb::batch

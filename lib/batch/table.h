@@ -17,7 +17,7 @@
 #include <string>
 #include <vector>
 
-namespace cb::sim {
+namespace cb::batch {
 
 struct TableStat {
   size_t n = 0;
@@ -70,4 +70,4 @@ std::string FormatTableCsv(const PaperTable& table);
 /// collisions, homed. Written beside the table as table_runs.csv.
 std::string FormatRunsCsv(const PaperTable& table);
 
-}  // namespace cb::sim
+}  // namespace cb::batch

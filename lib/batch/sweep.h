@@ -34,7 +34,7 @@
 #include "sim/mission.h"
 #include "sim/scenario.h"
 
-namespace cb::sim {
+namespace cb::batch {
 
 struct SweepCell {
   size_t index = 0;
@@ -63,7 +63,7 @@ inline constexpr size_t kMaxSweepCells = 1'000'000;
 std::string ContentHash(const std::string& bytes);
 
 /// The hash of a resolved configuration (canonical JSON of ResolvedConfig, keys sorted).
-std::string ConfigHash(const Scenario& s);
+std::string ConfigHash(const sim::Scenario& s);
 
 /// Reads the scenario and its sweep block and expands the plan. Bad input throws InputError naming
 /// the scenario file and `sweep.<key>`: an unknown scenario key, an axis that is not a non-empty
@@ -90,7 +90,7 @@ const SweepCell& PlanCell(const SweepPlan& plan, long long index, const std::str
 
 /// Loads the scenario of one cell and checks that its configuration still hashes to the cell's id
 /// (InputError otherwise: the binary's defaults changed since planning).
-LoadedScenario LoadCell(const SweepPlan& plan, const SweepCell& cell, const std::string& plan_file);
+sim::LoadedScenario LoadCell(const SweepPlan& plan, const SweepCell& cell, const std::string& plan_file);
 
 // ------------------------------------------------------------------------------------------------
 // Cells on disk
@@ -133,7 +133,7 @@ struct CellRunResult {
 /// `snapshot` renders outputs.snapshots_s (the CLI passes the OSMesa renderer; empty: none).
 CellRunResult RunCell(const SweepPlan& plan, const SweepCell& cell, const std::string& plan_file,
                       const std::filesystem::path& sweep_dir, bool quiet, const std::atomic<bool>* stop_flag,
-                      SnapshotHook snapshot = {});
+                      sim::SnapshotHook snapshot = {});
 
 // ------------------------------------------------------------------------------------------------
 // Collection
@@ -151,4 +151,4 @@ struct CollectCounts {
 /// failures with reasons, provenance). Failed and pending cells get a row with empty metrics.
 CollectCounts CollectSweep(const std::filesystem::path& sweep_dir);
 
-}  // namespace cb::sim
+}  // namespace cb::batch

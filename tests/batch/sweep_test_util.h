@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-namespace cb::sim::testing {
+namespace cb::batch::testing {
 
 inline std::filesystem::path FreshDir(const std::string& name) {
   const auto dir = std::filesystem::path(CAVEBENCH_BINARY_DIR) / "test_tmp" / "sweep" / name;
@@ -129,4 +129,4 @@ inline int Shell(const std::string& cmd, const std::filesystem::path& log) {
   return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
 }
 
-}  // namespace cb::sim::testing
+}  // namespace cb::batch::testing

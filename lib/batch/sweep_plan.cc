@@ -1,4 +1,4 @@
-// The plan half of sweeps (sim/sweep.h): the sweep block expanded into cells, their ids, the plan
+// The plan half of sweeps (batch/sweep.h): the sweep block expanded into cells, their ids, the plan
 // file written and read back, and a cell's scenario loaded. It needs the scenario reader only, not
 // the mission, so the sweep-block fuzz target (tests/fuzz/fuzz_sweep) compiles it alone.
 #include <algorithm>
@@ -6,14 +6,17 @@
 #include <map>
 #include <set>
 
+#include "batch/sweep.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/options.h"
 #include "core/rng.h"
 #include "sim/results.h"
-#include "sim/sweep.h"
 
-namespace cb::sim {
+namespace cb::batch {
+
+using sim::LoadedScenario;
+using sim::Scenario;
 
 namespace fs = std::filesystem;
 using ojson = nlohmann::ordered_json;
@@ -123,7 +126,7 @@ Scenario ReadCellScenario(const YAML::Node& base, const std::string& file, const
   Scenario s;
   try {
     YamlReader::ReadInto(options, file, "", s);
-    ValidateScenario(s, file);
+    sim::ValidateScenario(s, file);
   } catch (const InputError& e) {
     // Name the sweep entry that brought the bad value in, when it was one.
     for (const auto& [key, value] : cell.overrides.items()) {
@@ -152,7 +155,7 @@ std::string ContentHash(const std::string& bytes) {
 
 std::string ConfigHash(const Scenario& s) {
   // nlohmann::json keeps object keys sorted: the dump is canonical.
-  return ContentHash(YamlToJson(ResolvedConfig(s)).dump());
+  return ContentHash(sim::YamlToJson(sim::ResolvedConfig(s)).dump());
 }
 
 SweepPlan PlanSweep(const std::string& scenario_path, const std::vector<std::string>& sets) {
@@ -188,7 +191,7 @@ SweepPlan PlanSweep(const std::string& scenario_path, const std::vector<std::str
           for (const auto& ckv : c) {
             const std::string ckey = ckv.first.as<std::string>();
             CheckSweepKey(ckey, file, cwhere + "." + ckey);
-            o[ckey] = ojson::parse(YamlToJson(ckv.second).dump());
+            o[ckey] = ojson::parse(sim::YamlToJson(ckv.second).dump());
           }
           extra.push_back(std::move(o));
         }
@@ -199,7 +202,7 @@ SweepPlan PlanSweep(const std::string& scenario_path, const std::vector<std::str
         throw InputError(file, where, "expected a list of values (got a single value; write [value])");
       if (kv.second.size() == 0) throw InputError(file, where, "expected a non-empty list of values");
       std::vector<ojson> values;
-      for (const auto& v : kv.second) values.push_back(ojson::parse(YamlToJson(v).dump()));
+      for (const auto& v : kv.second) values.push_back(ojson::parse(sim::YamlToJson(v).dump()));
       axes.emplace_back(key, std::move(values));
     }
   }
@@ -350,7 +353,7 @@ const SweepCell& PlanCell(const SweepPlan& plan, long long index, const std::str
 }
 
 LoadedScenario LoadCell(const SweepPlan& plan, const SweepCell& cell, const std::string& plan_file) {
-  LoadedScenario loaded = LoadScenario(plan.scenario_file, CellAssignments(plan, cell));
+  LoadedScenario loaded = sim::LoadScenario(plan.scenario_file, CellAssignments(plan, cell));
   const std::string hash = ConfigHash(loaded.scenario);
   if (cell.id.size() < 16 || cell.id.compare(cell.id.size() - 16, 16, hash) != 0)
     throw InputError(plan_file, "cells[" + std::to_string(cell.index) + "].id",
@@ -361,4 +364,4 @@ LoadedScenario LoadCell(const SweepPlan& plan, const SweepCell& cell, const std:
 
 // ------------------------------------------------------------------------------------------------
 
-}  // namespace cb::sim
+}  // namespace cb::batch

@@ -11,11 +11,11 @@
 
 #include "core/error.h"
 #include "core/output_dir.h"
-#include "sim/results.h"
-#include "sim/sweep.h"
+#include "batch/run_summary.h"
+#include "batch/sweep.h"
 #include "sweep_test_util.h"
 
-namespace cb::sim {
+namespace cb::batch {
 namespace {
 
 namespace fs = std::filesystem;
@@ -30,7 +30,7 @@ const std::string kExe = CAVEBENCH_EXE;
 TEST(SweepGuards, PlanningManyCellsIsNotQuadratic) {
   // 8,000 extra cells. With the whole file copied per cell, planning grew with the square of the
   // cell count (4,000 cells took minutes); linear, 8,000 take well under the TIMEOUT of this test
-  // (tests/sweep/CMakeLists.txt), also under the sanitizers, and quadratic cost runs past it.
+  // (tests/batch/CMakeLists.txt), also under the sanitizers, and quadratic cost runs past it.
   const auto dir = FreshDir("many_cells");
   std::string block = "sweep:\n  cells:\n";
   for (int i = 0; i < 8000; ++i) block += "    - {seed: " + std::to_string(i + 1) + "}\n";
@@ -158,4 +158,4 @@ TEST(OutputFolders, AnUnwritableOutIsFoundBeforeFlying) {
 }
 
 }  // namespace
-}  // namespace cb::sim
+}  // namespace cb::batch

@@ -1,6 +1,4 @@
-#include "sim/table.h"
-
-#include "sim/results.h"
+#include "batch/table.h"
 
 #include <nlohmann/json.hpp>
 
@@ -13,10 +11,11 @@
 #include <set>
 
 #include "core/atomic_file.h"
+#include "batch/run_summary.h"
+#include "batch/sweep.h"
 #include "core/error.h"
-#include "sim/sweep.h"
 
-namespace cb::sim {
+namespace cb::batch {
 
 namespace fs = std::filesystem;
 using json = nlohmann::json;
@@ -282,4 +281,4 @@ std::string FormatRunsCsv(const PaperTable& t) {
   return out;
 }
 
-}  // namespace cb::sim
+}  // namespace cb::batch
