@@ -35,137 +35,138 @@ struct Reference {
   double max_speed_mps = 1.5;
 };
 
+// The controller's option blocks. The help string of each key in Visit() is its user-facing
+// documentation (`cavebench options`); a comment here only adds why.
+
 /// Heading regulation shared by both controllers: a proportional yaw-rate law with the vehicle's
 /// rate limit. The paper wants little yaw motion, so a dead zone keeps the heading when the
 /// direction of travel is undefined (near the goal, hovering).
 struct YawOptions {
-  /// Proportional gain from heading error to yaw-rate command (1/s).
   double gain_per_s = 1.0;
-  /// Below this horizontal distance to the look-ahead point the heading is kept (m).
   double min_travel_m = 0.5;
-  /// Look-ahead along the path that defines the direction of travel (m).
   double lookahead_m = 1.5;
 
   template <class V>
   void Visit(V& v) {
-    v("gain_per_s", gain_per_s, "heading error to yaw-rate gain (1/s)", Check::Positive());
-    v("min_travel_m", min_travel_m, "keep heading below this horizontal travel (m)", Check::NonNegative());
-    v("lookahead_m", lookahead_m, "look-ahead defining the direction of travel (m)", Check::Positive());
+    v("gain_per_s", gain_per_s, "heading error to yaw-rate command gain (1/s)", Check::Positive());
+    v("min_travel_m", min_travel_m, "below this horizontal distance to the look-ahead point the heading is kept (m)",
+      Check::NonNegative());
+    v("lookahead_m", lookahead_m, "look-ahead along the path that defines the direction of travel (m)",
+      Check::Positive());
   }
 };
 
 /// The cascaded PD controller (pd_controller.h).
 struct PdOptions {
-  /// Carrot distance ahead of the vehicle's projection on the path (m).
   double lookahead_m = 1.0;
-  /// Position error to desired velocity gain (1/s); the desired velocity is capped at the limit.
   double position_gain_per_s = 1.0;
-  /// Velocity error to desired acceleration gain (1/s).
   double velocity_gain_per_s = 1.5;
-  /// Cap on the horizontal and vertical desired acceleration (m/s²).
   double max_accel_mps2 = 2.5;
-  /// Deceleration of the braking speed profile sqrt(2·a·d) near the goal (m/s²).
   double brake_accel_mps2 = 0.6;
 
   template <class V>
   void Visit(V& v) {
-    v("brake_accel_mps2", brake_accel_mps2, "braking profile deceleration (m/s^2)", Check::Positive());
-    v("lookahead_m", lookahead_m, "carrot distance along the path (m)", Check::Positive());
-    v("position_gain_per_s", position_gain_per_s, "position to velocity gain (1/s)", Check::Positive());
-    v("velocity_gain_per_s", velocity_gain_per_s, "velocity to acceleration gain (1/s)", Check::Positive());
-    v("max_accel_mps2", max_accel_mps2, "desired acceleration cap (m/s^2)", Check::Positive());
+    v("brake_accel_mps2", brake_accel_mps2,
+      "deceleration of the braking speed profile sqrt(2 a d) near the goal (m/s^2)", Check::Positive());
+    v("lookahead_m", lookahead_m, "carrot distance ahead of the vehicle's projection on the path (m)",
+      Check::Positive());
+    v("position_gain_per_s", position_gain_per_s,
+      "position error to desired velocity gain (1/s); the velocity is capped at the limit", Check::Positive());
+    v("velocity_gain_per_s", velocity_gain_per_s, "velocity error to desired acceleration gain (1/s)",
+      Check::Positive());
+    v("max_accel_mps2", max_accel_mps2, "cap on the horizontal and vertical desired acceleration (m/s^2)",
+      Check::Positive());
   }
 };
 
 /// Artificial potential field terms (nmpc.h explains how they enter the NMPC).
 struct ApfOptions {
-  /// Repulsion acts on an obstacle point closer than radius_m + influence_m to a predicted
-  /// position, i.e. within influence_m of the vehicle's hull (m).
   double influence_m = 1.0;
-  /// Safety margin (m): hull distances are measured from vehicle.radius_m + margin_m, so the
-  /// barrier keeps this much more room than the collision radius. The points are voxel centres
-  /// and nearby returns; rock can lie up to half a voxel nearer than a centre.
+  // The points are voxel centres and nearby returns; rock can lie up to half a voxel nearer than a
+  // centre.
   double margin_m = 0.0;
-  /// Weight of the repulsive potential (1/x − 1/influence)², x the hull distance (m²·cost).
   double repulsion_weight = 0.05;
-  /// Below this hull distance (m) the barrier continues linearly (finite, still pushing out).
+  // Finite, still pushing out.
   double epsilon_m = 0.05;
-  /// Weight of the conic attraction of the terminal predicted position to the next waypoint.
   double attraction_weight = 0.5;
-  /// At most this many obstacle points (the nearest) enter a solve; bounds the solve time.
+  // Bounds the solve time.
   int max_points = 256;
 
   template <class V>
   void Visit(V& v) {
-    v("influence_m", influence_m, "repulsion range beyond the vehicle radius (m)", Check::Positive());
-    v("margin_m", margin_m, "hull distance measured from vehicle radius + margin (m)", Check::NonNegative());
-    v("repulsion_weight", repulsion_weight, "repulsive potential weight", Check::NonNegative());
-    v("epsilon_m", epsilon_m, "barrier linearised below this hull distance (m)", Check::Positive());
-    v("attraction_weight", attraction_weight, "attraction to the next waypoint weight", Check::NonNegative());
-    v("max_points", max_points, "nearest obstacle points used per solve", Check::AtLeast(0));
+    v("influence_m", influence_m,
+      "repulsion acts on an obstacle point within this distance of the vehicle's hull (m, beyond vehicle.radius_m)",
+      Check::Positive());
+    v("margin_m", margin_m,
+      "hull distances are measured from vehicle.radius_m + margin_m: the barrier keeps this much more room (m)",
+      Check::NonNegative());
+    v("repulsion_weight", repulsion_weight,
+      "weight of the repulsive potential (1/x - 1/influence)^2, x the hull distance", Check::NonNegative());
+    v("epsilon_m", epsilon_m, "below this hull distance the barrier continues linearly (m)", Check::Positive());
+    v("attraction_weight", attraction_weight,
+      "weight of the conic attraction of the terminal predicted position to the next waypoint", Check::NonNegative());
+    v("max_points", max_points, "at most this many obstacle points (the nearest) enter a solve", Check::AtLeast(0));
   }
 };
 
 /// The NMPC (nmpc.h). Weights are per predicted step; positions in m, velocities in m/s, thrust in
 /// m/s², angles in rad.
 struct NmpcOptions {
-  /// Prediction horizon: steps of step_s seconds (20 × 0.1 s = 2 s).
-  int horizon_steps = 20;
+  int horizon_steps = 20;  // 20 x 0.1 s = 2 s
   double step_s = 0.1;
-  /// NLopt algorithm: lbfgs (LD_LBFGS), slsqp (LD_SLSQP), mma (LD_MMA), all with bounds and exact
-  /// gradients; bobyqa (LN_BOBYQA) is derivative-free, for comparison only.
+  // All three take bounds and exact gradients.
   std::string algorithm = "lbfgs";
-  /// exact (adjoint through the rollout) or finite-difference (central differences of the cost;
-  /// 2n cost evaluations per gradient — for the benchmark comparison and tests only).
+  // finite-difference costs 2n cost evaluations per gradient: for the benchmark comparison and
+  // tests.
   std::string gradient = "exact";
-  /// Cap on objective evaluations per solve (NLopt maxeval).
   int max_iterations = 60;
-  /// Cap on wall time per solve (s); 0 = off (the default: a wall-clock cap makes runs
-  /// non-deterministic).
+  // Off by default: a wall-clock cap makes runs non-deterministic.
   double max_time_s = 0.0;
-  /// Relative cost tolerance (NLopt ftol_rel).
   double relative_tolerance = 1e-6;
-  /// L-BFGS memory: correction pairs kept (NLopt vector storage; lbfgs only). 0 = NLopt's own
-  /// choice, which for max_iterations ≤ ~20000 is max_iterations itself (a full-memory BFGS at
-  /// 60, whose O(memory · variables) update per iteration costs about as much as an evaluation of
-  /// the cost). 10 by default: a short memory makes each iteration cheap while the solves' cost
-  /// stays close to full memory's (BM_NmpcSolve_RecordedFlight compares memory sizes on one
-  /// recorded flight; scripts/profile.sh and scenarios/safety_sweep.yaml compare whole missions).
+  // NLopt's own choice (0), for max_iterations up to about 20000, is max_iterations itself: a
+  // full-memory BFGS at 60, whose O(memory x variables) update per iteration costs about as much as
+  // an evaluation of the cost. A short memory makes each iteration cheap while the solves' cost
+  // stays close to full memory's (BM_NmpcSolve_RecordedFlight compares memory sizes on one
+  // recorded flight; scripts/profile.sh and scenarios/safety_sweep.yaml compare whole missions).
   int lbfgs_memory = 10;
   double position_weight = 4.0;
   double velocity_weight = 1.0;
-  /// Multiplies the position and velocity weights at the last step.
   double terminal_factor = 4.0;
-  /// Input penalties: (T − g)², roll_ref² + pitch_ref².
   double thrust_weight = 0.02;
   double tilt_weight = 1.0;
-  /// Input-rate penalties between consecutive steps (the first against the last applied command).
   double thrust_rate_weight = 0.05;
   double tilt_rate_weight = 5.0;
-  /// Soft speed limit: weight of max(0, |v|² − v_max²)².
   double speed_limit_weight = 20.0;
-  /// Deceleration the reference assumes when approaching the end of the path (m/s²).
   double brake_accel_mps2 = 0.8;
 
   template <class V>
   void Visit(V& v) {
-    v("horizon_steps", horizon_steps, "prediction horizon (steps)", Check::Range(2, 200));
+    v("horizon_steps", horizon_steps, "prediction horizon (steps of step_s)", Check::Range(2, 200));
     v("step_s", step_s, "prediction step (s)", Check::Interval(0.0, 1.0, true, false));
-    v("algorithm", algorithm, "NLopt algorithm", Check::OneOf({"lbfgs", "slsqp", "mma", "bobyqa"}));
-    v("gradient", gradient, "gradient of the cost", Check::OneOf({"exact", "finite-difference"}));
-    v("max_iterations", max_iterations, "objective evaluations per solve", Check::AtLeast(1));
-    v("max_time_s", max_time_s, "wall-time cap per solve, 0 = off (s)", Check::NonNegative());
-    v("relative_tolerance", relative_tolerance, "relative cost tolerance", Check::Positive());
-    v("lbfgs_memory", lbfgs_memory, "L-BFGS correction pairs kept, 0 = NLopt's choice", Check::AtLeast(0));
+    v("algorithm", algorithm, "NLopt algorithm: lbfgs (LD_LBFGS), slsqp (LD_SLSQP), mma (LD_MMA)",
+      Check::OneOf({"lbfgs", "slsqp", "mma"}));
+    v("gradient", gradient,
+      "gradient of the cost: exact (adjoint through the rollout) or finite-difference (central differences)",
+      Check::OneOf({"exact", "finite-difference"}));
+    v("max_iterations", max_iterations, "cap on objective evaluations per solve (NLopt maxeval)", Check::AtLeast(1));
+    v("max_time_s", max_time_s, "wall-time cap per solve (s); 0 = off", Check::NonNegative());
+    v("relative_tolerance", relative_tolerance, "relative cost tolerance (NLopt ftol_rel)", Check::Positive());
+    v("lbfgs_memory", lbfgs_memory, "L-BFGS correction pairs kept (lbfgs only); 0 = NLopt's choice", Check::AtLeast(0));
     v("position_weight", position_weight, "position tracking weight", Check::NonNegative());
     v("velocity_weight", velocity_weight, "velocity tracking weight", Check::NonNegative());
-    v("terminal_factor", terminal_factor, "terminal tracking weight factor", Check::NonNegative());
-    v("thrust_weight", thrust_weight, "(T - g)^2 weight", Check::NonNegative());
-    v("tilt_weight", tilt_weight, "roll/pitch reference weight", Check::NonNegative());
-    v("thrust_rate_weight", thrust_rate_weight, "thrust change weight", Check::NonNegative());
-    v("tilt_rate_weight", tilt_rate_weight, "roll/pitch reference change weight", Check::NonNegative());
-    v("speed_limit_weight", speed_limit_weight, "soft speed limit weight", Check::NonNegative());
-    v("brake_accel_mps2", brake_accel_mps2, "reference deceleration at the path end (m/s^2)", Check::Positive());
+    v("terminal_factor", terminal_factor, "multiplies the position and velocity weights at the last step",
+      Check::NonNegative());
+    v("thrust_weight", thrust_weight, "input penalty on (T - g)^2", Check::NonNegative());
+    v("tilt_weight", tilt_weight, "input penalty on roll_ref^2 + pitch_ref^2", Check::NonNegative());
+    v("thrust_rate_weight", thrust_rate_weight,
+      "penalty on the thrust change between consecutive steps (the first against the last applied command)",
+      Check::NonNegative());
+    v("tilt_rate_weight", tilt_rate_weight, "penalty on the roll/pitch reference change between consecutive steps",
+      Check::NonNegative());
+    v("speed_limit_weight", speed_limit_weight, "soft speed limit: weight of max(0, |v|^2 - v_max^2)^2",
+      Check::NonNegative());
+    v("brake_accel_mps2", brake_accel_mps2,
+      "deceleration the reference assumes when approaching the end of the path (m/s^2)", Check::Positive());
   }
 };
 

@@ -21,8 +21,7 @@ nlopt_algorithm AlgorithmOf(const std::string& name) {
   if (name == "lbfgs") return NLOPT_LD_LBFGS;
   if (name == "slsqp") return NLOPT_LD_SLSQP;
   if (name == "mma") return NLOPT_LD_MMA;
-  if (name == "bobyqa") return NLOPT_LN_BOBYQA;
-  throw InputError("", "controller.nmpc.algorithm", "expected one of lbfgs, slsqp, mma, bobyqa (got '" + name + "')");
+  throw InputError("", "controller.nmpc.algorithm", "expected one of lbfgs, slsqp, mma (got '" + name + "')");
 }
 
 /// The APF barrier u(x) = (1/x − 1/ρ)² for ε ≤ x < ρ, its linear continuation below ε, 0 beyond ρ;

@@ -126,8 +126,12 @@ struct RefOptions {
       Check::Range(0, 16).OrUnset());
     v("cleaning_radius_m", cleaning_radius_m, "r: cleaning radius (m) (-1: ref-paper 5, ref-code 8)",
       Check::NonNegative().OrUnset());
-    v("forget_seen", forget_seen, "frontiers seen within r are deleted for good");
-    v("seen_in_fov", seen_in_fov, "seen = within r and inside the sensor's field of view; reached goals deleted");
+    v("forget_seen", forget_seen,
+      "frontiers seen within r are deleted for good, as the paper and the authors' code do; false = ablation: "
+      "excluded only while within r (a literal reading of Algorithm 1)");
+    v("seen_in_fov", seen_in_fov,
+      "project's own rule: seen = within r and inside the sensor's field of view, and a reached goal is deleted; "
+      "false = the paper's literal rule (every frontier within r is seen)");
     v("horizontal_fov_deg", horizontal_fov_deg, "H_theta: Local horizontal FOV (deg) (-1: preset 80/80)",
       Check::OpenClosed(0.0, 360.0).OrUnset());
     v("vertical_fov_deg", vertical_fov_deg, "V_beta: Local vertical FOV (deg), 0 = no test (-1: preset 30/0)",

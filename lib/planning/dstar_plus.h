@@ -81,45 +81,39 @@ namespace cb::planning {
 
 /// The scenario's `path_planner:` block.
 struct DStarPlusOptions {
-  /// Half-width (voxels) of the cube around each occupied cell in which free cells carry the risk
-  /// cost risk_cost / (d² + 2). 0 disables the risk zone. 2 by default (Dsp's default).
-  int risk_voxels = 2;
-  /// Numerator of the risk cost (Dsp uses its unknown cost, 10000).
-  double risk_cost = 10000.0;
-  /// Cost of traversing one unknown cell (per metre of path inside it); 10000 by default. Unknown
-  /// space is passable but dear, so a frontier goal in unknown space can still be reached.
+  // The help string of each key in Visit() is its user-facing documentation (`cavebench options`);
+  // a comment here only adds why. Fields without a Visit() entry are set in code only: the scenario
+  // derives vehicle_radius_m from vehicle.radius_m (sim/mission_setup.cc), and the search's own
+  // tuning (isolation_probe_cells, restart_g_fraction, lazy_reset) is for library users and
+  // apps/bench/planning_bench.cc, not a scenario key.
+  int risk_voxels = 2;         // Dsp's default
+  double risk_cost = 10000.0;  // Dsp uses its unknown cost
+  // Unknown space is passable but dear, so a frontier goal in unknown space can still be reached.
   double unknown_cost = 10000.0;
-  /// Unknown cells passable at all (false: unknown is treated as occupied, no risk around it).
   bool unknown_passable = true;
   /// Vehicle radius (m): a cell any point of which is closer than vehicle_radius_m to any point of
-  /// an occupied voxel is impassable (box-to-box clearance, see the header). 0.4 m by default,
-  /// as vehicle.radius_m.
+  /// an occupied voxel is impassable (box-to-box clearance, see the header).
   double vehicle_radius_m = 0.4;
-  /// Unseen floors and ceilings are kept clear where there is another way: a free cell right over
-  /// (or under) an unknown cell that has an occupied cell among its 26 neighbours costs as if it
-  /// were unknown, and every other known cell within vehicle_radius_m of its box costs at least
-  /// unseen_surface_cost (see the header). Why: rays that graze a floor carve its voxel free when
-  /// only the voxel's upper part is empty, and the sensor never sees the floor right below it (a
-  /// VLP-16 sees +-15 deg), so the lowest free voxel over the unknown space beside mapped rock can
-  /// hold the floor up to its top, unseen, and a path through the cell above it passes closer to
-  /// that floor than the vehicle radius. The mission moves a goal near such a cell to the nearest
-  /// cell clear of them. On by default: it trades some explored volume (paths keep away from unseen
-  /// surfaces) for fewer grazes, which scenarios/safety_sweep.yaml counts with and without it.
+  // Why: rays that graze a floor carve its voxel free when only the voxel's upper part is empty,
+  // and the sensor never sees the floor right below it (a VLP-16 sees +-15 deg), so the lowest free
+  // voxel over the unknown space beside mapped rock can hold the floor up to its top, unseen, and a
+  // path through the cell above it passes closer to that floor than the vehicle radius. The
+  // mission moves a goal near such a cell to the nearest cell clear of them. On by default: it
+  // trades some explored volume (paths keep away from unseen surfaces) for fewer grazes, which
+  // scenarios/safety_sweep.yaml counts with and without it.
   bool unseen_surfaces = true;
-  /// unseen_surfaces: the least cost (per metre) of a known cell in a suspect's clearance ball.
-  /// 3333 by default, a third of unknown_cost: a known way past an unseen floor is taken before
-  /// one through unknown space, any clear way before either; it is what D*+'s risk model gives a
-  /// cell with rock one voxel away (risk_cost / 3), as if the suspect were rock.
+  // A third of unknown_cost: a known way past an unseen floor is taken before one through unknown
+  // space, any clear way before either; it is what D*+'s risk model gives a cell with rock one
+  // voxel away (risk_cost / 3), as if the suspect were rock.
   double unseen_surface_cost = 10000.0 / 3.0;
-  /// Cap on vertex expansions in one Plan() call; hitting it returns kExpansionLimit (the search
-  /// state is kept, so a later Plan() continues it). 4 million by default.
+  // Hitting it returns kExpansionLimit; the search state is kept, so a later Plan() continues it.
   int64_t max_expansions = 4'000'000;
   /// Before searching, a breadth-first walk over passable cells from the start, up to this many
   /// cells: when it exhausts the start's component without meeting the goal, the goal is reported
   /// unreachable at once (PlanResult::start_isolated) instead of after the search from the goal
   /// has exhausted the goal's component, which takes in all passable unknown space of the window
-  /// (millions of expansions for a vehicle boxed in a pocket). 8192 by default: a walk far cheaper
-  /// than a search; 0 disables the walk.
+  /// (millions of expansions for a vehicle boxed in a pocket). A walk far cheaper than a search;
+  /// 0 disables it.
   int64_t isolation_probe_cells = 8192;
   /// Repair policy for a change near the goal. D* Lite is rooted at the goal, so a change at a
   /// cell with a small g (cost to the goal) invalidates most of the search tree, and repairing it
@@ -127,61 +121,54 @@ struct DStarPlusOptions {
   /// with the same goal restarts instead of repairing if a changed cell's previous g is below
   /// restart_g_fraction × g(start). 0 always repairs, and is the default, because the policy
   /// mostly misfires: with the risk-aware costs g(start) is often dominated by the start cell's own
-  /// risk cost (a start cell at d² = 12 from the rock adds 0.25 m × 714 ≈ 178 to a 47 m path at
-  /// 0.5 m), so a fraction such as 0.25 of g(start) exceeds the g of the cells a scan changed right
-  /// beside the vehicle, and those changes restart the search where a repair is cheap.
+  /// risk cost, so a fraction such as 0.25 of g(start) exceeds the g of the cells a scan changed
+  /// right beside the vehicle, and those changes restart the search where a repair is cheap.
   /// apps/bench/planning_bench.cc measures it: BM_CaveScanRepairPolicy against BM_CaveScanRepair,
   /// BM_RepairAfterChangePolicy, and BM_RepairFarChange{,Policy} for the change near the goal it
   /// is meant for.
   double restart_g_fraction = 0.0;
   /// How a restart (a new goal cell, ResetSearch, the repair policy) clears the previous search.
   /// D* Lite is rooted at the goal, so a new goal invalidates every g and rhs; what is kept is the
-  /// window and the cost, risk and clearance fields. true (default): the cells whose rhs the search
-  /// made finite are listed as it runs, and only those are reset, so a restart costs O(cells the
-  /// last search touched) instead of O(window); false: g and rhs are filled over the whole window
-  /// (the plain alternative; BM_CaveGoalChange{Lazy,Fill} measure both). The search, and so every
+  /// window and the cost, risk and clearance fields. true: the cells whose rhs the search made
+  /// finite are listed as it runs, and only those are reset, so a restart costs O(cells the last
+  /// search touched) instead of O(window); false: g and rhs are filled over the whole window (the
+  /// plain alternative; BM_CaveGoalChange{Lazy,Fill} measure both). The search, and so every
   /// result, is the same either way.
   bool lazy_reset = true;
-  /// Post-process the grid path by shortcutting (accepted only when the straight segment's cost is
-  /// not higher than that of the sub-path it replaces). true by default.
   bool shortcut = true;
-  /// Spacing (m) of the waypoints handed to the controller; path corners are always kept.
   double waypoint_spacing_m = 1.5;
-  /// Margin (m) added around the known map when the window is (re)allocated, so that the window
-  /// does not have to grow after every scan. 6 m by default. Costs memory: see GridBytes().
+  // Costs memory: see GridBytes().
   double window_margin_m = 6.0;
-  /// Optional initial window (m): when min < max on every axis, the first window covers at least
-  /// this box (useful when the mission's bounds are known beforehand). Empty by default.
   Vec3 initial_window_min_m = Vec3::Zero();
   Vec3 initial_window_max_m = Vec3::Zero();
 
   template <class V>
   void Visit(V& v) {
-    v("risk_voxels", risk_voxels, "half-width (voxels) of the risk cube around occupied cells", Check::Range(0, 8));
+    v("risk_voxels", risk_voxels,
+      "half-width (voxels) of the cube around each occupied cell in which free cells carry the risk cost; 0 = no "
+      "risk zone",
+      Check::Range(0, 8));
     v("risk_cost", risk_cost, "numerator of the risk cost risk_cost/(d^2+2)", Check::NonNegative());
-    v("unknown_cost", unknown_cost, "cost per metre through unknown cells", Check::NonNegative());
-    v("unknown_passable", unknown_passable, "whether unknown cells may be traversed at all");
-    v("vehicle_radius_m", vehicle_radius_m, "vehicle radius kept clear of occupied cells (m)", Check::Range(0.0, 5.0));
+    v("unknown_cost", unknown_cost, "cost per metre of path through unknown cells", Check::NonNegative());
+    v("unknown_passable", unknown_passable,
+      "unknown cells may be traversed at all (false: unknown is treated as occupied, no risk around it)");
     v("unseen_surfaces", unseen_surfaces,
-      "paths keep clear of free cells over or under unknown cells beside rock where they can (unseen floors, "
-      "ceilings)");
+      "project's own rule (every planner): paths keep clear of free cells over or under unknown cells beside rock "
+      "where they can (unseen floors, ceilings), and a goal near one is moved to the nearest clear cell; false = "
+      "D*+'s costs only");
     v("unseen_surface_cost", unseen_surface_cost,
       "least cost per metre of a known cell within the vehicle radius of an unseen floor or ceiling",
       Check::NonNegative());
     v("max_expansions", max_expansions, "cap on vertex expansions per plan", Check::AtLeast(1));
-    v("isolation_probe_cells", isolation_probe_cells,
-      "cells of the start's component walked before searching (a goal outside a smaller one is unreachable); 0 = off",
-      Check::Range(0, 1e8));
-    v("restart_g_fraction", restart_g_fraction,
-      "restart instead of repairing when a changed cell's g is below this fraction of g(start); 0: always repair",
-      Check::Range(0.0, 1.0));
-    v("lazy_reset", lazy_reset,
-      "on a restart reset only the cells the last search touched (false: fill the whole window)");
-    v("shortcut", shortcut, "shortcut the grid path where that does not raise its cost");
-    v("waypoint_spacing_m", waypoint_spacing_m, "spacing of waypoints for the controller (m)", Check::Positive());
-    v("window_margin_m", window_margin_m, "margin around the known map when the grid grows (m)", Check::NonNegative());
-    v("initial_window_min_m", initial_window_min_m, "initial window lower corner (m), optional");
-    v("initial_window_max_m", initial_window_max_m, "initial window upper corner (m), optional");
+    v("shortcut", shortcut,
+      "shortcut the grid path where the straight segment does not cost more than the part it replaces");
+    v("waypoint_spacing_m", waypoint_spacing_m,
+      "spacing of the waypoints handed to the controller (m); corners are always kept", Check::Positive());
+    v("window_margin_m", window_margin_m, "margin around the known map when the grid window grows (m)",
+      Check::NonNegative());
+    v("initial_window_min_m", initial_window_min_m,
+      "lower corner of the first grid window (m); with initial_window_max_m, used when min < max on every axis");
+    v("initial_window_max_m", initial_window_max_m, "upper corner of the first grid window (m)");
   }
 };
 
@@ -221,6 +208,7 @@ const char* ToString(PlanResult::Status s);
 class DStarPlus {
  public:
   explicit DStarPlus(const DStarPlusOptions& options);
+  const DStarPlusOptions& options() const { return opt_; }
 
   /// Brings the grid up to date with `tree`. The first call reads the whole tree; later calls read
   /// only the `changed` keys (every voxel whose state changed: unknown→known or free↔occupied) and

@@ -85,8 +85,7 @@ void MapStage::Update() {
   }
 }
 
-void MapStage::Submit(const PointScan& scan, const vehicle::State& state, double t,
-                      const std::function<void()>& beside) {
+void MapStage::Submit(const PointScan& scan, const vehicle::State& state, double t) {
   StageTimes& st = profiler_->stages;
   if (options_.pipeline) {
     // This scan's returns near the vehicle are keyed first (that needs no map), then the previous
@@ -105,7 +104,6 @@ void MapStage::Submit(const PointScan& scan, const vehicle::State& state, double
     }
     state_ = state;
     scan_ = &scan;
-    times_.control_s = 0.0;
     pending_ = true;
     if (options_.parallel_stages)
       tasks_.run([this] { Update(); });
@@ -115,22 +113,8 @@ void MapStage::Submit(const PointScan& scan, const vehicle::State& state, double
   }
   state_ = state;
   scan_ = &scan;
-  times_.control_s = 0.0;
-  auto solve_beside = [&] {
-    Stopwatch w;
-    beside();
-    times_.control_s = w.ElapsedSeconds();
-  };
   Stopwatch group_watch;
-  if (options_.parallel_stages) {
-    tbb::task_group group;
-    if (beside) group.run(solve_beside);
-    Update();
-    group.wait();
-  } else {
-    if (beside) solve_beside();
-    Update();
-  }
+  Update();
   pending_ = true;
   Finish(t, group_watch.ElapsedSeconds());
 }
@@ -152,13 +136,12 @@ void MapStage::Finish(double t, double main_s) {
   (options_.pipeline ? map_obstacles_ : obstacles_).swap(next_obstacles_);
   StageTimes& st = profiler_->stages;
   const MapUpdateTimes& u = times_;
-  const double task_s = u.integrate_s + u.surface_s + u.tally_s + u.frontiers_s + u.path_map_s + u.control_s;
+  const double task_s = u.integrate_s + u.surface_s + u.tally_s + u.frontiers_s + u.path_map_s;
   st.overlap += std::max(0.0, task_s - main_s);
   st.filter += changes_->filter_s;
   st.mapping += u.integrate_s + u.surface_s + u.tally_s;
   st.frontiers += u.frontiers_s;
   st.path_map += u.path_map_s;
-  st.control += u.control_s;
   if (listener_) listener_(t, u);
 }
 

@@ -41,7 +41,7 @@ namespace cb::sim {
 
 /// The wall times of one finished update's parts (s), for the log row they belong to.
 struct MapUpdateTimes {
-  double integrate_s = 0, surface_s = 0, tally_s = 0, frontiers_s = 0, path_map_s = 0, control_s = 0;
+  double integrate_s = 0, surface_s = 0, tally_s = 0, frontiers_s = 0, path_map_s = 0;
   size_t frontiers = 0;  // the planner's frontier count after the update
   double mapping_s() const { return integrate_s + surface_s + tally_s; }
   double planner_s() const { return frontiers_s + path_map_s; }
@@ -79,9 +79,9 @@ class MapStage {
   PointScan& ScanBuffer(uint64_t scan_index) { return scans_[options_.pipeline ? scan_index % 2 : 0]; }
 
   /// Submits a scan taken with the vehicle in `state` at t. Without the pipeline the update is
-  /// finished before this returns, with `beside` (if set) run beside it and charged to control;
-  /// with the pipeline the previous update is joined first and this one starts beside the flight.
-  void Submit(const PointScan& scan, const vehicle::State& state, double t, const std::function<void()>& beside);
+  /// finished before this returns; with it the previous update is joined first and this one
+  /// starts beside the flight.
+  void Submit(const PointScan& scan, const vehicle::State& state, double t);
 
   /// Finishes the pending update, if any (map_pipeline). Called wherever the loop next reads what
   /// the update writes (the map, the frontiers, the path planner's grid, the volume tallies).

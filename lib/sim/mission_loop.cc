@@ -84,7 +84,7 @@ double MissionLoop::Run() {
   return sim_time;
 }
 
-void MissionLoop::Sense(int64_t k, double t, const vehicle::State& s) {
+void MissionLoop::Sense(double t, const vehicle::State& s) {
   PointScan& scan = map_.ScanBuffer(scan_index_);
   {
     ScopedTimer timer(profiler_->stages.sensor);
@@ -96,15 +96,7 @@ void MissionLoop::Sense(int64_t k, double t, const vehicle::State& s) {
     if (run_options_.profile) scan_poses_.push_back({T_world_sensor, t});
     profiler_->second.sensor += w.ElapsedSeconds();
   }
-  // timing.control_beside_map (serial loop only): this step's control solve runs beside the map
-  // update, on the reference and obstacle points from before this scan.
-  std::function<void()> beside;
-  if (!scenario_.timing.map_pipeline) {
-    control_now_ = scenario_.timing.control_beside_map && Schedule::Due(k, schedule_.control_every);
-    if (control_now_)
-      beside = [&] { command_ = c_.controller->Compute(s, navigator_.reference(), map_.obstacles(), t); };
-  }
-  map_.Submit(scan, s, t, beside);
+  map_.Submit(scan, s, t);
 }
 
 MissionLoop::StepEnd MissionLoop::Step(int64_t k) {
@@ -115,14 +107,13 @@ MissionLoop::StepEnd MissionLoop::Step(int64_t k) {
     return StepEnd::kEndNow;
   }
   const vehicle::State& s = plant_.state();
-  control_now_ = false;
-  if (Schedule::Due(k, schedule_.sensor_every)) Sense(k, t, s);
+  if (Schedule::Due(k, schedule_.sensor_every)) Sense(t, s);
   if (goals_.Tick(t, s, &end_)) return StepEnd::kEndNow;
   navigator_.SuperviseBlindEdge(t, s);
   if (navigator_.TakeGoalDropped()) goals_.PlanNow(t);
   navigator_.PlanIfNeeded(t, s);
   if (navigator_.TakeGoalDropped()) goals_.PlanNow(t);
-  if (Schedule::Due(k, schedule_.control_every) && !control_now_) {
+  if (Schedule::Due(k, schedule_.control_every)) {
     ScopedTimer timer(profiler_->stages.control);
     Stopwatch w;
     command_ = c_.controller->Compute(s, navigator_.reference(), map_.obstacles(), t);

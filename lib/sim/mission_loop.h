@@ -5,7 +5,7 @@
 //  3. the goal stage: arrival, a planning call if due, a decision whose latency has passed; homed
 //     or finished ends the mission now, at t;
 //  4. the navigator: the blind-edge rules, then the path plan if one is needed;
-//  5. the controller, when due (unless it ran beside this step's map update);
+//  5. the controller, when due;
 //  6. the plant: one dynamics step; a collision (mission.stop_on_collision) or being stuck ends
 //     the mission after this step, at t + dt;
 //  7. at t + dt: the trajectory row, due snapshots and the log row, when due.
@@ -52,7 +52,7 @@ class MissionLoop {
  private:
   enum class StepEnd { kContinue, kEndNow, kEndAfterStep };
   StepEnd Step(int64_t k);
-  void Sense(int64_t k, double t, const vehicle::State& s);
+  void Sense(double t, const vehicle::State& s);
   StepEnd Fly(double t);
   void TraceContact(double t_after, double clearance_m) const;
 
@@ -68,7 +68,6 @@ class MissionLoop {
   GoalStage goals_;
   MissionEnd end_;
   vehicle::Command command_ = vehicle::Command::Hover();
-  bool control_now_ = false;  // this step's control solve ran beside the map update
   uint64_t scan_index_ = 0;
   std::vector<ScanPose> scan_poses_;
 };

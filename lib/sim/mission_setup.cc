@@ -23,7 +23,10 @@ MissionComponents BuildMission(const LoadedScenario& loaded, StageTimes* st) {
   context.sensor_max_range_m = sc.sensor.max_range_m;
   context.scenario_file = loaded.file;
   c.planner = exploration::MakePlanner(sc.planner, context);
-  c.path_planner = std::make_unique<planning::DStarPlus>(sc.path_planner);
+  // D*+ keeps the vehicle's own body clear of mapped rock: its radius is not a key of its own.
+  planning::DStarPlusOptions path_planner = sc.path_planner;
+  path_planner.vehicle_radius_m = sc.vehicle.radius_m;
+  c.path_planner = std::make_unique<planning::DStarPlus>(path_planner);
   c.initial.p = c.world.start.position();
   c.initial.yaw = c.world.start.yaw;
   // Home is the mission start, set here: left to D*+'s first Plan(), a mission whose first path

@@ -95,7 +95,6 @@ void Recorder::OnMapFinished(const MapUpdateTimes& u) {
     TimeseriesRow& r = series_.back();
     r.mapping_ms += u.mapping_s() * 1e3;
     r.planner_ms += u.planner_s() * 1e3;
-    r.control_ms += u.control_s * 1e3;
     FillRow(r);
     row_pending_ = false;
     profiler_->stages.logging += w.ElapsedSeconds();
@@ -103,7 +102,6 @@ void Recorder::OnMapFinished(const MapUpdateTimes& u) {
     SecondTimes& second = profiler_->second;
     second.mapping += u.mapping_s();
     second.planner += u.planner_s();
-    second.control += u.control_s;
   }
 }
 

@@ -14,6 +14,8 @@
 #include <nlohmann/json.hpp>
 
 #include "core/atomic_file.h"
+#include "planning/dstar_plus.h"
+#include "sim/mission_setup.h"
 #include "sim/results.h"
 #include "sim_test_util.h"
 
@@ -209,20 +211,30 @@ TEST(RoomMission, PipelinedRowsAreTheSerialLoopsOnTheSameFlight) {
   }
 }
 
-TEST(RoomMission, BodyWiderThanThePlannerThinksCollides) {
-  // The planner keeps 0.2 m clear, the body has a 1.8 m radius: the start (2 m from the floor) is
-  // clear, a goal 1 m from the wall y = 10 is not.
-  const RoomMission m =
-      MakeRoomMission("collision", {"controller.name=pd", "vehicle.radius_m=1.8", "path_planner.vehicle_radius_m=0.2",
-                                    "planner.waypoints=[[15, 9, 2]]"});
+TEST(RoomMission, AVehicleThatCannotBrakeInTimeCollides) {
+  // The PD controller brakes along sqrt(2 * 0.6 m/s^2 * d); with its tilt limited to 0.02 rad the
+  // vehicle decelerates at about g * tan(0.02) + drag, some 0.35 m/s^2 at 1.5 m/s, so it overshoots
+  // a goal 1 m from the wall x = 20 by more than the 0.6 m between the body and the wall there.
+  const RoomMission m = MakeRoomMission(
+      "collision", {"controller.name=pd", "vehicle.max_tilt_rad=0.02", "planner.waypoints=[[19, 5, 2]]"});
   const RunSummary s = RunRoom(m);
   EXPECT_EQ(s.status, EndStatus::kCollision) << s.status_reason;
   EXPECT_GE(s.collisions, 1);
   const nlohmann::json j = nlohmann::json::parse(ReadFile(m.dir / "run" / "summary.json"));
   EXPECT_EQ(j["status"], "collision");
   EXPECT_FALSE(j["completed"].get<bool>());
-  EXPECT_LT(j["min_clearance_m"].get<double>(), 1.8);
+  EXPECT_LT(j["min_clearance_m"].get<double>(), 0.4);
   EXPECT_GT(s.sim_time_s, 2.0);  // in flight, not at the start
+}
+
+// D*+ keeps the vehicle's own body clear: its radius is vehicle.radius_m, not a key of its own.
+TEST(RoomMission, ThePathPlannersBodyRadiusIsTheVehicles) {
+  for (const double r : {0.25, 0.4, 0.9}) {
+    const RoomMission m = MakeRoomMission("radius", {"vehicle.radius_m=" + std::to_string(r)});
+    StageTimes st;
+    const MissionComponents c = BuildMission(m.scenario, &st);
+    EXPECT_EQ(c.path_planner->options().vehicle_radius_m, r);
+  }
 }
 
 // outputs.save_map: the final map lands in the run directory in the asked format, OctoMap reads it
@@ -343,7 +355,8 @@ TEST(RoomMission, ClosedRoomSeenFromEverywhereHasCoverageNearOne) {
       << "controller: {name: pd}\n"
       << "planner: {name: waypoints, goal_tolerance_m: 0.5, waypoints: [[1.5, 1.5, 1], [6.5, 1.5, 1], "
          "[6.5, 6.5, 1], [1.5, 6.5, 1], [1.5, 6.5, 3], [6.5, 6.5, 3], [6.5, 1.5, 3], [1.5, 1.5, 3]]}\n"
-      << "path_planner: {vehicle_radius_m: 0.3, risk_voxels: 0}\n";
+      << "vehicle: {radius_m: 0.3}\n"
+      << "path_planner: {risk_voxels: 0}\n";
   const LoadedScenario s = LoadScenario((dir / "s.yaml").string());
   RunOptions ro;
   ro.out_dir = dir / "run";

@@ -103,26 +103,20 @@ INSTANTIATE_TEST_SUITE_P(AllExplorationPlanners, PlannerOnSmokeWorld,
                          });
 
 // timing.parallel_stages runs a scan step's independent parts side by side (the map update beside
-// the surface tally; then frontiers, the path planner's grid and the obstacle query; and with
-// timing.control_beside_map the control solve beside all of them). Oracle: the same mission with
-// every part run one after another. The simulated results must be the same bytes (the wall-clock
-// columns are left out of the files), for a frontier planner (REF, whose frontier update is one of
-// the parallel parts) and the sampling planner, and with the control solve beside the map update.
+// the surface tally; then frontiers, the path planner's grid and the obstacle query). Oracle: the
+// same mission with every part run one after another. The simulated results must be the same
+// bytes (the wall-clock columns are left out of the files), for a frontier planner (REF, whose
+// frontier update is one of the parallel parts) and the sampling planner.
 TEST(ParallelStages, SameFilesAsTheSerialLoop) {
-  std::string ref_paper_trajectory[2];  // without and with control_beside_map
-  for (const std::string planner : {"ref-paper", "mbplanner", "ref-paper control_beside_map"}) {
-    const bool beside = planner.find(' ') != std::string::npos;
+  for (const std::string planner : {"ref-paper", "mbplanner"}) {
     std::string files[2][2];
     for (int parallel = 0; parallel < 2; ++parallel) {
-      const auto dir = testing::FreshDir("parallel_stages_" + std::to_string(beside) +
-                                         planner.substr(0, planner.find(' ')) + std::to_string(parallel));
+      const auto dir = testing::FreshDir("parallel_stages_" + planner + std::to_string(parallel));
       const LoadedScenario s = LoadScenario(
           std::string(CAVEBENCH_SOURCE_DIR) + "/scenarios/smoke_ref.yaml",
-          {"planner.name=" + planner.substr(0, planner.find(' ')), "mission.duration_s=30",
-           "mission.checkpoints_s=[30]", "outputs.wall_clock_columns=false",
-           std::string("timing.parallel_stages=") + (parallel ? "true" : "false"),
-           // the serial loop: control_beside_map has no effect with the map pipeline
-           "timing.map_pipeline=false", std::string("timing.control_beside_map=") + (beside ? "true" : "false")});
+          {"planner.name=" + planner, "mission.duration_s=30", "mission.checkpoints_s=[30]",
+           "outputs.wall_clock_columns=false", std::string("timing.parallel_stages=") + (parallel ? "true" : "false"),
+           "timing.map_pipeline=false"});  // the serial loop
       RunOptions ro;
       ro.out_dir = dir;
       ro.quiet = true;
@@ -134,10 +128,7 @@ TEST(ParallelStages, SameFilesAsTheSerialLoop) {
     EXPECT_EQ(files[0][0], files[1][0]) << planner << ": timeseries.csv";
     EXPECT_EQ(files[0][1], files[1][1]) << planner << ": trajectory.csv";
     EXPECT_GT(files[0][0].size(), 1000u);
-    if (planner.rfind("ref-paper", 0) == 0) ref_paper_trajectory[beside] = files[0][1];
   }
-  // The control solve beside the map update is a different loop (50 ms later scans), not a no-op.
-  EXPECT_NE(ref_paper_trajectory[0], ref_paper_trajectory[1]);
 }
 
 // timing.map_pipeline runs a scan's map update beside the flight until the loop next reads the

@@ -66,6 +66,26 @@ TEST_F(ScenarioTest, BadInputNamesFileKeyAndExpectation) {
   EXPECT_NE(e.find("bogus_block"), std::string::npos) << e;
 }
 
+// Keys that were removed from the schema (D*+'s radius is vehicle.radius_m; the others were
+// tuning of the loop and the search that changed no result or were never set) are refused like
+// any unknown key, in the file and as --set, naming the file and the dotted key.
+TEST_F(ScenarioTest, RemovedKeysAreRefusedAsUnknown) {
+  for (const std::string key :
+       {"path_planner.vehicle_radius_m", "path_planner.lazy_reset", "path_planner.restart_g_fraction",
+        "path_planner.isolation_probe_cells", "timing.control_beside_map"}) {
+    const std::string block = key.substr(0, key.find('.')), leaf = key.substr(key.find('.') + 1);
+    for (const bool as_set : {false, true}) {
+      const std::string e = as_set ? ErrorOf("", {key + "=0"}) : ErrorOf(block + ": {" + leaf + ": 0}\n");
+      EXPECT_NE(e.find("s.yaml"), std::string::npos) << e;
+      EXPECT_NE(e.find(key), std::string::npos) << e;
+      EXPECT_NE(e.find("unknown key"), std::string::npos) << e;
+    }
+  }
+  const std::string e = ErrorOf("controller: {nmpc: {algorithm: bobyqa}}\n");
+  EXPECT_NE(e.find("controller.nmpc.algorithm"), std::string::npos) << e;
+  EXPECT_NE(e.find("lbfgs"), std::string::npos) << e;
+}
+
 TEST_F(ScenarioTest, MissingWorldAndMissingScenario) {
   std::ofstream(dir_ / "w.yaml") << "world: nowhere/none.yaml\nplanner: {waypoints: [[1, 1, 1]]}\n";
   try {

@@ -87,7 +87,7 @@ struct Corridor {
     scan.points_sensor.push_back(Vec3f(30.0f, 0.0f, 0.0f));
     scan.points_world.push_back((kStart + Vec3(30.0, 0.0, 0.0)).cast<float>());
     scan.hit.push_back(PointScan::kMiss);
-    map.Submit(scan, At(kStart), 0.0, {});
+    map.Submit(scan, At(kStart), 0.0);
     // The free run, by direct lookup of the voxels' centres.
     const mapping::OccupancyMap& m = map.map();
     for (double x = kStart.x(); m.State(Vec3(x, 0.25, 0.25)) == mapping::VoxelState::kFree; x += kRes) end_x = x;
@@ -566,8 +566,7 @@ struct RoomRun {
   std::vector<double> listener_t;       // the join time of each finished update
   std::vector<size_t> listener_scans;   // the scans in the map at each
   std::vector<int64_t> listener_known;  // known_reachable at each
-  int beside_calls = 0;
-  std::string tree;  // the final tree, OctoMap's full format
+  std::string tree;                     // the final tree, OctoMap's full format
   int64_t known_reachable = 0;
   int64_t known_by_lookup = 0;  // the room's voxels the final map knows, looked up
   size_t surface_voxels = 0;
@@ -599,7 +598,7 @@ RoomRun FlyRoomScans(bool pipeline, bool parallel) {
   for (uint64_t i = 0; i < 3; ++i) {
     PointScan& scan = map.ScanBuffer(i);
     scan = mapping::analytic::ScanBox(kRoom, SensorPose(poses[i], 0.4 * i), dirs, pattern.max_range_m);
-    map.Submit(scan, At(poses[i]), 1.0 + i, [&] { ++out.beside_calls; });
+    map.Submit(scan, At(poses[i]), 1.0 + i);
     // Without the pipeline the update is finished before Submit returns.
     EXPECT_EQ(map.pending(), pipeline);
   }
@@ -646,19 +645,17 @@ TEST(MapStage, SerialParallelAndPipelinedGiveTheSameMap) {
 }
 
 TEST(MapStage, TheListenerHearsEachFinishedUpdateOnceInOrder) {
-  // Without the pipeline each update finishes within its own Submit, at the scan's time, with
-  // `beside` run once beside it; with it, at the next scan's Submit, the last at the final Join.
+  // Without the pipeline each update finishes within its own Submit, at the scan's time; with it,
+  // at the next scan's Submit, the last at the final Join.
   const RoomRun serial = FlyRoomScans(false, false);
   const RoomRun parallel = FlyRoomScans(false, true);
   const RoomRun pipelined = FlyRoomScans(true, true);
   const RoomRun pipelined_serial = FlyRoomScans(true, false);
   for (const RoomRun* r : {&serial, &parallel}) {
     EXPECT_EQ(r->listener_t, (std::vector<double>{1.0, 2.0, 3.0}));
-    EXPECT_EQ(r->beside_calls, 3);
   }
   for (const RoomRun* r : {&pipelined, &pipelined_serial}) {
     EXPECT_EQ(r->listener_t, (std::vector<double>{2.0, 3.0, 3.5}));
-    EXPECT_EQ(r->beside_calls, 0);  // the pipeline's control does not run beside the update
   }
   for (const RoomRun* r : {&serial, &parallel, &pipelined, &pipelined_serial}) {
     EXPECT_EQ(r->listener_scans, (std::vector<size_t>{1, 2, 3}));
@@ -705,7 +702,7 @@ struct RecorderRig {
     PointScan& scan = map.ScanBuffer(i);
     scan = mapping::analytic::ScanBox(kRoom, SensorPose(p, 0.0), mapping::analytic::RayDirections(pattern),
                                       pattern.max_range_m);
-    map.Submit(scan, At(p), t, {});
+    map.Submit(scan, At(p), t);
   }
 };
 
