@@ -27,6 +27,7 @@
 #include "sim/recorder.h"
 #include "sim/schedule.h"
 #include "sim_test_util.h"
+#include "stage_rig.h"
 #include "world/embree_scene.h"
 #include "world/ground_truth.h"
 #include "world/world.h"
@@ -42,52 +43,16 @@ namespace {
 // [0, 0.5) from x = 0 to x = 5 or 5.5 (whether the voxel holding the ray's end, x = 5.25, is
 // cleared is the ray caster's convention); all else is unknown and nothing is occupied (no wall
 // margin, no unseen surface). The exploration planner the map stage needs is a waypoint planner.
-constexpr double kRes = 0.5;
+constexpr double kRes = testing::MapRig::kRes;
 const Vec3 kStart(0.25, 0.25, 0.25);
+using testing::At;
+using testing::AWaypointPlanner;
 
-mapping::MapOptions CorridorMapOptions() {
-  mapping::MapOptions o;
-  o.resolution_m = kRes;
-  o.insert_range_m = 5.0;
-  return o;
-}
-
-std::unique_ptr<exploration::ExplorationPlanner> AWaypointPlanner() {
-  exploration::PlannerOptions po;
-  po.name = "waypoints";
-  po.mutable_block<exploration::Waypoints>("waypoints") = {Vec3(4.0, 0.25, 0.25)};
-  return exploration::MakePlanner(po);
-}
-
-vehicle::State At(const Vec3& p) {
-  vehicle::State s;
-  s.p = p;
-  return s;
-}
-
-struct Corridor {
-  Profiler profiler;
-  world::GroundTruth truth;  // empty: no reachable voxel to tally
-  std::unique_ptr<exploration::ExplorationPlanner> planner = AWaypointPlanner();
-  planning::DStarPlus dsp{planning::DStarPlusOptions{}};
-  MapStage map{MapStage::Options{.pipeline = false, .parallel_stages = false, .resolution_m = kRes},
-               CorridorMapOptions(),
-               Aabb{Vec3(-10, -10, -10), Vec3(20, 10, 10)},
-               truth,
-               planner.get(),
-               &dsp,
-               &profiler};
+struct Corridor : testing::MapRig {
   double end_x = 0.0;  // the centre x of the corridor's last free voxel
 
   Corridor() {
-    PointScan& scan = map.ScanBuffer(0);
-    scan.T_world_sensor = Iso3::Identity();
-    scan.T_world_sensor.translation() = kStart;
-    scan.max_range_m = 30.0f;
-    scan.points_sensor.push_back(Vec3f(30.0f, 0.0f, 0.0f));
-    scan.points_world.push_back((kStart + Vec3(30.0, 0.0, 0.0)).cast<float>());
-    scan.hit.push_back(PointScan::kMiss);
-    map.Submit(scan, At(kStart), 0.0);
+    Cast({{kStart, Vec3(30.0, 0.0, 0.0), PointScan::kMiss}});
     // The free run, by direct lookup of the voxels' centres.
     const mapping::OccupancyMap& m = map.map();
     for (double x = kStart.x(); m.State(Vec3(x, 0.25, 0.25)) == mapping::VoxelState::kFree; x += kRes) end_x = x;
@@ -819,8 +784,8 @@ struct GoalRig {
   GoalStage goals;
   GoalRig(std::vector<exploration::Decision> script, const GoalStage::Options& o, const Vec3& home)
       : planner(std::move(script)),
-        map({.pipeline = false, .parallel_stages = false, .resolution_m = kRes}, CorridorMapOptions(), kRoom, truth,
-            &planner, &dsp, &profiler),
+        map({.pipeline = false, .parallel_stages = false, .resolution_m = kRes}, testing::MapRig::Options(), kRoom,
+            truth, &planner, &dsp, &profiler),
         navigator(Navigator::Options{}, &dsp, &map, &profiler, home),
         recorder(scenario, world, truth, map, planner, &profiler, wall, testing::FreshDir("goal_stage"), {}),
         goals(o, &planner, &map, &navigator, &recorder, &profiler, home, kRoom) {}
