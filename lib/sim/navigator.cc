@@ -215,17 +215,18 @@ void Navigator::PlanIfNeeded(double t, const vehicle::State& s) {
   if (!have_goal_ || !replan_path_) return;
   map_->Join(t, JoinSite::kAtPathPlan);  // the map and grid the path is planned on
   if (!have_goal_ || !replan_path_) return;
-  ScopedTimer timer(profiler_->stages.path_planning);
-  Stopwatch w;
-  Plan(t, s);
-  profiler_->second.planner += w.ElapsedSeconds();
+  // One clock for the plan: its wall time goes to the stage total and to this second's planner_ms.
+  const Stopwatch w;
+  Plan(t, s, w);
+  const double plan_s = w.ElapsedSeconds();
+  profiler_->stages.path_planning += plan_s;
+  profiler_->second.planner += plan_s;
 }
 
 // Path planning (D*+): on a new goal, when a scan blocked the path, and at every planning call (a
 // repair of the same search, cheap). An unreachable goal is dropped and reported to the
 // exploration planner at its next call, which is brought forward to now.
-void Navigator::Plan(double t, const vehicle::State& s) {
-  Stopwatch w;
+void Navigator::Plan(double t, const vehicle::State& s, const Stopwatch& w) {
   const mapping::OccupancyMap& map = map_->map();
   planning::DStarPlus& dsp = *path_planner_;
   replan_path_ = false;

@@ -25,6 +25,7 @@
 
 #include "control/controller.h"
 #include "core/geometry.h"
+#include "core/timer.h"
 #include "planning/dstar_plus.h"
 #include "sim/profiler.h"
 #include "sim/trail.h"
@@ -136,7 +137,8 @@ class Navigator {
   void ClearBlindEdge();
   void DropGoal(const vehicle::State& s);
   void ShiftGoal(double t);
-  void Plan(double t, const vehicle::State& s);
+  // `w` was started by PlanIfNeeded: the trace's plan time is the one the profile counts.
+  void Plan(double t, const vehicle::State& s, const Stopwatch& w);
 
   Options options_;
   planning::DStarPlus* path_planner_;
