@@ -1,6 +1,7 @@
 // `cavebench world-info`: what to check in a world before flying it. Extent and triangle count,
 // open (boundary) edges grouped into holes with where they are, whether the start lies in the
-// ground truth's free space and its clearance to the nearest wall, the ground-truth free volume,
+// ground truth's free space and its clearance to the nearest wall, the ground-truth free volume, the
+// world's kind (a closed shell, an open shell the bounds close, solids inside the bounds),
 // and a warning for each DAE whose <up_axis> tag disagrees with its geometry. --render writes a
 // top and a side view; --run DIR checks a flight's trajectory against the bounds and the reachable
 // free space.
@@ -95,21 +96,25 @@ void RunWorldInfo(const WorldInfoArgs& args) {
         "%.1f %% of the grid's %.1f m^3\n",
         args.resolution_m, gt.volume_m3, static_cast<long long>(gt.reachable_voxels),
         gt.free_voxels * std::pow(args.resolution_m, 3), 100.0 * gt.volume_m3 / box, box);
+    switch (gt.kind()) {
+      case world::GroundTruth::Kind::kClosedShell:
+        std::printf("  kind: closed shell: the mesh alone closes the reachable free space\n");
+        break;
+      case world::GroundTruth::Kind::kOpenShell:
+        std::printf("  kind: open shell: the mesh encloses the start and the bounds close its openings\n");
+        break;
+      case world::GroundTruth::Kind::kSolidsInBounds:
+        std::printf(
+            "  kind: solids inside bounds: the free space lies outside the mesh's solids, and the bounds close it\n");
+        break;
+    }
     // Reachable voxels on the grid's faces: free space that runs into the bounds (an opening).
-    int64_t at_bounds = 0;
-    for (int k = 0; k < gt.dims.z(); ++k)
-      for (int j = 0; j < gt.dims.y(); ++j)
-        for (int i = 0; i < gt.dims.x(); ++i) {
-          const bool face =
-              i == 0 || j == 0 || k == 0 || i == gt.dims.x() - 1 || j == gt.dims.y() - 1 || k == gt.dims.z() - 1;
-          if (face && gt.cells[gt.Index(i, j, k)] == world::GroundTruth::kReachable) ++at_bounds;
-        }
-    if (at_bounds > 0) {
+    if (gt.reachable_at_bounds > 0) {
       ++warnings;
       std::printf(
           "  warning: %lld reachable voxels touch the bounds: the free space is open there and only the "
           "bounds close it\n",
-          static_cast<long long>(at_bounds));
+          static_cast<long long>(gt.reachable_at_bounds));
     }
     // Flights: every trajectory point inside the bounds and in the reachable free space.
     for (const auto& run_dir : args.runs) {

@@ -10,6 +10,7 @@
 #include <map>
 
 #include "core/error.h"
+#include "world/mesh_io.h"
 
 namespace cb::world {
 
@@ -118,6 +119,26 @@ bool IsClosed(const TriangleMesh& mesh) {
   return !uses.empty();
 }
 
+// The final counts: cells not reached are free when parity puts them on the start's side of the
+// mesh (inside it for a start it encloses, outside it, outside every closed solid, otherwise);
+// the reachable voxels, the free ones, and the reachable ones on the grid's faces.
+void Tally(const std::vector<uint8_t>& votes, GroundTruth* gt) {
+  const Eigen::Vector3i d = gt->dims;
+  gt->reachable_voxels = 0;
+  for (size_t c = 0; c < gt->cells.size(); ++c) {
+    if (gt->cells[c] == GroundTruth::kSolid && (votes[c] >= 2) == gt->start_enclosed) gt->cells[c] = GroundTruth::kFree;
+    gt->reachable_voxels += gt->cells[c] == GroundTruth::kReachable;
+    gt->free_voxels += gt->cells[c] != GroundTruth::kSolid;
+  }
+  gt->reachable_at_bounds = 0;
+  for (int k = 0; k < d.z(); ++k)
+    for (int j = 0; j < d.y(); ++j)
+      for (int i = 0; i < d.x(); ++i) {
+        const bool face = i == 0 || j == 0 || k == 0 || i == d.x() - 1 || j == d.y() - 1 || k == d.z() - 1;
+        if (face && gt->cells[gt->Index(i, j, k)] == GroundTruth::kReachable) ++gt->reachable_at_bounds;
+      }
+}
+
 }  // namespace
 
 GroundTruth ComputeGroundTruth(const World& world, const EmbreeScene& scene, double resolution_m) {
@@ -205,8 +226,15 @@ GroundTruth ComputeGroundTruth(const World& world, const EmbreeScene& scene, dou
   const Vec3 sp = world.start.position();
   Eigen::Vector3i s;
   if (!gt.VoxelOf(sp, &s)) throw InputError(world.file, "start", "the start is outside the ground-truth grid");
-  if (IsClosed(mesh) && !ParityInside(scene, Aabb{mb.min.cwiseMin(lo), mb.max.cwiseMax(hi)}, sp))
-    throw InputError(world.file, "start", "the start is not inside the cave's free space (it lies in rock)");
+  // Which side of the mesh is free is decided at the start (see the header): enclosed by the mesh
+  // (odd parity), the free space is inside it; not enclosed, it is outside every closed solid. Only
+  // a closed mesh wound as a cave's shell (triangles facing the space they enclose: negative
+  // signed volume) says that the space outside it is rock.
+  gt.start_enclosed = ParityInside(scene, Aabb{mb.min.cwiseMin(lo), mb.max.cwiseMax(hi)}, sp);
+  if (!gt.start_enclosed && IsClosed(mesh) && SignedVolume(mesh) < 0.0)
+    throw InputError(world.file, "start",
+                     "the start is not inside the cave's free space: it lies outside the cave's closed shell (the "
+                     "mesh is closed and its triangles face the space it encloses), in the rock around it");
   const int64_t sx = d.x(), sxy = static_cast<int64_t>(d.x()) * d.y();
   const auto ijk_of = [&](int64_t c) {
     return Eigen::Vector3i(static_cast<int>(c % sx), static_cast<int>((c % sxy) / sx), static_cast<int>(c / sxy));
@@ -297,12 +325,7 @@ GroundTruth ComputeGroundTruth(const World& world, const EmbreeScene& scene, dou
   for (size_t c = 0; c < n; ++c)
     if (accept[c]) gt.cells[c] = GroundTruth::kReachable;
 
-  gt.reachable_voxels = 0;
-  for (size_t c = 0; c < n; ++c) {
-    if (gt.cells[c] == GroundTruth::kSolid && votes[c] >= 2) gt.cells[c] = GroundTruth::kFree;
-    gt.reachable_voxels += gt.cells[c] == GroundTruth::kReachable;
-    gt.free_voxels += gt.cells[c] != GroundTruth::kSolid;
-  }
+  Tally(votes, &gt);
   gt.volume_m3 = gt.reachable_voxels * r * r * r;
   return gt;
 }

@@ -12,11 +12,24 @@
 // is open the free space runs on to the bounds, which close it. The start is seeded at the
 // nearest voxel of its 5x5x5 neighbourhood clear of the mesh that it sees.
 //
-// Cells not reachable are kFree when their centre is inside by ray parity (x, y, z rays, a 2-of-3
-// vote: closed chambers of a closed mesh) and kSolid otherwise; this is informative only, parity
-// being meaningless on open or overlapping meshes. On a closed mesh (every edge used by two
-// triangles) the same parity vote at the start rejects a start in rock. Not a clearance map: the
-// vehicle's radius is not subtracted.
+// Two kinds of world, one rule. A cave is either a shell around its free space (the generated
+// caves, a tile world closed by caps) or solids standing inside the bounds (mine models: a floor
+// slab and wall slabs, each a thin closed box, open on top and at the portals). Either way the free
+// space is what lies inside the bounds, on the start's side of every surface, and reachable from
+// the start: the flood above never crosses a triangle, so it stays inside a shell and outside every
+// solid without being told which is which, and where the mesh is open the bounds close it. Ray
+// parity at the start (x, y, z rays, a 2-of-3 vote) says which side is the start's: odd, the mesh
+// encloses it (a shell: free inside); even, it lies outside every closed part (solids: free
+// outside). The start is refused as lying in rock only where the geometry says so unambiguously: on
+// a closed mesh (every edge used by two triangles) wound as a cave's shell (triangles facing the
+// space they enclose, negative signed volume, as the cave generator writes them) that does not
+// enclose it. (A closed mesh wound outwards that does not enclose the start is a solid: the start
+// stands beside it.)
+//
+// Cells not reachable are kFree when parity puts their centre on the start's side (closed chambers
+// of a shell, sealed pockets between solids) and kSolid otherwise; this is informative only, parity
+// being meaningless on open or overlapping meshes. Not a clearance map: the vehicle's radius is not
+// subtracted.
 #pragma once
 
 #include <cstdint>
@@ -37,7 +50,17 @@ struct GroundTruth {
   std::vector<uint8_t> cells;  // x fastest, then y, then z
   int64_t free_voxels = 0;     // reachable, or inside by parity (see above)
   int64_t reachable_voxels = 0;
-  double volume_m3 = 0.0;  // reachable_voxels * resolution^3
+  double volume_m3 = 0.0;           // reachable_voxels * resolution^3
+  bool start_enclosed = false;      // the mesh encloses the start by parity (see above)
+  int64_t reachable_at_bounds = 0;  // reachable voxels on the grid's faces: the bounds close the space there
+
+  /// What kind of world this is (cavebench world-info): a shell that closes the reachable free
+  /// space alone, an open shell whose openings the bounds close, or solids inside the bounds.
+  enum class Kind { kClosedShell, kOpenShell, kSolidsInBounds };
+  Kind kind() const {
+    if (reachable_at_bounds == 0) return Kind::kClosedShell;
+    return start_enclosed ? Kind::kOpenShell : Kind::kSolidsInBounds;
+  }
 
   size_t Index(int i, int j, int k) const { return (static_cast<size_t>(k) * dims.y() + j) * dims.x() + i; }
   Vec3 Centre(int i, int j, int k) const { return origin + resolution_m * Vec3(i + 0.5, j + 0.5, k + 0.5); }

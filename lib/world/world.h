@@ -42,6 +42,7 @@ struct WorldFile {
   std::vector<MeshInstance> meshes;  // at least one
   Pose start;                        // vehicle start, world frame
   Aabb bounds;                       // exploration bounds; derived from the meshes when absent
+                                     // (they close an open mesh, and missions stay inside them)
 
   template <class V>
   void Visit(V& v) {

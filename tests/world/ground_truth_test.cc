@@ -241,16 +241,37 @@ TEST(GroundTruth, BadInput) {
   const EmbreeScene scene(w.mesh);
   EXPECT_THROW(ComputeGroundTruth(w, scene, 0.0), InputError);
   EXPECT_THROW(ComputeGroundTruth(w, scene, -0.3), InputError);
+  // A closed shell wound as a cave's (triangles facing the space they enclose, as the cave
+  // generator writes them) with the start outside it: the start lies in the rock around the cave.
   World rock = w;
+  for (auto& t : rock.mesh.triangles) std::swap(t[1], t[2]);
+  ASSERT_LT(SignedVolume(rock.mesh), 0.0);
   rock.bounds = Aabb{Vec3(-1, -1, -1), Vec3(3, 3, 3)};
   rock.start.x = -0.5;  // inside the bounds, outside the room
+  const EmbreeScene rock_scene(rock.mesh);
   try {
-    ComputeGroundTruth(rock, scene, 0.25);
+    ComputeGroundTruth(rock, rock_scene, 0.25);
     FAIL();
   } catch (const InputError& e) {
     EXPECT_EQ(e.file(), "test.yaml");
     EXPECT_EQ(e.key(), "start");
+    EXPECT_NE(e.message().find("rock"), std::string::npos) << e.what();
   }
+  // The same box wound outwards is a solid inside the bounds: the start beside it is in free
+  // space, which is the bounds less the box (4^3 - 2^3 = 56 m^3; faces on voxel faces: exact),
+  // and the world is of the solids-in-bounds kind.
+  World solid = w;
+  solid.bounds = rock.bounds;
+  solid.start.x = -0.5;
+  const GroundTruth gt = ComputeGroundTruth(solid, scene, 0.25);
+  EXPECT_DOUBLE_EQ(gt.volume_m3, 56.0);
+  EXPECT_FALSE(gt.start_enclosed);
+  EXPECT_EQ(gt.kind(), GroundTruth::Kind::kSolidsInBounds);
+  // With the start inside it, the outward box is a room (the start chooses the side): 8 m^3.
+  solid.start.x = 1.0;
+  const GroundTruth room = ComputeGroundTruth(solid, scene, 0.25);
+  EXPECT_DOUBLE_EQ(room.volume_m3, 8.0);
+  EXPECT_EQ(room.kind(), GroundTruth::Kind::kClosedShell);
 }
 
 }  // namespace
