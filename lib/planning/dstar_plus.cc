@@ -426,16 +426,31 @@ void DStarPlus::BuildOffsets(int r, double body_vox, int reach) {
       }
 }
 
-// Cell states: the outer border_ layers as sentinels, then known and occupied from the tree's
-// leaves over the window (a coarse leaf sets every cell it covers).
+// Cell states: the outer border_ layers as sentinels, and the cells closer than the vehicle radius
+// to the outside of the bounds (options.bounds) marked as the border is, then known and occupied
+// from the tree's leaves over the window (a coarse leaf sets every cell it covers).
 void DStarPlus::ReadCellStates(const octomap::OcTree& tree) {
   const Vec3i& dims = dims_;
   const Vec3i lo = lo_, hi = lo_ + dims_ - Vec3i::Ones();
+  // The window coordinates of the cells whose boxes lie at least the vehicle radius inside the
+  // bounds, per axis (the gap of 1e-9 voxels forgives rounding where a face meets a cell's).
+  Vec3i in_lo = Vec3i::Zero(), in_hi = dims - Vec3i::Ones();
+  const Aabb& b = opt_.bounds;
+  if ((b.min.array() < b.max.array()).all())
+    for (int a = 0; a < 3; ++a) {
+      // Window cell x spans [(lo_ + x - kKeyCenter) * res_, (lo_ + x - kKeyCenter + 1) * res_].
+      const double rad = opt_.vehicle_radius_m;
+      const double first = std::ceil((b.min[a] + rad) / res_ - 1e-9) + kKeyCenter - lo_[a];
+      const double last = std::floor((b.max[a] - rad) / res_ + 1e-9) - 1 + kKeyCenter - lo_[a];
+      in_lo[a] = static_cast<int>(std::clamp(first, -1.0, static_cast<double>(dims[a])));
+      in_hi[a] = static_cast<int>(std::clamp(last, -1.0, static_cast<double>(dims[a])));
+    }
   for (int z = 0; z < dims.z(); ++z)
     for (int y = 0; y < dims.y(); ++y)
       for (int x = 0; x < dims.x(); ++x) {
         if (x < border_ || y < border_ || z < border_ || x >= dims.x() - border_ || y >= dims.y() - border_ ||
-            z >= dims.z() - border_)
+            z >= dims.z() - border_ || x < in_lo.x() || y < in_lo.y() || z < in_lo.z() || x > in_hi.x() ||
+            y > in_hi.y() || z > in_hi.z())
           state_[IndexOf({x, y, z})] |= kBorder;
       }
 

@@ -154,6 +154,12 @@ struct DStarPlusOptions {
   /// this box (useful when the mission's bounds are known beforehand). Empty by default.
   Vec3 initial_window_min_m = Vec3::Zero();
   Vec3 initial_window_max_m = Vec3::Zero();
+  /// The exploration bounds (m): when min < max on every axis, their outside is kept clear as
+  /// mapped rock is: a cell any point of which is closer than vehicle_radius_m to the outside of
+  /// the bounds (or lies outside them) is impassable and never expanded, as the window's border.
+  /// So no path leaves them and the body, tracking a path, stays inside them. Not a scenario key:
+  /// the mission sets it from the world's bounds. Empty (no limit) by default.
+  Aabb bounds;
 
   template <class V>
   void Visit(V& v) {

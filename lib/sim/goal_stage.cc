@@ -34,6 +34,12 @@ void GoalStage::Call(double t, const vehicle::State& s) {
   in.goal_reached = goal_reached_event_;
   in.goal_unreachable = navigator_->TakeGoalUnreachable();
   in.last_goal = navigator_->goal();
+  if (has_rejected_goal_) {
+    // The previous answer was a goal outside the bounds: told as a goal that cannot be reached.
+    in.goal_unreachable = true;
+    in.last_goal = rejected_goal_;
+    has_rejected_goal_ = false;
+  }
   pending_ = planner_->Plan(in);
   CB_DEBUG("t=" << t << " s: planner " << planner_->name() << ": " << pending_.reason);
   const double call_s = w.ElapsedSeconds();
@@ -43,6 +49,10 @@ void GoalStage::Call(double t, const vehicle::State& s) {
   next_plan_s_ = t + options_.replan_period_s;
   navigator_->RequestReplanAfterPlanning();
   goal_reached_event_ = false;
+}
+
+bool GoalStage::InsideBounds(const Vec3& p) const {
+  return (bounds_.min.array() >= bounds_.max.array()).any() || bounds_.Contains(p);
 }
 
 bool GoalStage::Tick(double t, const vehicle::State& s, MissionEnd* end) {
@@ -62,6 +72,15 @@ bool GoalStage::Tick(double t, const vehicle::State& s, MissionEnd* end) {
   const exploration::Decision& d = pending_;
   if (d.frontiers > 0) recorder_->set_frontiers(d.frontiers);
   using Kind = exploration::Decision::Kind;
+  if (d.kind == Kind::kGoal && !InsideBounds(d.goal)) {
+    // Every planner's goals are confined here, whatever it checks itself: a goal outside the
+    // world's bounds is not flown, and the planner is asked again at once.
+    CB_DEBUG("t=" << t << " s: goal outside the bounds refused");
+    has_rejected_goal_ = true;
+    rejected_goal_ = d.goal;
+    Call(t, s);
+    return false;
+  }
   if (d.kind == Kind::kGoal || (d.kind == Kind::kHome && options_.return_home)) {
     const bool homing = d.kind == Kind::kHome;
     navigator_->SetGoal(homing ? home_ : d.goal, homing, d.has_yaw, d.goal_yaw_rad);

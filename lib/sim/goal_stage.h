@@ -2,7 +2,9 @@
 // are event-driven (the goal reached, no goal, a goal given up) and at least every
 // planner.replan_period_s; an answer takes effect after the planning latency (timing.mode: a fixed
 // planner_latency_s of simulated time, or the call's measured wall time), while the vehicle flies
-// its last reference. A goal goes to the navigator; home, finished and homed end the mission.
+// its last reference. A goal goes to the navigator; home, finished and homed end the mission. A
+// goal outside the world's bounds is not flown, whichever planner chose it: the planner is called
+// again at once and told that goal was unreachable.
 #pragma once
 
 #include <limits>
@@ -50,6 +52,7 @@ class GoalStage {
 
  private:
   void Call(double t, const vehicle::State& s);
+  bool InsideBounds(const Vec3& p) const;  // true when the bounds are empty (no limit)
 
   Options options_;
   exploration::ExplorationPlanner* planner_;
@@ -63,6 +66,8 @@ class GoalStage {
   double decision_ready_s_ = -1.0;  // when the pending decision takes effect (-1: none pending)
   double next_plan_s_ = 0.0;
   bool goal_reached_event_ = false;  // the goal was reached since the last call
+  bool has_rejected_goal_ = false;   // the last answer was a goal outside the bounds
+  Vec3 rejected_goal_ = Vec3::Zero();
 };
 
 }  // namespace cb::sim

@@ -23,7 +23,11 @@ MissionComponents BuildMission(const LoadedScenario& loaded, StageTimes* st) {
   context.sensor_max_range_m = sc.sensor.max_range_m;
   context.scenario_file = loaded.file;
   c.planner = exploration::MakePlanner(sc.planner, context);
-  c.path_planner = std::make_unique<planning::DStarPlus>(sc.path_planner);
+  // Paths stay inside the world's bounds: cells outside them are impassable (open worlds, whose
+  // free space the bounds close).
+  planning::DStarPlusOptions path_options = sc.path_planner;
+  path_options.bounds = c.world.bounds;
+  c.path_planner = std::make_unique<planning::DStarPlus>(path_options);
   c.initial.p = c.world.start.position();
   c.initial.yaw = c.world.start.yaw;
   // Home is the mission start, set here: left to D*+'s first Plan(), a mission whose first path

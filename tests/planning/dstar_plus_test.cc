@@ -767,6 +767,37 @@ TEST(DStarPlusTest, HomingReturnsToStart) {
   }
 }
 
+TEST(DStarPlusTest, CellsCloserThanTheRadiusToTheOutsideOfTheBoundsAreImpassable) {
+  // A free 6 x 6 x 3 m block at 0.5 m, bounds [0, 6] x [0, 3] x [0, 3], radius 0.4 m. Oracle by
+  // hand: cell i spans [0.5 i, 0.5 i + 0.5]; its gaps to the faces, 0.5 i and 6 - 0.5 i - 0.5 (3 -
+  // ... on y and z), are at least 0.4 for i in [1, 10] on x and [1, 4] on y and z.
+  GridWorld w(12, 12, 6, 0.5);
+  for (auto& l : w.label) l = kFree;
+  octomap::OcTree tree(w.res);
+  w.WriteAll(tree);
+  DStarPlusOptions o;
+  o.vehicle_radius_m = 0.4;
+  o.bounds = Aabb{Vec3(0, 0, 0), Vec3(6, 3, 3)};
+  DStarPlus planner(o);
+  planner.UpdateMap(tree, {});
+  for (int z = 0; z < w.nz; ++z)
+    for (int y = 0; y < w.ny; ++y)
+      for (int x = 0; x < w.nx; ++x) {
+        const bool inside = x >= 1 && x <= 10 && y >= 1 && y <= 4 && z >= 1 && z <= 4;
+        EXPECT_EQ(std::isfinite(planner.CellCostAt(w.Center(x, y, z))), inside) << x << " " << y << " " << z;
+      }
+  // Beyond the bounds (known free space): blocked; a goal inside is reached along cells inside.
+  EXPECT_EQ(planner.Plan(w.Center(2, 2, 2), w.Center(10, 10, 2)).status, PlanResult::kGoalBlocked);
+  const PlanResult r = planner.Plan(w.Center(1, 1, 1), w.Center(10, 4, 4));
+  ASSERT_TRUE(r.found()) << r.message;
+  for (const Vec3& p : r.path)
+    EXPECT_TRUE((Aabb{Vec3::Constant(0.4), Vec3(5.6, 2.6, 2.6)}.Contains(p))) << p.transpose();
+  // Without bounds the same cells are all passable.
+  DStarPlus open(DStarPlusOptions{});
+  open.UpdateMap(tree, {});
+  EXPECT_TRUE(std::isfinite(open.CellCostAt(w.Center(10, 10, 2))));
+}
+
 TEST(DStarPlusTest, WindowGrowthMatchesLargeWindow) {
   // The known map grows along a sealed tunnel, a slab at a time; one planner starts with a window
   // over the first slab only, the other with a window over everything.

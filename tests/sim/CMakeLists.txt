@@ -8,7 +8,7 @@ if(TARGET cavebench_sim)
       ${CMAKE_CURRENT_SOURCE_DIR}/stages_test.cc
     DEPS cavebench::sim)
   cavebench_test(planners_e2e_test
-    SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/planners_e2e_test.cc
+    SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/planners_e2e_test.cc ${CMAKE_CURRENT_SOURCE_DIR}/open_worlds_test.cc
     DEPS cavebench::sim)
 endif()
 if(TARGET cavebench)

@@ -783,10 +783,12 @@ class ScriptedPlanner final : public exploration::ExplorationPlanner {
   explicit ScriptedPlanner(std::vector<exploration::Decision> script) : script_(std::move(script)) {}
   exploration::Decision Plan(const exploration::PlannerInput& in) override {
     calls.push_back(in.t_s);
+    told_unreachable.push_back(in.goal_unreachable ? in.last_goal : Vec3::Constant(NAN));
     return next_ < script_.size() ? script_[next_++] : exploration::Decision{};
   }
   std::string name() const override { return "scripted"; }
   std::vector<double> calls;
+  std::vector<Vec3> told_unreachable;  // per call: the goal given up (NaN: none)
 
  private:
   std::vector<exploration::Decision> script_;
@@ -879,6 +881,29 @@ TEST(GoalStage, AFinishedDecisionEndsTheMissionCompleted) {
   EXPECT_EQ(end2.status, EndStatus::kCompleted);
   EXPECT_FALSE(end2.homed);
   EXPECT_DOUBLE_EQ(end2.completion_time_s, 0.25);
+}
+
+TEST(GoalStage, AGoalOutsideTheBoundsIsNotFlownAndThePlannerIsAskedAgain) {
+  GoalStage::Options o;
+  o.planner_latency_s = 0.25;
+  o.replan_period_s = 1.0;
+  const Vec3 home(1, 1, 1), outside = kRoom.max + Vec3(3, 0, 0), inside(7, 5, 2);
+  ASSERT_FALSE(kRoom.Contains(outside));
+  GoalRig rig({GoalAt(outside), GoalAt(inside)}, o, home);
+  const double dt = 1.0 / 16.0;
+  MissionEnd end;
+  for (int k = 0; k <= 12; ++k) {
+    ASSERT_FALSE(rig.goals.Tick(k * dt, At(home), &end));
+    EXPECT_NE(rig.navigator.goal(), outside) << k;
+  }
+  // The refused goal took effect at 0.25 s; the planner was called again there, told it was
+  // unreachable, and its next goal took effect after the latency.
+  EXPECT_EQ(rig.planner.calls, (std::vector<double>{0.0, 0.25}));
+  ASSERT_EQ(rig.planner.told_unreachable.size(), 2u);
+  EXPECT_TRUE(rig.planner.told_unreachable[0].array().isNaN().all());
+  EXPECT_EQ(rig.planner.told_unreachable[1], outside);
+  EXPECT_TRUE(rig.navigator.has_goal());
+  EXPECT_EQ(rig.navigator.goal(), inside);
 }
 
 }  // namespace
