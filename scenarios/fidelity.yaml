@@ -1,7 +1,7 @@
 # The fidelity audit's measurement runs (docs/fidelity.md): the paper-table settings
 # (scenarios/paper_table.yaml: the paper cave, 1200 s, 1.5 m/s, 0.5 m voxels, 10 m insertion range,
-# no homing) with range noise 0.03 m, so that two seeds are two different flights for every
-# planner, REF included. Each arm of the audit is this file plus one or more --set overrides:
+# no homing, range noise 0.03 m, so that two seeds are two different flights for every planner,
+# REF included) without its sweep. Each arm of the audit is this file plus one or more --set overrides:
 #   cavebench run scenarios/fidelity.yaml --set seed=1 --set planner.name=ref-paper \
 #     --set planner.ref.min_unknown_neighbors=10 --out runs/k10-s1 --quiet
 world: worlds/paper_cave.yaml

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <map>
 #include <set>
 
 #include "core/atomic_file.h"
@@ -25,6 +26,22 @@ InputError PlanError(const std::string& path) {
   }
   ADD_FAILURE() << "expected an InputError from " << path;
   return InputError("", "", "");
+}
+
+TEST(SweepPlan, ThePaperTableFliesFiveNoisySeedsPerPlanner) {
+  // A deterministic planner (REF, the frontier baselines) flies the same flight for every seed
+  // unless the seed changes what it sees: the table's cells must have range noise on, and five
+  // seeds per planner.
+  const std::string path = std::string(CAVEBENCH_SOURCE_DIR) + "/scenarios/paper_table.yaml";
+  const SweepPlan plan = PlanSweep(path);
+  std::map<std::string, std::set<uint64_t>> seeds;
+  for (const SweepCell& c : plan.cells) {
+    const LoadedScenario l = LoadCell(plan, c, path);
+    EXPECT_DOUBLE_EQ(l.scenario.sensor.noise_std_m, 0.03) << c.id;
+    seeds[l.scenario.planner.name].insert(l.scenario.seed);
+  }
+  EXPECT_EQ(seeds.size(), 5u);
+  for (const auto& [planner, s] : seeds) EXPECT_EQ(s.size(), 5u) << planner;
 }
 
 TEST(SweepPlan, GridIsTheCartesianProductFirstAxisOutermostThenExtraCells) {
