@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "core/options.h"
+#include "core/options_json.h"
 
 namespace cb::exploration {
 
@@ -25,6 +26,7 @@ class OptionBlock {
   virtual void Accept(const char* key, const char* doc, YamlWriter& v) = 0;
   virtual void Accept(const char* key, const char* doc, OptionLister& v) = 0;
   virtual void Accept(const char* key, const char* doc, VisitProbe& v) = 0;
+  virtual void Accept(const char* key, const char* doc, JsonWriter& v) = 0;
 };
 
 /// An options type T (an options struct with Visit, or a value the visitors take, such as a list
@@ -38,6 +40,7 @@ class TypedOptionBlock final : public OptionBlock {
   void Accept(const char* key, const char* doc, YamlWriter& v) override { v(key, value, doc); }
   void Accept(const char* key, const char* doc, OptionLister& v) override { v(key, value, doc); }
   void Accept(const char* key, const char* doc, VisitProbe& v) override { v(key, value, doc); }
+  void Accept(const char* key, const char* doc, JsonWriter& v) override { v(key, value, doc); }
 };
 
 /// The registered option blocks, by key, with their default values until read.

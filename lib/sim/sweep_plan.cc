@@ -9,6 +9,7 @@
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/options.h"
+#include "core/options_json.h"
 #include "core/rng.h"
 #include "sim/results.h"
 #include "sim/sweep.h"
@@ -151,8 +152,10 @@ std::string ContentHash(const std::string& bytes) {
 }
 
 std::string ConfigHash(const Scenario& s) {
-  // nlohmann::json keeps object keys sorted: the dump is canonical.
-  return ContentHash(YamlToJson(ResolvedConfig(s)).dump());
+  // nlohmann::json keeps object keys sorted: the dump is canonical. Written from the options
+  // directly: the same JSON as YamlToJson(ResolvedConfig(s)) (core/options_json.h), without the
+  // YAML tree, which cost most of a cell's planning.
+  return ContentHash(JsonWriter::Write(s).dump());
 }
 
 SweepPlan PlanSweep(const std::string& scenario_path, const std::vector<std::string>& sets) {

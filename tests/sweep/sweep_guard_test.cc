@@ -10,8 +10,10 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
+#include "core/options_json.h"
 #include "core/output_dir.h"
 #include "sim/results.h"
+#include "sim/scenario.h"
 #include "sim/sweep.h"
 #include "sweep_test_util.h"
 
@@ -39,6 +41,31 @@ TEST(SweepGuards, PlanningManyCellsIsNotQuadratic) {
   ASSERT_EQ(plan.cells.size(), 8000u);
   EXPECT_EQ(plan.cells[7999].overrides["seed"], 8000);
   EXPECT_EQ(plan.keys, std::vector<std::string>{"seed"});
+}
+
+TEST(SweepGuards, ConfigHashIsTheHashOfTheResolvedYamlAsJson) {
+  // Oracle: the YAML route the hash was defined by (ResolvedConfig, then YAML to JSON). The direct
+  // JSON writer must give the same JSON, so cell ids stay what they were: every bundled scenario,
+  // every planner, and values the writer spells in its own way (large and tiny numbers, lists,
+  // waypoints, a plugin's free-form options).
+  std::vector<LoadedScenario> scenarios;
+  for (const auto& e : fs::directory_iterator(fs::path(CAVEBENCH_SOURCE_DIR) / "scenarios"))
+    scenarios.push_back(LoadScenario(e.path().string()));
+  for (const std::string& planner : exploration::PlannerOptions::RegisteredPlannerNames())
+    if (planner != "plugin")
+      scenarios.push_back(
+          LoadScenario(std::string(CAVEBENCH_SOURCE_DIR) + "/scenarios/smoke.yaml", {"planner.name=" + planner}));
+  scenarios.push_back(LoadScenario(
+      std::string(CAVEBENCH_SOURCE_DIR) + "/scenarios/smoke.yaml",
+      {"planner.name=waypoints", "planner.waypoints=[[1, 2, 3.25], [4.5, 0.1, 2]]", "seed=9007199254740993",
+       "map.resolution_m=0.30000000000000004", "mission.duration_s=1e7", "sensor.noise_std_m=1e-300",
+       "planner.plugin={path: lib.so, options: {a: [1, x, 2.5], b: {c: true, d: ''}}}"}));
+  ASSERT_GT(scenarios.size(), 10u);
+  for (const LoadedScenario& l : scenarios) {
+    const nlohmann::json fast = JsonWriter::Write(l.scenario), yaml = YamlToJson(ResolvedConfig(l.scenario));
+    EXPECT_EQ(fast, yaml) << l.file << " " << (l.overrides.empty() ? "" : l.overrides.front());
+    EXPECT_EQ(ConfigHash(l.scenario), ContentHash(yaml.dump())) << l.file;
+  }
 }
 
 TEST(SweepGuards, ASetOnASweptKeyIsRefusedAndOthersApplyToEveryCell) {
