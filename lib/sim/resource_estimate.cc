@@ -71,6 +71,17 @@ ResourceEstimate EstimateResources(const Scenario& s, const Aabb& b) {
     detail = std::to_string(so.width_px) + " x " + std::to_string(so.height_px) + " pixels";
   }
   e.items.push_back({"rays of one scan", Sci(rays) + " rays (" + detail + ")", key, rays * kBytesPerRay});
+  // The octree: every voxel a scan updates lies within map.insert_range_m of the sensor (returns
+  // beyond it clear up to it and mark nothing), and the vehicle stays inside the bounds, so the map
+  // never holds more leaves than the voxels of the bounds grown by the insertion range. Counted
+  // unpruned: an upper bound (OctoMap prunes uniform free space, and a cave fills a fraction of
+  // its box).
+  const double ins = s.map.insert_range_m;
+  const double o_cells = GridCells(b.min - Vec3::Constant(ins), b.max + Vec3::Constant(ins), r);
+  e.items.push_back({"octree map",
+                     "at most " + Sci(o_cells) + " leaves of " + FormatShortest(r) +
+                         " m over the world bounds and map.insert_range_m",
+                     "map.resolution_m", o_cells * kOctreeBytesPerLeaf});
   for (const auto& i : e.items) e.total_bytes += i.bytes;
   return e;
 }

@@ -5,8 +5,9 @@
 // ending in std::bad_alloc after minutes and gigabytes.
 //
 // The figures are upper estimates of the dominant allocations (the ground-truth grid, the D*+
-// window over the whole world, one scan's rays), not a model of the whole process: the octree
-// grows with what the mission explores and is not counted. This is not a memory limiter either;
+// window over the whole world, the octree map at its largest, one scan's rays), not a model of the
+// whole process. The octree grows with what the mission explores; its bound is the voxels within
+// the insertion range of the bounds, unpruned (see the .cc). This is not a memory limiter either;
 // nothing is enforced while flying.
 #pragma once
 
@@ -39,9 +40,12 @@ struct ResourceEstimate {
 inline constexpr double kGroundTruthBytesPerCell = 10.0;
 inline constexpr double kDStarBytesPerCell = 28.0;
 inline constexpr double kBytesPerRay = 128.0;
+/// Per octree leaf: OctoMap's 16-byte node in a 32-byte heap chunk, plus its share of the inner
+/// nodes (one per 7 leaves in a full tree, each a 32-byte node and an 80-byte chunk holding its 8
+/// child pointers: 16 bytes a leaf), plus the frontier and state caches' byte or two.
+inline constexpr double kOctreeBytesPerLeaf = 50.0;
 
-/// The share of the machine's memory a run may plan to use (the rest: the octree, the process, the
-/// system).
+/// The share of the machine's memory a run may plan to use (the rest: the process, the system).
 inline constexpr double kMemoryShare = 0.8;
 
 /// The estimate of a scenario flown in a world with these bounds.

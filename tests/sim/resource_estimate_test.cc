@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "core/error.h"
 #include "sim/results.h"
 
@@ -18,14 +20,18 @@ TEST(ResourceEstimate, CountsCellsAndRaysAsComputedByHand) {
   b.min = Vec3(0, 0, 0);
   b.max = Vec3(10, 4, 2.2);
   const ResourceEstimate e = EstimateResources(s, b);
-  ASSERT_EQ(e.items.size(), 3u);
+  ASSERT_EQ(e.items.size(), 4u);
   // Ground truth: 20 x 8 x ceil(4.4) = 5 cells on the axes.
   EXPECT_DOUBLE_EQ(e.items[0].bytes, 20.0 * 8 * 5 * kGroundTruthBytesPerCell);
   // D*+: the box grown by 6.5 m on every side, [-6.5, 16.5] x [-6.5, 10.5] x [-6.5, 8.7]:
   // 46 x 34 x (ceil(17.4) - floor(-13)) = 18 + 13 = 31 cells.
   EXPECT_DOUBLE_EQ(e.items[1].bytes, 46.0 * 34 * 31 * kDStarBytesPerCell);
   EXPECT_DOUBLE_EQ(e.items[2].bytes, 16.0 * 1800 * kBytesPerRay);
-  EXPECT_DOUBLE_EQ(e.total_bytes, e.items[0].bytes + e.items[1].bytes + e.items[2].bytes);
+  // The octree: the box grown by the 10 m insertion range, [-10, 20] x [-10, 14] x [-10, 12.2]:
+  // 60 x 48 x (ceil(24.4) - floor(-20)) = 25 + 20 = 45 leaves, every one counted.
+  EXPECT_EQ(e.items[3].what, "octree map");
+  EXPECT_DOUBLE_EQ(e.items[3].bytes, 60.0 * 48 * 45 * kOctreeBytesPerLeaf);
+  EXPECT_DOUBLE_EQ(e.total_bytes, e.items[0].bytes + e.items[1].bytes + e.items[2].bytes + e.items[3].bytes);
 
   s.sensor.model = "depth-camera";
   s.sensor.width_px = 1000;
@@ -63,6 +69,29 @@ TEST(ResourceEstimate, RefusesWhatDoesNotFitNamingTheKeyAndTheSize) {
   s.sensor.channels = 2000000000;
   s.sensor.azimuth_steps = 2000000000;
   EXPECT_GT(EstimateResources(s, b).items[2].bytes, 1e20);
+}
+
+TEST(ResourceEstimate, TheOctreeOfAFineMapOnThePaperCaveIsRefusedByName) {
+  // The paper cave's bounds at 2 cm: the octree's bound, (150 + 20) x (100 + 20) x (30 + 20) m at
+  // 0.02 m, 1.3e11 leaves, is the largest item; a machine of 1 TB could not hold it.
+  Scenario s;
+  s.map.resolution_m = 0.02;
+  Aabb b;
+  b.min = Vec3(0, 0, 0);
+  b.max = Vec3(150, 100, 30);
+  const ResourceEstimate e = EstimateResources(s, b);
+  const auto big =
+      std::max_element(e.items.begin(), e.items.end(), [](const auto& x, const auto& y) { return x.bytes < y.bytes; });
+  EXPECT_EQ(big->what, "octree map");
+  EXPECT_NEAR(big->bytes, 8500.0 * 6000 * 2500 * kOctreeBytesPerLeaf, 1e-6 * big->bytes);
+  try {
+    CheckResources(s, b, "paper.yaml", 1e12);
+    ADD_FAILURE() << "accepted";
+  } catch (const InputError& err) {
+    EXPECT_EQ(err.key(), "map.resolution_m");
+    EXPECT_NE(err.message().find("octree map"), std::string::npos) << err.what();
+    EXPECT_NE(err.message().find("TB"), std::string::npos) << err.what();
+  }
 }
 
 TEST(SummaryWorldFile, RelativeToTheRunDirectoryWhenTheyShareAFolder) {
