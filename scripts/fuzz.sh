@@ -16,7 +16,7 @@ seconds=${1:-60}
 shift || true
 targets=("$@")
 if [[ ${#targets[@]} -eq 0 ]]; then
-  targets=(fuzz_scenario fuzz_set fuzz_sweep fuzz_summary fuzz_world fuzz_mesh_obj fuzz_mesh_ply fuzz_mesh_stl fuzz_mesh_dae)
+  targets=(fuzz_scenario fuzz_set fuzz_sweep fuzz_summary fuzz_world fuzz_sdf fuzz_mesh_obj fuzz_mesh_ply fuzz_mesh_stl fuzz_mesh_dae)
 fi
 build_dir=${CAVEBENCH_FUZZ_BUILD_DIR:-"$root/build-fuzz"}
 "$root/scripts/setup.sh"
@@ -44,6 +44,7 @@ seeds() {  # the seed directories of a target
     fuzz_sweep) echo "$root/scenarios" ;;
     fuzz_summary) echo "$summary_seeds" ;;
     fuzz_world) echo "$world_seeds"; echo "$root/tests/fuzz/seeds/world" ;;
+    fuzz_sdf) echo "$root/tests/fuzz/seeds/sdf" ;;
     fuzz_mesh_*) echo "$root/tests/fuzz/seeds/${1#fuzz_mesh_}" ;;
   esac
   [[ -d "$root/tests/fuzz/regressions/$1" ]] && echo "$root/tests/fuzz/regressions/$1"

@@ -1,5 +1,6 @@
 # libFuzzer targets (clang only; CAVEBENCH_FUZZ=ON): the scenario reader, --set values, the sweep
-# block, run summaries (as table and collect read them), the world-file reader and the mesh loaders, built with AddressSanitizer and UndefinedBehaviorSanitizer. Each target compiles
+# block, run summaries (as table and collect read them), the world-file reader, the mesh loaders and
+# the SDF importer, built with AddressSanitizer and UndefinedBehaviorSanitizer. Each target compiles
 # the readers' own sources (and what they call) rather than linking the module libraries, so a fuzz
 # build does not compile the whole simulator. scripts/fuzz.sh builds and runs them.
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
@@ -7,6 +8,7 @@ if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
                       "-DCMAKE_C_COMPILER=clang")
 endif()
 find_package(assimp REQUIRED)
+find_package(tinyxml2 CONFIG REQUIRED)
 # -Wshadow=local is GCC's spelling; clang has -Wshadow only (noisier), so leave it out here.
 set(CAVEBENCH_FUZZ_WARNINGS ${CAVEBENCH_WARNINGS})
 list(REMOVE_ITEM CAVEBENCH_FUZZ_WARNINGS -Wshadow=local)
@@ -25,7 +27,9 @@ function(cavebench_fuzz_objects name)
 endfunction()
 
 cavebench_fuzz_objects(cavebench_fuzz_core SOURCES ${CAVEBENCH_SOURCE_DIR}/lib/core/options.cc
-                       ${CAVEBENCH_SOURCE_DIR}/lib/core/atomic_file.cc ${CAVEBENCH_SOURCE_DIR}/lib/core/log.cc)
+                       ${CAVEBENCH_SOURCE_DIR}/lib/core/options_json.cc
+                       ${CAVEBENCH_SOURCE_DIR}/lib/core/atomic_file.cc ${CAVEBENCH_SOURCE_DIR}/lib/core/log.cc
+                       DEPS nlohmann_json::nlohmann_json)
 cavebench_fuzz_objects(cavebench_fuzz_world SOURCES ${CAVEBENCH_SOURCE_DIR}/lib/world/mesh_io.cc
                        ${CAVEBENCH_SOURCE_DIR}/lib/world/world.cc DEPS assimp::assimp)
 cavebench_fuzz_objects(cavebench_fuzz_scenario SOURCES ${CAVEBENCH_SOURCE_DIR}/lib/sim/scenario.cc
@@ -62,4 +66,8 @@ cavebench_fuzzer(fuzz_summary SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_summary.c
                  OBJECTS cavebench_fuzz_sweep cavebench_fuzz_scenario cavebench_fuzz_world cavebench_fuzz_core)
 cavebench_fuzzer(fuzz_set SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_set.cc
                  OBJECTS cavebench_fuzz_scenario cavebench_fuzz_world cavebench_fuzz_core)
+cavebench_fuzz_objects(cavebench_fuzz_sdf SOURCES ${CAVEBENCH_SOURCE_DIR}/lib/world/sdf_import.cc
+                       DEPS tinyxml2::tinyxml2)
+cavebench_fuzzer(fuzz_sdf SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_sdf.cc
+                 OBJECTS cavebench_fuzz_sdf cavebench_fuzz_world cavebench_fuzz_core)
 add_custom_target(cavebench_fuzzers DEPENDS ${CAVEBENCH_FUZZERS})

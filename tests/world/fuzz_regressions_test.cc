@@ -9,6 +9,7 @@
 
 #include "core/error.h"
 #include "world/mesh_io.h"
+#include "world/sdf_import.h"
 #include "world/world.h"
 #include "test_meshes.h"
 #include <fstream>
@@ -55,6 +56,37 @@ TEST(FuzzRegressions, WorldInputsThrowInputError) {
     EXPECT_THROW(LoadWorld((dir / "world.yaml").string()), InputError) << p;
   }
   EXPECT_GE(n, 1u);
+}
+
+TEST(FuzzRegressions, SdfSeedsAndInputsParseOrThrowInputError) {
+  // The fuzz_sdf target's directory: a model path with one model and a mesh beside the world.
+  const fs::path dir = fs::path(CAVEBENCH_BINARY_DIR) / "test_tmp" / "world" / "fuzz_sdf";
+  fs::remove_all(dir);
+  fs::create_directories(dir / "models" / "tile");
+  std::ofstream(dir / "box.obj") << "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\nf 1 2 4\nf 1 3 4\nf 2 3 4\n";
+  std::ofstream(dir / "models" / "tile" / "tile.obj") << "v 0 0 0\nv 2 0 0\nv 0 2 0\nf 1 2 3\n";
+  std::ofstream(dir / "models" / "tile" / "model.sdf")
+      << "<?xml version='1.0'?>\n<sdf version='1.6'><model name='tile'><link name='link'><collision name='c'>"
+         "<geometry><mesh><uri>model://tile/tile.obj</uri></mesh></geometry></collision></link></model></sdf>\n";
+  SdfImportOptions options;
+  options.model_paths = {(dir / "models").string()};
+  options.ground_planes = true;
+  std::vector<fs::path> inputs = Inputs("fuzz_sdf");
+  for (const auto& e : fs::directory_iterator(fs::path(CAVEBENCH_SOURCE_DIR) / "tests" / "fuzz" / "seeds" / "sdf"))
+    inputs.push_back(e.path());
+  size_t parsed = 0;
+  for (const fs::path& p : inputs) {
+    fs::copy_file(p, dir / "world.sdf", fs::copy_options::overwrite_existing);
+    try {
+      const SdfWorld w = ParseSdfWorld((dir / "world.sdf").string(), options);
+      ++parsed;
+      for (const auto& g : w.geometries) EXPECT_TRUE(g.T_world_geometry.matrix().allFinite()) << p;
+    } catch (const InputError&) {
+    }
+  }
+  // The seeds reach the importer's geometry, not only its XML errors: two of three parse (the
+  // third includes a model that is missing).
+  EXPECT_GE(parsed, 2u);
 }
 
 }  // namespace
