@@ -9,7 +9,7 @@ if(TARGET cavebench_sim)
       ${CMAKE_CURRENT_SOURCE_DIR}/navigator_test.cc
     DEPS cavebench::sim)
   cavebench_test(planners_e2e_test
-    SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/planners_e2e_test.cc
+    SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/planners_e2e_test.cc ${CMAKE_CURRENT_SOURCE_DIR}/open_worlds_test.cc
     DEPS cavebench::sim)
   cavebench_test(stress_worlds_test
     SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/stress_worlds_test.cc
