@@ -10,12 +10,13 @@
 
 #include "sim/results.h"
 #include "sim/scenario.h"
-#include "sim/sweep.h"
+#include "batch/sweep.h"
 
 namespace {
 
 using namespace cb;
 using namespace cb::sim;
+using namespace cb::batch;
 
 Scenario RefScenario() {
   return LoadScenario(std::string(CAVEBENCH_SOURCE_DIR) + "/scenarios/smoke_ref.yaml").scenario;

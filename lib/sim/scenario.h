@@ -54,7 +54,8 @@ struct MissionOptions {
       "fly home when exploration is over or the budget is nearly spent, and end the mission there");
     v("control_rate_hz", control_rate_hz, "controller rate (Hz)", Check::Range(1.0, 1000.0));
     v("trajectory_rate_hz", trajectory_rate_hz, "trajectory.csv rows per second", Check::Range(0.1, 1000.0));
-    v("stop_on_collision", stop_on_collision, "end the mission at the first collision (false: count and record every contact, push the body back out)");
+    v("stop_on_collision", stop_on_collision,
+      "end the mission at the first collision (false: count and record every contact, push the body back out)");
     v("stuck_timeout_s", stuck_timeout_s,
       "no goal, or less than 0.5 m of progress, for this long ends the mission as stuck (s)", Check::Positive());
     v("known_space_only", known_space_only,

@@ -22,6 +22,10 @@ namespace cb::batch {
 namespace {
 
 namespace fs = std::filesystem;
+using sim::LoadedScenario;
+using sim::LoadScenario;
+using sim::ResolvedConfig;
+using sim::YamlToJson;
 using testing::FreshDir;
 using testing::Shell;
 using testing::ShortScenario;

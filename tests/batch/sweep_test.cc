@@ -36,7 +36,7 @@ TEST(SweepPlan, ThePaperTableFliesFiveNoisySeedsPerPlanner) {
   const SweepPlan plan = PlanSweep(path);
   std::map<std::string, std::set<uint64_t>> seeds;
   for (const SweepCell& c : plan.cells) {
-    const LoadedScenario l = LoadCell(plan, c, path);
+    const sim::LoadedScenario l = LoadCell(plan, c, path);
     EXPECT_DOUBLE_EQ(l.scenario.sensor.noise_std_m, 0.03) << c.id;
     seeds[l.scenario.planner.name].insert(l.scenario.seed);
   }
