@@ -54,8 +54,8 @@ TEST(SweepGuards, ConfigHashIsTheHashOfTheResolvedYamlAsJson) {
   // every planner, and values the writer spells in its own way (large and tiny numbers, lists,
   // waypoints, a plugin's free-form options).
   std::vector<LoadedScenario> scenarios;
-  for (const auto& e : fs::directory_iterator(fs::path(CAVEBENCH_SOURCE_DIR) / "scenarios"))
-    scenarios.push_back(LoadScenario(e.path().string()));
+  for (const auto& e : fs::recursive_directory_iterator(fs::path(CAVEBENCH_SOURCE_DIR) / "scenarios"))
+    if (e.is_regular_file() && e.path().extension() == ".yaml") scenarios.push_back(LoadScenario(e.path().string()));
   for (const std::string& planner : exploration::PlannerOptions::RegisteredPlannerNames())
     if (planner != "plugin")
       scenarios.push_back(

@@ -262,7 +262,7 @@ TEST(StressMission, DISABLED_LowPassageClosedAt05) {
 // 4.6 s; z = 4.0 is not a voxel boundary at 0.3 m: the class is the unseen ceiling overhead).
 TEST(StressMission, DISABLED_LowPassageAt03) {
   const Flight f = FlyStress("low_passage", "low_passage_03",
-                             {"map.resolution_m=0.3", "vehicle.radius_m=0.3", "path_planner.vehicle_radius_m=0.3"});
+                             {"map.resolution_m=0.3", "vehicle.radius_m=0.3"});
   EXPECT_TRUE(f.track.Visits({12.5, 0, 0}, {20, 8, 4})) << "never went through the passage";
 }
 
