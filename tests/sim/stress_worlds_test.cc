@@ -261,8 +261,7 @@ TEST(StressMission, DISABLED_LowPassageClosedAt05) {
 // DISABLED: the same ceiling contact as at 0.5 m (room A, z 3.7 under z = 4.0, from 9.7 s for
 // 4.6 s; z = 4.0 is not a voxel boundary at 0.3 m: the class is the unseen ceiling overhead).
 TEST(StressMission, DISABLED_LowPassageAt03) {
-  const Flight f = FlyStress("low_passage", "low_passage_03",
-                             {"map.resolution_m=0.3", "vehicle.radius_m=0.3"});
+  const Flight f = FlyStress("low_passage", "low_passage_03", {"map.resolution_m=0.3", "vehicle.radius_m=0.3"});
   EXPECT_TRUE(f.track.Visits({12.5, 0, 0}, {20, 8, 4})) << "never went through the passage";
 }
 
