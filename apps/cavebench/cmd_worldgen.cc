@@ -7,6 +7,7 @@
 #include "apps/cavebench/commands.h"
 #include "core/error.h"
 #include "world/cave_generator.h"
+#include "world/mine_generator.h"
 #include "world/mesh_io.h"
 #include "world/world.h"
 
@@ -23,11 +24,13 @@ struct WorldgenArgs {
 void GenerateOne(const std::string& preset, const WorldgenArgs& args) {
   namespace fs = std::filesystem;
   const auto t0 = std::chrono::steady_clock::now();
-  const world::CaveGeneratorOptions opt = world::CavePreset(preset, args.seed);
-  const world::GeneratedCave cave = world::GenerateCave(opt);
+  // "mine" is the drift-network generator's preset (worlds/large_mine.yaml), the others caves.
+  const bool mine = preset == "mine";
+  const world::GeneratedCave cave = mine ? world::GenerateMine(world::MinePreset(args.seed))
+                                         : world::GenerateCave(world::CavePreset(preset, args.seed));
   const double gen_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
-  const std::string name = preset + "_cave";
+  const std::string name = mine ? "large_mine" : preset + "_cave";
   fs::create_directories(args.out);
   const fs::path ply = fs::path(args.out) / (name + ".ply");
   const fs::path yaml = fs::path(args.out) / (name + ".yaml");
@@ -59,14 +62,15 @@ void GenerateOne(const std::string& preset, const WorldgenArgs& args) {
 void RegisterWorldgenCommand(CLI::App& app) {
   auto args = std::make_shared<WorldgenArgs>();
   auto* cmd = app.add_subcommand("worldgen", "Regenerate the procedural cave worlds (mesh + world file)");
-  cmd->add_option("--preset", args->preset, "small, paper, multilevel or all")
-      ->check(CLI::IsMember({"small", "paper", "multilevel", "all"}))
+  cmd->add_option("--preset", args->preset, "small, paper, multilevel, mine (large_mine) or all")
+      ->check(CLI::IsMember({"small", "paper", "multilevel", "mine", "all"}))
       ->capture_default_str();
   cmd->add_option("--seed", args->seed, "generator seed")->capture_default_str();
   cmd->add_option("--out", args->out, "output directory")->capture_default_str();
   cmd->callback([args] {
     if (args->preset == "all") {
       for (const auto& p : world::CavePresetNames()) GenerateOne(p, *args);
+      GenerateOne("mine", *args);
     } else {
       GenerateOne(args->preset, *args);
     }

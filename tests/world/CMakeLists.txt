@@ -5,6 +5,7 @@ cavebench_test(world_test
     ${CMAKE_CURRENT_SOURCE_DIR}/world_test.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/embree_scene_test.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/cave_generator_test.cc
+    ${CMAKE_CURRENT_SOURCE_DIR}/mine_generator_test.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/ground_truth_test.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_regressions_test.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/sdf_import_test.cc
