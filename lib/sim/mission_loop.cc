@@ -94,7 +94,10 @@ void MissionLoop::Sense(double t, const vehicle::State& s) {
     T_world_sensor.linear() = RotationRPY(s.roll, s.pitch, s.yaw);
     T_world_sensor.translation() = s.p;
     c_.sensor->ScanInto(T_world_sensor, t, scan_index_++, &scan);
-    if (run_options_.profile) scan_poses_.push_back({T_world_sensor, t});
+    if (run_options_.profile) {
+      scan_poses_.push_back({T_world_sensor, t});
+      profiler_->at_scan.push_back(profiler_->stages);
+    }
     profiler_->second.sensor += w.ElapsedSeconds();
   }
   map_.Submit(scan, s, t);

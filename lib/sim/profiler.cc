@@ -38,8 +38,42 @@ double PeakRssMb() {
   return static_cast<double>(u.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB on Linux
 }
 
+namespace {
+
+// Each stage's wall time per scan (ms) over the first and the last tenth of the scans: the
+// differences of the totals at the tenth's first scan and at the scan after its last (the end of
+// the mission for the last tenth).
+void PrintTenths(const StageTimes& end, const std::vector<StageTimes>& at_scan) {
+  const size_t n = at_scan.size(), tenth = n / 10;
+  if (tenth == 0) return;
+  const StageTimes &a0 = at_scan[0], &a1 = at_scan[tenth], &b0 = at_scan[n - tenth];
+  struct Row {
+    const char* name;
+    double StageTimes::*field;
+  };
+  const Row rows[] = {{"sensor", &StageTimes::sensor},
+                      {"filter", &StageTimes::filter},
+                      {"map update", &StageTimes::mapping},
+                      {"frontiers", &StageTimes::frontiers},
+                      {"path map", &StageTimes::path_map},
+                      {"planning", &StageTimes::planner},
+                      {"path planning", &StageTimes::path_planning},
+                      {"control", &StageTimes::control}};
+  std::printf("  per scan over the first and the last tenth of the scans (%zu each), ms:\n", tenth);
+  std::printf("  %-14s %9s %9s %7s\n", "", "first", "last", "ratio");
+  const double per = 1e3 / static_cast<double>(tenth);
+  for (const Row& r : rows) {
+    // The map update's row is the mapping stage less the filter, as in the table above.
+    auto value = [&](const StageTimes& s) { return s.*r.field - (r.field == &StageTimes::mapping ? s.filter : 0.0); };
+    const double first = (value(a1) - value(a0)) * per, last = (value(end) - value(b0)) * per;
+    std::printf("  %-14s %9.3f %9.3f %7.2f\n", r.name, first, last, first > 0 ? last / first : 0.0);
+  }
+}
+
+}  // namespace
+
 void PrintProfile(const StageTimes& st, double sim_time, double wall_s, double map_memory_mb, bool map_waits,
-                  sensor::Sensor& sensor, const std::vector<ScanPose>& scans) {
+                  sensor::Sensor& sensor, const std::vector<ScanPose>& scans, const std::vector<StageTimes>& at_scan) {
   PointScan again;
   Stopwatch cast_watch;
   for (size_t i = 0; i < scans.size(); ++i) sensor.ScanInto(scans[i].T_world_sensor, scans[i].t_s, i, &again);
@@ -83,6 +117,7 @@ void PrintProfile(const StageTimes& st, double sim_time, double wall_s, double m
         st.map_wait_at[static_cast<int>(JoinSite::kAtScan)], st.map_wait_at[static_cast<int>(JoinSite::kAtPlanning)],
         st.map_wait_at[static_cast<int>(JoinSite::kAtPathPlan)],
         st.map_wait_at[static_cast<int>(JoinSite::kElsewhere)]);
+  PrintTenths(st, at_scan);
 }
 
 }  // namespace cb::sim

@@ -45,10 +45,13 @@ struct SecondTimes {
   double sensor = 0, mapping = 0, planner = 0, control = 0;
 };
 
-/// The loop's stage clocks: the totals and the current second's share.
+/// The loop's stage clocks: the totals and the current second's share; with `run --profile`, the
+/// totals as they stood at each scan (so the cost per scan over any stretch of the mission is a
+/// difference of two of them).
 struct Profiler {
   StageTimes stages;
   SecondTimes second;
+  std::vector<StageTimes> at_scan;
 };
 
 /// Peak resident set size of this process so far (MB), from getrusage.
@@ -63,8 +66,11 @@ struct ScanPose {
 /// What `run --profile` prints after a mission: the real-time factor, the raycast-only bound
 /// (the same scans cast again with nothing else done, in this run, on this machine: the same
 /// poses, times and scan indices, so the same rays and noise), peak memory, every stage's wall
-/// time and share, and, with the map pipeline, where the main thread waited for the map.
+/// time and share, with the map pipeline where the main thread waited for the map, and each
+/// stage's wall time per scan over the first and the last tenth of the scans (`at_scan`, the
+/// totals at each scan; a map update that runs beside the flight is counted at its join, at most a
+/// scan late), so growth with the mission's length shows as their ratio.
 void PrintProfile(const StageTimes& st, double sim_time_s, double wall_s, double map_memory_mb, bool map_waits,
-                  sensor::Sensor& sensor, const std::vector<ScanPose>& scans);
+                  sensor::Sensor& sensor, const std::vector<ScanPose>& scans, const std::vector<StageTimes>& at_scan);
 
 }  // namespace cb::sim
