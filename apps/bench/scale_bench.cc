@@ -138,8 +138,7 @@ struct Rig {
   }
 
   // One scan through every stage; the planning calls on every kPlanEvery-th scan.
-  void Feed(const PointScan& scan, const vehicle::State& state, double t, uint64_t index, int tenth,
-            const Vec3& home) {
+  void Feed(const PointScan& scan, const vehicle::State& state, double t, uint64_t index, int tenth, const Vec3& home) {
     const mapping::ChangeSet* ch = nullptr;
     Time(kIntegrate, tenth, [&] { ch = &map->Integrate(scan); });
     Time(kSurface, tenth, [&] { surface.Add(scan); });
@@ -226,11 +225,12 @@ void PrintTable(const Replay& r) {
   std::printf("  ground truth: paper %.1f MB in %.2f s, large mine %.1f MB in %.2f s\n",
               r.paper->c.truth.cells.size() / 1e6, r.paper->setup.ground_truth, r.mine->c.truth.cells.size() / 1e6,
               r.mine->setup.ground_truth);
-  std::printf("  D*+ window over the bounds: paper %zu cells (%.0f MB, built in %.2f s), mine %zu cells (%.0f MB, %.2f s)\n",
-              r.paper->bounded->num_cells(), r.paper->bounded->GridBytes() / 1e6, r.paper->bounded_first_s,
-              r.mine->bounded->num_cells(), r.mine->bounded->GridBytes() / 1e6, r.mine->bounded_first_s);
-  std::printf("  %-16s %12s %12s %8s %14s %14s\n", "stage (per call)", "paper ms", "mine ms", "ratio",
-              "mine first ms", "mine last ms");
+  std::printf(
+      "  D*+ window over the bounds: paper %zu cells (%.0f MB, built in %.2f s), mine %zu cells (%.0f MB, %.2f s)\n",
+      r.paper->bounded->num_cells(), r.paper->bounded->GridBytes() / 1e6, r.paper->bounded_first_s,
+      r.mine->bounded->num_cells(), r.mine->bounded->GridBytes() / 1e6, r.mine->bounded_first_s);
+  std::printf("  %-16s %12s %12s %8s %14s %14s\n", "stage (per call)", "paper ms", "mine ms", "ratio", "mine first ms",
+              "mine last ms");
   for (int s = 0; s < kStages; ++s) {
     const StageClock &p = r.paper->clock[s], &m = r.mine->clock[s];
     const double pm = StageClock::Ms(p.total_s, p.calls), mm = StageClock::Ms(m.total_s, m.calls);

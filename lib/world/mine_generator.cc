@@ -144,8 +144,7 @@ MineLayout Layout(const MineGeneratorOptions& o) {
       d.c = row_y(j);
       draw(d);
       d.s0 = col_x(0) - d.half_w;
-      const bool full =
-          (l == 0 && j == 0) || rng.Uniform() >= o.short_drift_fraction || reach_col[l] > cols - 2;
+      const bool full = (l == 0 && j == 0) || rng.Uniform() >= o.short_drift_fraction || reach_col[l] > cols - 2;
       const int last = full ? cols - 1 : rng.UniformInt(reach_col[l], cols - 2);
       d.s1 = col_x(last) + (full ? d.half_w : 0.6 * o.cross_cut_spacing_m);
       d.floor_a = d.floor_b = floor_of(l);

@@ -26,24 +26,24 @@
 namespace cb::world {
 
 struct MineGeneratorOptions {
-  uint64_t seed = 1;                   // everything random derives from it
-  Vec3 size_m = Vec3(530, 270, 30);    // the mine fits in [0, size_m] (m)
-  int levels = 2;                      // stacked levels, joined by ramps
-  double first_floor_m = 3.0;          // floor height of the lowest level (m)
-  double level_spacing_m = 15.0;       // floor-to-floor height between levels (m)
-  int main_drifts = 5;                 // drifts along x per level
-  double cross_cut_spacing_m = 40.0;   // spacing of the cross-cuts along x (m)
-  double cross_cut_keep = 0.75;        // probability that a cross-cut is driven
-  double short_drift_fraction = 0.3;   // probability that a main drift ends short (a dead end)
-  double edge_margin_m = 10.0;         // distance of the outermost drift axes from the box's sides (m)
-  double width_min_m = 4.0;            // drift width range (m)
+  uint64_t seed = 1;                  // everything random derives from it
+  Vec3 size_m = Vec3(530, 270, 30);   // the mine fits in [0, size_m] (m)
+  int levels = 2;                     // stacked levels, joined by ramps
+  double first_floor_m = 3.0;         // floor height of the lowest level (m)
+  double level_spacing_m = 15.0;      // floor-to-floor height between levels (m)
+  int main_drifts = 5;                // drifts along x per level
+  double cross_cut_spacing_m = 40.0;  // spacing of the cross-cuts along x (m)
+  double cross_cut_keep = 0.75;       // probability that a cross-cut is driven
+  double short_drift_fraction = 0.3;  // probability that a main drift ends short (a dead end)
+  double edge_margin_m = 10.0;        // distance of the outermost drift axes from the box's sides (m)
+  double width_min_m = 4.0;           // drift width range (m)
   double width_max_m = 6.0;
-  double height_min_m = 3.0;           // drift height range (m)
+  double height_min_m = 3.0;  // drift height range (m)
   double height_max_m = 5.0;
-  int ramps_per_level_pair = 3;        // ramps between consecutive levels
-  double ramp_grade = 0.14;            // rise over run of a ramp
-  double voxel_size_m = 0.4;           // SDF voxel size (m)
-  double adaptivity = 0.5;             // volumeToMesh adaptivity (0: a quad per voxel face)
+  int ramps_per_level_pair = 3;  // ramps between consecutive levels
+  double ramp_grade = 0.14;      // rise over run of a ramp
+  double voxel_size_m = 0.4;     // SDF voxel size (m)
+  double adaptivity = 0.5;       // volumeToMesh adaptivity (0: a quad per voxel face)
 
   template <class V>
   void Visit(V& v) {
@@ -55,8 +55,7 @@ struct MineGeneratorOptions {
     v("main_drifts", main_drifts, "drifts along x per level", Check::Range(2, 50));
     v("cross_cut_spacing_m", cross_cut_spacing_m, "spacing of the cross-cuts (m)", Check::Positive());
     v("cross_cut_keep", cross_cut_keep, "probability that a cross-cut is driven", Check::Range(0.0, 1.0));
-    v("short_drift_fraction", short_drift_fraction, "probability that a main drift ends short",
-      Check::Range(0.0, 1.0));
+    v("short_drift_fraction", short_drift_fraction, "probability that a main drift ends short", Check::Range(0.0, 1.0));
     v("edge_margin_m", edge_margin_m, "distance of the outermost drift axes from the box's sides (m)",
       Check::Positive());
     v("width_min_m", width_min_m, "smallest drift width (m)", Check::Positive());
@@ -70,7 +69,8 @@ struct MineGeneratorOptions {
   }
 };
 
-/// The "large" mine: 530 x 270 x 30 m (drifts over about 515 x 255 m), two levels, five main drifts a level, three ramps.
+/// The "large" mine: 530 x 270 x 30 m (drifts over about 515 x 255 m), two levels, five main drifts a level, three
+/// ramps.
 MineGeneratorOptions MinePreset(uint64_t seed = 1);
 
 /// Generates a mine. Deterministic: the same options give a bit-identical mesh. Of the features,
