@@ -73,6 +73,10 @@ void MapStage::Update() {
     path_planner_->UpdateMap(map_.tree(), changed_keys_);
     // The returns the map inserted as hits (those within the insertion range), for the path
     // planner's clearance from returns in voxels the map calls free.
+    if (!path_planner_->options().return_clearance) {
+      u.path_map_s = w.ElapsedSeconds();
+      return;
+    }
     returns_.clear();
     const double range = std::min(map_.options().insert_range_m, map_.options().crop_max_range_m);
     const double min_range = map_.options().crop_min_range_m;
