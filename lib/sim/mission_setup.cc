@@ -1,5 +1,6 @@
 #include "sim/mission_setup.h"
 
+#include "core/log.h"
 #include "core/rng.h"
 #include "core/timer.h"
 #include "exploration/planner_registry.h"
@@ -9,6 +10,14 @@ namespace cb::sim {
 
 MissionComponents BuildMission(const LoadedScenario& loaded, StageTimes* st) {
   const Scenario& sc = loaded.scenario;
+  // The map cannot say where in a voxel its rock lies, so D*+ keeps a body clear of whole voxels
+  // (box to box): every cell beside an occupied voxel is impassable whatever the radius. A body
+  // smaller than half a voxel is therefore held as far from the rock as one of half a voxel.
+  if (sc.vehicle.radius_m < 0.5 * sc.map.resolution_m)
+    CB_WARN(loaded.file << ": vehicle.radius_m " << sc.vehicle.radius_m << " m is less than half of map.resolution_m "
+                        << sc.map.resolution_m << " m: the path planner blocks every cell beside an occupied voxel, "
+                        << "so a passage needs three free voxels (" << 3.0 * sc.map.resolution_m
+                        << " m) between its walls however small the body");
   MissionComponents c;
   Stopwatch setup_watch;
   c.world = world::LoadWorld(loaded.world_path.string());
