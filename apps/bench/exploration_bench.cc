@@ -47,6 +47,7 @@
 #include <string>
 #include <vector>
 
+#include "poses.h"
 #include "core/rng.h"
 #include "exploration/frontiers.h"
 #include "exploration/ref_planner.h"
@@ -64,27 +65,7 @@ constexpr int kTail = 50;
 // The mission loop's sensor stream id (lib/sim/mission_setup.h, kSensorStream).
 constexpr uint64_t kSensorStream = 1;
 
-struct PoseRow {
-  double t_s, x, y, z, roll, pitch, yaw;
-};
-
-std::vector<PoseRow> ReadPoses(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error("exploration_bench: cannot read " + path);
-  std::vector<PoseRow> rows;
-  std::string line;
-  std::getline(in, line);  // header
-  while (std::getline(in, line)) {
-    if (line.empty()) continue;
-    std::replace(line.begin(), line.end(), ',', ' ');
-    std::istringstream ss(line);
-    PoseRow r;
-    if (!(ss >> r.t_s >> r.x >> r.y >> r.z >> r.roll >> r.pitch >> r.yaw))
-      throw std::runtime_error("exploration_bench: bad row in " + path + ": " + line);
-    rows.push_back(r);
-  }
-  return rows;
-}
+using bench::PoseRow;
 
 // One timed scan: its change set, and the vehicle state and time at it.
 struct TimedScan {
@@ -118,7 +99,8 @@ struct Replay {
                                                         sc.planner.goal_tolerance_m);
     frontier_options = planner->frontiers().options();
 
-    const std::vector<PoseRow> poses = ReadPoses(src + "/apps/bench/data/paper_cave_ref_paper_600s.csv");
+    const std::vector<PoseRow> poses =
+        bench::ReadPoses(src + "/apps/bench/data/paper_cave_ref_paper_600s.csv", "exploration_bench");
     growth_s = 600.0;
     if (const char* e = std::getenv("CAVEBENCH_BENCH_GROWTH_S")) growth_s = std::atof(e);
     PointScan scan;

@@ -42,6 +42,7 @@
 #include <string>
 #include <vector>
 
+#include "poses.h"
 #include "core/timer.h"
 #include "exploration/planner_registry.h"
 #include "mapping/obstacle_points.h"
@@ -60,27 +61,7 @@ const char* const kStageNames[kStages] = {"integrate", "surface",         "cover
                                           "path_map",  "path_map_bounds", "ref_plan", "mb_plan"};
 constexpr int kPlanEvery = 10;
 
-struct PoseRow {
-  double t_s, x, y, z, roll, pitch, yaw;
-};
-
-std::vector<PoseRow> ReadPoses(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error("scale_bench: cannot read " + path);
-  std::vector<PoseRow> rows;
-  std::string line;
-  std::getline(in, line);  // header
-  while (std::getline(in, line)) {
-    if (line.empty()) continue;
-    std::replace(line.begin(), line.end(), ',', ' ');
-    std::istringstream ss(line);
-    PoseRow r;
-    if (!(ss >> r.t_s >> r.x >> r.y >> r.z >> r.roll >> r.pitch >> r.yaw))
-      throw std::runtime_error("scale_bench: bad row in " + path + ": " + line);
-    rows.push_back(r);
-  }
-  return rows;
-}
+using bench::PoseRow;
 
 // Wall time per stage: the total, the call count, and the totals over the first and last tenth.
 struct StageClock {
@@ -190,7 +171,8 @@ struct Replay {
     paper = std::make_unique<Rig>(std::vector<std::string>{});
     mine = std::make_unique<Rig>(std::vector<std::string>{"world=" + src + "/worlds/large_mine.yaml"});
     if (const char* e = std::getenv("CAVEBENCH_BENCH_GROWTH_S")) growth_s = std::atof(e);
-    std::vector<PoseRow> poses = ReadPoses(src + "/apps/bench/data/paper_cave_ref_paper_600s.csv");
+    std::vector<PoseRow> poses =
+        bench::ReadPoses(src + "/apps/bench/data/paper_cave_ref_paper_600s.csv", "scale_bench");
     poses.erase(std::remove_if(poses.begin(), poses.end(), [&](const PoseRow& r) { return r.t_s > growth_s - 0.05; }),
                 poses.end());
     scans = poses.size();

@@ -14,6 +14,7 @@ cavebench_module(world
     ${CMAKE_CURRENT_SOURCE_DIR}/world.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/cave_generator.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/mine_generator.cc
+    ${CMAKE_CURRENT_SOURCE_DIR}/level_set_mesh.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/ground_truth.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/sdf_import.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/world_info.cc

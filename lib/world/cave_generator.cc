@@ -1,7 +1,6 @@
 #include "world/cave_generator.h"
 
 #include <openvdb/openvdb.h>
-#include <openvdb/tools/VolumeToMesh.h>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
@@ -13,6 +12,7 @@
 #include "core/error.h"
 #include "core/rng.h"
 #include "world/embree_scene.h"
+#include "world/level_set_mesh.h"
 #include "world/mesh_io.h"
 
 namespace cb::world {
@@ -620,9 +620,8 @@ SdfGrid SampleSdf(const CaveGeneratorOptions& o, const CaveBox& box, std::vector
   return grid;
 }
 
-// The zero level set of the field as a triangle mesh: an OpenVDB level set meshed by
-// volumeToMesh with its quads split into triangles, wound so the normals face the free space.
-// Frees the field once the level set holds it.
+// The zero level set of the field as a triangle mesh (LevelSetMesh). Frees the field once the
+// level set holds it.
 TriangleMesh MeshSdf(SdfGrid&& sdf) {
   const double vs = sdf.vs;
   const double band = sdf.band;
@@ -645,35 +644,7 @@ TriangleMesh MeshSdf(SdfGrid&& sdf) {
   }
   sdf.phi.clear();
   sdf.phi.shrink_to_fit();
-  std::vector<openvdb::Vec3s> points;
-  std::vector<openvdb::Vec3I> tris;
-  std::vector<openvdb::Vec4I> quads;
-  openvdb::tools::volumeToMesh(*grid, points, tris, quads, 0.0, 0.0);
-
-  TriangleMesh mesh;
-  mesh.vertices.reserve(points.size());
-  for (const auto& p : points) mesh.vertices.emplace_back(p.x(), p.y(), p.z());
-  mesh.triangles.reserve(tris.size() + 2 * quads.size());
-  for (const auto& t : tris)
-    mesh.triangles.emplace_back(static_cast<int>(t[0]), static_cast<int>(t[1]), static_cast<int>(t[2]));
-  for (const auto& q : quads) {
-    // Split along the shorter diagonal (better-shaped triangles), keeping the quad's winding.
-    const int v0 = static_cast<int>(q[0]), v1 = static_cast<int>(q[1]), v2 = static_cast<int>(q[2]),
-              v3 = static_cast<int>(q[3]);
-    const auto& V = mesh.vertices;
-    if ((V[v0] - V[v2]).squaredNorm() <= (V[v1] - V[v3]).squaredNorm()) {
-      mesh.triangles.emplace_back(v0, v1, v2);
-      mesh.triangles.emplace_back(v0, v2, v3);
-    } else {
-      mesh.triangles.emplace_back(v0, v1, v3);
-      mesh.triangles.emplace_back(v1, v2, v3);
-    }
-  }
-  if (mesh.empty()) throw InputError("", "", "cave generator produced an empty mesh (check the options)");
-  // Normals must face the free space: the enclosed (free) region then has negative signed volume.
-  if (SignedVolume(mesh) > 0)
-    for (auto& t : mesh.triangles) std::swap(t[1], t[2]);
-  return mesh;
+  return LevelSetMesh(*grid, 0.0, "cave generator");
 }
 
 }  // namespace

@@ -1,7 +1,6 @@
 #include "world/mine_generator.h"
 
 #include <openvdb/openvdb.h>
-#include <openvdb/tools/VolumeToMesh.h>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
@@ -13,6 +12,7 @@
 #include "core/error.h"
 #include "core/rng.h"
 #include "world/embree_scene.h"
+#include "world/level_set_mesh.h"
 #include "world/mesh_io.h"
 
 namespace cb::world {
@@ -236,37 +236,6 @@ double SampleInto(const MineGeneratorOptions& o, const std::vector<Drift>& drift
   return static_cast<double>(free) * vs * vs * vs;
 }
 
-// The level set's zero crossing as triangles (quads split along the shorter diagonal), wound so
-// the normals face the free space.
-TriangleMesh Mesh(const openvdb::FloatGrid& grid, double adaptivity) {
-  std::vector<openvdb::Vec3s> points;
-  std::vector<openvdb::Vec3I> tris;
-  std::vector<openvdb::Vec4I> quads;
-  openvdb::tools::volumeToMesh(grid, points, tris, quads, 0.0, adaptivity);
-  TriangleMesh mesh;
-  mesh.vertices.reserve(points.size());
-  for (const auto& p : points) mesh.vertices.emplace_back(p.x(), p.y(), p.z());
-  mesh.triangles.reserve(tris.size() + 2 * quads.size());
-  for (const auto& t : tris)
-    mesh.triangles.emplace_back(static_cast<int>(t[0]), static_cast<int>(t[1]), static_cast<int>(t[2]));
-  for (const auto& q : quads) {
-    const int v0 = static_cast<int>(q[0]), v1 = static_cast<int>(q[1]), v2 = static_cast<int>(q[2]),
-              v3 = static_cast<int>(q[3]);
-    const auto& V = mesh.vertices;
-    if ((V[v0] - V[v2]).squaredNorm() <= (V[v1] - V[v3]).squaredNorm()) {
-      mesh.triangles.emplace_back(v0, v1, v2);
-      mesh.triangles.emplace_back(v0, v2, v3);
-    } else {
-      mesh.triangles.emplace_back(v0, v1, v3);
-      mesh.triangles.emplace_back(v1, v2, v3);
-    }
-  }
-  if (mesh.empty()) throw InputError("", "", "mine generator produced an empty mesh (check the options)");
-  if (SignedVolume(mesh) > 0)
-    for (auto& t : mesh.triangles) std::swap(t[1], t[2]);
-  return mesh;
-}
-
 }  // namespace
 
 GeneratedCave GenerateMine(const MineGeneratorOptions& o) {
@@ -286,7 +255,7 @@ GeneratedCave GenerateMine(const MineGeneratorOptions& o) {
   auto grid = openvdb::FloatGrid::create(static_cast<float>(3.0 * o.voxel_size_m));
   grid->setGridClass(openvdb::GRID_LEVEL_SET);
   out.features.sdf_free_volume_m3 = SampleInto(o, layout.drifts, *grid);
-  out.mesh = Mesh(*grid, o.adaptivity);
+  out.mesh = LevelSetMesh(*grid, o.adaptivity, "mine generator");
   out.bounds = Aabb{Vec3::Zero(), o.size_m};
   out.start.x = layout.start.x();
   out.start.y = layout.start.y();

@@ -31,21 +31,6 @@ namespace {
 
 using world::TriangleMesh;
 
-/// A closed box [lo, hi] wound outwards (a solid).
-TriangleMesh Solid(const Vec3& lo, const Vec3& hi) {
-  TriangleMesh m;
-  for (int i = 0; i < 8; ++i)
-    m.vertices.emplace_back(static_cast<float>((i & 1) ? hi.x() : lo.x()),
-                            static_cast<float>((i & 2) ? hi.y() : lo.y()),
-                            static_cast<float>((i & 4) ? hi.z() : lo.z()));
-  const int quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
-  for (const auto& q : quads) {
-    m.triangles.emplace_back(q[0], q[1], q[2]);
-    m.triangles.emplace_back(q[0], q[2], q[3]);
-  }
-  return m;
-}
-
 /// One rectangle of a single surface: the corner c and the edges u and v.
 TriangleMesh Quad(const Vec3& c, const Vec3& u, const Vec3& v) {
   TriangleMesh m;
@@ -76,7 +61,7 @@ OpenWorld Drift() {
       {Vec3(0, 4.05, -0.05), Vec3(16.05, 4.45, 3.0)},       // right wall
       {Vec3(15.95, -0.45, -0.05), Vec3(16.45, 4.45, 3.0)},  // end wall
   };
-  for (const Aabb& s : w.solids) w.mesh.Append(Solid(s.min, s.max));
+  for (const Aabb& s : w.solids) w.mesh.Append(testing::Room(s.min, s.max));  // a closed box, wound outwards
   w.bounds = {Vec3(-2, -1, -1), Vec3(17, 5, 4)};
   w.start = Vec3(2, 2, 1.5);
   w.kind = world::GroundTruth::Kind::kSolidsInBounds;

@@ -17,14 +17,15 @@ inline std::filesystem::path FreshDir(const std::string& name) {
   return dir;
 }
 
-/// A closed box [lo, hi], normals facing inwards (a room seen from inside).
+/// A closed box [lo, hi], its normals facing outwards (positive signed volume): a room around a start
+/// inside it, or a solid inside larger bounds.
 inline world::TriangleMesh Room(const Vec3& lo, const Vec3& hi) {
   world::TriangleMesh m;
   for (int i = 0; i < 8; ++i)
     m.vertices.emplace_back(static_cast<float>((i & 1) ? hi.x() : lo.x()),
                             static_cast<float>((i & 2) ? hi.y() : lo.y()),
                             static_cast<float>((i & 4) ? hi.z() : lo.z()));
-  // Faces as quads of corner indices, then split; winding is irrelevant to ray casting.
+  // Faces as quads of corner indices, then split.
   const int quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
   for (const auto& q : quads) {
     m.triangles.emplace_back(q[0], q[1], q[2]);
