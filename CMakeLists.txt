@@ -56,9 +56,21 @@ if(CAVEBENCH_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
+# A fuzz build instruments every target, the module libraries included, for libFuzzer's coverage
+# and sanitizes it; tests/fuzz links libFuzzer's main into the fuzzers only.
+if(CAVEBENCH_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 # Warnings apply to our own targets only (third-party headers are included as SYSTEM).
-set(CAVEBENCH_WARNINGS -Wall -Wextra -Wpedantic -Wshadow=local -Wnon-virtual-dtor -Wno-unused-parameter)
+# -Wshadow=local is GCC's spelling; clang has -Wshadow only (noisier), so clang goes without.
+set(CAVEBENCH_WARNINGS -Wall -Wextra -Wpedantic)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  list(APPEND CAVEBENCH_WARNINGS -Wshadow=local)
+endif()
+list(APPEND CAVEBENCH_WARNINGS -Wnon-virtual-dtor -Wno-unused-parameter)
 
 include(GNUInstallDirs)
 find_package(Threads REQUIRED)

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs what is missing, builds in Release, and runs the main job on the bundled default: REF
-# against the mbplanner-style baseline on the paper-scale cave (scenarios/demo.yaml), leaving the
-# paper-style table, curves and snapshots in a results folder named at the end.
+# against the mbplanner-style baseline in the REF paper's own cave (scenarios/demo.yaml), leaving
+# the paper-style table (with REF's ratio to mbplanner beside the paper's), curves and labelled
+# snapshots in a results folder named at the end.
 # Usage: scripts/demo.sh [extra `cavebench sweep` arguments, e.g. --set mission.duration_s=100]
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -19,15 +20,16 @@ for planner in ref-paper mbplanner; do
     if grep -q "\"planner\": \"$planner\"" "$d/summary.json" 2>/dev/null; then cells+=("$d"); break; fi
   done
 done
+# Each panel is labelled with its planner, the time, and the volume explored and distance flown by then.
 if [[ ${#cells[@]} -eq 2 ]]; then
-  "$bin" render "${cells[0]}" --other "${cells[1]}" --view both --out "$out/ref_vs_mbplanner.png" >/dev/null ||
-    echo "demo.sh: rendering failed (results kept)"
+  "$root/scripts/panels.py" "${cells[0]}" "${cells[1]}" --out "$out/ref_vs_mbplanner.png" >/dev/null ||
+    echo "demo.sh: the side-by-side panels failed (results kept)"
 fi
 "$root/scripts/plot.py" "$out" --out "$out/plots" >/dev/null || echo "demo.sh: plotting failed (results kept)"
 echo
 cat "$out/table.md"
 echo
 echo "demo.sh: results in $out"
-echo "  table:     $out/table.md, $out/table.csv, $out/table_runs.csv, $out/results.csv"
+echo "  table:     $out/table.md, $out/table.csv, $out/table_runs.csv, $out/table_ratios.csv, $out/results.csv"
 echo "  curves:    $out/plots/"
 echo "  snapshots: $out/ref_vs_mbplanner.png and $out/cells/*/snapshot_*.png"

@@ -5,6 +5,8 @@
 # than the per-input timeout or a broken oracle fails the script; the input is saved in
 # build-fuzz/artifacts/<target>/ (turn it into a regression test: tests/fuzz/regressions/).
 # Usage: scripts/fuzz.sh [SECONDS_PER_TARGET (default 60)] [target...]
+# Exit status: 0 no finding, 1 a finding (its input saved as above), anything else the stage itself
+# failed (2: a target did not build).
 # Runs are reproducible: libFuzzer's -seed is fixed (FUZZ_SEED, default 1), and with
 # FUZZ_RUNS=N each target stops after N inputs, so CI replays the very inputs a local run checked
 # (.ci/run sets it); SECONDS_PER_TARGET stays a cap, so a slow machine stops early, not late.
@@ -27,7 +29,11 @@ fi
 cmake -S "$root" -B "$build_dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_COMPILER=clang \
   -DCMAKE_CXX_COMPILER=clang++ -DCAVEBENCH_FUZZ=ON -DCAVEBENCH_BUILD_TESTS=OFF -DCAVEBENCH_BUILD_BENCH=OFF \
   "${launcher[@]}" >/dev/null
-cmake --build "$build_dir" -j "${CAVEBENCH_JOBS:-$(nproc)}" --target "${targets[@]}"
+# A target that does not build is a broken fuzz stage, not a finding: exit 2, which .ci/run fails on.
+if ! cmake --build "$build_dir" -j "${CAVEBENCH_JOBS:-$(nproc)}" --target "${targets[@]}"; then
+  echo "fuzz.sh: FAILED: the fuzz targets did not build (${targets[*]})"
+  exit 2
+fi
 
 # The world files of worlds/ without their (megabyte) meshes.
 world_seeds="$build_dir/seeds/worlds"

@@ -382,7 +382,8 @@ void RegisterSweepCommand(CLI::App& app) {
   table->add_option("--format", t->format, "md or csv (default md; printed, or written to --out)")
       ->check(CLI::IsMember({"md", "csv"}));
   table->add_option("--out", t->out,
-                    "write only this format to FILE (default: DIR/table.md, DIR/table.csv and DIR/table_runs.csv)");
+                    "write only this format to FILE (default: DIR/table.md, DIR/table.csv, DIR/table_runs.csv and "
+                    "DIR/table_ratios.csv)");
   table->callback([t] {
     const batch::PaperTable pt = batch::BuildPaperTable(t->dir);
     std::string format = t->format;
@@ -396,6 +397,7 @@ void RegisterSweepCommand(CLI::App& app) {
     WriteFileAtomic(fs::path(t->dir) / "table.md", batch::FormatTableMarkdown(pt));
     WriteFileAtomic(fs::path(t->dir) / "table.csv", batch::FormatTableCsv(pt));
     WriteFileAtomic(fs::path(t->dir) / "table_runs.csv", batch::FormatRunsCsv(pt));
+    WriteFileAtomic(fs::path(t->dir) / "table_ratios.csv", batch::FormatRatiosCsv(pt));
     std::cout << text;
   });
 }

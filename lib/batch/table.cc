@@ -89,6 +89,45 @@ std::string Cell(const TableStat& s, size_t ended_by_failure) {
   return out;
 }
 
+bool IsRef(const std::string& planner) { return planner == "ref-paper" || planner == "ref-code"; }
+
+/// Each REF group with the mbplanner group whose other group keys are equal, and their ratios.
+std::vector<PaperTable::Ratio> PairRefWithBaseline(const PaperTable& t) {
+  std::vector<PaperTable::Ratio> ratios;
+  auto ratio = [](const TableStat& a, const TableStat& b) {
+    return a.n == 0 || b.n == 0 || b.mean == 0.0 ? std::numeric_limits<double>::quiet_NaN() : a.mean / b.mean;
+  };
+  for (const auto& ref : t.groups) {
+    if (!IsRef(ref.key_values[0])) continue;
+    for (const auto& base : t.groups) {
+      if (base.key_values[0] != "mbplanner" ||
+          !std::equal(ref.key_values.begin() + 1, ref.key_values.end(), base.key_values.begin() + 1))
+        continue;
+      PaperTable::Ratio r{ref.label, base.label, {}, {}};
+      for (size_t ti = 0; ti < t.times.size(); ++ti) {
+        r.volume.push_back(ratio(ref.volume[ti], base.volume[ti]));
+        r.distance.push_back(ratio(ref.distance[ti], base.distance[ti]));
+      }
+      ratios.push_back(std::move(r));
+    }
+  }
+  return ratios;
+}
+
+/// The paper's row at time t, or null.
+const PaperRow* PaperRowAt(double t) {
+  for (const PaperRow& row : PaperRows())
+    if (row.t_s == t) return &row;
+  return nullptr;
+}
+
+std::string Ratio2(double x) {
+  if (std::isnan(x)) return "–";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.2f", x);
+  return buf;
+}
+
 }  // namespace
 
 PaperTable BuildPaperTable(const fs::path& dir) {
@@ -205,7 +244,17 @@ PaperTable BuildPaperTable(const fs::path& dir) {
       table.groups[g].ended_by_failure.push_back(failed);
     }
   }
+  table.ratios = PairRefWithBaseline(table);
   return table;
+}
+
+const std::vector<PaperRow>& PaperRows() {
+  static const std::vector<PaperRow> rows = {{100, 3578, 3840, 163, 154},
+                                             {300, 7854, 6958, 284, 236},
+                                             {600, 11367, 8438, 670, 476},
+                                             {900, 14477, 9851, 1066, 781},
+                                             {1200, 17524, 12760, 1185, 962}};
+  return rows;
 }
 
 std::string FormatTableMarkdown(const PaperTable& t) {
@@ -237,6 +286,20 @@ std::string FormatTableMarkdown(const PaperTable& t) {
     out +=
         "\n† includes a run that had already ended by a collision, stuck or interruption: its values "
         "are frozen at the end of that run.\n";
+  if (!t.ratios.empty()) {
+    out +=
+        "\nREF against mbplanner: the ratio of the means at each checkpoint, beside the ratio in the REF "
+        "paper's table (its simulated cave, one run per planner).\n\n| time (s) | REF | baseline | volume ratio | "
+        "paper | distance ratio | paper |\n|---:|---|---|---:|---:|---:|---:|\n";
+    for (size_t ti = 0; ti < t.times.size(); ++ti)
+      for (const auto& r : t.ratios) {
+        const PaperRow* p = PaperRowAt(t.times[ti]);
+        const double nan = std::numeric_limits<double>::quiet_NaN();
+        Append(out, "| ", Num(t.times[ti]), " | ", r.ref_group, " | ", r.baseline_group, " | ", Ratio2(r.volume[ti]),
+               " | ", Ratio2(p ? p->ref_volume_m3 / p->mbplanner_volume_m3 : nan), " | ", Ratio2(r.distance[ti]), " | ",
+               Ratio2(p ? p->ref_distance_m / p->mbplanner_distance_m : nan), " |\n");
+      }
+  }
   out +=
       "\nHow each run ended:\n\n| run | seed | status | end (s) | volume (m³) | distance (m) | homed | reason |\n"
       "|---|---:|---|---:|---:|---:|---|---|\n";
@@ -278,6 +341,20 @@ std::string FormatRunsCsv(const PaperTable& t) {
       Append(out, CsvField(g.label), ",", CsvField(o.seed), ",", CsvField(o.status), ",", CsvField(o.status_reason),
              ",", Num(o.duration_s), ",", Num(o.explored_volume_m3), ",", Num(o.distance_m), ",",
              std::to_string(o.collisions), ",", o.homed ? "true" : "false", "\n");
+  return out;
+}
+
+std::string FormatRatiosCsv(const PaperTable& t) {
+  std::string out =
+      "time_s,ref_group,baseline_group,volume_ratio,paper_volume_ratio,distance_ratio,paper_distance_ratio\n";
+  auto num = [](double x) { return std::isnan(x) ? std::string() : Num(x); };
+  for (size_t ti = 0; ti < t.times.size(); ++ti)
+    for (const auto& r : t.ratios) {
+      const PaperRow* p = PaperRowAt(t.times[ti]);
+      Append(out, Num(t.times[ti]), ",", CsvField(r.ref_group), ",", CsvField(r.baseline_group), ",", num(r.volume[ti]),
+             ",", p ? Num(p->ref_volume_m3 / p->mbplanner_volume_m3) : std::string(), ",", num(r.distance[ti]), ",",
+             p ? Num(p->ref_distance_m / p->mbplanner_distance_m) : std::string(), "\n");
+    }
   return out;
 }
 

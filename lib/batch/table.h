@@ -9,8 +9,10 @@
 // there is one; otherwise by planner, world, voxel resolution and mission duration), and only the
 // keys that differ between groups label them. Each run's outcome (completed, time limit, stuck,
 // collision, interrupted) is kept beside the averages, and a checkpoint value taken after a run had
-// already failed is marked, so a collision never hides behind a frozen volume. This is not a plotting or regression
-// tool: it only averages what the summaries recorded.
+// already failed is marked, so a collision never hides behind a frozen volume. Where the runs hold a
+// REF planner and mbplanner, the table also gives REF's ratio to mbplanner at each checkpoint beside
+// the ratio of the paper's own table. This is not a plotting or regression tool: it only averages
+// what the summaries recorded.
 #pragma once
 
 #include <filesystem>
@@ -53,7 +55,26 @@ struct PaperTable {
   std::vector<Group> groups;
   std::vector<double> times;         // every checkpoint time found, increasing
   std::vector<std::string> skipped;  // cells without a summary (failed or pending), "id (status)"
+
+  /// REF against the baseline, as the paper compares them: for each group of a REF planner
+  /// (ref-paper, ref-code) and the mbplanner group with the same values of every other group key
+  /// (the same world, resolution, ...), the ratio of their means at each checkpoint.
+  struct Ratio {
+    std::string ref_group, baseline_group;  // the two groups' labels
+    std::vector<double> volume, distance;   // parallel to times; NaN where either mean is missing
+  };
+  std::vector<Ratio> ratios;
 };
+
+/// One row of the REF paper's own table (Table "Exploration volume and distance from multiple
+/// runs"): REF and mbplanner in the authors' simulated cave.
+struct PaperRow {
+  double t_s;
+  double ref_volume_m3, mbplanner_volume_m3;
+  double ref_distance_m, mbplanner_distance_m;
+};
+/// The paper's rows at 100, 300, 600, 900 and 1200 s.
+const std::vector<PaperRow>& PaperRows();
 
 /// Reads every summary.json of `dir` (the plan's cells when dir/plan.json exists, else every
 /// summary.json below dir) and averages the checkpoints. InputError naming dir when there is none.
@@ -69,5 +90,10 @@ std::string FormatTableCsv(const PaperTable& table);
 /// One row per run: group, seed, status, status_reason, duration_s, explored_volume_m3, distance_m,
 /// collisions, homed. Written beside the table as table_runs.csv.
 std::string FormatRunsCsv(const PaperTable& table);
+
+/// One row per checkpoint time and REF/mbplanner pair of groups: time_s, ref_group, baseline_group,
+/// volume_ratio, paper_volume_ratio, distance_ratio, paper_distance_ratio (the paper's columns
+/// empty at a time its table has no row for). Written beside the table as table_ratios.csv.
+std::string FormatRatiosCsv(const PaperTable& table);
 
 }  // namespace cb::batch

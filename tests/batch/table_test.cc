@@ -172,6 +172,65 @@ TEST(PaperTable, RunOutcomesAreListedAndValuesAfterAFailureAreMarked) {
   EXPECT_EQ(csv.rows[1].at("ended_by_failure"), "0");
 }
 
+TEST(PaperTable, RefIsComparedWithTheMbplannerRunsOfTheSameWorldBesideThePapersRatio) {
+  const auto dir = FreshDir("table_ratios");
+  auto in_world = [](nlohmann::json s, const std::string& world) {
+    s["world"] = world;
+    return s;
+  };
+  // Cave a: ref-paper's mean volume at 100 s is 300 (200, 400) against mbplanner's 150: 2; at
+  // 300 s 900 / 600 = 1.5; distances 30 / 20 = 1.5 and 45 / 90 = 0.5. Cave b: ref-paper 100 and
+  // ref-code 200 against mbplanner 400 at 100 s: 0.25 and 0.5 (cave a's mbplanner is not theirs).
+  WriteText(dir / "a1/summary.json", in_world(Summary("ref-paper", 1, 0.5, 200, 20, 800, 40), "a").dump());
+  WriteText(dir / "a2/summary.json", in_world(Summary("ref-paper", 2, 0.5, 400, 40, 1000, 50), "a").dump());
+  WriteText(dir / "a3/summary.json", in_world(Summary("mbplanner", 1, 0.5, 150, 20, 600, 90), "a").dump());
+  WriteText(dir / "b1/summary.json", in_world(Summary("ref-paper", 1, 0.5, 100, 10, 100, 10), "b").dump());
+  WriteText(dir / "b2/summary.json", in_world(Summary("ref-code", 1, 0.5, 200, 10, 200, 10), "b").dump());
+  WriteText(dir / "b3/summary.json", in_world(Summary("mbplanner", 1, 0.5, 400, 10, 400, 10), "b").dump());
+  // A planner that is neither REF nor mbplanner is not paired.
+  WriteText(dir / "b4/summary.json", in_world(Summary("nearest-frontier", 1, 0.5, 1, 1, 1, 1), "b").dump());
+
+  const PaperTable t = BuildPaperTable(dir);
+  ASSERT_EQ(t.ratios.size(), 3u);
+  EXPECT_EQ(t.ratios[0].ref_group, "ref-paper world=a");
+  EXPECT_EQ(t.ratios[0].baseline_group, "mbplanner world=a");
+  EXPECT_DOUBLE_EQ(t.ratios[0].volume[0], 2.0);
+  EXPECT_DOUBLE_EQ(t.ratios[0].volume[1], 1.5);
+  EXPECT_DOUBLE_EQ(t.ratios[0].distance[0], 1.5);
+  EXPECT_DOUBLE_EQ(t.ratios[0].distance[1], 0.5);
+  EXPECT_EQ(t.ratios[1].ref_group, "ref-paper world=b");
+  EXPECT_EQ(t.ratios[1].baseline_group, "mbplanner world=b");
+  EXPECT_DOUBLE_EQ(t.ratios[1].volume[0], 0.25);
+  EXPECT_EQ(t.ratios[2].ref_group, "ref-code world=b");
+  EXPECT_DOUBLE_EQ(t.ratios[2].volume[0], 0.5);
+
+  // The paper's table: REF 3578 against mbplanner 3840 m³ at 100 s, 7854 against 6958 m³ at 300 s;
+  // distances 163 against 154 m and 284 against 236 m.
+  const std::string md = FormatTableMarkdown(t);
+  EXPECT_NE(md.find("| 100 | ref-paper world=a | mbplanner world=a | 2.00 | 0.93 | 1.50 | 1.06 |"), std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| 300 | ref-paper world=a | mbplanner world=a | 1.50 | 1.13 | 0.50 | 1.20 |"), std::string::npos)
+      << md;
+  WriteText(dir / "table_ratios.csv", FormatRatiosCsv(t));
+  const auto csv = ReadCsv(dir / "table_ratios.csv");
+  EXPECT_EQ(csv.header, (std::vector<std::string>{"time_s", "ref_group", "baseline_group", "volume_ratio",
+                                                  "paper_volume_ratio", "distance_ratio", "paper_distance_ratio"}));
+  ASSERT_EQ(csv.rows.size(), 6u);  // two checkpoints, three pairs
+  EXPECT_EQ(csv.rows[0].at("volume_ratio"), "2");
+  EXPECT_NEAR(std::stod(csv.rows[0].at("paper_volume_ratio")), 3578.0 / 3840.0, 1e-12);
+  EXPECT_NEAR(std::stod(csv.rows[3].at("paper_distance_ratio")), 284.0 / 236.0, 1e-12);
+}
+
+TEST(PaperTable, NoReferenceOrBaselineGivesNoRatio) {
+  const auto dir = FreshDir("table_no_ratio");
+  WriteText(dir / "r1/summary.json", Summary("ref-paper", 1, 0.5, 100, 10, 1000, 1).dump());
+  const PaperTable t = BuildPaperTable(dir);
+  EXPECT_TRUE(t.ratios.empty());
+  EXPECT_EQ(FormatTableMarkdown(t).find("REF against mbplanner"), std::string::npos);
+  EXPECT_EQ(FormatRatiosCsv(t),
+            "time_s,ref_group,baseline_group,volume_ratio,paper_volume_ratio,distance_ratio,paper_distance_ratio\n");
+}
+
 TEST(PaperTable, NoSummariesIsAnInputError) {
   const auto dir = FreshDir("table_empty");
   EXPECT_THROW(BuildPaperTable(dir), InputError);

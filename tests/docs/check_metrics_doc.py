@@ -5,7 +5,8 @@ Usage: check_metrics_doc.py CAVEBENCH SOURCE_DIR WORK_DIR
 
 Runs a short mission (with a snapshot asked for, so the snapshot keys appear) and `cavebench table`
 on its directory, then fails when
-  - the header of timeseries.csv, trajectory.csv, table_runs.csv or the fixed columns of table.csv
+  - the header of timeseries.csv, trajectory.csv, table_runs.csv, table_ratios.csv or the fixed
+    columns of table.csv
     differ from the columns docs/metrics.md lists for them (names and order);
   - summary.json holds a key that docs/metrics.md does not document, or docs/metrics.md documents
     a summary key the run did not write (unless its definition says "present only when", or it is
@@ -24,7 +25,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-FILES = ("timeseries.csv", "trajectory.csv", "summary.json", "table.csv", "table_runs.csv")
+FILES = ("timeseries.csv", "trajectory.csv", "summary.json", "table.csv", "table_runs.csv", "table_ratios.csv")
 
 
 def documented(metrics_md):
@@ -111,6 +112,7 @@ def main():
     same_columns("timeseries.csv", header(run_dir / "timeseries.csv"))
     same_columns("trajectory.csv", header(run_dir / "trajectory.csv"))
     same_columns("table_runs.csv", header(work / "table_runs.csv"))
+    same_columns("table_ratios.csv", header(work / "table_ratios.csv"))
     table = header(work / "table.csv")
     # Between `group` and `n` sit the keys that label the groups: one run, so the planner alone.
     if table[2:3] != ["planner"]:
