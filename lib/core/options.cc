@@ -1,9 +1,13 @@
 #include "core/options.h"
 
+#include <yaml-cpp/eventhandler.h>
+
 #include <charconv>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
+#include <iterator>
+#include <sstream>
 
 namespace cb {
 
@@ -94,6 +98,41 @@ std::string At(const YAML::Mark& m) {
   return " at line " + std::to_string(m.line + 1) + ", column " + std::to_string(m.column + 1);
 }
 
+// Whether `s` is well-formed UTF-8 (RFC 3629: no overlong forms, no surrogates, nothing above
+// U+10FFFF). YAML is Unicode text, and what a reader takes from it ends up in summary.json and the
+// configuration's hash, which are JSON and must be UTF-8.
+bool IsUtf8(const std::string& s) {
+  const auto* p = reinterpret_cast<const unsigned char*>(s.data());
+  const auto* end = p + s.size();
+  while (p < end) {
+    const unsigned c = *p;
+    int n;
+    unsigned lo = 0x80, hi = 0xBF;  // the bounds of the second byte
+    if (c < 0x80) {
+      ++p;
+      continue;
+    } else if (c >= 0xC2 && c <= 0xDF) {
+      n = 1;
+    } else if (c >= 0xE0 && c <= 0xEF) {
+      n = 2;
+      if (c == 0xE0) lo = 0xA0;  // overlong
+      if (c == 0xED) hi = 0x9F;  // surrogates
+    } else if (c >= 0xF0 && c <= 0xF4) {
+      n = 3;
+      if (c == 0xF0) lo = 0x90;  // overlong
+      if (c == 0xF4) hi = 0x8F;  // above U+10FFFF
+    } else {
+      return false;
+    }
+    if (end - p <= n) return false;
+    if (p[1] < lo || p[1] > hi) return false;
+    for (int k = 2; k <= n; ++k)
+      if ((p[k] & 0xC0) != 0x80) return false;
+    p += n + 1;
+  }
+  return true;
+}
+
 // One walk over a loaded tree, before any reader sees it. yaml-cpp resolves an alias to the node
 // of its anchor, so a tree is a graph: an alias inside its own anchor (`a: &a {b: *a}`) is a
 // cycle, and nested aliases ("billion laughs") expand to exponentially many nodes, on which every
@@ -112,6 +151,8 @@ class TreeChecker {
       throw InputError(file_, key,
                        "the document expands to more than " + std::to_string(kMaxYamlNodes) +
                            " nodes (aliases nested inside aliases?); expected a plain scenario");
+    if (node.IsScalar() && !IsUtf8(node.Scalar()))
+      throw InputError(file_, key, "a value that is not UTF-8 text" + At(node.Mark()) + "; expected UTF-8");
     if (!node.IsMap() && !node.IsSequence()) return;
     if (depth >= kMaxYamlDepth)
       throw InputError(file_, key, "nested deeper than " + std::to_string(kMaxYamlDepth) + " levels" + At(node.Mark()));
@@ -128,6 +169,8 @@ class TreeChecker {
           throw InputError(file_, key,
                            "a list or mapping used as a key" + At(kv.first.Mark()) + "; expected a key name");
         const std::string& name = kv.first.Scalar();
+        if (!IsUtf8(name))
+          throw InputError(file_, key, "a key that is not UTF-8 text" + At(kv.first.Mark()) + "; expected UTF-8");
         const std::string sub = key.empty() ? name : key + "." + name;
         if (!seen.insert(name).second)
           throw InputError(file_, sub,
@@ -145,6 +188,45 @@ class TreeChecker {
   size_t visited_ = 0;
   std::vector<YAML::Node> ancestors_;
 };
+
+// Where each document of a YAML text starts, from the parser's events alone (no tree is built,
+// no alias expanded). yaml-cpp 0.7's LoadAll loops for ever, allocating, on a text whose next
+// token starts no node (a top-level ',': jbeder/yaml-cpp#1040): the parser reports an empty
+// document there without consuming the token, again and again. A document that starts where the
+// one before it started is that loop; the walk stops and says so.
+struct DocumentStarts {
+  std::vector<YAML::Mark> marks;
+  bool stuck = false;
+};
+
+DocumentStarts FindDocumentStarts(const std::string& text) {
+  struct Events final : YAML::EventHandler {
+    std::vector<YAML::Mark>* marks;
+    explicit Events(std::vector<YAML::Mark>* m) : marks(m) {}
+    void OnDocumentStart(const YAML::Mark& mark) override { marks->push_back(mark); }
+    void OnDocumentEnd() override {}
+    void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+    void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+    void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t, const std::string&) override {}
+    void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+    void OnSequenceEnd() override {}
+    void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+    void OnMapEnd() override {}
+  };
+  DocumentStarts out;
+  std::istringstream in(text);
+  YAML::Parser parser(in);
+  Events events(&out.marks);
+  while (parser.HandleNextDocument(events)) {
+    const size_t n = out.marks.size();
+    if (n >= 2 && out.marks[n - 1].pos == out.marks[n - 2].pos) {
+      out.marks.pop_back();
+      out.stuck = true;
+      break;
+    }
+  }
+  return out;
+}
 
 }  // namespace
 
@@ -171,12 +253,17 @@ YAML::Node LoadYamlFile(const std::string& path) {
                            " MB (a sweep of that many cells is better split)");
   }
   try {
-    std::vector<YAML::Node> docs = YAML::LoadAll(in);
-    if (docs.size() > 1)
+    const std::string text{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+    const DocumentStarts starts = FindDocumentStarts(text);
+    if (starts.stuck)
       throw InputError(path, "",
-                       "holds " + std::to_string(docs.size()) + " YAML documents (a second one starts with '---'" +
-                           At(docs[1].Mark()) + "); expected one");
-    YAML::Node root = docs.empty() ? YAML::Node() : docs[0];
+                       "malformed YAML" + At(starts.marks.back()) +
+                           ": a token no YAML node can start with (a stray ',' outside a flow list?)");
+    if (starts.marks.size() > 1)
+      throw InputError(path, "",
+                       "holds " + std::to_string(starts.marks.size()) +
+                           " YAML documents (a second one starts with '---'" + At(starts.marks[1]) + "); expected one");
+    YAML::Node root = starts.marks.empty() ? YAML::Node() : YAML::Load(text);
     CheckYamlTree(root, path, "");
     return root;
   } catch (const YAML::ParserException& e) {

@@ -400,8 +400,8 @@ inline constexpr uintmax_t kMaxYamlFileBytes = 32ull * 1024 * 1024;
 
 /// Refuses, as an InputError naming `file` and the dotted key: a recursive alias, nesting deeper
 /// than kMaxYamlDepth, more than kMaxYamlNodes nodes once aliases are expanded, a list or mapping
-/// used as a key, a key given twice in one mapping. Every file and --set value passes here before
-/// a reader walks it.
+/// used as a key, a key given twice in one mapping, a key or value that is not UTF-8. Every file
+/// and --set value passes here before a reader walks it.
 void CheckYamlTree(const YAML::Node& node, const std::string& file, const std::string& key = "");
 
 /// Loads a YAML file and checks its tree (CheckYamlTree); a missing, unreadable or unparsable file,

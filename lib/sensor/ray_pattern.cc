@@ -108,7 +108,8 @@ std::pair<int, int> ChooseTile(const RayPattern& p) {
   static constexpr std::pair<int, int> kShapes[] = {{1, 16}, {2, 8}, {4, 4}, {8, 2}, {16, 1}};
   std::pair<int, int> best = {1, 16};
   double best_cost = std::numeric_limits<double>::infinity();
-  for (const auto& [tr, tc] : kShapes) {
+  for (const auto& shape : kShapes) {
+    const int tr = shape.first, tc = shape.second;  // plain names: the lambda below captures them
     // The angular diameter of a tile, approximated by the largest angle between its corner rays;
     // a padded edge tile counts as the full tile would (the lanes are wasted either way).
     double sum = 0.0;

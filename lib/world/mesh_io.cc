@@ -180,11 +180,19 @@ void ValidatePly(const std::string& path) {
   // out of bounds (found by tests/fuzz/fuzz_mesh_ply), so a .ply without it is refused here.
   if (data.compare(0, 4, "ply\n") != 0 && data.compare(0, 5, "ply\r\n") != 0)
     throw InputError(path, "", "not a PLY file: the first line is not 'ply'");
-  const size_t end = data.find("end_header");
-  if (end == std::string::npos) throw InputError(path, "", "PLY header has no end_header");
+  // The header ends with a line that is "end_header" alone. Found anywhere else ("property list
+  // uchar int vertex_indices\tend_header"), the word ends this check's header where assimp's does
+  // not, and assimp then reads its binary body from another offset, out of bounds (a segfault,
+  // found by tests/fuzz/fuzz_mesh_ply).
+  const size_t marker = data.find("\nend_header");
+  if (marker == std::string::npos) throw InputError(path, "", "PLY header has no end_header line");
+  const size_t end = marker + 1;
   std::istringstream header(data.substr(0, end));
   const size_t body = data.find('\n', end);
   if (body == std::string::npos) throw InputError(path, "", "PLY file ends after its header");
+  const std::string end_line = data.substr(end, body - end);
+  if (end_line != "end_header" && end_line != "end_header\r")
+    throw InputError(path, "", "PLY header: the line ending it is '" + end_line + "', expected 'end_header' alone");
   struct Prop {
     int size = 0, count_size = 0;  // count_size > 0: a list
     std::string name;

@@ -135,6 +135,36 @@ TEST(YamlLimits, DuplicateKeysAreRefusedAtEveryLevelNamingTheKey) {
   EXPECT_EQ(LoadError("dup_ok.yaml", "a: {x: 1}\nb: {x: 2}\n"), "");
 }
 
+TEST(YamlLimits, TextThatIsNotUtf8IsRefusedNamingTheKey) {
+  // Well-formed (RFC 3629): two-, three- and four-byte forms, the largest code point U+10FFFF.
+  for (const char* ok : {"w\xc3\x98rsted", "\xe2\x82\xac", "\xf0\x9f\xa6\x87", "\xf4\x8f\xbf\xbf"})
+    EXPECT_EQ(LoadError("utf8_ok.yaml", std::string("mission: {world: \"") + ok + "\"}\n"), "") << ok;
+  // Ill-formed: a byte no UTF-8 sequence starts with, an overlong '/', an overlong three-byte
+  // form, a surrogate (U+D800), a code point above U+10FFFF, a lone continuation byte, a sequence
+  // cut short by the closing quote.
+  for (const char* bad :
+       {"\xf5\x80\x80\x80", "\xc0\xaf", "\xe0\x80\xaf", "\xed\xa0\x80", "\xf4\x90\x80\x80", "\x80", "\xe2\x82"}) {
+    const std::string e = LoadError("utf8_bad.yaml", std::string("mission: {world: \"a") + bad + "\"}\n");
+    EXPECT_NE(e.find("key 'mission.world'"), std::string::npos) << e;
+    EXPECT_NE(e.find("not UTF-8"), std::string::npos) << e;
+  }
+  const std::string e = LoadError("utf8_key.yaml", "mission: {\"w\xff\": 1}\n");
+  EXPECT_NE(e.find("key 'mission'"), std::string::npos) << e;
+  EXPECT_NE(e.find("a key that is not UTF-8"), std::string::npos) << e;
+}
+
+TEST(YamlLimits, AStrayCommaIsMalformedNotAnEndlessStreamOfEmptyDocuments) {
+  // yaml-cpp's own LoadAll never returns on these (jbeder/yaml-cpp#1040); ctest's timeout is the
+  // limit that would catch a regression.
+  for (const char* text : {",\n", "\"x\",\n", "# comment\n,orld: a\n"}) {
+    const std::string e = LoadError("comma.yaml", text);
+    EXPECT_NE(e.find("malformed YAML"), std::string::npos) << text << " -> " << e;
+  }
+  EXPECT_NE(LoadError("comma_line.yaml", "# comment\n,orld: a\n").find("line 2, column 1"), std::string::npos);
+  // A comma inside a flow list or mapping, or inside a scalar, is YAML.
+  EXPECT_EQ(LoadError("comma_ok.yaml", "a: [1, 2]\nb: {c: 1, d: 2}\ne: x, y\n"), "");
+}
+
 TEST(YamlLimits, ASecondDocumentIsRefused) {
   const std::string e = LoadError("two.yaml", "name: a\n---\nname: b\n");
   EXPECT_NE(e.find("2 YAML documents"), std::string::npos) << e;

@@ -141,5 +141,24 @@ TEST(Results, TimeseriesRoundTripsAndHeaderStartsWithDesignColumns) {
   EXPECT_THROW(ReadTimeseriesCsv(dir / "bad.csv"), InputError);
 }
 
+// Inputs the scenario and sweep fuzz targets found (tests/fuzz/regressions/): each is an
+// InputError, not a hang or a crash (ctest's timeout is the limit for a hang).
+TEST(FuzzRegressions, ScenarioInputsThrowInputError) {
+  namespace fs = std::filesystem;
+  const auto dir = testing::FreshDir("fuzz_regressions");
+  size_t n = 0;
+  for (const char* target : {"fuzz_scenario", "fuzz_sweep"}) {
+    const fs::path inputs = fs::path(CAVEBENCH_SOURCE_DIR) / "tests/fuzz/regressions" / target;
+    if (!fs::is_directory(inputs)) continue;
+    for (const auto& e : fs::directory_iterator(inputs)) {
+      ++n;
+      const fs::path copy = dir / e.path().filename();
+      fs::copy_file(e.path(), copy, fs::copy_options::overwrite_existing);
+      EXPECT_THROW(LoadScenario(copy.string()), InputError) << e.path();
+    }
+  }
+  EXPECT_GE(n, 2u) << "no regression inputs found under tests/fuzz/regressions";
+}
+
 }  // namespace
 }  // namespace cb::sim
