@@ -68,13 +68,45 @@ CaveGeneratorOptions CavePreset(const std::string& name, uint64_t seed) {
     o.steep_rise_m = 2.5;
     o.wiggle_m = 2.0;
     o.voxel_size_m = 0.3;
+  } else if (name == "paper-large") {
+    // Galleries 5-7 m wide and 3.4-4.4 m tall: with the wall noise, floor and roof lie within
+    // about 2.5 m of a mid-height flight, where the VLP-16's +-15 deg beams reach them inside the
+    // 10 m insertion range. Chambers are as flat; the narrow openings are slots 1.9 m wide (1.6 m
+    // after the noise) as tall as their gallery, and lie on loops, so a planner that cannot pass
+    // one still reaches the cave beyond. Level changes come from the nodes' height spread (sloping tunnels) and the
+    // ramps; there are no vertical shafts, whose height no horizontal scan maps.
+    o.size_m = Vec3(230, 170, 30);
+    o.nodes_per_level = 95;
+    o.min_node_spacing_m = 16.0;
+    o.node_z_jitter_m = 5.0;
+    o.loop_edges = 6;
+    o.tunnel_radius_min_m = 2.5;
+    o.tunnel_radius_max_m = 3.5;
+    o.tunnel_height_min_m = 3.4;
+    o.tunnel_height_max_m = 4.4;
+    o.voids = 4;
+    o.void_radius_min_m = 8.0;
+    o.void_radius_max_m = 11.0;
+    o.void_height_max_m = 4.4;
+    o.narrow_openings = 4;
+    o.narrow_radius_m = 0.95;
+    o.narrow_on_loops_only = true;
+    o.steep_ramps = 4;
+    o.steep_slope_deg = 35.0;
+    o.steep_rise_m = 4.0;
+    o.wiggle_m = 3.0;
+    o.wall_roughness_m = 0.3;
+    o.roughness_wavelength_m = 2.0;
+    o.voxel_size_m = 0.4;
+    o.adaptivity = 0.3;
   } else {
-    throw InputError("", "preset", "unknown cave preset '" + name + "' (expected small, paper or multilevel)");
+    throw InputError("", "preset",
+                     "unknown cave preset '" + name + "' (expected small, paper, multilevel or paper-large)");
   }
   return o;
 }
 
-std::vector<std::string> CavePresetNames() { return {"small", "paper", "multilevel"}; }
+std::vector<std::string> CavePresetNames() { return {"small", "paper", "multilevel", "paper-large"}; }
 
 namespace {
 
@@ -82,6 +114,7 @@ struct Node {
   Vec3 p;
   int level = 0;
   double radius_m = 2.0;
+  double half_height_m = 0.0;  // > 0: the tunnels' floor and roof at this distance below and above the axis
   bool chamber = false;
   Vec3 chamber_r = Vec3::Zero();
 };
@@ -89,6 +122,7 @@ struct Node {
 struct Edge {
   int a = 0, b = 0;
   bool shaft = false, narrow = false, steep = false;
+  bool loop = false;  // added to the spanning tree, closing a loop
 };
 
 // A primitive of the free space: a tube segment with linearly varying radius (a "round cone",
@@ -97,6 +131,7 @@ struct Prim {
   bool ellipsoid = false;
   Vec3 a = Vec3::Zero(), b = Vec3::Zero();  // capsule ends, or ellipsoid centre in a
   double ra = 0, rb = 0;
+  double ha = 0, hb = 0;                      // > 0: half heights of the floor and roof cap at a and b
   Vec3 radii = Vec3::Zero();                  // ellipsoid semi-axes
   double rough_r = 0;                         // local size, sets the noise amplitude
   Vec3 lo = Vec3::Zero(), hi = Vec3::Zero();  // box of influence
@@ -113,7 +148,18 @@ struct Prim {
     const Vec3 ba = b - a, pa = p - a;
     const double L2 = ba.squaredNorm();
     const double h = L2 > 0 ? std::clamp(pa.dot(ba) / L2, 0.0, 1.0) : 0.0;
-    return (pa - h * ba).norm() - (ra + h * (rb - ra));
+    const Vec3 off = pa - h * ba;
+    const double r = ra + h * (rb - ra);
+    if (ha <= 0) return off.norm() - r;
+    // A capped tube: where its radius is below the half height (a constriction), the cross-section
+    // is an ellipse as tall as the tube (the vertical offset scaled by r / half height), so a
+    // constriction narrows the passage's width and keeps its height; elsewhere it is round. Then
+    // the floor and roof: the slab within the half height above and below the axis point. Both are
+    // bounds of the distance, exact where the round part or the slab is the nearest surface.
+    const double hh = ha + h * (hb - ha);
+    const double s = std::min(1.0, r / hh);
+    const double round = Vec3(off.x(), off.y(), s * off.z()).norm() - r;
+    return std::max(round, std::abs(off.z()) - hh);
   }
 };
 
@@ -294,7 +340,9 @@ void AddLoops(const CaveGeneratorOptions& o, Rng& rng, CaveGraph& g) {
   std::sort(cand.begin(), cand.end());
   for (int k = 0; k < o.loop_edges && !cand.empty(); ++k) {
     const int pick = rng.UniformInt(0, std::min<int>(2, static_cast<int>(cand.size()) - 1));
-    g.edges.push_back({std::get<1>(cand[pick]), std::get<2>(cand[pick])});
+    Edge e{std::get<1>(cand[pick]), std::get<2>(cand[pick])};
+    e.loop = true;
+    g.edges.push_back(e);
     cand.erase(cand.begin() + pick);
   }
   g.Recount();
@@ -336,6 +384,13 @@ void AddSpurs(const CaveGeneratorOptions& o, const CaveBox& box, Rng& rng, CaveG
   }
 }
 
+// Capped passages: every node draws its tunnels' height (only when the options cap it, so round
+// caves draw nothing here).
+void DrawHeights(const CaveGeneratorOptions& o, Rng& rng, CaveGraph& g) {
+  if (o.tunnel_height_max_m <= 0) return;
+  for (auto& n : g.nodes) n.half_height_m = 0.5 * rng.Uniform(o.tunnel_height_min_m, o.tunnel_height_max_m);
+}
+
 // The vertical shafts joining consecutive levels become edges last, so no loop or spur rule
 // above counts them.
 void AddShafts(CaveGraph& g) {
@@ -358,6 +413,7 @@ void PickStart(const CaveGeneratorOptions& o, const CaveBox& box, CaveGraph& g) 
       start_node = i;
   if (start_node < 0) start_node = g.level_nodes[0][0];
   g.nodes[start_node].radius_m = std::max(o.tunnel_radius_max_m, 2.0 + box.amp);
+  if (g.nodes[start_node].half_height_m > 0) g.nodes[start_node].half_height_m = 0.5 * o.tunnel_height_max_m;
   g.start_node = start_node;
 }
 
@@ -379,7 +435,7 @@ void PlaceChambers(const CaveGeneratorOptions& o, const CaveBox& box, Rng& rng, 
     const double room_xy = std::min({n.p.x(), n.p.y(), size.x() - n.p.x(), size.y() - n.p.y()}) - amp - 0.5;
     const double room_z = std::min(n.p.z(), size.z() - n.p.z()) - amp - 0.5;
     const double rxy = std::min(rng.Uniform(o.void_radius_min_m, o.void_radius_max_m), room_xy);
-    const double rz = std::min(0.55 * rxy, room_z);
+    const double rz = std::min({0.55 * rxy, room_z, o.void_height_max_m > 0 ? 0.5 * o.void_height_max_m : room_z});
     if (rxy < 0.75 * o.void_radius_min_m || rz < 2.0) continue;
     bool near_other = false;
     for (const auto& m : nodes)
@@ -392,7 +448,8 @@ void PlaceChambers(const CaveGeneratorOptions& o, const CaveBox& box, Rng& rng, 
 }
 
 // Narrow openings and steep ramps: on tunnel edges away from the start, in random order, each on
-// an edge long enough (outside its end chambers) to hold it.
+// an edge long enough (outside its end chambers) to hold it; with narrow_on_loops_only, narrow
+// openings only on loop edges.
 void MarkNarrowAndSteep(const CaveGeneratorOptions& o, Rng& rng, CaveGraph& g) {
   const std::vector<Node>& nodes = g.nodes;
   std::vector<int> cand;
@@ -409,7 +466,7 @@ void MarkNarrowAndSteep(const CaveGeneratorOptions& o, Rng& rng, CaveGraph& g) {
     const double len = (nodes[e.a].p - nodes[e.b].p).head<2>().norm();
     const double chamber_len =
         (nodes[e.a].chamber ? nodes[e.a].chamber_r.x() : 0) + (nodes[e.b].chamber ? nodes[e.b].chamber_r.x() : 0);
-    if (narrow < o.narrow_openings && len - chamber_len > 8.0) {
+    if (narrow < o.narrow_openings && len - chamber_len > 8.0 && (e.loop || !o.narrow_on_loops_only)) {
       e.narrow = true;
       ++narrow;
     } else if (steep < o.steep_ramps && len - chamber_len > 2 * run + 6.0) {
@@ -463,7 +520,8 @@ void AddTube(const CaveGeneratorOptions& o, const CaveBox& box, const CaveGraph&
   };
   const double narrow_s = 0.5 * len;
   std::vector<Vec3> pts(n_samples + 1);
-  std::vector<double> rad(n_samples + 1);
+  std::vector<double> rad(n_samples + 1), half_h(n_samples + 1, 0.0);
+  const bool capped = !e.shaft && A.half_height_m > 0 && B.half_height_m > 0;
   for (int i = 0; i <= n_samples; ++i) {
     const double t = static_cast<double>(i) / n_samples;
     Vec3 p = A.p + t * d;
@@ -482,6 +540,7 @@ void AddTube(const CaveGeneratorOptions& o, const CaveBox& box, const CaveGraph&
     pts[i] = p.cwiseMax(lo_clamp).cwiseMin(hi_clamp);
     if (i == 0 || i == n_samples) pts[i] = (i == 0 ? A.p : B.p);
     rad[i] = r;
+    if (capped) half_h[i] = A.half_height_m + t * (B.half_height_m - A.half_height_m);
   }
   for (int i = 0; i < n_samples; ++i) {
     Prim pr;
@@ -489,12 +548,19 @@ void AddTube(const CaveGeneratorOptions& o, const CaveBox& box, const CaveGraph&
     pr.b = pts[i + 1];
     pr.ra = rad[i];
     pr.rb = rad[i + 1];
+    pr.ha = half_h[i];
+    pr.hb = half_h[i + 1];
     pr.rough_r = std::min(rad[i], rad[i + 1]);
+    if (capped) pr.rough_r = std::min({pr.rough_r, half_h[i], half_h[i + 1]});
     prims.push_back(pr);
     const Vec3 seg = pts[i + 1] - pts[i];
     f.tunnel_length_m += seg.norm();
     const double hz = seg.head<2>().norm();
     f.max_slope_deg = std::max(f.max_slope_deg, RadToDeg(std::atan2(std::abs(seg.z()), hz)));
+  }
+  for (int i = 0; i <= n_samples; ++i) {
+    f.axis_points.push_back(pts[i]);
+    f.axis_radii_m.push_back(capped ? std::min(rad[i], half_h[i]) : rad[i]);
   }
   if (e.narrow) f.narrow_openings.push_back(pts[n_samples / 2]), f.narrow_widths_m.push_back(2 * o.narrow_radius_m);
   if (e.shaft) ++f.shafts;
@@ -532,8 +598,21 @@ void AddChambers(const CaveGraph& g, Rng& rng, std::vector<Prim>& prims, CaveFea
   }
 }
 
-// The graph's features: junctions, dead ends (not chambers or shaft ends), node and edge counts.
+// The graph's features: junctions, dead ends (not chambers or shaft ends), node and edge counts,
+// and its independent cycles (edges - nodes + connected components, components by union-find).
 void RecordGraphFeatures(const CaveGraph& g, CaveFeatures& f) {
+  std::vector<int> parent(g.nodes.size());
+  std::iota(parent.begin(), parent.end(), 0);
+  auto root = [&](int i) {
+    while (parent[i] != i) i = parent[i] = parent[parent[i]];
+    return i;
+  };
+  int components = static_cast<int>(g.nodes.size());
+  for (const auto& e : g.edges) {
+    const int ra = root(e.a), rb = root(e.b);
+    if (ra != rb) parent[ra] = rb, --components;
+  }
+  f.loops = static_cast<int>(g.edges.size()) - static_cast<int>(g.nodes.size()) + components;
   for (size_t i = 0; i < g.nodes.size(); ++i) {
     if (g.degree[i] >= 3) f.junctions.push_back(g.nodes[i].p);
     if (g.degree[i] == 1 && !g.nodes[i].chamber && !g.IsShaftEnd(static_cast<int>(i)))
@@ -622,7 +701,7 @@ SdfGrid SampleSdf(const CaveGeneratorOptions& o, const CaveBox& box, std::vector
 
 // The zero level set of the field as a triangle mesh (LevelSetMesh). Frees the field once the
 // level set holds it.
-TriangleMesh MeshSdf(SdfGrid&& sdf) {
+TriangleMesh MeshSdf(SdfGrid&& sdf, double adaptivity) {
   const double vs = sdf.vs;
   const double band = sdf.band;
   const Vec3& origin = sdf.origin;
@@ -644,7 +723,7 @@ TriangleMesh MeshSdf(SdfGrid&& sdf) {
   }
   sdf.phi.clear();
   sdf.phi.shrink_to_fit();
-  return LevelSetMesh(*grid, 0.0, "cave generator");
+  return LevelSetMesh(*grid, adaptivity, "cave generator");
 }
 
 }  // namespace
@@ -658,6 +737,10 @@ GeneratedCave GenerateCave(const CaveGeneratorOptions& o) {
           "expected void_radius_min_m <= void_radius_max_m");
   Require((o.size_m.array() > 0).all(), "size_m", "expected a positive size");
   Require(o.narrow_radius_m < 1.0, "narrow_radius_m", "expected a constriction radius < 1 m (width < 2 m)");
+  Require(o.tunnel_height_min_m <= o.tunnel_height_max_m, "tunnel_height_min_m",
+          "expected tunnel_height_min_m <= tunnel_height_max_m");
+  Require(o.tunnel_height_max_m == 0 || o.tunnel_height_min_m > 2 * o.narrow_radius_m, "tunnel_height_min_m",
+          "expected a capped tunnel taller than a constriction (2 * narrow_radius_m)");
 
   Rng rng(DeriveSeed(o.seed, 0xCA7E));
   CaveBox box;
@@ -672,6 +755,7 @@ GeneratedCave GenerateCave(const CaveGeneratorOptions& o) {
   SpanLevels(g);
   AddLoops(o, rng, g);
   AddSpurs(o, box, rng, g);
+  DrawHeights(o, rng, g);
   AddShafts(g);
   PickStart(o, box, g);
   PlaceChambers(o, box, rng, g);
@@ -687,7 +771,7 @@ GeneratedCave GenerateCave(const CaveGeneratorOptions& o) {
   RecordGraphFeatures(g, f);
 
   // Field, mesh, and the start pose with its clearance to the mesh.
-  out.mesh = MeshSdf(SampleSdf(o, box, prims, f));
+  out.mesh = MeshSdf(SampleSdf(o, box, prims, f), o.adaptivity);
   out.bounds = Aabb{Vec3::Zero(), box.size};
   out.start.x = start.p.x();
   out.start.y = start.p.y();

@@ -41,8 +41,11 @@ struct CaveGeneratorOptions {
   int voids = 1;                   // large chambers placed at nodes
   double void_radius_min_m = 4.0;  // horizontal semi-axis range of a chamber (m)
   double void_radius_max_m = 6.0;
-  int narrow_openings = 1;              // edges with a constriction
-  double narrow_radius_m = 0.85;        // constriction radius (m): width 2r < 2 m
+  int narrow_openings = 1;        // edges with a constriction
+  double narrow_radius_m = 0.85;  // constriction radius (m): width 2r < 2 m
+  // Ours: constrictions only on the loop edges, so every part of the cave stays reachable around
+  // them (the spanning tree alone joins all nodes) when a planner cannot pass one.
+  bool narrow_on_loops_only = false;
   int steep_ramps = 1;                  // edges with a steep up/down ramp
   double steep_slope_deg = 45.0;        // ramp slope (deg)
   double steep_rise_m = 3.0;            // ramp height (m)
@@ -50,6 +53,13 @@ struct CaveGeneratorOptions {
   double wall_roughness_m = 0.3;        // noise displacement amplitude of walls (m)
   double roughness_wavelength_m = 1.6;  // finest noise wavelength (m)
   double voxel_size_m = 0.25;           // SDF voxel size; sets mesh resolution and triangle count
+  // Passage height (ours, not the paper's): > 0 caps every tunnel's floor and roof at half a height
+  // drawn per node in [tunnel_height_min_m, tunnel_height_max_m] below and above its axis, so a
+  // tunnel wider than that is a flat gallery; 0 leaves the tubes round. Shafts stay round.
+  double tunnel_height_min_m = 0.0;
+  double tunnel_height_max_m = 0.0;
+  double void_height_max_m = 0.0;  // > 0: a chamber's height is at most this (m); 0: no cap
+  double adaptivity = 0.0;         // volumeToMesh adaptivity (0: a quad per voxel face)
 
   template <class V>
   void Visit(V& v) {
@@ -68,6 +78,7 @@ struct CaveGeneratorOptions {
     v("void_radius_max_m", void_radius_max_m, "largest chamber semi-axis (m)", Check::Positive());
     v("narrow_openings", narrow_openings, "edges with a constriction", Check::Range(0, 50));
     v("narrow_radius_m", narrow_radius_m, "constriction radius (m)", Check::Range(0.3, 2.0));
+    v("narrow_on_loops_only", narrow_on_loops_only, "constrictions only on loop edges");
     v("steep_ramps", steep_ramps, "edges with a steep ramp", Check::Range(0, 50));
     v("steep_slope_deg", steep_slope_deg, "ramp slope (deg)", Check::Range(5, 85));
     v("steep_rise_m", steep_rise_m, "ramp height (m)", Check::Positive());
@@ -75,12 +86,21 @@ struct CaveGeneratorOptions {
     v("wall_roughness_m", wall_roughness_m, "wall noise amplitude (m)", Check::NonNegative());
     v("roughness_wavelength_m", roughness_wavelength_m, "finest noise wavelength (m)", Check::Positive());
     v("voxel_size_m", voxel_size_m, "SDF voxel size (m)", Check::Range(0.05, 2.0));
+    v("tunnel_height_min_m", tunnel_height_min_m, "smallest capped tunnel height (m), 0: round tubes",
+      Check::NonNegative());
+    v("tunnel_height_max_m", tunnel_height_max_m, "largest capped tunnel height (m), 0: round tubes",
+      Check::NonNegative());
+    v("void_height_max_m", void_height_max_m, "largest chamber height (m), 0: no cap", Check::NonNegative());
+    v("adaptivity", adaptivity, "mesh adaptivity (0 to 1)", Check::Range(0.0, 1.0));
   }
 };
 
 /// Presets: "small" (about 40 x 30 x 10 m, a few tunnels, meshes in a few seconds; for tests),
 /// "paper" (about 150 x 100 x 30 m like the paper's LTU cave), "multilevel" (three levels joined by
-/// vertical shafts). Throws InputError on an unknown name.
+/// vertical shafts), "paper-large" (a larger cave of galleries 3-5 m tall whose floors and roofs a
+/// VLP-16 flying mid-height maps within a 10 m insertion range, with flat chambers, sloping
+/// tunnels and ramps, sized so a 1200 s mission does not run out of cave). Throws InputError on an
+/// unknown name.
 CaveGeneratorOptions CavePreset(const std::string& name, uint64_t seed = 1);
 std::vector<std::string> CavePresetNames();
 
@@ -95,11 +115,16 @@ struct CaveFeatures {
   std::vector<double> narrow_widths_m;  // designed width 2r of each constriction (before noise)
   std::vector<Vec3> voids;              // chamber centres
   std::vector<Vec3> void_radii_m;       // chamber semi-axes
+  int loops = 0;                        // independent cycles of the passage graph: edges - nodes + components
   int shafts = 0;                       // vertical shafts (multi-level)
   double max_slope_deg = 0.0;           // steepest tunnel-axis segment
   double tunnel_length_m = 0.0;         // total axis length
   double sdf_free_volume_m3 = 0.0;      // voxels with negative SDF times voxel volume
   double start_clearance_m = 0.0;       // distance from the start to the mesh (exact, Embree)
+  // Tunnel axis samples (about every 0.75 m along every tube) with the tube's designed half-width
+  // there (the constriction's radius, before the wall noise), so tests can check the openings.
+  std::vector<Vec3> axis_points;
+  std::vector<double> axis_radii_m;
 };
 
 struct GeneratedCave {
