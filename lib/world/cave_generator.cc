@@ -8,6 +8,7 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <utility>
 
 #include "core/error.h"
 #include "core/rng.h"
@@ -69,30 +70,32 @@ CaveGeneratorOptions CavePreset(const std::string& name, uint64_t seed) {
     o.wiggle_m = 2.0;
     o.voxel_size_m = 0.3;
   } else if (name == "paper-large") {
-    // Galleries 5-7 m wide and 3.4-4.4 m tall: with the wall noise, floor and roof lie within
+    // Galleries 5-7 m wide and 3.4-4.2 m tall: with the wall noise, floor and roof lie within
     // about 2.5 m of a mid-height flight, where the VLP-16's +-15 deg beams reach them inside the
-    // 10 m insertion range. Chambers are as flat; the narrow openings are slots 1.9 m wide (1.6 m
+    // 10 m insertion range. Chambers are as flat; the narrow openings are slots 1.96 m wide (1.6 m
     // after the noise) as tall as their gallery, and lie on loops, so a planner that cannot pass
     // one still reaches the cave beyond. Level changes come from the nodes' height spread (sloping tunnels) and the
     // ramps; there are no vertical shafts, whose height no horizontal scan maps.
     o.size_m = Vec3(230, 170, 30);
     o.nodes_per_level = 95;
     o.min_node_spacing_m = 16.0;
-    o.node_z_jitter_m = 5.0;
+    o.node_z_jitter_m = 3.5;
     o.loop_edges = 6;
     o.tunnel_radius_min_m = 2.5;
     o.tunnel_radius_max_m = 3.5;
     o.tunnel_height_min_m = 3.4;
-    o.tunnel_height_max_m = 4.4;
+    o.tunnel_height_max_m = 4.2;
     o.voids = 4;
     o.void_radius_min_m = 8.0;
     o.void_radius_max_m = 11.0;
-    o.void_height_max_m = 4.4;
+    o.void_height_max_m = 4.2;
     o.narrow_openings = 4;
-    o.narrow_radius_m = 0.95;
+    o.narrow_radius_m = 0.98;
     o.narrow_on_loops_only = true;
+    o.narrow_clear_m = 6.0;
+    o.narrow_taper_m = 6.0;
     o.steep_ramps = 4;
-    o.steep_slope_deg = 35.0;
+    o.steep_slope_deg = 30.0;
     o.steep_rise_m = 4.0;
     o.wiggle_m = 3.0;
     o.wall_roughness_m = 0.3;
@@ -134,6 +137,7 @@ struct Prim {
   double ha = 0, hb = 0;                      // > 0: half heights of the floor and roof cap at a and b
   Vec3 radii = Vec3::Zero();                  // ellipsoid semi-axes
   double rough_r = 0;                         // local size, sets the noise amplitude
+  int edge = -1;                              // the graph edge of a tube segment (-1: a chamber)
   Vec3 lo = Vec3::Zero(), hi = Vec3::Zero();  // box of influence
 
   double Distance(const Vec3& p) const {
@@ -154,12 +158,16 @@ struct Prim {
     // A capped tube: where its radius is below the half height (a constriction), the cross-section
     // is an ellipse as tall as the tube (the vertical offset scaled by r / half height), so a
     // constriction narrows the passage's width and keeps its height; elsewhere it is round. Then
-    // the floor and roof: the slab within the half height above and below the axis point. Both are
-    // bounds of the distance, exact where the round part or the slab is the nearest surface.
+    // the floor and roof: a point straight above or below the axis lies in the tube while its
+    // height over the axis is below the half height. Off the axis by t vertically on a segment of
+    // horizontal cosine c, the offset from the axis has z = t c^2, hence the slab |z| < hh c^2.
+    // Both are bounds of the distance, exact where the round part or the slab is the nearest
+    // surface of a level tube.
     const double hh = ha + h * (hb - ha);
+    const double c2 = L2 > 0 ? ba.head<2>().squaredNorm() / L2 : 1.0;
     const double s = std::min(1.0, r / hh);
     const double round = Vec3(off.x(), off.y(), s * off.z()).norm() - r;
-    return std::max(round, std::abs(off.z()) - hh);
+    return std::max(round, std::abs(off.z()) - hh * c2);
   }
 };
 
@@ -449,7 +457,8 @@ void PlaceChambers(const CaveGeneratorOptions& o, const CaveBox& box, Rng& rng, 
 
 // Narrow openings and steep ramps: on tunnel edges away from the start, in random order, each on
 // an edge long enough (outside its end chambers) to hold it; with narrow_on_loops_only, narrow
-// openings only on loop edges.
+// openings only on loop edges, with narrow_clear_m only on edges whose midpoint is that far from
+// every other edge's axis and from every chamber's extent.
 void MarkNarrowAndSteep(const CaveGeneratorOptions& o, Rng& rng, CaveGraph& g) {
   const std::vector<Node>& nodes = g.nodes;
   std::vector<int> cand;
@@ -461,12 +470,27 @@ void MarkNarrowAndSteep(const CaveGeneratorOptions& o, Rng& rng, CaveGraph& g) {
   std::shuffle(cand.begin(), cand.end(), rng.engine());
   int narrow = 0, steep = 0;
   const double run = o.steep_rise_m / std::tan(DegToRad(o.steep_slope_deg));
+  auto clear = [&](int k) {
+    if (o.narrow_clear_m <= 0) return true;
+    const Vec3 mid = 0.5 * (nodes[g.edges[k].a].p + nodes[g.edges[k].b].p);
+    for (size_t m = 0; m < g.edges.size(); ++m) {
+      if (static_cast<int>(m) == k) continue;
+      const Vec3 a = nodes[g.edges[m].a].p, ab = nodes[g.edges[m].b].p - a;
+      const double t = ab.squaredNorm() > 0 ? std::clamp((mid - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0) : 0.0;
+      if ((mid - a - t * ab).norm() < o.narrow_clear_m) return false;
+    }
+    for (const Node& n : nodes)
+      if (n.chamber && (mid - n.p).norm() < n.chamber_r.maxCoeff() + o.narrow_clear_m) return false;
+    return true;
+  };
   for (int k : cand) {
     Edge& e = g.edges[k];
     const double len = (nodes[e.a].p - nodes[e.b].p).head<2>().norm();
     const double chamber_len =
         (nodes[e.a].chamber ? nodes[e.a].chamber_r.x() : 0) + (nodes[e.b].chamber ? nodes[e.b].chamber_r.x() : 0);
-    if (narrow < o.narrow_openings && len - chamber_len > 8.0 && (e.loop || !o.narrow_on_loops_only)) {
+    const double narrow_len = std::max(8.0, 2.0 * (0.6 + o.narrow_taper_m));
+    if (narrow < o.narrow_openings && len - chamber_len > narrow_len && (e.loop || !o.narrow_on_loops_only) &&
+        clear(k)) {
       e.narrow = true;
       ++narrow;
     } else if (steep < o.steep_ramps && len - chamber_len > 2 * run + 6.0) {
@@ -535,7 +559,7 @@ void AddTube(const CaveGeneratorOptions& o, const CaveBox& box, const CaveGraph&
     }
     if (e.narrow) {
       const double ds = std::abs(t * len - narrow_s);
-      r = o.narrow_radius_m + (r - o.narrow_radius_m) * Smooth((ds - 0.6) / 2.5);
+      r = o.narrow_radius_m + (r - o.narrow_radius_m) * Smooth((ds - 0.6) / o.narrow_taper_m);
     }
     pts[i] = p.cwiseMax(lo_clamp).cwiseMin(hi_clamp);
     if (i == 0 || i == n_samples) pts[i] = (i == 0 ? A.p : B.p);
@@ -572,6 +596,28 @@ void AddTube(const CaveGeneratorOptions& o, const CaveBox& box, const CaveGraph&
     const Vec3 next = fwd ? pts[std::min(n_samples, idx + 1)] : pts[n_samples - std::min(n_samples, idx + 1)];
     if ((next - start.p).head<2>().norm() > 1e-6) start.dir = (next - start.p).normalized();
   }
+}
+
+// With narrow_clear_m: a constriction counts as a narrow opening only where the free space of the
+// other tunnels and chambers keeps off its centre by its radius plus two noise amplitudes and
+// 0.5 m (the rock between them holds with the noise); a constriction another tunnel's wiggle
+// reaches is no narrow opening, and is not reported as one.
+void DropWidenedConstrictions(const CaveGeneratorOptions& o, const std::vector<Prim>& prims,
+                              const std::vector<int>& narrow_edges, CaveFeatures& f) {
+  std::vector<Vec3> kept;
+  std::vector<double> widths;
+  for (size_t n = 0; n < f.narrow_openings.size(); ++n) {
+    const Vec3& p = f.narrow_openings[n];
+    double d = std::numeric_limits<double>::infinity();
+    for (const Prim& pr : prims)
+      if (pr.edge != narrow_edges[n]) d = std::min(d, pr.Distance(p));
+    if (d >= o.narrow_radius_m + 2.0 * o.wall_roughness_m + 0.5) {
+      kept.push_back(p);
+      widths.push_back(f.narrow_widths_m[n]);
+    }
+  }
+  f.narrow_openings = std::move(kept);
+  f.narrow_widths_m = std::move(widths);
 }
 
 // Every chamber as a main ellipsoid plus three lumps at random offsets, recorded in `f`.
@@ -766,8 +812,15 @@ GeneratedCave GenerateCave(const CaveGeneratorOptions& o) {
   CaveFeatures& f = out.features;
   std::vector<Prim> prims;
   StartAxis start{g.nodes[g.start_node].p, Vec3::UnitX()};
-  for (const Edge& e : g.edges) AddTube(o, box, g, e, rng, prims, f, start);
+  std::vector<int> narrow_edges;
+  for (size_t k = 0; k < g.edges.size(); ++k) {
+    const size_t first = prims.size();
+    AddTube(o, box, g, g.edges[k], rng, prims, f, start);
+    for (size_t i = first; i < prims.size(); ++i) prims[i].edge = static_cast<int>(k);
+    if (g.edges[k].narrow) narrow_edges.push_back(static_cast<int>(k));
+  }
   AddChambers(g, rng, prims, f);
+  if (o.narrow_clear_m > 0) DropWidenedConstrictions(o, prims, narrow_edges, f);
   RecordGraphFeatures(g, f);
 
   // Field, mesh, and the start pose with its clearance to the mesh.

@@ -46,6 +46,11 @@ struct CaveGeneratorOptions {
   // Ours: constrictions only on the loop edges, so every part of the cave stays reachable around
   // them (the spanning tree alone joins all nodes) when a planner cannot pass one.
   bool narrow_on_loops_only = false;
+  double narrow_taper_m = 2.5;  // length over which a constriction widens back to the tunnel (m)
+  // Ours: > 0, a constriction's edge midpoint keeps this distance from every other edge's axis (the
+  // straight line between its nodes) and from every chamber's largest semi-axis, so no neighbouring
+  // tunnel or chamber widens it; 0: no such check.
+  double narrow_clear_m = 0.0;
   int steep_ramps = 1;                  // edges with a steep up/down ramp
   double steep_slope_deg = 45.0;        // ramp slope (deg)
   double steep_rise_m = 3.0;            // ramp height (m)
@@ -79,6 +84,9 @@ struct CaveGeneratorOptions {
     v("narrow_openings", narrow_openings, "edges with a constriction", Check::Range(0, 50));
     v("narrow_radius_m", narrow_radius_m, "constriction radius (m)", Check::Range(0.3, 2.0));
     v("narrow_on_loops_only", narrow_on_loops_only, "constrictions only on loop edges");
+    v("narrow_taper_m", narrow_taper_m, "length of a constriction's taper (m)", Check::Positive());
+    v("narrow_clear_m", narrow_clear_m, "distance of a constriction from other tunnels' axes (m), 0: any",
+      Check::NonNegative());
     v("steep_ramps", steep_ramps, "edges with a steep ramp", Check::Range(0, 50));
     v("steep_slope_deg", steep_slope_deg, "ramp slope (deg)", Check::Range(5, 85));
     v("steep_rise_m", steep_rise_m, "ramp height (m)", Check::Positive());

@@ -5,7 +5,12 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <limits>
 #include <map>
+#include <numeric>
 
 #include "core/error.h"
 #include "world/embree_scene.h"
@@ -189,6 +194,138 @@ TEST(CaveGenerator, MultilevelHasShafts) {
     for (int j = 0; j < gt.dims.y() && !top; ++j)
       for (int i = 0; i < gt.dims.x() && !top; ++i) top = gt.cells[gt.Index(i, j, k)] == GroundTruth::kReachable;
   EXPECT_TRUE(top);
+}
+
+// The paper-large preset (worlds/paper_cave_large.yaml), generated once for the tests below.
+const GeneratedCave& LargeCave() {
+  static const GeneratedCave cave = GenerateCave(CavePreset("paper-large", 1));
+  return cave;
+}
+const EmbreeScene& LargeScene() {
+  static const EmbreeScene scene(LargeCave().mesh);
+  return scene;
+}
+
+// Total genus of a closed triangle mesh, from its Euler characteristic: V - E + F = 2C - 2g over
+// its C connected components. For a connected free space the total genus of its boundary is the
+// number of independent loops through it (a rock island inside it is a component of genus 0).
+// Returns -1 when the mesh is not closed and manifold (an edge not shared by two triangles).
+int Genus(const TriangleMesh& m) {
+  std::map<std::pair<int, int>, int> edges;
+  std::vector<int> parent(m.vertices.size());
+  std::iota(parent.begin(), parent.end(), 0);
+  auto root = [&](int i) {
+    while (parent[i] != i) i = parent[i] = parent[parent[i]];
+    return i;
+  };
+  std::vector<bool> used(m.vertices.size(), false);
+  for (const auto& t : m.triangles)
+    for (int k = 0; k < 3; ++k) {
+      const int a = t[k], b = t[(k + 1) % 3];
+      used[a] = true;
+      ++edges[{std::min(a, b), std::max(a, b)}];
+      parent[root(a)] = root(b);
+    }
+  int64_t v = 0, components = 0;
+  for (size_t i = 0; i < used.size(); ++i) {
+    if (!used[i]) continue;
+    ++v;
+    components += root(static_cast<int>(i)) == static_cast<int>(i);
+  }
+  for (const auto& [e, n] : edges)
+    if (n != 2) return -1;
+  const int64_t chi = v - static_cast<int64_t>(edges.size()) + static_cast<int64_t>(m.triangles.size());
+  return static_cast<int>((2 * components - chi) / 2);
+}
+
+TEST(CaveGenerator, PaperLargeIsDeterministicToTheByte) {
+  // The graph is the preset's; coarse voxels keep the two extra generations quick.
+  CaveGeneratorOptions o = CavePreset("paper-large", 1);
+  o.voxel_size_m = 0.8;
+  const auto dir = std::filesystem::temp_directory_path() / "cavebench_paper_large_determinism";
+  std::filesystem::create_directories(dir);
+  SaveMeshPly(GenerateCave(o).mesh, (dir / "a.ply").string());
+  SaveMeshPly(GenerateCave(o).mesh, (dir / "b.ply").string());
+  auto bytes = [](const std::filesystem::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  const std::string a = bytes(dir / "a.ply");
+  EXPECT_GT(a.size(), 100000u);
+  EXPECT_EQ(a, bytes(dir / "b.ply"));
+  o.seed = 2;
+  SaveMeshPly(GenerateCave(o).mesh, (dir / "c.ply").string());
+  EXPECT_NE(a, bytes(dir / "c.ply"));
+  std::filesystem::remove_all(dir);
+}
+
+TEST(CaveGenerator, PaperLargeTopologyIsInTheMesh) {
+  const GeneratedCave& c = LargeCave();
+  const CaveFeatures& f = c.features;
+  // The generator's report of its passage graph.
+  EXPECT_GE(f.junctions.size(), 10u);
+  EXPECT_GE(f.dead_ends.size(), 8u);
+  EXPECT_GE(f.loops, 2);
+  EXPECT_EQ(f.shafts, 0);
+  EXPECT_GE(f.max_slope_deg, 30.0);
+  // Loops: the mesh's genus counts the free space's independent loops, the graph's and any made
+  // where two tunnels cross.
+  const int genus = Genus(c.mesh);
+  EXPECT_GE(genus, f.loops) << "genus " << genus;
+  // The reachable free space at the tables' 0.5 m voxels: one connected space of at least
+  // 35,000 m^3.
+  const GroundTruth gt = ComputeGroundTruth(World{"large", "large", c.mesh, c.start, c.bounds}, LargeScene(), 0.5);
+  EXPECT_GE(gt.volume_m3, 35000.0);
+  EXPECT_EQ(gt.reachable_voxels, gt.free_voxels);
+  EXPECT_EQ(gt.kind(), GroundTruth::Kind::kClosedShell);
+  // Junctions and dead ends, counted on the reachable voxels around them (at 0.5 m the shell
+  // components of a 5-7 m wide gallery through a 1 m shell are well above the sliver size).
+  int junctions_seen = 0;
+  for (const Vec3& j : f.junctions)
+    if (!InVoid(f, j) && ShellComponents(gt, j, 8.0, 9.0, 20) >= 3) ++junctions_seen;
+  EXPECT_GE(junctions_seen, 10) << f.junctions.size() << " junctions reported";
+  int dead_ends_seen = 0;
+  for (const Vec3& d : f.dead_ends) {
+    EXPECT_EQ(gt.At(d), GroundTruth::kReachable) << d.transpose();
+    dead_ends_seen += ShellComponents(gt, d, 5.0, 6.0, 20) == 1;
+  }
+  EXPECT_GE(dead_ends_seen, 8);
+}
+
+TEST(CaveGenerator, PaperLargeOpeningsAndHeights) {
+  const GeneratedCave& c = LargeCave();
+  const CaveFeatures& f = c.features;
+  const EmbreeScene& scene = LargeScene();
+  ASSERT_EQ(f.axis_points.size(), f.axis_radii_m.size());
+  ASSERT_GT(f.axis_points.size(), 1000u);
+  // Openings of at least 1.6 m everywhere: a ball of 0.8 m radius fits at every tunnel axis
+  // sample, the constrictions included.
+  double min_clearance = 1e9;
+  for (const Vec3& p : f.axis_points) min_clearance = std::min(min_clearance, scene.ClosestDistance(p, 10.0));
+  EXPECT_GE(min_clearance, 0.8);
+  // The constrictions stay narrower than 2 m.
+  ASSERT_GE(f.narrow_openings.size(), 2u);
+  for (const Vec3& p : f.narrow_openings) EXPECT_LT(scene.ClosestDistance(p, 10.0), 1.0) << p.transpose();
+  // Floor and roof within 2.6 m of the axis (a VLP-16 flying there maps both within its 10 m
+  // insertion range: sin 15 deg * 10 m = 2.59 m) at 95 % of the axis samples outside the chambers.
+  // One capped tube keeps them within its half height (at most 2.1 m) plus the wall noise (0.3 m);
+  // the other samples lie where the union of tubes is taller than one tube, and even there floor
+  // and roof stay within 3.5 m.
+  auto hit = [&](const Vec3& p, const Vec3& d) {
+    const RayHit h = scene.Intersect(p.cast<float>(), d.cast<float>(), 0.0f, 50.0f);
+    return h.hit ? h.distance_m : std::numeric_limits<double>::infinity();
+  };
+  int checked = 0, tall = 0;
+  double farthest = 0.0;
+  for (const Vec3& p : f.axis_points) {
+    if (InVoid(f, p)) continue;
+    ++checked;
+    const double d = std::max(hit(p, Vec3::UnitZ()), hit(p, -Vec3::UnitZ()));
+    farthest = std::max(farthest, d);
+    tall += d > 2.6;
+  }
+  EXPECT_LT(tall, checked / 20) << tall << " of " << checked << " axis samples with floor or roof beyond 2.6 m";
+  EXPECT_LE(farthest, 3.5);
 }
 
 }  // namespace

@@ -182,7 +182,7 @@ namespace {
 // ground truth agrees with the generator's own SDF volume (printed by worldgen) to within the
 // voxelisation error.
 TEST(CommittedWorlds, LoadAndStartIsFree) {
-  for (const char* name : {"small_cave", "paper_cave", "multilevel_cave"}) {
+  for (const char* name : {"small_cave", "paper_cave", "multilevel_cave", "paper_cave_large"}) {
     const std::string path = std::string(CAVEBENCH_SOURCE_DIR) + "/worlds/" + name + ".yaml";
     const World w = LoadWorld(path);
     EXPECT_EQ(w.name, name);
