@@ -155,9 +155,11 @@ struct Prim {
     const Vec3 off = pa - h * ba;
     const double r = ra + h * (rb - ra);
     if (ha <= 0) return off.norm() - r;
-    // A capped tube: where its radius is below the half height (a constriction), the cross-section
-    // is an ellipse as tall as the tube (the vertical offset scaled by r / half height), so a
-    // constriction narrows the passage's width and keeps its height; elsewhere it is round. Then
+    // A capped tube: where its radius is below the half height (a constriction), the vertical
+    // offset is scaled by s = 2 r / hh - 1 (clamped to [0, 1]): round where r >= hh, an ellipse
+    // as tall as the tube below, a slot with vertical walls and the tube's flat floor and roof
+    // where r <= hh / 2. So a constriction narrows the passage's width and keeps its height, and
+    // nowhere in it do floor and roof close in towards the walls. Then
     // the floor and roof: a point straight above or below the axis lies in the tube while its
     // height over the axis is below the half height. Off the axis by t vertically on a segment of
     // horizontal cosine c, the offset from the axis has z = t c^2, hence the slab |z| < hh c^2.
@@ -165,7 +167,7 @@ struct Prim {
     // surface of a level tube.
     const double hh = ha + h * (hb - ha);
     const double c2 = L2 > 0 ? ba.head<2>().squaredNorm() / L2 : 1.0;
-    const double s = std::min(1.0, r / hh);
+    const double s = std::clamp(2.0 * r / hh - 1.0, 0.0, 1.0);
     const double round = Vec3(off.x(), off.y(), s * off.z()).norm() - r;
     return std::max(round, std::abs(off.z()) - hh * c2);
   }
