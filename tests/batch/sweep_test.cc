@@ -8,6 +8,7 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "sim/scenario.h"
 #include "sweep_test_util.h"
 
 namespace cb::batch {
@@ -31,17 +32,35 @@ InputError PlanError(const std::string& path) {
 TEST(SweepPlan, ThePaperTableFliesFiveNoisySeedsPerPlanner) {
   // A deterministic planner (REF, the frontier baselines) flies the same flight for every seed
   // unless the seed changes what it sees: the table's cells must have range noise on, and five
-  // seeds per planner.
-  const std::string path = std::string(CAVEBENCH_SOURCE_DIR) + "/scenarios/paper_table.yaml";
-  const SweepPlan plan = PlanSweep(path);
-  std::map<std::string, std::set<uint64_t>> seeds;
-  for (const SweepCell& c : plan.cells) {
-    const sim::LoadedScenario l = LoadCell(plan, c, path);
-    EXPECT_DOUBLE_EQ(l.scenario.sensor.noise_std_m, 0.03) << c.id;
-    seeds[l.scenario.planner.name].insert(l.scenario.seed);
+  // seeds per planner. Both tables: the paper cave's and the larger generated cave's.
+  for (const char* name : {"paper_table.yaml", "paper_table_generated.yaml"}) {
+    const std::string path = std::string(CAVEBENCH_SOURCE_DIR) + "/scenarios/" + name;
+    const SweepPlan plan = PlanSweep(path);
+    std::map<std::string, std::set<uint64_t>> seeds;
+    for (const SweepCell& c : plan.cells) {
+      const sim::LoadedScenario l = LoadCell(plan, c, path);
+      EXPECT_DOUBLE_EQ(l.scenario.sensor.noise_std_m, 0.03) << name << " " << c.id;
+      seeds[l.scenario.planner.name].insert(l.scenario.seed);
+    }
+    EXPECT_EQ(seeds.size(), 5u) << name;
+    for (const auto& [planner, s] : seeds) EXPECT_EQ(s.size(), 5u) << name << " " << planner;
   }
-  EXPECT_EQ(seeds.size(), 5u);
-  for (const auto& [planner, s] : seeds) EXPECT_EQ(s.size(), 5u) << planner;
+}
+
+TEST(SweepPlan, TheGeneratedCaveTableDiffersFromThePaperTableInItsWorldOnly) {
+  // Cell by cell, the two tables resolve to the same configuration once the world is set aside.
+  const std::string dir = std::string(CAVEBENCH_SOURCE_DIR) + "/scenarios/";
+  const SweepPlan paper = PlanSweep(dir + "paper_table.yaml");
+  const SweepPlan generated = PlanSweep(dir + "paper_table_generated.yaml");
+  ASSERT_EQ(paper.cells.size(), generated.cells.size());
+  for (size_t i = 0; i < paper.cells.size(); ++i) {
+    sim::Scenario a = LoadCell(paper, paper.cells[i], dir + "paper_table.yaml").scenario;
+    sim::Scenario b = LoadCell(generated, generated.cells[i], dir + "paper_table_generated.yaml").scenario;
+    EXPECT_EQ(a.world, "worlds/paper_cave.yaml");
+    EXPECT_EQ(b.world, "worlds/paper_cave_large.yaml");
+    b.world = a.world;
+    EXPECT_EQ(YAML::Dump(sim::ResolvedConfig(a)), YAML::Dump(sim::ResolvedConfig(b))) << paper.cells[i].id;
+  }
 }
 
 TEST(SweepPlan, GridIsTheCartesianProductFirstAxisOutermostThenExtraCells) {
