@@ -2,8 +2,8 @@
 # insertion range, the VLP-16 with +-3 cm range noise, five seeds per planner, no return home) on
 # the larger generated cave worlds/paper_cave_large.yaml (`cavebench worldgen --preset
 # paper-large`). worlds/paper_cave.yaml is used up before 1200 s and has voids taller than the
-# VLP-16 maps from a mid-height flight; this cave's galleries are 3.4-4.2 m tall and it holds more
-# free space than a 1200 s mission explores.
+# VLP-16 maps from a mid-height flight; this cave's galleries are 3.4-4.2 m tall, and it is sized so
+# that a 1200 s mission does not run out of cave.
 #   cavebench sweep scenarios/paper_table_generated.yaml -j 2 && cavebench table results/sweeps/paper_table_generated
 world: worlds/paper_cave_large.yaml
 seed: 1
