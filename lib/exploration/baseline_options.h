@@ -58,13 +58,29 @@ struct MbplannerOptions {
   /// λ of gain × exp(−λ·path length) (1/m) (`path_length_penalty`); 0.
   double path_length_penalty_per_m = 0.0;
 
-  /// Receding horizon: the goal is the first best-path vertex this far from the root (m).
+  /// Receding horizon: the goal is the first best-path vertex this far from the root (m)
+  /// (straight line; ours). Used when max_traverse_length_m is 0.
   double min_goal_distance_m = 2.0;
+  /// The code's receding horizon (mbtree.cpp getBestPath, `max_traverse_length`): the best
+  /// branch is followed from the root, integration step by integration step, until this much
+  /// path length (m); the goal is the step where it is reached, or the leaf. 0: off
+  /// (min_goal_distance_m instead).
+  double max_traverse_length_m = 0.0;
   /// A tree whose best unknown-voxel gain (unknown count × unknown_voxel_gain) is below this is
   /// a low-gain tree; 1000 = 20 unknown voxels at the default weight. Our choice.
   double low_gain_threshold = 1000.0;
   /// Consecutive low-gain trees before repositioning; 2.
   int low_gain_iterations = 2;
+  /// Repositioning to archived places (ours; mbplanner_ros's automatic mode runs the local planner
+  /// only, planner_control_interface.cpp:314-321): after low_gain_iterations low-gain trees, and,
+  /// with zero_gain = reposition, after a tree with zero gain. false: never; then a tree with
+  /// nothing unknown in view is flown on its free-voxel gain as the code does, not ended.
+  bool reposition = true;
+  /// A tree with zero gain (no traversable leaf, or a best path score of 0):
+  ///   "reposition" (ours): to the best archived place (when `reposition`), failing that home;
+  ///   "safety_path" (mbplanner.cpp:197-247): back along the previously flown best path, one
+  ///     vertex further back at each zero-gain tree; with no previous path, hover where it is.
+  std::string zero_gain = "reposition";
   /// Archive thinning: an archived place within this distance of a better one is dropped (m).
   double archive_spacing_m = 2.0;
   /// λ of gain × exp(−λ·distance) when choosing where to reposition (1/m); 0.05.
@@ -105,11 +121,22 @@ struct MbplannerOptions {
     v("occupied_voxel_gain", occupied_voxel_gain, "gain per occupied voxel seen", Check::NonNegative());
     v("path_length_penalty_per_m", path_length_penalty_per_m, "lambda of exp(-lambda * path length) (1/m)",
       Check::NonNegative());
-    v("min_goal_distance_m", min_goal_distance_m, "receding-horizon goal distance from the root (m)",
+    v("min_goal_distance_m", min_goal_distance_m,
+      "receding-horizon goal distance from the root (m, straight line; ours), when max_traverse_length_m is 0",
+      Check::NonNegative());
+    v("max_traverse_length_m", max_traverse_length_m,
+      "the code's receding horizon: follow the best branch this much path length (m); 0 = off (min_goal_distance_m)",
       Check::NonNegative());
     v("low_gain_threshold", low_gain_threshold, "best vertex gain below this is low", Check::NonNegative());
     v("low_gain_iterations", low_gain_iterations, "consecutive low-gain trees before repositioning",
       Check::Range(1, 1000));
+    v("reposition", reposition,
+      "project's own rule: reposition to archived places after low-gain trees (and zero-gain ones with "
+      "zero_gain = reposition); false = never, as mbplanner_ros's automatic mode");
+    v("zero_gain", zero_gain,
+      "a tree with zero gain: reposition (ours: archive, else home) | safety_path (the code: back along the "
+      "previous best path)",
+      Check::OneOf({"reposition", "safety_path"}));
     v("archive_spacing_m", archive_spacing_m, "archive thinning distance (m)", Check::NonNegative());
     v("reposition_penalty_per_m", reposition_penalty_per_m, "lambda of the reposition choice (1/m)",
       Check::NonNegative());

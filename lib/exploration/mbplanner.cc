@@ -284,6 +284,65 @@ bool MbPlanner::Reposition(const PlannerInput& in, Decision* d) {
   return true;
 }
 
+Vec3 MbPlanner::GoalOnPath(const std::vector<MbVertex>& tree, const std::vector<int>& path, const Vec3& root,
+                           int* goal_vertex, std::vector<Vec3>* through) const {
+  through->clear();
+  if (opt_.max_traverse_length_m <= 0.0) {
+    // Ours: the first vertex at least min_goal_distance_m from the root in a straight line.
+    for (int j : path) {
+      *goal_vertex = j;
+      if ((tree[j].p - root).norm() >= opt_.min_goal_distance_m || j == path.back()) break;
+      through->push_back(tree[j].p);
+    }
+    return tree[*goal_vertex].p;
+  }
+  // The code (mbtree.cpp getBestPath): the branch's states, root first, until the path length
+  // reaches max_traverse_length_m. The edge into vertex j is re-integrated as BuildTree did (same
+  // operations, so the same steps) from its parent's state with its acceleration.
+  const int steps = std::max(1, static_cast<int>(std::lround(opt_.primitive_time_s / opt_.dt_s)));
+  const double dt = opt_.dt_s;
+  const double target = opt_.max_traverse_length_m;
+  for (int j : path) {
+    *goal_vertex = j;
+    if (tree[j].path_length_m < target) {
+      through->push_back(tree[j].p);
+      continue;
+    }
+    const MbVertex& par = tree[tree[j].parent];
+    Vec3 pos = par.p, vel = par.v;
+    double length = 0.0;  // summed as BuildTree sums it, so the edge's last step gives its path_length_m
+    for (int k = 0; k < steps; ++k) {
+      Vec3 nv = vel + tree[j].a * dt;
+      if (nv.norm() > opt_.max_speed_mps) nv *= opt_.max_speed_mps / nv.norm();
+      const Vec3 np = pos + vel * dt + 0.5 * dt * dt * tree[j].a;
+      length += (np - pos).norm();
+      pos = np;
+      vel = nv;
+      if (par.path_length_m + length >= target || pos == tree[j].p) break;
+    }
+    return pos;
+  }
+  through->pop_back();  // the leaf is the goal
+  return tree[path.back()].p;
+}
+
+Decision MbPlanner::SafetyPath(const PlannerInput& in) {
+  Decision d;
+  // prev_path_ ends where the vehicle is (the goal it reached); one step back is the vertex
+  // before it. With nothing left to step back to, the vehicle hovers (the code then alternates
+  // between that point and where it is).
+  if (prev_path_.size() >= 2) prev_path_.pop_back();
+  const Vec3 target = prev_path_.empty() ? in.state.p : prev_path_.back();
+  goal_ = target;
+  have_goal_ = true;
+  safety_path_ = true;
+  d.kind = Decision::Kind::kGoal;
+  d.goal = target;
+  d.reason = "mbplanner: zero gain; safety path back along the previous path to " + Fmt(target) + " (" +
+             std::to_string(prev_path_.size()) + " points of it left)";
+  return d;
+}
+
 Decision MbPlanner::Plan(const PlannerInput& in) {
   Decision d;
   if (in.map == nullptr) {
@@ -311,7 +370,7 @@ Decision MbPlanner::Plan(const PlannerInput& in) {
   }
   if (have_goal_ && !in.goal_reached && !in.goal_unreachable) {
     // Receding horizon: keep flying to the current goal while it stays traversable.
-    if (repositioning_ || Traversable(*in.map, in.bounds, goal_)) {
+    if (repositioning_ || safety_path_ || Traversable(*in.map, in.bounds, goal_)) {
       d.kind = Decision::Kind::kKeep;
       d.reason = "mbplanner: flying to " + Fmt(goal_);
       return d;
@@ -319,6 +378,7 @@ Decision MbPlanner::Plan(const PlannerInput& in) {
   }
   have_goal_ = false;
   repositioning_ = false;
+  safety_path_ = false;
 
   const Vec3& v = in.state.v;
   const double heading = v.head<2>().norm() > 0.2 ? std::atan2(v.y(), v.x()) : in.state.yaw;
@@ -333,9 +393,11 @@ Decision MbPlanner::Plan(const PlannerInput& in) {
   else
     low_gain_count_ = 0;
 
+  if (opt_.zero_gain == "safety_path" && (leaf < 0 || PathScore(tree, leaf) <= 0.0)) return SafetyPath(in);
   if (leaf < 0 || low_gain_count_ >= opt_.low_gain_iterations) {
-    if (Reposition(in, &d)) return d;
-    if (leaf < 0 || best_vertex_gain <= 0.0) {
+    if (opt_.reposition && Reposition(in, &d)) return d;
+    // Without repositioning a tree with only free voxels in view is flown on its free-voxel gain.
+    if (leaf < 0 || (opt_.reposition && best_vertex_gain <= 0.0)) {
       homing_ = true;
       d.kind = Decision::Kind::kHome;
       d.reason = leaf < 0 ? "mbplanner: no traversable primitive from " + Fmt(in.state.p) +
@@ -346,17 +408,16 @@ Decision MbPlanner::Plan(const PlannerInput& in) {
     // Low but non-zero local gain and nothing better archived: keep exploring locally.
   }
 
-  // The best path, root first; the goal is its first vertex at least min_goal_distance_m away.
+  // The best path, root first, and the goal on it.
   std::vector<int> path;
   for (int j = leaf; j > 0; j = tree[j].parent) path.push_back(j);
   std::reverse(path.begin(), path.end());
   int goal_vertex = path.back();
-  for (int j : path)
-    if ((tree[j].p - in.state.p).norm() >= opt_.min_goal_distance_m) {
-      goal_vertex = j;
-      break;
-    }
-  goal_ = tree[goal_vertex].p;
+  std::vector<Vec3> through;
+  goal_ = GoalOnPath(tree, path, in.state.p, &goal_vertex, &through);
+  prev_path_.assign(1, tree[0].p);
+  prev_path_.insert(prev_path_.end(), through.begin(), through.end());
+  prev_path_.push_back(goal_);
   have_goal_ = true;
   d.kind = Decision::Kind::kGoal;
   d.goal = goal_;

@@ -31,8 +31,16 @@
 // Our choices (the public code's global planner and ROS plumbing are not reproduced as such):
 //   - receding horizon: the goal is the first vertex of the best path at least min_goal_distance_m
 //     (straight line) from the root, so that a goal is not "reached" inside the goal tolerance at
-//     once; the planner answers kKeep until the goal is reached or reported unreachable;
-//   - repositioning (mbplanner's global planner): "gain" here is a vertex's unknown-voxel part
+//     once; or, with max_traverse_length_m > 0, the code's rule: the state of the best branch
+//     (integration step by step) at which its path length reaches max_traverse_length_m, or the
+//     leaf. The planner answers kKeep until the goal is reached or reported unreachable. The
+//     code's extension of the path until its end has a safety path (predict_hit) is not
+//     reproduced;
+//   - a tree with zero gain (no traversable leaf, or a best score of 0): zero_gain = reposition
+//     (ours) repositions (below) or goes home; zero_gain = safety_path (the code) flies back along
+//     the previous best path, one of its vertices further back at each zero-gain tree;
+//   - repositioning (mbplanner's global planner; `reposition`, which mbplanner_ros's automatic mode
+//     does not run): "gain" here is a vertex's unknown-voxel part
 //     (unknown count × unknown_voxel_gain), so that a large known room does not count as
 //     promising. Every tree's vertices with it above low_gain_threshold enter an archive (one per
 //     cell of archive_spacing_m). When the best vertex's unknown gain of the local tree stays below
@@ -122,6 +130,14 @@ class MbPlanner final : public ExplorationPlanner {
   uint8_t CachedState(const mapping::OccupancyMap& map, uint64_t packed_key, const octomap::OcTreeKey& k);
   void Archive(const std::vector<MbVertex>& tree);
   bool Reposition(const PlannerInput& in, Decision* d);
+  // zero_gain = safety_path: back along prev_path_ (see MbplannerOptions::zero_gain).
+  Decision SafetyPath(const PlannerInput& in);
+  /// The goal on the best path root..leaf (`path`, vertex indices without the root): the first
+  /// vertex min_goal_distance_m from the root, or with max_traverse_length_m > 0 the integration
+  /// step at which the branch's path length reaches it. *through receives the vertices passed
+  /// before the goal.
+  Vec3 GoalOnPath(const std::vector<MbVertex>& tree, const std::vector<int>& path, const Vec3& root, int* goal_vertex,
+                  std::vector<Vec3>* through) const;
 
   MbplannerOptions opt_;
   double goal_tolerance_m_;
@@ -135,6 +151,9 @@ class MbPlanner final : public ExplorationPlanner {
   bool have_goal_ = false;
   bool homing_ = false;
   bool repositioning_ = false;
+  bool safety_path_ = false;  // flying back along prev_path_ (zero_gain = safety_path)
+  // The last best path flown: the tree's root, the vertices passed, the goal (zero_gain = safety_path).
+  std::vector<Vec3> prev_path_;
   Vec3 goal_ = Vec3::Zero();
   int low_gain_count_ = 0;
   size_t trees_built_ = 0;

@@ -92,18 +92,39 @@ struct RefOptions {
   /// d_obs is searched up to this radius (m) (mapping's bounded DistanceToObstacle); frontiers
   /// with no obstacle within it count as this far. 3 by default.
   double obstacle_radius_m = 3.0;
-  /// Code preset, global choice: our reading of the code's z-band is a penalty on the height
-  /// difference to the MAV: +z_band_penalty_m when |f_z - C_z| > z_band_low_m, twice that when
-  /// above z_band_high_m (m). 0.8, 2.0 and 5.0 by default.
+  /// The z band of the code's choices (local_choice = sector, global_choice = distance):
+  ///   "relative" (ours, the default): the global distance choice adds z_band_penalty_m when the
+  ///     height difference |f_z - C_z| exceeds z_band_low_m, and again when it exceeds
+  ///     z_band_high_m; the local choice has no band. Ours because the code's band is on the
+  ///     frontier's absolute z, which fits only a world whose floor is at z = 0;
+  ///   "absolute" (the code, frontier_selection.cpp): the global choice adds
+  ///     z_band_global_penalty_m when the frontier's own z is outside [z_band_global_min_m,
+  ///     z_band_global_max_m], the local (sector) choice adds z_band_local_penalty (in the units of
+  ///     its |alpha| score, rad) when it is outside [z_band_local_min_m, z_band_local_max_m];
+  ///   "off": neither.
+  std::string z_band = "relative";
   double z_band_low_m = 0.8;
   double z_band_high_m = 2.0;
   double z_band_penalty_m = 5.0;
+  double z_band_global_min_m = 1.0;  // the code's [1, 2] m (frontier_selection.cpp:404)
+  double z_band_global_max_m = 2.0;
+  double z_band_global_penalty_m = 1000.0;  // the code's +1000 (m of distance)
+  double z_band_local_min_m = 0.8;          // the code's [0.8, 2] m (frontier_selection.cpp:342)
+  double z_band_local_max_m = 2.0;
+  double z_band_local_penalty = 10000.0;  // the code's +10000 on the angle score
 
   // ---- Goals.
-  /// A new goal is chosen only when the MAV is within this distance (m) of the current one, or
-  /// the current one is unreachable (paper / code: 0 / 3). 0: event-driven instead: a goal is kept
-  /// until reached (planner.goal_tolerance_m), no longer a safe frontier, seen (within r), or
-  /// unreachable. -1: preset.
+  /// When a new goal is chosen:
+  ///   "hysteresis" (ours): a goal is kept until reached (planner.goal_tolerance_m), no longer a
+  ///     safe frontier, seen (within r), or unreachable;
+  ///   "accept" (the code, frontier_selection.cpp:277-312): a new goal only once the MAV is within
+  ///     goal_acceptance_m of the current one (or it was reached or is unreachable);
+  ///   "reselect" (the paper, Alg. 2: the argmin at each update): a new argmin at every planning
+  ///     call.
+  /// "": preset; today's presets: ref-paper hysteresis, ref-code accept. An explicit
+  /// goal_acceptance_m > 0 with goal_policy unset means accept.
+  std::string goal_policy;
+  /// For goal_policy = accept: the acceptance distance (m) (paper / code: 0 / 3). -1: preset.
   double goal_acceptance_m = -1.0;
   /// Frontiers within this distance (m) of a goal reported unreachable are skipped ...
   double blacklist_radius_m = 1.5;
@@ -148,11 +169,27 @@ struct RefOptions {
     v("w_height", w_height, "W_z: height-difference weight (1/m), on |f_z - C_z|", Check::NonNegative());
     v("w_distance", w_distance, "W_d: distance weight (1/m)", Check::NonNegative());
     v("obstacle_radius_m", obstacle_radius_m, "d_obs search radius (m)", Check::Positive());
-    v("z_band_low_m", z_band_low_m, "code z-band: penalty above this height difference (m)", Check::NonNegative());
-    v("z_band_high_m", z_band_high_m, "code z-band: double penalty above this (m)", Check::NonNegative());
-    v("z_band_penalty_m", z_band_penalty_m, "code z-band penalty (m of distance)", Check::NonNegative());
+    v("z_band", z_band,
+      "z band of the code's sector/distance choices: relative (ours: on |f_z - C_z|, global only) | absolute (the "
+      "code: on the frontier's z, global and local) | off",
+      Check::OneOf({"relative", "absolute", "off"}));
+    v("z_band_low_m", z_band_low_m, "relative z band: penalty above this height difference (m)", Check::NonNegative());
+    v("z_band_high_m", z_band_high_m, "relative z band: double penalty above this (m)", Check::NonNegative());
+    v("z_band_penalty_m", z_band_penalty_m, "relative z band penalty (m of distance)", Check::NonNegative());
+    v("z_band_global_min_m", z_band_global_min_m, "absolute z band, global: lower bound of the frontier's z (m)");
+    v("z_band_global_max_m", z_band_global_max_m, "absolute z band, global: upper bound of the frontier's z (m)");
+    v("z_band_global_penalty_m", z_band_global_penalty_m, "absolute z band, global: penalty outside (m of distance)",
+      Check::NonNegative());
+    v("z_band_local_min_m", z_band_local_min_m, "absolute z band, local: lower bound of the frontier's z (m)");
+    v("z_band_local_max_m", z_band_local_max_m, "absolute z band, local: upper bound of the frontier's z (m)");
+    v("z_band_local_penalty", z_band_local_penalty, "absolute z band, local: penalty outside (added to |alpha|, rad)",
+      Check::NonNegative());
+    v("goal_policy", goal_policy,
+      "when a new goal is chosen: hysteresis (ours: keep until reached, seen, unsafe or unreachable) | accept (the "
+      "code: once within goal_acceptance_m) | reselect (the paper: argmin at every planning call); empty: preset",
+      Check::OneOf({"", "hysteresis", "accept", "reselect"}));
     v("goal_acceptance_m", goal_acceptance_m,
-      "new goal only within this of the last (m), 0 = event-driven (-1: preset 0/3)", Check::NonNegative().OrUnset());
+      "goal_policy accept: new goal only within this of the last (m) (-1: preset 0/3)", Check::NonNegative().OrUnset());
     v("blacklist_radius_m", blacklist_radius_m, "skip frontiers this close to an unreachable goal (m)",
       Check::NonNegative());
     v("blacklist_duration_s", blacklist_duration_s, "for this long (s)", Check::NonNegative());

@@ -29,8 +29,16 @@ RefOptions RefOptions::Resolve(const std::string& preset) const {
   fill(o.vertical_fov_deg, 30.0, 0.0, code);
   fill(o.local_range_m, 0.0, 15.0, code);
   fill(o.goal_acceptance_m, 0.0, 3.0, code);
+  if (o.goal_policy.empty()) o.goal_policy = o.goal_acceptance_m > 0.0 ? "accept" : "hysteresis";
+  if (o.goal_policy == "accept" && !(o.goal_acceptance_m > 0.0))
+    throw InputError("", "planner.ref.goal_acceptance_m", "goal_policy accept needs an acceptance distance above 0 m");
   if (o.local_choice.empty()) o.local_choice = code ? "sector" : "cost";
   if (o.global_choice.empty()) o.global_choice = code ? "distance" : "cost";
+  if (o.z_band == "absolute" && (o.z_band_global_min_m > o.z_band_global_max_m))
+    throw InputError("", "planner.ref.z_band_global_min_m",
+                     "the band's lower bound must not exceed z_band_global_max_m");
+  if (o.z_band == "absolute" && (o.z_band_local_min_m > o.z_band_local_max_m))
+    throw InputError("", "planner.ref.z_band_local_min_m", "the band's lower bound must not exceed z_band_local_max_m");
   return o;
 }
 
@@ -176,12 +184,19 @@ SelectionStats RefPlanner::SelectImpl(const mapping::OccupancyMap& map, ForEach&
         const double center = std::abs(-kPi + (bin + 0.5) * w);
         if (n > best_n || (n == best_n && center < best_center)) best_bin = bin, best_n = n, best_center = center;
       }
+      // z_band = absolute: the code's local band on the frontier's own z (frontier_selection.cpp:342).
+      const bool band = options_.z_band == "absolute";
       double best = std::numeric_limits<double>::infinity();
       uint64_t best_key = ~0ull;
       for (const auto& s : local) {
         if (static_cast<int>(std::floor((s.alpha_rad + kPi) / w)) != best_bin) continue;
-        if (Better(std::abs(s.alpha_rad), s.key, best, best_key)) {
-          best = std::abs(s.alpha_rad);
+        const double z = s.position.z();
+        const double score =
+            std::abs(s.alpha_rad) + (band && (z > options_.z_band_local_max_m || z < options_.z_band_local_min_m)
+                                         ? options_.z_band_local_penalty
+                                         : 0.0);
+        if (Better(score, s.key, best, best_key)) {
+          best = score;
           best_key = s.key;
           st.chosen = s;
         }
@@ -216,8 +231,15 @@ SelectionStats RefPlanner::SelectImpl(const mapping::OccupancyMap& map, ForEach&
     for (auto& s : global) {
       const double dz = std::abs(s.position.z() - c.z());
       if (options_.global_choice == "distance") {
-        s.cost = s.distance_m + (dz > options_.z_band_low_m ? options_.z_band_penalty_m : 0.0) +
-                 (dz > options_.z_band_high_m ? options_.z_band_penalty_m : 0.0);
+        s.cost = s.distance_m;
+        if (options_.z_band == "relative") {
+          s.cost += (dz > options_.z_band_low_m ? options_.z_band_penalty_m : 0.0) +
+                    (dz > options_.z_band_high_m ? options_.z_band_penalty_m : 0.0);
+        } else if (options_.z_band == "absolute") {
+          const double z = s.position.z();
+          if (z > options_.z_band_global_max_m || z < options_.z_band_global_min_m)
+            s.cost += options_.z_band_global_penalty_m;
+        }
       } else {
         s.cost =
             options_.w_heading * std::abs(s.alpha_rad) + options_.w_height * dz + options_.w_distance * s.distance_m;
@@ -280,16 +302,20 @@ Decision RefPlanner::Plan(const PlannerInput& in) {
     }
   }
 
-  // Goal keeping (hysteresis).
+  // Goal keeping (goal_policy).
+  const bool have_goal_before = have_goal_;
   if (have_goal_) {
     const double dist = (p - goal_).norm();
     const octomap::OcTreeKey gk = UnpackKey(goal_key_);
     bool keep;
     std::string why;
-    if (options_.goal_acceptance_m > 0.0) {
+    if (options_.goal_policy == "accept") {
       keep = dist >= options_.goal_acceptance_m && !in.goal_reached;
       why =
           keep ? Fmt("%.1f m to the goal, a new one within %.1f m", dist, options_.goal_acceptance_m) : "goal accepted";
+    } else if (options_.goal_policy == "reselect") {
+      keep = false;
+      why = in.goal_reached || dist < goal_tolerance_m_ ? "goal reached" : "re-selecting";
     } else {
       const bool reached = in.goal_reached || dist < goal_tolerance_m_;
       const bool safe = frontiers_.IsSafe(gk);
@@ -303,8 +329,8 @@ Decision RefPlanner::Plan(const PlannerInput& in) {
     }
     // A reached (or accepted) goal frontier is deleted: if the sensor could not resolve it from
     // there, it must not draw the MAV back (seen_in_fov).
-    if (!keep && options_.seen_in_fov &&
-        (in.goal_reached || dist < std::max(goal_tolerance_m_, options_.goal_acceptance_m)))
+    const double accept_m = options_.goal_policy == "accept" ? options_.goal_acceptance_m : 0.0;
+    if (!keep && options_.seen_in_fov && (in.goal_reached || dist < std::max(goal_tolerance_m_, accept_m)))
       reached_.insert(goal_key_);
     if (keep) {
       d.kind = Decision::Kind::kKeep;
@@ -327,6 +353,13 @@ Decision RefPlanner::Plan(const PlannerInput& in) {
     return d;
   }
   const FrontierScore& c = st.chosen;
+  if (options_.goal_policy == "reselect" && have_goal_before && !in.goal_reached && c.key == goal_key_) {
+    // The argmin is the goal being flown: keep it (a new goal message would restart its path).
+    have_goal_ = true;
+    d.kind = Decision::Kind::kKeep;
+    d.reason = preset_ + ": keep: the argmin is the current goal; " + sizes;
+    return d;
+  }
   have_goal_ = true;
   goal_ = c.position;
   goal_key_ = c.key;

@@ -14,12 +14,14 @@
 //        range (if set) }, G = C \ L;
 //   NBF = argmin over L of the local cost 1/(W_o d_obs) + W_h |alpha| if L is not empty, else
 //        argmin over G of the global cost W_h |alpha| + W_z |f_z - C_z| + W_d ||f - C||;
-//        ties broken by key. The ref-code preset replaces both choices (sector / distance).
+//        ties broken by key. The ref-code preset replaces both choices (sector / distance), with
+//        the z band of planner.ref.z_band.
 //   C empty (L and G empty) -> kHome: the mission loop plans home with D*+ and ends there.
-// Goal keeping (hysteresis): a goal is kept (kKeep) while it stays a valid candidate, so a
-// slightly better frontier never makes the vehicle turn back and forth; it is replaced when
-// reached, no longer a safe frontier, seen (within r), blacklisted, or - with goal_acceptance_m > 0
-// (ref-code) - only once the MAV is within that distance of it.
+// Goal keeping (planner.ref.goal_policy): "hysteresis" keeps a goal (kKeep) while it stays a
+// valid candidate, so a slightly better frontier never makes the vehicle turn back and forth, and
+// replaces it when reached, no longer a safe frontier, seen (within r) or blacklisted; "accept"
+// (the code) replaces it only once the MAV is within goal_acceptance_m of it; "reselect" (the
+// paper) takes the argmin at every planning call (kKeep when that is the current goal).
 //
 // It does not plan paths or fly; it does not know mission.return_home (see budget_home).
 #pragma once

@@ -25,6 +25,8 @@ Navigator::Options NavigatorOptions(const Scenario& sc, const exploration::Senso
   o.known_space_only = sc.mission.known_space_only;
   o.blind_timeout_s = sc.mission.blind_timeout_s;
   o.blind_repeat_m = sc.mission.blind_repeat_m;
+  o.retrace = sc.mission.retrace;
+  o.goal_shift_m = sc.mission.goal_shift_m;
   o.unseen_surfaces = sc.path_planner.unseen_surfaces;
   o.body_radius_m = sc.vehicle.radius_m;
   o.max_speed_mps = sc.vehicle.max_speed_mps;

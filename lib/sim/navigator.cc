@@ -128,6 +128,7 @@ void Navigator::GiveUpAtDeadEdge(double t, const vehicle::State& s, const Vec3& 
 // cannot be flown on from here. The way out: back along the trail to the latest breadcrumb from
 // which the planned path stays clear of unknown space all the way.
 bool Navigator::BlindRetrace(double t, const vehicle::State& s) {
+  if (!options_.retrace) return false;
   map_->Join(t);
   const mapping::OccupancyMap& map = map_->map();
   std::vector<Vec3> back;
@@ -182,26 +183,28 @@ planning::PlanResult Navigator::PlanFrom(const Vec3& from) const {
 
 // path_planner.unseen_surfaces: a goal within the vehicle radius of an unseen floor or ceiling (a
 // frontier voxel over unknown space beside rock is one, and the sensor never clears it) or of rock
-// is flown to the nearest known free cell clear of both within kGoalShiftM instead, failing that
+// is flown to the nearest known free cell clear of both within goal_shift_m instead, failing that
 // (a goal within the radius of rock) to the nearest passable one; from there the sensor sees what
 // the goal would show it. Homing keeps its goal. Without the option a goal in an impassable cell
 // is reported unreachable.
 void Navigator::ShiftGoal(double t) {
   path_goal_ = goal_;
   const planning::DStarPlus& dsp = *path_planner_;
-  if (!options_.unseen_surfaces || going_home_ ||
+  if (!options_.unseen_surfaces || going_home_ || options_.goal_shift_m <= 0.0 ||
       (std::isfinite(dsp.CellCostAt(goal_)) && !dsp.NearUnseenSurface(goal_)))
     return;
   Vec3 shifted;
-  if (planning::NearestPassableCell(dsp, goal_, kGoalShiftM, &shifted, &map_->map().tree()) ||
-      (!std::isfinite(dsp.CellCostAt(goal_)) && planning::NearestPassableCell(dsp, goal_, kGoalShiftM, &shifted))) {
+  if (planning::NearestPassableCell(dsp, goal_, options_.goal_shift_m, &shifted, &map_->map().tree()) ||
+      (!std::isfinite(dsp.CellCostAt(goal_)) &&
+       planning::NearestPassableCell(dsp, goal_, options_.goal_shift_m, &shifted))) {
     path_goal_ = shifted;
     ++counters_.goal_shifts;
     CB_DEBUG("t=" << t << " s: goal (" << goal_.transpose() << ") lies near rock or an unseen surface; path to ("
                   << shifted.transpose() << ") instead");
   } else {
     CB_DEBUG("t=" << t << " s: goal (" << goal_.transpose()
-                  << ") lies near rock or an unseen surface, with no clear cell within " << kGoalShiftM << " m");
+                  << ") lies near rock or an unseen surface, with no clear cell within " << options_.goal_shift_m
+                  << " m");
   }
 }
 
@@ -242,7 +245,7 @@ void Navigator::Plan(double t, const vehicle::State& s, const Stopwatch& w) {
     ++counters_.escapes;
   }
   std::vector<Vec3> retrace;
-  if ((plan.start_isolated || plan.status == planning::PlanResult::kStartBlocked) &&
+  if (options_.retrace && (plan.start_isolated || plan.status == planning::PlanResult::kStartBlocked) &&
       trail_.Retrace(
           map, s.p, [&](const Vec3& b) { return PlanFrom(b); }, kRetraceTries, &plan, &retrace)) {
     CB_DEBUG("t=" << t << " s: the way to (" << goal_.transpose() << ") is cut off here; flying back " << retrace.size()

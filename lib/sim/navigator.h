@@ -7,11 +7,11 @@
 //  - blind edges: a goal whose path stays stopped at the same edge of the known space for
 //    mission.blind_timeout_s is given up, and a later goal stopping near such a dead edge
 //    (mission.blind_repeat_m) is given up at once;
-//  - the trail retrace: when the planner's margin closes the way out of a pocket, or the path stays
-//    blind, the vehicle flies back along its own trail (sim/trail.h) to the latest point from which
-//    a clear path exists;
+//  - the trail retrace (mission.retrace): when the planner's margin closes the way out of a pocket,
+//    or the path stays blind, the vehicle flies back along its own trail (sim/trail.h) to the
+//    latest point from which a clear path exists;
 //  - the goal shift (path_planner.unseen_surfaces): a goal near rock or an unseen floor or ceiling
-//    is flown to the nearest clear known cell within kGoalShiftM;
+//    is flown to the nearest clear known cell within mission.goal_shift_m (0: off);
 //  - the start escape: a start that D*+ calls blocked (a wall mapped close by) plans from the
 //    nearest passable cell.
 // It reads the map only through the map stage, which it asks to finish a pending update before it
@@ -56,6 +56,8 @@ class Navigator {
     bool known_space_only = true;  // mission.known_space_only
     double blind_timeout_s = 5.0;  // mission.blind_timeout_s
     double blind_repeat_m = 1.0;   // mission.blind_repeat_m
+    bool retrace = true;           // mission.retrace: the trail retrace
+    double goal_shift_m = 1.5;     // mission.goal_shift_m: the goal shift's radius (m), 0 = off
     bool unseen_surfaces = true;   // path_planner.unseen_surfaces
     double body_radius_m = 0.4;    // vehicle.radius_m
     double max_speed_mps = 1.5;    // vehicle.max_speed_mps
@@ -76,9 +78,8 @@ class Navigator {
   static constexpr double kClimbLookaheadS = 0.5;
   static constexpr double kMinClimbMps = 0.2;
   // A goal in a cell the path planner keeps clear is moved to the nearest passable cell within
-  // this distance (m): two cells at 0.5 m, enough to step off an unseen floor's cell and its
-  // clearance.
-  static constexpr double kGoalShiftM = 1.5;
+  // Options::goal_shift_m (mission.goal_shift_m; 1.5 m by default: two cells at 0.5 m, enough to
+  // step off an unseen floor's cell and its clearance).
   // A start D*+ calls blocked plans from the nearest passable cell within this distance (m).
   static constexpr double kEscapeM = 2.0;
 

@@ -44,6 +44,13 @@ struct MissionOptions {
   // From an edge where a goal was given up after the wait the vehicle has seen what it will see:
   // flying there and waiting again for a later goal only spends the mission's time.
   double blind_repeat_m = 1.0;
+  // The trail retrace (sim/trail.h): when the path planner's margin closes the way out of a
+  // pocket, or a path stays blind, fly back along the flown trail to a breadcrumb with a clear path.
+  bool retrace = true;
+  // The goal shift: a goal near rock or an unseen surface is flown to the nearest clear cell within
+  // this distance (m); two cells at 0.5 m. 0: off (such a goal is planned to as it is, and reported
+  // unreachable when its cell is impassable).
+  double goal_shift_m = 1.5;
 
   template <class V>
   void Visit(V& v) {
@@ -70,6 +77,13 @@ struct MissionOptions {
       "with known_space_only: a later goal whose path stops this close to an edge where a goal was given up is "
       "reported unreachable at once, homing exempt (m; 0 = wait at every edge each time)",
       Check::Range(0.0, 100.0));
+    v("retrace", retrace,
+      "project's own rule (every planner): when the way out of a pocket is closed or a path stays blind, fly back "
+      "along the flown trail to a point with a clear path; false = no retrace (the goal is given up instead)");
+    v("goal_shift_m", goal_shift_m,
+      "project's own rule (every planner, with path_planner.unseen_surfaces): a goal near rock or an unseen "
+      "surface is flown to the nearest clear cell within this distance (m); 0 = off",
+      Check::Range(0.0, 10.0));
   }
 };
 

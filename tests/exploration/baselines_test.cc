@@ -257,6 +257,129 @@ TEST(Mbplanner, RepositionsToTheBestArchivedPlaceWhenLocalGainIsLow) {
   EXPECT_NE(d.reason.find("repositioning"), std::string::npos) << d.reason;
 }
 
+// The best branch root..leaf of a tree (vertex indices, root excluded), by brute force over the
+// leaves' path scores (BestLeaf is checked against brute force above).
+std::vector<int> BestBranch(const MbPlanner& planner, const std::vector<MbVertex>& tree) {
+  std::vector<int> path;
+  for (int j = planner.BestLeaf(tree); j > 0; j = tree[j].parent) path.push_back(j);
+  std::reverse(path.begin(), path.end());
+  return path;
+}
+
+// max_traverse_length_m (mbtree.cpp getBestPath): the goal is the integration step of the best
+// branch at which its path length first reaches the limit, or the leaf. Oracle: the branch's
+// states rebuilt here from the primitive model (each edge: its parent's state, its acceleration,
+// dt_s steps with the speed clamp, as MbplannerOptions documents it), their path lengths summed
+// step by step, the first one at or past the limit.
+TEST(Mbplanner, MaxTraverseLengthFollowsTheBestBranchToThatPathLength) {
+  Tunnel t;
+  for (const double limit : {1.0, 3.0, 6.0, 1000.0}) {
+    MbplannerOptions o;
+    o.max_traverse_length_m = limit;
+    MbPlanner probe(o, 1.0, 5), planner(o, 1.0, 5);
+    const auto tree = probe.BuildTree(t.map, t.box, t.start, Vec3::Zero(), kPi);
+    const std::vector<int> branch = BestBranch(probe, tree);
+    ASSERT_FALSE(branch.empty());
+    Vec3 expect = tree[branch.back()].p;  // the leaf, unless the limit is reached before
+    double length = 0.0;
+    bool found = false;
+    for (int j : branch) {
+      const MbVertex& par = tree[tree[j].parent];
+      Vec3 pos = par.p, vel = par.v;
+      for (int k = 0; k < 6 && !found; ++k) {  // 1.5 s / 0.25 s
+        Vec3 nv = vel + tree[j].a * o.dt_s;
+        if (nv.norm() > o.max_speed_mps) nv *= o.max_speed_mps / nv.norm();
+        const Vec3 np = pos + vel * o.dt_s + 0.5 * o.dt_s * o.dt_s * tree[j].a;
+        length += (np - pos).norm();
+        pos = np;
+        vel = nv;
+        if (length >= limit - 1e-9) found = true, expect = pos;
+        if ((pos - tree[j].p).norm() < 1e-12) break;  // the edge's end (it may have been cut short)
+      }
+      if (found) break;
+    }
+    PlannerInput in;
+    in.state.p = t.start;
+    in.state.yaw = kPi;
+    in.home = t.start;
+    in.bounds = t.box;
+    in.map = &t.map;
+    in.time_left_s = 600;
+    const Decision d = planner.Plan(in);
+    ASSERT_EQ(d.kind, Decision::Kind::kGoal) << d.reason;
+    EXPECT_LT((d.goal - expect).norm(), 1e-6) << "limit " << limit << ": " << d.reason;
+    if (limit >= 1000.0) EXPECT_FALSE(found);
+  }
+}
+
+// reposition = false: in the fully known side room of the test above, the planner does not
+// reposition; it flies on the free-voxel gain (the room's free voxels: a positive path score).
+TEST(Mbplanner, WithoutRepositionALowGainTreeIsFlownOnItsFreeGain) {
+  Tunnel t;
+  MbplannerOptions o;
+  o.reposition = false;
+  MbPlanner planner(o, 1.0, 2);
+  PlannerInput in;
+  in.state.p = t.start;
+  in.home = t.start;
+  in.bounds = Aabb{Vec3(0, -20, 0), Vec3(60, 5, 4)};
+  in.map = &t.map;
+  in.time_left_s = 600;
+  ASSERT_EQ(planner.Plan(in).kind, Decision::Kind::kGoal);
+  const Aabb side{Vec3(2, -12, 0), Vec3(10, -6, 4)};
+  ScanRoom(t.map, side, Vec3(6, -9, 2));
+  in.state.p = Vec3(6, -9, 2);
+  for (int i = 0; i < o.low_gain_iterations + 2; ++i) {
+    in.goal_reached = true;
+    const Decision d = planner.Plan(in);
+    ASSERT_EQ(d.kind, Decision::Kind::kGoal) << d.reason;
+    EXPECT_EQ(d.reason.find("repositioning"), std::string::npos) << d.reason;
+    EXPECT_TRUE(side.Contains(d.goal)) << d.reason;  // inside the known room
+  }
+  // With no traversable primitive at all (the vehicle in unknown space) and zero_gain =
+  // reposition, nothing is left but home.
+  in.state.p = Vec3(30, -15, 2);
+  in.goal_reached = true;
+  EXPECT_EQ(planner.Plan(in).kind, Decision::Kind::kHome);
+}
+
+// zero_gain = safety_path (mbplanner.cpp:197-247): a tree with no traversable leaf (here: the
+// vehicle in unknown space, where no primitive may go) sends the vehicle back along the best path
+// it flew last, one vertex per zero-gain tree, down to that path's root, where it stays. Oracle:
+// the first plan's branch rebuilt by a probe with the same seed, cut at its goal (the first vertex
+// min_goal_distance_m from the root).
+TEST(Mbplanner, ZeroGainSafetyPathStepsBackAlongThePreviousPath) {
+  Tunnel t;
+  MbplannerOptions o;
+  o.zero_gain = "safety_path";
+  MbPlanner probe(o, 1.0, 5), planner(o, 1.0, 5);
+  const auto tree = probe.BuildTree(t.map, t.box, t.start, Vec3::Zero(), kPi);
+  std::vector<Vec3> flown = {t.start};  // root, then the branch up to its goal
+  for (int j : BestBranch(probe, tree)) {
+    flown.push_back(tree[j].p);
+    if ((tree[j].p - t.start).norm() >= o.min_goal_distance_m) break;
+  }
+  PlannerInput in;
+  in.state.p = t.start;
+  in.state.yaw = kPi;
+  in.home = t.start;
+  in.bounds = t.box;
+  in.map = &t.map;
+  in.time_left_s = 600;
+  const Decision first = planner.Plan(in);
+  ASSERT_EQ(first.kind, Decision::Kind::kGoal) << first.reason;
+  ASSERT_LT((first.goal - flown.back()).norm(), 1e-9);
+  in.state.p = Vec3(30, 10, 2);  // outside the tunnel: unknown all round
+  for (size_t back = 1; back <= flown.size() + 1; ++back) {
+    in.goal_reached = true;
+    const Decision d = planner.Plan(in);
+    ASSERT_EQ(d.kind, Decision::Kind::kGoal) << d.reason;
+    const Vec3 expect = flown[flown.size() - 1 - std::min(back, flown.size() - 1)];
+    EXPECT_LT((d.goal - expect).norm(), 1e-9) << back << ": " << d.reason;
+    EXPECT_NE(d.reason.find("safety path"), std::string::npos) << d.reason;
+  }
+}
+
 TEST(Mbplanner, FactoryBuildsItFromOptions) {
   PlannerOptions po;
   po.name = "mbplanner";

@@ -5,7 +5,12 @@
 
 #include <cmath>
 #include <limits>
+#include <map>
+#include <string>
+#include <utility>
+#include <vector>
 
+#include "core/error.h"
 #include "exploration/frontiers.h"
 #include "exploration/ref_planner.h"
 #include "mapping/occupancy_map.h"
@@ -424,6 +429,137 @@ TEST(RefPlanner, UnreachableGoalIsBlacklisted) {
   const Decision b = p.Plan(in);
   ASSERT_EQ(b.kind, Decision::Kind::kGoal);
   EXPECT_GE((b.goal - a.goal).norm(), Base().blacklist_radius_m);
+}
+
+// planner.ref.z_band on the code's choices: the global distance choice and the local sector
+// choice are the brute-force argmin, over the safe frontiers outside r, of the costs written out
+// here from the modes' definitions (relative: +penalty per band crossed by |f_z - C_z|; absolute:
+// +penalty when the frontier's own z is outside the band; off: none).
+TEST(RefPlanner, ZBandModesAreTheBruteForceArgminOfTheCodesChoices) {
+  OccupancyMap map(SmallMapOptions());
+  const Vec3 o(0.1, 0.1, 0.1);
+  map.Integrate(Fan(o, Vec3(-1, 0, 0), 5.0));  // level, behind
+  map.Integrate(Fan(o, Vec3(-1, 0, 1), 5.0));  // 45 deg up, behind
+  map.Integrate(Fan(o, Vec3(1, 0, 0), 5.0));   // level, ahead
+  map.Integrate(Fan(o, Vec3(1, 0, 1), 5.0));   // 45 deg up, ahead
+  for (const std::string mode : {"relative", "absolute", "off"}) {
+    RefOptions opt = Base();
+    opt.z_band = mode;
+    RefPlanner p = Feed(map, opt, "ref-code");
+    const RefOptions& r = p.options();
+    for (const double yaw : {0.0, kPi / 2}) {  // ahead in view (local), then both fans to the side (global)
+      vehicle::State s;
+      s.p = o;
+      s.yaw = yaw;
+      const SelectionStats got = p.Select(map, s, Aabb{}, 0.0);
+      ASSERT_TRUE(got.found) << mode;
+      std::vector<std::pair<Vec3, double>> local, global;  // frontier, alpha
+      for (uint64_t k : p.frontiers().SafeFrontiers()) {
+        const Vec3 f = map.Center(UnpackKey(k));
+        const double d = (f - o).norm();
+        if (d < r.cleaning_radius_m) continue;
+        const double alpha = WrapAngle(std::atan2(f.y() - o.y(), f.x() - o.x()) - yaw);
+        (std::abs(alpha) < DegToRad(40.0) && d < 15.0 ? local : global).push_back({f, alpha});
+      }
+      double best = std::numeric_limits<double>::infinity();
+      if (!local.empty()) {
+        ASSERT_TRUE(got.chosen.local);
+        std::map<int, int> count;
+        const double w = DegToRad(r.sector_deg);
+        for (const auto& [f, a] : local) ++count[static_cast<int>(std::floor((a + kPi) / w))];
+        int bin = 0, n = -1;
+        for (const auto& [b, c] : count)
+          if (c > n || (c == n && std::abs(-kPi + (b + 0.5) * w) < std::abs(-kPi + (bin + 0.5) * w))) bin = b, n = c;
+        for (const auto& [f, a] : local) {
+          if (static_cast<int>(std::floor((a + kPi) / w)) != bin) continue;
+          const bool out = f.z() > 2.0 || f.z() < 0.8;  // the code's local band
+          best = std::min(best, std::abs(a) + (mode == "absolute" && out ? 10000.0 : 0.0));
+        }
+      } else {
+        ASSERT_FALSE(got.chosen.local);
+        for (const auto& [f, a] : global) {
+          const double dz = std::abs(f.z() - o.z());
+          double c = (f - o).norm();
+          if (mode == "relative") c += (dz > 0.8 ? 5.0 : 0.0) + (dz > 2.0 ? 5.0 : 0.0);
+          if (mode == "absolute" && (f.z() > 2.0 || f.z() < 1.0)) c += 1000.0;  // the code's global band
+          best = std::min(best, c);
+        }
+      }
+      EXPECT_NEAR(got.chosen.cost, best, 1e-9) << mode << " yaw " << yaw;
+      if (mode == "absolute") {
+        // Both fans reach into each band, so the band decides: the chosen frontier lies inside.
+        const double lo = got.chosen.local ? 0.8 : 1.0;
+        EXPECT_GE(got.chosen.position.z(), lo) << yaw;
+        EXPECT_LE(got.chosen.position.z(), 2.0) << yaw;
+      }
+    }
+  }
+}
+
+// planner.ref.goal_policy: what a second planning call answers after the MAV has turned round
+// (yaw 0 -> pi: the frontiers behind are now ahead). Oracle: Select at the new state (the argmin
+// itself, checked against brute force above); the policies' definitions.
+TEST(RefPlanner, GoalPolicyHysteresisKeepsAcceptKeepsUntilCloseReselectTakesTheArgmin) {
+  TwoFans f;
+  for (const std::string policy : {"hysteresis", "accept", "reselect"}) {
+    RefOptions opt = Base();
+    opt.goal_policy = policy;
+    if (policy == "accept") opt.goal_acceptance_m = 3.0;
+    RefPlanner p = Feed(f.map, opt);
+    PlannerInput in;
+    in.state.p = Vec3(0.1, 0.1, 0.1);
+    in.map = &f.map;
+    in.time_left_s = 100;
+    const Decision first = p.Plan(in);
+    ASSERT_EQ(first.kind, Decision::Kind::kGoal) << policy;
+    EXPECT_GT(first.goal.x(), 1.0);
+    // Same state: every policy keeps (reselect: the argmin is the current goal).
+    EXPECT_EQ(p.Plan(in).kind, Decision::Kind::kKeep) << policy;
+    in.state.yaw = kPi;
+    const SelectionStats argmin = p.Select(f.map, in.state, Aabb{}, 0.0);
+    ASSERT_TRUE(argmin.found);
+    ASSERT_LT(argmin.chosen.position.x(), -1.0);
+    const double dist = (first.goal - in.state.p).norm();
+    const Decision second = p.Plan(in);
+    if (policy == "reselect") {
+      ASSERT_EQ(second.kind, Decision::Kind::kGoal) << second.reason;
+      EXPECT_EQ(second.goal, argmin.chosen.position);
+    } else {
+      // hysteresis: the goal is still a valid frontier; accept: it is farther than 3 m.
+      ASSERT_GT(dist, 3.0);
+      EXPECT_EQ(second.kind, Decision::Kind::kKeep) << policy << ": " << second.reason;
+    }
+  }
+  // Within the acceptance distance the accept policy takes a new goal.
+  RefOptions opt = Base();
+  opt.goal_policy = "accept";
+  opt.goal_acceptance_m = 3.0;
+  RefPlanner p = Feed(f.map, opt);
+  PlannerInput in;
+  in.state.p = Vec3(0.1, 0.1, 0.1);
+  in.map = &f.map;
+  in.time_left_s = 100;
+  const Decision first = p.Plan(in);
+  ASSERT_EQ(first.kind, Decision::Kind::kGoal);
+  in.state.p = first.goal + Vec3(-2.0, 0, 0);  // 2 m short of it
+  EXPECT_EQ(p.Plan(in).kind, Decision::Kind::kGoal);
+}
+
+TEST(RefOptions, GoalPolicyResolvesFromThePresetAndTheAcceptanceDistance) {
+  RefOptions o;
+  EXPECT_EQ(o.Resolve("ref-code").goal_policy, "accept");
+  EXPECT_EQ(o.Resolve("ref-code").goal_acceptance_m, 3.0);
+  EXPECT_EQ(o.Resolve("ref-paper").goal_policy, "hysteresis");
+  o.goal_acceptance_m = 1000.0;
+  EXPECT_EQ(o.Resolve("ref-paper").goal_policy, "accept");
+  RefOptions bad;
+  bad.goal_policy = "accept";
+  bad.goal_acceptance_m = 0.0;
+  EXPECT_THROW(bad.Resolve("ref-paper"), InputError);
+  RefOptions band;
+  band.z_band = "absolute";
+  band.z_band_global_min_m = 3.0;
+  EXPECT_THROW(band.Resolve("ref-code"), InputError);
 }
 
 TEST(RefMission, BothPresetsExploreTheSmallCaveWithoutCollision) {

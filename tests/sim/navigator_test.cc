@@ -91,7 +91,7 @@ TEST(NavigatorEscape, ABlockedStartPlansFromTheNearestPassableCell) {
 }
 
 // The goal shift (path_planner.unseen_surfaces): a goal in a cell D*+ keeps clear (it touches the
-// rock voxel) is flown to the nearest known free cell within kGoalShiftM that keeps kRadius from
+// rock voxel) is flown to the nearest known free cell within mission.goal_shift_m that keeps kRadius from
 // the rock and from every unseen surface. Oracle: the unseen-surface cells read off the map (a
 // free cell over or under an unknown voxel that has the rock among its 26 neighbours), then the
 // nearest corridor cell clear of them and of the rock, by enumeration.
@@ -126,7 +126,7 @@ TEST(NavigatorGoalShift, AGoalBesideRockMovesToTheNearestClearKnownCell) {
     bool clear = BoxGap(cell, kRock) >= kRadius;
     for (const Vec3& s : suspects) clear = clear && BoxGap(cell, s) >= kRadius;
     const double d = (cell - goal).norm();
-    if (clear && d <= Navigator::kGoalShiftM && d < best - 1e-9) best = d, shifted = cell;
+    if (clear && d <= Navigator::Options{}.goal_shift_m && d < best - 1e-9) best = d, shifted = cell;
   }
   EXPECT_EQ(shifted, Vec3(1.75, 0.25, 0.25));
 
@@ -141,6 +141,18 @@ TEST(NavigatorGoalShift, AGoalBesideRockMovesToTheNearestClearKnownCell) {
   EXPECT_TRUE(nav.Reached(shifted, 0.01));  // arrival is judged at the shifted goal too
   EXPECT_EQ(nav.goal(), goal);              // the planner's goal itself is kept
 
+  // mission.goal_shift_m = 0: no shift; the goal's cell is within kRadius of the rock (the box gap
+  // above), so D*+ calls it blocked and the goal is given up.
+  CorridorWithRock off;
+  Navigator::Options no_shift;
+  no_shift.goal_shift_m = 0.0;
+  Navigator plain(no_shift, &off.dsp, &off.map, &off.profiler, start);
+  plain.SetGoal(goal, false, false, 0.0);
+  plain.PlanIfNeeded(0.0, At(start));
+  EXPECT_EQ(plain.counters().goal_shifts, 0);
+  EXPECT_FALSE(plain.has_goal());
+  EXPECT_EQ(plain.counters().unreachable_goals, 1);
+
   // Homing keeps its goal: a way home into the rock's margin is not shifted.
   CorridorWithRock h;
   Navigator home(Navigator::Options{}, &h.dsp, &h.map, &h.profiler, start);
@@ -148,6 +160,48 @@ TEST(NavigatorGoalShift, AGoalBesideRockMovesToTheNearestClearKnownCell) {
   home.SetGoal(goal, true, false, 0.0);
   home.PlanIfNeeded(0.0, At(start));
   EXPECT_EQ(home.counters().goal_shifts, 0);
+}
+
+// The trail retrace (mission.retrace): the vehicle has flown the corridor to x = 4.75 when a
+// rock voxel is mapped beside it at x = 2.25; with unknown space impassable, D*+ then closes the
+// corridor cells whose box is closer than kRadius to the rock's box (x = 1.75, 2.25, 2.75: gap 0),
+// so the vehicle's cell is cut off from the goal at the start. Oracle: those gaps, worked out
+// from the voxel boxes; the trail is the flown line. With the retrace the path first flies back
+// along the trail through the closed cells, then on to the goal; without it the goal is given up.
+TEST(NavigatorRetrace, ACutOffVehicleFliesBackAlongItsTrailOnlyWithTheRetrace) {
+  const Vec3 rock(2.25, 0.75, 0.25), here(4.75, 0.25, 0.25), goal(0.25, 0.25, 0.25);
+  for (const double x : {1.75, 2.25, 2.75}) ASSERT_LT(BoxGap(Vec3(x, 0.25, 0.25), rock), kRadius) << x;
+  for (const double x : {1.25, 3.25}) ASSERT_GE(BoxGap(Vec3(x, 0.25, 0.25), rock), kRadius) << x;
+  planning::DStarPlusOptions closed;
+  closed.unknown_passable = false;
+  for (const bool retrace : {true, false}) {
+    MapRig c(closed);
+    c.Cast({{kStart, Vec3(30.0, 0.0, 0.0), PointScan::kMiss}});
+    const Ray hit{Vec3(2.25, 0.25, 0.25), Vec3(0.0, 0.5, 0.0), PointScan::kReturn};
+    c.Cast({hit, hit});
+    ASSERT_EQ(c.map.map().State(rock), mapping::VoxelState::kOccupied);
+    Navigator::Options o;
+    o.retrace = retrace;
+    Navigator nav(o, &c.dsp, &c.map, &c.profiler, kStart);
+    for (int j = 0; j <= 90; ++j) nav.AddToTrail(kStart + (here - kStart) * (j / 90.0));  // the flown line
+    nav.SetGoal(goal, false, false, 0.0);
+    nav.PlanIfNeeded(0.0, At(here));
+    if (retrace) {
+      ASSERT_TRUE(nav.has_goal());
+      EXPECT_EQ(nav.counters().retraces, 1);
+      const std::vector<Vec3>& path = nav.reference().path;
+      ASSERT_GE(path.size(), 2u);
+      EXPECT_NEAR((path.front() - here).norm(), 0.0, 1e-9);
+      EXPECT_NEAR((path.back() - goal).norm(), 0.0, 1e-9);
+      // Back through the closed cells, as flown: x falls along the path, y and z stay the corridor's.
+      for (size_t i = 1; i < path.size(); ++i) EXPECT_LE(path[i].x(), path[i - 1].x() + 1e-9) << i;
+      for (const Vec3& q : path) EXPECT_NEAR(q.y(), 0.25, 0.25 + 1e-9);
+    } else {
+      EXPECT_FALSE(nav.has_goal());
+      EXPECT_EQ(nav.counters().retraces, 0);
+      EXPECT_EQ(nav.counters().unreachable_goals, 1);
+    }
+  }
 }
 
 // The per-scan climb check (OnScanFinished, ClimbMeetsSuspectedRock): a vertical shaft free from
