@@ -48,13 +48,14 @@ struct MbplannerOptions {
   bool allow_unknown = false;
 
   /// Gain model: LiDAR ray set from each vertex.
-  double gain_range_m = 10.0;              // our choice: the map's insertion range (the cave config: 20 m)
-  double gain_horizontal_step_deg = 10.0;  // our choice (cave config 5°), for planning time
-  double gain_vertical_fov_deg = 30.0;     // the VLP-16's (the cave config models 10°)
-  double gain_vertical_step_deg = 7.5;     // our choice (cave config 3°)
-  double unknown_voxel_gain = 50.0;        // `unknown_voxel_gain`
-  double free_voxel_gain = 1.0;            // `free_voxel_gain`
-  double occupied_voxel_gain = 0.0;        // `occupied_voxel_gain`
+  // The cave config's VLP16 gain sensor (mbplanner_cave_config.yaml:78-82).
+  double gain_range_m = 20.0;             // `max_range` 20
+  double gain_horizontal_step_deg = 5.0;  // `resolution` [5 deg, 3 deg]
+  double gain_vertical_fov_deg = 10.0;    // `fov` [2 pi, pi/18]
+  double gain_vertical_step_deg = 3.0;
+  double unknown_voxel_gain = 50.0;  // `unknown_voxel_gain`
+  double free_voxel_gain = 1.0;      // `free_voxel_gain`
+  double occupied_voxel_gain = 0.0;  // `occupied_voxel_gain`
   /// λ of gain × exp(−λ·path length) (1/m) (`path_length_penalty`); 0.
   double path_length_penalty_per_m = 0.0;
 
@@ -64,8 +65,8 @@ struct MbplannerOptions {
   /// The code's receding horizon (mbtree.cpp getBestPath, `max_traverse_length`): the best
   /// branch is followed from the root, integration step by integration step, until this much
   /// path length (m); the goal is the step where it is reached, or the leaf. 0: off
-  /// (min_goal_distance_m instead).
-  double max_traverse_length_m = 0.0;
+  /// (min_goal_distance_m instead). 10, the cave config's.
+  double max_traverse_length_m = 10.0;  // mbplanner_cave_config.yaml:65
   /// A tree whose best unknown-voxel gain (unknown count × unknown_voxel_gain) is below this is
   /// a low-gain tree; 1000 = 20 unknown voxels at the default weight. Our choice.
   double low_gain_threshold = 1000.0;
@@ -74,13 +75,15 @@ struct MbplannerOptions {
   /// Repositioning to archived places (ours; mbplanner_ros's automatic mode runs the local planner
   /// only, planner_control_interface.cpp:314-321): after low_gain_iterations low-gain trees, and,
   /// with zero_gain = reposition, after a tree with zero gain. false: never; then a tree with
-  /// nothing unknown in view is flown on its free-voxel gain as the code does, not ended.
-  bool reposition = true;
+  /// nothing unknown in view is flown on its free-voxel gain as the code does, not ended. false by
+  /// default (the code's automatic mode).
+  bool reposition = false;
   /// A tree with zero gain (no traversable leaf, or a best path score of 0):
   ///   "reposition" (ours): to the best archived place (when `reposition`), failing that home;
   ///   "safety_path" (mbplanner.cpp:197-247): back along the previously flown best path, one
   ///     vertex further back at each zero-gain tree; with no previous path, hover where it is.
-  std::string zero_gain = "reposition";
+  ///     safety_path by default (the code's).
+  std::string zero_gain = "safety_path";
   /// Archive thinning: an archived place within this distance of a better one is dropped (m).
   double archive_spacing_m = 2.0;
   /// λ of gain × exp(−λ·distance) when choosing where to reposition (1/m); 0.05.

@@ -22,9 +22,9 @@
 //   - vertices closer than min_vertex_separation_m to an existing vertex are rejected;
 //   - each vertex's volumetric gain: a deterministic LiDAR ray set from the vertex (horizontal
 //     360° at gain_horizontal_step_deg, vertical ±gain_vertical_fov_deg/2 at gain_vertical_step_deg,
-//     the VLP-16's FOV by default) marched voxel by voxel up to gain_range_m, stopping at the first
-//     occupied voxel; each distinct voxel inside the exploration bounds counts once per vertex,
-//     unknown × 50, free × 1, occupied × 0 (the published weights);
+//     by default the cave config's VLP16 gain model: 20 m, 10 deg, 5 x 3 deg steps) marched voxel by voxel up to
+//     gain_range_m, stopping at the first occupied voxel; each distinct voxel inside the exploration bounds counts once
+//     per vertex, unknown × 50, free × 1, occupied × 0 (the published weights);
 //   - path score of each leaf: Σ over its root path's vertices of gain × exp(−λ·path length to
 //     the vertex) (λ = path_length_penalty_per_m; 0 in the cave config); the best leaf wins.
 //

@@ -22,18 +22,18 @@ namespace cb::exploration {
 
 struct RefOptions {
   // ---- Safe frontiers (Algorithm 1).
-  /// k: minimum unknown voxels among the 26 neighbours (paper / code: 9 / 10. The code's value is
-  /// its launch file's (its code default is 18); the paper gives none, so ref-paper takes 9, the
-  /// smallest count that admits a voxel on a flat known/unknown boundary). -1: preset.
+  /// k: minimum unknown voxels among the 26 neighbours (paper / code: 10 / 10. The code's value is
+  /// its launch file's (its code default is 18); the paper gives none, so ref-paper takes the
+  /// code's). -1: preset.
   int min_unknown_neighbors = -1;
   /// m: risk margin in voxels, no occupied voxel within it (paper / code: 1 / 1; code: "no occupied
   /// neighbour"; the paper gives no value; 1 voxel = 0.5 m at 0.5 m already covers the 0.4 m vehicle
   /// radius, and D*+ keeps its own risk margin; m = 2 rejects nearly every frontier in narrow
   /// passages, such as the small cave's, and exploration ends at once). -1: preset.
   int risk_margin_voxels = -1;
-  /// r: cleaning radius (m): frontiers within it of the MAV are "seen" (paper / code: 5 / 8; the
-  /// paper only requires r < R, R the map's insertion range (10 m); we take R / 2 so that a shell of
-  /// 5 m, not 2 m, of fresh frontiers remains in narrow caves). -1: preset.
+  /// r: cleaning radius (m): frontiers within it of the MAV are "seen" (paper / code: 8 / 8; the
+  /// paper only requires r < R, R the map's insertion range (10 m); ref-paper takes the code's
+  /// launch value). -1: preset.
   double cleaning_radius_m = -1.0;
   /// Seen frontiers deleted for good: once within r of the MAV at any scan, a frontier is never a
   /// candidate again. true by default, for both presets: the paper's text (Sec. III: "if a frontier
@@ -53,9 +53,19 @@ struct RefOptions {
   /// and the branch behind them never explored. Those frontiers stay candidates (Global ones,
   /// outside V_beta) until seen or reached. A goal frontier the MAV reaches is deleted even if it
   /// still borders unknown space, as Yamauchi (1997) lists frontiers it cannot resolve, so one the
-  /// sensor cannot resolve from anywhere near draws the MAV at most once. true by default (both
-  /// presets); false: the paper's literal rule.
-  bool seen_in_fov = true;
+  /// sensor cannot resolve from anywhere near draws the MAV at most once. Ours: false by default
+  /// (both presets: the paper's rule and the code's, which clean every frontier within r in every
+  /// direction); true: the project's view-limited rule.
+  bool seen_in_fov = false;
+  /// Which voxels can become frontiers: as in the authors' code (exploration.cpp:305-334 with the
+  /// distance test at :611-617; the paper: "new frontiers will always be generated at distance
+  /// R"), a voxel enters the frontier list only at the scan that first makes it known, and only if
+  /// it is then a safe frontier farther than r from the sensor; it leaves the list for good when
+  /// it is within r or no longer a safe frontier (the list is re-tested at every scan, :294-302).
+  /// true by default (both presets). false (ours): every safe frontier of the map is a candidate
+  /// until seen, including voxels that become safe frontiers later (an occupied neighbour that
+  /// later reads free) or that were first known within r while not yet safe.
+  bool new_frontiers_beyond_r = true;
 
   // ---- Classification (Algorithm 2).
   /// H_theta: full horizontal field of view of the Local set (deg); |alpha| < H_theta / 2 is
@@ -66,7 +76,9 @@ struct RefOptions {
   /// gamma = atan2(f_z - C_z, horizontal distance), Local when |gamma| < V_beta / 2 (paper / code:
   /// 30 / 0, the VLP-16's vertical FOV; the code has no vertical test). 0: no test. -1: preset.
   double vertical_fov_deg = -1.0;
-  /// Local frontiers must be closer than this (m) (paper / code: 0 / 15). 0: no limit. -1: preset.
+  /// Local frontiers must be closer than this (m) (paper / code: 15 / 15; the paper's Alg. 2 limits
+  /// candidates by distance, to r, which leaves none; ref-paper takes the code's hard-coded 15 m).
+  /// 0: no limit. -1: preset.
   double local_range_m = -1.0;
 
   // ---- Costs.
@@ -81,14 +93,15 @@ struct RefOptions {
   std::string global_choice;
   /// W_o: avoidance weight (1/m^-1: the avoidance cost is 1/(W_o d_obs)); 1 by default.
   double w_obstacle = 1.0;
-  /// W_h: heading weight (per rad); 1 by default (a half turn costs as much as ~3 m of distance).
-  double w_heading = 1.0;
+  /// W_h: heading weight (per rad); 5 by default, the code's launch `angle_constant`
+  /// (frontier_exploration.launch:30; read there, unused by the code's own choice).
+  double w_heading = 5.0;
   /// W_z: height-difference weight (per m). The paper writes W_z (f_z - C_z) signed; signed would
   /// reward any descent without bound, so we use |f_z - C_z| (climbing and descending both cost).
-  /// 1 by default.
+  /// 1 by default, the launch's `height_constant` (:29).
   double w_height = 1.0;
-  /// W_d: distance weight (per m); 1 by default.
-  double w_distance = 1.0;
+  /// W_d: distance weight (per m); 5 by default, the launch's `distance_constant` (:31).
+  double w_distance = 5.0;
   /// d_obs is searched up to this radius (m) (mapping's bounded DistanceToObstacle); frontiers
   /// with no obstacle within it count as this far. 3 by default.
   double obstacle_radius_m = 3.0;
@@ -121,8 +134,8 @@ struct RefOptions {
   ///     goal_acceptance_m of the current one (or it was reached or is unreachable);
   ///   "reselect" (the paper, Alg. 2: the argmin at each update): a new argmin at every planning
   ///     call.
-  /// "": preset; today's presets: ref-paper hysteresis, ref-code accept. An explicit
-  /// goal_acceptance_m > 0 with goal_policy unset means accept.
+  /// "": preset (ref-paper reselect, ref-code accept). An explicit goal_acceptance_m > 0 with
+  /// goal_policy unset means accept.
   std::string goal_policy;
   /// For goal_policy = accept: the acceptance distance (m) (paper / code: 0 / 3). -1: preset.
   double goal_acceptance_m = -1.0;
@@ -141,23 +154,26 @@ struct RefOptions {
 
   template <class V>
   void Visit(V& v) {
-    v("min_unknown_neighbors", min_unknown_neighbors, "k: unknown neighbours of 26 (-1: ref-paper 9, ref-code 10)",
+    v("min_unknown_neighbors", min_unknown_neighbors, "k: unknown neighbours of 26 (-1: ref-paper 10, ref-code 10)",
       Check::Range(1, 26).OrUnset());
     v("risk_margin_voxels", risk_margin_voxels, "m: risk margin in voxels (-1: ref-paper 1, ref-code 1)",
       Check::Range(0, 16).OrUnset());
-    v("cleaning_radius_m", cleaning_radius_m, "r: cleaning radius (m) (-1: ref-paper 5, ref-code 8)",
+    v("cleaning_radius_m", cleaning_radius_m, "r: cleaning radius (m) (-1: ref-paper 8, ref-code 8)",
       Check::NonNegative().OrUnset());
     v("forget_seen", forget_seen,
       "frontiers seen within r are deleted for good, as the paper and the authors' code do; false = ablation: "
       "excluded only while within r (a literal reading of Algorithm 1)");
     v("seen_in_fov", seen_in_fov,
       "project's own rule: seen = within r and inside the sensor's field of view, and a reached goal is deleted; "
-      "false = the paper's literal rule (every frontier within r is seen)");
+      "false (default) = the paper's and the code's rule (every frontier within r is seen)");
+    v("new_frontiers_beyond_r", new_frontiers_beyond_r,
+      "the code's frontier list: a voxel becomes a frontier only at the scan that first makes it known, as a safe "
+      "frontier beyond r, and leaves for good once within r or unsafe; false = ours: any safe frontier of the map");
     v("horizontal_fov_deg", horizontal_fov_deg, "H_theta: Local horizontal FOV (deg) (-1: preset 80/80)",
       Check::OpenClosed(0.0, 360.0).OrUnset());
     v("vertical_fov_deg", vertical_fov_deg, "V_beta: Local vertical FOV (deg), 0 = no test (-1: preset 30/0)",
       Check::Range(0.0, 180.0).OrUnset());
-    v("local_range_m", local_range_m, "Local frontiers closer than this (m), 0 = any (-1: preset 0/15)",
+    v("local_range_m", local_range_m, "Local frontiers closer than this (m), 0 = any (-1: preset 15/15)",
       Check::NonNegative().OrUnset());
     v("local_choice", local_choice, "cost (paper) | sector (code); empty: preset",
       Check::OneOf({"", "cost", "sector"}));

@@ -22,14 +22,18 @@ RefOptions RefOptions::Resolve(const std::string& preset) const {
   auto fill = [](auto& field, auto paper, auto code_value, bool is_code) {
     if (field < 0) field = is_code ? code_value : paper;
   };
-  fill(o.min_unknown_neighbors, 9, 10, code);
-  fill(o.risk_margin_voxels, 1, 1, code);
-  fill(o.cleaning_radius_m, 5.0, 8.0, code);
-  fill(o.horizontal_fov_deg, 80.0, 80.0, code);
-  fill(o.vertical_fov_deg, 30.0, 0.0, code);
-  fill(o.local_range_m, 0.0, 15.0, code);
-  fill(o.goal_acceptance_m, 0.0, 3.0, code);
-  if (o.goal_policy.empty()) o.goal_policy = o.goal_acceptance_m > 0.0 ? "accept" : "hysteresis";
+  // ref-paper takes the authors' code value wherever the paper gives none (k, r, the local range);
+  // its own reading where the paper has a rule the code lacks (V_beta, the re-selection).
+  fill(o.min_unknown_neighbors, 10, 10, code);   // frontier_exploration.launch:23
+  fill(o.risk_margin_voxels, 1, 1, code);        // exploration.cpp:424-609 (no occupied neighbour)
+  fill(o.cleaning_radius_m, 8.0, 8.0, code);     // frontier_exploration.launch:14
+  fill(o.horizontal_fov_deg, 80.0, 80.0, code);  // fov_angle 40, frontier_selection.cpp:120
+  fill(o.vertical_fov_deg, 30.0, 0.0, code);     // the VLP-16's; the code has no vertical test
+  fill(o.local_range_m, 15.0, 15.0, code);       // frontier_selection.cpp:120
+  const bool accept_given = o.goal_acceptance_m > 0.0;
+  fill(o.goal_acceptance_m, 0.0, 3.0, code);  // frontier_selection.cpp:279
+  // The paper re-takes the argmin at each update (Alg. 2); the code waits for the 3 m acceptance.
+  if (o.goal_policy.empty()) o.goal_policy = code || accept_given ? "accept" : "reselect";
   if (o.goal_policy == "accept" && !(o.goal_acceptance_m > 0.0))
     throw InputError("", "planner.ref.goal_acceptance_m", "goal_policy accept needs an acceptance distance above 0 m");
   if (o.local_choice.empty()) o.local_choice = code ? "sector" : "cost";
@@ -77,6 +81,14 @@ void RefPlanner::OnMapUpdate(const mapping::OccupancyMap& map, const mapping::Ch
             << map.options().insert_range_m << " m): the paper requires r < R; few frontiers will survive");
   map_ = &map;
   frontiers_.Update(map, changes);
+  if (options_.new_frontiers_beyond_r) {
+    // The code's list: re-test the listed frontiers (erased for good once unsafe; within r they
+    // are seen, below), then add the newly known voxels that are safe frontiers beyond r.
+    std::erase_if(born_, [&](uint64_t k) { return !frontiers_.IsSafe(UnpackKey(k)); });
+    const double r2 = options_.cleaning_radius_m * options_.cleaning_radius_m;
+    for (const octomap::OcTreeKey& k : changes.newly_known)
+      if (frontiers_.IsSafe(k) && (map.Center(k) - state.p).squaredNorm() > r2) born_.insert(PackKey(k));
+  }
   if (!options_.forget_seen || options_.cleaning_radius_m <= 0.0) return;
   // The paper's cleaning: after each update, safe frontiers inside the sphere of radius r around
   // the MAV are marked seen (visiting only the blocks of the cube around it).
@@ -107,6 +119,7 @@ std::vector<Vec3> RefPlanner::FrontierPositions() const {
 bool RefPlanner::IsCandidate(const mapping::OccupancyMap& map, uint64_t key, const Vec3& p, const vehicle::State& state,
                              const Aabb& bounds, double t_s, SelectionStats* stats) const {
   if (bounds.Volume() > 0.0 && !bounds.Contains(p)) return false;
+  if (options_.new_frontiers_beyond_r && !born_.count(key)) return false;  // never in the code's list
   if (Sees(p, state) || (options_.forget_seen && seen_.count(key)) || reached_.count(key)) {
     if (stats) ++stats->seen;
     return false;

@@ -4,10 +4,11 @@
 // says what each fills).
 //
 // Per planning call:
-//   C  = safe frontiers SF, minus the "seen" ones (within the cleaning radius r of the MAV and,
-//        with seen_in_fov, inside the sensor's field of view, now or, with forget_seen, at any scan
-//        so far), minus goals reached (seen_in_fov), minus those near a goal the path planner could
-//        not reach (blacklist), restricted to the exploration bounds;
+//   C  = safe frontiers SF (with new_frontiers_beyond_r, only those born as safe frontiers beyond
+//        r of the sensor and safe ever since, the code's frontier list), minus the "seen" ones (within the cleaning
+//        radius r of the MAV and, with seen_in_fov, inside the sensor's field of view, now or, with forget_seen, at any
+//        scan so far), minus goals reached (seen_in_fov), minus those near a goal the path planner could not reach
+//        (blacklist), restricted to the exploration bounds;
 //   alpha = atan2(f_y - C_y, f_x - C_x) - psi wrapped to [-pi, pi];
 //   gamma = atan2(f_z - C_z, horizontal distance) (our reading, see ref_options.h);
 //   L  = { f in C : |alpha| < H_theta/2, |gamma| < V_beta/2 (if V_beta > 0), ||f - C|| < local
@@ -87,9 +88,13 @@ class RefPlanner final : public ExplorationPlanner {
                             const vehicle::State& state, const Aabb& bounds, double t_s) const;
 
   /// Recomputes the frontier set from a map built without this planner's OnMapUpdate (tests).
+  /// Such a map has no scan history, so every safe frontier counts as born beyond r
+  /// (RefOptions::new_frontiers_beyond_r).
   void RebuildFrontiers(const mapping::OccupancyMap& map) {
     map_ = &map;
     frontiers_.Rebuild(map);
+    born_.clear();
+    for (uint64_t k : frontiers_.SafeFrontiers()) born_.insert(k);
   }
   const FrontierSet& frontiers() const { return frontiers_; }
   const RefOptions& options() const { return options_; }
@@ -118,6 +123,9 @@ class RefPlanner final : public ExplorationPlanner {
   const mapping::OccupancyMap* map_ = nullptr;  // the map of the last OnMapUpdate
   std::unordered_set<uint64_t> seen_;           // forget_seen: frontiers once seen (Sees)
   std::unordered_set<uint64_t> reached_;        // seen_in_fov: goal frontiers the MAV reached
+  // new_frontiers_beyond_r: the code's frontier list, the voxels that were safe frontiers beyond r
+  // of the sensor at the scan that first made them known, and have been ever since.
+  std::unordered_set<uint64_t> born_;
   std::vector<Blacklisted> blacklist_;
   bool have_goal_ = false;
   uint64_t goal_key_ = 0;

@@ -74,14 +74,18 @@ TEST(MbplannerGain, EmptyMapCountsEveryVoxelTheRaysCross) {
   // the counts agree within a few percent.
   EXPECT_NEAR(static_cast<double>(g.unknown), static_cast<double>(oracle.size()), 0.06 * oracle.size());
   EXPECT_DOUBLE_EQ(g.gain, 50.0 * static_cast<double>(g.unknown));
-  EXPECT_EQ(planner.gain_rays().size(), 36u * 5u);
+  // 360 / 5 = 72 azimuths; elevations from -5 deg in 3 deg steps up to +5: -5, -2, 1, 4.
+  EXPECT_EQ(planner.gain_rays().size(), 72u * 4u);
 }
 
 TEST(MbplannerGain, ClosedKnownRoomHasNoUnknownAndRaysStopAtWalls) {
   mapping::OccupancyMap map(MapOpts());
   const Aabb room{Vec3(0.25, 0.25, 0.25), Vec3(8.25, 6.25, 4.25)};
   ScanRoom(map, room, Vec3(4, 3, 2));
-  MbPlanner planner(MbplannerOptions{}, 1.0, 1);
+  MbplannerOptions ours;  // the project's ending rule: nothing unknown in view nor archived
+  ours.reposition = true;
+  ours.zero_gain = "reposition";
+  MbPlanner planner(ours, 1.0, 1);
   const ViewGain g = planner.Gain(map, room, Vec3(4, 3, 2));
   EXPECT_EQ(g.unknown, 0u);
   EXPECT_GT(g.free, 0u);
@@ -191,7 +195,10 @@ TEST(Mbplanner, GoesHomeWhenNothingIsUnknownOrTimeIsShort) {
   mapping::OccupancyMap map(MapOpts());
   const Aabb room{Vec3(0.25, 0.25, 0.25), Vec3(8.25, 6.25, 4.25)};
   ScanRoom(map, room, Vec3(4, 3, 2));
-  MbPlanner planner(MbplannerOptions{}, 1.0, 1);
+  MbplannerOptions ours;  // the project's ending rule: nothing unknown in view nor archived
+  ours.reposition = true;
+  ours.zero_gain = "reposition";
+  MbPlanner planner(ours, 1.0, 1);
   PlannerInput in;
   in.state.p = Vec3(4, 3, 2);
   in.home = in.state.p;
@@ -222,6 +229,7 @@ TEST(Mbplanner, RepositionsToTheBestArchivedPlaceWhenLocalGainIsLow) {
   // gain × exp(−λ·distance), found here by brute force.
   Tunnel t;
   MbplannerOptions o;
+  o.reposition = true;  // the project's repositioning
   MbPlanner planner(o, 1.0, 2);
   PlannerInput in;
   in.state.p = t.start;
@@ -318,6 +326,7 @@ TEST(Mbplanner, WithoutRepositionALowGainTreeIsFlownOnItsFreeGain) {
   Tunnel t;
   MbplannerOptions o;
   o.reposition = false;
+  o.zero_gain = "reposition";
   MbPlanner planner(o, 1.0, 2);
   PlannerInput in;
   in.state.p = t.start;
@@ -352,6 +361,7 @@ TEST(Mbplanner, ZeroGainSafetyPathStepsBackAlongThePreviousPath) {
   Tunnel t;
   MbplannerOptions o;
   o.zero_gain = "safety_path";
+  o.max_traverse_length_m = 0.0;  // the goal: the first vertex min_goal_distance_m away
   MbPlanner probe(o, 1.0, 5), planner(o, 1.0, 5);
   const auto tree = probe.BuildTree(t.map, t.box, t.start, Vec3::Zero(), kPi);
   std::vector<Vec3> flown = {t.start};  // root, then the branch up to its goal

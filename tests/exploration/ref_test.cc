@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <set>
 #include <string>
 #include <utility>
 #include <vector>
@@ -327,6 +328,8 @@ TEST(RefPlanner, OnlyFrontiersInsideTheSensorFovAreSeen) {
   for (bool limited : {false, true}) {
     RefOptions opt = Base();
     opt.cleaning_radius_m = 20.0;  // every frontier is within r
+    opt.seen_in_fov = true;
+    opt.new_frontiers_beyond_r = false;  // the frontiers here are all first known within r
     RefPlanner p(std::string("ref-paper"), opt, 1.0, limited ? vlp : SensorFov());
     p.RebuildFrontiers(map);
     size_t in_band = 0, below = 0;
@@ -549,7 +552,7 @@ TEST(RefOptions, GoalPolicyResolvesFromThePresetAndTheAcceptanceDistance) {
   RefOptions o;
   EXPECT_EQ(o.Resolve("ref-code").goal_policy, "accept");
   EXPECT_EQ(o.Resolve("ref-code").goal_acceptance_m, 3.0);
-  EXPECT_EQ(o.Resolve("ref-paper").goal_policy, "hysteresis");
+  EXPECT_EQ(o.Resolve("ref-paper").goal_policy, "reselect");
   o.goal_acceptance_m = 1000.0;
   EXPECT_EQ(o.Resolve("ref-paper").goal_policy, "accept");
   RefOptions bad;
@@ -560,6 +563,62 @@ TEST(RefOptions, GoalPolicyResolvesFromThePresetAndTheAcceptanceDistance) {
   band.z_band = "absolute";
   band.z_band_global_min_m = 3.0;
   EXPECT_THROW(band.Resolve("ref-code"), InputError);
+}
+
+// planner.ref.new_frontiers_beyond_r (the code's frontier list): over a sequence of scans, the
+// candidates are the voxels that were safe frontiers beyond r at the scan that first made them
+// known and have stayed safe frontiers since, less those seen; with the option off, every safe
+// frontier of the final map less those seen. Oracle: the whole-map frontier pass after every scan
+// (FrontierSet::WholeMap) and the definitions, by brute force over the change sets. The scans: a
+// fan along +x with a return at the cone's edge (its voxel occupied, so its frontier neighbours
+// are unsafe when they are first known), then three single misses through that voxel, which read
+// it free again and so make those neighbours safe frontiers that the code never lists.
+TEST(RefPlanner, NewFrontiersBeyondRAreTheCodesFrontierList) {
+  const Vec3 o(0.1, 0.1, 0.1);
+  const Vec3 edge = o + 5.0 * Vec3(std::cos(DegToRad(9.0)), std::sin(DegToRad(9.0)), 0.0);
+  std::vector<PointScan> scans = {Fan(o, Vec3(1, 0, 0), 10.0, {edge})};
+  for (int i = 0; i < 3; ++i) {
+    PointScan miss;
+    miss.T_world_sensor.translation() = o;
+    miss.max_range_m = 30.0f;
+    const Vec3 d = 30.0 * (edge - o).normalized();
+    miss.points_world.push_back((o + d).cast<float>());
+    miss.points_sensor.push_back(d.cast<float>());
+    miss.hit.push_back(PointScan::kMiss);
+    scans.push_back(miss);
+  }
+  size_t counts[2] = {0, 0};
+  for (const bool code_list : {true, false}) {
+    RefOptions opt = Base();
+    opt.new_frontiers_beyond_r = code_list;
+    opt.cleaning_radius_m = 2.0;
+    OccupancyMap map(SmallMapOptions());
+    RefPlanner p("ref-paper", opt, 1.0);
+    vehicle::State at;
+    at.p = o;
+    std::set<uint64_t> list, seen;
+    std::vector<uint64_t> safe;
+    for (const PointScan& scan : scans) {
+      const mapping::ChangeSet& ch = map.Integrate(scan);
+      p.OnMapUpdate(map, ch, at);
+      safe = FrontierSet::WholeMap(map, p.frontiers().options(), true);
+      const std::set<uint64_t> safe_set(safe.begin(), safe.end());
+      std::erase_if(list, [&](uint64_t k) { return !safe_set.count(k); });
+      for (const auto& k : ch.newly_known)
+        if (safe_set.count(PackKey(k)) && (map.Center(k) - o).norm() > opt.cleaning_radius_m) list.insert(PackKey(k));
+      for (uint64_t k : safe)
+        if ((map.Center(UnpackKey(k)) - o).norm() < opt.cleaning_radius_m) seen.insert(k);
+    }
+    ASSERT_EQ(map.State(edge), VoxelState::kFree) << "the three misses read the edge voxel free";
+    size_t expect = 0;
+    for (uint64_t k : code_list ? std::vector<uint64_t>(list.begin(), list.end()) : safe) expect += !seen.count(k);
+    vehicle::State far;
+    far.p = Vec3(100, 100, 100);  // nothing within r of it
+    const SelectionStats st = p.Select(map, far, Aabb{}, 0.0);
+    EXPECT_EQ(st.candidates, expect) << (code_list ? "code list" : "any safe frontier");
+    counts[code_list ? 0 : 1] = st.candidates;
+  }
+  EXPECT_LT(counts[0], counts[1]) << "the edge voxel's neighbours are safe frontiers only in the map, not in the list";
 }
 
 TEST(RefMission, BothPresetsExploreTheSmallCaveWithoutCollision) {
