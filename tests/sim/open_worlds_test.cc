@@ -217,7 +217,13 @@ TEST_P(OpenWorldTest, AMissionNeverLeavesTheBounds) {
     std::ofstream(dir / "s.yaml") << "world: " << world_file << "\nseed: 1\n"
                                   << "mission: {duration_s: 90, checkpoints_s: [90], return_home: false}\n"
                                   << "map: {resolution_m: 0.5, insert_range_m: 10}\n"
-                                  << "planner: {name: " << planner << "}\n";
+                                  << "planner: {name: "
+                                  << planner
+                                  // ref-code with the project's view-limited cleaning and whole-map
+                                  // frontier set: with the code's rules (the preset) it finds no
+                                  // frontier farther than r = 8 m here and ends at the start, which
+                                  // would leave the bounds untested.
+                                  << ", ref: {seen_in_fov: true, new_frontiers_beyond_r: false}}\n";
     const LoadedScenario s = LoadScenario((dir / "s.yaml").string());
     RunOptions ro;
     ro.out_dir = dir / "run";

@@ -183,7 +183,11 @@ TEST(BlindRepeats, NoSecondWaitAtAnEdgeWhereAGoalWasGivenUp) {
                       // such goals to a cell clear of the floor instead, and the vehicle never
                       // waits at the same edge twice even with the rule off (both checks below
                       // failed so): without it, it does.
-                      "path_planner.unseen_surfaces=false"});
+                      "path_planner.unseen_surfaces=false",
+                      // ref-code with the project's view-limited cleaning and whole-map frontier
+                      // set: with the code's every-direction cleaning and frontier list (the
+                      // preset) this world hands out too few goals to reach that edge twice.
+                      "planner.ref.seen_in_fov=true", "planner.ref.new_frontiers_beyond_r=false"});
     RunOptions ro;
     ro.out_dir = dir;
     ro.quiet = true;
