@@ -3,7 +3,7 @@
 # no homing, range noise 0.03 m, so that two seeds are two different flights for every planner,
 # REF included) without its sweep. Each arm of the audit is this file plus one or more --set overrides:
 #   cavebench run scenarios/fidelity.yaml --set seed=1 --set planner.name=ref-paper \
-#     --set planner.ref.min_unknown_neighbors=10 --out runs/k10-s1 --quiet
+#     --set planner.ref.seen_in_fov=true --out runs/fov-s1 --quiet
 world: worlds/paper_cave.yaml
 seed: 1
 mission: {duration_s: 1200, checkpoints_s: [100, 300, 600, 900, 1200], return_home: false}
