@@ -53,9 +53,9 @@ struct RefOptions {
   /// and the branch behind them never explored. Those frontiers stay candidates (Global ones,
   /// outside V_beta) until seen or reached. A goal frontier the MAV reaches is deleted even if it
   /// still borders unknown space, as Yamauchi (1997) lists frontiers it cannot resolve, so one the
-  /// sensor cannot resolve from anywhere near draws the MAV at most once. Ours: false by default
-  /// (both presets: the paper's rule and the code's, which clean every frontier within r in every
-  /// direction); true: the project's view-limited rule.
+  /// sensor cannot resolve from anywhere near draws the MAV at most once. The rule is ours, so it
+  /// is off by default (both presets): false is the paper's rule and the code's, which clean every
+  /// frontier within r in every direction; true: the project's view-limited rule.
   bool seen_in_fov = false;
   /// Which voxels can become frontiers: as in the authors' code (exploration.cpp:305-334 with the
   /// distance test at :611-617; the paper: "new frontiers will always be generated at distance
