@@ -22,15 +22,27 @@ RefOptions RefOptions::Resolve(const std::string& preset) const {
   auto fill = [](auto& field, auto paper, auto code_value, bool is_code) {
     if (field < 0) field = is_code ? code_value : paper;
   };
-  fill(o.min_unknown_neighbors, 9, 10, code);
-  fill(o.risk_margin_voxels, 1, 1, code);
-  fill(o.cleaning_radius_m, 5.0, 8.0, code);
-  fill(o.horizontal_fov_deg, 80.0, 80.0, code);
-  fill(o.vertical_fov_deg, 30.0, 0.0, code);
-  fill(o.local_range_m, 0.0, 15.0, code);
-  fill(o.goal_acceptance_m, 0.0, 3.0, code);
+  // ref-paper takes the authors' code value wherever the paper gives none (k, r, the local range);
+  // its own reading where the paper has a rule the code lacks (V_beta, the re-selection).
+  fill(o.min_unknown_neighbors, 10, 10, code);   // frontier_exploration.launch:23
+  fill(o.risk_margin_voxels, 1, 1, code);        // exploration.cpp:424-609 (no occupied neighbour)
+  fill(o.cleaning_radius_m, 8.0, 8.0, code);     // frontier_exploration.launch:14
+  fill(o.horizontal_fov_deg, 80.0, 80.0, code);  // fov_angle 40, frontier_selection.cpp:120
+  fill(o.vertical_fov_deg, 30.0, 0.0, code);     // the VLP-16's; the code has no vertical test
+  fill(o.local_range_m, 15.0, 15.0, code);       // frontier_selection.cpp:120
+  const bool accept_given = o.goal_acceptance_m > 0.0;
+  fill(o.goal_acceptance_m, 0.0, 3.0, code);  // frontier_selection.cpp:279
+  // The paper re-takes the argmin at each update (Alg. 2); the code waits for the 3 m acceptance.
+  if (o.goal_policy.empty()) o.goal_policy = code || accept_given ? "accept" : "reselect";
+  if (o.goal_policy == "accept" && !(o.goal_acceptance_m > 0.0))
+    throw InputError("", "planner.ref.goal_acceptance_m", "goal_policy accept needs an acceptance distance above 0 m");
   if (o.local_choice.empty()) o.local_choice = code ? "sector" : "cost";
   if (o.global_choice.empty()) o.global_choice = code ? "distance" : "cost";
+  if (o.z_band == "absolute" && (o.z_band_global_min_m > o.z_band_global_max_m))
+    throw InputError("", "planner.ref.z_band_global_min_m",
+                     "the band's lower bound must not exceed z_band_global_max_m");
+  if (o.z_band == "absolute" && (o.z_band_local_min_m > o.z_band_local_max_m))
+    throw InputError("", "planner.ref.z_band_local_min_m", "the band's lower bound must not exceed z_band_local_max_m");
   return o;
 }
 
@@ -69,6 +81,14 @@ void RefPlanner::OnMapUpdate(const mapping::OccupancyMap& map, const mapping::Ch
             << map.options().insert_range_m << " m): the paper requires r < R; few frontiers will survive");
   map_ = &map;
   frontiers_.Update(map, changes);
+  if (options_.new_frontiers_beyond_r) {
+    // The code's list: re-test the listed frontiers (erased for good once unsafe; within r they
+    // are seen, below), then add the newly known voxels that are safe frontiers beyond r.
+    std::erase_if(born_, [&](uint64_t k) { return !frontiers_.IsSafe(UnpackKey(k)); });
+    const double r2 = options_.cleaning_radius_m * options_.cleaning_radius_m;
+    for (const octomap::OcTreeKey& k : changes.newly_known)
+      if (frontiers_.IsSafe(k) && (map.Center(k) - state.p).squaredNorm() > r2) born_.insert(PackKey(k));
+  }
   if (!options_.forget_seen || options_.cleaning_radius_m <= 0.0) return;
   // The paper's cleaning: after each update, safe frontiers inside the sphere of radius r around
   // the MAV are marked seen (visiting only the blocks of the cube around it).
@@ -99,6 +119,7 @@ std::vector<Vec3> RefPlanner::FrontierPositions() const {
 bool RefPlanner::IsCandidate(const mapping::OccupancyMap& map, uint64_t key, const Vec3& p, const vehicle::State& state,
                              const Aabb& bounds, double t_s, SelectionStats* stats) const {
   if (bounds.Volume() > 0.0 && !bounds.Contains(p)) return false;
+  if (options_.new_frontiers_beyond_r && !born_.count(key)) return false;  // never in the code's list
   if (Sees(p, state) || (options_.forget_seen && seen_.count(key)) || reached_.count(key)) {
     if (stats) ++stats->seen;
     return false;
@@ -176,12 +197,19 @@ SelectionStats RefPlanner::SelectImpl(const mapping::OccupancyMap& map, ForEach&
         const double center = std::abs(-kPi + (bin + 0.5) * w);
         if (n > best_n || (n == best_n && center < best_center)) best_bin = bin, best_n = n, best_center = center;
       }
+      // z_band = absolute: the code's local band on the frontier's own z (frontier_selection.cpp:342).
+      const bool band = options_.z_band == "absolute";
       double best = std::numeric_limits<double>::infinity();
       uint64_t best_key = ~0ull;
       for (const auto& s : local) {
         if (static_cast<int>(std::floor((s.alpha_rad + kPi) / w)) != best_bin) continue;
-        if (Better(std::abs(s.alpha_rad), s.key, best, best_key)) {
-          best = std::abs(s.alpha_rad);
+        const double z = s.position.z();
+        const double score =
+            std::abs(s.alpha_rad) + (band && (z > options_.z_band_local_max_m || z < options_.z_band_local_min_m)
+                                         ? options_.z_band_local_penalty
+                                         : 0.0);
+        if (Better(score, s.key, best, best_key)) {
+          best = score;
           best_key = s.key;
           st.chosen = s;
         }
@@ -216,8 +244,15 @@ SelectionStats RefPlanner::SelectImpl(const mapping::OccupancyMap& map, ForEach&
     for (auto& s : global) {
       const double dz = std::abs(s.position.z() - c.z());
       if (options_.global_choice == "distance") {
-        s.cost = s.distance_m + (dz > options_.z_band_low_m ? options_.z_band_penalty_m : 0.0) +
-                 (dz > options_.z_band_high_m ? options_.z_band_penalty_m : 0.0);
+        s.cost = s.distance_m;
+        if (options_.z_band == "relative") {
+          s.cost += (dz > options_.z_band_low_m ? options_.z_band_penalty_m : 0.0) +
+                    (dz > options_.z_band_high_m ? options_.z_band_penalty_m : 0.0);
+        } else if (options_.z_band == "absolute") {
+          const double z = s.position.z();
+          if (z > options_.z_band_global_max_m || z < options_.z_band_global_min_m)
+            s.cost += options_.z_band_global_penalty_m;
+        }
       } else {
         s.cost =
             options_.w_heading * std::abs(s.alpha_rad) + options_.w_height * dz + options_.w_distance * s.distance_m;
@@ -280,16 +315,20 @@ Decision RefPlanner::Plan(const PlannerInput& in) {
     }
   }
 
-  // Goal keeping (hysteresis).
+  // Goal keeping (goal_policy).
+  const bool have_goal_before = have_goal_;
   if (have_goal_) {
     const double dist = (p - goal_).norm();
     const octomap::OcTreeKey gk = UnpackKey(goal_key_);
     bool keep;
     std::string why;
-    if (options_.goal_acceptance_m > 0.0) {
+    if (options_.goal_policy == "accept") {
       keep = dist >= options_.goal_acceptance_m && !in.goal_reached;
       why =
           keep ? Fmt("%.1f m to the goal, a new one within %.1f m", dist, options_.goal_acceptance_m) : "goal accepted";
+    } else if (options_.goal_policy == "reselect") {
+      keep = false;
+      why = in.goal_reached || dist < goal_tolerance_m_ ? "goal reached" : "re-selecting";
     } else {
       const bool reached = in.goal_reached || dist < goal_tolerance_m_;
       const bool safe = frontiers_.IsSafe(gk);
@@ -303,8 +342,8 @@ Decision RefPlanner::Plan(const PlannerInput& in) {
     }
     // A reached (or accepted) goal frontier is deleted: if the sensor could not resolve it from
     // there, it must not draw the MAV back (seen_in_fov).
-    if (!keep && options_.seen_in_fov &&
-        (in.goal_reached || dist < std::max(goal_tolerance_m_, options_.goal_acceptance_m)))
+    const double accept_m = options_.goal_policy == "accept" ? options_.goal_acceptance_m : 0.0;
+    if (!keep && options_.seen_in_fov && (in.goal_reached || dist < std::max(goal_tolerance_m_, accept_m)))
       reached_.insert(goal_key_);
     if (keep) {
       d.kind = Decision::Kind::kKeep;
@@ -327,6 +366,13 @@ Decision RefPlanner::Plan(const PlannerInput& in) {
     return d;
   }
   const FrontierScore& c = st.chosen;
+  if (options_.goal_policy == "reselect" && have_goal_before && !in.goal_reached && c.key == goal_key_) {
+    // The argmin is the goal being flown: keep it (a new goal message would restart its path).
+    have_goal_ = true;
+    d.kind = Decision::Kind::kKeep;
+    d.reason = preset_ + ": keep: the argmin is the current goal; " + sizes;
+    return d;
+  }
   have_goal_ = true;
   goal_ = c.position;
   goal_key_ = c.key;

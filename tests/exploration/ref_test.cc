@@ -5,7 +5,13 @@
 
 #include <cmath>
 #include <limits>
+#include <map>
+#include <set>
+#include <string>
+#include <utility>
+#include <vector>
 
+#include "core/error.h"
 #include "exploration/frontiers.h"
 #include "exploration/ref_planner.h"
 #include "mapping/occupancy_map.h"
@@ -322,6 +328,8 @@ TEST(RefPlanner, OnlyFrontiersInsideTheSensorFovAreSeen) {
   for (bool limited : {false, true}) {
     RefOptions opt = Base();
     opt.cleaning_radius_m = 20.0;  // every frontier is within r
+    opt.seen_in_fov = true;
+    opt.new_frontiers_beyond_r = false;  // the frontiers here are all first known within r
     RefPlanner p(std::string("ref-paper"), opt, 1.0, limited ? vlp : SensorFov());
     p.RebuildFrontiers(map);
     size_t in_band = 0, below = 0;
@@ -424,6 +432,193 @@ TEST(RefPlanner, UnreachableGoalIsBlacklisted) {
   const Decision b = p.Plan(in);
   ASSERT_EQ(b.kind, Decision::Kind::kGoal);
   EXPECT_GE((b.goal - a.goal).norm(), Base().blacklist_radius_m);
+}
+
+// planner.ref.z_band on the code's choices: the global distance choice and the local sector
+// choice are the brute-force argmin, over the safe frontiers outside r, of the costs written out
+// here from the modes' definitions (relative: +penalty per band crossed by |f_z - C_z|; absolute:
+// +penalty when the frontier's own z is outside the band; off: none).
+TEST(RefPlanner, ZBandModesAreTheBruteForceArgminOfTheCodesChoices) {
+  OccupancyMap map(SmallMapOptions());
+  const Vec3 o(0.1, 0.1, 0.1);
+  map.Integrate(Fan(o, Vec3(-1, 0, 0), 5.0));  // level, behind
+  map.Integrate(Fan(o, Vec3(-1, 0, 1), 5.0));  // 45 deg up, behind
+  map.Integrate(Fan(o, Vec3(1, 0, 0), 5.0));   // level, ahead
+  map.Integrate(Fan(o, Vec3(1, 0, 1), 5.0));   // 45 deg up, ahead
+  for (const std::string mode : {"relative", "absolute", "off"}) {
+    RefOptions opt = Base();
+    opt.z_band = mode;
+    RefPlanner p = Feed(map, opt, "ref-code");
+    const RefOptions& r = p.options();
+    for (const double yaw : {0.0, kPi / 2}) {  // ahead in view (local), then both fans to the side (global)
+      vehicle::State s;
+      s.p = o;
+      s.yaw = yaw;
+      const SelectionStats got = p.Select(map, s, Aabb{}, 0.0);
+      ASSERT_TRUE(got.found) << mode;
+      std::vector<std::pair<Vec3, double>> local, global;  // frontier, alpha
+      for (uint64_t k : p.frontiers().SafeFrontiers()) {
+        const Vec3 f = map.Center(UnpackKey(k));
+        const double d = (f - o).norm();
+        if (d < r.cleaning_radius_m) continue;
+        const double alpha = WrapAngle(std::atan2(f.y() - o.y(), f.x() - o.x()) - yaw);
+        (std::abs(alpha) < DegToRad(40.0) && d < 15.0 ? local : global).push_back({f, alpha});
+      }
+      double best = std::numeric_limits<double>::infinity();
+      if (!local.empty()) {
+        ASSERT_TRUE(got.chosen.local);
+        std::map<int, int> count;
+        const double w = DegToRad(r.sector_deg);
+        for (const auto& [f, a] : local) ++count[static_cast<int>(std::floor((a + kPi) / w))];
+        int bin = 0, n = -1;
+        for (const auto& [b, c] : count)
+          if (c > n || (c == n && std::abs(-kPi + (b + 0.5) * w) < std::abs(-kPi + (bin + 0.5) * w))) bin = b, n = c;
+        for (const auto& [f, a] : local) {
+          if (static_cast<int>(std::floor((a + kPi) / w)) != bin) continue;
+          const bool out = f.z() > 2.0 || f.z() < 0.8;  // the code's local band
+          best = std::min(best, std::abs(a) + (mode == "absolute" && out ? 10000.0 : 0.0));
+        }
+      } else {
+        ASSERT_FALSE(got.chosen.local);
+        for (const auto& [f, a] : global) {
+          const double dz = std::abs(f.z() - o.z());
+          double c = (f - o).norm();
+          if (mode == "relative") c += (dz > 0.8 ? 5.0 : 0.0) + (dz > 2.0 ? 5.0 : 0.0);
+          if (mode == "absolute" && (f.z() > 2.0 || f.z() < 1.0)) c += 1000.0;  // the code's global band
+          best = std::min(best, c);
+        }
+      }
+      EXPECT_NEAR(got.chosen.cost, best, 1e-9) << mode << " yaw " << yaw;
+      if (mode == "absolute") {
+        // Both fans reach into each band, so the band decides: the chosen frontier lies inside.
+        const double lo = got.chosen.local ? 0.8 : 1.0;
+        EXPECT_GE(got.chosen.position.z(), lo) << yaw;
+        EXPECT_LE(got.chosen.position.z(), 2.0) << yaw;
+      }
+    }
+  }
+}
+
+// planner.ref.goal_policy: what a second planning call answers after the MAV has turned round
+// (yaw 0 -> pi: the frontiers behind are now ahead). Oracle: Select at the new state (the argmin
+// itself, checked against brute force above); the policies' definitions.
+TEST(RefPlanner, GoalPolicyHysteresisKeepsAcceptKeepsUntilCloseReselectTakesTheArgmin) {
+  TwoFans f;
+  for (const std::string policy : {"hysteresis", "accept", "reselect"}) {
+    RefOptions opt = Base();
+    opt.goal_policy = policy;
+    if (policy == "accept") opt.goal_acceptance_m = 3.0;
+    RefPlanner p = Feed(f.map, opt);
+    PlannerInput in;
+    in.state.p = Vec3(0.1, 0.1, 0.1);
+    in.map = &f.map;
+    in.time_left_s = 100;
+    const Decision first = p.Plan(in);
+    ASSERT_EQ(first.kind, Decision::Kind::kGoal) << policy;
+    EXPECT_GT(first.goal.x(), 1.0);
+    // Same state: every policy keeps (reselect: the argmin is the current goal).
+    EXPECT_EQ(p.Plan(in).kind, Decision::Kind::kKeep) << policy;
+    in.state.yaw = kPi;
+    const SelectionStats argmin = p.Select(f.map, in.state, Aabb{}, 0.0);
+    ASSERT_TRUE(argmin.found);
+    ASSERT_LT(argmin.chosen.position.x(), -1.0);
+    const double dist = (first.goal - in.state.p).norm();
+    const Decision second = p.Plan(in);
+    if (policy == "reselect") {
+      ASSERT_EQ(second.kind, Decision::Kind::kGoal) << second.reason;
+      EXPECT_EQ(second.goal, argmin.chosen.position);
+    } else {
+      // hysteresis: the goal is still a valid frontier; accept: it is farther than 3 m.
+      ASSERT_GT(dist, 3.0);
+      EXPECT_EQ(second.kind, Decision::Kind::kKeep) << policy << ": " << second.reason;
+    }
+  }
+  // Within the acceptance distance the accept policy takes a new goal.
+  RefOptions opt = Base();
+  opt.goal_policy = "accept";
+  opt.goal_acceptance_m = 3.0;
+  RefPlanner p = Feed(f.map, opt);
+  PlannerInput in;
+  in.state.p = Vec3(0.1, 0.1, 0.1);
+  in.map = &f.map;
+  in.time_left_s = 100;
+  const Decision first = p.Plan(in);
+  ASSERT_EQ(first.kind, Decision::Kind::kGoal);
+  in.state.p = first.goal + Vec3(-2.0, 0, 0);  // 2 m short of it
+  EXPECT_EQ(p.Plan(in).kind, Decision::Kind::kGoal);
+}
+
+TEST(RefOptions, GoalPolicyResolvesFromThePresetAndTheAcceptanceDistance) {
+  RefOptions o;
+  EXPECT_EQ(o.Resolve("ref-code").goal_policy, "accept");
+  EXPECT_EQ(o.Resolve("ref-code").goal_acceptance_m, 3.0);
+  EXPECT_EQ(o.Resolve("ref-paper").goal_policy, "reselect");
+  o.goal_acceptance_m = 1000.0;
+  EXPECT_EQ(o.Resolve("ref-paper").goal_policy, "accept");
+  RefOptions bad;
+  bad.goal_policy = "accept";
+  bad.goal_acceptance_m = 0.0;
+  EXPECT_THROW(bad.Resolve("ref-paper"), InputError);
+  RefOptions band;
+  band.z_band = "absolute";
+  band.z_band_global_min_m = 3.0;
+  EXPECT_THROW(band.Resolve("ref-code"), InputError);
+}
+
+// planner.ref.new_frontiers_beyond_r (the code's frontier list): over a sequence of scans, the
+// candidates are the voxels that were safe frontiers beyond r at the scan that first made them
+// known and have stayed safe frontiers since, less those seen; with the option off, every safe
+// frontier of the final map less those seen. Oracle: the whole-map frontier pass after every scan
+// (FrontierSet::WholeMap) and the definitions, by brute force over the change sets. The scans: a
+// fan along +x with a return at the cone's edge (its voxel occupied, so its frontier neighbours
+// are unsafe when they are first known), then three single misses through that voxel, which read
+// it free again and so make those neighbours safe frontiers that the code never lists.
+TEST(RefPlanner, NewFrontiersBeyondRAreTheCodesFrontierList) {
+  const Vec3 o(0.1, 0.1, 0.1);
+  const Vec3 edge = o + 5.0 * Vec3(std::cos(DegToRad(9.0)), std::sin(DegToRad(9.0)), 0.0);
+  std::vector<PointScan> scans = {Fan(o, Vec3(1, 0, 0), 10.0, {edge})};
+  for (int i = 0; i < 3; ++i) {
+    PointScan miss;
+    miss.T_world_sensor.translation() = o;
+    miss.max_range_m = 30.0f;
+    const Vec3 d = 30.0 * (edge - o).normalized();
+    miss.points_world.push_back((o + d).cast<float>());
+    miss.points_sensor.push_back(d.cast<float>());
+    miss.hit.push_back(PointScan::kMiss);
+    scans.push_back(miss);
+  }
+  size_t counts[2] = {0, 0};
+  for (const bool code_list : {true, false}) {
+    RefOptions opt = Base();
+    opt.new_frontiers_beyond_r = code_list;
+    opt.cleaning_radius_m = 2.0;
+    OccupancyMap map(SmallMapOptions());
+    RefPlanner p("ref-paper", opt, 1.0);
+    vehicle::State at;
+    at.p = o;
+    std::set<uint64_t> list, seen;
+    std::vector<uint64_t> safe;
+    for (const PointScan& scan : scans) {
+      const mapping::ChangeSet& ch = map.Integrate(scan);
+      p.OnMapUpdate(map, ch, at);
+      safe = FrontierSet::WholeMap(map, p.frontiers().options(), true);
+      const std::set<uint64_t> safe_set(safe.begin(), safe.end());
+      std::erase_if(list, [&](uint64_t k) { return !safe_set.count(k); });
+      for (const auto& k : ch.newly_known)
+        if (safe_set.count(PackKey(k)) && (map.Center(k) - o).norm() > opt.cleaning_radius_m) list.insert(PackKey(k));
+      for (uint64_t k : safe)
+        if ((map.Center(UnpackKey(k)) - o).norm() < opt.cleaning_radius_m) seen.insert(k);
+    }
+    ASSERT_EQ(map.State(edge), VoxelState::kFree) << "the three misses read the edge voxel free";
+    size_t expect = 0;
+    for (uint64_t k : code_list ? std::vector<uint64_t>(list.begin(), list.end()) : safe) expect += !seen.count(k);
+    vehicle::State far;
+    far.p = Vec3(100, 100, 100);  // nothing within r of it
+    const SelectionStats st = p.Select(map, far, Aabb{}, 0.0);
+    EXPECT_EQ(st.candidates, expect) << (code_list ? "code list" : "any safe frontier");
+    counts[code_list ? 0 : 1] = st.candidates;
+  }
+  EXPECT_LT(counts[0], counts[1]) << "the edge voxel's neighbours are safe frontiers only in the map, not in the list";
 }
 
 TEST(RefMission, BothPresetsExploreTheSmallCaveWithoutCollision) {
