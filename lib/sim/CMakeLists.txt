@@ -29,6 +29,7 @@ cavebench_module(sim
     ${CMAKE_CURRENT_SOURCE_DIR}/map_stage.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/goal_stage.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/navigator.cc
+    ${CMAKE_CURRENT_SOURCE_DIR}/body_clearance.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/plant.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/recorder.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/profiler.cc

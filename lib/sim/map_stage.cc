@@ -57,6 +57,8 @@ void MapStage::Update() {
       if (truth_.At(map_.Center(key)) == world::GroundTruth::kReachable)
         free_reachable_ += map_.State(key) == mapping::VoxelState::kFree ? 1 : -1;
     next_obstacles_ = mapping::NearbyOccupied(map_, state_.p, kObstacleHalfEdgeM);
+    if (options_.clearance_unknown_half_edge_m > 0.0)
+      next_boxes_ = GatherClearanceBoxes(map_, state_.p, kObstacleHalfEdgeM, options_.clearance_unknown_half_edge_m);
     u.tally_s = w.ElapsedSeconds();
   };
   auto update_frontiers = [&] {
@@ -150,6 +152,7 @@ void MapStage::Finish(double t, double main_s) {
   if (!pending_) return;
   pending_ = false;
   (options_.pipeline ? map_obstacles_ : obstacles_).swap(next_obstacles_);
+  boxes_.swap(next_boxes_);
   StageTimes& st = profiler_->stages;
   const MapUpdateTimes& u = times_;
   const double task_s = u.integrate_s + u.surface_s + u.tally_s + u.frontiers_s + u.path_map_s;

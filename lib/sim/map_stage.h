@@ -24,6 +24,7 @@
 #include "core/geometry.h"
 #include "core/point_scan.h"
 #include "mapping/occupancy_map.h"
+#include "sim/body_clearance.h"
 #include "sim/profiler.h"
 #include "vehicle/quadrotor.h"
 
@@ -53,6 +54,9 @@ class MapStage {
     bool pipeline = true;         // timing.map_pipeline
     bool parallel_stages = true;  // timing.parallel_stages
     double resolution_m = 0.5;    // map.resolution_m
+    // mission.safety = body_clearance: the update also gathers the boxes the body keeps clear of
+    // (sim/body_clearance.h), the unknown ones within this distance of the vehicle (m; 0: none).
+    double clearance_unknown_half_edge_m = 0.0;
   };
   // Obstacle points handed to the controller: occupied voxel centres in a cube of this half-edge
   // around the vehicle (m). Larger than any potential field's influence radius plus a control
@@ -98,6 +102,9 @@ class MapStage {
   /// The controller's obstacle points: the map's occupied voxels near the vehicle at the last
   /// finished update, plus (with the pipeline) the newest scan's returns near it.
   const std::vector<Vec3>& obstacles() const { return obstacles_; }
+  /// With Options::clearance_unknown_half_edge_m: the occupied leaves and the unknown voxels on the
+  /// free space's boundary around the vehicle at the last finished update (GatherClearanceBoxes).
+  const std::vector<ClearanceBox>& clearance_boxes() const { return boxes_; }
 
  private:
   void Update();                         // the two groups of tasks
@@ -116,6 +123,7 @@ class MapStage {
   int64_t known_reachable_ = 0;
   int64_t free_reachable_ = 0;
   std::vector<Vec3> obstacles_, next_obstacles_;
+  std::vector<ClearanceBox> boxes_, next_boxes_;
   std::vector<Vec3> map_obstacles_;   // map_pipeline: the map's obstacle points after the last joined scan
   std::vector<uint64_t> scan_codes_;  // map_pipeline: the voxels of this scan's returns near the vehicle
   std::vector<octomap::OcTreeKey> changed_keys_;

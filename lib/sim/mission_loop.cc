@@ -12,11 +12,23 @@ namespace cb::sim {
 
 namespace {
 
-MapStage::Options MapStageOptions(const Scenario& sc) {
+bool BodyClearanceOn(const Scenario& sc) { return sc.mission.safety == "body_clearance"; }
+
+BodyClearance::Options BodyClearanceOptions(const Scenario& sc, const exploration::SensorFov& fov) {
+  BodyClearance::Options o;
+  o.reach_m = sc.vehicle.radius_m + sc.controller.apf.margin_m + sc.controller.apf.influence_m;
+  o.resolution_m = sc.map.resolution_m;
+  o.vertical_half_fov_rad = std::min(-fov.min_elevation_rad, fov.max_elevation_rad);
+  return o;
+}
+
+MapStage::Options MapStageOptions(const Scenario& sc, const exploration::SensorFov& fov) {
   MapStage::Options o;
   o.pipeline = sc.timing.map_pipeline;
   o.parallel_stages = sc.timing.parallel_stages;
   o.resolution_m = sc.map.resolution_m;
+  if (BodyClearanceOn(sc))
+    o.clearance_unknown_half_edge_m = BodyClearanceOptions(sc, fov).reach_m + BodyClearance::kSlackM;
   return o;
 }
 
@@ -29,6 +41,9 @@ Navigator::Options NavigatorOptions(const Scenario& sc, const exploration::Senso
   o.body_radius_m = sc.vehicle.radius_m;
   o.max_speed_mps = sc.vehicle.max_speed_mps;
   o.vertical_half_fov_rad = std::min(-fov.min_elevation_rad, fov.max_elevation_rad);
+  // body_clearance keeps the body off unknown space above and below at every control step, the
+  // vehicle's own climb included.
+  o.own_climb_check = !BodyClearanceOn(sc);
   return o;
 }
 
@@ -54,14 +69,16 @@ MissionLoop::MissionLoop(const LoadedScenario& loaded, MissionComponents& c, con
       schedule_(Schedule::Of(scenario_.vehicle.integration_step_s, c.sensor->rate_hz(),
                              scenario_.mission.control_rate_hz, scenario_.mission.trajectory_rate_hz,
                              scenario_.mission.duration_s)),
-      map_(MapStageOptions(scenario_), scenario_.map, c.world.bounds, c.truth, c.planner.get(), c.path_planner.get(),
-           profiler),
+      map_(MapStageOptions(scenario_, c.sensor_fov), scenario_.map, c.world.bounds, c.truth, c.planner.get(),
+           c.path_planner.get(), profiler),
       navigator_(NavigatorOptions(scenario_, c.sensor_fov), c.path_planner.get(), &map_, profiler, c.initial.p),
       plant_(scenario_.vehicle, c.initial, *c.scene, scenario_.mission.stuck_timeout_s,
              !scenario_.mission.stop_on_collision),
       recorder_(scenario_, c.world, c.truth, map_, *c.planner, profiler, wall, ro.out_dir, ro.snapshot),
       goals_(GoalStageOptions(scenario_), c.planner.get(), &map_, &navigator_, &recorder_, profiler, c.initial.p,
-             c.world.bounds) {
+             c.world.bounds),
+      body_on_(BodyClearanceOn(scenario_)),
+      body_(BodyClearanceOptions(scenario_, c.sensor_fov)) {
   map_.set_listener([this](double t, const MapUpdateTimes& times) {
     recorder_.OnMapFinished(times);
     navigator_.OnScanFinished(t, plant_.state(), map_.map());
@@ -100,8 +117,14 @@ void MissionLoop::Sense(double t, const vehicle::State& s) {
     }
     profiler_->second.sensor += w.ElapsedSeconds();
   }
+  if (body_on_) {
+    ScopedTimer timer(profiler_->stages.control);
+    body_.AddScan(scan, s.p);
+  }
   map_.Submit(scan, s, t);
 }
+
+const std::vector<Vec3>& MissionLoop::ControllerPoints() const { return body_on_ ? body_points_ : map_.obstacles(); }
 
 MissionLoop::StepEnd MissionLoop::Step(int64_t k) {
   const double t = schedule_.TimeOf(k);
@@ -120,7 +143,8 @@ MissionLoop::StepEnd MissionLoop::Step(int64_t k) {
   if (Schedule::Due(k, schedule_.control_every)) {
     ScopedTimer timer(profiler_->stages.control);
     Stopwatch w;
-    command_ = c_.controller->Compute(s, navigator_.reference(), map_.obstacles(), t);
+    if (body_on_) body_.Points(s.p, map_.clearance_boxes(), &body_points_);
+    command_ = c_.controller->Compute(s, navigator_.reference(), ControllerPoints(), t);
     profiler_->second.control += w.ElapsedSeconds();
   }
   const StepEnd result = Fly(t);
@@ -192,7 +216,7 @@ void MissionLoop::RecordContact(double t_after) {
         }
       }
   double near_m = std::numeric_limits<double>::infinity();
-  for (const Vec3& o : map_.obstacles()) near_m = std::min(near_m, (o - contact.p).norm());
+  for (const Vec3& o : ControllerPoints()) near_m = std::min(near_m, (o - contact.p).norm());
   const Vec3 d = contact.rock - contact.p;
   auto vec = [](const Vec3& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); };
   nlohmann::json j;
@@ -223,7 +247,7 @@ void MissionLoop::TraceContact(double t_after, double clearance_m) const {
   c_.scene->ClosestDistance(after.p, Plant::kClearanceCapM, &rock);
   double near_m = std::numeric_limits<double>::infinity();
   Vec3 near_o = Vec3::Constant(std::numeric_limits<double>::quiet_NaN());
-  const std::vector<Vec3>& obstacles = map_.obstacles();
+  const std::vector<Vec3>& obstacles = ControllerPoints();
   for (const Vec3& o : obstacles)
     if ((o - after.p).norm() < near_m) near_m = (o - after.p).norm(), near_o = o;
   const Vec3 d = rock - after.p;

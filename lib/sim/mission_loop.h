@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "core/timer.h"
+#include "sim/body_clearance.h"
 #include "sim/goal_stage.h"
 #include "sim/map_stage.h"
 #include "sim/mission.h"
@@ -60,6 +61,8 @@ class MissionLoop {
   StepEnd Fly(double t);
   void TraceContact(double t_after, double clearance_m) const;
   void RecordContact(double t_after);
+  /// The points the controller was last given: the body-clearance set, or the map stage's.
+  const std::vector<Vec3>& ControllerPoints() const;
 
   const Scenario& scenario_;
   MissionComponents& c_;
@@ -76,6 +79,9 @@ class MissionLoop {
   uint64_t scan_index_ = 0;
   std::vector<ScanPose> scan_poses_;
   nlohmann::json contact_records_ = nlohmann::json::array();
+  bool body_on_;  // mission.safety = body_clearance
+  BodyClearance body_;
+  std::vector<Vec3> body_points_;
 };
 
 }  // namespace cb::sim

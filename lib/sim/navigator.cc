@@ -78,9 +78,11 @@ void Navigator::OnScanFinished(double t, const vehicle::State& s, const mapping:
   // checked):
   //  - the next few metres of the path, from the vehicle's projection on it (the check at
   //    planning time covers the rest): cut there;
-  //  - the vehicle's own climb over the next kClimbLookaheadS: its tracking error can take the
-  //    body off the path, cutting a corner of a zig-zag climb into rock its path's own probes
-  //    passed clear of. The vehicle stops there.
+  //  - the vehicle's own climb over the next kClimbLookaheadS (Options::own_climb_check): its
+  //    tracking error can take the body off the path, cutting a corner of a zig-zag climb into
+  //    rock its path's own probes passed clear of. The vehicle stops there. Under
+  //    mission.safety = body_clearance the controller keeps the body off unknown space above and
+  //    below at every control step (sim/body_clearance.h), which covers this case.
   if (!options_.known_space_only || !have_goal_ || replan_path_ || retrace_end_.allFinite() || reference_.path.empty())
     return;
   const double radius = options_.body_radius_m;
@@ -98,7 +100,8 @@ void Navigator::OnScanFinished(double t, const vehicle::State& s, const mapping:
       reference_.path = rest;
     }
   }
-  if (!edge.allFinite() && ClimbMeetsSuspectedRock(map, s.p, s.v, radius, vfov, kMinClimbMps, kClimbLookaheadS)) {
+  if (!edge.allFinite() && options_.own_climb_check &&
+      ClimbMeetsSuspectedRock(map, s.p, s.v, radius, vfov, kMinClimbMps, kClimbLookaheadS)) {
     CB_DEBUG("t=" << t << " s: climbing into an unknown voxel beside rock; stopping at (" << s.p.transpose() << ")");
     edge = s.p;
     reference_.path = {s.p};

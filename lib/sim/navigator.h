@@ -2,8 +2,8 @@
 // goal being flown, the D*+ path to it and the navigation policy of the mission layer, which is the
 // project's own (the REF paper hands the D*+ path to the controller as it is):
 //  - the known-space cut (mission.known_space_only): the path flown stops where it enters unknown
-//    space, and after every scan the next metres of it and the vehicle's own climb are checked
-//    again (sim/known_space.h);
+//    space, and after every scan the next metres of it and (under mission.safety = legacy) the
+//    vehicle's own climb are checked again (sim/known_space.h);
 //  - blind edges: a goal whose path stays stopped at the same edge of the known space for
 //    mission.blind_timeout_s is given up, and a later goal stopping near such a dead edge
 //    (mission.blind_repeat_m) is given up at once;
@@ -62,6 +62,10 @@ class Navigator {
     // The sensor's vertical half field of view: a path segment steeper than this climbs or
     // descends into its blind cone (the smaller of the two elevation limits).
     double vertical_half_fov_rad = 0.2617993877991494;
+    // With known_space_only, after each scan: the vehicle's own climb over kClimbLookaheadS is
+    // checked for suspected rock (off under mission.safety = body_clearance, which keeps the body
+    // off unknown space above and below at every control step).
+    bool own_climb_check = true;
   };
 
   // Distinct trail cells tried when leaving a pocket.

@@ -44,6 +44,9 @@ struct MissionOptions {
   // From an edge where a goal was given up after the wait the vehicle has seen what it will see:
   // flying there and waiting again for a later goal only spends the mission's time.
   double blind_repeat_m = 1.0;
+  // What the body keeps clear of at every control step (sim/body_clearance.h, docs/safety.md).
+  // The project's own rule; the REF paper's NMPC repels the occupied voxels' centres only.
+  std::string safety = "legacy";
 
   template <class V>
   void Visit(V& v) {
@@ -70,6 +73,12 @@ struct MissionOptions {
       "with known_space_only: a later goal whose path stops this close to an edge where a goal was given up is "
       "reported unreachable at once, homing exempt (m; 0 = wait at every edge each time)",
       Check::Range(0.0, 100.0));
+    v("safety", safety,
+      "project's own rule (every planner): body_clearance = the controller keeps the body clear of the true extent "
+      "of occupied voxels, of unknown space within its reach above and below (outside the sensor's vertical view) "
+      "and of the latest raw returns near it; legacy = occupied voxel centres and the scan's return voxels only, "
+      "plus the navigator's check of the vehicle's own climb",
+      Check::OneOf({"body_clearance", "legacy"}));
   }
 };
 

@@ -7,6 +7,7 @@ if(TARGET cavebench_sim)
       ${CMAKE_CURRENT_SOURCE_DIR}/resource_estimate_test.cc
       ${CMAKE_CURRENT_SOURCE_DIR}/stages_test.cc
       ${CMAKE_CURRENT_SOURCE_DIR}/navigator_test.cc
+      ${CMAKE_CURRENT_SOURCE_DIR}/body_clearance_test.cc
     DEPS cavebench::sim)
   cavebench_test(planners_e2e_test
     SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/planners_e2e_test.cc ${CMAKE_CURRENT_SOURCE_DIR}/open_worlds_test.cc
