@@ -13,8 +13,10 @@ std::vector<ClearanceBox> GatherClearanceBoxes(const mapping::OccupancyMap& map,
   std::vector<ClearanceBox> out;
   const auto& tree = map.tree();
   const double h = occupied_half_edge_m;
-  const octomap::point3d lo(static_cast<float>(p.x() - h), static_cast<float>(p.y() - h), static_cast<float>(p.z() - h));
-  const octomap::point3d hi(static_cast<float>(p.x() + h), static_cast<float>(p.y() + h), static_cast<float>(p.z() + h));
+  const octomap::point3d lo(static_cast<float>(p.x() - h), static_cast<float>(p.y() - h),
+                            static_cast<float>(p.z() - h));
+  const octomap::point3d hi(static_cast<float>(p.x() + h), static_cast<float>(p.y() + h),
+                            static_cast<float>(p.z() + h));
   for (auto it = tree.begin_leafs_bbx(lo, hi), end = tree.end_leafs_bbx(); it != end; ++it)
     if (tree.isNodeOccupied(*it)) out.push_back({Vec3(it.getX(), it.getY(), it.getZ()), 0.5 * it.getSize(), false});
 
@@ -110,8 +112,7 @@ void BodyClearance::Points(const Vec3& p, const std::vector<ClearanceBox>& boxes
         const Vec3 lo = b.centre - h + Vec3::Constant(0.5 * options_.resolution_m);
         for (int i = 0; i < n; ++i)
           for (int j = 0; j < n; ++j)
-            for (int k = 0; k < n; ++k)
-              occupied.insert(VoxelCode(lo + options_.resolution_m * Vec3(i, j, k), inv_res));
+            for (int k = 0; k < n; ++k) occupied.insert(VoxelCode(lo + options_.resolution_m * Vec3(i, j, k), inv_res));
       }
     } else if (d2 > 1e-12 && d2 <= reach2 && Blind(p, q)) {
       if (q.z() > p.z() && d2 < above2) {

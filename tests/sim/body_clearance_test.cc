@@ -100,8 +100,8 @@ TEST(BodyClearance, ReturnsNearTheVehicleOnePerVoxelForTenScans) {
   BodyClearance body({});
   const Vec3 p(0.25, 0.25, 0.25);
   // Two returns in the voxel x 1..1.5 (the nearer is kept), one in the next, one out of reach.
-  const PointScan scan = Rays(p, {Vec3(1.4, 0.3, 0.3), Vec3(1.1, 0.3, 0.3), Vec3(1.6, 0.3, 0.3), Vec3(3.0, 0.3, 0.3)},
-                              PointScan::kReturn);
+  const PointScan scan =
+      Rays(p, {Vec3(1.4, 0.3, 0.3), Vec3(1.1, 0.3, 0.3), Vec3(1.6, 0.3, 0.3), Vec3(3.0, 0.3, 0.3)}, PointScan::kReturn);
   body.AddScan(scan, p);
   std::vector<Vec3> points;
   body.Points(p, {}, &points);
