@@ -126,10 +126,25 @@ void BodyClearance::Points(const Vec3& p, const std::vector<ClearanceBox>& boxes
   }
   if (above.allFinite()) out->push_back(above);
   if (below.allFinite()) out->push_back(below);
-  // Returns in an occupied voxel are inside its box, whose nearest point is already in the set.
+  // One return per voxel over all kept scans, the nearest to p (a voxel seen by ten scans is one
+  // piece of rock, not ten); returns in an occupied voxel are inside its box, whose nearest point
+  // is already in the set.
+  std::unordered_map<uint64_t, std::pair<double, Vec3>> nearest;
   for (const std::vector<Vec3>& scan : returns_)
-    for (const Vec3& q : scan)
-      if ((q - p).squaredNorm() <= reach2 && !occupied.count(VoxelCode(q, inv_res))) out->push_back(q);
+    for (const Vec3& q : scan) {
+      const double d2 = (q - p).squaredNorm();
+      if (d2 > reach2) continue;
+      const uint64_t code = VoxelCode(q, inv_res);
+      if (occupied.count(code)) continue;
+      auto [it, inserted] = nearest.try_emplace(code, d2, q);
+      if (!inserted && d2 < it->second.first) it->second = {d2, q};
+    }
+  const size_t first = out->size();
+  for (const auto& [code, dq] : nearest) out->push_back(dq.second);
+  // The hash map's order is the library's: sort so the controller's sums run in one order.
+  std::sort(out->begin() + static_cast<std::ptrdiff_t>(first), out->end(), [](const Vec3& a, const Vec3& b) {
+    return a.x() != b.x() ? a.x() < b.x() : a.y() != b.y() ? a.y() < b.y() : a.z() < b.z();
+  });
 }
 
 }  // namespace cb::sim

@@ -22,8 +22,8 @@
 //    unknown voxel in the body's reach stops the vehicle near its start (the space straight above a
 //    hovering vehicle is never seen from close by, yet flying on level sees it from behind);
 //  - the latest raw returns near the vehicle: the LiDAR returns of the last kReturnScans scans
-//    within the reach, one per voxel (the one nearest the vehicle at its scan), except those in an
-//    occupied voxel (its box's nearest point is in the set already). They are rock as measured, in
+//    within the reach, one per voxel over all those scans (the one nearest the vehicle), except
+//    those in an occupied voxel (its box's nearest point is in the set already). They are rock as measured, in
 //    voxels the map may call free (a floor grazed by rays from afar), and they reach the controller
 //    at the scan, before the map update that marks their voxels.
 // What the vehicle does when it cannot keep clear: the barrier holds it where it is (its linear
@@ -72,7 +72,8 @@ class BodyClearance {
 
   /// The points for a vehicle at p: the nearest point of each occupied box (the NMPC filters them
   /// by its own reach), the nearest point above and below p of the unknown boxes in reach and in
-  /// the sensor's blind cone, and the kept returns within reach outside the occupied boxes.
+  /// the sensor's blind cone, and the kept returns within reach outside the occupied boxes, one per
+  /// voxel.
   void Points(const Vec3& p, const std::vector<ClearanceBox>& boxes, std::vector<Vec3>* out) const;
 
   /// Whether the point q, seen from p, lies outside the sensor's vertical field of view.

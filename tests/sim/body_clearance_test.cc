@@ -108,11 +108,18 @@ TEST(BodyClearance, ReturnsNearTheVehicleOnePerVoxelForTenScans) {
   ASSERT_EQ(points.size(), 2u);
   EXPECT_TRUE(Has(points, Vec3(1.1f, 0.3f, 0.3f).cast<double>()));
   EXPECT_TRUE(Has(points, Vec3(1.6f, 0.3f, 0.3f).cast<double>()));
-  // Still there while the vehicle no longer sees them, for kReturnScans scans.
-  const PointScan empty = Rays(p, {}, PointScan::kReturn);
-  for (int i = 1; i < BodyClearance::kReturnScans; ++i) body.AddScan(empty, p);
+  // The same voxels seen again by the next scans count once; still there while the vehicle no
+  // longer sees them, for kReturnScans scans.
+  body.AddScan(scan, p);
   body.Points(p, {}, &points);
   EXPECT_EQ(points.size(), 2u);
+  const PointScan empty = Rays(p, {}, PointScan::kReturn);
+  for (int i = 2; i < BodyClearance::kReturnScans; ++i) body.AddScan(empty, p);
+  body.Points(p, {}, &points);
+  EXPECT_EQ(points.size(), 2u);
+  body.AddScan(empty, p);
+  body.Points(p, {}, &points);
+  EXPECT_EQ(points.size(), 2u);  // the second scan's are still kept
   body.AddScan(empty, p);
   body.Points(p, {}, &points);
   EXPECT_TRUE(points.empty());
