@@ -196,20 +196,17 @@ TEST(StressMission, FloorAndCeilingOnVoxelBoundariesAt03) {
 }
 
 // Class 1 at the least headroom: 1.5 m between a floor and a ceiling on voxel boundaries.
-// DISABLED: contacts with the ceiling under the current rules, at both resolutions. The vehicle,
-// braking repeatedly ("own motion meets unknown space"), drifts up at 0.1-0.2 m/s from z 0.75 to
-// z 1.1 within 3-5 s of the start and touches the ceiling z = 1.5 straight overhead (rock elevation
-// 90 deg): the ceiling's voxel is unknown with no occupied voxel among its 26 neighbours (so not
-// suspected rock), the vehicle's voxel is free and its path cell passable; the controller's nearest
-// obstacle point is 0.96 m away (the noisy ceiling returns mark voxels of the layer below, z 1.0-1.5,
-// elsewhere). Enable when the body's rule covers unknown space overhead.
+// DISABLED: the vehicle does not fly, under either mission.safety, at both resolutions: the first
+// path plan finds the start's component of passable cells too small to hold the goal (38-50 cells;
+// range noise puts ceiling returns into the voxel below the ceiling, z 1.0..1.5, and the cells
+// beside it are closed), so the waypoints are given up at 0.1 s with no contact. Enable when the
+// route can be flown.
 TEST(StressMission, DISABLED_BoundaryHeadroomAt05) {
   const Flight f = FlyStress("boundary_headroom", "boundary_headroom_05", {});
   EXPECT_TRUE(f.track.Visits({12, 0, 0}, {15, 3, 1.5})) << "never reached the tunnel's far end";
 }
 
-// DISABLED: as at 0.5 m (ceiling contacts at 2.6 s and 3.9 s, z 1.1 under the ceiling z = 1.5,
-// rock voxel unknown, no occupied voxel among the 26 around it).
+// DISABLED: as at 0.5 m.
 TEST(StressMission, DISABLED_BoundaryHeadroomAt03) {
   const Flight f = FlyStress("boundary_headroom", "boundary_headroom_03", {"map.resolution_m=0.3"});
   EXPECT_TRUE(f.track.Visits({12, 0, 0}, {15, 3, 1.5})) << "never reached the tunnel's far end";
@@ -249,17 +246,14 @@ TEST(StressMission, OverhangAboveAClimb) {
 // Class 5: a passage with 1.2 m of headroom. At 0.5 m the map cannot hold a passable cell in it for
 // a 0.4 m body (the ceiling's voxel z 1.0..1.5 is rock): the vehicle must not force it. At 0.3 m a
 // 0.3 m body has one passable layer (z 0.3..0.6) and flies through into room B.
-// DISABLED: contacts with room A's ceiling (z = 4.0, never in the VLP-16's view from below in an
-// 8 m room), not in the passage: with the passage closed the vehicle rises in room A and touches
-// the ceiling straight overhead at 9.2-12 s (z 3.6), its voxel unknown with no occupied voxel among
-// its 26 neighbours, the vehicle's voxel free and its path cell passable.
-TEST(StressMission, DISABLED_LowPassageClosedAt05) {
+TEST(StressMission, LowPassageClosedAt05) {
   const Flight f = FlyStress("low_passage", "low_passage_05", {});
   EXPECT_FALSE(f.track.Visits({12.5, 0, 0}, {20, 8, 4})) << "went through a passage its map cannot hold";
 }
 
-// DISABLED: the same ceiling contact as at 0.5 m (room A, z 3.7 under z = 4.0, from 9.7 s for
-// 4.6 s; z = 4.0 is not a voxel boundary at 0.3 m: the class is the unseen ceiling overhead).
+// DISABLED: under mission.safety = legacy the vehicle gives the passage up (9.7 m flown, no
+// contact, least clearance 0.56 m); under body_clearance it goes through into room B but grazes
+// room B's wall beside the passage on the way back (clearance 0.277-0.297 m for a 0.3 m body).
 TEST(StressMission, DISABLED_LowPassageAt03) {
   const Flight f = FlyStress("low_passage", "low_passage_03", {"map.resolution_m=0.3", "vehicle.radius_m=0.3"});
   EXPECT_TRUE(f.track.Visits({12.5, 0, 0}, {20, 8, 4})) << "never went through the passage";
