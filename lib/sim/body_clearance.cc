@@ -105,8 +105,10 @@ void BodyClearance::Points(const Vec3& p, const std::vector<ClearanceBox>& boxes
     const Vec3 q = p.cwiseMax(b.centre - h).cwiseMin(b.centre + h);
     const double d2 = (q - p).squaredNorm();
     if (!b.unknown) {
-      // A body inside an occupied box is pushed away from the box's centre.
-      out->push_back(d2 > 1e-12 ? q : b.centre);
+      // Occupied voxels as their centres: a point on the face nearest the vehicle would gather a
+      // wall's voxels into a cluster at the vehicle's foot point, and the predicted positions
+      // along the wall would be pushed away from that cluster, along the wall, not off it.
+      out->push_back(b.centre);
       if (d2 <= reach2) {
         const int n = std::max(1, static_cast<int>(std::lround(2.0 * b.half_m * inv_res)));
         const Vec3 lo = b.centre - h + Vec3::Constant(0.5 * options_.resolution_m);

@@ -4,9 +4,11 @@
 //
 // The controller's potential field repels the body from points, so the rule is a set of points,
 // rebuilt at every control step from where the vehicle is then:
-//  - the true extent of the occupied voxels near the vehicle: for each occupied leaf (of any size,
-//    pruned leaves included) the point of its box nearest the vehicle, not its centre. Rock can lie
-//    anywhere in the box, up to half a voxel nearer than the centre on each axis;
+//  - the occupied voxels near the vehicle, as their centres (leaves of any size, pruned ones
+//    included). Their true extent is the path planner's to keep (D*+'s box-to-box clearance): a
+//    point on each box's face nearest the vehicle gathers a wall's voxels into a cluster at the
+//    vehicle's foot point, and the field then pushes the predicted positions along the wall, away
+//    from the cluster, instead of off the wall;
 //  - the unseen space within the body's reach in the directions the sensor cannot see: of the
 //    unknown voxels on the boundary of the known free space (an unknown voxel with a free
 //    6-neighbour) whose nearest box point lies within the repulsion's reach and outside the
@@ -70,8 +72,8 @@ class BodyClearance {
   /// Keeps the returns of `scan` within reach_m + kSlackM of p, one per voxel (the nearest to p).
   void AddScan(const PointScan& scan, const Vec3& p);
 
-  /// The points for a vehicle at p: the nearest point of each occupied box (the NMPC filters them
-  /// by its own reach), the nearest point above and below p of the unknown boxes in reach and in
+  /// The points for a vehicle at p: the centre of each occupied box (the NMPC filters them by its
+  /// own reach), the nearest point above and below p of the unknown boxes in reach and in
   /// the sensor's blind cone, and the kept returns within reach outside the occupied boxes, one per
   /// voxel.
   void Points(const Vec3& p, const std::vector<ClearanceBox>& boxes, std::vector<Vec3>* out) const;

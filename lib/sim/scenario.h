@@ -74,10 +74,10 @@ struct MissionOptions {
       "reported unreachable at once, homing exempt (m; 0 = wait at every edge each time)",
       Check::Range(0.0, 100.0));
     v("safety", safety,
-      "project's own rule (every planner): body_clearance = the controller keeps the body clear of the true extent "
-      "of occupied voxels, of unknown space within its reach above and below (outside the sensor's vertical view) "
-      "and of the latest raw returns near it; legacy = occupied voxel centres and the scan's return voxels only, "
-      "plus the navigator's check of the vehicle's own climb",
+      "project's own rule (every planner): body_clearance = the controller keeps the body clear of the occupied "
+      "voxels, of the nearest unknown space within its reach above and below (outside the sensor's vertical view) "
+      "and of the last scans' raw returns near it; legacy = occupied voxels and the scan's return voxels only, plus "
+      "the navigator's check of the vehicle's own climb",
       Check::OneOf({"body_clearance", "legacy"}));
   }
 };

@@ -43,7 +43,7 @@ struct Corridor {
   Corridor() { map.Integrate(Rays(Vec3(0.1, 0.1, 0.1), {Vec3(3.1, 0.1, 0.1)}, PointScan::kReturn)); }
 };
 
-TEST(BodyClearance, KeepsClearOfTheOccupiedBoxNotItsCentre) {
+TEST(BodyClearance, OccupiedVoxelsAsTheirCentres) {
   Corridor c;
   ASSERT_EQ(c.map.State(Vec3(3.25, 0.25, 0.25)), mapping::VoxelState::kOccupied);
   const Vec3 p(2.2, 0.25, 0.25);
@@ -51,9 +51,8 @@ TEST(BodyClearance, KeepsClearOfTheOccupiedBoxNotItsCentre) {
   BodyClearance body({});
   std::vector<Vec3> points;
   body.Points(p, boxes, &points);
-  // The box x 3.0..3.5 seen from p: its face at x = 3.0, 0.8 m away (its centre is 1.05 m away).
-  EXPECT_TRUE(Has(points, Vec3(3.0, 0.25, 0.25)));
-  EXPECT_FALSE(Has(points, Vec3(3.25, 0.25, 0.25)));
+  EXPECT_TRUE(Has(points, Vec3(3.25, 0.25, 0.25)));
+  EXPECT_FALSE(Has(points, Vec3(3.0, 0.25, 0.25)));
 }
 
 TEST(BodyClearance, NearestUnseenSpaceAboveAndBelow) {
