@@ -6,6 +6,7 @@
 # Compare loops with --set timing.map_pipeline=false (the serial loop), and D*+'s unseen floors and
 # ceilings with --set path_planner.unseen_surfaces=false. Grazes are rare, so a comparison needs more
 # seeds than the three here (edit the seed axis).
+# The four cave worlds at 300 s, and the body-clearance rule against legacy: scenarios/safety_worlds.yaml.
 world: worlds/small_cave.yaml
 seed: 1
 mission: {duration_s: 90, checkpoints_s: [30, 60, 90], return_home: true}
