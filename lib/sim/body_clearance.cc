@@ -126,8 +126,8 @@ void BodyClearance::Points(const Vec3& p, const std::vector<ClearanceBox>& boxes
       }
     }
   }
-  if (above.allFinite()) out->push_back(above);
-  if (below.allFinite()) out->push_back(below);
+  if (options_.unseen_space && above.allFinite()) out->push_back(above);
+  if (options_.unseen_space && below.allFinite()) out->push_back(below);
   // One return per voxel over all kept scans, the nearest to p (a voxel seen by ten scans is one
   // piece of rock, not ten); returns in an occupied voxel are inside its box, whose nearest point
   // is already in the set.

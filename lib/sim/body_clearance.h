@@ -66,6 +66,7 @@ class BodyClearance {
     double reach_m = 1.4;  // the repulsion's reach from the centre: radius + margin + influence (m)
     double resolution_m = 0.5;
     double vertical_half_fov_rad = 0.2617993877991494;
+    bool unseen_space = true;  // mission.safety_unseen_space: the unknown points above and below
   };
   explicit BodyClearance(const Options& options) : options_(options) {}
 

@@ -19,6 +19,7 @@ BodyClearance::Options BodyClearanceOptions(const Scenario& sc, const exploratio
   o.reach_m = sc.vehicle.radius_m + sc.controller.apf.margin_m + sc.controller.apf.influence_m;
   o.resolution_m = sc.map.resolution_m;
   o.vertical_half_fov_rad = std::min(-fov.min_elevation_rad, fov.max_elevation_rad);
+  o.unseen_space = sc.mission.safety_unseen_space;
   return o;
 }
 

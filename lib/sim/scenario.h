@@ -47,6 +47,7 @@ struct MissionOptions {
   // What the body keeps clear of at every control step (sim/body_clearance.h, docs/safety.md).
   // The project's own rule; the REF paper's NMPC repels the occupied voxels' centres only.
   std::string safety = "legacy";
+  bool safety_unseen_space = true;
 
   template <class V>
   void Visit(V& v) {
@@ -79,6 +80,10 @@ struct MissionOptions {
       "and of the last scans' raw returns near it; legacy = occupied voxels and the scan's return voxels only, plus "
       "the navigator's check of the vehicle's own climb",
       Check::OneOf({"body_clearance", "legacy"}));
+    v("safety_unseen_space", safety_unseen_space,
+      "with safety = body_clearance: the nearest unknown space above and below the body, outside the sensor's "
+      "vertical view, is among the controller's points; false = ablation: occupied voxels and returns only (the "
+      "navigator's own-climb check stays off, as under the full rule)");
   }
 };
 
