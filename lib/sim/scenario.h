@@ -51,6 +51,10 @@ struct MissionOptions {
   // this distance (m); two cells at 0.5 m. 0: off (such a goal is planned to as it is, and reported
   // unreachable when its cell is impassable).
   double goal_shift_m = 1.5;
+  // What the body keeps clear of at every control step (sim/body_clearance.h, docs/safety.md).
+  // The project's own rule; the REF paper's NMPC repels the occupied voxels' centres only.
+  std::string safety = "legacy";
+  bool safety_unseen_space = true;
 
   template <class V>
   void Visit(V& v) {
@@ -84,6 +88,16 @@ struct MissionOptions {
       "project's own rule (every planner, with path_planner.unseen_surfaces): a goal near rock or an unseen "
       "surface is flown to the nearest clear cell within this distance (m); 0 = off",
       Check::Range(0.0, 10.0));
+    v("safety", safety,
+      "project's own rule (every planner): body_clearance = the controller keeps the body clear of the occupied "
+      "voxels, of the nearest unknown space within its reach above and below (outside the sensor's vertical view) "
+      "and of the last scans' raw returns near it; legacy = occupied voxels and the scan's return voxels only, plus "
+      "the navigator's check of the vehicle's own climb",
+      Check::OneOf({"body_clearance", "legacy"}));
+    v("safety_unseen_space", safety_unseen_space,
+      "with safety = body_clearance: the nearest unknown space above and below the body, outside the sensor's "
+      "vertical view, is among the controller's points; false = ablation: occupied voxels and returns only (the "
+      "navigator's own-climb check stays off, as under the full rule)");
   }
 };
 

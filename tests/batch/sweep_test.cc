@@ -56,7 +56,7 @@ TEST(SweepPlan, TheGeneratedCaveTableDiffersFromThePaperTableInItsWorldOnly) {
   for (size_t i = 0; i < paper.cells.size(); ++i) {
     sim::Scenario a = LoadCell(paper, paper.cells[i], dir + "paper_table.yaml").scenario;
     sim::Scenario b = LoadCell(generated, generated.cells[i], dir + "paper_table_generated.yaml").scenario;
-    EXPECT_EQ(a.world, "worlds/paper_cave.yaml");
+    EXPECT_EQ(a.world, "worlds/ltu_cave.yaml");
     EXPECT_EQ(b.world, "worlds/paper_cave_large.yaml");
     b.world = a.world;
     EXPECT_EQ(YAML::Dump(sim::ResolvedConfig(a)), YAML::Dump(sim::ResolvedConfig(b))) << paper.cells[i].id;
