@@ -24,8 +24,9 @@
 //   path_map     DStarPlus::UpdateMap, the window grown with the map (the mission's D*+)
 //   path_map_bounds  DStarPlus::UpdateMap with the window over the world's bounds; its first call
 //                (which builds the whole window) is reported apart as path_map_bounds_first_ms
-//   ref_plan     REF's planning call, every 10th scan (1 Hz, the replan period)
-//   mb_plan      mbplanner's planning call on the same map, every 10th scan
+//   ref_plan     REF's planning call, every 10th scan (1 Hz, the replan period), each a fresh
+//                selection (goal_reached set, as on arrival)
+//   mb_plan      mbplanner's planning call on the same map, every 10th scan, each a new tree
 // Rows: BM_ScaleReplay/<stage>: counters paper_ms and mine_ms (mean per call), ratio (mine over
 // paper), first_ms / last_ms (mean over the first and the last tenth of the replay, the large
 // mine's) and calls. The table is printed too. CAVEBENCH_BENCH_GROWTH_S sets the replay's length
@@ -156,6 +157,10 @@ struct Rig {
     in.map = map.get();
     in.time_left_s = 1e6;
     in.return_home = false;
+    // Every call decides afresh (as on arriving at a goal): the recorded poses are REF's, not the
+    // planners' own, so a kept goal would make a call's cost depend on when each planner last
+    // happened to choose, not on the map it searches.
+    in.goal_reached = true;
     Time(kRefPlan, tenth, [&] { benchmark::DoNotOptimize(c.planner->Plan(in).goal); });
     Time(kMbPlan, tenth, [&] { benchmark::DoNotOptimize(mbplanner->Plan(in).goal); });
   }

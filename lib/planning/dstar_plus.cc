@@ -55,24 +55,75 @@ DStarPlus::DStarPlus(const DStarPlusOptions& options) : opt_(options) {
     h_scale_ = std::min(h_scale_, opt_.risk_cost / (3.0 * opt_.risk_voxels * opt_.risk_voxels + 2.0));
   if (opt_.unknown_passable) h_scale_ = std::min(h_scale_, opt_.unknown_cost);
   h_scale_ = std::max(h_scale_, 0.0);
+  default_inside_ = Cell{kInf, kInf, 0.0f, -1, 0, 0, 0, kNoRisk, 0, 0};
+  default_inside_.cost = ComputeCost(default_inside_);
+  default_border_ = default_inside_;
+  default_border_.state = kBorder;
+  default_border_.cost = kInfF;
 }
 
 // ------------------------------------------------------------------------------------------------
-// Window geometry
+// Bricks and window geometry
 
-Vec3i DStarPlus::CoordsOf(uint32_t c) const {
-  const int64_t z = c / stride_z_;
-  const int64_t rem = c - z * stride_z_;
-  const int64_t y = rem / stride_y_;
-  return {static_cast<int>(rem - y * stride_y_), static_cast<int>(y), static_cast<int>(z)};
+int32_t DStarPlus::AllocateBrick(CellId c) {
+  const Vec3i k = KeyOf(c);
+  const Vec3i b(k.x() >> kBrickBits, k.y() >> kBrickBits, k.z() >> kBrickBits);
+  const Vec3i t = b - table_lo_;
+  if ((t.array() < 0).any() || (t.array() >= table_dims_.array()).any())
+    throw std::logic_error("DStarPlus: a cell outside the planning window was written");
+  const int32_t index = static_cast<int32_t>(bricks_.size());
+  std::unique_ptr<Cell[]> cells(new Cell[kBrickCells]);
+  const Vec3i base = b * kBrickEdge;
+  for (int z = 0; z < kBrickEdge; ++z)
+    for (int y = 0; y < kBrickEdge; ++y)
+      for (int x = 0; x < kBrickEdge; ++x) {
+        const CellId id = IdOf(base + Vec3i(x, y, z));
+        cells[LocalOf(id)] = InPassableBox(id) ? default_inside_ : default_border_;
+      }
+  bricks_.push_back(std::move(cells));
+  brick_coords_.push_back(b);
+  brick_table_[size_t(t.x()) + size_t(table_dims_.x()) * (size_t(t.y()) + size_t(table_dims_.y()) * size_t(t.z()))] =
+      index;
+  return index;
 }
 
-uint32_t DStarPlus::IndexOf(const Vec3i& q) const {
-  return static_cast<uint32_t>(q.x() + stride_y_ * q.y() + stride_z_ * q.z());
+void DStarPlus::LayOutBrickTable() {
+  Vec3i lo, hi;
+  for (int i = 0; i < 3; ++i) {
+    lo[i] = lo_[i] >> kBrickBits;
+    hi[i] = (lo_[i] + dims_[i] - 1) >> kBrickBits;
+  }
+  table_lo_ = lo;
+  table_dims_ = hi - lo + Vec3i::Ones();
+  brick_table_.assign(size_t(table_dims_.x()) * size_t(table_dims_.y()) * size_t(table_dims_.z()), -1);
+  for (size_t i = 0; i < bricks_.size(); ++i) {
+    const Vec3i t = brick_coords_[i] - table_lo_;
+    brick_table_[size_t(t.x()) + size_t(table_dims_.x()) * (size_t(t.y()) + size_t(table_dims_.y()) * size_t(t.z()))] =
+        static_cast<int32_t>(i);
+  }
 }
 
-Vec3 DStarPlus::CenterOf(uint32_t c) const {
-  const Vec3i q = CoordsOf(c) + lo_;
+void DStarPlus::SetPassableBox() {
+  for (int a = 0; a < 3; ++a) {
+    in_lo_[a] = lo_[a] + border_;
+    in_hi_[a] = lo_[a] + dims_[a] - 1 - border_;
+  }
+  // The cells whose boxes lie at least the vehicle radius inside the bounds (the gap of 1e-9
+  // voxels forgives rounding where a face meets a cell's). Key k spans [(k - kKeyCenter) res,
+  // (k - kKeyCenter + 1) res].
+  const Aabb& b = opt_.bounds;
+  if ((b.min.array() < b.max.array()).all())
+    for (int a = 0; a < 3; ++a) {
+      const double rad = opt_.vehicle_radius_m;
+      const double first = std::ceil((b.min[a] + rad) / res_ - 1e-9) + kKeyCenter;
+      const double last = std::floor((b.max[a] - rad) / res_ + 1e-9) - 1 + kKeyCenter;
+      in_lo_[a] = std::max(in_lo_[a], static_cast<int>(std::clamp(first, -1.0, double(kKeyMax) + 1)));
+      in_hi_[a] = std::min(in_hi_[a], static_cast<int>(std::clamp(last, -1.0, double(kKeyMax) + 1)));
+    }
+}
+
+Vec3 DStarPlus::CenterOf(CellId c) const {
+  const Vec3i q = KeyOf(c);
   return ((q.cast<double>().array() - kKeyCenter + 0.5) * res_).matrix();
 }
 
@@ -84,7 +135,7 @@ bool DStarPlus::KeyInInterior(const Vec3i& k) const {
   return true;
 }
 
-bool DStarPlus::CellOf(const Vec3& p, uint32_t* cell) const {
+bool DStarPlus::CellOf(const Vec3& p, CellId* cell) const {
   if (num_cells_ == 0) return false;
   Vec3i q;
   for (int i = 0; i < 3; ++i) {
@@ -93,7 +144,7 @@ bool DStarPlus::CellOf(const Vec3& p, uint32_t* cell) const {
     q[i] = static_cast<int>(k);
   }
   if (!KeyInInterior(q)) return false;
-  *cell = IndexOf(q - lo_);
+  *cell = IdOf(q);
   return true;
 }
 
@@ -108,59 +159,63 @@ Aabb DStarPlus::window_m() const {
 }
 
 double DStarPlus::CellCostAt(const Vec3& p) const {
-  uint32_t c;
+  CellId c;
   if (!CellOf(p, &c)) return kInf;
-  return cost_[c];
+  return At(c).cost;
 }
 
 bool DStarPlus::NearUnseenSurface(const Vec3& p) const {
-  uint32_t c;
-  return !near_.empty() && CellOf(p, &c) && near_[c] > 0;
+  CellId c;
+  return opt_.unseen_surfaces && CellOf(p, &c) && At(c).near > 0;
 }
 
 // ------------------------------------------------------------------------------------------------
 // Cost model
 
-float DStarPlus::ComputeCost(uint32_t c) const {
-  const uint8_t s = state_[c];
+float DStarPlus::ComputeCost(const Cell& cell) const {
+  const uint8_t s = cell.state;
   if (s & (kBorder | kOccupied)) return kInfF;
-  if (body_[c] > 0) return kInfF;
-  if (!near_return_.empty() && near_return_[c]) return kInfF;
+  if (cell.body > 0) return kInfF;
+  if (opt_.return_clearance && cell.near_return) return kInfF;
   // unseen_surfaces: a suspect cell costs what it would if it were unknown (it may hold rock as an
   // unknown voxel may), and every other known cell of its clearance ball at least
   // unseen_surface_cost.
-  const bool suspect = !aux_.empty() && (aux_[c] & kSuspect);
+  const bool suspect = opt_.unseen_surfaces && (cell.aux & kSuspect);
   const bool known = (s & kKnown) && !suspect;
   if (!known && !opt_.unknown_passable) return kInfF;
-  const bool risky = d2_[c] != kNoRisk;
-  const double risk = risky ? opt_.risk_cost / (static_cast<double>(d2_[c]) + 2.0) : 0.0;
+  const bool risky = cell.d2 != kNoRisk;
+  const double risk = risky ? opt_.risk_cost / (static_cast<double>(cell.d2) + 2.0) : 0.0;
   if (known) {
     const double cost = risky ? risk : 1.0;
-    if (!near_.empty() && near_[c] > 0) return static_cast<float>(std::max(cost, opt_.unseen_surface_cost));
+    if (opt_.unseen_surfaces && cell.near > 0) return static_cast<float>(std::max(cost, opt_.unseen_surface_cost));
     return static_cast<float>(cost);
   }
   return static_cast<float>(opt_.unknown_cost + risk);
 }
 
-bool DStarPlus::IsSuspect(uint32_t c) const {
-  if ((state_[c] & (kKnown | kOccupied | kBorder)) != kKnown) return false;
-  const uint32_t below = static_cast<uint32_t>(c - stride_z_), above = static_cast<uint32_t>(c + stride_z_);
-  return (!(state_[below] & kKnown) && (aux_[below] & kOccupiedNeighbours) != 0) ||
-         (!(state_[above] & kKnown) && (aux_[above] & kOccupiedNeighbours) != 0);
+bool DStarPlus::IsSuspect(CellId c) const {
+  if ((At(c).state & (kKnown | kOccupied | kBorder)) != kKnown) return false;
+  const Cell& below = At(c - (CellId(1) << (2 * kIdBits)));
+  const Cell& above = At(c + (CellId(1) << (2 * kIdBits)));
+  return (!(below.state & kKnown) && (below.aux & kOccupiedNeighbours) != 0) ||
+         (!(above.state & kKnown) && (above.aux & kOccupiedNeighbours) != 0);
 }
 
-void DStarPlus::SetCost(uint32_t c, float cost) {
-  if (cost == cost_[c]) return;
-  cost_[c] = cost;
-  if (searching_ && !(state_[c] & kDirty)) {
-    state_[c] |= kDirty;
+void DStarPlus::MarkDirty(CellId c, Cell& cell) {
+  if (searching_ && !(cell.state & kDirty)) {
+    cell.state |= kDirty;
     dirty_.push_back(c);
   }
 }
 
-void DStarPlus::RecomputeRisk(uint32_t c) {
-  // Bounds-checked: c may lie near the array edge (within the border).
-  const Vec3i q = CoordsOf(c);
+void DStarPlus::SetCost(CellId c, float cost) {
+  if (cost == At(c).cost) return;
+  Cell& cell = Mut(c);
+  cell.cost = cost;
+  MarkDirty(c, cell);
+}
+
+void DStarPlus::RecomputeRisk(CellId c) {
   const int r = opt_.risk_voxels;
   int best = kNoRisk;
   for (int dz = -r; dz <= r; ++dz)
@@ -168,26 +223,25 @@ void DStarPlus::RecomputeRisk(uint32_t c) {
       for (int dx = -r; dx <= r; ++dx) {
         const int d2 = dx * dx + dy * dy + dz * dz;
         if (d2 == 0 || d2 >= best) continue;
-        const Vec3i n = q + Vec3i(dx, dy, dz);
-        if ((n.array() < 0).any() || (n.array() >= dims_.array()).any()) continue;
-        if (state_[IndexOf(n)] & kOccupied) best = d2;
+        if (At(c + static_cast<CellId>(Delta(dx, dy, dz))).state & kOccupied) best = d2;
       }
-  d2_[c] = static_cast<uint8_t>(best);
+  Mut(c).d2 = static_cast<uint8_t>(best);
 }
 
-// The cells of the window's interior (border cells are impassable anyway) any point of which is
-// closer than the radius to `box`: the same box-to-box gap as the occupied-cell clearance, with the
-// return box in place of the voxel's.
+// The cells of the window any point of which is closer than the radius to `box`: the same
+// box-to-box gap as the occupied-cell clearance, with the return box in place of the voxel's. The
+// border layers are marked too (their cost stays +inf), so cells the window takes in as it grows
+// carry the mark already.
 void DStarPlus::MarkReturnBox(const ReturnBox& box) {
-  if (near_return_.empty()) return;
+  if (!opt_.return_clearance) return;
   const double r = opt_.vehicle_radius_m;
   const Vec3 lo = box.lo.cast<double>(), hi = box.hi.cast<double>();
-  // Cell coordinates: key k covers [(k - 32768) res, (k - 32767) res).
-  auto cell_lo = [&](double x, int i) { return static_cast<int>(std::floor(x / res_)) + kKeyCenter - lo_[i]; };
+  // Key k covers [(k - 32768) res, (k - 32767) res).
+  auto key_lo = [&](double x) { return static_cast<int>(std::floor(x / res_)) + kKeyCenter; };
   Vec3i a, b;
   for (int i = 0; i < 3; ++i) {
-    a[i] = std::max(border_, cell_lo(lo[i] - r, i));
-    b[i] = std::min(dims_[i] - 1 - border_, cell_lo(hi[i] + r, i));
+    a[i] = std::max(lo_[i], key_lo(lo[i] - r));
+    b[i] = std::min(lo_[i] + dims_[i] - 1, key_lo(hi[i] + r));
   }
   for (int z = a.z(); z <= b.z(); ++z)
     for (int y = a.y(); y <= b.y(); ++y)
@@ -195,14 +249,14 @@ void DStarPlus::MarkReturnBox(const ReturnBox& box) {
         const Vec3i q(x, y, z);
         double g2 = 0.0;
         for (int i = 0; i < 3; ++i) {
-          const double c0 = (q[i] + lo_[i] - kKeyCenter) * res_, c1 = c0 + res_;
+          const double c0 = (q[i] - kKeyCenter) * res_, c1 = c0 + res_;
           const double gap = std::max({0.0, c0 - hi[i], lo[i] - c1});
           g2 += gap * gap;
         }
         if (g2 >= r * r) continue;
-        const uint32_t c = IndexOf(q);
-        if (near_return_[c]) continue;
-        near_return_[c] = 1;
+        const CellId c = IdOf(q);
+        if (At(c).near_return) continue;
+        Mut(c).near_return = 1;
         SetCost(c, ComputeCost(c));
       }
 }
@@ -263,13 +317,13 @@ void DStarPlus::UpdateMap(const octomap::OcTree& tree, const std::vector<octomap
     if (!any) return;
     need_lo_ = lo;
     need_hi_ = hi;
-    Rebuild(tree, lo, hi);
+    BuildFirst(tree);
     return;
   }
   // Grow when a changed key falls outside the interior. The new window covers the known extent
   // seen so far (need_lo_, need_hi_) plus the margin, not the old window plus the margin: growing
-  // from the old window would add the margin on every side at every growth, so the window (and
-  // every restart's fill of g and rhs) would swell with the number of growths, not with the map.
+  // from the old window would add the margin on every side at every growth, so the window would
+  // swell with the number of growths, not with the map.
   bool grow = false;
   for (const auto& k : changed) {
     const Vec3i q(k[0], k[1], k[2]);
@@ -277,183 +331,122 @@ void DStarPlus::UpdateMap(const octomap::OcTree& tree, const std::vector<octomap
     need_hi_ = need_hi_.cwiseMax(q);
     if (!KeyInInterior(q)) grow = true;
   }
-  if (grow) {
-    Rebuild(tree, need_lo_, need_hi_);  // re-reads the tree over the whole window
-    return;
-  }
+  if (grow) Grow();
   ApplyChanges(tree, changed);
 }
 
 void DStarPlus::ApplyChanges(const octomap::OcTree& tree, const std::vector<octomap::OcTreeKey>& changed) {
-  std::vector<uint32_t> added, removed, touched, state_changed;
-  for (const auto& k : changed) {
-    const uint32_t c = IndexOf(Vec3i(k[0], k[1], k[2]) - lo_);
-    const octomap::OcTreeNode* node = tree.search(k);
-    uint8_t s = state_[c] & ~(kKnown | kOccupied);
-    if (node) s |= kKnown | (tree.isNodeOccupied(node) ? kOccupied : 0);
-    const bool was_occ = state_[c] & kOccupied, is_occ = s & kOccupied;
-    if (s == state_[c]) continue;
-    state_[c] = s;
-    if (opt_.unseen_surfaces) state_changed.push_back(c);
-    if (was_occ && !is_occ) removed.push_back(c);
-    if (!was_occ && is_occ) added.push_back(c);
-    if (!(state_[c] & kMark)) {
-      state_[c] |= kMark;
-      touched.push_back(c);
-    }
-  }
-  auto touch = [&](uint32_t n) {
-    if (!(state_[n] & kMark)) {
-      state_[n] |= kMark;
+  std::vector<CellId> added, removed, touched, state_changed;
+  auto touch = [&](CellId n) {
+    Cell& cell = Mut(n);
+    if (!(cell.state & kMark)) {
+      cell.state |= kMark;
       touched.push_back(n);
     }
   };
-  std::vector<uint32_t> recompute;
-  for (uint32_t c : removed) {
+  for (const auto& k : changed) {
+    const CellId c = IdOf(Vec3i(k[0], k[1], k[2]));
+    const octomap::OcTreeNode* node = tree.search(k);
+    const uint8_t old_state = At(c).state;
+    uint8_t s = old_state & ~(kKnown | kOccupied);
+    if (node) s |= kKnown | (tree.isNodeOccupied(node) ? kOccupied : 0);
+    const bool was_occ = old_state & kOccupied, is_occ = s & kOccupied;
+    if (s == old_state) continue;
+    Mut(c).state = s;
+    if (opt_.unseen_surfaces) state_changed.push_back(c);
+    if (was_occ && !is_occ) removed.push_back(c);
+    if (!was_occ && is_occ) added.push_back(c);
+    touch(c);
+  }
+  std::vector<CellId> recompute;
+  for (CellId c : removed) {
     for (const Offset& o : offsets_) {
-      const uint32_t n = static_cast<uint32_t>(c + o.delta);
-      if (o.in_body) --body_[n];
-      if (o.in_risk && d2_[n] == o.d2 && !(state_[n] & kRisk)) {
-        state_[n] |= kRisk;
+      const CellId n = c + static_cast<CellId>(o.delta);
+      Cell& cell = Mut(n);
+      if (o.in_body) --cell.body;
+      if (o.in_risk && cell.d2 == o.d2 && !(cell.state & kRisk)) {
+        cell.state |= kRisk;
         recompute.push_back(n);
       }
       touch(n);
     }
   }
-  for (uint32_t c : added) {
+  for (CellId c : added) {
     for (const Offset& o : offsets_) {
-      const uint32_t n = static_cast<uint32_t>(c + o.delta);
-      if (o.in_body) ++body_[n];
-      if (o.in_risk && o.d2 < d2_[n]) d2_[n] = static_cast<uint8_t>(o.d2);
+      const CellId n = c + static_cast<CellId>(o.delta);
+      Cell& cell = Mut(n);
+      if (o.in_body) ++cell.body;
+      if (o.in_risk && o.d2 < cell.d2) cell.d2 = static_cast<uint8_t>(o.d2);
       touch(n);
     }
   }
-  for (uint32_t n : recompute) {
-    state_[n] &= ~kRisk;
+  for (CellId n : recompute) {
+    Mut(n).state &= ~kRisk;
     RecomputeRisk(n);
   }
   if (opt_.unseen_surfaces) {
     // Whether a cell is suspect depends on its state, the states of the cells over and under it
     // and their occupied neighbours: re-decide for the cells a change can reach that way.
-    for (uint32_t c : removed)
-      for (int k = 0; k < 26; ++k) --aux_[c + nbr_[k]];
-    for (uint32_t c : added)
-      for (int k = 0; k < 26; ++k) ++aux_[c + nbr_[k]];
-    std::vector<uint32_t> candidates;
-    auto column = [&](uint32_t c) {
+    for (CellId c : removed)
+      for (int k = 0; k < 26; ++k) --Mut(c + static_cast<CellId>(nbr_[k])).aux;
+    for (CellId c : added)
+      for (int k = 0; k < 26; ++k) ++Mut(c + static_cast<CellId>(nbr_[k])).aux;
+    std::vector<CellId> candidates;
+    const CellId up = CellId(1) << (2 * kIdBits);
+    auto column = [&](CellId c) {
       candidates.push_back(c);
-      candidates.push_back(static_cast<uint32_t>(c - stride_z_));
-      candidates.push_back(static_cast<uint32_t>(c + stride_z_));
+      candidates.push_back(c - up);
+      candidates.push_back(c + up);
     };
-    for (uint32_t c : state_changed) column(c);
-    for (const std::vector<uint32_t>* list : {&added, &removed})
-      for (uint32_t c : *list)
-        for (int k = 0; k < 26; ++k) column(static_cast<uint32_t>(c + nbr_[k]));
+    for (CellId c : state_changed) column(c);
+    for (const std::vector<CellId>* list : {&added, &removed})
+      for (CellId c : *list)
+        for (int k = 0; k < 26; ++k) column(c + static_cast<CellId>(nbr_[k]));
     std::sort(candidates.begin(), candidates.end());
     candidates.erase(std::unique(candidates.begin(), candidates.end()), candidates.end());
-    for (uint32_t c : candidates) {
-      const bool was = aux_[c] & kSuspect, now = IsSuspect(c);
+    for (CellId c : candidates) {
+      const bool was = At(c).aux & kSuspect, now = IsSuspect(c);
       if (was == now) continue;
-      aux_[c] = static_cast<uint8_t>(now ? aux_[c] | kSuspect : aux_[c] & ~kSuspect);
+      Cell& cell = Mut(c);
+      cell.aux = static_cast<uint8_t>(now ? cell.aux | kSuspect : cell.aux & ~kSuspect);
       touch(c);
       if (now)
-        ++near_[c];
+        ++cell.near;
       else
-        --near_[c];
+        --cell.near;
       for (const Offset& o : offsets_) {
         if (!o.in_body) continue;
-        const uint32_t n = static_cast<uint32_t>(c + o.delta);
+        const CellId n = c + static_cast<CellId>(o.delta);
+        Cell& nc = Mut(n);
         if (now)
-          ++near_[n];
+          ++nc.near;
         else
-          --near_[n];
+          --nc.near;
         touch(n);
       }
     }
   }
-  for (uint32_t n : touched) {
-    state_[n] &= ~kMark;
+  for (CellId n : touched) {
+    Mut(n).state &= ~kMark;
     SetCost(n, ComputeCost(n));
   }
 }
 
 namespace {
 
-// Clearance (see the header): a cell at voxel offset d from an occupied cell is impassable when
-// the gap between the two voxel boxes, res * |max(|d_i| - 1, 0)|, is below the radius (body_vox
-// voxels).
+// Whether voxel offset (dx, dy, dz) lies in the clearance ball: the closest points of the two
+// unit boxes are closer than body_vox (voxels), i.e. some point of the cell is within the radius
+// of some point of the occupied voxel.
 bool InBody(double body_vox, int dx, int dy, int dz) {
-  auto gap = [](int d) { return std::max(std::abs(d) - 1, 0); };
-  const int g2 = gap(dx) * gap(dx) + gap(dy) * gap(dy) + gap(dz) * gap(dz);
+  auto gap = [](int d) { return std::max(0, std::abs(d) - 1); };
+  const double g2 = double(gap(dx)) * gap(dx) + double(gap(dy)) * gap(dy) + double(gap(dz)) * gap(dz);
   return g2 < body_vox * body_vox;
 }
 
 }  // namespace
 
-// The window Rebuild replaces: its geometry and the arrays the search is carried over from.
-struct DStarPlus::OldWindow {
-  Vec3i lo, dims;
-  int64_t sy = 0, sz = 0;
-  std::vector<float> cost;
-  std::vector<double> g, rhs;
-  std::vector<uint8_t> state;
-  bool had_search = false;  // a search was under way over a window
-};
-
-// The new window (the needed keys plus the margin and the border, inside the key range) with every
-// per-cell array reset; the old window's arrays are moved out so the search can be remapped.
-DStarPlus::OldWindow DStarPlus::AllocateWindow(const Vec3i& need_lo, const Vec3i& need_hi) {
-  const int margin = static_cast<int>(std::ceil(opt_.window_margin_m / res_));
-  Vec3i lo, hi;
-  for (int i = 0; i < 3; ++i) {
-    lo[i] = std::max(0, need_lo[i] - margin - border_);
-    hi[i] = std::min(kKeyMax, need_hi[i] + margin + border_);
-  }
-  const Vec3i dims = hi - lo + Vec3i::Ones();
-  const size_t n = static_cast<size_t>(dims.x()) * dims.y() * dims.z();
-  if (n >= std::numeric_limits<uint32_t>::max())
-    throw std::invalid_argument("DStarPlus: planning window too large (" + std::to_string(n) + " cells)");
-
-  OldWindow old;
-  old.lo = lo_;
-  old.dims = dims_;
-  old.sy = stride_y_;
-  old.sz = stride_z_;
-  old.cost = std::move(cost_);
-  old.g = std::move(g_);
-  old.rhs = std::move(rhs_);
-  old.state = std::move(state_);
-  old.had_search = searching_ && !old.cost.empty();
-
-  lo_ = lo;
-  dims_ = dims;
-  num_cells_ = n;
-  stride_y_ = dims.x();
-  stride_z_ = static_cast<int64_t>(dims.x()) * dims.y();
-  ++reallocations_;
-  cost_.assign(n, kInfF);
-  g_.assign(n, kInf);
-  rhs_.assign(n, kInf);
-  heap_pos_.assign(n, -1);
-  state_.assign(n, 0);
-  d2_.assign(n, kNoRisk);
-  body_.assign(n, 0);
-  if (opt_.return_clearance)
-    near_return_.assign(n, 0);
-  else
-    near_return_.clear();
-  if (opt_.unseen_surfaces) {
-    aux_.assign(n, 0);
-    near_.assign(n, 0);
-  } else {
-    aux_.clear();
-    near_.clear();
-  }
-  return old;
-}
-
-// The index offsets of the window's strides: the risk cube (half-width r) and clearance ball
-// (body_vox) as offsets_, the 26 neighbours with their steps and half step lengths.
+// The id offsets of the risk cube (half-width r) and clearance ball (body_vox) as offsets_, the 26
+// neighbours with their steps and half step lengths.
 void DStarPlus::BuildOffsets(int r, double body_vox, int reach) {
   offsets_.clear();
   for (int dz = -reach; dz <= reach; ++dz)
@@ -462,7 +455,7 @@ void DStarPlus::BuildOffsets(int r, double body_vox, int reach) {
         const int d2 = dx * dx + dy * dy + dz * dz;
         if (d2 == 0) continue;
         Offset o;
-        o.delta = dx + stride_y_ * dy + stride_z_ * dz;
+        o.delta = Delta(dx, dy, dz);
         o.d2 = static_cast<uint8_t>(std::min(d2, 254));
         o.in_risk = std::abs(dx) <= r && std::abs(dy) <= r && std::abs(dz) <= r;
         o.in_body = InBody(body_vox, dx, dy, dz);
@@ -473,41 +466,18 @@ void DStarPlus::BuildOffsets(int r, double body_vox, int reach) {
     for (int dy = -1; dy <= 1; ++dy)
       for (int dx = -1; dx <= 1; ++dx) {
         if (!dx && !dy && !dz) continue;
-        nbr_[k] = dx + stride_y_ * dy + stride_z_ * dz;
+        nbr_[k] = Delta(dx, dy, dz);
         nbr_step_[k] = Vec3i(dx, dy, dz);
         half_len_[k] = 0.5 * res_ * std::sqrt(double(dx * dx + dy * dy + dz * dz));
         ++k;
       }
 }
 
-// Cell states: the outer border_ layers as sentinels, and the cells closer than the vehicle radius
-// to the outside of the bounds (options.bounds) marked as the border is, then known and occupied
-// from the tree's leaves over the window (a coarse leaf sets every cell it covers).
+// Known and occupied from the tree's leaves over the window (a coarse leaf sets every cell it
+// covers). Border cells need no marking: every cell outside the passable box starts as
+// default_border_.
 void DStarPlus::ReadCellStates(const octomap::OcTree& tree) {
-  const Vec3i& dims = dims_;
   const Vec3i lo = lo_, hi = lo_ + dims_ - Vec3i::Ones();
-  // The window coordinates of the cells whose boxes lie at least the vehicle radius inside the
-  // bounds, per axis (the gap of 1e-9 voxels forgives rounding where a face meets a cell's).
-  Vec3i in_lo = Vec3i::Zero(), in_hi = dims - Vec3i::Ones();
-  const Aabb& b = opt_.bounds;
-  if ((b.min.array() < b.max.array()).all())
-    for (int a = 0; a < 3; ++a) {
-      // Window cell x spans [(lo_ + x - kKeyCenter) * res_, (lo_ + x - kKeyCenter + 1) * res_].
-      const double rad = opt_.vehicle_radius_m;
-      const double first = std::ceil((b.min[a] + rad) / res_ - 1e-9) + kKeyCenter - lo_[a];
-      const double last = std::floor((b.max[a] - rad) / res_ + 1e-9) - 1 + kKeyCenter - lo_[a];
-      in_lo[a] = static_cast<int>(std::clamp(first, -1.0, static_cast<double>(dims[a])));
-      in_hi[a] = static_cast<int>(std::clamp(last, -1.0, static_cast<double>(dims[a])));
-    }
-  for (int z = 0; z < dims.z(); ++z)
-    for (int y = 0; y < dims.y(); ++y)
-      for (int x = 0; x < dims.x(); ++x) {
-        if (x < border_ || y < border_ || z < border_ || x >= dims.x() - border_ || y >= dims.y() - border_ ||
-            z >= dims.z() - border_ || x < in_lo.x() || y < in_lo.y() || z < in_lo.z() || x > in_hi.x() ||
-            y > in_hi.y() || z > in_hi.z())
-          state_[IndexOf({x, y, z})] |= kBorder;
-      }
-
   const octomap::OcTreeKey kmin(lo.x(), lo.y(), lo.z()), kmax(hi.x(), hi.y(), hi.z());
   for (auto it = tree.begin_leafs_bbx(kmin, kmax), end = tree.end_leafs_bbx(); it != end; ++it) {
     const octomap::OcTreeKey key = it.getKey();
@@ -515,121 +485,69 @@ void DStarPlus::ReadCellStates(const octomap::OcTree& tree) {
     const int half = size / 2;
     Vec3i a, b;
     for (int i = 0; i < 3; ++i) {
-      a[i] = std::max(lo[i], size == 1 ? int(key[i]) : int(key[i]) - half) - lo[i];
-      b[i] = std::min(hi[i], size == 1 ? int(key[i]) : int(key[i]) + half - 1) - lo[i];
+      a[i] = std::max(lo[i], size == 1 ? int(key[i]) : int(key[i]) - half);
+      b[i] = std::min(hi[i], size == 1 ? int(key[i]) : int(key[i]) + half - 1);
     }
     const uint8_t s = kKnown | (tree.isNodeOccupied(*it) ? kOccupied : 0);
     for (int z = a.z(); z <= b.z(); ++z)
       for (int y = a.y(); y <= b.y(); ++y)
-        for (int x = a.x(); x <= b.x(); ++x) state_[IndexOf({x, y, z})] |= s;
+        for (int x = a.x(); x <= b.x(); ++x) Mut(IdOf({x, y, z})).state |= s;
   }
 }
 
-// unseen_surfaces: occupied neighbour counts in aux_, then the suspect cells (not in the first or
-// last layer, which IsSuspect cannot look past).
+// Calls f(id, cell) for every stored cell, brick by brick in allocation order, in id order within
+// a brick. f must not allocate bricks.
+template <class F>
+void DStarPlus::ForEachStoredCell(F&& f) {
+  for (size_t bi = 0, nb = bricks_.size(); bi < nb; ++bi) {
+    const Vec3i base = brick_coords_[bi] * kBrickEdge;
+    for (int lz = 0; lz < kBrickEdge; ++lz)
+      for (int ly = 0; ly < kBrickEdge; ++ly)
+        for (int lx = 0; lx < kBrickEdge; ++lx) {
+          const CellId id = IdOf(base + Vec3i(lx, ly, lz));
+          f(id, bricks_[bi][LocalOf(id)]);
+        }
+  }
+}
+
+// unseen_surfaces: occupied neighbour counts in aux, then the suspect cells.
 void DStarPlus::MarkSuspectCells() {
-  const Vec3i& dims = dims_;
-  for (int z = 0; z < dims.z(); ++z)
-    for (int y = 0; y < dims.y(); ++y)
-      for (int x = 0; x < dims.x(); ++x) {
-        if (!(state_[IndexOf({x, y, z})] & kOccupied)) continue;
-        for (int j = 0; j < 26; ++j) {
-          const Vec3i q = Vec3i(x, y, z) + nbr_step_[j];
-          if ((q.array() < 0).any() || (q.array() >= dims.array()).any()) continue;
-          ++aux_[IndexOf(q)];
-        }
-      }
-  for (int z = 1; z + 1 < dims.z(); ++z)
-    for (int y = 0; y < dims.y(); ++y)
-      for (int x = 0; x < dims.x(); ++x) {
-        const uint32_t c = IndexOf({x, y, z});
-        if (IsSuspect(c)) aux_[c] |= kSuspect;
-      }
+  std::vector<CellId> occupied, known;
+  ForEachStoredCell([&](CellId id, const Cell& cell) {
+    if (cell.state & kOccupied) occupied.push_back(id);
+    if ((cell.state & (kKnown | kOccupied | kBorder)) == kKnown) known.push_back(id);
+  });
+  for (CellId c : occupied)
+    for (int j = 0; j < 26; ++j) ++Mut(c + static_cast<CellId>(nbr_[j])).aux;
+  for (CellId c : known)
+    if (IsSuspect(c)) Mut(c).aux |= kSuspect;
 }
 
-// Risk (d2_) and clearance (body_) from every occupied cell, near_ from every suspect one. Cells
-// at least `reach` from the array's faces use offsets_; the others are bounds-checked per offset.
-void DStarPlus::SpreadRiskAndClearance(int r, double body_vox, int reach) {
-  const Vec3i& dims = dims_;
-  for (int z = 0; z < dims.z(); ++z)
-    for (int y = 0; y < dims.y(); ++y)
-      for (int x = 0; x < dims.x(); ++x) {
-        const uint32_t c = IndexOf({x, y, z});
-        const bool occupied = state_[c] & kOccupied;
-        if (!occupied && (aux_.empty() || !(aux_[c] & kSuspect))) continue;
-        const bool inner = x >= reach && y >= reach && z >= reach && x < dims.x() - reach && y < dims.y() - reach &&
-                           z < dims.z() - reach;
-        if (!occupied) {  // suspect: itself and its clearance ball, inside the array (no border cell)
-          ++near_[c];
-          for (const Offset& o : offsets_)
-            if (o.in_body) ++near_[static_cast<uint32_t>(c + o.delta)];
-          continue;
-        }
-        if (inner) {
-          for (const Offset& o : offsets_) {
-            const uint32_t m = static_cast<uint32_t>(c + o.delta);
-            if (o.in_body) ++body_[m];
-            if (o.in_risk && o.d2 < d2_[m]) d2_[m] = o.d2;
-          }
-          continue;
-        }
-        for (int dz = -reach; dz <= reach; ++dz)
-          for (int dy = -reach; dy <= reach; ++dy)
-            for (int dx = -reach; dx <= reach; ++dx) {
-              const int d2 = dx * dx + dy * dy + dz * dz;
-              if (d2 == 0) continue;
-              const Vec3i q(x + dx, y + dy, z + dz);
-              if ((q.array() < 0).any() || (q.array() >= dims.array()).any()) continue;
-              const uint32_t m = IndexOf(q);
-              if (InBody(body_vox, dx, dy, dz)) ++body_[m];
-              if (std::abs(dx) <= r && std::abs(dy) <= r && std::abs(dz) <= r && d2 < d2_[m])
-                d2_[m] = static_cast<uint8_t>(d2);
-            }
-      }
-}
-
-// Carries the search over: g, rhs and the open list remapped; cells whose cost differs from the
-// old window's (new cells: +inf before) become dirty, so the next Plan repairs around them.
-void DStarPlus::CarrySearchOver(const OldWindow& old) {
-  const Vec3i old_lo = old.lo, old_dims = old.dims;
-  const int64_t old_sy = old.sy, old_sz = old.sz;
-  const size_t n = num_cells_;
-  auto remap = [&](uint32_t old_c) -> uint32_t {
-    const int64_t z = old_c / old_sz, y = (old_c - z * old_sz) / old_sy, x = old_c - z * old_sz - y * old_sy;
-    const Vec3i q = Vec3i(int(x), int(y), int(z)) + old_lo - lo_;
-    return IndexOf(q);
-  };
-  for (int z = 0; z < old_dims.z(); ++z)
-    for (int y = 0; y < old_dims.y(); ++y)
-      for (int x = 0; x < old_dims.x(); ++x) {
-        const uint32_t oc = static_cast<uint32_t>(x + old_sy * y + old_sz * z);
-        const uint32_t c = IndexOf(Vec3i(x, y, z) + old_lo - lo_);
-        g_[c] = old.g[oc];
-        rhs_[c] = old.rhs[oc];
-        if (old.cost[oc] != cost_[c] || (old.state[oc] & kDirty)) state_[c] |= kDirty;
-      }
-  dirty_.clear();
-  for (uint32_t c = 0; c < n; ++c) {
-    if (rhs_[c] != kInf || g_[c] != kInf) Touch(c);
-    const bool changed_here = (state_[c] & kDirty) != 0;
-    const Vec3i q = CoordsOf(c) + lo_ - old_lo;
-    const bool was_inside = (q.array() >= 0).all() && (q.array() < old_dims.array()).all();
-    if (changed_here || (!was_inside && cost_[c] != kInfF)) {
-      state_[c] |= kDirty;
-      dirty_.push_back(c);
+// Risk (d2) and clearance (body) from every occupied cell, near from every suspect one.
+void DStarPlus::SpreadRiskAndClearance() {
+  std::vector<CellId> occupied, suspect;
+  ForEachStoredCell([&](CellId id, const Cell& cell) {
+    if (cell.state & kOccupied)
+      occupied.push_back(id);
+    else if (opt_.unseen_surfaces && (cell.aux & kSuspect))
+      suspect.push_back(id);
+  });
+  for (CellId c : occupied)
+    for (const Offset& o : offsets_) {
+      Cell& m = Mut(c + static_cast<CellId>(o.delta));
+      if (o.in_body) ++m.body;
+      if (o.in_risk && o.d2 < m.d2) m.d2 = o.d2;
     }
+  for (CellId c : suspect) {
+    ++Mut(c).near;
+    for (const Offset& o : offsets_)
+      if (o.in_body) ++Mut(c + static_cast<CellId>(o.delta)).near;
   }
-  for (HeapEntry& e : heap_) e.cell = remap(e.cell);
-  std::sort(heap_.begin(), heap_.end(), Less);  // a sorted array is a valid binary heap
-  for (size_t i = 0; i < heap_.size(); ++i) heap_pos_[heap_[i].cell] = static_cast<int32_t>(i);
-  goal_ = remap(goal_);
-  last_start_ = remap(last_start_);
 }
 
-// Re-reads the tree over a new window that covers [need_lo, need_hi] (keys): the neighbourhood
-// tables, the cell states, risk and clearance and every cost, then the search carried over.
-void DStarPlus::Rebuild(const octomap::OcTree& tree, const Vec3i& need_lo, const Vec3i& need_hi) {
-  // Neighbourhood: risk cube and clearance ball (centre distance < radius + res/2).
+// The first window: it covers the known extent (need_lo_, need_hi_) plus the margin and the
+// border; the tree is read over it, then risk, clearance, suspects and every stored cell's cost.
+void DStarPlus::BuildFirst(const octomap::OcTree& tree) {
   const int r = opt_.risk_voxels;
   const double body_vox = opt_.vehicle_radius_m / res_;
   const int rb = static_cast<int>(std::ceil(body_vox));
@@ -637,23 +555,77 @@ void DStarPlus::Rebuild(const octomap::OcTree& tree, const Vec3i& need_lo, const
   // unseen_surfaces: a changed cell decides whether cells up to two layers away are suspect, and
   // a suspect cell marks its clearance ball: two more layers of border keep those in the window.
   border_ = reach + 1 + (opt_.unseen_surfaces ? 2 : 0);
-
-  const OldWindow old = AllocateWindow(need_lo, need_hi);
+  const int margin = static_cast<int>(std::ceil(opt_.window_margin_m / res_));
+  Vec3i hi;
+  for (int i = 0; i < 3; ++i) {
+    lo_[i] = std::max(0, need_lo_[i] - margin - border_);
+    hi[i] = std::min(kKeyMax, need_hi_[i] + margin + border_);
+  }
+  dims_ = hi - lo_ + Vec3i::Ones();
+  num_cells_ = size_t(dims_.x()) * size_t(dims_.y()) * size_t(dims_.z());
+  ++reallocations_;
+  SetPassableBox();
+  LayOutBrickTable();
   BuildOffsets(r, body_vox, reach);
   ReadCellStates(tree);
   if (opt_.unseen_surfaces) MarkSuspectCells();
-  SpreadRiskAndClearance(r, body_vox, reach);
+  SpreadRiskAndClearance();
   for (const auto& [code, box] : return_boxes_) MarkReturnBox(box);
-  for (uint32_t c = 0; c < num_cells_; ++c) cost_[c] = ComputeCost(c);
+  ForEachStoredCell([&](CellId, Cell& cell) { cell.cost = ComputeCost(cell); });
+}
 
-  touched_.clear();  // state_ was cleared with the arrays: no kTouched flags
-  if (!old.had_search) {
-    heap_.clear();
-    dirty_.clear();
-    searching_ = false;
-    return;
+// The window grown to the known extent plus the margin. Nothing is re-read: every stored cell's
+// state, risk and clearance are kept up to date wherever it lies. What changes is which cells are
+// border: the stored cells that enter the passable box get their cost (and become dirty), and so
+// do the cells just outside the old passable box beside a cell with a finite g, whose rhs may fall
+// now (every other new cell has no finite neighbour, so the search has nothing to repair there).
+void DStarPlus::Grow() {
+  const int margin = static_cast<int>(std::ceil(opt_.window_margin_m / res_));
+  Vec3i hi;
+  for (int i = 0; i < 3; ++i) {
+    lo_[i] = std::max(0, need_lo_[i] - margin - border_);
+    hi[i] = std::min(kKeyMax, need_hi_[i] + margin + border_);
   }
-  CarrySearchOver(old);
+  dims_ = hi - lo_ + Vec3i::Ones();
+  num_cells_ = size_t(dims_.x()) * size_t(dims_.y()) * size_t(dims_.z());
+  ++reallocations_;
+  const Vec3i old_lo = in_lo_, old_hi = in_hi_;
+  SetPassableBox();
+  LayOutBrickTable();
+  auto inside = [](const Vec3i& k, const Vec3i& a, const Vec3i& b) {
+    return (k.array() >= a.array()).all() && (k.array() <= b.array()).all();
+  };
+  std::vector<CellId> entered, edge;
+  for (size_t bi = 0, nb = bricks_.size(); bi < nb; ++bi) {
+    const Vec3i base = brick_coords_[bi] * kBrickEdge, top = base + Vec3i::Constant(kBrickEdge - 1);
+    // Bricks wholly inside the old passable box (less its outer layer) hold neither kind of cell.
+    if (inside(base, old_lo + Vec3i::Ones(), old_hi - Vec3i::Ones()) &&
+        inside(top, old_lo + Vec3i::Ones(), old_hi - Vec3i::Ones()))
+      continue;
+    for (int lz = 0; lz < kBrickEdge; ++lz)
+      for (int ly = 0; ly < kBrickEdge; ++ly)
+        for (int lx = 0; lx < kBrickEdge; ++lx) {
+          const Vec3i k = base + Vec3i(lx, ly, lz);
+          const bool was = inside(k, old_lo, old_hi);
+          if (!was && inside(k, in_lo_, in_hi_)) entered.push_back(IdOf(k));
+          if (was && !inside(k, old_lo + Vec3i::Ones(), old_hi - Vec3i::Ones()) &&
+              std::isfinite(bricks_[bi][LocalOf(IdOf(k))].g))
+            edge.push_back(IdOf(k));
+        }
+  }
+  for (CellId c : entered) {
+    Cell& cell = Mut(c);
+    cell.state &= ~kBorder;
+    SetCost(c, ComputeCost(c));
+  }
+  if (!searching_) return;
+  for (CellId c : edge)
+    for (int k = 0; k < 26; ++k) {
+      const CellId n = c + static_cast<CellId>(nbr_[k]);
+      const Vec3i q = KeyOf(n);
+      if (inside(q, old_lo, old_hi) || !inside(q, in_lo_, in_hi_)) continue;
+      MarkDirty(n, Mut(n));
+    }
 }
 
 // ------------------------------------------------------------------------------------------------
@@ -684,14 +656,14 @@ void DStarPlus::HeapSiftDown(size_t i) {
   HeapSet(i, e);
 }
 
-void DStarPlus::HeapPush(uint32_t cell, double k1, double k2) {
+void DStarPlus::HeapPush(CellId cell, Cell& c, double k1, double k2) {
   heap_.push_back({k1, k2, cell});
-  heap_pos_[cell] = static_cast<int32_t>(heap_.size() - 1);
+  c.heap_pos = static_cast<int32_t>(heap_.size() - 1);
   HeapSiftUp(heap_.size() - 1);
 }
 
-void DStarPlus::HeapUpdate(uint32_t cell, double k1, double k2) {
-  const size_t i = static_cast<size_t>(heap_pos_[cell]);
+void DStarPlus::HeapUpdate(Cell& c, double k1, double k2) {
+  const size_t i = static_cast<size_t>(c.heap_pos);
   const HeapEntry old = heap_[i];
   heap_[i].k1 = k1;
   heap_[i].k2 = k2;
@@ -701,9 +673,9 @@ void DStarPlus::HeapUpdate(uint32_t cell, double k1, double k2) {
     HeapSiftDown(i);
 }
 
-void DStarPlus::HeapRemove(uint32_t cell) {
-  const size_t i = static_cast<size_t>(heap_pos_[cell]);
-  heap_pos_[cell] = -1;
+void DStarPlus::HeapRemove(Cell& c) {
+  const size_t i = static_cast<size_t>(c.heap_pos);
+  c.heap_pos = -1;
   const HeapEntry last = heap_.back();
   heap_.pop_back();
   if (i == heap_.size()) return;
@@ -719,8 +691,8 @@ void DStarPlus::HeapRemove(uint32_t cell) {
 // D* Lite (optimised, Koenig & Likhachev 2002 Fig. 4). The search runs from the goal; g(s) is the
 // cost from s to the goal; the start moves, km accumulates the heuristic drift.
 
-double DStarPlus::Heuristic(uint32_t a, uint32_t b) const {
-  const Vec3i d = (CoordsOf(a) - CoordsOf(b)).cwiseAbs();
+double DStarPlus::Heuristic(CellId a, CellId b) const {
+  const Vec3i d = (KeyOf(a) - KeyOf(b)).cwiseAbs();
   int v[3] = {d.x(), d.y(), d.z()};
   std::sort(v, v + 3);  // v[2] >= v[1] >= v[0]
   constexpr double kS2 = 1.4142135623730951, kS3 = 1.7320508075688772;
@@ -730,65 +702,66 @@ double DStarPlus::Heuristic(uint32_t a, uint32_t b) const {
   return octile * res_ * h_scale_ * (1.0 - 1e-6);
 }
 
-void DStarPlus::Key(uint32_t u, double* k1, double* k2) const {
-  const double m = std::min(g_[u], rhs_[u]);
+void DStarPlus::Key(CellId u, const Cell& cell, double* k1, double* k2) const {
+  const double m = std::min(cell.g, cell.rhs);
   *k1 = m + Heuristic(last_start_, u) + km_;
   *k2 = m;
 }
 
-void DStarPlus::UpdateVertex(uint32_t u) {
-  const bool in_heap = heap_pos_[u] >= 0;
-  if (g_[u] != rhs_[u]) {
+void DStarPlus::UpdateVertex(CellId u, Cell& cell) {
+  const bool in_heap = cell.heap_pos >= 0;
+  if (cell.g != cell.rhs) {
     double k1, k2;
-    Key(u, &k1, &k2);
+    Key(u, cell, &k1, &k2);
     if (in_heap)
-      HeapUpdate(u, k1, k2);
+      HeapUpdate(cell, k1, k2);
     else
-      HeapPush(u, k1, k2);
+      HeapPush(u, cell, k1, k2);
   } else if (in_heap) {
-    HeapRemove(u);
+    HeapRemove(cell);
   }
 }
 
-double DStarPlus::MinSuccessor(uint32_t u) const {
+double DStarPlus::MinSuccessor(CellId u, float cost_u) const {
   double best = kInf;
-  if (cost_[u] == kInfF) return best;
+  if (cost_u == kInfF) return best;
   for (int k = 0; k < 26; ++k) {
-    const double c = EdgeCost(u, k);
-    const double v = c + g_[u + nbr_[k]];
+    const Cell& n = At(u + static_cast<CellId>(nbr_[k]));
+    const double v = EdgeCost(cost_u, n.cost, k) + n.g;
     if (v < best) best = v;
   }
   return best;
 }
 
-size_t DStarPlus::IsolatedComponentSize(uint32_t start, uint32_t goal, size_t cap) {
+size_t DStarPlus::IsolatedComponentSize(CellId start, CellId goal, size_t cap) {
   // Breadth-first over passable cells (the border layers are impassable, so no bounds checks).
   probe_.clear();
   probe_.push_back(start);
-  state_[start] |= kProbe;
+  Mut(start).state |= kProbe;
   bool met = start == goal;
   size_t head = 0;
   while (!met && head < probe_.size() && probe_.size() <= cap) {
-    const uint32_t u = probe_[head++];
+    const CellId u = probe_[head++];
     for (int k = 0; k < 26; ++k) {
-      const uint32_t v = static_cast<uint32_t>(u + nbr_[k]);
-      if ((state_[v] & kProbe) || cost_[v] == kInfF) continue;
+      const CellId v = u + static_cast<CellId>(nbr_[k]);
+      const Cell& cv = At(v);
+      if ((cv.state & kProbe) || cv.cost == kInfF) continue;
       if (v == goal) {
         met = true;
         break;
       }
-      state_[v] |= kProbe;
+      Mut(v).state |= kProbe;
       probe_.push_back(v);
     }
   }
   const bool isolated = !met && head == probe_.size();
-  for (uint32_t c : probe_) state_[c] &= ~kProbe;
+  for (CellId c : probe_) Mut(c).state &= ~kProbe;
   return isolated ? probe_.size() : 0;
 }
 
-void DStarPlus::Touch(uint32_t c) {
-  if (state_[c] & kTouched) return;
-  state_[c] |= kTouched;
+void DStarPlus::Touch(CellId c, Cell& cell) {
+  if (cell.state & kTouched) return;
+  cell.state |= kTouched;
   touched_.push_back(c);
 }
 
@@ -796,98 +769,110 @@ void DStarPlus::ClearSearchValues() {
   // Every cell with a finite g or rhs is in touched_ (rhs is made finite only through Touch, and g
   // only by copying a finite rhs), so resetting those restores the all-infinite state.
   if (opt_.lazy_reset) {
-    for (uint32_t c : touched_) g_[c] = rhs_[c] = kInf;
+    for (CellId c : touched_) {
+      Cell& cell = Mut(c);
+      cell.g = cell.rhs = kInf;
+    }
   } else {
-    std::fill(g_.begin(), g_.end(), kInf);
-    std::fill(rhs_.begin(), rhs_.end(), kInf);
+    for (auto& brick : bricks_)
+      for (size_t i = 0; i < kBrickCells; ++i) brick[i].g = brick[i].rhs = kInf;
   }
-  for (uint32_t c : touched_) state_[c] &= ~kTouched;
+  for (CellId c : touched_) Mut(c).state &= ~kTouched;
   touched_.clear();
 }
 
-void DStarPlus::InitSearch(uint32_t start, uint32_t goal) {
+void DStarPlus::InitSearch(CellId start, CellId goal) {
   ClearSearchValues();
-  for (const HeapEntry& e : heap_) heap_pos_[e.cell] = -1;
+  for (const HeapEntry& e : heap_) Mut(e.cell).heap_pos = -1;
   heap_.clear();
-  for (uint32_t c : dirty_) state_[c] &= ~kDirty;
+  for (CellId c : dirty_) Mut(c).state &= ~kDirty;
   dirty_.clear();
   km_ = 0.0;
   last_start_ = start;
   goal_ = goal;
   searching_ = true;
-  rhs_[goal] = 0.0;
-  Touch(goal);
-  HeapPush(goal, Heuristic(start, goal), 0.0);
+  Cell& g = Mut(goal);
+  g.rhs = 0.0;
+  Touch(goal, g);
+  HeapPush(goal, g, Heuristic(start, goal), 0.0);
 }
 
 void DStarPlus::ResetSearch() {
   if (!searching_) return;
-  for (const HeapEntry& e : heap_) heap_pos_[e.cell] = -1;
+  for (const HeapEntry& e : heap_) Mut(e.cell).heap_pos = -1;
   heap_.clear();
-  for (uint32_t c : dirty_) state_[c] &= ~kDirty;
+  for (CellId c : dirty_) Mut(c).state &= ~kDirty;
   dirty_.clear();
   searching_ = false;
 }
 
 void DStarPlus::ProcessDirty() {
-  std::vector<uint32_t> work;
+  std::vector<CellId> work;
   work.reserve(dirty_.size() * 4);
-  auto add = [&](uint32_t u) {
-    if (state_[u] & (kMark | kBorder)) return;
-    state_[u] |= kMark;
+  auto add = [&](CellId u) {
+    Cell& cell = Mut(u);
+    if (cell.state & (kMark | kBorder)) return;
+    cell.state |= kMark;
     work.push_back(u);
   };
-  for (uint32_t c : dirty_) {
-    state_[c] &= ~kDirty;
-    if (cost_[c] == kInfF) {
+  for (CellId c : dirty_) {
+    Cell& cell = Mut(c);
+    cell.state &= ~kDirty;
+    if (cell.cost == kInfF) {
       // Impassable now: every edge at c is +inf, so its own g is never used again.
-      g_[c] = rhs_[c] = kInf;
-      if (heap_pos_[c] >= 0) HeapRemove(c);
+      cell.g = cell.rhs = kInf;
+      if (cell.heap_pos >= 0) HeapRemove(cell);
     } else {
       add(c);
     }
-    if (state_[c] & kBorder) continue;
+    if (cell.state & kBorder) continue;
     for (int k = 0; k < 26; ++k) {
-      const uint32_t n = static_cast<uint32_t>(c + nbr_[k]);
-      if (cost_[n] != kInfF) add(n);
+      const CellId n = c + static_cast<CellId>(nbr_[k]);
+      if (At(n).cost != kInfF) add(n);
     }
   }
   dirty_.clear();
-  for (uint32_t u : work) {
-    state_[u] &= ~kMark;
+  for (CellId u : work) {
+    Cell& cell = Mut(u);
+    cell.state &= ~kMark;
     if (u != goal_) {
-      rhs_[u] = MinSuccessor(u);
-      if (rhs_[u] != kInf) Touch(u);
+      cell.rhs = MinSuccessor(u, cell.cost);
+      if (cell.rhs != kInf) Touch(u, cell);
     }
-    UpdateVertex(u);
+    UpdateVertex(u, cell);
   }
 }
 
-bool DStarPlus::ChangeNearGoal(uint32_t start) const {
+bool DStarPlus::ChangeNearGoal(CellId start) const {
   if (opt_.restart_g_fraction <= 0.0 || dirty_.empty()) return false;
-  const double gs = std::min(g_[start], rhs_[start]);
+  const Cell& s = At(start);
+  const double gs = std::min(s.g, s.rhs);
   if (!std::isfinite(gs)) return false;  // the old search never reached the start: repair
   const double threshold = opt_.restart_g_fraction * gs;
-  for (uint32_t c : dirty_)
-    if (std::min(g_[c], rhs_[c]) < threshold) return true;
+  for (CellId c : dirty_) {
+    const Cell& cell = At(c);
+    if (std::min(cell.g, cell.rhs) < threshold) return true;
+  }
   return false;
 }
 
 size_t DStarPlus::ComputeShortestPath(size_t max_expansions, bool* capped) {
-  const uint32_t s = last_start_;
+  const CellId s = last_start_;
   size_t expansions = 0;
   *capped = false;
   while (!heap_.empty()) {
     const HeapEntry top = heap_[0];
     double ks1, ks2;
-    Key(s, &ks1, &ks2);
+    const Cell& cs = At(s);
+    Key(s, cs, &ks1, &ks2);
     const bool top_lower = top.k1 < ks1 || (top.k1 == ks1 && top.k2 < ks2);
-    if (!top_lower && !(rhs_[s] > g_[s])) break;
-    const uint32_t u = top.cell;
+    if (!top_lower && !(cs.rhs > cs.g)) break;
+    const CellId u = top.cell;
+    Cell& cu = Mut(u);
     double kn1, kn2;
-    Key(u, &kn1, &kn2);
+    Key(u, cu, &kn1, &kn2);
     if (top.k1 < kn1 || (top.k1 == kn1 && top.k2 < kn2)) {
-      HeapUpdate(u, kn1, kn2);
+      HeapUpdate(cu, kn1, kn2);
       continue;
     }
     if (expansions >= max_expansions) {
@@ -895,52 +880,56 @@ size_t DStarPlus::ComputeShortestPath(size_t max_expansions, bool* capped) {
       break;
     }
     ++expansions;
-    if (g_[u] > rhs_[u]) {
-      g_[u] = rhs_[u];
-      HeapRemove(u);
-      const double gu = g_[u];
+    const float cost_u = cu.cost;
+    if (cu.g > cu.rhs) {
+      cu.g = cu.rhs;
+      HeapRemove(cu);
+      const double gu = cu.g;
       for (int k = 0; k < 26; ++k) {
-        const uint32_t p = static_cast<uint32_t>(u + nbr_[k]);
-        if (cost_[p] == kInfF || p == goal_) continue;
-        const double c = EdgeCost(u, k);  // symmetric: c(p, u) == c(u, p)
-        const double v = c + gu;
-        if (v < rhs_[p]) {
-          if (rhs_[p] == kInf) Touch(p);
-          rhs_[p] = v;
-          UpdateVertex(p);
+        const CellId p = u + static_cast<CellId>(nbr_[k]);
+        const Cell& cp = At(p);
+        if (cp.cost == kInfF || p == goal_) continue;
+        const double v = EdgeCost(cost_u, cp.cost, k) + gu;  // symmetric: c(p, u) == c(u, p)
+        if (v < cp.rhs) {
+          Cell& mp = Mut(p);
+          if (mp.rhs == kInf) Touch(p, mp);
+          mp.rhs = v;
+          UpdateVertex(p, mp);
         }
       }
     } else {
-      const double g_old = g_[u];
-      g_[u] = kInf;
+      const double g_old = cu.g;
+      cu.g = kInf;
       for (int k = 0; k < 26; ++k) {
-        const uint32_t p = static_cast<uint32_t>(u + nbr_[k]);
-        if (cost_[p] == kInfF || p == goal_) continue;
-        const double c = EdgeCost(u, k);
-        const double v = c + g_old;
-        if (rhs_[p] == v) {
-          rhs_[p] = MinSuccessor(p);
-          UpdateVertex(p);
+        const CellId p = u + static_cast<CellId>(nbr_[k]);
+        const Cell& cp = At(p);
+        if (cp.cost == kInfF || p == goal_) continue;
+        const double v = EdgeCost(cost_u, cp.cost, k) + g_old;
+        if (cp.rhs == v) {
+          Cell& mp = Mut(p);
+          mp.rhs = MinSuccessor(p, mp.cost);
+          UpdateVertex(p, mp);
         }
       }
-      UpdateVertex(u);  // rhs(u) does not depend on g(u)
+      UpdateVertex(u, Mut(u));  // rhs(u) does not depend on g(u)
     }
   }
   return expansions;
 }
 
-bool DStarPlus::ExtractPath(std::vector<uint32_t>* cells) const {
+bool DStarPlus::ExtractPath(std::vector<CellId>* cells) const {
   cells->clear();
-  uint32_t cur = last_start_;
+  CellId cur = last_start_;
   cells->push_back(cur);
   const size_t max_steps = num_cells_;
   while (cur != goal_) {
     double best = kInf;
-    uint32_t next = cur;
+    CellId next = cur;
+    const float cost_cur = At(cur).cost;
     for (int k = 0; k < 26; ++k) {
-      const uint32_t n = static_cast<uint32_t>(cur + nbr_[k]);
-      const double c = EdgeCost(cur, k);
-      const double v = c + g_[n];
+      const CellId n = cur + static_cast<CellId>(nbr_[k]);
+      const Cell& cn = At(n);
+      const double v = EdgeCost(cost_cur, cn.cost, k) + cn.g;
       if (v < best) {
         best = v;
         next = n;
@@ -969,7 +958,7 @@ double DStarPlus::SegmentCost(const Vec3& a, const Vec3& b) const {
   for (int i = 0; i < 3; ++i) cell[i] = static_cast<int>(std::floor(pa[i]));
   auto cost_at = [&](const Vec3i& q) -> double {
     if ((q.array() < 0).any() || (q.array() >= dims_.array()).any()) return kInf;
-    return cost_[IndexOf(q)];
+    return At(IdOf(q + lo_)).cost;
   };
   if (length == 0.0) return cost_at(cell) == kInf ? kInf : 0.0;
   const Vec3 d = pb - pa;
@@ -1017,16 +1006,16 @@ double DStarPlus::PolylineCost(const std::vector<Vec3>& points) const {
   return total;
 }
 
-void DStarPlus::Postprocess(const std::vector<uint32_t>& cells, PlanResult* r) const {
+void DStarPlus::Postprocess(const std::vector<CellId>& cells, PlanResult* r) const {
   const size_t n = cells.size();
   std::vector<Vec3> pts(n);
   std::vector<double> prefix(n, 0.0);
   for (size_t i = 0; i < n; ++i) {
     pts[i] = CenterOf(cells[i]);
     if (i > 0) {
-      const Vec3i step = CoordsOf(cells[i]) - CoordsOf(cells[i - 1]);
+      const Vec3i step = KeyOf(cells[i]) - KeyOf(cells[i - 1]);
       const double len = res_ * step.cast<double>().norm();
-      prefix[i] = prefix[i - 1] + 0.5 * len * (double(cost_[cells[i - 1]]) + double(cost_[cells[i]]));
+      prefix[i] = prefix[i - 1] + 0.5 * len * (double(At(cells[i - 1]).cost) + double(At(cells[i]).cost));
     }
   }
   r->grid_path = pts;
@@ -1079,7 +1068,7 @@ PlanResult DStarPlus::Plan(const Vec3& start, const Vec3& goal) {
     r.message = "no map yet (UpdateMap was never given a known voxel)";
     return r;
   }
-  uint32_t s, g;
+  CellId s, g;
   if (!CellOf(start, &s)) {
     r.status = PlanResult::kStartBlocked;
     r.message = "start lies outside the planning window";
@@ -1090,18 +1079,18 @@ PlanResult DStarPlus::Plan(const Vec3& start, const Vec3& goal) {
     r.message = "goal lies outside the planning window (beyond the known map and its margin)";
     return r;
   }
-  if (cost_[s] == kInfF) {
+  if (At(s).cost == kInfF) {
     r.status = PlanResult::kStartBlocked;
-    r.message = (state_[s] & kOccupied) ? "start cell is occupied"
-                : (state_[s] & kKnown)  ? "start cell is within the vehicle radius of an occupied cell"
-                                        : "start cell is unknown and unknown_passable is false";
+    r.message = (At(s).state & kOccupied) ? "start cell is occupied"
+                : (At(s).state & kKnown)  ? "start cell is within the vehicle radius of an occupied cell"
+                                          : "start cell is unknown and unknown_passable is false";
     return r;
   }
-  if (cost_[g] == kInfF) {
+  if (At(g).cost == kInfF) {
     r.status = PlanResult::kGoalBlocked;
-    r.message = (state_[g] & kOccupied) ? "goal cell is occupied"
-                : (state_[g] & kKnown)  ? "goal cell is within the vehicle radius of an occupied cell"
-                                        : "goal cell is unknown and unknown_passable is false";
+    r.message = (At(g).state & kOccupied) ? "goal cell is occupied"
+                : (At(g).state & kKnown)  ? "goal cell is within the vehicle radius of an occupied cell"
+                                          : "goal cell is unknown and unknown_passable is false";
     return r;
   }
   if (opt_.isolation_probe_cells > 0) {
@@ -1135,13 +1124,13 @@ PlanResult DStarPlus::Plan(const Vec3& start, const Vec3& goal) {
     return r;
   }
   // Optimised D* Lite may stop with the start locally overconsistent: its cost is rhs(start).
-  if (rhs_[s] == kInf) {
+  if (At(s).rhs == kInf) {
     r.status = PlanResult::kUnreachable;
     r.message = "goal not reachable from start: the search from the goal exhausted its component after " +
                 std::to_string(r.expansions) + " expansions";
     return r;
   }
-  std::vector<uint32_t> cells;
+  std::vector<CellId> cells;
   if (!ExtractPath(&cells)) {
     r.status = PlanResult::kUnreachable;
     r.message = "internal: path extraction failed";

@@ -60,14 +60,20 @@
 // the same goal cell repairs the search (km bookkeeping for the moving start) instead of searching
 // again. A different goal cell restarts the search, since D* Lite is rooted at the goal.
 //
-// Storage is flat arrays over a window (an axis-aligned box of cells in octree-key space) that
-// grows with the known map; the open list is an indexed binary heap with positions in a flat array.
-// There are no hash maps on the hot path.
+// Storage: the window (an axis-aligned box of cells in octree-key space that grows with the known
+// map) is the planner's world: cells outside its interior are impassable and never expanded. The
+// cells are stored in bricks of 8 x 8 x 8, allocated when a cell of the brick is first written; a
+// cell of a brick never written holds the default (unknown, no rock near, g = rhs = +inf). So the
+// memory grows with what the map and the searches touched (about 32 bytes per cell of a written
+// brick, see GridBytes()), not with the window, and growing the window costs the bricks of its
+// new border, not a re-read of the window. A cell's id is its octree key packed into one integer
+// (x | y << 21 | z << 42), so a neighbour is a constant id offset and ids order cells as a
+// row-major index over any window would; the open list is an indexed binary heap whose positions
+// live in the cells. There are no hash maps on the hot path.
 //
 // What it is not: not thread safe (one planner per thread); not an any-angle planner (shortcutting
 // is a post-process that never raises the risk-aware cost); it does not smooth for dynamics (the
-// controller does). Not a general octree planner: the window is a dense grid at the finest octree
-// resolution, about 28 bytes per cell (see GridBytes()).
+// controller does). Not a general octree planner: the cells are the finest octree resolution.
 //
 // Numerics: g and rhs are doubles. With floats the repair can fail ("path extraction failed" where
 // a fresh search finds a path): g reaches 1e4..1e6 (risk and unknown costs), where a float's
@@ -82,6 +88,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <limits>
+#include <memory>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -147,13 +154,14 @@ struct DStarPlusOptions {
   /// D* Lite is rooted at the goal, so a new goal invalidates every g and rhs; what is kept is the
   /// window and the cost, risk and clearance fields. true: the cells whose rhs the search made
   /// finite are listed as it runs, and only those are reset, so a restart costs O(cells the last
-  /// search touched) instead of O(window); false: g and rhs are filled over the whole window (the
+  /// search touched) instead of O(stored cells); false: g and rhs are filled over every stored cell (the
   /// plain alternative; BM_CaveGoalChange{Lazy,Fill} measure both). The search, and so every
   /// result, is the same either way.
   bool lazy_reset = true;
   bool shortcut = true;
   double waypoint_spacing_m = 1.5;
-  // Costs memory: see GridBytes().
+  // Unknown space within the margin is passable, so a search may store the bricks it reaches
+  // there (GridBytes()).
   double window_margin_m = 6.0;
   Vec3 initial_window_min_m = Vec3::Zero();
   Vec3 initial_window_max_m = Vec3::Zero();
@@ -237,7 +245,8 @@ class DStarPlus {
 
   /// Brings the grid up to date with `tree`. The first call reads the whole tree; later calls read
   /// only the `changed` keys (every voxel whose state changed: unknown→known or free↔occupied) and
-  /// grow the window (re-reading the tree over it) when a changed key lies outside it.
+  /// grow the window when a changed key lies outside its interior (nothing is re-read: see the
+  /// header).
   void UpdateMap(const octomap::OcTree& tree, const std::vector<octomap::OcTreeKey>& changed);
 
   /// return_clearance: the scan's returns (world frame) that the map inserted as hits, after the
@@ -280,71 +289,143 @@ class DStarPlus {
   double resolution_m() const { return res_; }
   /// The window's interior, in metres (cells outside it do not exist for the planner).
   Aabb window_m() const;
+  /// Cells of the window (most of which are never stored: see the header).
   size_t num_cells() const { return num_cells_; }
-  static constexpr size_t BytesPerCell() {
-    return sizeof(float) + sizeof(double) * 2 + sizeof(int32_t) + sizeof(uint8_t) * 2 + sizeof(uint16_t);
-  }
-  /// Bytes held by the per-cell arrays (three more per cell with unseen_surfaces).
+  /// Bytes of one stored cell.
+  static constexpr size_t BytesPerCell() { return sizeof(Cell); }
+  /// Bricks allocated so far (each holds kBrickCells cells).
+  size_t num_bricks() const { return bricks_.size(); }
+  /// Bytes held by the grid: the allocated bricks and the window's brick table.
   size_t GridBytes() const {
-    return num_cells_ * (BytesPerCell() + (aux_.empty() ? 0 : sizeof(uint8_t) + sizeof(uint16_t)));
+    return bricks_.size() * (kBrickCells * sizeof(Cell) + sizeof(Vec3i) + sizeof(void*)) +
+           brick_table_.size() * sizeof(int32_t);
   }
+  /// Times the window grew (the first read included).
   int window_reallocations() const { return reallocations_; }
 
  private:
+  // A cell id: the cell's octree key packed as x | y << 21 | z << 42 (21 bits per axis leave room
+  // for the signed offsets of neighbours without a carry into the next axis).
+  using CellId = uint64_t;
+  static constexpr int kIdBits = 21;
+  static constexpr CellId kIdMask = (CellId(1) << kIdBits) - 1;
+  static constexpr int kBrickBits = 3;  // bricks of 8 x 8 x 8 cells
+  static constexpr int kBrickEdge = 1 << kBrickBits;
+  static constexpr size_t kBrickCells = size_t(1) << (3 * kBrickBits);
+
+  // Everything the planner keeps per cell (32 bytes).
+  struct Cell {
+    double g, rhs;     // D* Lite (double: see the header)
+    float cost;        // +inf = impassable
+    int32_t heap_pos;  // -1: not in the open list
+    uint16_t body;     // number of occupied cells in the clearance ball
+    // unseen_surfaces: number of suspect cells whose clearance ball (or self) holds the cell (16
+    // bits as body: at fine resolutions a ball holds hundreds of cells).
+    uint16_t near;
+    uint8_t state;  // kKnown | kOccupied | kBorder | kDirty | kMark | ...
+    uint8_t d2;     // min d² to an occupied cell in the risk cube, 255 = none
+    // unseen_surfaces: occupied cells among the 26 neighbours (bits 0-4) and kSuspect (bit 7).
+    uint8_t aux;
+    uint8_t near_return;  // return_clearance: 1 where a return box lies within the radius
+  };
+
   struct HeapEntry {
     double k1, k2;
-    uint32_t cell;
+    CellId cell;
   };
   struct Offset {
-    int64_t delta;  // index offset
+    int64_t delta;  // id offset
     uint8_t d2;     // squared voxel offset
     bool in_risk;   // inside the risk cube
     bool in_body;   // inside the clearance ball
   };
 
+  static CellId IdOf(const Vec3i& key) {
+    return CellId(key.x()) | CellId(key.y()) << kIdBits | CellId(key.z()) << (2 * kIdBits);
+  }
+  static Vec3i KeyOf(CellId c) {
+    return {static_cast<int>(c & kIdMask), static_cast<int>((c >> kIdBits) & kIdMask),
+            static_cast<int>(c >> (2 * kIdBits))};
+  }
+  static int64_t Delta(int dx, int dy, int dz) {
+    return int64_t(dx) + int64_t(dy) * (int64_t(1) << kIdBits) + int64_t(dz) * (int64_t(1) << (2 * kIdBits));
+  }
+  // The brick holding c (an index into bricks_), or -1 when none was allocated.
+  int32_t BrickOf(CellId c) const {
+    const int bx = static_cast<int>(c & kIdMask) >> kBrickBits,
+              by = static_cast<int>((c >> kIdBits) & kIdMask) >> kBrickBits,
+              bz = static_cast<int>(c >> (2 * kIdBits)) >> kBrickBits;
+    const unsigned x = unsigned(bx - table_lo_.x()), y = unsigned(by - table_lo_.y()), z = unsigned(bz - table_lo_.z());
+    if (x >= unsigned(table_dims_.x()) || y >= unsigned(table_dims_.y()) || z >= unsigned(table_dims_.z())) return -1;
+    return brick_table_[x + size_t(table_dims_.x()) * (y + size_t(table_dims_.y()) * z)];
+  }
+  static size_t LocalOf(CellId c) {
+    constexpr CellId m = kBrickEdge - 1;
+    return (c & m) | ((c >> kIdBits) & m) << kBrickBits | ((c >> (2 * kIdBits)) & m) << (2 * kBrickBits);
+  }
+  bool InPassableBox(CellId c) const {
+    const Vec3i k = KeyOf(c);
+    return (k.array() >= in_lo_.array()).all() && (k.array() <= in_hi_.array()).all();
+  }
+  // What the planner knows of cell c (the default of its place when its brick was never written).
+  const Cell& At(CellId c) const {
+    const int32_t b = BrickOf(c);
+    if (b >= 0) return bricks_[size_t(b)][LocalOf(c)];
+    return InPassableBox(c) ? default_inside_ : default_border_;
+  }
+  // Cell c for writing: its brick is allocated (every cell at its default) on first use.
+  Cell& Mut(CellId c) {
+    int32_t b = BrickOf(c);
+    if (b < 0) b = AllocateBrick(c);
+    return bricks_[size_t(b)][LocalOf(c)];
+  }
+  int32_t AllocateBrick(CellId c);
+  template <class F>
+  void ForEachStoredCell(F&& f);
+  // Re-lays the brick table over the current window (bricks keep their cells).
+  void LayOutBrickTable();
+
   // Window and cost model.
-  void Rebuild(const octomap::OcTree& tree, const Vec3i& need_lo, const Vec3i& need_hi);
-  // Rebuild's stages, in the order it calls them.
-  struct OldWindow;
-  OldWindow AllocateWindow(const Vec3i& need_lo, const Vec3i& need_hi);
+  void BuildFirst(const octomap::OcTree& tree);
+  void Grow();
   void BuildOffsets(int r, double body_vox, int reach);
   void ReadCellStates(const octomap::OcTree& tree);
   void MarkSuspectCells();
-  void SpreadRiskAndClearance(int r, double body_vox, int reach);
-  void CarrySearchOver(const OldWindow& old);
+  void SpreadRiskAndClearance();
   void ApplyChanges(const octomap::OcTree& tree, const std::vector<octomap::OcTreeKey>& changed);
-  void RecomputeRisk(uint32_t c);
+  void RecomputeRisk(CellId c);
   // return_clearance: marks the cells within the radius of a voxel's return box.
   struct ReturnBox {
     Vec3f lo, hi;
   };
   void MarkReturnBox(const ReturnBox& box);
-  float ComputeCost(uint32_t c) const;
-  // unseen_surfaces: whether free cell c lies right over or under an unknown cell beside rock
-  // (c must not be in the first or last layer of the window).
-  bool IsSuspect(uint32_t c) const;
-  void SetCost(uint32_t c, float cost);
+  float ComputeCost(const Cell& cell) const;
+  float ComputeCost(CellId c) const { return ComputeCost(At(c)); }
+  // unseen_surfaces: whether free cell c lies right over or under an unknown cell beside rock.
+  bool IsSuspect(CellId c) const;
+  void SetCost(CellId c, float cost);
+  void MarkDirty(CellId c, Cell& cell);
   bool KeyInInterior(const Vec3i& k) const;
-  bool CellOf(const Vec3& p, uint32_t* cell) const;
-  Vec3 CenterOf(uint32_t c) const;
-  Vec3i CoordsOf(uint32_t c) const;
-  uint32_t IndexOf(const Vec3i& coords) const;
+  bool CellOf(const Vec3& p, CellId* cell) const;
+  Vec3 CenterOf(CellId c) const;
+  // The passable box (in_lo_, in_hi_) of the current window: its interior, cut by the bounds.
+  void SetPassableBox();
 
   // D* Lite.
-  double Heuristic(uint32_t a, uint32_t b) const;
-  double EdgeCost(uint32_t u, int k) const { return half_len_[k] * (double(cost_[u]) + double(cost_[u + nbr_[k]])); }
-  void InitSearch(uint32_t start, uint32_t goal);
+  double Heuristic(CellId a, CellId b) const;
+  double EdgeCost(float cu, float cv, int k) const { return half_len_[k] * (double(cu) + double(cv)); }
+  void InitSearch(CellId start, CellId goal);
   void ClearSearchValues();
-  void Touch(uint32_t c);
-  size_t IsolatedComponentSize(uint32_t start, uint32_t goal, size_t cap);
+  void Touch(CellId c, Cell& cell);
+  size_t IsolatedComponentSize(CellId start, CellId goal, size_t cap);
   void ProcessDirty();
-  bool ChangeNearGoal(uint32_t start) const;
-  void Key(uint32_t u, double* k1, double* k2) const;
-  void UpdateVertex(uint32_t u);
-  double MinSuccessor(uint32_t u) const;
+  bool ChangeNearGoal(CellId start) const;
+  void Key(CellId u, const Cell& cell, double* k1, double* k2) const;
+  void UpdateVertex(CellId u, Cell& cell);
+  double MinSuccessor(CellId u, float cost_u) const;
   size_t ComputeShortestPath(size_t max_expansions, bool* capped);
-  bool ExtractPath(std::vector<uint32_t>* cells) const;
-  void Postprocess(const std::vector<uint32_t>& cells, PlanResult* r) const;
+  bool ExtractPath(std::vector<CellId>* cells) const;
+  void Postprocess(const std::vector<CellId>& cells, PlanResult* r) const;
 
   // Indexed binary heap over cells, ordered by (k1, k2, cell).
   static bool Less(const HeapEntry& a, const HeapEntry& b) {
@@ -352,61 +433,56 @@ class DStarPlus {
     if (a.k2 != b.k2) return a.k2 < b.k2;
     return a.cell < b.cell;
   }
-  void HeapPush(uint32_t cell, double k1, double k2);
-  void HeapUpdate(uint32_t cell, double k1, double k2);
-  void HeapRemove(uint32_t cell);
+  void HeapPush(CellId cell, Cell& c, double k1, double k2);
+  void HeapUpdate(Cell& c, double k1, double k2);
+  void HeapRemove(Cell& c);
   void HeapSiftUp(size_t i);
   void HeapSiftDown(size_t i);
   void HeapSet(size_t i, const HeapEntry& e) {
     heap_[i] = e;
-    heap_pos_[e.cell] = static_cast<int32_t>(i);
+    Mut(e.cell).heap_pos = static_cast<int32_t>(i);
   }
 
   DStarPlusOptions opt_;
 
-  // Window: cells [0, dims_) per axis; cell coords c map to octree key lo_ + c. The outer
-  // border_ layers are sentinels (impassable, never expanded) so neighbour offsets need no bounds
-  // checks.
+  // Window: keys [lo_, lo_ + dims_) per axis. The outer border_ layers are sentinels
+  // (impassable, never expanded), so neighbour offsets never leave the window.
   double res_ = 0.0;
   Vec3i lo_ = Vec3i::Zero();
   Vec3i dims_ = Vec3i::Zero();
   int border_ = 1;
   size_t num_cells_ = 0;
-  int64_t stride_y_ = 0, stride_z_ = 0;
   int reallocations_ = 0;
   Vec3i need_lo_ = Vec3i::Zero(), need_hi_ = Vec3i::Zero();  // known extent so far (keys)
+  // Keys of the cells that may be passable: the window's interior, less the cells closer than the
+  // vehicle radius to the outside of the bounds. Every other cell carries kBorder.
+  Vec3i in_lo_ = Vec3i::Zero(), in_hi_ = Vec3i::Constant(-1);
 
-  // Per-cell arrays.
-  std::vector<float> cost_;        // +inf = impassable
-  std::vector<double> g_, rhs_;    // D* Lite (double: see the header)
-  std::vector<int32_t> heap_pos_;  // -1: not in the open list
-  std::vector<uint8_t> state_;     // kKnown | kOccupied | kBorder | kDirty | kMark
-  std::vector<uint8_t> d2_;        // min d² to an occupied cell in the risk cube, 255 = none
-  std::vector<uint16_t> body_;     // number of occupied cells in the clearance ball
-  // unseen_surfaces: occupied cells among the 26 neighbours (bits 0-4) and kSuspect (bit 7).
-  std::vector<uint8_t> aux_;
-  // unseen_surfaces: number of suspect cells whose clearance ball (or self) holds the cell (16 bits
-  // as body_: at fine resolutions a ball holds hundreds of cells).
-  std::vector<uint16_t> near_;
-  // return_clearance: 1 where a return box lies within the radius (never cleared).
-  std::vector<uint8_t> near_return_;
+  // Bricks: the cells, the brick coordinates (key >> kBrickBits) of each, and the table over the
+  // window's bricks (index into bricks_, -1 = none).
+  std::vector<std::unique_ptr<Cell[]>> bricks_;
+  std::vector<Vec3i> brick_coords_;
+  std::vector<int32_t> brick_table_;
+  Vec3i table_lo_ = Vec3i::Zero(), table_dims_ = Vec3i::Zero();
+  Cell default_inside_{}, default_border_{};
+
   // return_clearance: the bounding box of each voxel's returns, by packed key (k0 | k1 << 16 | k2 << 32).
   std::unordered_map<uint64_t, ReturnBox> return_boxes_;
 
   std::vector<Offset> offsets_;  // neighbourhood for risk and clearance, d² > 0
-  int64_t nbr_[26] = {};         // 26-neighbour index offsets
+  int64_t nbr_[26] = {};         // 26-neighbour id offsets
   Vec3i nbr_step_[26];
   double half_len_[26] = {};  // half the step length (m)
   double h_scale_ = 1.0;      // lowest cell cost: keeps the heuristic admissible
 
   // Search state.
   bool searching_ = false;
-  uint32_t goal_ = 0, last_start_ = 0;
+  CellId goal_ = 0, last_start_ = 0;
   double km_ = 0.0;
   std::vector<HeapEntry> heap_;
-  std::vector<uint32_t> dirty_;    // cells whose cost changed since the last Plan()
-  std::vector<uint32_t> probe_;    // scratch of the isolation probe
-  std::vector<uint32_t> touched_;  // cells whose rhs (and so g) may be finite (flag kTouched)
+  std::vector<CellId> dirty_;    // cells whose cost changed since the last Plan()
+  std::vector<CellId> probe_;    // scratch of the isolation probe
+  std::vector<CellId> touched_;  // cells whose rhs (and so g) may be finite (flag kTouched)
 
   bool has_home_ = false;
   Vec3 home_ = Vec3::Zero();

@@ -48,8 +48,9 @@ ResourceEstimate EstimateResources(const Scenario& s, const Aabb& b) {
   const double gt_cells = GridCells(b.min, b.max, r);
   e.items.push_back({"ground-truth grid", Sci(gt_cells) + " cells of " + FormatShortest(r) + " m over the world bounds",
                      "map.resolution_m", gt_cells * kGroundTruthBytesPerCell});
-  // The D*+ window: a dense grid at the map resolution over the known map plus window_margin_m;
-  // a mission that explores the whole world makes it the bounds plus the margin on every side.
+  // The D*+ grid: the cells of the bricks written in the window over the known map plus
+  // window_margin_m; a mission that explores the whole world writes the bounds plus the margin on
+  // every side (the bound charged here; a mission that explores part of it stores less).
   const double m = s.path_planner.window_margin_m + r;
   const double w_cells = GridCells(b.min - Vec3::Constant(m), b.max + Vec3::Constant(m), r);
   e.items.push_back(

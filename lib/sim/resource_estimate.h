@@ -38,7 +38,7 @@ struct ResourceEstimate {
 /// ray on the small cave with 16 and 4000 LiDAR channels, the scan buffers, the filter's cloud,
 /// the obstacle lists and the map update's key sets together), rounded up.
 inline constexpr double kGroundTruthBytesPerCell = 10.0;
-inline constexpr double kDStarBytesPerCell = 28.0;
+inline constexpr double kDStarBytesPerCell = 32.0;
 inline constexpr double kBytesPerRay = 128.0;
 /// Per octree leaf: OctoMap's 16-byte node in a 32-byte heap chunk, plus its share of the inner
 /// nodes (one per 7 leaves in a full tree, each a 32-byte node and an 80-byte chunk holding its 8

@@ -6,6 +6,7 @@
 #include <algorithm>
 
 #include "core/error.h"
+#include "planning/dstar_plus.h"
 #include "sim/results.h"
 
 namespace cb::sim {
@@ -26,6 +27,8 @@ TEST(ResourceEstimate, CountsCellsAndRaysAsComputedByHand) {
   // D*+: the box grown by 6.5 m on every side, [-6.5, 16.5] x [-6.5, 10.5] x [-6.5, 8.7]:
   // 46 x 34 x (ceil(17.4) - floor(-13)) = 18 + 13 = 31 cells.
   EXPECT_DOUBLE_EQ(e.items[1].bytes, 46.0 * 34 * 31 * kDStarBytesPerCell);
+  // The charge per cell covers what D*+ stores per cell.
+  EXPECT_GE(kDStarBytesPerCell, static_cast<double>(planning::DStarPlus::BytesPerCell()));
   EXPECT_DOUBLE_EQ(e.items[2].bytes, 16.0 * 1800 * kBytesPerRay);
   // The octree: the box grown by the 10 m insertion range, [-10, 20] x [-10, 14] x [-10, 12.2]:
   // 60 x 48 x (ceil(24.4) - floor(-20)) = 25 + 20 = 45 leaves, every one counted.
