@@ -77,11 +77,23 @@ ResourceEstimate EstimateResources(const Scenario& s, const Aabb& b) {
   // never holds more leaves than the voxels of the bounds grown by the insertion range. Counted
   // unpruned: an upper bound (OctoMap prunes uniform free space, and a cave fills a fraction of
   // its box).
+  // The vehicle's path bounds it too: every updated voxel touches the ball of the insertion range
+  // around a point the vehicle flew through, and the path is no longer than kSpeedAllowance times
+  // vehicle.max_speed_mps times mission.duration_s (the dynamics do not enforce the speed limit;
+  // the controller keeps to it). The voxels touching that swept ball lie inside the swept ball of
+  // the radius grown by a voxel's diagonal: its volume over a voxel's is a bound, far below the
+  // bounds' for a large world.
   const double ins = s.map.insert_range_m;
-  const double o_cells = GridCells(b.min - Vec3::Constant(ins), b.max + Vec3::Constant(ins), r);
+  const double o_bounds = GridCells(b.min - Vec3::Constant(ins), b.max + Vec3::Constant(ins), r);
+  const double path_m = kSpeedAllowance * s.vehicle.max_speed_mps * s.mission.duration_s;
+  const double rr = ins + std::sqrt(3.0) * r;
+  const double o_swept = (M_PI * rr * rr * path_m + 4.0 / 3.0 * M_PI * rr * rr * rr) / (r * r * r);
+  const bool swept = o_swept < o_bounds;
+  const double o_cells = swept ? o_swept : o_bounds;
   e.items.push_back({"octree map",
-                     "at most " + Sci(o_cells) + " leaves of " + FormatShortest(r) +
-                         " m over the world bounds and map.insert_range_m",
+                     "at most " + Sci(o_cells) + " leaves of " + FormatShortest(r) + " m " +
+                         (swept ? "within map.insert_range_m of a path of vehicle.max_speed_mps x mission.duration_s"
+                                : "over the world bounds and map.insert_range_m"),
                      "map.resolution_m", o_cells * kOctreeBytesPerLeaf});
   for (const auto& i : e.items) e.total_bytes += i.bytes;
   return e;

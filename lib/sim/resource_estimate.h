@@ -45,6 +45,10 @@ inline constexpr double kBytesPerRay = 128.0;
 /// child pointers: 16 bytes a leaf), plus the frontier and state caches' byte or two.
 inline constexpr double kOctreeBytesPerLeaf = 50.0;
 
+/// The octree's bound from the vehicle's path: the path is taken as this many times the speed
+/// limit times the mission's duration long (the controller may overshoot the limit a little).
+inline constexpr double kSpeedAllowance = 1.5;
+
 /// The share of the machine's memory a run may plan to use (the rest: the process, the system).
 inline constexpr double kMemoryShare = 0.8;
 

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 
 #include "core/error.h"
 #include "planning/dstar_plus.h"
@@ -76,9 +77,11 @@ TEST(ResourceEstimate, RefusesWhatDoesNotFitNamingTheKeyAndTheSize) {
 
 TEST(ResourceEstimate, TheOctreeOfAFineMapOnThePaperCaveIsRefusedByName) {
   // The paper cave's bounds at 2 cm: the octree's bound, (150 + 20) x (100 + 20) x (30 + 20) m at
-  // 0.02 m, 1.3e11 leaves, is the largest item; a machine of 1 TB could not hold it.
+  // 0.02 m, 1.3e11 leaves, is the largest item; a machine of 1 TB could not hold it. (A mission
+  // long enough that the bounds, not the path, bound the octree.)
   Scenario s;
   s.map.resolution_m = 0.02;
+  s.mission.duration_s = 1e6;
   Aabb b;
   b.min = Vec3(0, 0, 0);
   b.max = Vec3(150, 100, 30);
@@ -95,6 +98,32 @@ TEST(ResourceEstimate, TheOctreeOfAFineMapOnThePaperCaveIsRefusedByName) {
     EXPECT_NE(err.message().find("octree map"), std::string::npos) << err.what();
     EXPECT_NE(err.message().find("TB"), std::string::npos) << err.what();
   }
+}
+
+TEST(ResourceEstimate, TheOctreeOfALargeWorldIsBoundedByTheVehiclesPath) {
+  // 500 x 250 x 30 m at 0.3 m: the bounds grown by 10 m allow 520 x 270 x 50 / 0.027 = 2.6e8
+  // leaves. A 1200 s mission at 1.5 m/s flies at most 1.5 x 1.5 x 1200 = 2700 m; the voxels within
+  // 10 m of it lie within 10 + 0.3 sqrt(3) m of it: pi R^2 2700 + 4/3 pi R^3 over 0.027 m^3.
+  Scenario s;
+  s.map.resolution_m = 0.3;
+  s.map.insert_range_m = 10.0;
+  s.vehicle.max_speed_mps = 1.5;
+  s.mission.duration_s = 1200.0;
+  Aabb b;
+  b.min = Vec3(0, 0, 0);
+  b.max = Vec3(500, 250, 30);
+  const double R = 10.0 + 0.3 * std::sqrt(3.0);
+  const double swept = (M_PI * R * R * 2700.0 + 4.0 / 3.0 * M_PI * R * R * R) / 0.027;
+  const ResourceEstimate e = EstimateResources(s, b);
+  ASSERT_EQ(e.items[3].what, "octree map");
+  EXPECT_NEAR(e.items[3].bytes, swept * kOctreeBytesPerLeaf, 1e-9 * e.items[3].bytes);
+  EXPECT_LT(swept, 520.0 * 270 * 50 / 0.027);
+  EXPECT_NE(e.items[3].detail.find("mission.duration_s"), std::string::npos) << e.items[3].detail;
+  // A small world: the bounds are the smaller bound and are charged (60 x 48 x 45 leaves of 0.5 m,
+  // as in CountsCellsAndRaysAsComputedByHand).
+  s.map.resolution_m = 0.5;
+  b.max = Vec3(10, 4, 2.2);
+  EXPECT_DOUBLE_EQ(EstimateResources(s, b).items[3].bytes, 60.0 * 48 * 45 * kOctreeBytesPerLeaf);
 }
 
 TEST(SummaryWorldFile, RelativeToTheRunDirectoryWhenTheyShareAFolder) {
