@@ -40,6 +40,8 @@ Navigator::Options NavigatorOptions(const Scenario& sc, const exploration::Senso
   o.blind_repeat_m = sc.mission.blind_repeat_m;
   o.retrace = sc.mission.retrace;
   o.goal_shift_m = sc.mission.goal_shift_m;
+  o.progress_timeout_s = sc.mission.progress_timeout_s;
+  o.goal_tolerance_m = sc.planner.goal_tolerance_m;
   o.unseen_surfaces = sc.path_planner.unseen_surfaces;
   o.body_radius_m = sc.vehicle.radius_m;
   o.max_speed_mps = sc.vehicle.max_speed_mps;

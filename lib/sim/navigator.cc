@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
+#include <string>
 
 #include "control/polyline.h"
 #include "core/log.h"
@@ -17,6 +19,11 @@ namespace cb::sim {
 namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 const Vec3 kNowhere = Vec3::Constant(kNaN);
+std::string Fmt3(const Vec3& p) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.2f %.2f %.2f", p.x(), p.y(), p.z());
+  return buf;
+}
 }  // namespace
 
 Navigator::Navigator(const Options& options, planning::DStarPlus* path_planner, MapStage* map, Profiler* profiler,
@@ -34,6 +41,7 @@ void Navigator::SetGoal(const Vec3& goal, bool homing, bool has_yaw, double yaw_
   if (!have_goal_ || (goal - goal_).norm() > 1e-9) {
     retrace_end_ = kNowhere;
     path_goal_ = kNowhere;  // until the path to the new goal is planned
+    RestartProgress();
   }
   goal_ = goal;
   going_home_ = homing;
@@ -152,6 +160,7 @@ bool Navigator::BlindRetrace(double t, const vehicle::State& s) {
   reference_.path = back;
   reference_.path.insert(reference_.path.end(), out.waypoints.begin(), out.waypoints.end());
   retrace_end_ = back.back();
+  RestartProgress();  // flying back along the trail lengthens the path on purpose
   return true;
 }
 
@@ -211,6 +220,36 @@ void Navigator::ShiftGoal(double t) {
   }
 }
 
+// mission.progress_timeout_s, the project's own rule: the planned path (from the vehicle, or from
+// the breadcrumb a retrace flies back to, to where the path leads) must become kProgressM shorter
+// than it was at the last mark within the timeout; each time it does, that plan is the new mark.
+// Measured at every plan of the goal (at least every planning call); the first plan after the goal
+// was set or a retrace began is a mark. A path no longer than the goal tolerance has arrived and is
+// a mark: waiting at a reached goal is not a failure. Homing is exempt, as from the dead-edge rule:
+// the way home is never given up for this.
+bool Navigator::ProgressTimedOut(double t, const vehicle::State& s, double length_m) {
+  if (!(options_.progress_timeout_s > 0.0) || going_home_) return false;
+  if (progress_since_s_ < 0.0 || length_m <= progress_mark_m_ - kProgressM || length_m <= options_.goal_tolerance_m) {
+    progress_mark_m_ = length_m;
+    progress_since_s_ = t;
+    return false;
+  }
+  if (t - progress_since_s_ <= options_.progress_timeout_s) return false;
+  CB_DEBUG("t=" << t << " s: the path to (" << goal_.transpose() << ") is " << length_m << " m, not " << kProgressM
+                << " m shorter than the " << progress_mark_m_ << " m at t=" << progress_since_s_
+                << " s; goal reported unreachable");
+  ++counters_.progress_timeouts;
+  counters_.progress_timeout_events.push_back({{"t_s", t},
+                                               {"goal", {goal_.x(), goal_.y(), goal_.z()}},
+                                               {"mark_t_s", progress_since_s_},
+                                               {"mark_path_m", progress_mark_m_},
+                                               {"path_m", length_m}});
+  DropGoal(s);
+  retrace_end_ = kNowhere;
+  ClearBlindEdge();
+  return true;
+}
+
 void Navigator::PlanIfNeeded(double t, const vehicle::State& s) {
   if (replan_path_ && retrace_end_.allFinite()) {
     if ((s.p - retrace_end_).norm() > kRetraceDoneM)
@@ -254,6 +293,7 @@ void Navigator::Plan(double t, const vehicle::State& s, const Stopwatch& w) {
     CB_DEBUG("t=" << t << " s: the way to (" << goal_.transpose() << ") is cut off here; flying back " << retrace.size()
                   << " breadcrumbs along the trail first");
     ++counters_.retraces;
+    RestartProgress();  // flying back along the trail lengthens the path on purpose
   } else {
     retrace.clear();
   }
@@ -282,6 +322,14 @@ void Navigator::Plan(double t, const vehicle::State& s, const Stopwatch& w) {
     }
     reference_.path.insert(reference_.path.begin(), retrace.begin(), retrace.end());
     if (!retrace.empty()) retrace_end_ = retrace.back();
+    if (GlobalLogLevel() == LogLevel::kDebug) {
+      std::string corners;
+      for (const Vec3& c : plan.path) corners += " (" + Fmt3(c) + ")";
+      CB_DEBUG("t=" << t << " s: path cost " << plan.cost << ", " << control::Polyline(plan.waypoints).length_m()
+                    << " m, corners" << corners << "; flown " << control::Polyline(reference_.path).length_m()
+                    << " m to (" << Fmt3(reference_.path.back()) << ")"
+                    << (blind_edge_.allFinite() ? ", cut at the known space's edge" : ""));
+    }
   }
   // A dead edge where the vehicle already is (a blind stop that no retrace helped, or a climb
   // stopped there) cuts every path that leaves it upwards or downwards: the paths to the next goals
@@ -294,6 +342,8 @@ void Navigator::Plan(double t, const vehicle::State& s, const Stopwatch& w) {
   }
   if (dead_edge) {
     GiveUpAtDeadEdge(t, s, dead_edge_at);
+  } else if (plan.found() && ProgressTimedOut(t, s, control::Polyline(plan.path).length_m())) {
+    // Given up: told to the planner as a goal that cannot be reached.
   } else if (!plan.found()) {
     DropGoal(s);
     CB_DEBUG("t=" << t << " s: no path from (" << s.p.transpose() << ") to (" << goal_.transpose()

@@ -13,7 +13,9 @@
 //  - the goal shift (path_planner.unseen_surfaces): a goal near rock or an unseen floor or ceiling
 //    is flown to the nearest clear known cell within mission.goal_shift_m (0: off);
 //  - the start escape: a start that D*+ calls blocked (a wall mapped close by) plans from the
-//    nearest passable cell.
+//    nearest passable cell;
+//  - the progress timeout (mission.progress_timeout_s): a goal whose planned path has not become
+//    kProgressM shorter for that long is given up, however much the vehicle flies meanwhile.
 // It reads the map only through the map stage, which it asks to finish a pending update before it
 // plans (MapStage::Join). It does not choose goals (the goal stage does) and does not fly (the
 // controller and the plant do).
@@ -21,6 +23,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <limits>
 #include <vector>
 
 #include "control/controller.h"
@@ -47,20 +50,25 @@ struct NavigatorCounters {
   int retraces = 0;           // paths that first fly back along the trail
   int blind_stops = 0;        // goals given up at the edge of the known space
   int blind_repeats = 0;      // of those, given up at once near a dead edge
+  int progress_timeouts = 0;  // goals given up because their path did not become shorter
   nlohmann::json blind_stop_events = nlohmann::json::array();  // every blind stop: t_s, edge, repeat, homing
+  // Every progress timeout: t_s, goal, mark_t_s and mark_path_m (the last mark), path_m (the last path).
+  nlohmann::json progress_timeout_events = nlohmann::json::array();
 };
 
 class Navigator {
  public:
   struct Options {
-    bool known_space_only = true;  // mission.known_space_only
-    double blind_timeout_s = 5.0;  // mission.blind_timeout_s
-    double blind_repeat_m = 1.0;   // mission.blind_repeat_m
-    bool retrace = true;           // mission.retrace: the trail retrace
-    double goal_shift_m = 1.5;     // mission.goal_shift_m: the goal shift's radius (m), 0 = off
-    bool unseen_surfaces = true;   // path_planner.unseen_surfaces
-    double body_radius_m = 0.4;    // vehicle.radius_m
-    double max_speed_mps = 1.5;    // vehicle.max_speed_mps
+    bool known_space_only = true;      // mission.known_space_only
+    double blind_timeout_s = 5.0;      // mission.blind_timeout_s
+    double blind_repeat_m = 1.0;       // mission.blind_repeat_m
+    bool retrace = true;               // mission.retrace: the trail retrace
+    double goal_shift_m = 1.5;         // mission.goal_shift_m: the goal shift's radius (m), 0 = off
+    double progress_timeout_s = 30.0;  // mission.progress_timeout_s (s), 0 = off
+    double goal_tolerance_m = 1.0;     // planner.goal_tolerance_m: a path this short has arrived
+    bool unseen_surfaces = true;       // path_planner.unseen_surfaces
+    double body_radius_m = 0.4;        // vehicle.radius_m
+    double max_speed_mps = 1.5;        // vehicle.max_speed_mps
     // The sensor's vertical half field of view: a path segment steeper than this climbs or
     // descends into its blind cone (the smaller of the two elevation limits).
     double vertical_half_fov_rad = 0.2617993877991494;
@@ -86,6 +94,13 @@ class Navigator {
   // step off an unseen floor's cell and its clearance).
   // A start D*+ calls blocked plans from the nearest passable cell within this distance (m).
   static constexpr double kEscapeM = 2.0;
+  // The progress timeout: the planned path to the goal must become this much shorter (m) than at
+  // the last mark within Options::progress_timeout_s, or the goal is given up (ProgressTimedOut). A path can
+  // be found at every plan while the vehicle comes no nearer: every way to the goal runs through
+  // unknown space and the cheapest one changes from scan to scan (a surface that flickers between
+  // occupied and free as the viewpoint moves), so the vehicle turns between two edges of the known
+  // space and arrives at neither; the blind-edge wait starts only at an edge.
+  static constexpr double kProgressM = 1.0;
 
   /// `map` finishes pending map updates before the navigator reads the map or plans on the grid;
   /// path planning's wall time goes to `profiler`. The vehicle starts at `start`.
@@ -142,6 +157,12 @@ class Navigator {
   void ClearBlindEdge();
   void DropGoal(const vehicle::State& s);
   void ShiftGoal(double t);
+  // The progress timeout at a found plan of `length_m`: true when the goal was given up.
+  bool ProgressTimedOut(double t, const vehicle::State& s, double length_m);
+  void RestartProgress() {
+    progress_mark_m_ = std::numeric_limits<double>::infinity();
+    progress_since_s_ = -1.0;
+  }
   // `w` was started by PlanIfNeeded: the trace's plan time is the one the profile counts.
   void Plan(double t, const vehicle::State& s, const Stopwatch& w);
 
@@ -171,6 +192,10 @@ class Navigator {
   // kRetraceDoneM of the retrace's last breadcrumb, or the goal changes: the trail is flown space,
   // which the planner's margin may call impassable (that is why it is flown).
   Vec3 retrace_end_;
+  // The progress timeout's mark: the path length to beat by kProgressM and when it was planned
+  // (-1: the next plan is the mark; after a new goal or a retrace).
+  double progress_mark_m_ = std::numeric_limits<double>::infinity();
+  double progress_since_s_ = -1.0;
   Trail trail_;
   NavigatorCounters counters_;
 };

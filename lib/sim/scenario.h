@@ -51,6 +51,10 @@ struct MissionOptions {
   // this distance (m); two cells at 0.5 m. 0: off (such a goal is planned to as it is, and reported
   // unreachable when its cell is impassable).
   double goal_shift_m = 1.5;
+  // The progress timeout (sim/navigator.h): a goal whose planned path has not become 1 m shorter
+  // for this long is reported unreachable; a path can be found at every plan while the vehicle
+  // turns between two edges of the known space and comes no nearer. 0: off.
+  double progress_timeout_s = 30.0;
   // What the body keeps clear of at every control step (sim/body_clearance.h, docs/safety.md).
   // The project's own rule; the REF paper's NMPC repels the occupied voxels' centres only.
   std::string safety = "legacy";
@@ -88,6 +92,10 @@ struct MissionOptions {
       "project's own rule (every planner, with path_planner.unseen_surfaces): a goal near rock or an unseen "
       "surface is flown to the nearest clear cell within this distance (m); 0 = off",
       Check::Range(0.0, 10.0));
+    v("progress_timeout_s", progress_timeout_s,
+      "project's own rule (every planner): a goal whose planned path has not become 1 m shorter for this long is "
+      "reported unreachable, homing exempt (s); 0 = off",
+      Check::Range(0.0, 1e6));
     v("safety", safety,
       "project's own rule (every planner): body_clearance = the controller keeps the body clear of the occupied "
       "voxels, of the nearest unknown space within its reach above and below (outside the sensor's vertical view) "

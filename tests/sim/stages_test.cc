@@ -315,6 +315,118 @@ TEST(NavigatorBlindEdge, HomingIsExemptFromTheDeadEdgeRule) {
   EXPECT_FALSE(nav.going_home());
 }
 
+// ---- Navigator: the progress timeout -----------------------------------------------------------
+
+// The livelock built on purpose: the goal sideways of the corridor's end is found at every plan,
+// through unknown space, and its path stops at the edge beside the corridor's end; the vehicle
+// turns back and forth between the corridor voxels x = 1.25 and 1.75, more than 1 m short of the
+// edge, so the blind-edge wait never starts. Oracle: the D*+ path from the vehicle's voxel follows
+// the corridor to the goal's x and leaves it straight up y (SidewaysGoal), so its length is
+// (x_goal - x) + 3 m, by hand: 0.5 m shorter at x = 1.75 than at x = 1.25, never the 1 m that
+// counts as progress. The first plan (t = 0, x = 1.25) is the mark; a plan every second (a
+// planning call each second); the goal is given up at the first plan more than
+// progress_timeout_s after the mark.
+Navigator::Options ProgressOptions(double timeout_s) {
+  Navigator::Options o = BlindOptions();
+  o.progress_timeout_s = timeout_s;
+  return o;
+}
+double PathBesideTheCorridor(double x_goal, double x) { return (x_goal - x) + 3.0; }
+Vec3 TurningBetween(int second) { return Vec3(second % 2 == 0 ? 1.25 : 1.75, 0.25, 0.25); }
+
+// Steps of 1 s from `from_s` to `to_s` with a planning call at each; the vehicle where `at` says.
+// Returns when the goal was given up (-1: never).
+template <class At_>
+double FlyPlanningEachSecond(Navigator& nav, int from_s, int to_s, At_ at) {
+  for (int k = from_s; k <= to_s; ++k) {
+    nav.RequestReplanAfterPlanning();
+    if (NavigatorStep(nav, k, At(at(k)))) return k;
+  }
+  return -1.0;
+}
+
+TEST(NavigatorProgress, AVehicleTurningShortOfTheEdgeGivesTheGoalUpAfterTheTimeout) {
+  Corridor c;
+  Navigator nav(ProgressOptions(10.0), &c.dsp, &c.map, &c.profiler, kStart);
+  const Vec3 goal = SidewaysGoal(c.end_x);
+  nav.SetGoal(goal, false, false, 0.0);
+  // A path is found at every plan, cut at the edge beside the corridor's end.
+  ASSERT_FALSE(NavigatorStep(nav, 0.0, At(TurningBetween(0))));
+  ExpectEdgeBeside(nav.blind_edge(), c.end_x);
+  EXPECT_DOUBLE_EQ(FlyPlanningEachSecond(nav, 1, 40, TurningBetween), 11.0);
+  const NavigatorCounters& n = nav.counters();
+  EXPECT_EQ(n.progress_timeouts, 1);
+  EXPECT_EQ(n.unreachable_goals, 1);
+  EXPECT_EQ(n.blind_stops, 0);  // never within 1 m of the edge
+  EXPECT_FALSE(nav.has_goal());
+  EXPECT_TRUE(nav.TakeGoalUnreachable());  // told to the planner
+  EXPECT_EQ(nav.goal(), goal);             // as the goal given up (the planner's last_goal)
+  ASSERT_EQ(n.progress_timeout_events.size(), 1u);
+  const auto& e = n.progress_timeout_events[0];
+  EXPECT_DOUBLE_EQ(e["t_s"].get<double>(), 11.0);
+  EXPECT_DOUBLE_EQ(e["mark_t_s"].get<double>(), 0.0);
+  EXPECT_NEAR(e["mark_path_m"].get<double>(), PathBesideTheCorridor(c.end_x, 1.25), 1e-9);
+  EXPECT_NEAR(e["path_m"].get<double>(), PathBesideTheCorridor(c.end_x, 1.75), 1e-9);
+  EXPECT_EQ(nav.reference().path.size(), 1u);  // holds position until the planner answers
+}
+
+// The mark belongs to the goal: a new goal (sideways of the voxel 0.5 m back) at t = 8 s is a new
+// mark, so the livelock on it is given up at 19 s, not 11 s.
+TEST(NavigatorProgress, ANewGoalIsANewMark) {
+  Corridor c;
+  Navigator nav(ProgressOptions(10.0), &c.dsp, &c.map, &c.profiler, kStart);
+  nav.SetGoal(SidewaysGoal(c.end_x), false, false, 0.0);
+  ASSERT_DOUBLE_EQ(FlyPlanningEachSecond(nav, 0, 7, TurningBetween), -1.0);
+  nav.SetGoal(SidewaysGoal(c.end_x - 0.5), false, false, 0.0);
+  EXPECT_DOUBLE_EQ(FlyPlanningEachSecond(nav, 8, 40, TurningBetween), 19.0);
+  // The same goal sent again keeps the mark.
+  Corridor c2;
+  Navigator same(ProgressOptions(10.0), &c2.dsp, &c2.map, &c2.profiler, kStart);
+  same.SetGoal(SidewaysGoal(c2.end_x), false, false, 0.0);
+  ASSERT_DOUBLE_EQ(FlyPlanningEachSecond(same, 0, 7, TurningBetween), -1.0);
+  same.SetGoal(SidewaysGoal(c2.end_x), false, false, 0.0);
+  EXPECT_DOUBLE_EQ(FlyPlanningEachSecond(same, 8, 40, TurningBetween), 11.0);
+}
+
+// Where it must not fire: a vehicle coming nearer at 0.2 m/s (1 m of path every 5 s, under the
+// 10 s timeout) up to 1.5 m short of the edge; one waiting at a goal it has reached (a path no
+// longer than the goal tolerance); homing; and the rule switched off (0).
+TEST(NavigatorProgress, ProgressArrivalHomingAndOffNeverGiveUp) {
+  {
+    Corridor c;
+    Navigator nav(ProgressOptions(10.0), &c.dsp, &c.map, &c.profiler, kStart);
+    nav.SetGoal(SidewaysGoal(c.end_x), false, false, 0.0);
+    const double stop_x = c.end_x - 1.5;
+    EXPECT_DOUBLE_EQ(
+        FlyPlanningEachSecond(nav, 0, 15, [&](int k) { return Vec3(std::min(0.25 + 0.2 * k, stop_x), 0.25, 0.25); }),
+        -1.0);
+    EXPECT_EQ(nav.counters().progress_timeouts, 0);
+  }
+  {
+    Corridor c;
+    Navigator nav(ProgressOptions(10.0), &c.dsp, &c.map, &c.profiler, kStart);
+    const Vec3 goal(2.25, 0.25, 0.25);  // a corridor voxel: the path from there is 0 m
+    nav.SetGoal(goal, false, false, 0.0);
+    EXPECT_DOUBLE_EQ(FlyPlanningEachSecond(nav, 0, 40, [&](int) { return goal; }), -1.0);
+  }
+  {
+    Corridor c;
+    Navigator nav(ProgressOptions(10.0), &c.dsp, &c.map, &c.profiler, kStart);
+    const Vec3 home(4.25, 0.25, 0.25);  // a corridor voxel 2.5 to 3 m from the turning vehicle
+    c.dsp.SetHome(home);
+    nav.SetGoal(home, /*homing=*/true, false, 0.0);
+    EXPECT_DOUBLE_EQ(FlyPlanningEachSecond(nav, 0, 40, TurningBetween), -1.0);
+    EXPECT_TRUE(nav.going_home());
+  }
+  {
+    Corridor c;
+    Navigator nav(ProgressOptions(0.0), &c.dsp, &c.map, &c.profiler, kStart);
+    nav.SetGoal(SidewaysGoal(c.end_x), false, false, 0.0);
+    EXPECT_DOUBLE_EQ(FlyPlanningEachSecond(nav, 0, 100, TurningBetween), -1.0);
+    EXPECT_EQ(nav.counters().progress_timeouts, 0);
+  }
+}
+
 // ---- Schedule --------------------------------------------------------------------------------
 
 TEST(Schedule, StepsPerRoundsToTheNearestWholeStepAndAtLeastOne) {
