@@ -1,8 +1,9 @@
-// The mission loop's stages, each alone (sim/mission_loop.h): the navigator's blind-edge rules on
-// a hand-built map, the schedule's step counts, the plant's distance, yaw rate, stuck and collision
-// measurements, the map stage's three update modes and its listener, and the goal stage's latency
-// and end. The oracles are the maps and worlds built here (voxel faces, box walls), closed-form
-// motion and hand-counted steps; nothing is compared with the output of an earlier run.
+// The mission loop's stages, each alone (sim/mission_loop.h): the navigator's blind-edge rules and
+// its progress timeout on a hand-built map, the schedule's step counts, the plant's distance, yaw
+// rate, stuck and collision measurements, the map stage's three update modes and its listener, and
+// the goal stage's latency and end. The oracles are the maps and worlds built here (voxel faces,
+// box walls), closed-form motion and hand-counted steps; nothing is compared with the output of an
+// earlier run.
 #include <gtest/gtest.h>
 
 #include <octomap/OcTree.h>
