@@ -64,7 +64,7 @@ class Navigator {
     double blind_repeat_m = 1.0;       // mission.blind_repeat_m
     bool retrace = true;               // mission.retrace: the trail retrace
     double goal_shift_m = 1.5;         // mission.goal_shift_m: the goal shift's radius (m), 0 = off
-    double progress_timeout_s = 30.0;  // mission.progress_timeout_s (s), 0 = off
+    double progress_timeout_s = 60.0;  // mission.progress_timeout_s (s), 0 = off
     double goal_tolerance_m = 1.0;     // planner.goal_tolerance_m: a path this short has arrived
     bool unseen_surfaces = true;       // path_planner.unseen_surfaces
     double body_radius_m = 0.4;        // vehicle.radius_m

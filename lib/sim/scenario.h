@@ -53,8 +53,10 @@ struct MissionOptions {
   double goal_shift_m = 1.5;
   // The progress timeout (sim/navigator.h): a goal whose planned path has not become 1 m shorter
   // for this long is reported unreachable; a path can be found at every plan while the vehicle
-  // turns between two edges of the known space and comes no nearer. 0: off.
-  double progress_timeout_s = 30.0;
+  // turns between two edges of the known space and comes no nearer. 60 s, as stuck_timeout_s: a
+  // path planned through unknown space grows as the map grows, so a vehicle flying a detour can go
+  // tens of seconds without its path becoming shorter. 0: off.
+  double progress_timeout_s = 60.0;
   // What the body keeps clear of at every control step (sim/body_clearance.h, docs/safety.md).
   // The project's own rule; the REF paper's NMPC repels the occupied voxels' centres only.
   std::string safety = "legacy";
