@@ -3,7 +3,8 @@
 # and the flight goes on). summary.json's `collisions`, `contacts` and `min_clearance_m` say how
 # often and how close the vehicle came to the rock, `explored_volume_m3` what it cost.
 #   cavebench sweep scenarios/safety_worlds.yaml -j 1 && cavebench table results/sweeps/safety_worlds
-# Compare the safety rules with --set mission.safety=legacy (docs/safety.md).
+# The default rule is mission.safety legacy; compare with --set mission.safety=body_clearance (and its
+# ablation --set mission.safety_unseen_space=false), docs/safety.md.
 world: worlds/small_cave.yaml
 seed: 1
 mission: {duration_s: 300, checkpoints_s: [100, 200, 300], return_home: false, stop_on_collision: false}
