@@ -8,12 +8,15 @@
 // BuildMission from scenarios/demo.yaml (0.5 m, ref-paper): one for worlds/paper_cave.yaml and one
 // with `world` set to worlds/large_mine.yaml. The large mine's bounds (530 x 270 x 30 m) contain
 // the paper cave's (150 x 100 x 30 m), so every voxel a scan changes lies in both; the two sets
-// differ only in what is sized by the world: the tracked bounds of the map, the exploration bounds
-// of the planners, the ground truth the coverage tally reads, and a second D*+ whose window is set
+// differ only in what is sized by the world: the tracked bounds of the map, the bounds of the
+// mission's D*+, the ground truth the coverage tally reads, and a second D*+ whose window is set
 // to the world's bounds (path_planner.initial_window_*), as the window of a mission that has
-// explored the whole world would be. Any difference per scan is growth with the world's size. The
-// order of the two sets alternates from scan to scan, so a drift in the machine's speed falls on
-// both.
+// explored the whole world would be. The planning calls of both sets are given the paper cave's
+// bounds: the bounds decide which candidates count (a frontier or a gain voxel outside them does
+// not), so with each world's own bounds the two sets would decide differently and a call's cost
+// would measure another decision, not the same search in a larger world. Any difference per scan
+// is growth with the world's size. The order of the two sets alternates from scan to scan, so a
+// drift in the machine's speed falls on both.
 //
 // The stages, in MapStage::Update's order, run one after another (no parallel stages):
 //   integrate    OccupancyMap::Integrate (crop, voxel filter, ray casting into the octree)
@@ -120,7 +123,8 @@ struct Rig {
   }
 
   // One scan through every stage; the planning calls on every kPlanEvery-th scan.
-  void Feed(const PointScan& scan, const vehicle::State& state, double t, uint64_t index, int tenth, const Vec3& home) {
+  void Feed(const PointScan& scan, const vehicle::State& state, double t, uint64_t index, int tenth, const Vec3& home,
+            const Aabb& plan_bounds) {
     const mapping::ChangeSet* ch = nullptr;
     Time(kIntegrate, tenth, [&] { ch = &map->Integrate(scan); });
     Time(kSurface, tenth, [&] { surface.Add(scan); });
@@ -153,7 +157,7 @@ struct Rig {
     in.t_s = t;
     in.state = state;
     in.home = home;
-    in.bounds = c.world.bounds;
+    in.bounds = plan_bounds;
     in.map = map.get();
     in.time_left_s = 1e6;
     in.return_home = false;
@@ -197,7 +201,7 @@ struct Replay {
       const int tenth = static_cast<int>(10 * i / poses.size());
       Rig* order[2] = {paper.get(), mine.get()};
       if (i % 2 == 1) std::swap(order[0], order[1]);
-      for (Rig* rig : order) rig->Feed(scan, state, r.t_s, i, tenth, home);
+      for (Rig* rig : order) rig->Feed(scan, state, r.t_s, i, tenth, home, paper->c.world.bounds);
     }
   }
 };

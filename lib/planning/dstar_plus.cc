@@ -359,6 +359,12 @@ void DStarPlus::ApplyChanges(const octomap::OcTree& tree, const std::vector<octo
     touch(c);
   }
   std::vector<CellId> recompute;
+  auto touch_cell = [&](CellId n, Cell& cell) {
+    if (!(cell.state & kMark)) {
+      cell.state |= kMark;
+      touched.push_back(n);
+    }
+  };
   for (CellId c : removed) {
     for (const Offset& o : offsets_) {
       const CellId n = c + static_cast<CellId>(o.delta);
@@ -368,7 +374,7 @@ void DStarPlus::ApplyChanges(const octomap::OcTree& tree, const std::vector<octo
         cell.state |= kRisk;
         recompute.push_back(n);
       }
-      touch(n);
+      touch_cell(n, cell);
     }
   }
   for (CellId c : added) {
@@ -377,7 +383,7 @@ void DStarPlus::ApplyChanges(const octomap::OcTree& tree, const std::vector<octo
       Cell& cell = Mut(n);
       if (o.in_body) ++cell.body;
       if (o.in_risk && o.d2 < cell.d2) cell.d2 = static_cast<uint8_t>(o.d2);
-      touch(n);
+      touch_cell(n, cell);
     }
   }
   for (CellId n : recompute) {
@@ -427,8 +433,12 @@ void DStarPlus::ApplyChanges(const octomap::OcTree& tree, const std::vector<octo
     }
   }
   for (CellId n : touched) {
-    Mut(n).state &= ~kMark;
-    SetCost(n, ComputeCost(n));
+    Cell& cell = Mut(n);
+    cell.state &= ~kMark;
+    const float cost = ComputeCost(cell);
+    if (cost == cell.cost) continue;
+    cell.cost = cost;
+    MarkDirty(n, cell);
   }
 }
 
@@ -468,6 +478,10 @@ void DStarPlus::BuildOffsets(int r, double body_vox, int reach) {
         if (!dx && !dy && !dz) continue;
         nbr_[k] = Delta(dx, dy, dz);
         nbr_step_[k] = Vec3i(dx, dy, dz);
+        nbr_local_[k] = dx + dy * kBrickEdge + dz * kBrickEdge * kBrickEdge;
+        const int d[3] = {dx, dy, dz};
+        nbr_faces_[k] = 0;
+        for (int a = 0; a < 3; ++a) nbr_faces_[k] |= d[a] < 0 ? 1u << (2 * a) : d[a] > 0 ? 1u << (2 * a + 1) : 0u;
         half_len_[k] = 0.5 * res_ * std::sqrt(double(dx * dx + dy * dy + dz * dz));
         ++k;
       }
@@ -725,8 +739,9 @@ void DStarPlus::UpdateVertex(CellId u, Cell& cell) {
 double DStarPlus::MinSuccessor(CellId u, float cost_u) const {
   double best = kInf;
   if (cost_u == kInfF) return best;
+  const Around around = AroundOf(u);
   for (int k = 0; k < 26; ++k) {
-    const Cell& n = At(u + static_cast<CellId>(nbr_[k]));
+    const Cell& n = Neighbour(around, u, k);
     const double v = EdgeCost(cost_u, n.cost, k) + n.g;
     if (v < best) best = v;
   }
@@ -742,9 +757,10 @@ size_t DStarPlus::IsolatedComponentSize(CellId start, CellId goal, size_t cap) {
   size_t head = 0;
   while (!met && head < probe_.size() && probe_.size() <= cap) {
     const CellId u = probe_[head++];
+    const Around around = AroundOf(u);
     for (int k = 0; k < 26; ++k) {
       const CellId v = u + static_cast<CellId>(nbr_[k]);
-      const Cell& cv = At(v);
+      const Cell& cv = Neighbour(around, u, k);
       if ((cv.state & kProbe) || cv.cost == kInfF) continue;
       if (v == goal) {
         met = true;
@@ -826,10 +842,9 @@ void DStarPlus::ProcessDirty() {
       add(c);
     }
     if (cell.state & kBorder) continue;
-    for (int k = 0; k < 26; ++k) {
-      const CellId n = c + static_cast<CellId>(nbr_[k]);
-      if (At(n).cost != kInfF) add(n);
-    }
+    const Around around = AroundOf(c);
+    for (int k = 0; k < 26; ++k)
+      if (Neighbour(around, c, k).cost != kInfF) add(c + static_cast<CellId>(nbr_[k]));
   }
   dirty_.clear();
   for (CellId u : work) {
@@ -885,9 +900,10 @@ size_t DStarPlus::ComputeShortestPath(size_t max_expansions, bool* capped) {
       cu.g = cu.rhs;
       HeapRemove(cu);
       const double gu = cu.g;
+      const Around around = AroundOf(u);
       for (int k = 0; k < 26; ++k) {
         const CellId p = u + static_cast<CellId>(nbr_[k]);
-        const Cell& cp = At(p);
+        const Cell& cp = Neighbour(around, u, k);
         if (cp.cost == kInfF || p == goal_) continue;
         const double v = EdgeCost(cost_u, cp.cost, k) + gu;  // symmetric: c(p, u) == c(u, p)
         if (v < cp.rhs) {
@@ -900,9 +916,10 @@ size_t DStarPlus::ComputeShortestPath(size_t max_expansions, bool* capped) {
     } else {
       const double g_old = cu.g;
       cu.g = kInf;
+      const Around around = AroundOf(u);
       for (int k = 0; k < 26; ++k) {
         const CellId p = u + static_cast<CellId>(nbr_[k]);
-        const Cell& cp = At(p);
+        const Cell& cp = Neighbour(around, u, k);
         if (cp.cost == kInfF || p == goal_) continue;
         const double v = EdgeCost(cost_u, cp.cost, k) + g_old;
         if (cp.rhs == v) {
@@ -926,9 +943,10 @@ bool DStarPlus::ExtractPath(std::vector<CellId>* cells) const {
     double best = kInf;
     CellId next = cur;
     const float cost_cur = At(cur).cost;
+    const Around around = AroundOf(cur);
     for (int k = 0; k < 26; ++k) {
       const CellId n = cur + static_cast<CellId>(nbr_[k]);
-      const Cell& cn = At(n);
+      const Cell& cn = Neighbour(around, cur, k);
       const double v = EdgeCost(cost_cur, cn.cost, k) + cn.g;
       if (v < best) {
         best = v;

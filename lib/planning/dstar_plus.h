@@ -312,6 +312,9 @@ class DStarPlus {
   static constexpr int kBrickBits = 3;  // bricks of 8 x 8 x 8 cells
   static constexpr int kBrickEdge = 1 << kBrickBits;
   static constexpr size_t kBrickCells = size_t(1) << (3 * kBrickBits);
+  // The bits of an id that give the cell's place inside its brick.
+  static constexpr CellId kLocalBits =
+      CellId(kBrickEdge - 1) | CellId(kBrickEdge - 1) << kIdBits | CellId(kBrickEdge - 1) << (2 * kIdBits);
 
   // Everything the planner keeps per cell (32 bytes).
   struct Cell {
@@ -352,12 +355,22 @@ class DStarPlus {
   }
   // The brick holding c (an index into bricks_), or -1 when none was allocated.
   int32_t BrickOf(CellId c) const {
+    // Consecutive lookups mostly fall in one brick (neighbours, offsets, a search's frontier): the
+    // last brick found is kept (brick indices never change; a miss is not kept, since the brick
+    // may be allocated next).
+    const CellId brick_key = c & ~kLocalBits;
+    if (brick_key == last_brick_key_) return last_brick_;
     const int bx = static_cast<int>(c & kIdMask) >> kBrickBits,
               by = static_cast<int>((c >> kIdBits) & kIdMask) >> kBrickBits,
               bz = static_cast<int>(c >> (2 * kIdBits)) >> kBrickBits;
     const unsigned x = unsigned(bx - table_lo_.x()), y = unsigned(by - table_lo_.y()), z = unsigned(bz - table_lo_.z());
     if (x >= unsigned(table_dims_.x()) || y >= unsigned(table_dims_.y()) || z >= unsigned(table_dims_.z())) return -1;
-    return brick_table_[x + size_t(table_dims_.x()) * (y + size_t(table_dims_.y()) * z)];
+    const int32_t b = brick_table_[x + size_t(table_dims_.x()) * (y + size_t(table_dims_.y()) * z)];
+    if (b >= 0) {
+      last_brick_key_ = brick_key;
+      last_brick_ = b;
+    }
+    return b;
   }
   static size_t LocalOf(CellId c) {
     constexpr CellId m = kBrickEdge - 1;
@@ -378,6 +391,29 @@ class DStarPlus {
     int32_t b = BrickOf(c);
     if (b < 0) b = AllocateBrick(c);
     return bricks_[size_t(b)][LocalOf(c)];
+  }
+  // The 26 neighbours of a cell read through its brick where they lie in it: the brick, the
+  // cell's place in it, and which of the brick's six faces the cell lies on (bit 2a for the low
+  // face on axis a, 2a + 1 for the high one; all six when the cell's brick was never written).
+  struct Around {
+    const Cell* brick;
+    size_t local;
+    unsigned faces;
+  };
+  Around AroundOf(CellId u) const {
+    const int32_t b = BrickOf(u);
+    if (b < 0) return {nullptr, 0, 0x3Fu};
+    const size_t l = LocalOf(u);
+    unsigned faces = 0;
+    for (int a = 0; a < 3; ++a) {
+      const size_t q = (l >> (a * kBrickBits)) & (kBrickEdge - 1);
+      if (q == 0) faces |= 1u << (2 * a);
+      if (q == kBrickEdge - 1) faces |= 1u << (2 * a + 1);
+    }
+    return {bricks_[size_t(b)].get(), l, faces};
+  }
+  const Cell& Neighbour(const Around& a, CellId u, int k) const {
+    return (a.faces & nbr_faces_[k]) ? At(u + static_cast<CellId>(nbr_[k])) : a.brick[a.local + nbr_local_[k]];
   }
   int32_t AllocateBrick(CellId c);
   template <class F>
@@ -465,6 +501,8 @@ class DStarPlus {
   std::vector<int32_t> brick_table_;
   Vec3i table_lo_ = Vec3i::Zero(), table_dims_ = Vec3i::Zero();
   Cell default_inside_{}, default_border_{};
+  mutable CellId last_brick_key_ = ~CellId(0);  // BrickOf's last hit (no brick has this key)
+  mutable int32_t last_brick_ = -1;
 
   // return_clearance: the bounding box of each voxel's returns, by packed key (k0 | k1 << 16 | k2 << 32).
   std::unordered_map<uint64_t, ReturnBox> return_boxes_;
@@ -472,8 +510,10 @@ class DStarPlus {
   std::vector<Offset> offsets_;  // neighbourhood for risk and clearance, d² > 0
   int64_t nbr_[26] = {};         // 26-neighbour id offsets
   Vec3i nbr_step_[26];
-  double half_len_[26] = {};  // half the step length (m)
-  double h_scale_ = 1.0;      // lowest cell cost: keeps the heuristic admissible
+  int64_t nbr_local_[26] = {};   // the offsets inside a brick
+  unsigned nbr_faces_[26] = {};  // the brick faces (Around::faces) a step crosses from a cell on them
+  double half_len_[26] = {};     // half the step length (m)
+  double h_scale_ = 1.0;         // lowest cell cost: keeps the heuristic admissible
 
   // Search state.
   bool searching_ = false;
