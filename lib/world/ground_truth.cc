@@ -31,6 +31,13 @@ GroundTruth::Cell GroundTruth::At(const Vec3& p) const {
 
 namespace {
 
+// The per-voxel byte of ComputeGroundTruth: a triangle touches the voxel (kTouched); its centre
+// lies closer than a tenth of a voxel to the mesh (kNotClear); it joins the reachable space next
+// to the flood (kAccept); and, from bit kVoteShift, its parity votes (0-3: on how many axes a
+// column through its centre crossed the mesh an odd number of times before it).
+constexpr uint8_t kTouched = 1, kNotClear = 2, kAccept = 4;
+constexpr int kVoteShift = 3;
+
 // All hit distances along a ray (origin outside the grid, direction unit), in increasing order.
 // After each hit the ray restarts just past it; a restart margin of 1e-4 m merges the duplicate
 // hits Embree may report on an edge shared by two triangles.
@@ -122,11 +129,12 @@ bool IsClosed(const TriangleMesh& mesh) {
 // The final counts: cells not reached are free when parity puts them on the start's side of the
 // mesh (inside it for a start it encloses, outside it, outside every closed solid, otherwise);
 // the reachable voxels, the free ones, and the reachable ones on the grid's faces.
-void Tally(const std::vector<uint8_t>& votes, GroundTruth* gt) {
+void Tally(const std::vector<uint8_t>& flags, GroundTruth* gt) {
   const Eigen::Vector3i d = gt->dims;
   gt->reachable_voxels = 0;
   for (size_t c = 0; c < gt->cells.size(); ++c) {
-    if (gt->cells[c] == GroundTruth::kSolid && (votes[c] >= 2) == gt->start_enclosed) gt->cells[c] = GroundTruth::kFree;
+    if (gt->cells[c] == GroundTruth::kSolid && ((flags[c] >> kVoteShift) >= 2) == gt->start_enclosed)
+      gt->cells[c] = GroundTruth::kFree;
     gt->reachable_voxels += gt->cells[c] == GroundTruth::kReachable;
     gt->free_voxels += gt->cells[c] != GroundTruth::kSolid;
   }
@@ -156,6 +164,8 @@ GroundTruth ComputeGroundTruth(const World& world, const EmbreeScene& scene, dou
   const size_t n = static_cast<size_t>(d.x()) * d.y() * d.z();
   const TriangleMesh& mesh = world.mesh;
 
+  // One byte per voxel holds what the stages below find (see kTouched): the grid and this byte
+  // are all the memory the computation takes per voxel, besides the flood's queue.
   // 1. Surface voxels: every voxel a triangle touches (exact test against the closed cube).
   std::vector<uint8_t> surface(n, 0);
   tbb::parallel_for(tbb::blocked_range<size_t>(0, mesh.triangles.size()), [&](const tbb::blocked_range<size_t>& range) {
@@ -179,14 +189,13 @@ GroundTruth ComputeGroundTruth(const World& world, const EmbreeScene& scene, dou
             uint8_t& cell = surface[gt.Index(i, j, k)];
             if (std::atomic_ref<uint8_t>(cell).load(std::memory_order_relaxed)) continue;
             if (TriangleBoxOverlap(gt.Centre(i, j, k), 0.5 * r * (1.0 + 1e-9), a, b, c))
-              std::atomic_ref<uint8_t>(cell).store(1, std::memory_order_relaxed);
+              std::atomic_ref<uint8_t>(cell).store(kTouched, std::memory_order_relaxed);
           }
     }
   });
 
   // 2. Parity inside/outside, for the free-but-unreachable cells (closed chambers) and the start's
   // rock check on closed meshes. Along each axis a column of voxel centres is one ray.
-  std::vector<uint8_t> votes(n, 0);
   const Aabb mb = mesh.Bounds();
   for (int axis = 0; axis < 3; ++axis) {
     const int u = (axis + 1) % 3, v = (axis + 2) % 3;
@@ -213,7 +222,7 @@ GroundTruth ComputeGroundTruth(const World& world, const EmbreeScene& scene, dou
               ijk[u] = a;
               ijk[v] = b;
               // Each voxel lies on exactly one column per axis: writes are disjoint.
-              votes[gt.Index(ijk.x(), ijk.y(), ijk.z())] += 1;
+              surface[gt.Index(ijk.x(), ijk.y(), ijk.z())] += uint8_t{1} << kVoteShift;
             }
           }
         }
@@ -246,7 +255,7 @@ GroundTruth ComputeGroundTruth(const World& world, const EmbreeScene& scene, dou
         const Eigen::Vector3i q = s + Eigen::Vector3i(di, dj, dk);
         if ((q.array() < 0).any() || (q.array() >= d.array()).any()) continue;
         const int64_t c = static_cast<int64_t>(gt.Index(q.x(), q.y(), q.z()));
-        if (!surface[c]) candidates.emplace_back((gt.Centre(q.x(), q.y(), q.z()) - sp).norm(), c);
+        if (!(surface[c] & kTouched)) candidates.emplace_back((gt.Centre(q.x(), q.y(), q.z()) - sp).norm(), c);
       }
   std::stable_sort(candidates.begin(), candidates.end());
   int64_t seed = -1;
@@ -269,20 +278,20 @@ GroundTruth ComputeGroundTruth(const World& world, const EmbreeScene& scene, dou
   // the flood crosses no wall however thin, and threads no gap narrower than about half a voxel
   // (seams of tiles whose ends do not quite match), while passages a voxel or two wide still join.
   constexpr double kClearFraction = 0.1;
-  std::vector<uint8_t> clear(n, 1);
   tbb::parallel_for(tbb::blocked_range<size_t>(0, n), [&](const tbb::blocked_range<size_t>& range) {
     for (size_t c = range.begin(); c < range.end(); ++c) {
-      if (!surface[c]) continue;
+      if (!(surface[c] & kTouched)) continue;
       const Eigen::Vector3i q = ijk_of(static_cast<int64_t>(c));
-      clear[c] = scene.ClosestDistance(gt.Centre(q.x(), q.y(), q.z()), kClearFraction * r) >= kClearFraction * r;
+      if (scene.ClosestDistance(gt.Centre(q.x(), q.y(), q.z()), kClearFraction * r) < kClearFraction * r)
+        surface[c] |= kNotClear;
     }
   });
   gt.cells.assign(n, GroundTruth::kSolid);
   std::vector<int64_t> queue;
   queue.reserve(1 << 16);
   const auto push = [&](int64_t from, int64_t to) {
-    if (gt.cells[to] == GroundTruth::kReachable || !clear[to]) return;
-    if (from >= 0 && (surface[from] || surface[to])) {
+    if (gt.cells[to] == GroundTruth::kReachable || (surface[to] & kNotClear)) return;
+    if (from >= 0 && ((surface[from] | surface[to]) & kTouched)) {
       const Eigen::Vector3i a = ijk_of(from), b = ijk_of(to);
       if (Blocked(scene, gt.Centre(a.x(), a.y(), a.z()), gt.Centre(b.x(), b.y(), b.z()))) return;
     }
@@ -302,13 +311,13 @@ GroundTruth ComputeGroundTruth(const World& world, const EmbreeScene& scene, dou
 
   // 5. Touched voxels next to the flood: those whose centre a flooded voxel among its 26
   // neighbours sees. Their centre lies on the free side of the surface, as the flooded one's does.
-  std::vector<uint8_t> accept(n, 0);
+  // (Each voxel's byte is read and written by the one task that handles the voxel.)
   tbb::parallel_for(tbb::blocked_range<int>(0, d.z()), [&](const tbb::blocked_range<int>& range) {
     for (int k = range.begin(); k < range.end(); ++k)
       for (int j = 0; j < d.y(); ++j)
         for (int i = 0; i < d.x(); ++i) {
           const size_t v = gt.Index(i, j, k);
-          if (!surface[v] || gt.cells[v] == GroundTruth::kReachable) continue;
+          if (!(surface[v] & kTouched) || gt.cells[v] == GroundTruth::kReachable) continue;
           const Vec3 cv = gt.Centre(i, j, k);
           bool seen = false;
           for (int dk = -1; dk <= 1 && !seen; ++dk)
@@ -319,13 +328,13 @@ GroundTruth ComputeGroundTruth(const World& world, const EmbreeScene& scene, dou
                 if (gt.cells[gt.Index(a, b, c)] != GroundTruth::kReachable) continue;
                 seen = !Blocked(scene, gt.Centre(a, b, c), cv);
               }
-          accept[v] = seen;
+          if (seen) surface[v] |= kAccept;
         }
   });
   for (size_t c = 0; c < n; ++c)
-    if (accept[c]) gt.cells[c] = GroundTruth::kReachable;
+    if (surface[c] & kAccept) gt.cells[c] = GroundTruth::kReachable;
 
-  Tally(votes, &gt);
+  Tally(surface, &gt);
   gt.volume_m3 = gt.reachable_voxels * r * r * r;
   return gt;
 }
