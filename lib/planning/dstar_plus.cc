@@ -559,16 +559,9 @@ void DStarPlus::SpreadRiskAndClearance() {
   }
 }
 
-// The first window: it covers the known extent (need_lo_, need_hi_) plus the margin and the
-// border; the tree is read over it, then risk, clearance, suspects and every stored cell's cost.
-void DStarPlus::BuildFirst(const octomap::OcTree& tree) {
-  const int r = opt_.risk_voxels;
-  const double body_vox = opt_.vehicle_radius_m / res_;
-  const int rb = static_cast<int>(std::ceil(body_vox));
-  const int reach = std::max(r, rb);
-  // unseen_surfaces: a changed cell decides whether cells up to two layers away are suspect, and
-  // a suspect cell marks its clearance ball: two more layers of border keep those in the window.
-  border_ = reach + 1 + (opt_.unseen_surfaces ? 2 : 0);
+// The window over the known extent (need_lo_, need_hi_) plus the margin and the border, within
+// the key range; the passable box and the brick table laid over it.
+void DStarPlus::SetWindow() {
   const int margin = static_cast<int>(std::ceil(opt_.window_margin_m / res_));
   Vec3i hi;
   for (int i = 0; i < 3; ++i) {
@@ -580,6 +573,19 @@ void DStarPlus::BuildFirst(const octomap::OcTree& tree) {
   ++reallocations_;
   SetPassableBox();
   LayOutBrickTable();
+}
+
+// The first window: it covers the known extent (need_lo_, need_hi_) plus the margin and the
+// border; the tree is read over it, then risk, clearance, suspects and every stored cell's cost.
+void DStarPlus::BuildFirst(const octomap::OcTree& tree) {
+  const int r = opt_.risk_voxels;
+  const double body_vox = opt_.vehicle_radius_m / res_;
+  const int rb = static_cast<int>(std::ceil(body_vox));
+  const int reach = std::max(r, rb);
+  // unseen_surfaces: a changed cell decides whether cells up to two layers away are suspect, and
+  // a suspect cell marks its clearance ball: two more layers of border keep those in the window.
+  border_ = reach + 1 + (opt_.unseen_surfaces ? 2 : 0);
+  SetWindow();
   BuildOffsets(r, body_vox, reach);
   ReadCellStates(tree);
   if (opt_.unseen_surfaces) MarkSuspectCells();
@@ -594,18 +600,8 @@ void DStarPlus::BuildFirst(const octomap::OcTree& tree) {
 // do the cells just outside the old passable box beside a cell with a finite g, whose rhs may fall
 // now (every other new cell has no finite neighbour, so the search has nothing to repair there).
 void DStarPlus::Grow() {
-  const int margin = static_cast<int>(std::ceil(opt_.window_margin_m / res_));
-  Vec3i hi;
-  for (int i = 0; i < 3; ++i) {
-    lo_[i] = std::max(0, need_lo_[i] - margin - border_);
-    hi[i] = std::min(kKeyMax, need_hi_[i] + margin + border_);
-  }
-  dims_ = hi - lo_ + Vec3i::Ones();
-  num_cells_ = size_t(dims_.x()) * size_t(dims_.y()) * size_t(dims_.z());
-  ++reallocations_;
   const Vec3i old_lo = in_lo_, old_hi = in_hi_;
-  SetPassableBox();
-  LayOutBrickTable();
+  SetWindow();
   auto inside = [](const Vec3i& k, const Vec3i& a, const Vec3i& b) {
     return (k.array() >= a.array()).all() && (k.array() <= b.array()).all();
   };

@@ -422,6 +422,7 @@ class DStarPlus {
   void LayOutBrickTable();
 
   // Window and cost model.
+  void SetWindow();
   void BuildFirst(const octomap::OcTree& tree);
   void Grow();
   void BuildOffsets(int r, double body_vox, int reach);
