@@ -71,9 +71,10 @@
 // row-major index over any window would; the open list is an indexed binary heap whose positions
 // live in the cells. There are no hash maps on the hot path.
 //
-// What it is not: not thread safe (one planner per thread); not an any-angle planner (shortcutting
-// is a post-process that never raises the risk-aware cost); it does not smooth for dynamics (the
-// controller does). Not a general octree planner: the cells are the finest octree resolution.
+// What it is not: not thread safe (one planner per thread; its const queries too, which keep a
+// lookup cache); not an any-angle planner (shortcutting is a post-process that never raises the
+// risk-aware cost); it does not smooth for dynamics (the controller does). Not a general octree
+// planner: the cells are the finest octree resolution.
 //
 // Numerics: g and rhs are doubles. With floats the repair can fail ("path extraction failed" where
 // a fresh search finds a path): g reaches 1e4..1e6 (risk and unknown costs), where a float's
