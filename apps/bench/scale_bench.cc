@@ -26,7 +26,8 @@
 //   frontiers    REF's OnMapUpdate (the incremental safe-frontier set)
 //   path_map     DStarPlus::UpdateMap, the window grown with the map (the mission's D*+)
 //   path_map_bounds  DStarPlus::UpdateMap with the window over the world's bounds; its first call
-//                (which builds the whole window) is reported apart as path_map_bounds_first_ms
+//                (the first read of the map into that window) is reported apart, in the table's
+//                header line with the grid's memory
 //   ref_plan     REF's planning call, every 10th scan (1 Hz, the replan period), each a fresh
 //                selection (goal_reached set, as on arrival)
 //   mb_plan      mbplanner's planning call on the same map, every 10th scan, each a new tree

@@ -841,7 +841,7 @@ TEST(DStarPlusTest, WindowGrowthMatchesLargeWindow) {
     EXPECT_GE(a.window_m().min[i], known.min[i] - small.window_margin_m - 2.0) << "axis " << i;
     EXPECT_LE(a.window_m().max[i], known.max[i] + small.window_margin_m + 2.0) << "axis " << i;
   }
-  // Growth with the same goal keeps the search (repair across a reallocation).
+  // Growth with the same goal keeps the search (repair across a growth of the window).
   std::vector<octomap::OcTreeKey> more;
   GridWorld ext(full.nx + 20, full.ny, full.nz, full.res);
   for (int z = 1; z < ext.nz - 1; ++z)
