@@ -477,7 +477,6 @@ void DStarPlus::BuildOffsets(int r, double body_vox, int reach) {
       for (int dx = -1; dx <= 1; ++dx) {
         if (!dx && !dy && !dz) continue;
         nbr_[k] = Delta(dx, dy, dz);
-        nbr_step_[k] = Vec3i(dx, dy, dz);
         nbr_local_[k] = dx + dy * kBrickEdge + dz * kBrickEdge * kBrickEdge;
         const int d[3] = {dx, dy, dz};
         nbr_faces_[k] = 0;

@@ -294,8 +294,6 @@ class DStarPlus {
   size_t num_cells() const { return num_cells_; }
   /// Bytes of one stored cell.
   static constexpr size_t BytesPerCell() { return sizeof(Cell); }
-  /// Bricks allocated so far (each holds kBrickCells cells).
-  size_t num_bricks() const { return bricks_.size(); }
   /// Bytes held by the grid: the allocated bricks and the window's brick table.
   size_t GridBytes() const {
     return bricks_.size() * (kBrickCells * sizeof(Cell) + sizeof(Vec3i) + sizeof(void*)) +
@@ -511,7 +509,6 @@ class DStarPlus {
 
   std::vector<Offset> offsets_;  // neighbourhood for risk and clearance, d² > 0
   int64_t nbr_[26] = {};         // 26-neighbour id offsets
-  Vec3i nbr_step_[26];
   int64_t nbr_local_[26] = {};   // the offsets inside a brick
   unsigned nbr_faces_[26] = {};  // the brick faces (Around::faces) a step crosses from a cell on them
   double half_len_[26] = {};     // half the step length (m)

@@ -2,9 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <limits>
-#include <string>
+#include <sstream>
 
 #include "control/polyline.h"
 #include "core/log.h"
@@ -19,11 +18,6 @@ namespace cb::sim {
 namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 const Vec3 kNowhere = Vec3::Constant(kNaN);
-std::string Fmt3(const Vec3& p) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.2f %.2f %.2f", p.x(), p.y(), p.z());
-  return buf;
-}
 }  // namespace
 
 Navigator::Navigator(const Options& options, planning::DStarPlus* path_planner, MapStage* map, Profiler* profiler,
@@ -323,11 +317,11 @@ void Navigator::Plan(double t, const vehicle::State& s, const Stopwatch& w) {
     reference_.path.insert(reference_.path.begin(), retrace.begin(), retrace.end());
     if (!retrace.empty()) retrace_end_ = retrace.back();
     if (GlobalLogLevel() == LogLevel::kDebug) {
-      std::string corners;
-      for (const Vec3& c : plan.path) corners += " (" + Fmt3(c) + ")";
+      std::ostringstream corners;
+      for (const Vec3& c : plan.path) corners << " (" << c.transpose() << ")";
       CB_DEBUG("t=" << t << " s: path cost " << plan.cost << ", " << control::Polyline(plan.waypoints).length_m()
-                    << " m, corners" << corners << "; flown " << control::Polyline(reference_.path).length_m()
-                    << " m to (" << Fmt3(reference_.path.back()) << ")"
+                    << " m, corners" << corners.str() << "; flown " << control::Polyline(reference_.path).length_m()
+                    << " m to (" << reference_.path.back().transpose() << ")"
                     << (blind_edge_.allFinite() ? ", cut at the known space's edge" : ""));
     }
   }

@@ -101,9 +101,9 @@ TEST(ResourceEstimate, TheOctreeOfAFineMapOnThePaperCaveIsRefusedByName) {
 }
 
 TEST(ResourceEstimate, TheOctreeOfALargeWorldIsBoundedByTheVehiclesPath) {
-  // 500 x 250 x 30 m at 0.3 m: the bounds grown by 10 m allow 520 x 270 x 50 / 0.027 = 2.6e8
-  // leaves. A 1200 s mission at 1.5 m/s flies at most 1.5 x 1.5 x 1200 = 2700 m; the voxels within
-  // 10 m of it lie within 10 + 0.3 sqrt(3) m of it: pi R^2 2700 + 4/3 pi R^3 over 0.027 m^3.
+  // 500 x 250 x 30 m at 0.3 m: the bounds grown by 10 m allow 2.6e8 leaves. A 1200 s mission at
+  // 1.5 m/s flies at most 1.5 x 1.5 x 1200 = 2700 m; the voxels within 10 m of it lie within
+  // 10 + 0.3 sqrt(3) m of it: pi R^2 2700 + 4/3 pi R^3 over 0.027 m^3.
   Scenario s;
   s.map.resolution_m = 0.3;
   s.map.insert_range_m = 10.0;
@@ -117,7 +117,9 @@ TEST(ResourceEstimate, TheOctreeOfALargeWorldIsBoundedByTheVehiclesPath) {
   const ResourceEstimate e = EstimateResources(s, b);
   ASSERT_EQ(e.items[3].what, "octree map");
   EXPECT_NEAR(e.items[3].bytes, swept * kOctreeBytesPerLeaf, 1e-9 * e.items[3].bytes);
-  EXPECT_LT(swept, 520.0 * 270 * 50 / 0.027);
+  // Below what the bounds would charge: [-10, 510] x [-10, 260] x [-10, 40] at 0.3 m is
+  // 1734 x 901 x 168 = 2.6e8 leaves.
+  EXPECT_LT(e.items[3].bytes, 2.6e8 * kOctreeBytesPerLeaf);
   EXPECT_NE(e.items[3].detail.find("mission.duration_s"), std::string::npos) << e.items[3].detail;
   // A small world: the bounds are the smaller bound and are charged (60 x 48 x 45 leaves of 0.5 m,
   // as in CountsCellsAndRaysAsComputedByHand).
