@@ -5,8 +5,8 @@
 //
 // The map: a recorded REF mission replayed with the Embree LiDAR. apps/bench/data/
 // paper_cave_ref_paper_600s.csv holds the 10 Hz poses (t_s,x,y,z,roll,pitch,yaw) of
-//   build/cavebench run scenarios/demo.yaml --set mission.duration_s=600 --set mission.return_home=false
-//       --set outputs.snapshots_s=[] --set outputs.save_map=false --out DIR
+//   build/cavebench run apps/bench/data/paper_cave_ref_paper.yaml --set mission.duration_s=600
+//       --set mission.return_home=false --set outputs.snapshots_s=[] --set outputs.save_map=false --out DIR
 // (ref-paper on worlds/paper_cave.yaml, VLP-16, 30 m range, no noise, map 0.5 m, insertion 10 m; its
 // trajectory.csv at the scan times, columns cut to the pose), recorded at commit 54e8fb3, when
 // planner.ref.forget_seen was false, so that REF flies the whole 600 s (with forget_seen it
@@ -88,7 +88,7 @@ struct Replay {
 
   Replay() {
     const std::string src = CAVEBENCH_SOURCE_DIR;
-    scenario = sim::LoadScenario(src + "/scenarios/demo.yaml");
+    scenario = sim::LoadScenario(src + "/apps/bench/data/paper_cave_ref_paper.yaml");
     const sim::Scenario& sc = scenario.scenario;
     world = world::LoadWorld(scenario.world_path.string());
     scene = std::make_unique<world::EmbreeScene>(world.mesh);

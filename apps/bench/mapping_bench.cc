@@ -13,9 +13,9 @@
 //
 // Two scan sequences:
 //   - Cave: recorded VLP-16 scans (lib/sensor, Embree, the scenario's sensor block: 30 m, 10 Hz)
-//     of worlds/paper_cave along the first 20 s of a REF (ref-paper) mission on scenarios/demo.yaml,
-//     seed 1: 200 scans at the poses of its trajectory.csv. The mission runs once and its run
-//     directory is kept under the build directory (bench_cache/); delete it to fly again.
+//     of worlds/paper_cave along the first 20 s of a REF (ref-paper) mission on
+//     apps/bench/data/paper_cave_ref_paper.yaml, seed 1: 200 scans at the poses of its trajectory.csv. The mission runs
+//     once and its run directory is kept under the build directory (bench_cache/); delete it to fly again.
 //   - Tunnel: analytic VLP-16 sweeps (16 channels over +-15 deg, 1800 azimuth steps) of a round
 //     tunnel of radius 10 m with a flat floor 2 m below the sensor path, along a straight path at
 //     1.5 m/s (0.15 m per scan at 10 Hz); see mapping/analytic_scan.h.
@@ -121,9 +121,9 @@ constexpr double kCaveSeconds = 20.0;
 
 const Recording& CaveScans() {
   static const Recording rec = [] {
-    const std::string scenario = std::string(CAVEBENCH_SOURCE_DIR) + "/scenarios/demo.yaml";
+    const std::string scenario = std::string(CAVEBENCH_SOURCE_DIR) + "/apps/bench/data/paper_cave_ref_paper.yaml";
     const std::filesystem::path run_dir =
-        std::filesystem::path(CAVEBENCH_BINARY_DIR) / "bench_cache" / "mapping_cave_ref_paper_s1";
+        std::filesystem::path(CAVEBENCH_BINARY_DIR) / "bench_cache" / "mapping_paper_cave_ref_paper_s1";
     const std::vector<std::string> overrides = {"planner.name=ref-paper", "seed=1",
                                                 "mission.duration_s=60",  "mission.checkpoints_s=[]",
                                                 "outputs.snapshots_s=[]", "outputs.save_map=false"};

@@ -320,25 +320,24 @@ CaveRecording RecordCave(double res) {
     return i >= 0 && j >= 0 && k >= 0 && i < dims.x() && j < dims.y() && k < dims.z();
   };
   const int er = int(std::ceil(1.0 / res));
-  std::vector<uint8_t> open(truth.cells.size(), 0);
+  std::vector<uint8_t> open(truth.cells.num_voxels(), 0);
   for (int k = 0; k < dims.z(); ++k)
     for (int j = 0; j < dims.y(); ++j)
       for (int i = 0; i < dims.x(); ++i) {
-        if (truth.cells[truth.Index(i, j, k)] != w::GroundTruth::kReachable) continue;
+        if (truth.Get(i, j, k) != w::GroundTruth::kReachable) continue;
         bool ok = true;
         for (int dk = -er; dk <= er && ok; ++dk)
           for (int dj = -er; dj <= er && ok; ++dj)
             for (int di = -er; di <= er && ok; ++di)
-              ok = inside(i + di, j + dj, k + dk) &&
-                   truth.cells[truth.Index(i + di, j + dj, k + dk)] != w::GroundTruth::kSolid;
+              ok = inside(i + di, j + dj, k + dk) && truth.Get(i + di, j + dj, k + dk) != w::GroundTruth::kSolid;
         open[truth.Index(i, j, k)] = ok;
       }
   // Nearest open voxel to the start, then a BFS over open voxels (26-connected) from it.
   Eigen::Vector3i s;
   truth.VoxelOf(world.start.position(), &s);
   const size_t src = NearestMarkedVoxel(truth, open, world.start.position(), truth.Index(s.x(), s.y(), s.z()));
-  std::vector<int64_t> parent(truth.cells.size(), -1);
-  std::vector<double> dist(truth.cells.size(), -1);
+  std::vector<int64_t> parent(truth.cells.num_voxels(), -1);
+  std::vector<double> dist(truth.cells.num_voxels(), -1);
   std::vector<size_t> queue{src};
   dist[src] = 0;
   parent[src] = int64_t(src);
@@ -540,7 +539,7 @@ MappedCave BuildMappedCave(double res) {
     return i >= 0 && j >= 0 && k >= 0 && i < dims.x() && j < dims.y() && k < dims.z();
   };
   auto reachable = [&](int i, int j, int k) {
-    return inside(i, j, k) && truth.cells[truth.Index(i, j, k)] == w::GroundTruth::kReachable;
+    return inside(i, j, k) && truth.Get(i, j, k) == w::GroundTruth::kReachable;
   };
   mc.tree = std::make_unique<octomap::OcTree>(res);
   auto key_of = [&](int i, int j, int k) {
@@ -548,7 +547,7 @@ MappedCave BuildMappedCave(double res) {
     return mc.tree->coordToKey(octomap::point3d(float(c.x()), float(c.y()), float(c.z())));
   };
   const int e = int(std::ceil(0.4 / res));  // DStarPlusOptions().vehicle_radius_m
-  std::vector<uint8_t> safe(truth.cells.size(), 0);
+  std::vector<uint8_t> safe(truth.cells.num_voxels(), 0);
   for (int k = 0; k < dims.z(); ++k)
     for (int j = 0; j < dims.y(); ++j)
       for (int i = 0; i < dims.x(); ++i) {
@@ -572,7 +571,7 @@ MappedCave BuildMappedCave(double res) {
   // Dijkstra over the safe voxels from the one nearest the world's start.
   const size_t src = NearestMarkedVoxel(truth, safe, world.start.position(), 0);
   auto coords = [&](size_t u) { return Eigen::Vector3i(int(u % dims.x()), int(u / dims.x() % dims.y()), int(u / sz)); };
-  std::vector<double> dist(truth.cells.size(), std::numeric_limits<double>::infinity());
+  std::vector<double> dist(truth.cells.num_voxels(), std::numeric_limits<double>::infinity());
   using Item = std::pair<double, size_t>;
   std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
   dist[src] = 0;

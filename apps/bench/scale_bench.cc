@@ -5,7 +5,8 @@
 // The scans: the recorded REF mission of apps/bench/data/paper_cave_ref_paper_600s.csv (see
 // exploration_bench.cc for how it was recorded), cast with Embree in worlds/paper_cave.yaml with
 // the mission's sensor and seed. Each scan is fed, in turn, to two sets of stages built by
-// BuildMission from scenarios/demo.yaml (0.5 m, ref-paper): one for worlds/paper_cave.yaml and one
+// BuildMission from apps/bench/data/paper_cave_ref_paper.yaml (0.5 m, ref-paper, the recording's
+// mission): one for worlds/paper_cave.yaml and one
 // with `world` set to worlds/large_mine.yaml. The large mine's bounds (530 x 270 x 30 m) contain
 // the paper cave's (150 x 100 x 30 m), so every voxel a scan changes lies in both; the two sets
 // differ only in what is sized by the world: the tracked bounds of the map, the bounds of the
@@ -21,7 +22,9 @@
 // The stages, in MapStage::Update's order, run one after another (no parallel stages):
 //   integrate    OccupancyMap::Integrate (crop, voxel filter, ray casting into the octree)
 //   surface      SurfaceVolume::Add
-//   coverage     the ground-truth tally of the voxels the scan made known or changed
+//   coverage     the ground-truth tally of the voxels the scan made known or changed (a voxel the
+//                world's ground truth calls reachable also reads the map's state, so this row
+//                follows each world's count of reachable lookups too; the table's header gives them)
 //   obstacles    NearbyOccupied (the controller's obstacle points)
 //   frontiers    REF's OnMapUpdate (the incremental safe-frontier set)
 //   path_map     DStarPlus::UpdateMap, the window grown with the map (the mission's D*+)
@@ -91,14 +94,14 @@ struct Rig {
   std::unique_ptr<planning::DStarPlus> bounded;  // window over the world's bounds
   std::unique_ptr<exploration::ExplorationPlanner> mbplanner;
   std::vector<octomap::OcTreeKey> keys;
-  int64_t known_reachable = 0, free_reachable = 0;
+  int64_t known_reachable = 0, free_reachable = 0, lookups = 0;
   double bounded_first_s = 0;
   bool bounded_built = false;
   StageClock clock[kStages];
 
   explicit Rig(const std::vector<std::string>& overrides) {
     const std::string src = CAVEBENCH_SOURCE_DIR;
-    loaded = sim::LoadScenario(src + "/scenarios/demo.yaml", overrides);
+    loaded = sim::LoadScenario(src + "/apps/bench/data/paper_cave_ref_paper.yaml", overrides);
     c = sim::BuildMission(loaded, &setup);
     const sim::Scenario& sc = loaded.scenario;
     map = std::make_unique<mapping::OccupancyMap>(sc.map);
@@ -129,6 +132,7 @@ struct Rig {
     const mapping::ChangeSet* ch = nullptr;
     Time(kIntegrate, tenth, [&] { ch = &map->Integrate(scan); });
     Time(kSurface, tenth, [&] { surface.Add(scan); });
+    lookups += static_cast<int64_t>(ch->newly_known.size() + ch->state_changed.size());
     Time(kCoverage, tenth, [&] {
       for (const auto& key : ch->newly_known)
         if (c.truth.At(map->Center(key)) == world::GroundTruth::kReachable) {
@@ -215,8 +219,13 @@ Replay& Get() {
 void PrintTable(const Replay& r) {
   std::printf("\nscale replay: %zu scans (%.0f s) of the paper-cave REF mission at 0.5 m\n", r.scans, r.growth_s);
   std::printf("  ground truth: paper %.1f MB in %.2f s, large mine %.1f MB in %.2f s\n",
-              r.paper->c.truth.cells.size() / 1e6, r.paper->setup.ground_truth, r.mine->c.truth.cells.size() / 1e6,
+              r.paper->c.truth.cells.bytes() / 1e6, r.paper->setup.ground_truth, r.mine->c.truth.cells.bytes() / 1e6,
               r.mine->setup.ground_truth);
+  // The tally reads the map's state only for voxels the world's ground truth calls reachable, so
+  // its cost follows each world's share of reachable lookups, not only the lookups' cost.
+  std::printf("  coverage tally: %lld lookups; reachable in the paper cave %lld, in the large mine %lld\n",
+              static_cast<long long>(r.paper->lookups), static_cast<long long>(r.paper->known_reachable),
+              static_cast<long long>(r.mine->known_reachable));
   std::printf(
       "  D*+ window over the bounds: paper %zu cells (%.0f MB, built in %.2f s), mine %zu cells (%.0f MB, %.2f s)\n",
       r.paper->bounded->num_cells(), r.paper->bounded->GridBytes() / 1e6, r.paper->bounded_first_s,

@@ -43,8 +43,9 @@ std::string FormatBytes(double bytes) {
 ResourceEstimate EstimateResources(const Scenario& s, const Aabb& b) {
   ResourceEstimate e;
   const double r = s.map.resolution_m;
-  // The ground truth: one vote byte and one cell byte per voxel of the bounds, and the flood
-  // fill's queue of reachable cells (8 bytes each, at most every cell).
+  // The ground truth: one work byte per voxel of the bounds while it is computed, its bricked
+  // cells (at most one byte per voxel), and the flood fill's queue of reachable cells (8 bytes
+  // each, at most every cell).
   const double gt_cells = GridCells(b.min, b.max, r);
   e.items.push_back({"ground-truth grid", Sci(gt_cells) + " cells of " + FormatShortest(r) + " m over the world bounds",
                      "map.resolution_m", gt_cells * kGroundTruthBytesPerCell});

@@ -26,17 +26,83 @@ bool GroundTruth::VoxelOf(const Vec3& p, Eigen::Vector3i* ijk) const {
 GroundTruth::Cell GroundTruth::At(const Vec3& p) const {
   Eigen::Vector3i c;
   if (!VoxelOf(p, &c)) return kSolid;
-  return static_cast<Cell>(cells[Index(c.x(), c.y(), c.z())]);
+  return Get(c.x(), c.y(), c.z());
+}
+
+BrickedGrid BrickedGrid::Uniform(const Eigen::Vector3i& dims, uint8_t value) {
+  return Build(dims, [value](const Eigen::Vector3i&, uint8_t* out) { std::fill_n(out, kBrickCells, value); });
+}
+
+BrickedGrid BrickedGrid::Build(const Eigen::Vector3i& dims,
+                               const std::function<void(const Eigen::Vector3i& brick_min, uint8_t* out)>& fill) {
+  constexpr int e = 1 << kShift;
+  BrickedGrid g;
+  g.dims_ = dims.cwiseMax(0);
+  g.bricks_ = (g.dims_.array() + (e - 1)) / e;
+  const int layers = g.bricks_.z();
+  const size_t per_layer = static_cast<size_t>(g.bricks_.x()) * g.bricks_.y();
+  g.table_.assign(per_layer * layers, 0);
+  // Each layer of bricks (one brick high) is packed on its own, its stored bricks numbered from 0
+  // in x-fastest order; the layers' pools are then joined in order and their indices offset, so
+  // the result is the same for any thread count.
+  std::vector<std::vector<uint8_t>> pools(static_cast<size_t>(layers));
+  tbb::parallel_for(tbb::blocked_range<int>(0, layers), [&](const tbb::blocked_range<int>& range) {
+    std::array<uint8_t, kBrickCells> brick;
+    for (int bz = range.begin(); bz < range.end(); ++bz) {
+      std::vector<uint8_t>& pool = pools[static_cast<size_t>(bz)];
+      for (int by = 0; by < g.bricks_.y(); ++by)
+        for (int bx = 0; bx < g.bricks_.x(); ++bx) {
+          const Eigen::Vector3i lo(bx * e, by * e, bz * e);
+          fill(lo, brick.data());
+          // Voxels past the grid's far faces are not part of it: they take the brick's first value,
+          // so that they never keep a brick from being uniform.
+          const Eigen::Vector3i n = (g.dims_ - lo).cwiseMin(e);
+          bool uniform = true;
+          for (int z = 0; z < e; ++z)
+            for (int y = 0; y < e; ++y)
+              for (int x = 0; x < e; ++x) {
+                uint8_t& v = brick[static_cast<size_t>((z * e + y) * e + x)];
+                if (x >= n.x() || y >= n.y() || z >= n.z()) v = brick[0];
+                uniform = uniform && v == brick[0];
+              }
+          uint32_t& entry = g.table_[bz * per_layer + static_cast<size_t>(by) * g.bricks_.x() + bx];
+          if (uniform) {
+            entry = kUniform | brick[0];
+          } else {
+            entry = static_cast<uint32_t>(pool.size() / kBrickCells);
+            pool.insert(pool.end(), brick.begin(), brick.end());
+          }
+        }
+    }
+  });
+  size_t stored = 0;
+  for (int bz = 0; bz < layers; ++bz) {
+    const size_t offset = stored;
+    for (size_t b = 0; b < per_layer; ++b) {
+      uint32_t& entry = g.table_[bz * per_layer + b];
+      if (!(entry & kUniform)) entry += static_cast<uint32_t>(offset);
+    }
+    stored += pools[static_cast<size_t>(bz)].size() / kBrickCells;
+  }
+  if (stored >= kUniform) throw std::length_error("BrickedGrid: more than 2^31 stored bricks");
+  g.pool_.reserve(stored * kBrickCells);
+  for (auto& pool : pools) {
+    g.pool_.insert(g.pool_.end(), pool.begin(), pool.end());
+    std::vector<uint8_t>().swap(pool);
+  }
+  return g;
 }
 
 namespace {
 
 // The per-voxel byte of ComputeGroundTruth: a triangle touches the voxel (kTouched); its centre
 // lies closer than a tenth of a voxel to the mesh (kNotClear); it joins the reachable space next
-// to the flood (kAccept); and, from bit kVoteShift, its parity votes (0-3: on how many axes a
-// column through its centre crossed the mesh an odd number of times before it).
+// to the flood (kAccept); from bit kVoteShift, its parity votes (0-3: on how many axes a column
+// through its centre crossed the mesh an odd number of times before it); and it is reachable
+// (kReached).
 constexpr uint8_t kTouched = 1, kNotClear = 2, kAccept = 4;
 constexpr int kVoteShift = 3;
+constexpr uint8_t kVoteMask = 3 << kVoteShift, kReached = 32;
 
 // All hit distances along a ray (origin outside the grid, direction unit), in increasing order.
 // After each hit the ray restarts just past it; a restart margin of 1e-4 m merges the duplicate
@@ -126,24 +192,36 @@ bool IsClosed(const TriangleMesh& mesh) {
   return !uses.empty();
 }
 
-// The final counts: cells not reached are free when parity puts them on the start's side of the
-// mesh (inside it for a start it encloses, outside it, outside every closed solid, otherwise);
-// the reachable voxels, the free ones, and the reachable ones on the grid's faces.
+// The cells from the per-voxel bytes: reachable; else free when parity puts the centre on the
+// start's side of the mesh (inside it for a start it encloses, outside it, outside every closed
+// solid, otherwise); else solid. Then the counts: the reachable voxels, the free ones, and the
+// reachable ones on the grid's faces.
 void Tally(const std::vector<uint8_t>& flags, GroundTruth* gt) {
   const Eigen::Vector3i d = gt->dims;
-  gt->reachable_voxels = 0;
-  for (size_t c = 0; c < gt->cells.size(); ++c) {
-    if (gt->cells[c] == GroundTruth::kSolid && ((flags[c] >> kVoteShift) >= 2) == gt->start_enclosed)
-      gt->cells[c] = GroundTruth::kFree;
-    gt->reachable_voxels += gt->cells[c] == GroundTruth::kReachable;
-    gt->free_voxels += gt->cells[c] != GroundTruth::kSolid;
+  const bool enclosed = gt->start_enclosed;
+  const auto cell = [&](size_t c) {
+    if (flags[c] & kReached) return GroundTruth::kReachable;
+    return (((flags[c] & kVoteMask) >> kVoteShift) >= 2) == enclosed ? GroundTruth::kFree : GroundTruth::kSolid;
+  };
+  gt->cells = BrickedGrid::Build(d, [&](const Eigen::Vector3i& lo, uint8_t* out) {
+    constexpr int e = 1 << BrickedGrid::kShift;
+    const Eigen::Vector3i n = (d - lo).cwiseMin(e);
+    for (int z = 0; z < n.z(); ++z)
+      for (int y = 0; y < n.y(); ++y)
+        for (int x = 0; x < n.x(); ++x) out[(z * e + y) * e + x] = cell(gt->Index(lo.x() + x, lo.y() + y, lo.z() + z));
+  });
+  gt->reachable_voxels = gt->free_voxels = 0;
+  for (size_t c = 0; c < flags.size(); ++c) {
+    const GroundTruth::Cell v = cell(c);
+    gt->reachable_voxels += v == GroundTruth::kReachable;
+    gt->free_voxels += v != GroundTruth::kSolid;
   }
   gt->reachable_at_bounds = 0;
   for (int k = 0; k < d.z(); ++k)
     for (int j = 0; j < d.y(); ++j)
       for (int i = 0; i < d.x(); ++i) {
         const bool face = i == 0 || j == 0 || k == 0 || i == d.x() - 1 || j == d.y() - 1 || k == d.z() - 1;
-        if (face && gt->cells[gt->Index(i, j, k)] == GroundTruth::kReachable) ++gt->reachable_at_bounds;
+        if (face && (flags[gt->Index(i, j, k)] & kReached)) ++gt->reachable_at_bounds;
       }
 }
 
@@ -164,8 +242,9 @@ GroundTruth ComputeGroundTruth(const World& world, const EmbreeScene& scene, dou
   const size_t n = static_cast<size_t>(d.x()) * d.y() * d.z();
   const TriangleMesh& mesh = world.mesh;
 
-  // One byte per voxel holds what the stages below find (see kTouched): the grid and this byte
-  // are all the memory the computation takes per voxel, besides the flood's queue.
+  // One byte per voxel holds what the stages below find (see kTouched): this byte and the bricked
+  // result (at most a byte per voxel, mostly far less) are all the memory the computation takes
+  // per voxel, besides the flood's queue.
   // 1. Surface voxels: every voxel a triangle touches (exact test against the closed cube).
   std::vector<uint8_t> surface(n, 0);
   tbb::parallel_for(tbb::blocked_range<size_t>(0, mesh.triangles.size()), [&](const tbb::blocked_range<size_t>& range) {
@@ -286,16 +365,15 @@ GroundTruth ComputeGroundTruth(const World& world, const EmbreeScene& scene, dou
         surface[c] |= kNotClear;
     }
   });
-  gt.cells.assign(n, GroundTruth::kSolid);
   std::vector<int64_t> queue;
   queue.reserve(1 << 16);
   const auto push = [&](int64_t from, int64_t to) {
-    if (gt.cells[to] == GroundTruth::kReachable || (surface[to] & kNotClear)) return;
+    if (surface[to] & (kReached | kNotClear)) return;
     if (from >= 0 && ((surface[from] | surface[to]) & kTouched)) {
       const Eigen::Vector3i a = ijk_of(from), b = ijk_of(to);
       if (Blocked(scene, gt.Centre(a.x(), a.y(), a.z()), gt.Centre(b.x(), b.y(), b.z()))) return;
     }
-    gt.cells[to] = GroundTruth::kReachable;
+    surface[to] |= kReached;
     queue.push_back(to);
   };
   push(-1, seed);
@@ -311,13 +389,14 @@ GroundTruth ComputeGroundTruth(const World& world, const EmbreeScene& scene, dou
 
   // 5. Touched voxels next to the flood: those whose centre a flooded voxel among its 26
   // neighbours sees. Their centre lies on the free side of the surface, as the flooded one's does.
-  // (Each voxel's byte is read and written by the one task that handles the voxel.)
+  // (A task sets kAccept only in the bytes of its own voxels and reads its neighbours' kReached,
+  // which this step does not change; the bytes are shared, so both go through atomic_ref.)
   tbb::parallel_for(tbb::blocked_range<int>(0, d.z()), [&](const tbb::blocked_range<int>& range) {
     for (int k = range.begin(); k < range.end(); ++k)
       for (int j = 0; j < d.y(); ++j)
         for (int i = 0; i < d.x(); ++i) {
           const size_t v = gt.Index(i, j, k);
-          if (!(surface[v] & kTouched) || gt.cells[v] == GroundTruth::kReachable) continue;
+          if (!(surface[v] & kTouched) || (surface[v] & kReached)) continue;
           const Vec3 cv = gt.Centre(i, j, k);
           bool seen = false;
           for (int dk = -1; dk <= 1 && !seen; ++dk)
@@ -325,14 +404,15 @@ GroundTruth ComputeGroundTruth(const World& world, const EmbreeScene& scene, dou
               for (int di = -1; di <= 1 && !seen; ++di) {
                 const int a = i + di, b = j + dj, c = k + dk;
                 if (a < 0 || b < 0 || c < 0 || a >= d.x() || b >= d.y() || c >= d.z()) continue;
-                if (gt.cells[gt.Index(a, b, c)] != GroundTruth::kReachable) continue;
+                const uint8_t nb = std::atomic_ref<uint8_t>(surface[gt.Index(a, b, c)]).load(std::memory_order_relaxed);
+                if (!(nb & kReached)) continue;
                 seen = !Blocked(scene, gt.Centre(a, b, c), cv);
               }
-          if (seen) surface[v] |= kAccept;
+          if (seen) std::atomic_ref<uint8_t>(surface[v]).fetch_or(kAccept, std::memory_order_relaxed);
         }
   });
   for (size_t c = 0; c < n; ++c)
-    if (surface[c] & kAccept) gt.cells[c] = GroundTruth::kReachable;
+    if (surface[c] & kAccept) surface[c] |= kReached;
 
   Tally(surface, &gt);
   gt.volume_m3 = gt.reachable_voxels * r * r * r;

@@ -30,9 +30,15 @@
 // of a shell, sealed pockets between solids) and kSolid otherwise; this is informative only, parity
 // being meaningless on open or overlapping meshes. Not a clearance map: the vehicle's radius is not
 // subtracted.
+//
+// The cells are kept in 8x8x8 bricks (BrickedGrid): a cave fills a small part of its bounds, so
+// most bricks are uniform (all rock, or all free inside a gallery) and are held as one value, and
+// the lookups of one scan, which lie near one another, fall in a few 512-byte bricks rather than
+// across a grid the size of the bounds.
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "core/geometry.h"
@@ -41,14 +47,56 @@
 
 namespace cb::world {
 
+/// One byte per voxel of a grid of `dims`, stored in 8x8x8 bricks: a brick whose 512 bytes are all
+/// equal is held as that value alone, any other as its 512 bytes in a pool. Read-only once built.
+class BrickedGrid {
+ public:
+  static constexpr int kShift = 3;  // brick edge 1 << kShift voxels
+  static constexpr int kBrickCells = 1 << (3 * kShift);
+
+  BrickedGrid() = default;
+  /// The grid whose every voxel holds `value`.
+  static BrickedGrid Uniform(const Eigen::Vector3i& dims, uint8_t value);
+  /// The grid of `dims` whose bricks `fill` writes: fill(brick_min, out) sets out[(z * 8 + y) * 8
+  /// + x] to the value of voxel brick_min + (x, y, z) for the voxels inside the grid (the rest of
+  /// out is ignored). Bricks are filled in parallel (TBB), so `fill` must be safe to call
+  /// concurrently; the result does not depend on the thread count.
+  static BrickedGrid Build(const Eigen::Vector3i& dims,
+                           const std::function<void(const Eigen::Vector3i& brick_min, uint8_t* out)>& fill);
+
+  /// The value of voxel (i, j, k), which must lie inside the grid.
+  uint8_t Get(int i, int j, int k) const {
+    const uint32_t e =
+        table_[(static_cast<size_t>(k >> kShift) * bricks_.y() + (j >> kShift)) * bricks_.x() + (i >> kShift)];
+    if (e & kUniform) return static_cast<uint8_t>(e);
+    constexpr int m = (1 << kShift) - 1;
+    return pool_[(static_cast<size_t>(e) << (3 * kShift)) |
+                 static_cast<size_t>((((k & m) << kShift | (j & m)) << kShift) | (i & m))];
+  }
+  const Eigen::Vector3i& dims() const { return dims_; }
+  size_t num_voxels() const { return static_cast<size_t>(dims_.x()) * dims_.y() * dims_.z(); }
+  /// Bricks held as 512 bytes (the others are uniform).
+  size_t num_stored_bricks() const { return pool_.size() / kBrickCells; }
+  /// Memory held: the brick table and the pool.
+  size_t bytes() const { return table_.size() * sizeof(uint32_t) + pool_.size(); }
+  bool operator==(const BrickedGrid& o) const { return dims_ == o.dims_ && table_ == o.table_ && pool_ == o.pool_; }
+
+ private:
+  static constexpr uint32_t kUniform = 0x80000000u;  // table entry: a uniform brick, value in the low byte
+  Eigen::Vector3i dims_ = Eigen::Vector3i::Zero();
+  Eigen::Vector3i bricks_ = Eigen::Vector3i::Zero();  // bricks per axis
+  std::vector<uint32_t> table_;                       // per brick, x fastest: kUniform | value, or pool index
+  std::vector<uint8_t> pool_;                         // the stored bricks, 512 bytes each, x fastest
+};
+
 struct GroundTruth {
   enum Cell : uint8_t { kSolid = 0, kFree = 1, kReachable = 2 };  // kReachable implies free
 
   double resolution_m = 0.0;
   Vec3 origin = Vec3::Zero();  // min corner of voxel (0, 0, 0) (m)
   Eigen::Vector3i dims = Eigen::Vector3i::Zero();
-  std::vector<uint8_t> cells;  // x fastest, then y, then z
-  int64_t free_voxels = 0;     // reachable, or inside by parity (see above)
+  BrickedGrid cells;        // a Cell per voxel
+  int64_t free_voxels = 0;  // reachable, or inside by parity (see above)
   int64_t reachable_voxels = 0;
   double volume_m3 = 0.0;           // reachable_voxels * resolution^3
   bool start_enclosed = false;      // the mesh encloses the start by parity (see above)
@@ -62,6 +110,9 @@ struct GroundTruth {
     return start_enclosed ? Kind::kOpenShell : Kind::kSolidsInBounds;
   }
 
+  /// The cell of voxel (i, j, k), which must lie inside the grid.
+  Cell Get(int i, int j, int k) const { return static_cast<Cell>(cells.Get(i, j, k)); }
+  /// Index of voxel (i, j, k) in a dense array over the grid, x fastest, then y, then z.
   size_t Index(int i, int j, int k) const { return (static_cast<size_t>(k) * dims.y() + j) * dims.x() + i; }
   Vec3 Centre(int i, int j, int k) const { return origin + resolution_m * Vec3(i + 0.5, j + 0.5, k + 0.5); }
   /// Voxel containing p; false when p is outside the grid.

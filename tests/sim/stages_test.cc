@@ -665,7 +665,7 @@ world::GroundTruth RoomTruth() {
   world::GroundTruth gt;
   gt.resolution_m = kRes;
   gt.dims = Eigen::Vector3i(16, 12, 8);
-  gt.cells.assign(16 * 12 * 8, world::GroundTruth::kReachable);
+  gt.cells = world::BrickedGrid::Uniform(gt.dims, world::GroundTruth::kReachable);
   gt.free_voxels = gt.reachable_voxels = 16 * 12 * 8;
   gt.volume_m3 = gt.reachable_voxels * kRes * kRes * kRes;
   return gt;

@@ -71,7 +71,7 @@ TEST_P(StressWorld, StartFreeClosedAndVolumeByConstruction) {
     for (int k = 0; k < gt.dims.z(); ++k)
       for (int j = 0; j < gt.dims.y(); ++j)
         for (int i = 0; i < gt.dims.x(); ++i) {
-          const bool is_reachable = gt.cells[gt.Index(i, j, k)] == world::GroundTruth::kReachable;
+          const bool is_reachable = gt.Get(i, j, k) == world::GroundTruth::kReachable;
           expected += in_free_space(gt.Centre(i, j, k));
           reachable += is_reachable;
           // Closed: the bounds are the mesh's box grown by 1 m, so no reachable voxel may lie in

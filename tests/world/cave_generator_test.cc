@@ -92,7 +92,7 @@ int ShellComponents(const GroundTruth& gt, const Vec3& p, double r1, double r2, 
   auto in_shell = [&](int i, int j, int k) {
     if (i < 0 || j < 0 || k < 0 || i >= gt.dims.x() || j >= gt.dims.y() || k >= gt.dims.z()) return false;
     const double d = (gt.Centre(i, j, k) - p).norm();
-    return d >= r1 && d <= r2 && gt.cells[gt.Index(i, j, k)] == GroundTruth::kReachable;
+    return d >= r1 && d <= r2 && gt.Get(i, j, k) == GroundTruth::kReachable;
   };
   std::map<std::tuple<int, int, int>, bool> seen;
   int components = 0;
@@ -192,7 +192,7 @@ TEST(CaveGenerator, MultilevelHasShafts) {
   bool top = false;
   for (int k = gt.dims.z() * 2 / 3; k < gt.dims.z() && !top; ++k)
     for (int j = 0; j < gt.dims.y() && !top; ++j)
-      for (int i = 0; i < gt.dims.x() && !top; ++i) top = gt.cells[gt.Index(i, j, k)] == GroundTruth::kReachable;
+      for (int i = 0; i < gt.dims.x() && !top; ++i) top = gt.Get(i, j, k) == GroundTruth::kReachable;
   EXPECT_TRUE(top);
 }
 

@@ -39,6 +39,43 @@ void ExpectBoxCount(int64_t count, const Vec3& size, double r) {
   EXPECT_LE(count, hi);
 }
 
+// The bricked grid against the dense array it packs: every voxel reads back, on dims that are
+// not multiples of the brick edge, and only the bricks holding more than one value are stored.
+TEST(BrickedGrid, ReadsBackEveryVoxelAndStoresOnlyMixedBricks) {
+  const Eigen::Vector3i dims(19, 8, 13);  // bricks: 3 x 1 x 2, the last in x and z partial
+  std::vector<uint8_t> dense(static_cast<size_t>(dims.prod()), 7);
+  const auto at = [&](int i, int j, int k) -> uint8_t& { return dense[(static_cast<size_t>(k) * 8 + j) * 19 + i]; };
+  at(3, 2, 1) = 1;              // brick (0, 0, 0) mixed
+  at(17, 7, 12) = 2;            // brick (2, 0, 1), partial in x and z: mixed
+  for (int k = 8; k < 13; ++k)  // brick (1, 0, 1): every voxel 9, a uniform brick of another value
+    for (int j = 0; j < 8; ++j)
+      for (int i = 8; i < 16; ++i) at(i, j, k) = 9;
+  std::vector<BrickedGrid> grids;
+  for (int threads : {1, 2}) {
+    tbb::global_control c(tbb::global_control::max_allowed_parallelism, threads);
+    grids.push_back(BrickedGrid::Build(dims, [&](const Eigen::Vector3i& lo, uint8_t* out) {
+      for (int z = 0; z < 8; ++z)
+        for (int y = 0; y < 8; ++y)
+          for (int x = 0; x < 8; ++x) {
+            const Eigen::Vector3i v = lo + Eigen::Vector3i(x, y, z);
+            // Outside the grid the value is meant to be ignored: write one that differs.
+            out[(z * 8 + y) * 8 + x] = (v.array() < dims.array()).all() ? at(v.x(), v.y(), v.z()) : 200;
+          }
+    }));
+  }
+  const BrickedGrid& g = grids[0];
+  EXPECT_EQ(g, grids[1]);
+  EXPECT_EQ(g.num_voxels(), dense.size());
+  EXPECT_EQ(g.num_stored_bricks(), 2u);
+  EXPECT_EQ(g.bytes(), 6 * sizeof(uint32_t) + 2 * 512u);
+  for (int k = 0; k < dims.z(); ++k)
+    for (int j = 0; j < dims.y(); ++j)
+      for (int i = 0; i < dims.x(); ++i) ASSERT_EQ(g.Get(i, j, k), at(i, j, k)) << i << " " << j << " " << k;
+  const BrickedGrid u = BrickedGrid::Uniform(dims, 5);
+  EXPECT_EQ(u.num_stored_bricks(), 0u);
+  EXPECT_EQ(u.Get(18, 7, 12), 5);
+}
+
 TEST(GroundTruth, BoxRoomCountIsExact) {
   const Vec3 lo(0.05, 0.1, 0.2), hi(4.05, 3.17, 2.73);
   const World w = MakeWorld(testing::BoxMesh(lo, hi), Vec3(2, 1.5, 1.2));
@@ -51,7 +88,7 @@ TEST(GroundTruth, BoxRoomCountIsExact) {
     for (int k = 0; k < gt.dims.z(); ++k)
       for (int j = 0; j < gt.dims.y(); ++j)
         for (int i = 0; i < gt.dims.x(); ++i)
-          if (gt.cells[gt.Index(i, j, k)] == GroundTruth::kFree) {
+          if (gt.Get(i, j, k) == GroundTruth::kFree) {
             EXPECT_LT(scene.ClosestDistance(gt.Centre(i, j, k), 1.0), 1e-5) << r;
           }
     EXPECT_DOUBLE_EQ(gt.volume_m3, gt.reachable_voxels * r * r * r);

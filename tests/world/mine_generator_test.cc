@@ -61,7 +61,7 @@ TEST(MineGeneratorTest, DriftsRampsAndConnectivityOnTheMesh) {
   const int upper_k = static_cast<int>((o.first_floor_m + o.level_spacing_m + 1.0) / 0.5);
   for (int k = upper_k; k < gt.dims.z(); ++k)
     for (int j = 0; j < gt.dims.y(); ++j)
-      for (int i = 0; i < gt.dims.x(); ++i) upper += gt.cells[gt.Index(i, j, k)] == GroundTruth::kReachable;
+      for (int i = 0; i < gt.dims.x(); ++i) upper += gt.Get(i, j, k) == GroundTruth::kReachable;
   EXPECT_GT(upper, gt.reachable_voxels / 4);  // the upper level is reached from the lower
   EXPECT_GT(gt.reachable_voxels, 0.95 * gt.free_voxels);
   // The ramps as the generator records them (that they join the levels is checked above).
