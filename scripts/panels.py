@@ -83,15 +83,17 @@ def main():
         return 2
     h, w = images[0].shape[:2]
     n = len(images)
-    fig, axes = plt.subplots(1, n, figsize=(n * w / 100, h / 100 + 0.9), dpi=100, squeeze=False)
+    worlds = sorted({p[3] for p in panels if p[3]})
+    title_in = 0.6 if worlds else 0.0  # a strip above the panels' titles for the world's name
+    height_in = h / 100 + 0.9 + title_in
+    fig, axes = plt.subplots(1, n, figsize=(n * w / 100, height_in), dpi=100, squeeze=False)
     for ax, img, (_, planner, text, _) in zip(axes[0], images, panels):
         ax.imshow(img)
         ax.set_axis_off()
         ax.set_title(f"{planner}\n{text}", fontsize=20)
-    worlds = sorted({p[3] for p in panels if p[3]})
     if worlds:
         fig.suptitle(", ".join(worlds), fontsize=22)
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0, 1, 1 - title_in / height_in))
     tmp = args.out + ".tmp.png"
     fig.savefig(tmp)
     os.replace(tmp, args.out)  # nothing half-written at --out
