@@ -69,7 +69,11 @@ done
   echo
   echo "Regenerate with \`scripts/paper_table.sh\` (docs/fidelity.md reads these tables)."
   echo
-  echo "- binary: $("$bin" --version), commit $(git -C "$root" rev-parse --short HEAD 2>/dev/null || echo unknown)"
+  # The build that flew the runs, from their own summary.json (a resumed sweep keeps older runs).
+  echo "- flown by: $(python3 -c 'import json, sys
+revs = sorted({json.load(open(f))["provenance"].get("git_revision", "unknown") for f in sys.argv[1:]})
+print("cavebench built at " + ", ".join(revs))' "$sweeps"/paper_table*/cells/*/summary.json)"
+  echo "- tables made at commit $(git -C "$root" rev-parse --short HEAD 2>/dev/null || echo unknown)"
   echo "- made: $(date -u +%Y-%m-%dT%H:%MZ)"
   echo "- ltu_cave/: scenarios/paper_table.yaml (the paper's own cave)"
   echo "- paper_cave_large/: scenarios/paper_table_generated.yaml (the larger generated cave)"
