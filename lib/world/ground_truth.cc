@@ -8,6 +8,7 @@
 #include <atomic>
 #include <cmath>
 #include <map>
+#include <stdexcept>
 
 #include "core/error.h"
 #include "world/mesh_io.h"
