@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <unordered_map>
+#include <unordered_set>
 #include <vector>
 
 #include "core/geometry.h"
@@ -21,7 +22,10 @@ namespace cb::sim {
 // and leads out: walk the trail backwards to the most recent breadcrumb from which D*+ finds a
 // path to the goal, and fly the trail back to it, then that path. Loops on the way back are cut
 // (a cell met again truncates the retrace to its first visit; consecutive breadcrumbs are closer
-// than a voxel, so the retrace stays 26-connected). At most `max_tries` distinct cells are tried.
+// than a voxel, so the retrace stays 26-connected). At most `max_tries` distinct cells are tried,
+// each once: D*+ plans from cells and the map does not change during the walk, so a cell met again
+// (the trail crosses itself wherever the vehicle flew back and forth in the pocket) would get
+// D*+'s answer again, and counting it again would spend the budget before the walk gets out.
 struct Trail {
   static constexpr double kSpacingM = 0.25;
   std::vector<Vec3> points;
@@ -37,7 +41,7 @@ struct Trail {
                planning::PlanResult* plan, std::vector<Vec3>* retrace) const {
     std::unordered_map<uint64_t, size_t> first;  // cell -> index in *retrace
     retrace->assign(1, from);
-    uint64_t last_tried = ~0ull;
+    std::unordered_set<uint64_t> tried;
     int tries = 0;
     for (size_t i = points.size(); i-- > 0 && tries < max_tries;) {
       octomap::OcTreeKey k;
@@ -53,8 +57,7 @@ struct Trail {
       else
         first[key] = retrace->size();
       retrace->push_back(points[i]);
-      if (key == last_tried) continue;
-      last_tried = key;
+      if (!tried.insert(key).second) continue;
       ++tries;
       planning::PlanResult r = plan_from(points[i]);
       if (r.found()) {

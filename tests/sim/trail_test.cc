@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "../planning/grid_world.h"
@@ -215,17 +216,21 @@ TEST(Trail, RetraceGoesBackToTheLatestBreadcrumbOutsideThePocketAndCutsLoops) {
   EXPECT_EQ(retrace.back(), newest_out);
   // The loop is cut: x never increases again going back, and each cell appears once.
   for (size_t i = 2; i < retrace.size(); ++i) EXPECT_LE(retrace[i].x(), retrace[i - 1].x() + 1e-9) << i;
-  // One plan per change of cell along the walk back (counted here by brute force), not one per
-  // breadcrumb.
+  // One plan per distinct cell met along the walk back (counted here by brute force), not one per
+  // breadcrumb nor one per change of cell: the loop crosses cells the walk has already tried.
   int changes = 0;
   uint64_t last = ~0ull;
+  std::vector<uint64_t> distinct;
   for (size_t i = trail.points.size(); i-- > 0;) {
     octomap::OcTreeKey k;
     ASSERT_TRUE(map.Key(trail.points[i], &k));
-    if (mapping::PackKey(k) != last) ++changes, last = mapping::PackKey(k);
+    const uint64_t key = mapping::PackKey(k);
+    if (key != last) ++changes, last = key;
+    if (std::find(distinct.begin(), distinct.end(), key) == distinct.end()) distinct.push_back(key);
     if (trail.points[i].x() < 2.0) break;
   }
-  EXPECT_EQ(calls, changes);
+  EXPECT_EQ(calls, static_cast<int>(distinct.size()));
+  EXPECT_LT(calls, changes);
   EXPECT_LT(calls, static_cast<int>(trail.points.size()));
   // Each retraced point lies in a different cell, and consecutive ones in neighbouring cells.
   for (size_t i = 1; i < retrace.size(); ++i) {
@@ -256,6 +261,45 @@ TEST(Trail, RetraceGoesBackToTheLatestBreadcrumbOutsideThePocketAndCutsLoops) {
   };
   EXPECT_FALSE(trail.Retrace(map, here, never, 3, &plan, &retrace));
   EXPECT_EQ(calls, 3);
+}
+
+// A vehicle that flew back and forth in a pocket many times: walking back, the trail changes cell
+// far more often than the try budget, but it meets fewer distinct cells than the budget, and the
+// retrace reaches the way out. Oracle: the distinct and changed cells counted by brute force.
+TEST(Trail, RetraceBudgetCountsDistinctCellsNotRevisits) {
+  const Corridor corridor;
+  const mapping::OccupancyMap& map = corridor.map;
+  Trail trail;
+  for (double x = 0.1; x <= 2.5; x += 0.05) trail.Add(Vec3(x, 0.1, 0.1));
+  for (int pass = 0; pass < 10; ++pass) {  // ten round trips over x in [2.5, 4.5]
+    for (double x = 2.5; x <= 4.5; x += 0.05) trail.Add(Vec3(x, 0.1, 0.1));
+    for (double x = 4.5; x >= 2.5; x -= 0.05) trail.Add(Vec3(x, 0.1, 0.1));
+  }
+  int changes = 0;
+  uint64_t last = ~0ull;
+  std::vector<uint64_t> distinct;
+  for (size_t i = trail.points.size(); i-- > 0;) {
+    octomap::OcTreeKey k;
+    ASSERT_TRUE(map.Key(trail.points[i], &k));
+    const uint64_t key = mapping::PackKey(k);
+    if (key != last) ++changes, last = key;
+    if (std::find(distinct.begin(), distinct.end(), key) == distinct.end()) distinct.push_back(key);
+    if (trail.points[i].x() < 2.0) break;
+  }
+  const int budget = 20;
+  ASSERT_GT(changes, budget);
+  ASSERT_LE(static_cast<int>(distinct.size()), budget);
+  int calls = 0;
+  auto plan_from = [&](const Vec3& b) {
+    ++calls;
+    return b.x() < 2.0 ? Found(b) : Isolated();  // the pocket is x >= 2 m
+  };
+  planning::PlanResult plan;
+  std::vector<Vec3> retrace;
+  ASSERT_TRUE(trail.Retrace(map, Vec3(2.5, 0.1, 0.1), plan_from, budget, &plan, &retrace));
+  EXPECT_TRUE(plan.found());
+  EXPECT_LT(retrace.back().x(), 2.0);
+  EXPECT_EQ(calls, static_cast<int>(distinct.size()));
 }
 
 // The goal shift of path_planner.unseen_surfaces: a goal over an unseen floor beside rock goes to
