@@ -76,16 +76,17 @@ BrickedGrid BrickedGrid::Build(const Eigen::Vector3i& dims,
         }
     }
   });
+  size_t total = 0;
+  for (const auto& pool : pools) total += pool.size() / kBrickCells;
+  if (total >= kUniform) throw std::length_error("BrickedGrid: more than 2^31 stored bricks");
   size_t stored = 0;
   for (int bz = 0; bz < layers; ++bz) {
-    const size_t offset = stored;
     for (size_t b = 0; b < per_layer; ++b) {
       uint32_t& entry = g.table_[bz * per_layer + b];
-      if (!(entry & kUniform)) entry += static_cast<uint32_t>(offset);
+      if (!(entry & kUniform)) entry += static_cast<uint32_t>(stored);
     }
     stored += pools[static_cast<size_t>(bz)].size() / kBrickCells;
   }
-  if (stored >= kUniform) throw std::length_error("BrickedGrid: more than 2^31 stored bricks");
   g.pool_.reserve(stored * kBrickCells);
   for (auto& pool : pools) {
     g.pool_.insert(g.pool_.end(), pool.begin(), pool.end());

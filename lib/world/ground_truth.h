@@ -33,8 +33,8 @@
 //
 // The cells are kept in 8x8x8 bricks (BrickedGrid): a cave fills a small part of its bounds, so
 // most bricks are uniform (all rock, or all free inside a gallery) and are held as one value, and
-// the lookups of one scan, which lie near one another, fall in a few 512-byte bricks rather than
-// across a grid the size of the bounds.
+// the grid takes a fraction of a byte per voxel of the bounds. A lookup reads the brick's entry in
+// the table and, in a brick that is not uniform, one byte of its 512.
 #pragma once
 
 #include <cstdint>
