@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <cstdint>
 #include <unordered_map>
-#include <unordered_set>
 #include <vector>
 
 #include "core/geometry.h"
@@ -39,9 +38,10 @@ struct Trail {
   template <class PlanFrom>
   bool Retrace(const mapping::OccupancyMap& map, const Vec3& from, PlanFrom&& plan_from, int max_tries,
                planning::PlanResult* plan, std::vector<Vec3>* retrace) const {
-    std::unordered_map<uint64_t, size_t> first;  // cell -> index in *retrace
+    // Every cell met so far -> index of its first visit in *retrace. A cell enters it when first
+    // met, and that is when it is tried, so it also holds the cells already tried.
+    std::unordered_map<uint64_t, size_t> first;
     retrace->assign(1, from);
-    std::unordered_set<uint64_t> tried;
     int tries = 0;
     for (size_t i = points.size(); i-- > 0 && tries < max_tries;) {
       octomap::OcTreeKey k;
@@ -50,14 +50,15 @@ struct Trail {
       // A cell met again: cut the loop back to its first visit (if that visit was not itself cut
       // away by a later loop; then this is a first visit again).
       const auto it = first.find(key);
+      const bool met_before = it != first.end();
       octomap::OcTreeKey there;
-      if (it != first.end() && it->second < retrace->size() && map.Key((*retrace)[it->second], &there) &&
+      if (met_before && it->second < retrace->size() && map.Key((*retrace)[it->second], &there) &&
           mapping::PackKey(there) == key)
         retrace->resize(it->second);
       else
         first[key] = retrace->size();
       retrace->push_back(points[i]);
-      if (!tried.insert(key).second) continue;
+      if (met_before) continue;  // tried when first met
       ++tries;
       planning::PlanResult r = plan_from(points[i]);
       if (r.found()) {

@@ -188,6 +188,29 @@ planning::PlanResult Isolated() {
   return r;
 }
 
+// The oracle of the walk back along a trail, by brute force: from the newest breadcrumb to the
+// first one with x below `out_x` (included), how often the cell changes and how many distinct
+// cells are met.
+struct CellsBack {
+  int changes = 0;
+  int distinct = 0;
+};
+CellsBack CountCellsBack(const mapping::OccupancyMap& map, const Trail& trail, double out_x) {
+  CellsBack back;
+  uint64_t last = ~0ull;
+  std::vector<uint64_t> seen;
+  for (size_t i = trail.points.size(); i-- > 0;) {
+    octomap::OcTreeKey k;
+    EXPECT_TRUE(map.Key(trail.points[i], &k)) << i;
+    const uint64_t key = mapping::PackKey(k);
+    if (key != last) ++back.changes, last = key;
+    if (std::find(seen.begin(), seen.end(), key) == seen.end()) seen.push_back(key);
+    if (trail.points[i].x() < out_x) break;
+  }
+  back.distinct = static_cast<int>(seen.size());
+  return back;
+}
+
 TEST(Trail, RetraceGoesBackToTheLatestBreadcrumbOutsideThePocketAndCutsLoops) {
   const Corridor corridor;
   const mapping::OccupancyMap& map = corridor.map;
@@ -218,19 +241,9 @@ TEST(Trail, RetraceGoesBackToTheLatestBreadcrumbOutsideThePocketAndCutsLoops) {
   for (size_t i = 2; i < retrace.size(); ++i) EXPECT_LE(retrace[i].x(), retrace[i - 1].x() + 1e-9) << i;
   // One plan per distinct cell met along the walk back (counted here by brute force), not one per
   // breadcrumb nor one per change of cell: the loop crosses cells the walk has already tried.
-  int changes = 0;
-  uint64_t last = ~0ull;
-  std::vector<uint64_t> distinct;
-  for (size_t i = trail.points.size(); i-- > 0;) {
-    octomap::OcTreeKey k;
-    ASSERT_TRUE(map.Key(trail.points[i], &k));
-    const uint64_t key = mapping::PackKey(k);
-    if (key != last) ++changes, last = key;
-    if (std::find(distinct.begin(), distinct.end(), key) == distinct.end()) distinct.push_back(key);
-    if (trail.points[i].x() < 2.0) break;
-  }
-  EXPECT_EQ(calls, static_cast<int>(distinct.size()));
-  EXPECT_LT(calls, changes);
+  const CellsBack back = CountCellsBack(map, trail, 2.0);
+  EXPECT_EQ(calls, back.distinct);
+  EXPECT_LT(calls, back.changes);
   EXPECT_LT(calls, static_cast<int>(trail.points.size()));
   // Each retraced point lies in a different cell, and consecutive ones in neighbouring cells.
   for (size_t i = 1; i < retrace.size(); ++i) {
@@ -275,20 +288,10 @@ TEST(Trail, RetraceBudgetCountsDistinctCellsNotRevisits) {
     for (double x = 2.5; x <= 4.5; x += 0.05) trail.Add(Vec3(x, 0.1, 0.1));
     for (double x = 4.5; x >= 2.5; x -= 0.05) trail.Add(Vec3(x, 0.1, 0.1));
   }
-  int changes = 0;
-  uint64_t last = ~0ull;
-  std::vector<uint64_t> distinct;
-  for (size_t i = trail.points.size(); i-- > 0;) {
-    octomap::OcTreeKey k;
-    ASSERT_TRUE(map.Key(trail.points[i], &k));
-    const uint64_t key = mapping::PackKey(k);
-    if (key != last) ++changes, last = key;
-    if (std::find(distinct.begin(), distinct.end(), key) == distinct.end()) distinct.push_back(key);
-    if (trail.points[i].x() < 2.0) break;
-  }
+  const CellsBack back = CountCellsBack(map, trail, 2.0);
   const int budget = 20;
-  ASSERT_GT(changes, budget);
-  ASSERT_LE(static_cast<int>(distinct.size()), budget);
+  ASSERT_GT(back.changes, budget);
+  ASSERT_LE(back.distinct, budget);
   int calls = 0;
   auto plan_from = [&](const Vec3& b) {
     ++calls;
@@ -299,7 +302,7 @@ TEST(Trail, RetraceBudgetCountsDistinctCellsNotRevisits) {
   ASSERT_TRUE(trail.Retrace(map, Vec3(2.5, 0.1, 0.1), plan_from, budget, &plan, &retrace));
   EXPECT_TRUE(plan.found());
   EXPECT_LT(retrace.back().x(), 2.0);
-  EXPECT_EQ(calls, static_cast<int>(distinct.size()));
+  EXPECT_EQ(calls, back.distinct);
 }
 
 // The goal shift of path_planner.unseen_surfaces: a goal over an unseen floor beside rock goes to
