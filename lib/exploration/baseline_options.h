@@ -49,7 +49,14 @@ struct MbplannerOptions {
 
   /// Gain model: LiDAR ray set from each vertex.
   // The cave config's VLP16 gain sensor (mbplanner_cave_config.yaml:78-82).
-  double gain_range_m = 20.0;             // `max_range` 20
+  double gain_range_m = 20.0;  // `max_range` 20
+  /// The project's own translation: the gain rays end at min(gain_range_m, map.insert_range_m),
+  /// so a view counts only voxels the shared map would fill from there. mbplanner_ros counts 20 m
+  /// inside a map that integrates rays to 50 m, so every voxel it counts is one its map fills;
+  /// the shared map inserts to 10 m, and beyond that a view's unknown voxels stay unknown.
+  /// true by default (docs/fidelity.md, section 2, "Gain model"); false: the rays run the whole
+  /// gain_range_m.
+  bool gain_within_insert_range = true;
   double gain_horizontal_step_deg = 5.0;  // `resolution` [5 deg, 3 deg]
   double gain_vertical_fov_deg = 10.0;    // `fov` [2 pi, pi/18]
   double gain_vertical_step_deg = 3.0;
@@ -114,6 +121,8 @@ struct MbplannerOptions {
     v("safety_distance_m", safety_distance_m, "no occupied voxel closer to a primitive (m)", Check::Positive());
     v("allow_unknown", allow_unknown, "let primitives enter unknown voxels");
     v("gain_range_m", gain_range_m, "gain ray length (m)", Check::Positive());
+    v("gain_within_insert_range", gain_within_insert_range,
+      "project's own: gain rays end at min(gain_range_m, map.insert_range_m), the range a view fills");
     v("gain_horizontal_step_deg", gain_horizontal_step_deg, "gain ray azimuth step (deg)",
       Check::Interval(0.0, 360.0, true, false));
     v("gain_vertical_fov_deg", gain_vertical_fov_deg, "gain ray vertical FOV (deg)", Check::Range(0.0, 180.0));

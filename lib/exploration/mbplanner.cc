@@ -55,8 +55,10 @@ ViewGain MbPlanner::Gain(const mapping::OccupancyMap& map, const Aabb& bounds, c
   scratch_keys_.clear();
   octomap::KeyRay ray;
   const octomap::point3d origin(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()));
+  const double insert_range = map.options().insert_range_m;
+  const double range = opt_.gain_within_insert_range ? std::min(opt_.gain_range_m, insert_range) : opt_.gain_range_m;
   for (const Vec3& d : rays_) {
-    const Vec3 e = p + d * opt_.gain_range_m;
+    const Vec3 e = p + d * range;
     if (!tree.computeRayKeys(
             origin, octomap::point3d(static_cast<float>(e.x()), static_cast<float>(e.y()), static_cast<float>(e.z())),
             ray))
@@ -77,10 +79,12 @@ ViewGain MbPlanner::Gain(const mapping::OccupancyMap& map, const Aabb& bounds, c
     const octomap::OcTreeKey k(static_cast<uint16_t>(key_bits & 0xFFFF),
                                static_cast<uint16_t>((key_bits >> 16) & 0xFFFF),
                                static_cast<uint16_t>((key_bits >> 32) & 0xFFFF));
-    if (!bounds.Contains(map.Center(k))) continue;
+    const Vec3 c = map.Center(k);
+    if (!bounds.Contains(c)) continue;
     switch (static_cast<mapping::VoxelState>(pk >> 56)) {
       case mapping::VoxelState::kUnknown:
         ++g.unknown;
+        if ((c - p).squaredNorm() > insert_range * insert_range) ++g.unknown_beyond_insert;
         break;
       case mapping::VoxelState::kFree:
         ++g.free;
@@ -193,6 +197,8 @@ std::vector<MbVertex> MbPlanner::BuildTree(const mapping::OccupancyMap& map, con
     const ViewGain g = Gain(map, bounds, tree[i].p);
     tree[i].gain = g.gain;
     tree[i].unknown_gain = opt_.unknown_voxel_gain * static_cast<double>(g.unknown);
+    tree[i].unknown_voxels = g.unknown;
+    tree[i].unknown_beyond_insert = g.unknown_beyond_insert;
   }
   return tree;
 }
@@ -421,10 +427,17 @@ Decision MbPlanner::Plan(const PlannerInput& in) {
   have_goal_ = true;
   d.kind = Decision::Kind::kGoal;
   d.goal = goal_;
+  // The unknown voxels the best path's views count, and how many of them no scan from there fills.
+  size_t path_unknown = 0, path_beyond = 0;
+  for (int j : path) {
+    path_unknown += tree[j].unknown_voxels;
+    path_beyond += tree[j].unknown_beyond_insert;
+  }
   std::ostringstream os;
   os << "mbplanner: tree of " << tree.size() << " vertices, best leaf score " << PathScore(tree, leaf)
      << " (best unknown gain " << best_vertex_gain << "), goal " << Fmt(goal_) << " at level "
-     << tree[goal_vertex].level << "; archive " << archive_.size();
+     << tree[goal_vertex].level << "; archive " << archive_.size() << "; best path's views: " << path_unknown
+     << " unknown voxels, " << path_beyond << " beyond the map's insertion range";
   d.reason = os.str();
   return d;
 }

@@ -23,7 +23,9 @@
 //   - each vertex's volumetric gain: a deterministic LiDAR ray set from the vertex (horizontal
 //     360° at gain_horizontal_step_deg, vertical ±gain_vertical_fov_deg/2 at gain_vertical_step_deg,
 //     by default the cave config's VLP16 gain model: 20 m, 10 deg, 5 x 3 deg steps) marched voxel by voxel up to
-//     gain_range_m, stopping at the first occupied voxel; each distinct voxel inside the exploration bounds counts once
+//     gain_range_m, or the map's insertion range when that is shorter (gain_within_insert_range, ours, on by
+//     default: voxels beyond it stay unknown whatever the view), stopping at the first occupied voxel; each
+//     distinct voxel inside the exploration bounds counts once
 //     per vertex, unknown × 50, free × 1, occupied × 0 (the published weights);
 //   - path score of each leaf: Σ over its root path's vertices of gain × exp(−λ·path length to
 //     the vertex) (λ = path_length_penalty_per_m; 0 in the cave config); the best leaf wins.
@@ -83,6 +85,10 @@ namespace cb::exploration {
 /// sum). Exposed for the tests' brute-force oracle.
 struct ViewGain {
   size_t unknown = 0, free = 0, occupied = 0;
+  /// Of `unknown`, the voxels whose centre lies beyond the map's insertion range from the view:
+  /// no scan from there fills them (a diagnostic; the gain counts them unless the rays are cut
+  /// there, MbplannerOptions::gain_within_insert_range).
+  size_t unknown_beyond_insert = 0;
   double gain = 0.0;
 };
 
@@ -93,9 +99,11 @@ struct MbVertex {
   Vec3 a = Vec3::Zero();  // acceleration of the edge into this vertex
   int parent = -1;
   int level = 0;
-  double path_length_m = 0.0;  // along the primitives from the root
-  double gain = 0.0;           // weighted sum of the voxels seen
-  double unknown_gain = 0.0;   // its unknown-voxel part (unknown count × unknown_voxel_gain)
+  double path_length_m = 0.0;        // along the primitives from the root
+  double gain = 0.0;                 // weighted sum of the voxels seen
+  double unknown_gain = 0.0;         // its unknown-voxel part (unknown count × unknown_voxel_gain)
+  size_t unknown_voxels = 0;         // ViewGain::unknown of its view
+  size_t unknown_beyond_insert = 0;  // ViewGain::unknown_beyond_insert of its view
   int children = 0;
 };
 

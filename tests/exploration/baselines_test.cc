@@ -54,28 +54,74 @@ uint64_t PackK(const octomap::OcTreeKey& k) { return uint64_t{k[0]} | (uint64_t{
 // ---- mbplanner -------------------------------------------------------------------------------
 
 TEST(MbplannerGain, EmptyMapCountsEveryVoxelTheRaysCross) {
-  // Oracle: march each ray in tiny steps and collect the voxels; all are unknown in an empty map.
+  // Oracle: march each ray in tiny steps over the whole gain range and collect the voxels; all
+  // are unknown in an empty map. The rays run the whole gain_range_m (20 m) here, beyond the
+  // map's 10 m insertion range.
   mapping::OccupancyMap map(MapOpts());
   MbplannerOptions o;
+  o.gain_within_insert_range = false;
   MbPlanner planner(o, 1.0, 1);
   const Vec3 p(0.3, 0.2, 0.1);
   Aabb bounds{Vec3::Constant(-100), Vec3::Constant(100)};
   const ViewGain g = planner.Gain(map, bounds, p);
   std::set<uint64_t> oracle;
+  size_t oracle_beyond = 0;  // voxels whose centre lies beyond the insertion range from p
   for (const Vec3& d : planner.gain_rays())
     for (double t = 0.0; t < o.gain_range_m - 0.5; t += 0.01) {
       octomap::OcTreeKey k;
       ASSERT_TRUE(map.Key(p + d * t, &k));
-      oracle.insert(PackK(k));
+      if (oracle.insert(PackK(k)).second && (map.Center(k) - p).norm() > MapOpts().insert_range_m) ++oracle_beyond;
     }
   EXPECT_EQ(g.free, 0u);
   EXPECT_EQ(g.occupied, 0u);
   // DDA traversal includes voxels a ray only grazes and the far end differs by under a voxel:
   // the counts agree within a few percent.
   EXPECT_NEAR(static_cast<double>(g.unknown), static_cast<double>(oracle.size()), 0.06 * oracle.size());
+  EXPECT_NEAR(static_cast<double>(g.unknown_beyond_insert), static_cast<double>(oracle_beyond), 0.06 * oracle_beyond);
+  // Rays spread with distance, so most of a 20 m view's voxels lie beyond 10 m.
+  EXPECT_GT(g.unknown_beyond_insert, g.unknown / 2);
   EXPECT_DOUBLE_EQ(g.gain, 50.0 * static_cast<double>(g.unknown));
   // 360 / 5 = 72 azimuths; elevations from -5 deg in 3 deg steps up to +5: -5, -2, 1, 4.
   EXPECT_EQ(planner.gain_rays().size(), 72u * 4u);
+}
+
+TEST(MbplannerGain, WithinInsertRangeCountsWhatTheMapsRangeCounts) {
+  // gain_within_insert_range (the default) ends the rays at min(gain_range_m, insert_range_m):
+  // with a 20 m gain range over a 10 m map it counts exactly what a 10 m gain range counts, and
+  // raising the map's range to 15 m lets the rays run 15 m.
+  mapping::OccupancyMap map(MapOpts());
+  const Aabb room{Vec3(0.25, 0.25, 0.25), Vec3(30.25, 30.25, 6.25)};
+  ScanRoom(map, room, Vec3(6, 6, 3));  // known around (6, 6, 3), unknown beyond about 10 m
+  Aabb bounds{Vec3::Constant(-100), Vec3::Constant(100)};
+  const Vec3 p(8.3, 7.2, 3.1);
+  MbplannerOptions clamp;
+  ASSERT_TRUE(clamp.gain_within_insert_range);
+  ASSERT_DOUBLE_EQ(clamp.gain_range_m, 20.0);
+  MbplannerOptions ten;
+  ten.gain_within_insert_range = false;
+  ten.gain_range_m = 10.0;
+  MbPlanner a(clamp, 1.0, 1), b(ten, 1.0, 1);
+  const ViewGain ga = a.Gain(map, bounds, p), gb = b.Gain(map, bounds, p);
+  EXPECT_EQ(ga.unknown, gb.unknown);
+  EXPECT_EQ(ga.free, gb.free);
+  EXPECT_EQ(ga.occupied, gb.occupied);
+  EXPECT_DOUBLE_EQ(ga.gain, gb.gain);
+  EXPECT_GT(ga.unknown, 0u);
+  EXPECT_GT(ga.free, 0u);
+
+  mapping::MapOptions wide = MapOpts();
+  wide.insert_range_m = 15.0;
+  mapping::OccupancyMap map15(wide);
+  ScanRoom(map15, room, Vec3(6, 6, 3));
+  ten.gain_range_m = 15.0;
+  // Fresh planners: a planner caches voxel states per map update, for the one map it plans on.
+  MbPlanner a15(clamp, 1.0, 1), c(ten, 1.0, 1);
+  const ViewGain g15 = a15.Gain(map15, bounds, p), gc = c.Gain(map15, bounds, p);
+  EXPECT_EQ(g15.unknown, gc.unknown);
+  EXPECT_EQ(g15.free, gc.free);
+  EXPECT_EQ(g15.occupied, gc.occupied);
+  // Longer rays over the same room reach more voxels.
+  EXPECT_GT(g15.unknown + g15.free + g15.occupied, ga.unknown + ga.free + ga.occupied);
 }
 
 TEST(MbplannerGain, ClosedKnownRoomHasNoUnknownAndRaysStopAtWalls) {
