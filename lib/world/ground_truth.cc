@@ -98,7 +98,7 @@ BrickedGrid BrickedGrid::Build(const Eigen::Vector3i& dims,
 namespace {
 
 // The per-voxel byte of ComputeGroundTruth: a triangle touches the voxel (kTouched); its centre
-// lies closer than a tenth of a voxel to the mesh (kNotClear); it joins the reachable space next
+// lies too close to the mesh to take part in the flood (kNotClear, step 4); it joins the reachable space next
 // to the flood (kAccept); from bit kVoteShift, its parity votes (0-3: on how many axes a column
 // through its centre crossed the mesh an odd number of times before it); and it is reachable
 // (kReached).
@@ -354,17 +354,19 @@ GroundTruth ComputeGroundTruth(const World& world, const EmbreeScene& scene, dou
 
   // 4. The flood: 6-connected, breadth-first and sequential (the order is fixed). Two voxels no
   // triangle touches connect (the segment between their centres lies in their two cubes). A
-  // touched voxel takes part only when its centre is at least kClearFraction * r from the mesh,
-  // and connects to a neighbour when the segment between their centres crosses no triangle. So
-  // the flood crosses no wall however thin, and threads no gap narrower than about half a voxel
-  // (seams of tiles whose ends do not quite match), while passages a voxel or two wide still join.
-  constexpr double kClearFraction = 0.1;
+  // touched voxel takes part only when its centre is at least `clear` from the mesh, and connects
+  // to a neighbour when the segment between their centres crosses no triangle. So the flood
+  // crosses no wall however thin. A voxel no triangle touches has its whole cube clear, so it fits
+  // only in a gap wider than a voxel; a touched one in a gap of width w lies within w / 2 of a
+  // side: with clear = max(r / 10, min_gap_m / 2) the flood threads no gap narrower than both
+  // min_gap_m and a voxel (cracks, and seams of tiles whose ends do not quite match), while
+  // passages a voxel or two wide still join.
+  const double clear = std::max(0.1 * r, 0.5 * world.min_gap_m);
   tbb::parallel_for(tbb::blocked_range<size_t>(0, n), [&](const tbb::blocked_range<size_t>& range) {
     for (size_t c = range.begin(); c < range.end(); ++c) {
       if (!(surface[c] & kTouched)) continue;
       const Eigen::Vector3i q = ijk_of(static_cast<int64_t>(c));
-      if (scene.ClosestDistance(gt.Centre(q.x(), q.y(), q.z()), kClearFraction * r) < kClearFraction * r)
-        surface[c] |= kNotClear;
+      if (scene.ClosestDistance(gt.Centre(q.x(), q.y(), q.z()), clear) < clear) surface[c] |= kNotClear;
     }
   });
   std::vector<int64_t> queue;

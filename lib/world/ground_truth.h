@@ -3,11 +3,12 @@
 // cut into cubic voxels aligned to multiples of the resolution (as OctoMap's keys are), so each
 // map voxel is one ground-truth cell. Every voxel a triangle touches is found by an exact triangle/cube test. The
 // reachable free space is a 6-connected flood fill from the start: voxels no triangle touches
-// connect freely; a touched voxel joins when its centre is at least a tenth of a voxel from the mesh
-// and the segment from its neighbour's centre crosses no triangle (cast with Embree). Then every
-// touched voxel whose centre a flooded voxel among its 26 neighbours sees is added (its centre is
-// on the free side). So a wall thinner than a voxel holds and a seam gap narrower than about a fifth
-// of a voxel is not threaded; walls of overlapping tiles block only where they are (the space inside
+// connect freely; a touched voxel joins when its centre is at least max(a tenth of a voxel, half
+// the world's min_gap_m) from the mesh and the segment from its neighbour's centre crosses no
+// triangle (cast with Embree). Then every touched voxel whose centre a flooded voxel among its 26
+// neighbours sees is added (its centre is on the free side). So a wall thinner than a voxel holds
+// and a gap narrower than both min_gap_m (0.3 m by default) and a voxel, a crack or a tile seam, is
+// not threaded; walls of overlapping tiles block only where they are (the space inside
 // an overlap counts and the flood crosses seams); duplicate faces change nothing; where the mesh
 // is open the free space runs on to the bounds, which close it. The start is seeded at the
 // nearest voxel of its 5x5x5 neighbourhood clear of the mesh that it sees.

@@ -66,6 +66,7 @@ World LoadWorld(const std::string& world_yaml_path) {
   w.file = world_yaml_path;
   w.name = wf.name.empty() ? fs::path(world_yaml_path).stem().string() : wf.name;
   w.start = wf.start;
+  w.min_gap_m = wf.min_gap_m;
   const fs::path dir = fs::path(world_yaml_path).parent_path();
   for (size_t i = 0; i < wf.meshes.size(); ++i) {
     const MeshInstance& inst = wf.meshes[i];

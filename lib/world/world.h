@@ -36,13 +36,19 @@ struct MeshInstance {
   }
 };
 
+/// The default of `min_gap_m`: a crack narrower than 0.3 m admits no MAV, and the seams where
+/// imported tiles meet (the LTU cave's) open narrower gaps onto the rock around the tiles, which a
+/// 0.3 m flood would otherwise fill.
+inline constexpr double kDefaultMinGapM = 0.3;
+
 /// The world file as written (its schema).
 struct WorldFile {
-  std::string name;                  // defaults to the file's stem when empty
-  std::vector<MeshInstance> meshes;  // at least one
-  Pose start;                        // vehicle start, world frame
-  Aabb bounds;                       // exploration bounds; derived from the meshes when absent
-                                     // (they close an open mesh, and missions stay inside them)
+  std::string name;                    // defaults to the file's stem when empty
+  std::vector<MeshInstance> meshes;    // at least one
+  Pose start;                          // vehicle start, world frame
+  Aabb bounds;                         // exploration bounds; derived from the meshes when absent
+                                       // (they close an open mesh, and missions stay inside them)
+  double min_gap_m = kDefaultMinGapM;  // see World::min_gap_m
 
   template <class V>
   void Visit(V& v) {
@@ -50,6 +56,10 @@ struct WorldFile {
     v("meshes", meshes, "mesh instances composing the world", Check::NonEmpty());
     v("start", start, "vehicle start pose: x, y, z (m), roll, pitch, yaw (rad)");
     v("bounds", bounds, "exploration bounds {min: [x,y,z], max: [x,y,z]} (m); meshes' box if absent");
+    v("min_gap_m", min_gap_m,
+      "the ground truth's flood threads no gap narrower than this and than a voxel (m): cracks and tile "
+      "seams no MAV flies through",
+      Check::Range(0.0, 10.0));
   }
 };
 
@@ -60,6 +70,8 @@ struct World {
   TriangleMesh mesh;
   Pose start;
   Aabb bounds;
+  /// The ground truth's flood (ground_truth.h) threads no gap narrower than both this and one voxel.
+  double min_gap_m = kDefaultMinGapM;
 };
 
 /// Largest coordinate magnitude (m) a world's bounds may reach: beyond it single-precision rays

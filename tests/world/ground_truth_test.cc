@@ -214,6 +214,36 @@ TEST(GroundTruth, SeamGapNarrowerThanAVoxelIsNotThreaded) {
   }
 }
 
+TEST(GroundTruth, GapNarrowerThanMinGapIsNotThreaded) {
+  // Tile A's tube ends 0.2 m inside tile B's wider tube; between A's wall at y = -0.05 and B's at
+  // y = -0.25 a 0.2 m slot runs from B's inside back past B's open start (x = 5.0) to the rock
+  // around A. At 0.3 m a voxel centre (y = -0.15) lies in the slot, 0.1 m from both walls: the
+  // flood threads it unless the world's min_gap_m exceeds 0.2 m.
+  TriangleMesh mesh = OpenTube(0.05, 5.2, Vec3(0, -0.05, -0.05), Vec3(0, 2.05, 2.05));
+  mesh.Append(OpenTube(5.0, 10.05, Vec3(0, -0.25, -0.25), Vec3(0, 2.25, 2.25)));
+  mesh.Append(QuadX(0.05, Vec3(0, -0.05, -0.05), Vec3(0, 2.05, 2.05)));
+  mesh.Append(QuadX(10.05, Vec3(0, -0.25, -0.25), Vec3(0, 2.25, 2.25)));
+  World w = MakeWorld(mesh, Vec3(1, 1, 1));
+  w.bounds = Aabb{Vec3(-1, -1, -1), Vec3(11, 3, 3)};
+  const EmbreeScene scene(w.mesh);
+  const double r = 0.3;
+  const Vec3 around_a(2, -0.6, 1.0), in_b(9, 1.0, 1.0);
+  w.min_gap_m = 0.0;  // a tenth of a voxel only: the slot is threaded
+  const GroundTruth open = ComputeGroundTruth(w, scene, r);
+  EXPECT_EQ(open.At(in_b), GroundTruth::kReachable);
+  EXPECT_EQ(open.At(around_a), GroundTruth::kReachable) << "the slot leads out";
+  for (double gap : {0.3, kDefaultMinGapM}) {
+    w.min_gap_m = gap;
+    const GroundTruth gt = ComputeGroundTruth(w, scene, r);
+    EXPECT_EQ(gt.At(in_b), GroundTruth::kReachable) << gap;
+    EXPECT_NE(gt.At(around_a), GroundTruth::kReachable) << gap;
+    // The two tubes' insides (A up to B's start, then B), within a voxel layer of their walls.
+    const double inside = 5.0 * 2.1 * 2.1 + 5.05 * 2.5 * 2.5;
+    EXPECT_LT(gt.volume_m3, inside) << gap;
+    EXPECT_GT(gt.volume_m3, 0.6 * inside) << gap;
+  }
+}
+
 TEST(GroundTruth, WallThinnerThanAVoxelSeparatesItsSides) {
   // A closed room [0.05, 6.05] x [0.1, 3.1] x [0.2, 3.2] split at x = 3 by a partition: once a slab
   // 0.1 m thick (a closed box touching the room's walls), once a single surface. At 0.5 m no voxel

@@ -74,6 +74,9 @@ TEST(LoadWorld, ExplicitBoundsAndDefaultName) {
   EXPECT_EQ(w.name, "cave_a");
   EXPECT_EQ(w.bounds.min, Vec3(-1, -1, -1));
   EXPECT_EQ(w.bounds.max, Vec3(3, 2, 2));
+  EXPECT_DOUBLE_EQ(w.min_gap_m, kDefaultMinGapM);
+  WriteText(dir / "cave_b.yaml", "meshes: [{file: tiles/box.obj}]\nstart: {x: 1, y: 0.5, z: 0.5}\nmin_gap_m: 0.5\n");
+  EXPECT_DOUBLE_EQ(LoadWorld((dir / "cave_b.yaml").string()).min_gap_m, 0.5);
 }
 
 struct BadWorld {
@@ -126,6 +129,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadWorld{"bounds_not_list",
                  "meshes: [{file: tiles/box.obj}]\nstart: {x: 1, y: 0.5, z: 0.5}\nbounds: {min: 0, max: [1, 1, 1]}\n",
                  "bounds.min"},
+        BadWorld{"negative_min_gap",
+                 "meshes: [{file: tiles/box.obj}]\nstart: {x: 1, y: 0.5, z: 0.5}\nmin_gap_m: -0.1\n", "min_gap_m"},
         BadWorld{"not_yaml", "meshes: [{file: tiles/box.obj\nstart: {{{\n", ""}),
     [](const auto& p) { return std::string(p.param.name); });
 
