@@ -69,9 +69,17 @@ inline bool ClimbMeetsSuspectedRock(const mapping::OccupancyMap& map, const Vec3
 // start (the vehicle is already there) do not cut. Returns the last clear point kept, or NaN
 // when nothing was cut. body_radius_m = 0 checks the centre only. Only the first horizon_m of
 // path are examined (a path that reaches past it is not cut for what lies beyond).
+//
+// probe_surfaces (mission.blind_probe_surfaces, the project's own, off by default): on a steep
+// segment a probe in a free voxel whose neighbour beyond it in the climb (below it on the way
+// down, above on the way up) is unknown counts as unknown too. Such a voxel was carved free by
+// rays that crossed part of it, and the floor (or ceiling) under it was never returned: the rock
+// can lie anywhere in it up to its far face, as D*+'s unseen surfaces assume. Without it a descent
+// can stop with the body's lowest point inside that voxel, centimetres above a floor lying in its
+// lower part, and the vehicle settling a little below its stop point then touches that floor.
 inline Vec3 CutAtUnknown(const mapping::OccupancyMap& map, std::vector<Vec3>* path, double body_radius_m = 0.0,
                          double vertical_half_fov_rad = 0.2617993877991494,
-                         double horizon_m = std::numeric_limits<double>::infinity()) {
+                         double horizon_m = std::numeric_limits<double>::infinity(), bool probe_surfaces = false) {
   const double step = 0.25 * map.resolution_m();
   const double max_gap_m = 2.0 * map.resolution_m();
   const double r = body_radius_m;
@@ -82,7 +90,12 @@ inline Vec3 CutAtUnknown(const mapping::OccupancyMap& map, std::vector<Vec3>* pa
     if (!known(q)) return kUnclear;
     if (climb == 0 || r <= 0.0) return kClear;
     const Vec3 probe = q + Vec3(0.0, 0.0, climb * r);
-    if (known(probe)) return kClear;
+    if (known(probe)) {
+      if (probe_surfaces && map.State(probe) == mapping::VoxelState::kFree &&
+          !known(probe + Vec3(0.0, 0.0, climb * map.resolution_m())))
+        return kUnclear;
+      return kClear;
+    }
     return SuspectedRock(map, probe) ? kBlocked : kUnclear;
   };
   const Vec3 nan = Vec3::Constant(std::numeric_limits<double>::quiet_NaN());

@@ -49,6 +49,7 @@ Navigator::Options NavigatorOptions(const Scenario& sc, const exploration::Senso
   // body_clearance keeps the body off unknown space above and below at every control step, the
   // vehicle's own climb included.
   o.own_climb_check = !BodyClearanceOn(sc);
+  o.blind_probe_surfaces = sc.mission.blind_probe_surfaces;
   return o;
 }
 

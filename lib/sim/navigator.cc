@@ -95,7 +95,7 @@ void Navigator::OnScanFinished(double t, const vehicle::State& s, const mapping:
     const double at = line.Project(s.p);
     std::vector<Vec3> rest = {line.PointAt(at)};
     for (size_t i = line.NextVertex(at); i < line.points().size(); ++i) rest.push_back(line.points()[i]);
-    edge = CutAtUnknown(map, &rest, radius, vfov, kRecheckHorizonM);
+    edge = CutAtUnknown(map, &rest, radius, vfov, kRecheckHorizonM, options_.blind_probe_surfaces);
     if (edge.allFinite()) {
       CB_DEBUG("t=" << t << " s: a scan mapped rock beside unknown space ahead of the climb; path cut at ("
                     << edge.transpose() << ")");
@@ -142,7 +142,9 @@ bool Navigator::BlindRetrace(double t, const vehicle::State& s) {
     const Vec3 to = path_goal_.allFinite() ? path_goal_ : goal_;
     planning::PlanResult r = going_home_ ? path_planner_->PlanHome(b) : path_planner_->Plan(b, to);
     std::vector<Vec3> wp = r.waypoints;
-    if (r.found() && CutAtUnknown(map, &wp, options_.body_radius_m, options_.vertical_half_fov_rad).allFinite()) {
+    if (r.found() && CutAtUnknown(map, &wp, options_.body_radius_m, options_.vertical_half_fov_rad, kNoHorizon,
+                                  options_.blind_probe_surfaces)
+                         .allFinite()) {
       r.status = planning::PlanResult::kUnreachable;  // blind from there too: walk on back
       r.start_isolated = true;
     }
@@ -303,7 +305,8 @@ void Navigator::Plan(double t, const vehicle::State& s, const Stopwatch& w) {
     reference_.path = plan.waypoints;
     // The cut applies to the planned part only: the retrace is the flown trail, safe as flown.
     if (options_.known_space_only) {
-      const Vec3 edge = CutAtUnknown(map, &reference_.path, options_.body_radius_m, options_.vertical_half_fov_rad);
+      const Vec3 edge = CutAtUnknown(map, &reference_.path, options_.body_radius_m, options_.vertical_half_fov_rad,
+                                     kNoHorizon, options_.blind_probe_surfaces);
       if (edge.allFinite()) {
         dead_edge = AtDeadEdge(edge);
         if (dead_edge)

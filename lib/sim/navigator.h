@@ -76,6 +76,7 @@ class Navigator {
     // checked for suspected rock (off under mission.safety = body_clearance, which keeps the body
     // off unknown space above and below at every control step).
     bool own_climb_check = true;
+    bool blind_probe_surfaces = false;  // mission.blind_probe_surfaces (CutAtUnknown's probe_surfaces)
   };
 
   // Distinct trail cells tried when leaving a pocket.
@@ -85,6 +86,8 @@ class Navigator {
   // How far ahead along its path the vehicle re-checks, after each scan, that its climb does not
   // enter an unknown voxel beside mapped rock (m): more than the stopping distance at 1.5 m/s.
   static constexpr double kRecheckHorizonM = 4.0;
+  // CutAtUnknown over the whole path.
+  static constexpr double kNoHorizon = std::numeric_limits<double>::infinity();
   // The vehicle's own climb is checked this far ahead in time (s), when it climbs or descends
   // faster than kMinClimbMps (m/s) and steeper than the sensor's vertical field of view.
   static constexpr double kClimbLookaheadS = 0.5;

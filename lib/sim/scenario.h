@@ -44,6 +44,9 @@ struct MissionOptions {
   // From an edge where a goal was given up after the wait the vehicle has seen what it will see:
   // flying there and waiting again for a later goal only spends the mission's time.
   double blind_repeat_m = 1.0;
+  // CutAtUnknown's probe_surfaces: on climbs and descents a free voxel with unknown space beyond it
+  // counts as unknown for the body's probe (the project's own; off by default, docs/safety.md).
+  bool blind_probe_surfaces = false;
   // The trail retrace (sim/trail.h): when the path planner's margin closes the way out of a
   // pocket, or a path stays blind, fly back along the flown trail to a breadcrumb with a clear path.
   bool retrace = true;
@@ -87,6 +90,10 @@ struct MissionOptions {
       "with known_space_only: a later goal whose path stops this close to an edge where a goal was given up is "
       "reported unreachable at once, homing exempt (m; 0 = wait at every edge each time)",
       Check::Range(0.0, 100.0));
+    v("blind_probe_surfaces", blind_probe_surfaces,
+      "project's own rule, with known_space_only: on climbs and descents steeper than the sensor's vertical FOV "
+      "the body's probe counts a free voxel with unknown space beyond it (a floor or ceiling never returned) as "
+      "unknown; false = only unknown voxels");
     v("retrace", retrace,
       "project's own rule (every planner): when the way out of a pocket is closed or a path stays blind, fly back "
       "along the flown trail to a point with a clear path; false = no retrace (the goal is given up instead)");

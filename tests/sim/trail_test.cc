@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "../planning/grid_world.h"
 #include "mapping/occupancy_map.h"
@@ -101,6 +102,35 @@ struct Shaft {
     for (int i = 0; i < 3; ++i) map.Integrate(h);  // three hits: occupied past the 0.5 threshold
   }
 };
+
+TEST(CutAtUnknown, ProbeSurfacesKeepsTheBodyOutOfAFreeVoxelOverUnknownSpace) {
+  // The shaft's lowest free voxel, [0, 0.5), has unknown space under it: the floor may lie
+  // anywhere in it. Descending, the plain probe stops the body's lowest point inside it; with
+  // probe_surfaces it stops in the voxel above, within one sample (a quarter voxel) of its face.
+  const Shaft shaft;
+  const mapping::OccupancyMap& map = shaft.map;
+  ASSERT_EQ(map.State(Vec3(0.1, 0.1, 0.25)), mapping::VoxelState::kFree);
+  ASSERT_EQ(map.State(Vec3(0.1, 0.1, -0.25)), mapping::VoxelState::kUnknown);
+  const double reach = 0.4, inf = std::numeric_limits<double>::infinity(), vfov = 0.2617993877991494;
+  const std::vector<Vec3> descent = {Vec3(0.1, 0.1, 4.0), Vec3(0.1, 0.1, 0.1)};
+  std::vector<Vec3> plain = descent, probed = descent;
+  const Vec3 low = CutAtUnknown(map, &plain, reach, vfov, inf, false);
+  const Vec3 high = CutAtUnknown(map, &probed, reach, vfov, inf, true);
+  ASSERT_TRUE(low.allFinite());
+  ASSERT_TRUE(high.allFinite());
+  EXPECT_LT(low.z() - reach, 0.5);  // the body's lowest point in the lowest free voxel
+  EXPECT_GE(high.z() - reach, 0.5 - 1e-9);
+  EXPECT_LT(high.z() - reach, 0.5 + 0.125 + 1e-9);
+  // A level path along the corridor has no probe: the option changes nothing there.
+  const Corridor corridor;
+  const std::vector<Vec3> level = {Vec3(0.1, 0.1, 0.1), Vec3(20.0, 0.1, 0.1)};
+  std::vector<Vec3> a = level, b = level;
+  const Vec3 ea = CutAtUnknown(corridor.map, &a, reach, vfov, inf, false);
+  const Vec3 eb = CutAtUnknown(corridor.map, &b, reach, vfov, inf, true);
+  ASSERT_TRUE(ea.allFinite());
+  EXPECT_EQ(ea, eb);
+  EXPECT_EQ(a, b);
+}
 
 TEST(CutAtUnknown, AClimbStopsWhereTheBodyWouldReachUnknownSpaceAbove) {
   const Shaft shaft;
