@@ -196,7 +196,6 @@ std::vector<MbVertex> MbPlanner::BuildTree(const mapping::OccupancyMap& map, con
   for (size_t i = 1; i < tree.size(); ++i) {
     const ViewGain g = Gain(map, bounds, tree[i].p);
     tree[i].gain = g.gain;
-    tree[i].unknown_gain = opt_.unknown_voxel_gain * static_cast<double>(g.unknown);
     tree[i].unknown_voxels = g.unknown;
     tree[i].unknown_beyond_insert = g.unknown_beyond_insert;
   }
@@ -236,14 +235,14 @@ void MbPlanner::Archive(const std::vector<MbVertex>& tree) {
   std::unordered_map<uint64_t, size_t> index;
   for (size_t i = 0; i < archive_.size(); ++i) index.emplace(cell_of(archive_[i].p), i);
   for (size_t i = 1; i < tree.size(); ++i) {
-    if (tree[i].unknown_gain < opt_.low_gain_threshold) continue;
+    if (UnknownGain(tree[i]) < opt_.low_gain_threshold) continue;
     const uint64_t c = cell_of(tree[i].p);
     auto it = index.find(c);
     if (it == index.end()) {
       index.emplace(c, archive_.size());
-      archive_.push_back({tree[i].p, tree[i].unknown_gain});
-    } else if (archive_[it->second].gain < tree[i].unknown_gain) {
-      archive_[it->second] = {tree[i].p, tree[i].unknown_gain};
+      archive_.push_back({tree[i].p, UnknownGain(tree[i])});
+    } else if (archive_[it->second].gain < UnknownGain(tree[i])) {
+      archive_[it->second] = {tree[i].p, UnknownGain(tree[i])};
     }
   }
 }
@@ -392,7 +391,7 @@ Decision MbPlanner::Plan(const PlannerInput& in) {
   ++trees_built_;
   Archive(tree);
   double best_vertex_gain = 0.0;  // unknown-voxel part
-  for (size_t i = 1; i < tree.size(); ++i) best_vertex_gain = std::max(best_vertex_gain, tree[i].unknown_gain);
+  for (size_t i = 1; i < tree.size(); ++i) best_vertex_gain = std::max(best_vertex_gain, UnknownGain(tree[i]));
   const int leaf = BestLeaf(tree);
   if (leaf < 0 || best_vertex_gain < opt_.low_gain_threshold)
     ++low_gain_count_;

@@ -101,8 +101,7 @@ struct MbVertex {
   int level = 0;
   double path_length_m = 0.0;        // along the primitives from the root
   double gain = 0.0;                 // weighted sum of the voxels seen
-  double unknown_gain = 0.0;         // its unknown-voxel part (unknown count × unknown_voxel_gain)
-  size_t unknown_voxels = 0;         // ViewGain::unknown of its view
+  size_t unknown_voxels = 0;         // ViewGain::unknown of its view (its gain's unknown part: UnknownGain)
   size_t unknown_beyond_insert = 0;  // ViewGain::unknown_beyond_insert of its view
   int children = 0;
 };
@@ -121,6 +120,10 @@ class MbPlanner final : public ExplorationPlanner {
   int BestLeaf(const std::vector<MbVertex>& tree) const;
   /// Path score of vertex i: Σ over its root path of gain × exp(−λ·path length).
   double PathScore(const std::vector<MbVertex>& tree, int i) const;
+  /// The unknown-voxel part of a vertex's gain: its unknown count × unknown_voxel_gain.
+  double UnknownGain(const MbVertex& v) const {
+    return opt_.unknown_voxel_gain * static_cast<double>(v.unknown_voxels);
+  }
   /// Gain of a view point with the option's ray set (voxels inside `bounds` only).
   ViewGain Gain(const mapping::OccupancyMap& map, const Aabb& bounds, const Vec3& p);
   /// The deterministic unit ray directions of the gain model.

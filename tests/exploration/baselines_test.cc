@@ -85,6 +85,12 @@ TEST(MbplannerGain, EmptyMapCountsEveryVoxelTheRaysCross) {
   EXPECT_EQ(planner.gain_rays().size(), 72u * 4u);
 }
 
+void ExpectSameCounts(const ViewGain& a, const ViewGain& b) {
+  EXPECT_EQ(a.unknown, b.unknown);
+  EXPECT_EQ(a.free, b.free);
+  EXPECT_EQ(a.occupied, b.occupied);
+}
+
 TEST(MbplannerGain, WithinInsertRangeCountsWhatTheMapsRangeCounts) {
   // gain_within_insert_range (the default) ends the rays at min(gain_range_m, insert_range_m):
   // with a 20 m gain range over a 10 m map it counts exactly what a 10 m gain range counts, and
@@ -102,9 +108,7 @@ TEST(MbplannerGain, WithinInsertRangeCountsWhatTheMapsRangeCounts) {
   ten.gain_range_m = 10.0;
   MbPlanner a(clamp, 1.0, 1), b(ten, 1.0, 1);
   const ViewGain ga = a.Gain(map, bounds, p), gb = b.Gain(map, bounds, p);
-  EXPECT_EQ(ga.unknown, gb.unknown);
-  EXPECT_EQ(ga.free, gb.free);
-  EXPECT_EQ(ga.occupied, gb.occupied);
+  ExpectSameCounts(ga, gb);
   EXPECT_DOUBLE_EQ(ga.gain, gb.gain);
   EXPECT_GT(ga.unknown, 0u);
   EXPECT_GT(ga.free, 0u);
@@ -117,9 +121,7 @@ TEST(MbplannerGain, WithinInsertRangeCountsWhatTheMapsRangeCounts) {
   // Fresh planners: a planner caches voxel states per map update, for the one map it plans on.
   MbPlanner a15(clamp, 1.0, 1), c(ten, 1.0, 1);
   const ViewGain g15 = a15.Gain(map15, bounds, p), gc = c.Gain(map15, bounds, p);
-  EXPECT_EQ(g15.unknown, gc.unknown);
-  EXPECT_EQ(g15.free, gc.free);
-  EXPECT_EQ(g15.occupied, gc.occupied);
+  ExpectSameCounts(g15, gc);
   // Longer rays over the same room reach more voxels.
   EXPECT_GT(g15.unknown + g15.free + g15.occupied, ga.unknown + ga.free + ga.occupied);
 }

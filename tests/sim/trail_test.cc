@@ -218,6 +218,15 @@ planning::PlanResult Isolated() {
   return r;
 }
 
+// A stand-in for D*+ in a pocket at x >= 2 m: isolated inside it, a path from outside; counts its
+// calls.
+auto PocketPlanner(int* calls) {
+  return [calls](const Vec3& b) {
+    ++*calls;
+    return b.x() < 2.0 ? Found(b) : Isolated();
+  };
+}
+
 // The oracle of the walk back along a trail, by brute force: from the newest breadcrumb to the
 // first one with x below `out_x` (included), how often the cell changes and how many distinct
 // cells are met.
@@ -252,10 +261,7 @@ TEST(Trail, RetraceGoesBackToTheLatestBreadcrumbOutsideThePocketAndCutsLoops) {
   for (size_t i = 1; i < trail.points.size(); ++i)
     ASSERT_GE((trail.points[i] - trail.points[i - 1]).norm(), Trail::kSpacingM - 1e-9);
   int calls = 0;
-  auto plan_from = [&](const Vec3& b) {
-    ++calls;
-    return b.x() < 2.0 ? Found(b) : Isolated();  // the pocket is x >= 2 m
-  };
+  const auto plan_from = PocketPlanner(&calls);
   planning::PlanResult plan;
   std::vector<Vec3> retrace;
   const Vec3 here(3.05, 0.1, 0.1);
@@ -323,10 +329,7 @@ TEST(Trail, RetraceBudgetCountsDistinctCellsNotRevisits) {
   ASSERT_GT(back.changes, budget);
   ASSERT_LE(back.distinct, budget);
   int calls = 0;
-  auto plan_from = [&](const Vec3& b) {
-    ++calls;
-    return b.x() < 2.0 ? Found(b) : Isolated();  // the pocket is x >= 2 m
-  };
+  const auto plan_from = PocketPlanner(&calls);
   planning::PlanResult plan;
   std::vector<Vec3> retrace;
   ASSERT_TRUE(trail.Retrace(map, Vec3(2.5, 0.1, 0.1), plan_from, budget, &plan, &retrace));
