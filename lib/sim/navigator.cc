@@ -51,8 +51,8 @@ bool Navigator::Reached(const Vec3& p, double tolerance_m) const {
 }
 
 void Navigator::SetBlindEdge(const Vec3& edge) {
-  // A new edge (more than 1 m from the last) restarts the wait there.
-  if (!(blind_edge_ - edge).allFinite() || (blind_edge_ - edge).norm() > 1.0) {
+  // A new edge (more than kSameEdgeM from the last) restarts the wait there.
+  if (!(blind_edge_ - edge).allFinite() || (blind_edge_ - edge).norm() > kSameEdgeM) {
     blind_edge_ = edge;
     blind_arrived_s_ = -1.0;
   }
@@ -132,8 +132,18 @@ void Navigator::GiveUpAtDeadEdge(double t, const vehicle::State& s, const Vec3& 
 // A path that keeps stopping at the same edge of the known space, with the vehicle waiting there,
 // cannot be flown on from here. The way out: back along the trail to the latest breadcrumb from
 // which the planned path stays clear of unknown space all the way.
-bool Navigator::BlindRetrace(double t, const vehicle::State& s) {
-  if (!options_.retrace) return false;
+// One retrace per goal and edge: a path that leads back to the edge a retrace left (the plan from
+// where the retrace ended differs from the one from the vehicle's cell near it) is waited at once
+// more, as any blind edge, and then given up rather than retraced again; retraced at every visit,
+// the vehicle could shuttle between the edge and the trail for the rest of the mission.
+bool Navigator::RetracedFrom(const Vec3& edge) const {
+  return std::any_of(retraced_from_.begin(), retraced_from_.end(), [&](const RetraceMark& r) {
+    return (r.goal - goal_).norm() <= 1e-9 && (r.edge - edge).norm() <= kSameEdgeM;
+  });
+}
+
+bool Navigator::BlindRetrace(double t, const vehicle::State& s, const Vec3& edge) {
+  if (!options_.retrace || RetracedFrom(edge)) return false;
   map_->Join(t);
   const mapping::OccupancyMap& map = map_->map();
   std::vector<Vec3> back;
@@ -156,8 +166,23 @@ bool Navigator::BlindRetrace(double t, const vehicle::State& s) {
   reference_.path = back;
   reference_.path.insert(reference_.path.end(), out.waypoints.begin(), out.waypoints.end());
   retrace_end_ = back.back();
+  retraced_from_.push_back({goal_, edge});
   RestartProgress();  // flying back along the trail lengthens the path on purpose
   return true;
+}
+
+void Navigator::BlindStop(double t, const vehicle::State& s, const char* why) {
+  CB_DEBUG("t=" << t << " s: the path to (" << goal_.transpose() << ") has stopped at unknown space near ("
+                << blind_edge_.transpose() << ") " << why << "; goal reported unreachable");
+  ++counters_.blind_stops;
+  counters_.blind_stop_events.push_back({{"t_s", t},
+                                         {"edge", {blind_edge_.x(), blind_edge_.y(), blind_edge_.z()}},
+                                         {"repeat", false},
+                                         {"homing", going_home_}});
+  if (!going_home_) dead_edges_.push_back(blind_edge_);
+  DropGoal(s);
+  going_home_ = false;
+  ClearBlindEdge();
 }
 
 void Navigator::SuperviseBlindEdge(double t, const vehicle::State& s) {
@@ -166,22 +191,13 @@ void Navigator::SuperviseBlindEdge(double t, const vehicle::State& s) {
     GiveUpAtDeadEdge(t, s, blind_edge_);  // an edge a scan cut the path at (OnScanFinished)
   } else if (blind_arrived_s_ < 0.0) {
     blind_arrived_s_ = t;
-  } else if (t - blind_arrived_s_ > options_.blind_timeout_s && BlindRetrace(t, s)) {
+  } else if (t - blind_arrived_s_ > options_.blind_timeout_s && BlindRetrace(t, s, blind_edge_)) {
     ++counters_.retraces;
     ClearBlindEdge();
   } else if (t - blind_arrived_s_ > options_.blind_timeout_s) {
-    CB_DEBUG("t=" << t << " s: the path to (" << goal_.transpose() << ") has stopped at unknown space near ("
-                  << blind_edge_.transpose() << ") for " << options_.blind_timeout_s
-                  << " s; goal reported unreachable");
-    ++counters_.blind_stops;
-    counters_.blind_stop_events.push_back({{"t_s", t},
-                                           {"edge", {blind_edge_.x(), blind_edge_.y(), blind_edge_.z()}},
-                                           {"repeat", false},
-                                           {"homing", going_home_}});
-    if (!going_home_) dead_edges_.push_back(blind_edge_);
-    DropGoal(s);
-    going_home_ = false;
-    ClearBlindEdge();
+    std::ostringstream why;
+    why << "for " << options_.blind_timeout_s << " s";
+    BlindStop(t, s, why.str().c_str());
   }
 }
 
@@ -332,7 +348,7 @@ void Navigator::Plan(double t, const vehicle::State& s, const Stopwatch& w) {
   // stopped there) cuts every path that leaves it upwards or downwards: the paths to the next goals
   // are first tried back along the trail, as at a blind stop, rather than given up one after
   // another at once.
-  if (dead_edge && (s.p - dead_edge_at).norm() < 1.0 && BlindRetrace(t, s)) {
+  if (dead_edge && (s.p - dead_edge_at).norm() < 1.0 && BlindRetrace(t, s, dead_edge_at)) {
     ++counters_.retraces;
     dead_edge = false;
     ClearBlindEdge();

@@ -9,7 +9,8 @@
 //    (mission.blind_repeat_m) is given up at once;
 //  - the trail retrace (mission.retrace): when the planner's margin closes the way out of a pocket,
 //    or the path stays blind, the vehicle flies back along its own trail (sim/trail.h) to the
-//    latest point from which a clear path exists;
+//    latest point from which a clear path exists; out of a blind edge once per goal and edge (a path
+//    of the same goal that stops there again is waited at and then given up);
 //  - the goal shift (path_planner.unseen_surfaces): a goal near rock or an unseen floor or ceiling
 //    is flown to the nearest clear known cell within mission.goal_shift_m (0: off);
 //  - the start escape: a start that D*+ calls blocked (a wall mapped close by) plans from the
@@ -83,6 +84,9 @@ class Navigator {
   static constexpr int kRetraceTries = 200;
   // A retrace is done this close to its last breadcrumb (m).
   static constexpr double kRetraceDoneM = 0.75;
+  // Edges of the known space closer than this (m) are the same edge: a new one restarts the blind
+  // wait, the same one does not; a retrace is tried once per goal and edge.
+  static constexpr double kSameEdgeM = 1.0;
   // How far ahead along its path the vehicle re-checks, after each scan, that its climb does not
   // enter an unknown voxel beside mapped rock (m): more than the stopping distance at 1.5 m/s.
   static constexpr double kRecheckHorizonM = 4.0;
@@ -153,7 +157,12 @@ class Navigator {
 
  private:
   planning::PlanResult PlanFrom(const Vec3& from) const;
-  bool BlindRetrace(double t, const vehicle::State& s);
+  // The trail retrace out of a path stopped at `edge` (a blind wait that timed out, or a dead edge
+  // where the vehicle is): false when off, already tried for this goal and edge, or no clear path.
+  bool BlindRetrace(double t, const vehicle::State& s, const Vec3& edge);
+  bool RetracedFrom(const Vec3& edge) const;
+  // The goal is given up at blind_edge_, which becomes a dead edge (not when homing).
+  void BlindStop(double t, const vehicle::State& s, const char* why);
   bool AtDeadEdge(const Vec3& edge) const;
   void GiveUpAtDeadEdge(double t, const vehicle::State& s, const Vec3& edge);
   void SetBlindEdge(const Vec3& edge);
@@ -195,6 +204,11 @@ class Navigator {
   // kRetraceDoneM of the retrace's last breadcrumb, or the goal changes: the trail is flown space,
   // which the planner's margin may call impassable (that is why it is flown).
   Vec3 retrace_end_;
+  // Every blind retrace: the goal it was for and the edge it left (RetracedFrom).
+  struct RetraceMark {
+    Vec3 goal, edge;
+  };
+  std::vector<RetraceMark> retraced_from_;
   // The progress timeout's mark: the path length to beat by kProgressM and when it was planned
   // (-1: the next plan is the mark; after a new goal or a retrace).
   double progress_mark_m_ = std::numeric_limits<double>::infinity();

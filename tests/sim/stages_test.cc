@@ -316,6 +316,78 @@ TEST(NavigatorBlindEdge, HomingIsExemptFromTheDeadEdgeRule) {
   EXPECT_FALSE(nav.going_home());
 }
 
+// (d) One retrace per goal and edge. The corridor with a rock voxel mapped beside it at x = 2.25
+// (+y): D*+ closes the corridor cells whose box is closer than the radius to the rock's box, so the
+// path from the corridor's far end back to the start runs around the rock through unknown space
+// and stops where it leaves the corridor. The vehicle waits there; the retrace flies back along the
+// trail past the closed cells to the first breadcrumb from which the path stays in known space.
+// If the same goal's path stops at that edge again (here: the goal set afresh with the vehicle at
+// the edge), the vehicle waits there once more and then gives the goal up instead of retracing
+// again. Another goal at the same edge gets its own retrace.
+TEST(NavigatorBlindEdge, ARetraceIsTriedOncePerGoalAndEdge) {
+  Corridor c;
+  const testing::Ray hit{Vec3(2.25, 0.25, 0.25), Vec3(0.0, 0.5, 0.0), PointScan::kReturn};
+  c.Cast({hit, hit});
+  ASSERT_EQ(c.map.map().State(Vec3(2.25, 0.75, 0.25)), mapping::VoxelState::kOccupied);
+  Navigator nav(BlindOptions(), &c.dsp, &c.map, &c.profiler, kStart);
+  const Vec3 far_end(c.end_x, 0.25, 0.25);
+  for (int j = 0; j <= 100; ++j) nav.AddToTrail(kStart + (far_end - kStart) * (j / 100.0));  // flown out
+  nav.SetGoal(kStart, false, false, 0.0);
+  ASSERT_FALSE(NavigatorStep(nav, 0.0, At(far_end)));
+  const Vec3 edge = nav.blind_edge();
+  ASSERT_TRUE(edge.allFinite());
+  EXPECT_GT(edge.x(), 2.75) << "the path leaves the corridor beyond the closed cells";
+  EXPECT_EQ(nav.reference().path.back(), edge);
+  for (int j = 1; j <= 50; ++j) nav.AddToTrail(far_end + (edge - far_end) * (j / 50.0));  // flown to the edge
+  // At the edge from t = 0.25 s: the wait ends at 2.25 s and the step after it retraces.
+  double t = 0.25;
+  for (; t <= 3.0 && nav.counters().retraces == 0; t += 0.25) ASSERT_FALSE(NavigatorStep(nav, t, At(edge))) << t;
+  EXPECT_DOUBLE_EQ(t, 2.75);
+  ASSERT_EQ(nav.counters().retraces, 1);
+  ASSERT_TRUE(nav.has_goal());
+  EXPECT_FALSE(nav.blind_edge().allFinite());
+  const std::vector<Vec3>& path = nav.reference().path;
+  EXPECT_EQ(path.front(), edge);
+  EXPECT_NEAR((path.back() - kStart).norm(), 0.0, 1e-9);
+  // Back along the corridor through the closed cells: from the trail's last breadcrumb (before
+  // the edge) x falls; y and z stay the corridor's.
+  for (size_t i = 2; i < path.size(); ++i) EXPECT_LE(path[i].x(), path[i - 1].x() + 1e-9) << i;
+  for (const Vec3& q : path) EXPECT_NEAR(q.y(), 0.25, 0.25 + 1e-9);
+
+  // The same goal set afresh at the edge: its path stops there again, the wait starts at 3.25 s
+  // and at 5.5 s, its first step more than 2 s later, the goal is given up, the edge recorded as
+  // dead.
+  nav.SetGoal(SidewaysGoal(1.25), false, false, 0.0);
+  nav.SetGoal(kStart, false, false, 0.0);
+  ASSERT_FALSE(NavigatorStep(nav, 3.0, At(edge)));
+  ASSERT_TRUE(nav.blind_edge().allFinite());
+  EXPECT_LE((nav.blind_edge() - edge).norm(), Navigator::kSameEdgeM);
+  for (t = 3.25; t <= 8.0 && !NavigatorStep(nav, t, At(edge)); t += 0.25) {
+  }
+  EXPECT_DOUBLE_EQ(t, 5.5);
+  const NavigatorCounters& n = nav.counters();
+  EXPECT_EQ(n.retraces, 1);
+  EXPECT_EQ(n.blind_stops, 1);
+  EXPECT_EQ(n.blind_repeats, 0);
+  ASSERT_EQ(nav.dead_edges().size(), 1u);
+  EXPECT_LE((nav.dead_edges()[0] - edge).norm(), Navigator::kSameEdgeM);
+  EXPECT_FALSE(nav.has_goal());
+
+  // Another goal (in the start's voxel) stops at the now dead edge with the vehicle there: its
+  // first path is flown back along the trail; set afresh, it is given up at once as a repeat.
+  const Vec3 other(0.25, 0.25, 0.2);
+  nav.SetGoal(other, false, false, 0.0);
+  EXPECT_FALSE(NavigatorStep(nav, 5.75, At(edge)));
+  EXPECT_EQ(n.retraces, 2);
+  EXPECT_TRUE(nav.has_goal());
+  nav.SetGoal(SidewaysGoal(1.25), false, false, 0.0);
+  nav.SetGoal(other, false, false, 0.0);
+  EXPECT_TRUE(NavigatorStep(nav, 6.0, At(edge)));
+  EXPECT_EQ(n.retraces, 2);
+  EXPECT_EQ(n.blind_stops, 2);
+  EXPECT_EQ(n.blind_repeats, 1);
+}
+
 // ---- Navigator: the progress timeout -----------------------------------------------------------
 
 // The livelock built on purpose: the goal sideways of the corridor's end is found at every plan,
