@@ -444,12 +444,13 @@ void DStarPlus::ApplyChanges(const octomap::OcTree& tree, const std::vector<octo
 
 namespace {
 
-// Whether voxel offset (dx, dy, dz) lies in the clearance ball: the closest points of the two
-// unit boxes are closer than body_vox (voxels), i.e. some point of the cell is within the radius
-// of some point of the occupied voxel.
-bool InBody(double body_vox, int dx, int dy, int dz) {
-  auto gap = [](int d) { return std::max(0, std::abs(d) - 1); };
-  const double g2 = double(gap(dx)) * gap(dx) + double(gap(dy)) * gap(dy) + double(gap(dz)) * gap(dz);
+// Whether voxel offset (dx, dy, dz) lies in the clearance ball (voxel units). clearance_from =
+// cell: the closest points of the two unit boxes are closer than body_vox, i.e. some point of the
+// cell is within the radius of some point of the occupied voxel. centre: the cell's centre is
+// closer than body_vox to some point of the occupied voxel.
+bool InBody(double body_vox, int dx, int dy, int dz, bool from_centre) {
+  auto gap = [&](int d) { return std::max(0.0, std::abs(d) - (from_centre ? 0.5 : 1.0)); };
+  const double g2 = gap(dx) * gap(dx) + gap(dy) * gap(dy) + gap(dz) * gap(dz);
   return g2 < body_vox * body_vox;
 }
 
@@ -457,8 +458,11 @@ bool InBody(double body_vox, int dx, int dy, int dz) {
 
 // The id offsets of the risk cube (half-width r) and clearance ball (body_vox) as offsets_, the 26
 // neighbours with their steps and half step lengths.
-void DStarPlus::BuildOffsets(int r, double body_vox, int reach) {
+void DStarPlus::BuildOffsets(int r, double body_vox, int reach, bool from_centre) {
   offsets_.clear();
+  box_ball_.clear();
+  box_ball_.push_back(0);  // the cell itself
+  from_centre_ = from_centre;
   for (int dz = -reach; dz <= reach; ++dz)
     for (int dy = -reach; dy <= reach; ++dy)
       for (int dx = -reach; dx <= reach; ++dx) {
@@ -468,8 +472,9 @@ void DStarPlus::BuildOffsets(int r, double body_vox, int reach) {
         o.delta = Delta(dx, dy, dz);
         o.d2 = static_cast<uint8_t>(std::min(d2, 254));
         o.in_risk = std::abs(dx) <= r && std::abs(dy) <= r && std::abs(dz) <= r;
-        o.in_body = InBody(body_vox, dx, dy, dz);
+        o.in_body = InBody(body_vox, dx, dy, dz, from_centre);
         if (o.in_risk || o.in_body) offsets_.push_back(o);
+        if (from_centre && InBody(body_vox, dx, dy, dz, false)) box_ball_.push_back(o.delta);
       }
   int k = 0;
   for (int dz = -1; dz <= 1; ++dz)
@@ -482,6 +487,30 @@ void DStarPlus::BuildOffsets(int r, double body_vox, int reach) {
         nbr_faces_[k] = 0;
         for (int a = 0; a < 3; ++a) nbr_faces_[k] |= d[a] < 0 ? 1u << (2 * a) : d[a] > 0 ? 1u << (2 * a + 1) : 0u;
         half_len_[k] = 0.5 * res_ * std::sqrt(double(dx * dx + dy * dy + dz * dz));
+        ++k;
+      }
+  // The cells a step passes by: every corner of the unit square or cube it spans but its two ends.
+  // nbr_'s index of offset (dx, dy, dz): the 27 offsets in z, y, x order without the centre (13).
+  auto index_of = [](int dx, int dy, int dz) {
+    const int lin = (dz + 1) * 9 + (dy + 1) * 3 + (dx + 1);
+    return lin > 13 ? lin - 1 : lin;
+  };
+  k = 0;
+  for (int dz = -1; dz <= 1; ++dz)
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) {
+        if (!dx && !dy && !dz) continue;
+        passed_count_[k] = 0;
+        for (int cz : {0, dz})
+          for (int cy : {0, dy})
+            for (int cx : {0, dx}) {
+              if ((!cx && !cy && !cz) || (cx == dx && cy == dy && cz == dz)) continue;
+              // {0, d} repeats 0 when d = 0: a corner is listed once.
+              const int j = index_of(cx, cy, cz);
+              bool seen = false;
+              for (int i = 0; i < passed_count_[k]; ++i) seen = seen || passed_[k][i] == j;
+              if (!seen) passed_[k][passed_count_[k]++] = j;
+            }
         ++k;
       }
 }
@@ -585,7 +614,7 @@ void DStarPlus::BuildFirst(const octomap::OcTree& tree) {
   // a suspect cell marks its clearance ball: two more layers of border keep those in the window.
   border_ = reach + 1 + (opt_.unseen_surfaces ? 2 : 0);
   SetWindow();
-  BuildOffsets(r, body_vox, reach);
+  BuildOffsets(r, body_vox, reach, opt_.clearance_from == "centre");
   ReadCellStates(tree);
   if (opt_.unseen_surfaces) MarkSuspectCells();
   SpreadRiskAndClearance();
@@ -737,6 +766,7 @@ double DStarPlus::MinSuccessor(CellId u, float cost_u) const {
   const Around around = AroundOf(u);
   for (int k = 0; k < 26; ++k) {
     const Cell& n = Neighbour(around, u, k);
+    if (!StepClear(around, u, k)) continue;
     const double v = EdgeCost(cost_u, n.cost, k) + n.g;
     if (v < best) best = v;
   }
@@ -899,7 +929,7 @@ size_t DStarPlus::ComputeShortestPath(size_t max_expansions, bool* capped) {
       for (int k = 0; k < 26; ++k) {
         const CellId p = u + static_cast<CellId>(nbr_[k]);
         const Cell& cp = Neighbour(around, u, k);
-        if (cp.cost == kInfF || p == goal_) continue;
+        if (cp.cost == kInfF || p == goal_ || !StepClear(around, u, k)) continue;
         const double v = EdgeCost(cost_u, cp.cost, k) + gu;  // symmetric: c(p, u) == c(u, p)
         if (v < cp.rhs) {
           Cell& mp = Mut(p);
@@ -915,7 +945,7 @@ size_t DStarPlus::ComputeShortestPath(size_t max_expansions, bool* capped) {
       for (int k = 0; k < 26; ++k) {
         const CellId p = u + static_cast<CellId>(nbr_[k]);
         const Cell& cp = Neighbour(around, u, k);
-        if (cp.cost == kInfF || p == goal_) continue;
+        if (cp.cost == kInfF || p == goal_ || !StepClear(around, u, k)) continue;
         const double v = EdgeCost(cost_u, cp.cost, k) + g_old;
         if (cp.rhs == v) {
           Cell& mp = Mut(p);
@@ -942,6 +972,7 @@ bool DStarPlus::ExtractPath(std::vector<CellId>* cells) const {
     for (int k = 0; k < 26; ++k) {
       const CellId n = cur + static_cast<CellId>(nbr_[k]);
       const Cell& cn = Neighbour(around, cur, k);
+      if (!StepClear(around, cur, k)) continue;
       const double v = EdgeCost(cost_cur, cn.cost, k) + cn.g;
       if (v < best) {
         best = v;
@@ -994,6 +1025,7 @@ double DStarPlus::SegmentCost(const Vec3& a, const Vec3& b) const {
   }
   double t = 0.0, total = 0.0;
   constexpr double kEpsM = 1e-9;  // slivers through cell corners and edges count as zero length
+  std::vector<Vec3i> crossed;     // clearance_from = centre: the cells the segment runs through
   for (int guard = 0; guard < 1 << 24; ++guard) {
     int axis = 0;
     if (t_max[1] < t_max[axis]) axis = 1;
@@ -1004,13 +1036,47 @@ double DStarPlus::SegmentCost(const Vec3& a, const Vec3& b) const {
       const double c = cost_at(cell);
       if (c == kInf) return kInf;
       total += len * c;
+      if (from_centre_) crossed.push_back(cell);
     }
     if (t_next >= 1.0) break;
     t = t_next;
     cell[axis] += step[axis];
     t_max[axis] += t_delta[axis];
   }
+  if (from_centre_ && !SegmentClearOfRock(pa, pb, crossed)) return kInf;
   return total;
+}
+
+// Every point of the segment inside a crossed cell lies within the radius of a rock voxel only if
+// that voxel is in the cell's box-to-box clearance ball, so those are the voxels to test. The
+// distance from a point moving along a segment to a box is convex in the segment's parameter, so
+// a ternary search finds its least value.
+bool DStarPlus::SegmentClearOfRock(const Vec3& pa, const Vec3& pb, const std::vector<Vec3i>& cells) const {
+  const double body_vox = opt_.vehicle_radius_m / res_;
+  std::vector<CellId> tested;
+  for (const Vec3i& c : cells) {
+    const CellId id = IdOf(c + lo_);
+    for (const int64_t delta : box_ball_) {
+      const CellId q = id + static_cast<CellId>(delta);
+      if (!(At(q).state & kOccupied) || std::find(tested.begin(), tested.end(), q) != tested.end()) continue;
+      tested.push_back(q);
+      const Vec3 lo = (KeyOf(q) - lo_).cast<double>(), hi = lo + Vec3::Ones();
+      auto dist = [&](double t) {
+        const Vec3 p = pa + (pb - pa) * t;
+        return (p - p.cwiseMax(lo).cwiseMin(hi)).norm();
+      };
+      double a = 0.0, b = 1.0;
+      for (int i = 0; i < 60; ++i) {
+        const double m1 = a + (b - a) / 3.0, m2 = b - (b - a) / 3.0;
+        if (dist(m1) < dist(m2))
+          b = m2;
+        else
+          a = m1;
+      }
+      if (std::min({dist(a), dist(0.0), dist(1.0)}) < body_vox) return false;
+    }
+  }
+  return true;
 }
 
 double DStarPlus::PolylineCost(const std::vector<Vec3>& points) const {

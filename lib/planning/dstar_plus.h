@@ -21,6 +21,16 @@
 // cell edge-adjacent to an occupied voxel be passable at 0.5 m although its centre is 0.35 m from
 // that voxel: thinner than the vehicle.)
 //
+// Clearance from the cell's centre (clearance_from = centre; this implementation's option): once
+// half a voxel exceeds the radius (0.9 m voxels, a 0.4 m body) the box rule closes every cell
+// beside rock although a body at its centre clears it. Under the option a cell is passable when
+// its centre keeps the radius from every occupied voxel's box, a diagonal step only when every
+// other cell of the unit square or cube it spans is passable too (StepClear: then the segment
+// between the two centres keeps the radius from every rock voxel), and a shortcut segment only
+// when it keeps the radius from every occupied voxel near the cells it crosses (SegmentCost). The
+// flown path keeps the radius along its centre line; what it does not have is the box rule's
+// slack for the controller's tracking error, which is half a voxel less the radius beside a wall.
+//
 // Returns in free voxels (return_clearance, off by default; this implementation's addition): OctoMap
 // carves a voxel free when more rays pass through it than end in it, so a voxel holding the top of
 // a floor grazed by rays from afar (or a wall's face, or the rim of a ledge) can be called free
@@ -114,6 +124,12 @@ struct DStarPlusOptions {
   /// Vehicle radius (m): a cell any point of which is closer than vehicle_radius_m to any point of
   /// an occupied voxel is impassable (box-to-box clearance, see the header).
   double vehicle_radius_m = 0.4;
+  // What the body at a cell must keep vehicle_radius_m from occupied voxels (and from suspect cells'
+  // clearance balls): "cell" (every point of the cell: box-to-box) or "centre" (the cell's centre,
+  // with the diagonal-step and shortcut checks of the header). This implementation's option, "cell"
+  // by default. At 0.5 m and a 0.4 m radius the two differ in the corner neighbours only (0.43 m
+  // from the centre).
+  std::string clearance_from = "cell";
   // The body keeps vehicle_radius_m from the returns (AddReturns) of every voxel that ever held
   // one, whatever the map calls the voxel now (see the header). This implementation's rule, off by
   // default until its effect on exploration is measured.
@@ -186,6 +202,11 @@ struct DStarPlusOptions {
     v("return_clearance", return_clearance,
       "the body keeps the vehicle radius from every return the map was given, in voxels the map calls free too "
       "(project's rule, off by default: from occupied voxels only)");
+    v("clearance_from", clearance_from,
+      "project's option: the body at a cell keeps the vehicle radius from occupied voxels from every point of the "
+      "cell (cell, box to box) or from the cell's centre (centre, centre to box; opens coarse maps whose voxels are "
+      "wider than the body)",
+      Check::OneOf({"cell", "centre"}));
     v("unseen_surfaces", unseen_surfaces,
       "project's own rule (every planner): paths keep clear of free cells over or under unknown cells beside rock "
       "where they can (unseen floors, ceilings), and a goal near one is moved to the nearest clear cell; false = "
@@ -424,7 +445,7 @@ class DStarPlus {
   void SetWindow();
   void BuildFirst(const octomap::OcTree& tree);
   void Grow();
-  void BuildOffsets(int r, double body_vox, int reach);
+  void BuildOffsets(int r, double body_vox, int reach, bool from_centre);
   void ReadCellStates(const octomap::OcTree& tree);
   void MarkSuspectCells();
   void SpreadRiskAndClearance();
@@ -450,6 +471,20 @@ class DStarPlus {
   // D* Lite.
   double Heuristic(CellId a, CellId b) const;
   double EdgeCost(float cu, float cv, int k) const { return half_len_[k] * (double(cu) + double(cv)); }
+  // Whether the step from u along neighbour k may be taken: always under clearance_from = cell;
+  // under centre, when every cell the step passes by is passable (a segment between two centres
+  // that keep the radius from a rock voxel can come closer to it only where it cuts past a cell
+  // the rock makes impassable).
+  bool StepClear(const Around& a, CellId u, int k) const {
+    if (!from_centre_) return true;
+    for (int i = 0; i < passed_count_[k]; ++i)
+      if (Neighbour(a, u, passed_[k][i]).cost == std::numeric_limits<float>::infinity()) return false;
+    return true;
+  }
+  // clearance_from = centre: whether the segment between a and b (continuous window cell
+  // coordinates) keeps body_vox from every occupied voxel within the clearance ball of the cells
+  // it passes through.
+  bool SegmentClearOfRock(const Vec3& pa, const Vec3& pb, const std::vector<Vec3i>& cells) const;
   void InitSearch(CellId start, CellId goal);
   void ClearSearchValues();
   void Touch(CellId c, Cell& cell);
@@ -512,7 +547,15 @@ class DStarPlus {
   int64_t nbr_local_[26] = {};   // the offsets inside a brick
   unsigned nbr_faces_[26] = {};  // the brick faces (Around::faces) a step crosses from a cell on them
   double half_len_[26] = {};     // half the step length (m)
-  double h_scale_ = 1.0;         // lowest cell cost: keeps the heuristic admissible
+  // clearance_from = centre: the cells a diagonal step passes by (the other cells of the unit
+  // square or cube the step spans, as indices into nbr_), which must be passable for the step
+  // (StepClear); and the offsets of the box-to-box clearance ball, over which SegmentCost looks
+  // for the rock a straight segment must keep the radius from.
+  bool from_centre_ = false;
+  int passed_[26][6] = {};
+  int passed_count_[26] = {};
+  std::vector<int64_t> box_ball_;
+  double h_scale_ = 1.0;  // lowest cell cost: keeps the heuristic admissible
 
   // Search state.
   bool searching_ = false;

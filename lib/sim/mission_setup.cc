@@ -10,14 +10,24 @@ namespace cb::sim {
 
 MissionComponents BuildMission(const LoadedScenario& loaded, StageTimes* st) {
   const Scenario& sc = loaded.scenario;
-  // The map cannot say where in a voxel its rock lies, so D*+ keeps a body clear of whole voxels
-  // (box to box): every cell beside an occupied voxel is impassable whatever the radius. A body
-  // smaller than half a voxel is therefore held as far from the rock as one of half a voxel.
-  if (sc.vehicle.radius_m < 0.5 * sc.map.resolution_m)
+  // The map cannot say where in a voxel its rock lies. Under path_planner.clearance_from = cell
+  // D*+ keeps a body clear of whole voxels (box to box): every cell beside an occupied voxel is
+  // impassable whatever the radius, so a body smaller than half a voxel is held as far from the
+  // rock as one of half a voxel. Under centre, a body at a cell's centre beside rock clears the
+  // rock voxel's face by half a voxel less the radius, which is all the margin the path has there.
+  const double half_voxel = 0.5 * sc.map.resolution_m;
+  if (sc.vehicle.radius_m < half_voxel && sc.path_planner.clearance_from == "cell")
     CB_WARN(loaded.file << ": vehicle.radius_m " << sc.vehicle.radius_m << " m is less than half of map.resolution_m "
                         << sc.map.resolution_m << " m: the path planner blocks every cell beside an occupied voxel, "
                         << "so a passage needs three free voxels (" << 3.0 * sc.map.resolution_m
-                        << " m) between its walls however small the body");
+                        << " m) between its walls however small the body (path_planner.clearance_from: centre "
+                        << "opens the cells whose centre clears the rock)");
+  if (sc.vehicle.radius_m < half_voxel && sc.path_planner.clearance_from == "centre")
+    CB_WARN(loaded.file << ": vehicle.radius_m " << sc.vehicle.radius_m << " m is less than half of map.resolution_m "
+                        << sc.map.resolution_m << " m and path_planner.clearance_from is centre: a path beside an "
+                        << "occupied voxel clears its face by " << half_voxel - sc.vehicle.radius_m
+                        << " m at the cell centres, and a tracking error or a diagonal segment larger than that "
+                        << "touches the rock");
   MissionComponents c;
   Stopwatch setup_watch;
   c.world = world::LoadWorld(loaded.world_path.string());

@@ -40,6 +40,10 @@ void ExpectValidGridPath(const GridWorld& w, const DStarPlusOptions& o, const Pl
     const Vec3i d = (c - p).cwiseAbs();
     ASSERT_LE(d.maxCoeff(), 1) << what;
     ASSERT_GE(d.maxCoeff(), 1) << what;
+    if (o.clearance_from == "centre") {
+      const Vec3i s = c - p;
+      EXPECT_TRUE(w.CornersPassable(costs, p.x(), p.y(), p.z(), s.x(), s.y(), s.z())) << what << " step " << i;
+    }
     sum += w.res * d.cast<double>().norm() * 0.5 *
            (costs[w.Index(p.x(), p.y(), p.z())] + costs[w.Index(c.x(), c.y(), c.z())]);
   }
@@ -62,6 +66,19 @@ void ExpectPathSafeAndCostConsistent(const GridWorld& w, const DStarPlusOptions&
       const Vec3 frac = p / w.res - c.cast<double>();
       const bool near_face = (frac.array() < 1e-3).any() || (frac.array() > 1 - 1e-3).any();
       const double cc = costs[w.Index(c.x(), c.y(), c.z())];
+      if (o.clearance_from == "centre") {
+        // Every point of the path keeps the radius from every occupied voxel's box.
+        const int reach = int(std::ceil(o.vehicle_radius_m / w.res)) + 1;
+        for (int dz = -reach; dz <= reach; ++dz)
+          for (int dy = -reach; dy <= reach; ++dy)
+            for (int dx = -reach; dx <= reach; ++dx) {
+              const Vec3i q = c + Vec3i(dx, dy, dz);
+              if (!w.Inside(q.x(), q.y(), q.z()) || w.At(q.x(), q.y(), q.z()) != kOcc) continue;
+              const Vec3 lo = q.cast<double>() * w.res, hi = lo + Vec3::Constant(w.res);
+              const double gap = (p - p.cwiseMax(lo).cwiseMin(hi)).norm();
+              ASSERT_GE(gap, o.vehicle_radius_m - 1e-9) << what << " segment " << i << " sample " << s;
+            }
+      }
       if (near_face) continue;  // a segment through an edge or corner only touches those cells
       ASSERT_TRUE(std::isfinite(cc)) << what << " segment " << i << " sample " << s;
       integral += cc * len / n;
@@ -93,7 +110,8 @@ Case RandomCase(uint64_t seed) {
   c.opt.unknown_passable = rng.Uniform() < 0.85;
   c.opt.unknown_cost = rng.Uniform() < 0.5 ? 10000.0 : 30.0;  // cheap unknown: paths through unknown
   c.opt.window_margin_m = rng.UniformInt(0, 3) * res;
-  c.opt.unseen_surfaces = rng.Uniform() < 0.5;  // drawn last: the cases before it stay as they were
+  c.opt.unseen_surfaces = rng.Uniform() < 0.5;
+  c.opt.clearance_from = rng.Uniform() < 0.5 ? "cell" : "centre";  // drawn last: earlier draws stay
   return c;
 }
 
@@ -131,7 +149,8 @@ TEST(DStarPlusTest, CostsEqualDijkstraOracleOnRandomGrids) {
         EXPECT_EQ(r.status, PlanResult::kGoalBlocked) << what;
         continue;
       }
-      const double oracle = w.Dijkstra(costs, a.x(), a.y(), a.z())[w.Index(b.x(), b.y(), b.z())];
+      const double oracle =
+          w.Dijkstra(costs, a.x(), a.y(), a.z(), c.opt.clearance_from == "centre")[w.Index(b.x(), b.y(), b.z())];
       if (!std::isfinite(oracle)) {
         EXPECT_EQ(r.status, PlanResult::kUnreachable) << what << ": " << r.message;
         ++unreachable;
@@ -201,10 +220,10 @@ TEST(DStarPlusTest, RepairAfterRandomChangesEqualsFreshPlanAndOracle) {
       fresh.UpdateMap(tree, {});
       const PlanResult f = fresh.Plan(s, g);
       const auto costs = w.Costs(c.opt);
-      const double oracle =
-          std::isfinite(costs[w.Index(start.x(), start.y(), start.z())])
-              ? w.Dijkstra(costs, start.x(), start.y(), start.z())[w.Index(goal.x(), goal.y(), goal.z())]
-              : kInf;
+      const double oracle = std::isfinite(costs[w.Index(start.x(), start.y(), start.z())])
+                                ? w.Dijkstra(costs, start.x(), start.y(), start.z(),
+                                             c.opt.clearance_from == "centre")[w.Index(goal.x(), goal.y(), goal.z())]
+                                : kInf;
       ASSERT_EQ(r.status, f.status) << what << ": " << r.message << " / " << f.message;
       if (r.found()) {
         if (searched) {
@@ -529,6 +548,47 @@ TEST(DStarPlusTest, ClearanceKeepsEveryPointOfAPassableCellARadiusFromOccupiedVo
       }
       if (res == 0.3 && radius == 0.4) {
         EXPECT_EQ(blocked, 26 + 54);
+      }
+    }
+  }
+}
+
+// clearance_from = centre: a cell is passable when its centre keeps the radius from the occupied
+// voxel's box. Oracle: the distance from the centre to the box, by clamping the centre into it.
+TEST(DStarPlusTest, ClearanceFromTheCentreKeepsTheCellsCentreARadiusFromOccupiedVoxels) {
+  for (double res : {0.5, 0.3, 0.9}) {
+    for (double radius : {0.4, 0.25, 0.6}) {
+      GridWorld w(15, 15, 15, res);
+      for (auto& l : w.label) l = kFree;
+      w.At(7, 7, 7) = kOcc;
+      octomap::OcTree tree(res);
+      w.WriteAll(tree);
+      DStarPlusOptions o;
+      o.vehicle_radius_m = radius;
+      o.risk_voxels = 0;
+      o.clearance_from = "centre";
+      DStarPlus planner(o);
+      planner.UpdateMap(tree, {});
+      const Vec3 lo = Vec3::Constant(7.0 * res), hi = Vec3::Constant(8.0 * res);
+      int blocked = 0;
+      for (int z = 3; z <= 11; ++z)
+        for (int y = 3; y <= 11; ++y)
+          for (int x = 3; x <= 11; ++x) {
+            if (x == 7 && y == 7 && z == 7) continue;
+            const Vec3 c = w.Center(x, y, z);
+            const double gap = (c - c.cwiseMax(lo).cwiseMin(hi)).norm();
+            const bool passable = std::isfinite(planner.CellCostAt(c));
+            EXPECT_EQ(passable, gap >= radius - 1e-12) << "res " << res << " radius " << radius << " cell " << x - 7
+                                                       << "," << y - 7 << "," << z - 7 << " gap " << gap;
+            blocked += !passable;
+          }
+      // A 0.4 m body: at 0.5 m the 6 face and 12 edge neighbours are blocked, the corners (0.43 m
+      // from the centre) not; at 0.9 m no neighbour (0.45 m from the centre at least).
+      if (res == 0.5 && radius == 0.4) {
+        EXPECT_EQ(blocked, 18);
+      }
+      if (res == 0.9 && radius == 0.4) {
+        EXPECT_EQ(blocked, 0);
       }
     }
   }

@@ -103,10 +103,12 @@ struct GridWorld {
           const int d2 = dx * dx + dy * dy + dz * dz;
           // Clearance: the gap between this cell's box and the occupied voxel's box, in metres,
           // from the nearest corners (each axis: the faces' distance, 0 when they overlap).
+          // clearance_from = centre: from this cell's centre instead (half a voxel nearer).
+          const double from = o.clearance_from == "centre" ? 0.5 : 1.0;
           Vec3 gap;
           for (int i = 0; i < 3; ++i) {
             const int d = i == 0 ? dx : (i == 1 ? dy : dz);
-            gap[i] = std::max(0.0, (std::abs(d) - 1) * res);
+            gap[i] = std::max(0.0, (std::abs(d) - from) * res);
           }
           if (!occupied) {  // a suspect cell marks its clearance ball, no risk zone
             if (gap.norm() < o.vehicle_radius_m) near_suspect = true;
@@ -129,6 +131,16 @@ struct GridWorld {
     return o.unknown_cost + risk;
   }
 
+  /// Whether every cell of the unit square or cube spanned by the step (dx, dy, dz) from (x, y, z)
+  /// is passable (cells outside the box are not).
+  bool CornersPassable(const std::vector<double>& cost, int x, int y, int z, int dx, int dy, int dz) const {
+    for (int cz = std::min(0, dz); cz <= std::max(0, dz); ++cz)
+      for (int cy = std::min(0, dy); cy <= std::max(0, dy); ++cy)
+        for (int cx = std::min(0, dx); cx <= std::max(0, dx); ++cx)
+          if (!Inside(x + cx, y + cy, z + cz) || cost[Index(x + cx, y + cy, z + cz)] == kInf) return false;
+    return true;
+  }
+
   std::vector<double> Costs(const DStarPlusOptions& o) const {
     std::vector<double> c(label.size());
     for (int z = 0; z < nz; ++z)
@@ -137,8 +149,11 @@ struct GridWorld {
     return c;
   }
 
-  /// Plain Dijkstra from (sx, sy, sz) over the whole box; returns the cost to every cell.
-  std::vector<double> Dijkstra(const std::vector<double>& cost, int sx, int sy, int sz) const {
+  /// Plain Dijkstra from (sx, sy, sz) over the whole box; returns the cost to every cell. With
+  /// `no_corner_cutting` (clearance_from = centre) a diagonal step is taken only when every other
+  /// cell of the unit square or cube it spans is passable.
+  std::vector<double> Dijkstra(const std::vector<double>& cost, int sx, int sy, int sz,
+                               bool no_corner_cutting = false) const {
     std::vector<double> dist(label.size(), kInf);
     using Item = std::pair<double, size_t>;
     std::priority_queue<Item, std::vector<Item>, std::greater<Item>> q;
@@ -158,6 +173,7 @@ struct GridWorld {
             if (!Inside(x + dx, y + dy, z + dz)) continue;
             const size_t v = Index(x + dx, y + dy, z + dz);
             if (cost[v] == kInf) continue;
+            if (no_corner_cutting && !CornersPassable(cost, x, y, z, dx, dy, dz)) continue;
             const double len = res * std::sqrt(double(dx * dx + dy * dy + dz * dz));
             const double nd = d + len * 0.5 * (cost[u] + cost[v]);
             if (nd < dist[v]) {
@@ -171,7 +187,7 @@ struct GridWorld {
 
   double OracleCost(const DStarPlusOptions& o, const Vec3i& a, const Vec3i& b) const {
     const auto c = Costs(o);
-    return Dijkstra(c, a.x(), a.y(), a.z())[Index(b.x(), b.y(), b.z())];
+    return Dijkstra(c, a.x(), a.y(), a.z(), o.clearance_from == "centre")[Index(b.x(), b.y(), b.z())];
   }
 
   /// Cell coordinates of a point.
