@@ -132,7 +132,8 @@ struct DStarPlusOptions {
   std::string clearance_from = "cell";
   // The body keeps vehicle_radius_m from the returns (AddReturns) of every voxel that ever held
   // one, whatever the map calls the voxel now (see the header). This implementation's rule, off by
-  // default until its effect on exploration is measured.
+  // default: on the LTU cave's paper table it left the runs with a contact as they were
+  // (docs/safety.md).
   bool return_clearance = false;
   // Why: rays that graze a floor carve its voxel free when only the voxel's upper part is empty,
   // and the sensor never sees the floor right below it (a VLP-16 sees +-15 deg), so the lowest free

@@ -171,9 +171,9 @@ bool Navigator::BlindRetrace(double t, const vehicle::State& s, const Vec3& edge
   return true;
 }
 
-void Navigator::BlindStop(double t, const vehicle::State& s, const char* why) {
+void Navigator::BlindStop(double t, const vehicle::State& s) {
   CB_DEBUG("t=" << t << " s: the path to (" << goal_.transpose() << ") has stopped at unknown space near ("
-                << blind_edge_.transpose() << ") " << why << "; goal reported unreachable");
+                << blind_edge_.transpose() << ") for " << options_.blind_timeout_s << " s; goal reported unreachable");
   ++counters_.blind_stops;
   counters_.blind_stop_events.push_back({{"t_s", t},
                                          {"edge", {blind_edge_.x(), blind_edge_.y(), blind_edge_.z()}},
@@ -195,9 +195,7 @@ void Navigator::SuperviseBlindEdge(double t, const vehicle::State& s) {
     ++counters_.retraces;
     ClearBlindEdge();
   } else if (t - blind_arrived_s_ > options_.blind_timeout_s) {
-    std::ostringstream why;
-    why << "for " << options_.blind_timeout_s << " s";
-    BlindStop(t, s, why.str().c_str());
+    BlindStop(t, s);
   }
 }
 

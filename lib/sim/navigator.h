@@ -161,8 +161,9 @@ class Navigator {
   // where the vehicle is): false when off, already tried for this goal and edge, or no clear path.
   bool BlindRetrace(double t, const vehicle::State& s, const Vec3& edge);
   bool RetracedFrom(const Vec3& edge) const;
-  // The goal is given up at blind_edge_, which becomes a dead edge (not when homing).
-  void BlindStop(double t, const vehicle::State& s, const char* why);
+  // After the blind wait: the goal is given up at blind_edge_, which becomes a dead edge (not
+  // when homing).
+  void BlindStop(double t, const vehicle::State& s);
   bool AtDeadEdge(const Vec3& edge) const;
   void GiveUpAtDeadEdge(double t, const vehicle::State& s, const Vec3& edge);
   void SetBlindEdge(const Vec3& edge);
