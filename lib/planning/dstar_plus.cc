@@ -489,12 +489,8 @@ void DStarPlus::BuildOffsets(int r, double body_vox, int reach, bool from_centre
         half_len_[k] = 0.5 * res_ * std::sqrt(double(dx * dx + dy * dy + dz * dz));
         ++k;
       }
-  // The cells a step passes by: every corner of the unit square or cube it spans but its two ends.
-  // nbr_'s index of offset (dx, dy, dz): the 27 offsets in z, y, x order without the centre (13).
-  auto index_of = [](int dx, int dy, int dz) {
-    const int lin = (dz + 1) * 9 + (dy + 1) * 3 + (dx + 1);
-    return lin > 13 ? lin - 1 : lin;
-  };
+  // The cells a step passes by: every corner of the unit square or cube it spans but its two ends,
+  // as indices into nbr_ ({0, d} repeats 0 when d = 0, so a corner can come up twice).
   k = 0;
   for (int dz = -1; dz <= 1; ++dz)
     for (int dy = -1; dy <= 1; ++dy)
@@ -504,12 +500,11 @@ void DStarPlus::BuildOffsets(int r, double body_vox, int reach, bool from_centre
         for (int cz : {0, dz})
           for (int cy : {0, dy})
             for (int cx : {0, dx}) {
-              if ((!cx && !cy && !cz) || (cx == dx && cy == dy && cz == dz)) continue;
-              // {0, d} repeats 0 when d = 0: a corner is listed once.
-              const int j = index_of(cx, cy, cz);
-              bool seen = false;
-              for (int i = 0; i < passed_count_[k]; ++i) seen = seen || passed_[k][i] == j;
-              if (!seen) passed_[k][passed_count_[k]++] = j;
+              const int64_t corner = Delta(cx, cy, cz);
+              if (corner == 0 || corner == nbr_[k]) continue;
+              const int j = static_cast<int>(std::find(nbr_, nbr_ + 26, corner) - nbr_);
+              int* const end = passed_[k] + passed_count_[k];
+              if (std::find(passed_[k], end, j) == end) passed_[k][passed_count_[k]++] = j;
             }
         ++k;
       }
@@ -760,13 +755,14 @@ void DStarPlus::UpdateVertex(CellId u, Cell& cell) {
   }
 }
 
-double DStarPlus::MinSuccessor(CellId u, float cost_u) const {
+template <bool kCentre>
+double DStarPlus::MinSuccessorT(CellId u, float cost_u) const {
   double best = kInf;
   if (cost_u == kInfF) return best;
   const Around around = AroundOf(u);
   for (int k = 0; k < 26; ++k) {
     const Cell& n = Neighbour(around, u, k);
-    if (!StepClear(around, u, k)) continue;
+    if (!StepClear<kCentre>(around, u, k)) continue;
     const double v = EdgeCost(cost_u, n.cost, k) + n.g;
     if (v < best) best = v;
   }
@@ -896,7 +892,8 @@ bool DStarPlus::ChangeNearGoal(CellId start) const {
   return false;
 }
 
-size_t DStarPlus::ComputeShortestPath(size_t max_expansions, bool* capped) {
+template <bool kCentre>
+size_t DStarPlus::ComputeShortestPathT(size_t max_expansions, bool* capped) {
   const CellId s = last_start_;
   size_t expansions = 0;
   *capped = false;
@@ -929,7 +926,7 @@ size_t DStarPlus::ComputeShortestPath(size_t max_expansions, bool* capped) {
       for (int k = 0; k < 26; ++k) {
         const CellId p = u + static_cast<CellId>(nbr_[k]);
         const Cell& cp = Neighbour(around, u, k);
-        if (cp.cost == kInfF || p == goal_ || !StepClear(around, u, k)) continue;
+        if (cp.cost == kInfF || p == goal_ || !StepClear<kCentre>(around, u, k)) continue;
         const double v = EdgeCost(cost_u, cp.cost, k) + gu;  // symmetric: c(p, u) == c(u, p)
         if (v < cp.rhs) {
           Cell& mp = Mut(p);
@@ -945,11 +942,11 @@ size_t DStarPlus::ComputeShortestPath(size_t max_expansions, bool* capped) {
       for (int k = 0; k < 26; ++k) {
         const CellId p = u + static_cast<CellId>(nbr_[k]);
         const Cell& cp = Neighbour(around, u, k);
-        if (cp.cost == kInfF || p == goal_ || !StepClear(around, u, k)) continue;
+        if (cp.cost == kInfF || p == goal_ || !StepClear<kCentre>(around, u, k)) continue;
         const double v = EdgeCost(cost_u, cp.cost, k) + g_old;
         if (cp.rhs == v) {
           Cell& mp = Mut(p);
-          mp.rhs = MinSuccessor(p, mp.cost);
+          mp.rhs = MinSuccessorT<kCentre>(p, mp.cost);
           UpdateVertex(p, mp);
         }
       }
@@ -959,7 +956,8 @@ size_t DStarPlus::ComputeShortestPath(size_t max_expansions, bool* capped) {
   return expansions;
 }
 
-bool DStarPlus::ExtractPath(std::vector<CellId>* cells) const {
+template <bool kCentre>
+bool DStarPlus::ExtractPathT(std::vector<CellId>* cells) const {
   cells->clear();
   CellId cur = last_start_;
   cells->push_back(cur);
@@ -972,7 +970,7 @@ bool DStarPlus::ExtractPath(std::vector<CellId>* cells) const {
     for (int k = 0; k < 26; ++k) {
       const CellId n = cur + static_cast<CellId>(nbr_[k]);
       const Cell& cn = Neighbour(around, cur, k);
-      if (!StepClear(around, cur, k)) continue;
+      if (!StepClear<kCentre>(around, cur, k)) continue;
       const double v = EdgeCost(cost_cur, cn.cost, k) + cn.g;
       if (v < best) {
         best = v;
@@ -989,7 +987,8 @@ bool DStarPlus::ExtractPath(std::vector<CellId>* cells) const {
 // ------------------------------------------------------------------------------------------------
 // Post-processing
 
-double DStarPlus::SegmentCost(const Vec3& a, const Vec3& b) const {
+template <bool kCentre>
+double DStarPlus::SegmentCostT(const Vec3& a, const Vec3& b) const {
   if (num_cells_ == 0) return kInf;
   // Continuous cell coordinates in the window: cell c covers [c, c + 1).
   Vec3 pa, pb;
@@ -1025,7 +1024,7 @@ double DStarPlus::SegmentCost(const Vec3& a, const Vec3& b) const {
   }
   double t = 0.0, total = 0.0;
   constexpr double kEpsM = 1e-9;  // slivers through cell corners and edges count as zero length
-  std::vector<Vec3i> crossed;     // clearance_from = centre: the cells the segment runs through
+  std::vector<Vec3i> crossed;     // kCentre: the cells the segment runs through
   for (int guard = 0; guard < 1 << 24; ++guard) {
     int axis = 0;
     if (t_max[1] < t_max[axis]) axis = 1;
@@ -1036,14 +1035,15 @@ double DStarPlus::SegmentCost(const Vec3& a, const Vec3& b) const {
       const double c = cost_at(cell);
       if (c == kInf) return kInf;
       total += len * c;
-      if (from_centre_) crossed.push_back(cell);
+      if constexpr (kCentre) crossed.push_back(cell);
     }
     if (t_next >= 1.0) break;
     t = t_next;
     cell[axis] += step[axis];
     t_max[axis] += t_delta[axis];
   }
-  if (from_centre_ && !SegmentClearOfRock(pa, pb, crossed)) return kInf;
+  if constexpr (kCentre)
+    if (!SegmentClearOfRock(pa, pb, crossed)) return kInf;
   return total;
 }
 

@@ -297,7 +297,9 @@ class DStarPlus {
 
   /// Risk-aware cost of the straight segment a→b: Σ over the cells it crosses (3D DDA) of length
   /// inside the cell × cell cost; +inf if it crosses an impassable cell or leaves the window.
-  double SegmentCost(const Vec3& a, const Vec3& b) const;
+  double SegmentCost(const Vec3& a, const Vec3& b) const {
+    return from_centre_ ? SegmentCostT<true>(a, b) : SegmentCostT<false>(a, b);
+  }
   /// Σ SegmentCost over consecutive points.
   double PolylineCost(const std::vector<Vec3>& points) const;
 
@@ -476,10 +478,14 @@ class DStarPlus {
   // under centre, when every cell the step passes by is passable (a segment between two centres
   // that keep the radius from a rock voxel can come closer to it only where it cuts past a cell
   // the rock makes impassable).
+  // The search's loops are instantiated for each rule (kCentre = clearance_from is centre), so the
+  // default's inner loop carries no test of the option.
+  template <bool kCentre>
   bool StepClear(const Around& a, CellId u, int k) const {
-    if (!from_centre_) return true;
-    for (int i = 0; i < passed_count_[k]; ++i)
-      if (Neighbour(a, u, passed_[k][i]).cost == std::numeric_limits<float>::infinity()) return false;
+    if constexpr (kCentre) {
+      for (int i = 0; i < passed_count_[k]; ++i)
+        if (Neighbour(a, u, passed_[k][i]).cost == std::numeric_limits<float>::infinity()) return false;
+    }
     return true;
   }
   // clearance_from = centre: whether the segment between a and b (continuous window cell
@@ -494,9 +500,24 @@ class DStarPlus {
   bool ChangeNearGoal(CellId start) const;
   void Key(CellId u, const Cell& cell, double* k1, double* k2) const;
   void UpdateVertex(CellId u, Cell& cell);
-  double MinSuccessor(CellId u, float cost_u) const;
-  size_t ComputeShortestPath(size_t max_expansions, bool* capped);
-  bool ExtractPath(std::vector<CellId>* cells) const;
+  double MinSuccessor(CellId u, float cost_u) const {
+    return from_centre_ ? MinSuccessorT<true>(u, cost_u) : MinSuccessorT<false>(u, cost_u);
+  }
+  size_t ComputeShortestPath(size_t max_expansions, bool* capped) {
+    return from_centre_ ? ComputeShortestPathT<true>(max_expansions, capped)
+                        : ComputeShortestPathT<false>(max_expansions, capped);
+  }
+  bool ExtractPath(std::vector<CellId>* cells) const {
+    return from_centre_ ? ExtractPathT<true>(cells) : ExtractPathT<false>(cells);
+  }
+  template <bool kCentre>
+  double MinSuccessorT(CellId u, float cost_u) const;
+  template <bool kCentre>
+  size_t ComputeShortestPathT(size_t max_expansions, bool* capped);
+  template <bool kCentre>
+  bool ExtractPathT(std::vector<CellId>* cells) const;
+  template <bool kCentre>
+  double SegmentCostT(const Vec3& a, const Vec3& b) const;
   void Postprocess(const std::vector<CellId>& cells, PlanResult* r) const;
 
   // Indexed binary heap over cells, ordered by (k1, k2, cell).
@@ -548,15 +569,7 @@ class DStarPlus {
   int64_t nbr_local_[26] = {};   // the offsets inside a brick
   unsigned nbr_faces_[26] = {};  // the brick faces (Around::faces) a step crosses from a cell on them
   double half_len_[26] = {};     // half the step length (m)
-  // clearance_from = centre: the cells a diagonal step passes by (the other cells of the unit
-  // square or cube the step spans, as indices into nbr_), which must be passable for the step
-  // (StepClear); and the offsets of the box-to-box clearance ball, over which SegmentCost looks
-  // for the rock a straight segment must keep the radius from.
-  bool from_centre_ = false;
-  int passed_[26][6] = {};
-  int passed_count_[26] = {};
-  std::vector<int64_t> box_ball_;
-  double h_scale_ = 1.0;  // lowest cell cost: keeps the heuristic admissible
+  double h_scale_ = 1.0;         // lowest cell cost: keeps the heuristic admissible
 
   // Search state.
   bool searching_ = false;
@@ -569,6 +582,15 @@ class DStarPlus {
 
   bool has_home_ = false;
   Vec3 home_ = Vec3::Zero();
+
+  // clearance_from = centre: the cells a diagonal step passes by (the other cells of the unit
+  // square or cube the step spans, as indices into nbr_), which must be passable for the step
+  // (StepClear); and the offsets of the box-to-box clearance ball, over which SegmentCost looks
+  // for the rock a straight segment must keep the radius from.
+  bool from_centre_ = false;
+  int passed_[26][6] = {};
+  int passed_count_[26] = {};
+  std::vector<int64_t> box_ball_;
 };
 
 }  // namespace cb::planning

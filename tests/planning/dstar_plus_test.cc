@@ -508,39 +508,54 @@ TEST(DStarPlusTest, RiskMarginPullsPathToTunnelMiddle) {
   }
 }
 
+// One occupied voxel at (7, 7, 7) in known free space (15^3 cells of `res`, no risk zone): each
+// cell within four of it must be passable exactly when `gap(w, x, y, z)`, the oracle's distance (m)
+// between the cell and the rock, is at least the radius. Returns how many of those cells are
+// blocked.
+template <class Gap>
+int ExpectClearanceAroundOneRock(double res, double radius, const std::string& clearance_from, Gap gap) {
+  GridWorld w(15, 15, 15, res);
+  for (auto& l : w.label) l = kFree;
+  w.At(7, 7, 7) = kOcc;
+  octomap::OcTree tree(res);
+  w.WriteAll(tree);
+  DStarPlusOptions o;
+  o.vehicle_radius_m = radius;
+  o.risk_voxels = 0;
+  o.clearance_from = clearance_from;
+  DStarPlus planner(o);
+  planner.UpdateMap(tree, {});
+  int blocked = 0;
+  for (int z = 3; z <= 11; ++z)
+    for (int y = 3; y <= 11; ++y)
+      for (int x = 3; x <= 11; ++x) {
+        if (x == 7 && y == 7 && z == 7) continue;
+        const double g = gap(w, x, y, z);
+        const bool passable = std::isfinite(planner.CellCostAt(w.Center(x, y, z)));
+        EXPECT_EQ(passable, g >= radius - 1e-12) << clearance_from << " res " << res << " radius " << radius << " cell "
+                                                 << x - 7 << "," << y - 7 << "," << z - 7 << " gap " << g;
+        blocked += !passable;
+      }
+  return blocked;
+}
+
 TEST(DStarPlusTest, ClearanceKeepsEveryPointOfAPassableCellARadiusFromOccupiedVoxels) {
-  // One occupied voxel in known free space; the oracle is the smallest distance between sample
-  // points of the two voxel boxes (corners, edge and face midpoints, centre: exact for two
-  // axis-aligned boxes, whose nearest points lie on that lattice).
+  // The oracle is the smallest distance between sample points of the two voxel boxes (corners,
+  // edge and face midpoints, centre: exact for two axis-aligned boxes, whose nearest points lie on
+  // that lattice).
+  auto box_gap = [](const GridWorld& w, int x, int y, int z) {
+    double best = kInf;
+    for (int a = 0; a < 27; ++a)
+      for (int b = 0; b < 27; ++b) {
+        const Vec3 pa = Vec3(x + 0.5 * (a % 3), y + 0.5 * (a / 3 % 3), z + 0.5 * (a / 9)) * w.res;
+        const Vec3 pb = Vec3(7 + 0.5 * (b % 3), 7 + 0.5 * (b / 3 % 3), 7 + 0.5 * (b / 9)) * w.res;
+        best = std::min(best, (pa - pb).norm());
+      }
+    return best;
+  };
   for (double res : {0.5, 0.3}) {
     for (double radius : {0.4, 0.25, 0.6}) {
-      GridWorld w(15, 15, 15, res);
-      for (auto& l : w.label) l = kFree;
-      w.At(7, 7, 7) = kOcc;
-      octomap::OcTree tree(res);
-      w.WriteAll(tree);
-      DStarPlusOptions o;
-      o.vehicle_radius_m = radius;
-      o.risk_voxels = 0;
-      DStarPlus planner(o);
-      planner.UpdateMap(tree, {});
-      int blocked = 0;
-      for (int z = 3; z <= 11; ++z)
-        for (int y = 3; y <= 11; ++y)
-          for (int x = 3; x <= 11; ++x) {
-            if (x == 7 && y == 7 && z == 7) continue;
-            double best = kInf;
-            for (int a = 0; a < 27; ++a)
-              for (int b = 0; b < 27; ++b) {
-                const Vec3 pa = Vec3(x + 0.5 * (a % 3), y + 0.5 * (a / 3 % 3), z + 0.5 * (a / 9)) * res;
-                const Vec3 pb = Vec3(7 + 0.5 * (b % 3), 7 + 0.5 * (b / 3 % 3), 7 + 0.5 * (b / 9)) * res;
-                best = std::min(best, (pa - pb).norm());
-              }
-            const bool passable = std::isfinite(planner.CellCostAt(w.Center(x, y, z)));
-            EXPECT_EQ(passable, best >= radius - 1e-12) << "res " << res << " radius " << radius << " cell " << x - 7
-                                                        << "," << y - 7 << "," << z - 7 << " gap " << best;
-            blocked += !passable;
-          }
+      const int blocked = ExpectClearanceAroundOneRock(res, radius, "cell", box_gap);
       // At 0.5 m and 0.4 m exactly the 26 neighbours are blocked; at 0.3 m also the cells two away
       // along one axis and at most one away along the others (6 x 9 more).
       if (res == 0.5 && radius == 0.4) {
@@ -556,32 +571,13 @@ TEST(DStarPlusTest, ClearanceKeepsEveryPointOfAPassableCellARadiusFromOccupiedVo
 // clearance_from = centre: a cell is passable when its centre keeps the radius from the occupied
 // voxel's box. Oracle: the distance from the centre to the box, by clamping the centre into it.
 TEST(DStarPlusTest, ClearanceFromTheCentreKeepsTheCellsCentreARadiusFromOccupiedVoxels) {
+  auto centre_gap = [](const GridWorld& w, int x, int y, int z) {
+    const Vec3 lo = Vec3::Constant(7.0 * w.res), hi = Vec3::Constant(8.0 * w.res), c = w.Center(x, y, z);
+    return (c - c.cwiseMax(lo).cwiseMin(hi)).norm();
+  };
   for (double res : {0.5, 0.3, 0.9}) {
     for (double radius : {0.4, 0.25, 0.6}) {
-      GridWorld w(15, 15, 15, res);
-      for (auto& l : w.label) l = kFree;
-      w.At(7, 7, 7) = kOcc;
-      octomap::OcTree tree(res);
-      w.WriteAll(tree);
-      DStarPlusOptions o;
-      o.vehicle_radius_m = radius;
-      o.risk_voxels = 0;
-      o.clearance_from = "centre";
-      DStarPlus planner(o);
-      planner.UpdateMap(tree, {});
-      const Vec3 lo = Vec3::Constant(7.0 * res), hi = Vec3::Constant(8.0 * res);
-      int blocked = 0;
-      for (int z = 3; z <= 11; ++z)
-        for (int y = 3; y <= 11; ++y)
-          for (int x = 3; x <= 11; ++x) {
-            if (x == 7 && y == 7 && z == 7) continue;
-            const Vec3 c = w.Center(x, y, z);
-            const double gap = (c - c.cwiseMax(lo).cwiseMin(hi)).norm();
-            const bool passable = std::isfinite(planner.CellCostAt(c));
-            EXPECT_EQ(passable, gap >= radius - 1e-12) << "res " << res << " radius " << radius << " cell " << x - 7
-                                                       << "," << y - 7 << "," << z - 7 << " gap " << gap;
-            blocked += !passable;
-          }
+      const int blocked = ExpectClearanceAroundOneRock(res, radius, "centre", centre_gap);
       // A 0.4 m body: at 0.5 m the 6 face and 12 edge neighbours are blocked, the corners (0.43 m
       // from the centre) not; at 0.9 m no neighbour (0.45 m from the centre at least).
       if (res == 0.5 && radius == 0.4) {
