@@ -36,6 +36,7 @@ void Navigator::SetGoal(const Vec3& goal, bool homing, bool has_yaw, double yaw_
     retrace_end_ = kNowhere;
     path_goal_ = kNowhere;  // until the path to the new goal is planned
     RestartProgress();
+    surfaces_waived_ = false;
   }
   goal_ = goal;
   going_home_ = homing;
@@ -95,7 +96,7 @@ void Navigator::OnScanFinished(double t, const vehicle::State& s, const mapping:
     const double at = line.Project(s.p);
     std::vector<Vec3> rest = {line.PointAt(at)};
     for (size_t i = line.NextVertex(at); i < line.points().size(); ++i) rest.push_back(line.points()[i]);
-    edge = CutAtUnknown(map, &rest, radius, vfov, kRecheckHorizonM, options_.blind_probe_surfaces);
+    edge = CutAtUnknown(map, &rest, radius, vfov, kRecheckHorizonM, ProbeSurfaces());
     if (edge.allFinite()) {
       CB_DEBUG("t=" << t << " s: a scan mapped rock beside unknown space ahead of the climb; path cut at ("
                     << edge.transpose() << ")");
@@ -142,8 +143,8 @@ bool Navigator::RetracedFrom(const Vec3& edge) const {
   });
 }
 
-bool Navigator::BlindRetrace(double t, const vehicle::State& s, const Vec3& edge) {
-  if (!options_.retrace || RetracedFrom(edge)) return false;
+Navigator::Retrace Navigator::BlindRetrace(double t, const vehicle::State& s, const Vec3& edge) {
+  if (!options_.retrace || RetracedFrom(edge)) return Retrace::kNotTried;
   map_->Join(t);
   const mapping::OccupancyMap& map = map_->map();
   std::vector<Vec3> back;
@@ -152,15 +153,15 @@ bool Navigator::BlindRetrace(double t, const vehicle::State& s, const Vec3& edge
     const Vec3 to = path_goal_.allFinite() ? path_goal_ : goal_;
     planning::PlanResult r = going_home_ ? path_planner_->PlanHome(b) : path_planner_->Plan(b, to);
     std::vector<Vec3> wp = r.waypoints;
-    if (r.found() && CutAtUnknown(map, &wp, options_.body_radius_m, options_.vertical_half_fov_rad, kNoHorizon,
-                                  options_.blind_probe_surfaces)
-                         .allFinite()) {
+    if (r.found() &&
+        CutAtUnknown(map, &wp, options_.body_radius_m, options_.vertical_half_fov_rad, kNoHorizon, ProbeSurfaces())
+            .allFinite()) {
       r.status = planning::PlanResult::kUnreachable;  // blind from there too: walk on back
       r.start_isolated = true;
     }
     return r;
   };
-  if (!trail_.Retrace(map, s.p, clear_plan, kRetraceTries, &out, &back)) return false;
+  if (!trail_.Retrace(map, s.p, clear_plan, kRetraceTries, &out, &back)) return Retrace::kNoWayBack;
   CB_DEBUG("t=" << t << " s: the path to (" << goal_.transpose() << ") stops at unknown space; flying back "
                 << back.size() << " breadcrumbs along the trail to a clear path");
   reference_.path = back;
@@ -168,6 +169,16 @@ bool Navigator::BlindRetrace(double t, const vehicle::State& s, const Vec3& edge
   retrace_end_ = back.back();
   retraced_from_.push_back({goal_, edge});
   RestartProgress();  // flying back along the trail lengthens the path on purpose
+  return Retrace::kRetracing;
+}
+
+bool Navigator::WaiveSurfaces(double t, Retrace retrace) {
+  if (retrace != Retrace::kNoWayBack || !ProbeSurfaces() || going_home_) return false;
+  CB_DEBUG("t=" << t << " s: the surface probe holds the path to (" << goal_.transpose()
+                << ") where the vehicle stands, with no way back along the trail; flown without it");
+  surfaces_waived_ = true;
+  ++counters_.surface_waivers;
+  ClearBlindEdge();
   return true;
 }
 
@@ -191,11 +202,16 @@ void Navigator::SuperviseBlindEdge(double t, const vehicle::State& s) {
     GiveUpAtDeadEdge(t, s, blind_edge_);  // an edge a scan cut the path at (OnScanFinished)
   } else if (blind_arrived_s_ < 0.0) {
     blind_arrived_s_ = t;
-  } else if (t - blind_arrived_s_ > options_.blind_timeout_s && BlindRetrace(t, s, blind_edge_)) {
-    ++counters_.retraces;
-    ClearBlindEdge();
   } else if (t - blind_arrived_s_ > options_.blind_timeout_s) {
-    BlindStop(t, s);
+    const Retrace retrace = BlindRetrace(t, s, blind_edge_);
+    if (retrace == Retrace::kRetracing) {
+      ++counters_.retraces;
+      ClearBlindEdge();
+    } else if (WaiveSurfaces(t, retrace)) {
+      replan_path_ = true;
+    } else {
+      BlindStop(t, s);
+    }
   }
 }
 
@@ -315,12 +331,14 @@ void Navigator::Plan(double t, const vehicle::State& s, const Stopwatch& w) {
                 << ", " << w.ElapsedSeconds() * 1e3 << " ms");
   bool dead_edge = false;  // the path stops at an edge already waited at (dead_edges_)
   Vec3 dead_edge_at;
-  if (plan.found()) {
+  // The reference: the retrace, then the plan, cut at the edge of the known space. The cut applies
+  // to the planned part only: the retrace is the flown trail, safe as flown.
+  auto set_reference = [&]() {
     reference_.path = plan.waypoints;
-    // The cut applies to the planned part only: the retrace is the flown trail, safe as flown.
+    dead_edge = false;
     if (options_.known_space_only) {
       const Vec3 edge = CutAtUnknown(map, &reference_.path, options_.body_radius_m, options_.vertical_half_fov_rad,
-                                     kNoHorizon, options_.blind_probe_surfaces);
+                                     kNoHorizon, ProbeSurfaces());
       if (edge.allFinite()) {
         dead_edge = AtDeadEdge(edge);
         if (dead_edge)
@@ -332,6 +350,9 @@ void Navigator::Plan(double t, const vehicle::State& s, const Stopwatch& w) {
       }
     }
     reference_.path.insert(reference_.path.begin(), retrace.begin(), retrace.end());
+  };
+  if (plan.found()) {
+    set_reference();
     if (!retrace.empty()) retrace_end_ = retrace.back();
     if (GlobalLogLevel() == LogLevel::kDebug) {
       std::ostringstream corners;
@@ -346,10 +367,15 @@ void Navigator::Plan(double t, const vehicle::State& s, const Stopwatch& w) {
   // stopped there) cuts every path that leaves it upwards or downwards: the paths to the next goals
   // are first tried back along the trail, as at a blind stop, rather than given up one after
   // another at once.
-  if (dead_edge && (s.p - dead_edge_at).norm() < 1.0 && BlindRetrace(t, s, dead_edge_at)) {
-    ++counters_.retraces;
-    dead_edge = false;
-    ClearBlindEdge();
+  if (dead_edge && (s.p - dead_edge_at).norm() < 1.0) {
+    const Retrace retrace = BlindRetrace(t, s, dead_edge_at);
+    if (retrace == Retrace::kRetracing) {
+      ++counters_.retraces;
+      dead_edge = false;
+      ClearBlindEdge();
+    } else if (WaiveSurfaces(t, retrace)) {
+      set_reference();  // without the probe: a dead edge it meets now is given up below
+    }
   }
   if (dead_edge) {
     GiveUpAtDeadEdge(t, s, dead_edge_at);

@@ -52,6 +52,7 @@ struct NavigatorCounters {
   int blind_stops = 0;        // goals given up at the edge of the known space
   int blind_repeats = 0;      // of those, given up at once near a dead edge
   int progress_timeouts = 0;  // goals given up because their path did not become shorter
+  int surface_waivers = 0;    // goals flown without the surface probe (Navigator::surfaces_waived_)
   nlohmann::json blind_stop_events = nlohmann::json::array();  // every blind stop: t_s, edge, repeat, homing
   // Every progress timeout: t_s, goal, mark_t_s and mark_path_m (the last mark), path_m (the last path).
   nlohmann::json progress_timeout_events = nlohmann::json::array();
@@ -158,8 +159,15 @@ class Navigator {
  private:
   planning::PlanResult PlanFrom(const Vec3& from) const;
   // The trail retrace out of a path stopped at `edge` (a blind wait that timed out, or a dead edge
-  // where the vehicle is): false when off, already tried for this goal and edge, or no clear path.
-  bool BlindRetrace(double t, const vehicle::State& s, const Vec3& edge);
+  // where the vehicle is): kRetracing, kNotTried when off or already tried for this goal and edge,
+  // kNoWayBack when no breadcrumb of the trail has a clear path.
+  enum class Retrace { kRetracing, kNotTried, kNoWayBack };
+  Retrace BlindRetrace(double t, const vehicle::State& s, const Vec3& edge);
+  // Whether the surface probe is waived for the current goal instead of giving it up (see
+  // surfaces_waived_); true when it now is. The path is then re-cut without it by the caller.
+  bool WaiveSurfaces(double t, Retrace retrace);
+  // Whether CutAtUnknown probes unseen surfaces for the current goal's path.
+  bool ProbeSurfaces() const { return options_.blind_probe_surfaces && !surfaces_waived_; }
   bool RetracedFrom(const Vec3& edge) const;
   // After the blind wait: the goal is given up at blind_edge_, which becomes a dead edge (not
   // when homing).
@@ -205,6 +213,13 @@ class Navigator {
   // kRetraceDoneM of the retrace's last breadcrumb, or the goal changes: the trail is flown space,
   // which the planner's margin may call impassable (that is why it is flown).
   Vec3 retrace_end_;
+  // mission.blind_probe_surfaces: the current goal's path is cut without the surface probe. Set
+  // when the probe holds the path at an edge where the vehicle stands and the trail offers no way
+  // back (a climb or descent out of the take-off hover: no scan from a hover sees the voxels beyond
+  // the body in the blind cone above or below it, so waiting there shows nothing new). The goal is
+  // then flown under the rules without the probe rather than given up, with every later goal cut
+  // at that edge; a new goal probes again.
+  bool surfaces_waived_ = false;
   // Every blind retrace: the goal it was for and the edge it left (RetracedFrom).
   struct RetraceMark {
     Vec3 goal, edge;

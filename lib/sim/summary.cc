@@ -115,6 +115,7 @@ RunSummary SummarizeMission(const LoadedScenario& loaded, const MissionComponent
   j["blind_stop_events"] = nav.blind_stop_events;
   j["progress_timeouts"] = nav.progress_timeouts;
   j["progress_timeout_events"] = nav.progress_timeout_events;
+  j["surface_waivers"] = nav.surface_waivers;
   j["snapshots"] = recorder.snapshots();
   if (recorder.snapshots_asked() && !snapshots_rendered) j["snapshots_skipped"] = "no renderer installed";
   j["map_memory_mb"] = static_cast<double>(map.MemoryBytes()) / (1024.0 * 1024.0);

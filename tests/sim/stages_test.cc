@@ -388,6 +388,63 @@ TEST(NavigatorBlindEdge, ARetraceIsTriedOncePerGoalAndEdge) {
   EXPECT_EQ(n.blind_repeats, 1);
 }
 
+// mission.blind_probe_surfaces at take-off: the vehicle hovers in a free voxel whose neighbour
+// above is free and the one above that unknown (a ray along -y at z = 0.75 clears the row
+// z in [0.5, 1)); a second corridor two voxels tall, z in [1.5, 2.5), holds the goal 1.5 m
+// straight above the start. Oracle by hand, the vertical climb with the body's top 0.4 m above its
+// centre: without the probe the unknown run is the centre's [1, 1.5) and the top's [1, 1.5),
+// together 0.9 m of climb (centre z from 0.6 to 1.5), within the two-voxel gap, and the top ends in
+// the free [2, 2.5), so the path is not cut. With the probe, every
+// sample's top lies in a free voxel under an unknown one or in unknown space, so the path is cut
+// where the vehicle is. No scan from the hover changes that and the trail is empty (no way back):
+// after the wait the goal is flown without the probe rather than given up.
+TEST(NavigatorBlindEdge, AtTakeOffTheSurfaceProbeIsWaivedRatherThanTheGoalGivenUp) {
+  testing::MapRig rig;
+  rig.Cast({{Vec3(0.25, 0.25, 0.25), Vec3(30.0, 0.0, 0.0)},
+            {Vec3(0.25, 0.25, 0.75), Vec3(0.0, -30.0, 0.0)},
+            {Vec3(0.25, 0.25, 1.75), Vec3(30.0, 0.0, 0.0)},
+            {Vec3(0.25, 0.25, 2.25), Vec3(30.0, 0.0, 0.0)}});
+  const mapping::OccupancyMap& m = rig.map.map();
+  ASSERT_EQ(m.State(Vec3(0.25, 0.25, 0.75)), mapping::VoxelState::kFree);
+  ASSERT_EQ(m.State(Vec3(0.25, 0.25, 1.25)), mapping::VoxelState::kUnknown);
+  ASSERT_EQ(m.State(Vec3(0.25, 0.25, 2.25)), mapping::VoxelState::kFree);
+  ASSERT_EQ(m.State(Vec3(0.25, 0.25, 2.75)), mapping::VoxelState::kUnknown);
+  const Vec3 goal(0.25, 0.25, 1.75);
+  for (const bool probe : {false, true}) {
+    SCOPED_TRACE(probe ? "probe" : "no probe");
+    Navigator::Options o = BlindOptions();
+    o.blind_probe_surfaces = probe;
+    Navigator nav(o, &rig.dsp, &rig.map, &rig.profiler, kStart);
+    nav.SetGoal(goal, false, false, 0.0);
+    ASSERT_FALSE(NavigatorStep(nav, 0.0, At(kStart)));
+    if (!probe) {
+      EXPECT_FALSE(nav.blind_edge().allFinite());
+      EXPECT_NEAR((nav.reference().path.back() - goal).norm(), 0.0, 1e-9);
+      continue;
+    }
+    ASSERT_TRUE(nav.blind_edge().allFinite());
+    EXPECT_NEAR((nav.blind_edge() - kStart).norm(), 0.0, 1e-9) << "cut where the vehicle is";
+    // The wait starts at 0.25 s (the first step with the edge set) and ends 2 s later; the step at
+    // 2.5 s waives the probe and re-plans (the loop leaves with t one step on).
+    double t = 0.25;
+    for (; t <= 4.0 && nav.counters().surface_waivers == 0; t += 0.25)
+      ASSERT_FALSE(NavigatorStep(nav, t, At(kStart))) << t;
+    EXPECT_DOUBLE_EQ(t, 2.75);
+    const NavigatorCounters& n = nav.counters();
+    EXPECT_EQ(n.surface_waivers, 1);
+    EXPECT_EQ(n.blind_stops, 0);
+    EXPECT_EQ(n.unreachable_goals, 0);
+    EXPECT_TRUE(nav.has_goal());
+    EXPECT_TRUE(nav.dead_edges().empty());
+    EXPECT_FALSE(nav.blind_edge().allFinite());
+    EXPECT_NEAR((nav.reference().path.back() - goal).norm(), 0.0, 1e-9);
+    // A new goal probes again: the path from the start is cut there once more.
+    nav.SetGoal(goal + Vec3(0.0, 0.0, -1e-3), false, false, 0.0);
+    ASSERT_FALSE(NavigatorStep(nav, t, At(kStart)));
+    EXPECT_NEAR((nav.blind_edge() - kStart).norm(), 0.0, 1e-9);
+  }
+}
+
 // ---- Navigator: the progress timeout -----------------------------------------------------------
 
 // The livelock built on purpose: the goal sideways of the corridor's end is found at every plan,
