@@ -172,10 +172,13 @@ Navigator::Retrace Navigator::BlindRetrace(double t, const vehicle::State& s, co
   return Retrace::kRetracing;
 }
 
-bool Navigator::WaiveSurfaces(double t, Retrace retrace) {
+bool Navigator::WaiveSurfaces(double t, const vehicle::State& s, Retrace retrace) {
   if (retrace != Retrace::kNoWayBack || !ProbeSurfaces() || going_home_) return false;
+  if (std::any_of(trail_.points.begin(), trail_.points.end(),
+                  [&](const Vec3& b) { return (b - s.p).norm() > kSameEdgeM; }))
+    return false;  // the vehicle has seen from elsewhere: the goal is given up as at any blind edge
   CB_DEBUG("t=" << t << " s: the surface probe holds the path to (" << goal_.transpose()
-                << ") where the vehicle stands, with no way back along the trail; flown without it");
+                << ") where the vehicle stands, which it has never left; flown without it");
   surfaces_waived_ = true;
   ++counters_.surface_waivers;
   ClearBlindEdge();
@@ -207,7 +210,7 @@ void Navigator::SuperviseBlindEdge(double t, const vehicle::State& s) {
     if (retrace == Retrace::kRetracing) {
       ++counters_.retraces;
       ClearBlindEdge();
-    } else if (WaiveSurfaces(t, retrace)) {
+    } else if (WaiveSurfaces(t, s, retrace)) {
       replan_path_ = true;
     } else {
       BlindStop(t, s);
@@ -373,7 +376,7 @@ void Navigator::Plan(double t, const vehicle::State& s, const Stopwatch& w) {
       ++counters_.retraces;
       dead_edge = false;
       ClearBlindEdge();
-    } else if (WaiveSurfaces(t, retrace)) {
+    } else if (WaiveSurfaces(t, s, retrace)) {
       set_reference();  // without the probe: a dead edge it meets now is given up below
     }
   }

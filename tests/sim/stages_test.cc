@@ -396,8 +396,8 @@ TEST(NavigatorBlindEdge, ARetraceIsTriedOncePerGoalAndEdge) {
 // together 0.9 m of climb (centre z from 0.6 to 1.5), within the two-voxel gap, and the top ends in
 // the free [2, 2.5), so the path is not cut. With the probe, every
 // sample's top lies in a free voxel under an unknown one or in unknown space, so the path is cut
-// where the vehicle is. No scan from the hover changes that and the trail is empty (no way back):
-// after the wait the goal is flown without the probe rather than given up.
+// where the vehicle is. No scan from the hover changes that and the trail is empty (no way back, no
+// other viewpoint): after the wait the goal is flown without the probe rather than given up.
 TEST(NavigatorBlindEdge, AtTakeOffTheSurfaceProbeIsWaivedRatherThanTheGoalGivenUp) {
   testing::MapRig rig;
   rig.Cast({{Vec3(0.25, 0.25, 0.25), Vec3(30.0, 0.0, 0.0)},
@@ -443,6 +443,23 @@ TEST(NavigatorBlindEdge, AtTakeOffTheSurfaceProbeIsWaivedRatherThanTheGoalGivenU
     ASSERT_FALSE(NavigatorStep(nav, t, At(kStart)));
     EXPECT_NEAR((nav.blind_edge() - kStart).norm(), 0.0, 1e-9);
   }
+  // The same wait for a vehicle that has flown back to the start along the corridor from x = 2.25:
+  // it has seen from elsewhere, so the goal is given up as at any blind edge (every breadcrumb's
+  // path climbs the same blind column, so no retrace either).
+  Navigator::Options o = BlindOptions();
+  o.blind_probe_surfaces = true;
+  Navigator flown(o, &rig.dsp, &rig.map, &rig.profiler, kStart);
+  const Vec3 far(2.25, 0.25, 0.25);
+  for (int j = 0; j <= 40; ++j) flown.AddToTrail(far + (kStart - far) * (j / 40.0));
+  flown.SetGoal(goal, false, false, 0.0);
+  double t = 0.0;
+  for (; t <= 4.0 && !NavigatorStep(flown, t, At(kStart)); t += 0.25) {
+  }
+  EXPECT_DOUBLE_EQ(t, 2.5);
+  EXPECT_EQ(flown.counters().surface_waivers, 0);
+  EXPECT_EQ(flown.counters().blind_stops, 1);
+  EXPECT_EQ(flown.counters().retraces, 0);
+  EXPECT_FALSE(flown.has_goal());
 }
 
 // ---- Navigator: the progress timeout -----------------------------------------------------------
