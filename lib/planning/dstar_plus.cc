@@ -771,9 +771,19 @@ double DStarPlus::MinSuccessorT(CellId u, float cost_u) const {
 
 size_t DStarPlus::IsolatedComponentSize(CellId start, CellId goal, size_t cap) {
   // Breadth-first over passable cells (the border layers are impassable, so no bounds checks).
+  // A cell of a stored brick is marked visited by its kProbe bit; one of a brick never written
+  // (unknown space) in probe_unstored_, so the probe allocates no brick.
   probe_.clear();
-  probe_.push_back(start);
-  Mut(start).state |= kProbe;
+  probe_unstored_.clear();
+  auto visit = [&](CellId c) {
+    const int32_t b = BrickOf(c);
+    if (b >= 0)
+      bricks_[size_t(b)][LocalOf(c)].state |= kProbe;
+    else
+      probe_unstored_.insert(c);
+    probe_.push_back(c);
+  };
+  visit(start);
   bool met = start == goal;
   size_t head = 0;
   while (!met && head < probe_.size() && probe_.size() <= cap) {
@@ -783,16 +793,19 @@ size_t DStarPlus::IsolatedComponentSize(CellId start, CellId goal, size_t cap) {
       const CellId v = u + static_cast<CellId>(nbr_[k]);
       const Cell& cv = Neighbour(around, u, k);
       if ((cv.state & kProbe) || cv.cost == kInfF) continue;
+      if (&cv == &default_inside_ && probe_unstored_.count(v)) continue;
       if (v == goal) {
         met = true;
         break;
       }
-      Mut(v).state |= kProbe;
-      probe_.push_back(v);
+      visit(v);
     }
   }
   const bool isolated = !met && head == probe_.size();
-  for (CellId c : probe_) Mut(c).state &= ~kProbe;
+  for (CellId c : probe_) {
+    const int32_t b = BrickOf(c);
+    if (b >= 0) bricks_[size_t(b)][LocalOf(c)].state &= ~kProbe;
+  }
   return isolated ? probe_.size() : 0;
 }
 

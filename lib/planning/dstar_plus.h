@@ -102,6 +102,7 @@
 #include <memory>
 #include <string>
 #include <unordered_map>
+#include <unordered_set>
 #include <vector>
 
 #include "core/geometry.h"
@@ -578,6 +579,9 @@ class DStarPlus {
   std::vector<HeapEntry> heap_;
   std::vector<CellId> dirty_;    // cells whose cost changed since the last Plan()
   std::vector<CellId> probe_;    // scratch of the isolation probe
+  // The isolation probe's visited cells whose brick is not stored (unknown space never written):
+  // marked here rather than through Mut, which would allocate their bricks.
+  std::unordered_set<CellId> probe_unstored_;
   std::vector<CellId> touched_;  // cells whose rhs (and so g) may be finite (flag kTouched)
 
   bool has_home_ = false;

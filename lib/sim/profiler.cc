@@ -72,7 +72,8 @@ void PrintTenths(const StageTimes& end, const std::vector<StageTimes>& at_scan) 
 
 }  // namespace
 
-void PrintProfile(const StageTimes& st, double sim_time, double wall_s, double map_memory_mb, bool map_waits,
+void PrintProfile(const StageTimes& st, double sim_time, double wall_s, double map_memory_mb,
+                  double path_map_memory_mb, bool map_waits,
                   sensor::Sensor& sensor, const std::vector<ScanPose>& scans, const std::vector<StageTimes>& at_scan) {
   PointScan again;
   Stopwatch cast_watch;
@@ -85,7 +86,8 @@ void PrintProfile(const StageTimes& st, double sim_time, double wall_s, double m
       "  raycast-only bound: the same %zu scans cast again in %.2f s, real-time factor %.1f "
       "(this run reached %.0f %% of it)\n",
       scans.size(), cast_s, bound, bound > 0 ? 100.0 * rtf / bound : 0.0);
-  std::printf("  peak memory (RSS): %.0f MB; map %.1f MB\n", PeakRssMb(), map_memory_mb);
+  std::printf("  peak memory (RSS): %.0f MB; map %.1f MB; path map grid %.1f MB\n", PeakRssMb(), map_memory_mb,
+              path_map_memory_mb);
   const std::pair<const char*, double> rows[] = {{"setup", st.setup},
                                                  {"ground truth", st.ground_truth},
                                                  {"sensor", st.sensor},

@@ -119,6 +119,7 @@ RunSummary SummarizeMission(const LoadedScenario& loaded, const MissionComponent
   j["snapshots"] = recorder.snapshots();
   if (recorder.snapshots_asked() && !snapshots_rendered) j["snapshots_skipped"] = "no renderer installed";
   j["map_memory_mb"] = static_cast<double>(map.MemoryBytes()) / (1024.0 * 1024.0);
+  j["path_map_memory_mb"] = static_cast<double>(c.path_planner->GridBytes()) / (1024.0 * 1024.0);
   j["stage_times"] = st.ToJson();
   j["config"] = YamlToJson(ResolvedConfig(sc));
   j["overrides"] = loaded.overrides;

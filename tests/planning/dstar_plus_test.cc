@@ -706,6 +706,42 @@ TEST(DStarPlusTest, ObstacleAddedThenRemovedRepairsToFreshCost) {
   EXPECT_EQ(r3.status, PlanResult::kUnreachable) << r3.message;
 }
 
+// The isolation probe walks unknown space without storing it: a start sealed in a chamber of rock
+// whose interior is unknown, except the start's own free cell. The interior spans the brick
+// [16, 24)^3 with no wall in it, a brick the map never writes; the probe counts every interior
+// cell (brute force below) and leaves the grid's memory as it was.
+TEST(DStarPlusTest, TheIsolationProbeStoresNoUnknownSpace) {
+  GridWorld w(40, 40, 40, 0.5);
+  w.Shell();
+  for (int z = 8; z <= 31; ++z)
+    for (int y = 8; y <= 31; ++y)
+      for (int x = 8; x <= 31; ++x)
+        if (x == 8 || x == 31 || y == 8 || y == 31 || z == 8 || z == 31) w.At(x, y, z) = kOcc;
+  w.At(10, 10, 10) = kFree;
+  octomap::OcTree tree(w.res);
+  w.WriteAll(tree);
+  DStarPlusOptions o;
+  o.vehicle_radius_m = 0.0;
+  o.risk_voxels = 1;
+  o.isolation_probe_cells = 100000;
+  DStarPlus planner(o);
+  planner.UpdateMap(tree, {});
+  size_t interior = 0;
+  for (int z = 9; z <= 30; ++z)
+    for (int y = 9; y <= 30; ++y)
+      for (int x = 9; x <= 30; ++x) interior += w.At(x, y, z) != kOcc;
+  const size_t bytes = planner.GridBytes();
+  const PlanResult r = planner.Plan(w.Center(10, 10, 10), w.Center(4, 4, 4));
+  EXPECT_EQ(r.status, PlanResult::kUnreachable) << r.message;
+  EXPECT_TRUE(r.start_isolated);
+  EXPECT_EQ(r.start_component_cells, interior);
+  EXPECT_EQ(r.expansions, 0u);
+  EXPECT_EQ(planner.GridBytes(), bytes);
+  // Probed again (its visited marks were cleared): the same answer.
+  const PlanResult again = planner.Plan(w.Center(10, 10, 10), w.Center(4, 4, 4));
+  EXPECT_EQ(again.start_component_cells, interior);
+}
+
 TEST(DStarPlusTest, UnreachableGoalsReportedQuickly) {
   // A large open known box, with a small sealed chamber in the middle.
   GridWorld w(40, 40, 12, 0.5);
