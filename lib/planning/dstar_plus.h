@@ -577,8 +577,8 @@ class DStarPlus {
   CellId goal_ = 0, last_start_ = 0;
   double km_ = 0.0;
   std::vector<HeapEntry> heap_;
-  std::vector<CellId> dirty_;    // cells whose cost changed since the last Plan()
-  std::vector<CellId> probe_;    // scratch of the isolation probe
+  std::vector<CellId> dirty_;  // cells whose cost changed since the last Plan()
+  std::vector<CellId> probe_;  // scratch of the isolation probe
   // The isolation probe's visited cells whose brick is not stored (unknown space never written):
   // marked here rather than through Mut, which would allocate their bricks.
   std::unordered_set<CellId> probe_unstored_;

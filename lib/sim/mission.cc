@@ -71,7 +71,8 @@ RunSummary RunMission(const LoadedScenario& loaded, const RunOptions& run_option
   WriteFileAtomic(run_options.out_dir / "summary.json", out.json.dump(2) + "\n");
   if (run_options.profile)
     PrintProfile(profiler.stages, sim_time, wall_s, static_cast<double>(map.MemoryBytes()) / (1024.0 * 1024.0),
-                 static_cast<double>(components.path_planner->GridBytes()) / (1024.0 * 1024.0), sc.timing.map_pipeline && sc.timing.parallel_stages, *components.sensor, loop.scan_poses(),
+                 static_cast<double>(components.path_planner->GridBytes()) / (1024.0 * 1024.0),
+                 sc.timing.map_pipeline && sc.timing.parallel_stages, *components.sensor, loop.scan_poses(),
                  profiler.at_scan);
   return out;
 }

@@ -72,9 +72,9 @@ void PrintTenths(const StageTimes& end, const std::vector<StageTimes>& at_scan) 
 
 }  // namespace
 
-void PrintProfile(const StageTimes& st, double sim_time, double wall_s, double map_memory_mb,
-                  double path_map_memory_mb, bool map_waits,
-                  sensor::Sensor& sensor, const std::vector<ScanPose>& scans, const std::vector<StageTimes>& at_scan) {
+void PrintProfile(const StageTimes& st, double sim_time, double wall_s, double map_memory_mb, double path_map_memory_mb,
+                  bool map_waits, sensor::Sensor& sensor, const std::vector<ScanPose>& scans,
+                  const std::vector<StageTimes>& at_scan) {
   PointScan again;
   Stopwatch cast_watch;
   for (size_t i = 0; i < scans.size(); ++i) sensor.ScanInto(scans[i].T_world_sensor, scans[i].t_s, i, &again);

@@ -72,7 +72,7 @@ struct ScanPose {
 /// totals at each scan; a map update that runs beside the flight is counted at its join, at most a
 /// scan late), so growth with the mission's length shows as their ratio.
 void PrintProfile(const StageTimes& st, double sim_time_s, double wall_s, double map_memory_mb,
-                  double path_map_memory_mb, bool map_waits,
-                  sensor::Sensor& sensor, const std::vector<ScanPose>& scans, const std::vector<StageTimes>& at_scan);
+                  double path_map_memory_mb, bool map_waits, sensor::Sensor& sensor, const std::vector<ScanPose>& scans,
+                  const std::vector<StageTimes>& at_scan);
 
 }  // namespace cb::sim
