@@ -177,6 +177,13 @@ bool Navigator::WaiveSurfaces(double t, const vehicle::State& s, Retrace retrace
   if (std::any_of(trail_.points.begin(), trail_.points.end(),
                   [&](const Vec3& b) { return (b - s.p).norm() > kSameEdgeM; }))
     return false;  // the vehicle has seen from elsewhere: the goal is given up as at any blind edge
+  // Only when the probe is what holds the path: without it the path leads on from here.
+  const planning::PlanResult plan = PlanFrom(s.p);
+  if (!plan.found()) return false;
+  std::vector<Vec3> path = plan.waypoints;
+  const Vec3 edge = CutAtUnknown(map_->map(), &path, options_.body_radius_m, options_.vertical_half_fov_rad, kNoHorizon,
+                                 /*probe_surfaces=*/false);
+  if (edge.allFinite() && (edge - s.p).norm() <= kSameEdgeM) return false;
   CB_DEBUG("t=" << t << " s: the surface probe holds the path to (" << goal_.transpose()
                 << ") where the vehicle stands, which it has never left; flown without it");
   surfaces_waived_ = true;
@@ -369,7 +376,8 @@ void Navigator::Plan(double t, const vehicle::State& s, const Stopwatch& w) {
   // A dead edge where the vehicle already is (a blind stop that no retrace helped, or a climb
   // stopped there) cuts every path that leaves it upwards or downwards: the paths to the next goals
   // are first tried back along the trail, as at a blind stop, rather than given up one after
-  // another at once.
+  // another at once; at take-off, where there is no trail, the surface probe may be waived
+  // (WaiveSurfaces).
   if (dead_edge && (s.p - dead_edge_at).norm() < 1.0) {
     const Retrace retrace = BlindRetrace(t, s, dead_edge_at);
     if (retrace == Retrace::kRetracing) {

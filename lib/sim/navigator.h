@@ -214,8 +214,9 @@ class Navigator {
   // which the planner's margin may call impassable (that is why it is flown).
   Vec3 retrace_end_;
   // mission.blind_probe_surfaces: the current goal's path is cut without the surface probe. Set
-  // after the blind wait when the probe holds the path at an edge where the vehicle stands, the
-  // trail offers no way back and the vehicle has never been more than kSameEdgeM from there: a
+  // after the blind wait when the probe holds the path at an edge where the vehicle stands (without
+  // it the path leads more than kSameEdgeM on), the trail offers no way back and the vehicle has
+  // never been more than kSameEdgeM from there: a
   // climb or descent out of the take-off hover. No scan from a hover sees the voxels beyond the
   // body in the blind cone above or below it, and the vehicle has no other viewpoint to go back
   // to, so the probe would end the mission there (every later goal cut at that edge). The goal is

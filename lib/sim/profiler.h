@@ -65,9 +65,9 @@ struct ScanPose {
 
 /// What `run --profile` prints after a mission: the real-time factor, the raycast-only bound
 /// (the same scans cast again with nothing else done, in this run, on this machine: the same
-/// poses, times and scan indices, so the same rays and noise), peak memory (with the map's and D*+'s
-/// grid's), every stage's wall
-/// time and share, with the map pipeline where the main thread waited for the map, and each
+/// poses, times and scan indices, so the same rays and noise), peak memory (with the map's and the
+/// D*+ grid's), every stage's wall time and share, with the map pipeline where the main thread
+/// waited for the map, and each
 /// stage's wall time per scan over the first and the last tenth of the scans (`at_scan`, the
 /// totals at each scan; a map update that runs beside the flight is counted at its join, at most a
 /// scan late), so growth with the mission's length shows as their ratio.
