@@ -793,6 +793,7 @@ size_t DStarPlus::IsolatedComponentSize(CellId start, CellId goal, size_t cap) {
       const CellId v = u + static_cast<CellId>(nbr_[k]);
       const Cell& cv = Neighbour(around, u, k);
       if ((cv.state & kProbe) || cv.cost == kInfF) continue;
+      // An unstored cell reads as default_inside_ (the border's default is impassable).
       if (&cv == &default_inside_ && probe_unstored_.count(v)) continue;
       if (v == goal) {
         met = true;

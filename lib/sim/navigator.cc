@@ -172,15 +172,16 @@ Navigator::Retrace Navigator::BlindRetrace(double t, const vehicle::State& s, co
   return Retrace::kRetracing;
 }
 
-bool Navigator::WaiveSurfaces(double t, const vehicle::State& s, Retrace retrace) {
+bool Navigator::WaiveSurfaces(double t, const vehicle::State& s, Retrace retrace, const planning::PlanResult* plan) {
   if (retrace != Retrace::kNoWayBack || !ProbeSurfaces() || going_home_) return false;
   if (std::any_of(trail_.points.begin(), trail_.points.end(),
                   [&](const Vec3& b) { return (b - s.p).norm() > kSameEdgeM; }))
     return false;  // the vehicle has seen from elsewhere: the goal is given up as at any blind edge
   // Only when the probe is what holds the path: without it the path leads on from here.
-  const planning::PlanResult plan = PlanFrom(s.p);
-  if (!plan.found()) return false;
-  std::vector<Vec3> path = plan.waypoints;
+  const planning::PlanResult planned = plan ? planning::PlanResult() : PlanFrom(s.p);
+  if (!plan) plan = &planned;
+  if (!plan->found()) return false;
+  std::vector<Vec3> path = plan->waypoints;
   const Vec3 edge = CutAtUnknown(map_->map(), &path, options_.body_radius_m, options_.vertical_half_fov_rad, kNoHorizon,
                                  /*probe_surfaces=*/false);
   if (edge.allFinite() && (edge - s.p).norm() <= kSameEdgeM) return false;
@@ -217,7 +218,7 @@ void Navigator::SuperviseBlindEdge(double t, const vehicle::State& s) {
     if (retrace == Retrace::kRetracing) {
       ++counters_.retraces;
       ClearBlindEdge();
-    } else if (WaiveSurfaces(t, s, retrace)) {
+    } else if (WaiveSurfaces(t, s, retrace, nullptr)) {
       replan_path_ = true;
     } else {
       BlindStop(t, s);
@@ -379,12 +380,12 @@ void Navigator::Plan(double t, const vehicle::State& s, const Stopwatch& w) {
   // another at once; at take-off, where there is no trail, the surface probe may be waived
   // (WaiveSurfaces).
   if (dead_edge && (s.p - dead_edge_at).norm() < 1.0) {
-    const Retrace retrace = BlindRetrace(t, s, dead_edge_at);
-    if (retrace == Retrace::kRetracing) {
+    const Retrace way_back = BlindRetrace(t, s, dead_edge_at);
+    if (way_back == Retrace::kRetracing) {
       ++counters_.retraces;
       dead_edge = false;
       ClearBlindEdge();
-    } else if (WaiveSurfaces(t, s, retrace)) {
+    } else if (WaiveSurfaces(t, s, way_back, retrace.empty() ? &plan : nullptr)) {  // a plan from the vehicle
       set_reference();  // without the probe: a dead edge it meets now is given up below
     }
   }

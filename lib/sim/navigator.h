@@ -165,7 +165,8 @@ class Navigator {
   Retrace BlindRetrace(double t, const vehicle::State& s, const Vec3& edge);
   // Whether the surface probe is waived for the current goal instead of giving it up (see
   // surfaces_waived_); true when it now is. The path is then re-cut without it by the caller.
-  bool WaiveSurfaces(double t, const vehicle::State& s, Retrace retrace);
+  // `plan`: the plan from the vehicle just made, if any (else one is made here).
+  bool WaiveSurfaces(double t, const vehicle::State& s, Retrace retrace, const planning::PlanResult* plan);
   // Whether CutAtUnknown probes unseen surfaces for the current goal's path.
   bool ProbeSurfaces() const { return options_.blind_probe_surfaces && !surfaces_waived_; }
   bool RetracedFrom(const Vec3& edge) const;
@@ -216,12 +217,11 @@ class Navigator {
   // mission.blind_probe_surfaces: the current goal's path is cut without the surface probe. Set
   // after the blind wait when the probe holds the path at an edge where the vehicle stands (without
   // it the path leads more than kSameEdgeM on), the trail offers no way back and the vehicle has
-  // never been more than kSameEdgeM from there: a
-  // climb or descent out of the take-off hover. No scan from a hover sees the voxels beyond the
-  // body in the blind cone above or below it, and the vehicle has no other viewpoint to go back
-  // to, so the probe would end the mission there (every later goal cut at that edge). The goal is
-  // flown under the rules without the probe instead; a new goal probes again. Anywhere else the
-  // goal is given up as at any blind edge.
+  // never been more than kSameEdgeM from there: a climb or descent out of the take-off hover. No
+  // scan from a hover sees the voxels beyond the body in the blind cone above or below it, and the
+  // vehicle has no other viewpoint to go back to, so the probe would end the mission there (every
+  // later goal cut at that edge). The goal is flown under the rules without the probe instead; a
+  // new goal probes again. Anywhere else the goal is given up as at any blind edge.
   bool surfaces_waived_ = false;
   // Every blind retrace: the goal it was for and the edge it left (RetracedFrom).
   struct RetraceMark {

@@ -67,10 +67,10 @@ struct ScanPose {
 /// (the same scans cast again with nothing else done, in this run, on this machine: the same
 /// poses, times and scan indices, so the same rays and noise), peak memory (with the map's and the
 /// D*+ grid's), every stage's wall time and share, with the map pipeline where the main thread
-/// waited for the map, and each
-/// stage's wall time per scan over the first and the last tenth of the scans (`at_scan`, the
-/// totals at each scan; a map update that runs beside the flight is counted at its join, at most a
-/// scan late), so growth with the mission's length shows as their ratio.
+/// waited for the map, and each stage's wall time per scan over the first and the last tenth of
+/// the scans (`at_scan`, the totals at each scan; a map update that runs beside the flight is
+/// counted at its join, at most a scan late), so growth with the mission's length shows as their
+/// ratio.
 void PrintProfile(const StageTimes& st, double sim_time_s, double wall_s, double map_memory_mb,
                   double path_map_memory_mb, bool map_waits, sensor::Sensor& sensor, const std::vector<ScanPose>& scans,
                   const std::vector<StageTimes>& at_scan);
